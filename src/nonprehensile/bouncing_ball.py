@@ -1,0 +1,225 @@
+"""The bouncing ball of the thesis's chapter 2, the first proof of the hybrid core.
+
+Two forms:
+
+* :func:`ground_ball_system` – a point mass over fixed ground, restitution λ ∈ (0, 1): one
+  mode (flight) and one self-loop jump (impact, ẋ⁺ = −λ ẋ⁻). Closed forms in
+  :func:`ground_ball_closed_form`.
+* :func:`palm_ball_system` – the ball on a palm moving vertically under an acceleration
+  input u, with the thesis's two modes: dynamic grasp (C_g = {u ≥ −g}, jump set
+  D_g = {u < −g}) and free flight (jump set: the gap reaching zero while closing). The
+  state is (h, ḣ, y_p, ẏ_p): gap and gap rate relative to the palm, palm height and
+  velocity in the world. The impact reverses the *relative* velocity with factor λ, so the
+  palm's own motion is transferred to the ball.
+
+The ambiguity of section 2.1 (u = −g with h = ḣ = 0: contact and flight predict the same
+motion, and only higher derivatives of u can tell) is decided by the simulator's look-ahead
+along u(t); when u stays at −g the look-ahead cannot decide either, an :class:`Ambiguity` is
+recorded and the rule applied is *flow priority*: the ball stays in dynamic grasp, with zero
+contact force. Both choices give the same motion as long as u = −g.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nonprehensile.hybrid import (
+    Guard,
+    HybridSolution,
+    HybridSystem,
+    Mode,
+    Priority,
+    simulate,
+)
+
+__all__ = [
+    "GroundBallClosedForm",
+    "ground_ball_closed_form",
+    "ground_ball_system",
+    "palm_ball_system",
+    "simulate_ground_ball",
+    "simulate_palm_ball",
+    "impact_times",
+    "apex_heights",
+    "GRASP",
+    "FLIGHT",
+]
+
+GRASP = "dynamic grasp"
+FLIGHT = "free flight"
+
+
+def _check(restitution: float, gravity: float) -> None:
+    if not (math.isfinite(restitution) and 0.0 < restitution < 1.0):
+        raise ValueError(f"restitution: must be in (0, 1) (got {restitution})")
+    if not (math.isfinite(gravity) and gravity > 0.0):
+        raise ValueError(f"gravity: must be > 0 (got {gravity})")
+
+
+def ground_ball_system(restitution: float = 0.8, gravity: float = 9.81) -> HybridSystem:
+    """The ball over fixed ground: state (x, ẋ), one mode, one impact jump.
+
+    Examples
+    --------
+    >>> sys = ground_ball_system(0.8)
+    >>> [g.name for g in sys["flight"].guards]
+    ['impact']
+    """
+    _check(restitution, gravity)
+    lam, g = float(restitution), float(gravity)
+
+    def flow(t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([x[1], -g])
+
+    def impact(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
+        return "flight", np.array([0.0, -lam * x[1]])
+
+    flight = Mode(
+        "flight",
+        flow,
+        guards=(Guard("impact", lambda t, x, u: float(x[0]), impact, direction=-1),),
+        flow_set=(lambda t, x, u: float(x[0]),),
+    )
+    return HybridSystem.from_modes(flight, name="bouncing ball (fixed ground)", state_names=("x", "xdot"))
+
+
+@dataclass(frozen=True)
+class GroundBallClosedForm:
+    """Closed-form impact times, apex heights and the Zeno time of a ball dropped from rest."""
+
+    impact_times: tuple[float, ...]
+    apex_heights: tuple[float, ...]
+    zeno_time: float
+
+
+def ground_ball_closed_form(height: float, restitution: float, gravity: float, bounces: int) -> GroundBallClosedForm:
+    """Impacts of a ball dropped from rest at ``height``.
+
+    With v₀ = √(2 g h) the first impact is at t₁ = v₀/g; after impact k the rebound speed is
+    λᵏ v₀, the flight lasts 2 λᵏ v₀/g and the apex is λ²ᵏ h. The impacts accumulate at
+    t∞ = (v₀/g)(1+λ)/(1−λ).
+
+    Examples
+    --------
+    >>> cf = ground_ball_closed_form(0.5, 0.8, 9.81, 3)
+    >>> [round(t, 7) for t in cf.impact_times]
+    [0.3192754, 0.8301161, 1.2387887]
+    >>> round(cf.zeno_time, 6)
+    2.873479
+    """
+    _check(restitution, gravity)
+    v0 = math.sqrt(2.0 * gravity * height)
+    times, apexes = [], []
+    t = v0 / gravity
+    for k in range(bounces):
+        times.append(t)
+        apexes.append(height * restitution ** (2 * (k + 1)))
+        t += 2.0 * v0 * restitution ** (k + 1) / gravity
+    zeno = v0 / gravity * (1.0 + restitution) / (1.0 - restitution)
+    return GroundBallClosedForm(tuple(times), tuple(apexes), zeno)
+
+
+def simulate_ground_ball(height: float = 0.5, restitution: float = 0.8, gravity: float = 9.81,
+                         bounces: int = 10, t_final: float | None = None,
+                         sample_dt: float | None = None) -> HybridSolution:
+    """Drop the ball from rest at ``height`` and simulate ``bounces`` impacts."""
+    if not (math.isfinite(height) and height > 0.0):
+        raise ValueError(f"height: must be > 0 (got {height})")
+    if bounces < 1:
+        raise ValueError(f"bounces: must be >= 1 (got {bounces})")
+    system = ground_ball_system(restitution, gravity)
+    cf = ground_ball_closed_form(height, restitution, gravity, 1)
+    horizon = t_final if t_final is not None else cf.zeno_time * 1.5 + 1.0
+    return simulate(system, "flight", [height, 0.0], horizon, max_jumps=bounces, sample_dt=sample_dt)
+
+
+def palm_ball_system(restitution: float = 0.8, gravity: float = 9.81,
+                     settle_speed: float = 1e-9) -> HybridSystem:
+    """The ball on a palm driven by its vertical acceleration u (chapter 2's two modes).
+
+    State (h, ḣ, y_p, ẏ_p). In dynamic grasp h = ḣ = 0 and the ball moves with the palm;
+    the contact force per unit mass is u + g ≥ 0, the flow set. In free flight
+    ḧ = −g − u. Jumps: grasp → flight when u + g crosses zero downwards (identity map);
+    flight → flight at h = 0 closing (impact: ḣ⁺ = −λ ḣ⁻), or flight → grasp when the
+    rebound is below ``settle_speed`` and the palm pushes (u > −g): the thesis's
+    D_f = {x = 0, ẋ = 0, u > −g}.
+
+    Examples
+    --------
+    >>> sys = palm_ball_system()
+    >>> sorted(sys.modes)
+    ['dynamic grasp', 'free flight']
+    """
+    _check(restitution, gravity)
+    lam, g = float(restitution), float(gravity)
+
+    def grasp_flow(t, x, u):
+        return np.array([0.0, 0.0, x[3], u[0]])
+
+    def flight_flow(t, x, u):
+        return np.array([x[1], -g - u[0], x[3], u[0]])
+
+    def release(t, x, u):
+        return FLIGHT, np.array(x, dtype=float)
+
+    def impact(t, x, u):
+        rebound = -lam * x[1]
+        if abs(rebound) <= settle_speed and u[0] + g > 0.0:
+            # A landing with (almost) no rebound on a palm that pushes: dynamic grasp again
+            # (the thesis's D_f = {x = 0, ẋ = 0, u > −g}).
+            return GRASP, np.array([0.0, 0.0, x[2], x[3]])
+        return FLIGHT, np.array([0.0, rebound, x[2], x[3]])
+
+    contact_force = lambda t, x, u: float(u[0] + g)  # per unit mass, ≥ 0 in grasp
+    grasp = Mode(
+        GRASP,
+        grasp_flow,
+        guards=(Guard("release (u < -g)", contact_force, release, direction=-1),),
+        flow_set=(contact_force,),
+    )
+    flight = Mode(
+        FLIGHT,
+        flight_flow,
+        guards=(Guard("impact (h = 0, closing)", lambda t, x, u: float(x[0]), impact, direction=-1),),
+        flow_set=(lambda t, x, u: float(x[0]),),
+    )
+    return HybridSystem.from_modes(grasp, flight, priority=Priority.FLOW,
+                                   name="bouncing ball on a palm", state_names=("h", "hdot", "y_p", "ydot_p"))
+
+
+def simulate_palm_ball(u: object, t_final: float, *, height: float = 0.0, restitution: float = 0.8,
+                       gravity: float = 9.81, max_jumps: int = 200, settle_speed: float = 1e-9,
+                       sample_dt: float | None = None) -> HybridSolution:
+    """Simulate the palm–ball system from rest, in grasp when ``height`` is 0."""
+    if not (math.isfinite(height) and height >= 0.0):
+        raise ValueError(f"height: must be >= 0 (got {height})")
+    system = palm_ball_system(restitution, gravity, settle_speed)
+    mode0 = GRASP if height == 0.0 else FLIGHT
+    return simulate(system, mode0, [height, 0.0, 0.0, 0.0], t_final, u,
+                    max_jumps=max_jumps, sample_dt=sample_dt)
+
+
+def impact_times(solution: HybridSolution) -> list[float]:
+    """Times of the impact jumps of a ball solution."""
+    return [jp.t for jp in solution.jumps if jp.guard.startswith("impact")]
+
+
+def apex_heights(solution: HybridSolution, gravity: float) -> list[float]:
+    """Apex heights after each impact over fixed ground: h = (ḣ⁺)² / 2g.
+
+    Taken from the post-impact velocities of the jump data rather than from the sampled
+    arcs, so they are as precise as the located impacts.
+
+    Examples
+    --------
+    >>> sol = simulate_ground_ball(0.5, 0.8, 9.81, bounces=2)
+    >>> [round(h, 9) for h in apex_heights(sol, 9.81)]
+    [0.32, 0.2048]
+    """
+    post = {int(j): k for k, j in reversed(list(enumerate(solution.j)))}
+    return [float(solution.x[post[jp.j + 1], 1]) ** 2 / (2.0 * gravity)
+            for jp in solution.jumps if jp.guard.startswith("impact")]

@@ -1,0 +1,385 @@
+"""Simulation of a hybrid system on the hybrid time domain (t, j).
+
+Flows are integrated with SciPy's explicit Runge–Kutta steppers (``RK45``, ``DOP853``) driven
+step by step, so that every watched function (the current mode's guards and flow-set
+constraints) is checked on every step; each sign change is root-found on the step's dense
+output with Brent's method, and the earliest crossing wins. We drive the stepper ourselves
+instead of calling ``solve_ivp(events=...)`` because ``solve_ivp`` drops every crossing after
+the first terminal one in a step: here all of them are located and reported
+(:attr:`Jump.competing`), and ties are broken by declaration order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import DOP853, RK23, RK45
+from scipy.optimize import brentq
+
+from nonprehensile.hybrid.inputs import Input, as_input
+from nonprehensile.hybrid.solution import Ambiguity, HybridSolution, Jump, Termination
+from nonprehensile.hybrid.system import Guard, HybridSystem, Mode, Priority
+
+__all__ = ["simulate", "SimulationOptions"]
+
+_METHODS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23}
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Numerical settings of :func:`simulate` (see there)."""
+
+    method: str = "DOP853"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_step: float = np.inf
+    first_step: float | None = None
+    event_tol: float = 1e-13  # root-finding tolerance on t (s)
+    guard_tol: float = 1e-10  # |g| below this counts as "on the boundary"
+    lookahead: float = 1e-6  # step (s) used to decide where a boundary point goes next
+    ambiguity_tol: float = 1e-14
+    zeno_jumps: int = 20
+    zeno_window: float = 1e-6
+    sample_dt: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.method not in _METHODS:
+            raise ValueError(f"method: unknown integrator {self.method!r} (use {sorted(_METHODS)})")
+        for name in ("rtol", "atol", "event_tol", "lookahead", "zeno_window"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name}: must be finite and > 0 (got {value})")
+        if self.zeno_jumps < 2:
+            raise ValueError(f"zeno_jumps: must be >= 2 (got {self.zeno_jumps})")
+        if self.sample_dt is not None and not self.sample_dt > 0:
+            raise ValueError(f"sample_dt: must be > 0 (got {self.sample_dt})")
+
+
+class _Recorder:
+    """Accumulates samples; turned into the immutable solution at the end."""
+
+    def __init__(self) -> None:
+        self.t: list[float] = []
+        self.j: list[int] = []
+        self.x: list[NDArray[np.float64]] = []
+        self.q: list[Hashable] = []
+        self.jumps: list[Jump] = []
+        self.ambiguities: list[Ambiguity] = []
+
+    def add(self, t: float, j: int, x: NDArray[np.float64], q: Hashable) -> None:
+        self.t.append(float(t))
+        self.j.append(int(j))
+        self.x.append(np.array(x, dtype=float))
+        self.q.append(q)
+
+    def finish(self, termination: Termination, message: str = "") -> HybridSolution:
+        x = np.vstack(self.x) if self.x else np.zeros((0, 0))
+        return HybridSolution(
+            t=np.asarray(self.t, dtype=float),
+            j=np.asarray(self.j, dtype=np.int64),
+            x=x,
+            modes=tuple(self.q),
+            jumps=tuple(self.jumps),
+            termination=termination,
+            ambiguities=tuple(self.ambiguities),
+            message=message,
+        )
+
+
+def _rk4(mode: Mode, u: Input, t: float, x: NDArray[np.float64], h: float) -> NDArray[np.float64]:
+    """One classical RK4 step: the look-ahead that decides where a boundary point goes."""
+    f = mode.flow
+    k1 = f(t, x, u.right_limit(t, x))
+    k2 = f(t + h / 2, x + h / 2 * k1, u(t + h / 2, x + h / 2 * k1))
+    k3 = f(t + h / 2, x + h / 2 * k2, u(t + h / 2, x + h / 2 * k2))
+    k4 = f(t + h, x + h * k3, u(t + h, x + h * k3))
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _look_ahead(mode: Mode, guard: Guard, uin: Input, t: float, x: NDArray[np.float64],
+                opts: SimulationOptions) -> float:
+    """The guard's value a little later along the flow, at growing horizons.
+
+    A guard that is still ~0 after ``lookahead`` may move at a higher order (a jerk or a
+    snap, in the thesis's words): the horizon grows tenfold up to 1000 × ``lookahead``
+    before the point is declared ambiguous.
+    """
+    ahead = 0.0
+    for k in range(4):
+        h = opts.lookahead * 10.0**k
+        x_ahead = _rk4(mode, uin, t, x, h)
+        ahead = float(guard.function(t + h, x_ahead, uin(t + h, x_ahead)))
+        if abs(ahead) > opts.ambiguity_tol:
+            return ahead
+    return ahead
+
+
+def simulate(
+    system: HybridSystem,
+    mode0: Hashable,
+    x0: ArrayLike,
+    t_final: float,
+    u: object = None,
+    *,
+    t0: float = 0.0,
+    max_jumps: int = 1000,
+    options: SimulationOptions | None = None,
+    **overrides: object,
+) -> HybridSolution:
+    """Simulate ``system`` from ``(t0, j=0, x0)`` in ``mode0`` until ``t_final``.
+
+    Parameters
+    ----------
+    system
+        The hybrid system (modes with flow maps, flow sets and guards).
+    mode0, x0
+        Initial mode and state.
+    t_final
+        End of the time horizon (s).
+    u
+        The input: ``None`` (autonomous), a callable ``u(t, x)`` or an :class:`Input` such as
+        :class:`PiecewiseConstantInput`; integration restarts at its breakpoints.
+    max_jumps
+        Jump cap: the run ends with :attr:`Termination.JUMP_CAP` after this many jumps.
+    options, overrides
+        :class:`SimulationOptions`, or its fields as keyword arguments.
+
+    Returns
+    -------
+    HybridSolution
+        Samples on the hybrid time domain, the jumps and the termination cause.
+
+    Notes
+    -----
+    At the start of every flow interval (t0, after a jump, at an input breakpoint) each guard
+    is examined: strictly inside its jump set, it fires (under :attr:`Priority.FLOW` only when
+    the state is also outside C); on the boundary (|g| ≤ ``guard_tol``) a short RK4
+    look-ahead tells whether the flow enters D (fire) or leaves it (flow). When the look-ahead
+    cannot tell either (|g| stays ≤ ``ambiguity_tol``, e.g. the thesis's ball at u = −g, x =
+    ẋ = 0) an :class:`Ambiguity` is recorded and the system's priority decides.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonprehensile.hybrid import Guard, Mode, HybridSystem
+    >>> fall = Mode("flight", lambda t, x, u: np.array([x[1], -9.81]),
+    ...             guards=(Guard("ground", lambda t, x, u: x[0],
+    ...                           lambda t, x, u: ("flight", np.array([0.0, -0.5 * x[1]]))),))
+    >>> sol = simulate(HybridSystem.from_modes(fall), "flight", [1.0, 0.0], 1.0)
+    >>> round(sol.jumps[0].t, 9)  # sqrt(2 / 9.81)
+    0.451523641
+    """
+    opts = options or SimulationOptions()
+    if overrides:
+        opts = SimulationOptions(**{**opts.__dict__, **overrides})  # type: ignore[arg-type]
+    x = np.array(x0, dtype=float).reshape(-1)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x0: must be finite (NaN or inf found)")
+    if not (np.isfinite(t_final) and t_final >= t0):
+        raise ValueError(f"t_final: must be finite and >= t0 (got {t_final})")
+    if max_jumps < 0:
+        raise ValueError(f"max_jumps: must be >= 0 (got {max_jumps})")
+    uin = as_input(u)
+    q = mode0
+    mode = system[q]
+    rec = _Recorder()
+    t = float(t0)
+    j = 0
+    rec.add(t, j, x, q)
+    at_breakpoint = False
+    stepper_cls = _METHODS[opts.method]
+
+    def do_jump(guard: Guard, t_: float, x_: NDArray[np.float64], u_: NDArray[np.float64],
+                value: float, competing: tuple[tuple[str, float], ...] = ()) -> Termination | None:
+        nonlocal q, mode, x, j
+        out = guard.jump(t_, x_, u_)
+        if out is None:
+            rec.jumps.append(Jump(t_, j, q, None, guard.name, value, competing))
+            return Termination.TERMINAL_EVENT
+        q_next, x_next = out
+        mode_next = system[q_next]
+        x_next = np.array(x_next, dtype=float).reshape(-1)
+        rec.jumps.append(Jump(t_, j, q, q_next, guard.name, value, competing))
+        q, mode, x, j = q_next, mode_next, x_next, j + 1
+        rec.add(t_, j, x, q)
+        if not np.all(np.isfinite(x)):
+            return Termination.NAN_STATE
+        if len(rec.jumps) >= opts.zeno_jumps:
+            span = rec.jumps[-1].t - rec.jumps[-opts.zeno_jumps].t
+            if span <= opts.zeno_window:
+                return Termination.ZENO
+        if j >= max_jumps:
+            return Termination.JUMP_CAP
+        return None
+
+    while True:
+        if t >= t_final and len(rec.t) > 1:
+            return rec.finish(Termination.END_TIME)
+        # ---- 1. decide at a point: jump now, or flow? --------------------------------------
+        u_plus = uin.right_limit(t, x)
+        fired: tuple[Guard, float] | None = None
+        in_c = mode.in_flow_set(t, x, u_plus, opts.guard_tol)
+        for guard in mode.guards:
+            value = float(guard.function(t, x, u_plus))
+            if at_breakpoint:
+                before = float(guard.function(t, x, uin.left_limit(t, x)))
+                if guard.crossed(before, value) and abs(value) > opts.guard_tol:
+                    if system.priority is Priority.JUMP or not in_c:
+                        fired = (guard, value)
+                        break
+                    continue
+            if abs(value) <= opts.guard_tol:
+                # On the guard's zero level: does the flow cross it in its direction next?
+                ahead = _look_ahead(mode, guard, uin, t, x, opts)
+                if abs(ahead) <= opts.ambiguity_tol:
+                    rule = ("jump priority: the jump is taken" if system.priority is Priority.JUMP
+                            else f"flow priority: mode {q!r} is kept")
+                    rec.ambiguities.append(Ambiguity(t, q, guard.name, rule))
+                    if system.priority is Priority.JUMP:
+                        fired = (guard, value)
+                        break
+                elif guard.crossed(value if value != 0.0 else -ahead, ahead):
+                    if system.priority is Priority.JUMP or not in_c:
+                        fired = (guard, value)
+                        break
+        if fired is None and not in_c:
+            # Outside C: the state must be in D, on the far side of one of the guards.
+            for guard in mode.guards:
+                value = float(guard.function(t, x, u_plus))
+                if guard.in_jump_set(value) or abs(value) <= opts.guard_tol:
+                    fired = (guard, value)
+                    break
+        if fired is not None:
+            cause = do_jump(fired[0], t, x, u_plus, fired[1])
+            if cause is not None:
+                return rec.finish(cause)
+            at_breakpoint = False
+            continue
+        if not in_c:
+            return rec.finish(Termination.LEFT_DOMAIN, f"mode {q!r} at t={t:.9g}")
+        at_breakpoint = False
+        if t >= t_final:
+            return rec.finish(Termination.END_TIME)
+
+        # ---- 2. flow until the next breakpoint, t_final, or an event -----------------------
+        bps = uin.breakpoints(t, t_final)
+        t_stop = float(bps[0]) if bps.size else float(t_final)
+        flow_q, flow_mode = q, mode
+
+        def u_flow(tt: float, xx: NDArray[np.float64], _stop: float = t_stop) -> NDArray[np.float64]:
+            # Inside [t, t_stop] the input is the one of this interval: at t_stop itself a
+            # piecewise-constant input already holds its next value, which belongs to the
+            # next interval.
+            return uin(tt, xx) if tt < _stop else uin.left_limit(tt, xx)
+
+        nonfinite = [False]
+
+        def rhs(tt: float, xx: NDArray[np.float64]) -> NDArray[np.float64]:
+            dx = np.asarray(flow_mode.flow(tt, xx, u_flow(tt, xx)), dtype=float)
+            if not np.all(np.isfinite(dx)):
+                nonfinite[0] = True
+            return dx
+
+        watched: list[tuple[str, int, object]] = [("guard", k, g) for k, g in enumerate(flow_mode.guards)]
+        watched += [("flowset", k, c) for k, c in enumerate(flow_mode.flow_set)]
+
+        def w_value(item: tuple[str, int, object], tt: float, xx: NDArray[np.float64]) -> float:
+            kind, _, obj = item
+            fn = obj.function if kind == "guard" else obj  # type: ignore[union-attr]
+            return float(fn(tt, xx, u_flow(tt, xx)))
+
+        prev = [w_value(w, t, x) for w in watched]
+        stepper = stepper_cls(rhs, t, x, t_stop, rtol=opts.rtol, atol=opts.atol,
+                              max_step=opts.max_step,
+                              first_step=None if opts.first_step is None
+                              else min(opts.first_step, t_stop - t))
+        event: tuple[float, list[tuple[float, tuple[str, int, object], float]]] | None = None
+        next_sample = (t + opts.sample_dt) if opts.sample_dt else None
+        while stepper.status == "running":
+            message = stepper.step()
+            if stepper.status == "failed":
+                if nonfinite[0]:
+                    return rec.finish(Termination.NAN_STATE, f"flow of mode {flow_q!r} near t={stepper.t:.9g}")
+                return rec.finish(Termination.SOLVER_FAILURE, str(message))
+            t_new, x_new = stepper.t, stepper.y
+            if not np.all(np.isfinite(x_new)):
+                return rec.finish(Termination.NAN_STATE, f"flow of mode {flow_q!r} at t={t_new:.9g}")
+            curr = [w_value(w, t_new, x_new) for w in watched]
+            dense = None
+            roots: list[tuple[float, tuple[str, int, object], float]] = []
+            for item, before, after in zip(watched, prev, curr):
+                kind, _, obj = item
+                crossing = (obj.crossed(before, after) if kind == "guard"  # type: ignore[union-attr]
+                            else (before >= 0.0 > after))
+                if not crossing:
+                    continue
+                if dense is None:
+                    dense = stepper.dense_output()
+                t_lo, t_hi = stepper.t_old, t_new
+                if after == 0.0:
+                    root = t_hi
+                else:
+                    root = brentq(lambda s: w_value(item, s, dense(s)), t_lo, t_hi,
+                                  xtol=opts.event_tol, rtol=4 * np.finfo(float).eps)
+                roots.append((root, item, w_value(item, root, dense(root))))
+            if roots:
+                roots.sort(key=lambda r: (r[0], 0 if r[1][0] == "guard" else 1, r[1][1]))
+                if system.priority is Priority.FLOW:
+                    # Flow priority: guards crossed while the state stays in C are passed
+                    # (the state is then in C ∩ D); the event is the first exit from C.
+                    exits = [r for r in roots if r[1][0] == "flowset"]
+                    if exits:
+                        event = (exits[0][0], roots)
+                        break
+                else:
+                    event = (roots[0][0], roots)
+                    break
+            # Dense samples inside the step, for pictures.
+            if next_sample is not None:
+                if dense is None and next_sample < t_new:
+                    dense = stepper.dense_output()
+                while next_sample is not None and next_sample < t_new:
+                    rec.add(next_sample, j, dense(next_sample), flow_q)
+                    next_sample += opts.sample_dt  # type: ignore[operator]
+            rec.add(t_new, j, x_new, flow_q)
+            prev = curr
+
+        if event is None:
+            t, x = stepper.t, np.array(stepper.y)
+            at_breakpoint = t < t_final
+            continue
+
+        t_ev, roots = event
+        roots = [r for r in roots if r[0] - t_ev <= opts.event_tol or r[1][0] == "guard"]
+        dense = stepper.dense_output()
+        x_ev = np.array(dense(t_ev))
+        if next_sample is not None:
+            while next_sample < t_ev:
+                rec.add(next_sample, j, dense(next_sample), flow_q)
+                next_sample += opts.sample_dt  # type: ignore[operator]
+        rec.add(t_ev, j, x_ev, flow_q)
+        t, x = float(t_ev), x_ev
+        u_ev = u_flow(t, x)
+        simultaneous = [r for r in roots if abs(r[0] - t_ev) <= opts.event_tol]
+        guard_hits = [r for r in simultaneous if r[1][0] == "guard"]
+        # Other guards located in the same step (a flow-set boundary reached together with
+        # a guard is the expected case, not a competitor).
+        competing = tuple((r[1][2].name, r[0]) for r in roots  # type: ignore[union-attr]
+                          if r[1][0] == "guard" and r is not (guard_hits[0] if guard_hits else None))
+        if guard_hits:
+            guard = guard_hits[0][1][2]
+            cause = do_jump(guard, t, x, u_ev, guard_hits[0][2], competing)  # type: ignore[arg-type]
+        else:
+            # Leaving C: jump through a guard whose jump set holds the state, if any.
+            candidates = [g for g in flow_mode.guards
+                          if g.in_jump_set(float(g.function(t, x, u_ev)))
+                          or abs(float(g.function(t, x, u_ev))) <= opts.guard_tol]
+            if not candidates:
+                return rec.finish(Termination.LEFT_DOMAIN, f"mode {flow_q!r} at t={t:.9g}")
+            cause = do_jump(candidates[0], t, x, u_ev, float(candidates[0].function(t, x, u_ev)),
+                            competing)
+        if cause is not None:
+            return rec.finish(cause)
