@@ -241,7 +241,8 @@ def simulate(
                     if system.priority is Priority.JUMP:
                         fired = (guard, value)
                         break
-                elif guard.crossed(value if value != 0.0 else -ahead, ahead):
+                elif guard.in_jump_set(ahead) if guard.direction else abs(ahead) > opts.ambiguity_tol:
+                    # From the zero level into the jump side: a crossing in its direction.
                     if system.priority is Priority.JUMP or not in_c:
                         fired = (guard, value)
                         break
@@ -292,6 +293,11 @@ def simulate(
             return float(fn(tt, xx, u_flow(tt, xx)))
 
         prev = [w_value(w, t, x) for w in watched]
+        # Guards that start on their zero level (the look-ahead said: away from D) cannot
+        # show a sign change if they come straight back within the first step; they are
+        # watched for reaching the jump side instead until they leave the boundary.
+        on_boundary = [kind == "guard" and abs(v) <= opts.guard_tol and obj.direction != 0  # type: ignore[union-attr]
+                       for (kind, _, obj), v in zip(watched, prev)]
         stepper = stepper_cls(rhs, t, x, t_stop, rtol=opts.rtol, atol=opts.atol,
                               max_step=opts.max_step,
                               first_step=None if opts.first_step is None
@@ -310,15 +316,35 @@ def simulate(
             curr = [w_value(w, t_new, x_new) for w in watched]
             dense = None
             roots: list[tuple[float, tuple[str, int, object], float]] = []
-            for item, before, after in zip(watched, prev, curr):
+            for k, (item, before, after) in enumerate(zip(watched, prev, curr)):
                 kind, _, obj = item
-                crossing = (obj.crossed(before, after) if kind == "guard"  # type: ignore[union-attr]
-                            else (before >= 0.0 > after))
+                t_lo, t_hi = stepper.t_old, t_new
+                if on_boundary[k]:
+                    if abs(after) > opts.guard_tol:
+                        on_boundary[k] = False
+                    if not obj.in_jump_set(after, opts.guard_tol):  # type: ignore[union-attr]
+                        continue
+                    # Left the boundary on the far side within the step: find where it was
+                    # last on the allowed side, and bracket the crossing from there.
+                    if dense is None:
+                        dense = stepper.dense_output()
+                    grid = np.linspace(t_lo, t_hi, 33)
+                    vals = [w_value(item, s_, dense(s_)) for s_ in grid]
+                    outside = [i for i, v in enumerate(vals) if not obj.in_jump_set(v) and abs(v) > 0.0  # type: ignore[union-attr]
+                               and v * obj.direction < 0]  # type: ignore[union-attr]
+                    if not outside:
+                        roots.append((t_lo, item, vals[0]))
+                        continue
+                    i_last = outside[-1]
+                    t_lo = float(grid[i_last])
+                    crossing = True
+                else:
+                    crossing = (obj.crossed(before, after) if kind == "guard"  # type: ignore[union-attr]
+                                else (before >= 0.0 > after))
                 if not crossing:
                     continue
                 if dense is None:
                     dense = stepper.dense_output()
-                t_lo, t_hi = stepper.t_old, t_new
                 if after == 0.0:
                     root = t_hi
                 else:

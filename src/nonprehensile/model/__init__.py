@@ -1,1 +1,65 @@
-"""model subpackage."""
+"""Palm–object physics: parameters, geometry, contact dynamics, modes, guards, impacts,
+and the mode graph.  (The forward simulator and scenarios live in ``simulator`` and
+``scenarios``.)
+
+Conventions: ``shared/docs/model-notes.md`` and ``docs/architecture.md``.
+"""
+
+from .dynamics import (
+    COMBINATIONS,
+    CORNERS,
+    GAP_TOL,
+    MODE_OF,
+    MODES,
+    REL_TOL,
+    VEL_TOL,
+    ContactSolution,
+    contact_dynamics,
+    contact_dynamics_palm_frame,
+    corner_state,
+    fictitious_forces,
+    geometrically_possible,
+    grasp_normal_forces,
+    object_accel_world_from_relative,
+    state_derivative,
+)
+from .geometry import (
+    J,
+    adjoint_wrench_matrix,
+    composite_wrench_cone,
+    composite_wrench_cone_closed_form,
+    corner_gaps,
+    corner_positions_palm,
+    corner_positions_world,
+    corner_velocities_palm,
+    face_index,
+    friction_cone,
+    object_pose_world,
+    object_velocity_world,
+    role_corners_body,
+    rotation,
+    transform_wrench,
+)
+from .graph import control_state_dimension, mode_graph, to_dot, to_json_dict
+from .guards import GUARD_KINDS, Guard, guards
+from .impacts import ImpactResult, impact, relative_kinetic_energy, touching_corners
+from .modes import Classification, active_combinations, classify, possible_combinations
+from .params import Params
+from .state import flat_rest_state, make_state, split_state
+
+__all__ = [
+    "Params",
+    "COMBINATIONS", "MODES", "MODE_OF", "CORNERS", "GAP_TOL", "VEL_TOL", "REL_TOL",
+    "ContactSolution", "contact_dynamics", "contact_dynamics_palm_frame", "state_derivative",
+    "fictitious_forces", "grasp_normal_forces", "object_accel_world_from_relative",
+    "geometrically_possible", "corner_state",
+    "active_combinations", "possible_combinations", "classify", "Classification",
+    "Guard", "guards", "GUARD_KINDS",
+    "ImpactResult", "impact", "relative_kinetic_energy", "touching_corners",
+    "mode_graph", "to_json_dict", "to_dot", "control_state_dimension",
+    "J", "rotation", "face_index", "role_corners_body", "corner_positions_palm",
+    "corner_velocities_palm", "corner_gaps", "corner_positions_world", "object_pose_world",
+    "object_velocity_world", "adjoint_wrench_matrix", "transform_wrench", "friction_cone",
+    "composite_wrench_cone", "composite_wrench_cone_closed_form",
+    "make_state", "split_state", "flat_rest_state",
+]

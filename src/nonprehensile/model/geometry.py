@@ -1,0 +1,287 @@
+"""Planar geometry of the palm–object system: frames W, M, B, corners, wrenches, cones.
+
+Frames (model-notes section 2): W world (y up the incline), M palm frame at the palm's
+centre with x along the palm and the contact surface at ``y_M = w_m``, B object frame at
+its centre of mass.  Angles are counterclockwise positive.
+
+Contact *roles*: the corner playing "A" (left, first letter of a combination) and "B"
+(right, second letter) are the two bottom corners of the face the object rests on.  The
+face index ``k = round(theta_o / (pi/2))`` is taken from ``theta_o`` unless given
+explicitly: for ``k = 0`` the roles are the body corners ``(-l_o, -w_o)`` and
+``(l_o, -w_o)``; each quarter turn rotates the roles to the next pair of corners (and
+swaps the roles of ``l_o`` and ``w_o`` along the palm).  A caller that tracks a roll past
+``|theta_o - k pi/2| = pi/4`` (e.g. a simulator) passes ``face`` explicitly, so that the
+pivot keeps its role until the next face lands.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .state import TH_M, TH_O, THD_M, THD_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O
+
+__all__ = [
+    "J",
+    "rotation",
+    "face_index",
+    "role_corners_body",
+    "corner_offsets_palm",
+    "corner_positions_palm",
+    "corner_velocities_palm",
+    "corner_gaps",
+    "all_corners_body",
+    "object_pose_world",
+    "object_velocity_world",
+    "corner_positions_world",
+    "palm_to_world",
+    "world_to_palm",
+    "adjoint_wrench_matrix",
+    "transform_wrench",
+    "friction_cone",
+    "composite_wrench_cone",
+    "composite_wrench_cone_closed_form",
+]
+
+#: Planar cross-product matrix: ``J v`` is ``v`` turned by +90 degrees.
+J = np.array([[0.0, -1.0], [1.0, 0.0]])
+_HALF_PI = 0.5 * math.pi
+
+
+def rotation(theta: float) -> np.ndarray:
+    """2x2 rotation matrix ``R(theta)`` (counterclockwise).
+
+    Examples
+    --------
+    >>> np.round(rotation(math.pi / 2) @ [1.0, 0.0], 12)
+    array([0., 1.])
+    """
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def face_index(theta_o: float) -> int:
+    """Index ``k`` of the face nearest the palm: ``round(theta_o / (pi/2))``.
+
+    Examples
+    --------
+    >>> face_index(0.3), face_index(1.4), face_index(-0.9)
+    (0, 1, -1)
+    """
+    return int(round(theta_o / _HALF_PI))
+
+
+def _role_corners_body_tuple(l_o, w_o, theta_o, face=None):
+    # Role corners in B as plain floats (hot path).  For face k the bottom-left and
+    # bottom-right corners *after* rotating by k*pi/2 are (-L, -W) and (L, -W) with
+    # (L, W) = (l_o, w_o) for even k and (w_o, l_o) for odd k; map back with R(-k pi/2).
+    k = face_index(theta_o) if face is None else int(face)
+    km = k % 4
+    if km == 0:
+        return (-l_o, -w_o), (l_o, -w_o)
+    if km == 1:  # R(-pi/2)(x, y) = (y, -x)
+        return (-l_o, w_o), (-l_o, -w_o)
+    if km == 2:
+        return (l_o, w_o), (-l_o, w_o)
+    return (l_o, -w_o), (l_o, w_o)
+
+
+def role_corners_body(params, theta_o: float = 0.0, face: int | None = None) -> np.ndarray:
+    """Body-frame coordinates of the corners playing roles A (row 0) and B (row 1).
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> role_corners_body(Params())
+    array([[-0.0255, -0.0225],
+           [ 0.0255, -0.0225]])
+    """
+    a, b = _role_corners_body_tuple(params.l_o, params.w_o, theta_o, face)
+    return np.array([a, b])
+
+
+def all_corners_body(params) -> np.ndarray:
+    """The four corners in B, counterclockwise from bottom-left ``(-l_o, -w_o)``."""
+    l, w = params.l_o, params.w_o
+    return np.array([[-l, -w], [l, -w], [l, w], [-l, w]])
+
+
+def corner_offsets_palm(params, z, face=None) -> np.ndarray:
+    """Offsets ``rho_i = R(theta_o) c_i`` of the role corners from the COM, in M axes."""
+    R = rotation(z[TH_O])
+    return role_corners_body(params, z[TH_O], face) @ R.T
+
+
+def corner_positions_palm(params, z, face=None) -> np.ndarray:
+    """Role corner positions ``s_i`` in M (rows A, B).
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); s = corner_positions_palm(p, flat_rest_state(p))
+    >>> np.round(s[:, 1], 12)        # both on the surface y_M = w_m
+    array([0.01, 0.01])
+    """
+    return np.asarray(z[X_O:Y_O + 1], dtype=float) + corner_offsets_palm(params, z, face)
+
+
+def corner_velocities_palm(params, z, face=None) -> np.ndarray:
+    """Role corner velocities relative to M, ``ṡ_i = q̇_o + θ̇_o J rho_i`` (rows A, B)."""
+    rho = corner_offsets_palm(params, z, face)
+    return np.array([z[XD_O], z[YD_O]]) + z[THD_O] * rho @ J.T
+
+
+def corner_gaps(params, z, face=None) -> np.ndarray:
+    """Signed gaps ``s_i,y - w_m`` of the role corners above the contact surface."""
+    return corner_positions_palm(params, z, face)[:, 1] - params.w_m
+
+
+def palm_to_world(z, points_m) -> np.ndarray:
+    """Map points given in M (rows) to W using the palm pose in ``z``."""
+    R = rotation(z[TH_M])
+    return np.asarray(points_m, dtype=float) @ R.T + np.array([z[X_M], z[Y_M]])
+
+
+def world_to_palm(z, points_w) -> np.ndarray:
+    """Map points given in W (rows) to M."""
+    R = rotation(z[TH_M])
+    return (np.asarray(points_w, dtype=float) - np.array([z[X_M], z[Y_M]])) @ R
+
+
+def object_pose_world(z) -> np.ndarray:
+    """Object COM position and orientation in W: ``(x, y, phi)``, ``phi = θ_m + θ_o``.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.state import make_state
+    >>> z = make_state(q_o=(0.1, 0.0, 0.0), q_m=(1.0, 2.0, math.pi / 2))
+    >>> np.round(object_pose_world(z), 12)
+    array([1.        , 2.1       , 1.57079633])
+    """
+    p = palm_to_world(z, [[z[X_O], z[Y_O]]])[0]
+    return np.array([p[0], p[1], z[TH_M] + z[TH_O]])
+
+
+def object_velocity_world(z) -> np.ndarray:
+    """Object COM velocity and angular velocity in W.
+
+    ``v_o = v_m + R(θ_m)(q̇_o + θ̇_m J q_o)``, ``φ̇ = θ̇_m + θ̇_o``.
+    """
+    R = rotation(z[TH_M])
+    q = np.array([z[X_O], z[Y_O]])
+    qd = np.array([z[XD_O], z[YD_O]])
+    v = np.array([z[XD_M], z[YD_M]]) + R @ (qd + z[THD_M] * (J @ q))
+    return np.array([v[0], v[1], z[THD_M] + z[THD_O]])
+
+
+def corner_positions_world(params, z, which: str = "all") -> np.ndarray:
+    """Object corners in W: ``which="all"`` (4 corners, see :func:`all_corners_body`)
+    or ``"roles"`` (rows A, B)."""
+    corners = all_corners_body(params) if which == "all" else role_corners_body(params, z[TH_O])
+    pose = object_pose_world(z)
+    return corners @ rotation(pose[2]).T + pose[:2]
+
+
+# --------------------------------------------------------------------------- wrenches
+
+def adjoint_wrench_matrix(theta_ab: float, p_ab) -> np.ndarray:
+    """Planar wrench transform ``A^T`` of Appendix B (B.2), 3x3.
+
+    A wrench ``(f_x, f_y, tau)`` given in frame b (force components in b's axes, torque
+    about b's origin) is expressed in frame a (components in a's axes, torque about a's
+    origin), where frame b has orientation ``theta_ab`` and origin ``p_ab`` in a:
+    ``f_a = R f_b``, ``tau_a = tau_b + p_ab x (R f_b)``.  This is (B.2) in the plane,
+    with ``R_bw^T = R(theta_ab)`` and ``-R^T p̂_bw f_b = p_ab x f_a``.
+
+    Examples
+    --------
+    >>> A = adjoint_wrench_matrix(0.0, (1.0, 0.0))
+    >>> A @ [0.0, 2.0, 0.0]          # 2 N up, applied 1 m to the right: +2 N m
+    array([0., 2., 2.])
+    """
+    c, s = math.cos(theta_ab), math.sin(theta_ab)
+    px, py = float(p_ab[0]), float(p_ab[1])
+    # tau_a = tau_b + px*(f_a,y) - py*(f_a,x), with f_a = R f_b
+    return np.array([
+        [c, -s, 0.0],
+        [s, c, 0.0],
+        [px * s - py * c, px * c + py * s, 1.0],
+    ])
+
+
+def transform_wrench(wrench_b, theta_ab: float, p_ab) -> np.ndarray:
+    """Apply :func:`adjoint_wrench_matrix` to one wrench or to rows of wrenches."""
+    A = adjoint_wrench_matrix(theta_ab, p_ab)
+    w = np.asarray(wrench_b, dtype=float)
+    return w @ A.T if w.ndim == 2 else A @ w
+
+
+def friction_cone(mu: float) -> np.ndarray:
+    """Unit edges of the Coulomb cone in contact coordinates (tangential, normal).
+
+    Row 0 is the *left* edge ``(-sin σ, cos σ)`` (friction pointing -x: the object slides
+    right, R), row 1 the *right* edge ``(sin σ, cos σ)`` (object slides left, L), with
+    ``σ = atan(mu)``.
+
+    Examples
+    --------
+    >>> np.round(friction_cone(1.0), 6)
+    array([[-0.707107,  0.707107],
+           [ 0.707107,  0.707107]])
+    """
+    sigma = math.atan(mu)
+    s, c = math.sin(sigma), math.cos(sigma)
+    return np.array([[-s, c], [s, c]])
+
+
+def composite_wrench_cone(params, theta_o: float = 0.0, face: int | None = None) -> np.ndarray:
+    """Generators of the composite wrench cone of the two role-corner contacts.
+
+    Rows (in the order of (7.1)): corner A left edge, corner A right edge, corner B left
+    edge, corner B right edge.  Each row is a wrench ``(f_x, f_y, tau)`` on the object
+    with force components in the *palm* axes M and torque about the object's COM.  For a
+    flat object (``theta_o = 0``) M and B axes coincide, which is (7.1) with the
+    corrected ``δ = atan(w_o/l_o)`` (see :func:`composite_wrench_cone_closed_form`).
+    Any non-negative combination is a contact wrench that the fixed contacts can apply.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> p = Params()
+    >>> bool(np.allclose(composite_wrench_cone(p), composite_wrench_cone_closed_form(p.mu, p.l_o, p.w_o)))
+    True
+    """
+    edges = friction_cone(params.mu)
+    R = rotation(theta_o)
+    rows = []
+    for c in role_corners_body(params, theta_o, face):
+        rho = R @ c
+        for f in edges:
+            rows.append((f[0], f[1], rho[0] * f[1] - rho[1] * f[0]))
+    return np.array(rows)
+
+
+def composite_wrench_cone_closed_form(mu: float, l_o: float, w_o: float) -> np.ndarray:
+    """The thesis's (7.1) with the erratum fixed: ``δ = atan(w_o / l_o)``.
+
+    ``d = sqrt(l_o^2 + w_o^2)``, ``σ = atan(mu)``; rows
+    ``(-sin σ, cos σ, -d cos(σ-δ))``, ``(sin σ, cos σ, -d cos(σ+δ))``,
+    ``(-sin σ, cos σ, d cos(σ+δ))``, ``(sin σ, cos σ, d cos(σ-δ))``.
+
+    Examples
+    --------
+    >>> np.round(composite_wrench_cone_closed_form(1.0, 1.0, 0.0)[:, 2], 6)
+    array([-0.707107, -0.707107,  0.707107,  0.707107])
+    """
+    sigma = math.atan(mu)
+    d = math.hypot(l_o, w_o)
+    delta = math.atan2(w_o, l_o)
+    s, c = math.sin(sigma), math.cos(sigma)
+    return np.array([
+        [-s, c, -d * math.cos(sigma - delta)],
+        [s, c, -d * math.cos(sigma + delta)],
+        [-s, c, d * math.cos(sigma + delta)],
+        [s, c, d * math.cos(sigma - delta)],
+    ])

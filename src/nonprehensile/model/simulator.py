@@ -1,0 +1,275 @@
+"""Forward hybrid simulation of the palm–object system on the generic core.
+
+The hybrid automaton has one mode per (combination, face): the flow map is the
+combination's contact dynamics (:func:`~nonprehensile.model.dynamics.state_derivative`),
+its jump sets are the combination's guards (:func:`~nonprehensile.model.guards.guards`:
+separation, slip, stick, impact, flip, palm end) and its jump maps are the identity (a
+change of contact pattern) or the plastic frictional impact
+(:func:`~nonprehensile.model.impacts.impact`), followed by mode selection at the new state.
+
+Mode selection after a jump never picks silently. When exactly one combination is
+consistent it is taken. Otherwise a documented rule decides and a note is recorded:
+
+* **several** consistent (e.g. the seed's u = −g, or slide-roll and flight in the Painlevé
+  regime): prefer the jumping guard's own targets, then the combination that keeps the most
+  contacts (rigid contact persists unless forced to break), then :data:`COMBINATIONS` order;
+* **none** consistent (Painlevé inconsistency of a sliding corner): a *tangential impact*
+  — an impulsive transition to sticking at the touching corners (the impact map with
+  zero normal approach velocity) — and selection again; if still none, the run ends.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nonprehensile.hybrid import (
+    Guard as CoreGuard,
+    HybridSystem,
+    Mode,
+    Priority,
+    Termination,
+    simulate as simulate_hybrid,
+)
+from nonprehensile.model.dynamics import COMBINATIONS, MODE_OF, state_derivative
+from nonprehensile.model.geometry import face_index
+from nonprehensile.model.guards import Guard as ModelGuard
+from nonprehensile.model.guards import guards as combination_guards
+from nonprehensile.model.impacts import impact, touching_corners
+from nonprehensile.model.modes import classify
+from nonprehensile.model.params import Params
+from nonprehensile.model.state import STATE_DIM
+
+__all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
+
+#: Faces a block can land on in one run (k π/2 for k in this range).
+_FACES = range(-4, 5)
+
+
+@dataclass(frozen=True)
+class ModelEvent:
+    """A change of contact combination (or an impact) at time ``t``."""
+
+    t: float
+    source: str
+    target: str | None
+    guard: str
+    kind: str
+    impact: bool
+    note: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"t": self.t, "from": self.source, "to": self.target, "guard": self.guard,
+                "kind": self.kind, "impact": self.impact, "note": self.note}
+
+
+@dataclass(frozen=True)
+class ModelTrajectory:
+    """The hybrid trajectory of the palm–object system.
+
+    ``t`` (N,), ``z`` (N, 12) and ``u`` (N, 3) samples; ``combinations`` and ``faces`` per
+    sample; ``events`` the changes of combination; ``notes`` every decision taken by a
+    rule where mode selection was not unique.
+    """
+
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+    faces: NDArray[np.int64]
+    events: tuple[ModelEvent, ...]
+    termination: Termination
+    notes: tuple[str, ...] = field(default=())
+    message: str = ""
+
+    @property
+    def final_combination(self) -> str:
+        return self.combinations[-1]
+
+    @property
+    def final_state(self) -> NDArray[np.float64]:
+        return self.z[-1]
+
+    def combination_at(self, times: ArrayLike) -> list[str]:
+        """The combination holding at each of ``times`` (the last sample at or before it)."""
+        idx = np.searchsorted(self.t, np.asarray(times, dtype=float), side="right") - 1
+        return [self.combinations[max(int(k), 0)] for k in np.atleast_1d(idx)]
+
+    def state_at(self, times: ArrayLike) -> NDArray[np.float64]:
+        """Linear interpolation of z at ``times`` within each flow interval."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        out = np.empty((times.size, STATE_DIM))
+        for k, tk in enumerate(times):
+            i = int(np.searchsorted(self.t, tk, side="right")) - 1
+            i = min(max(i, 0), self.t.size - 1)
+            if i + 1 < self.t.size and self.t[i + 1] > self.t[i]:
+                w = (tk - self.t[i]) / (self.t[i + 1] - self.t[i])
+                out[k] = (1 - w) * self.z[i] + w * self.z[i + 1]
+            else:
+                out[k] = self.z[i]
+        return out
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "t": self.t.tolist(),
+            "z": self.z.tolist(),
+            "u": self.u.tolist(),
+            "combinations": list(self.combinations),
+            "faces": self.faces.tolist(),
+            "events": [e.to_dict() for e in self.events],
+            "termination": str(self.termination),
+            "final_combination": self.final_combination,
+            "final_state": self.final_state.tolist(),
+            "notes": list(self.notes),
+        }
+
+
+def _contacts(comb: str) -> int:
+    return sum(c != "N" for c in comb)
+
+
+def select_combination(params: Params, z: NDArray[np.float64], u: NDArray[np.float64], face: int,
+                       preferred: tuple[str, ...] = (),
+                       ) -> tuple[str | None, NDArray[np.float64], str]:
+    """Mode selection at (z, u) with the rules of this module's docstring.
+
+    Returns ``(combination or None, z (possibly after a tangential impact), note)``; the
+    note is empty when the choice was unique.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p)
+    >>> select_combination(p, z, np.array([4.4, 0.0, 0.0]), 0)[0]
+    'FN'
+    """
+    cls = classify(params, z, u, face)
+    if cls.status == "unique":
+        return cls.combinations[0], z, ""
+    if cls.status == "several":
+        ranked = sorted(cls.combinations,
+                        key=lambda c: (c not in preferred, -_contacts(c), COMBINATIONS.index(c)))
+        return ranked[0], z, (f"several consistent {list(cls.combinations)}: chose {ranked[0]} "
+                              "(guard targets, then most contacts)")
+    corners = touching_corners(params, z, face=face)
+    if corners:
+        res = impact(params, z, corners=corners, face=face)
+        cls2 = classify(params, res.z_plus, u, face)
+        if cls2.combinations:
+            ranked = sorted(cls2.combinations,
+                            key=lambda c: (c not in preferred, -_contacts(c), COMBINATIONS.index(c)))
+            return ranked[0], res.z_plus, (f"no consistent combination (Painlevé): tangential impact "
+                                           f"({res.combination}), then {ranked[0]}")
+    return None, z, "no consistent combination and no tangential impact resolves it"
+
+
+def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent]) -> HybridSystem:
+    """The hybrid automaton: modes ``(combination, face)``, guards and jump maps.
+
+    ``notes`` and ``events`` collect what the jump maps decide, in order.
+    """
+    modes: dict[tuple[str, int], Mode] = {}
+
+    def make_jump(g: ModelGuard, comb: str, face: int) -> Callable:
+        def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
+            if g.kind == "palm-end":
+                events.append(ModelEvent(t, comb, None, g.name, g.kind, False, "object reached the palm's end"))
+                return None
+            z = np.array(x, dtype=float)
+            new_face = face
+            if g.kind == "flip":
+                new_face = face + (1 if comb[0] != "N" else -1)
+            if g.impact:
+                corners = touching_corners(params, z, face=new_face) or None
+                res = impact(params, z, corners=corners, face=new_face)
+                z = res.z_plus
+            comb_next, z, note = select_combination(params, z, u, new_face, g.targets)
+            events.append(ModelEvent(t, comb, comb_next, g.name, g.kind, g.impact, note))
+            if note:
+                notes.append(f"t={t:.6f}: {note}")
+            if comb_next is None:
+                return None
+            if new_face not in _FACES:
+                return None
+            return (comb_next, new_face), z
+        return jump
+
+    for face in _FACES:
+        for comb in COMBINATIONS:
+            gs = combination_guards(params, comb, face=face)
+            core_guards = tuple(
+                CoreGuard(g.name, (lambda t, x, u, _f=g.function: float(_f(x, u))), make_jump(g, comb, face),
+                          direction=g.direction)
+                for g in gs)
+            flow = (lambda t, x, u, _c=comb, _k=face: state_derivative(params, x, u, _c, _k))
+            modes[(comb, face)] = Mode((comb, face), flow, guards=core_guards)
+    return HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
+
+
+def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
+             combination: str | None = None, face: int | None = None, max_jumps: int = 200,
+             rtol: float = 1e-9, atol: float = 1e-11, max_step: float = np.inf,
+             sample_dt: float | None = None) -> ModelTrajectory:
+    """Simulate the object on the palm under a palm acceleration profile.
+
+    Parameters
+    ----------
+    params
+        Physical parameters.
+    z0
+        Initial state (12,), see :mod:`nonprehensile.model.state`.
+    inputs
+        :class:`~nonprehensile.hybrid.PiecewiseConstantInput` of (ẍ_m, ÿ_m, θ̈_m) in W, or a
+        callable ``u(t, z)``.
+    t_final
+        Horizon (s).
+    combination, face
+        Initial combination and face; by default selected at (z0, u(0)).
+
+    Returns
+    -------
+    ModelTrajectory
+    """
+    from nonprehensile.hybrid import as_input
+
+    z = np.array(z0, dtype=float).reshape(-1)
+    if z.size != STATE_DIM or not np.all(np.isfinite(z)):
+        raise ValueError(f"z0: must be 12 finite numbers (got {z.size} values)")
+    uin = as_input(inputs)
+    u0 = np.asarray(uin.right_limit(0.0, z), dtype=float)
+    if u0.size != 3 or not np.all(np.isfinite(u0)):
+        raise ValueError("inputs: the palm acceleration must be 3 finite numbers (xdd_m, ydd_m, thdd_m)")
+    k0 = face_index(float(z[2])) if face is None else int(face)
+    notes: list[str] = []
+    events: list[ModelEvent] = []
+    if combination is None:
+        combination, z, note = select_combination(params, z, u0, k0)
+        if note:
+            notes.append(f"t=0: {note}")
+        if combination is None:
+            raise ValueError("z0: no consistent contact combination at the initial state")
+    elif combination not in COMBINATIONS:
+        raise ValueError(f"combination: unknown {combination!r} (known: {', '.join(COMBINATIONS)})")
+    system = palm_object_system(params, notes, events)
+    sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
+                          rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
+                          guard_tol=1e-12)
+    us = np.array([uin(t, x) for t, x in zip(sol.t, sol.x)], dtype=float).reshape(len(sol.t), 3)
+    combos = tuple(q[0] for q in sol.modes)
+    faces = np.array([q[1] for q in sol.modes], dtype=np.int64)
+    return ModelTrajectory(sol.t, sol.x, us, combos, faces, tuple(events), sol.termination,
+                           tuple(notes), sol.message)
+
+
+def mode_sequence(traj: ModelTrajectory) -> list[str]:
+    """The distinct consecutive modes visited (grasp, roll, ...)."""
+    out: list[str] = []
+    for c in traj.combinations:
+        m = MODE_OF[c]
+        if not out or out[-1] != m:
+            out.append(m)
+    return out

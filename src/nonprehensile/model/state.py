@@ -1,0 +1,75 @@
+"""Named indices into the 12-D state ``z`` and the 3-D input ``u``.
+
+``z = (x_o, y_o, th_o, xd_o, yd_o, thd_o, x_m, y_m, th_m, xd_m, yd_m, thd_m)``: object pose
+and velocity relative to the palm frame M, then palm pose and velocity in the world W.
+``u = (xdd_m, ydd_m, thdd_m)`` is the palm acceleration in W.  Logic should use these
+names, never bare indices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "X_O", "Y_O", "TH_O", "XD_O", "YD_O", "THD_O",
+    "X_M", "Y_M", "TH_M", "XD_M", "YD_M", "THD_M",
+    "Q_O", "QD_O", "Q_M", "QD_M", "STATE_DIM", "INPUT_DIM", "CONTROL_STATE_DIM",
+    "UX", "UY", "UTH", "STATE_NAMES", "INPUT_NAMES",
+    "make_state", "split_state", "flat_rest_state",
+]
+
+X_O, Y_O, TH_O, XD_O, YD_O, THD_O = range(6)
+X_M, Y_M, TH_M, XD_M, YD_M, THD_M = range(6, 12)
+Q_O = slice(0, 3)
+QD_O = slice(3, 6)
+Q_M = slice(6, 9)
+QD_M = slice(9, 12)
+STATE_DIM = 12
+INPUT_DIM = 3
+#: dimension of w = (z, u)
+CONTROL_STATE_DIM = STATE_DIM + INPUT_DIM
+UX, UY, UTH = range(3)
+
+STATE_NAMES = ("x_o", "y_o", "th_o", "xd_o", "yd_o", "thd_o",
+               "x_m", "y_m", "th_m", "xd_m", "yd_m", "thd_m")
+INPUT_NAMES = ("xdd_m", "ydd_m", "thdd_m")
+
+
+def make_state(q_o=(0.0, 0.0, 0.0), qd_o=(0.0, 0.0, 0.0),
+               q_m=(0.0, 0.0, 0.0), qd_m=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Assemble ``z`` from its four named 3-vectors.
+
+    Examples
+    --------
+    >>> z = make_state(q_o=(0.01, 0.0325, 0.0))
+    >>> float(z[Y_O])
+    0.0325
+    """
+    z = np.empty(STATE_DIM)
+    z[Q_O] = q_o
+    z[QD_O] = qd_o
+    z[Q_M] = q_m
+    z[QD_M] = qd_m
+    return z
+
+
+def split_state(z) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Inverse of :func:`make_state`: ``(q_o, qd_o, q_m, qd_m)``."""
+    z = np.asarray(z, dtype=float)
+    return z[Q_O], z[QD_O], z[Q_M], z[QD_M]
+
+
+def flat_rest_state(params, x_o: float = 0.0, q_m=(0.0, 0.0, 0.0),
+                    qd_m=(0.0, 0.0, 0.0), qd_o=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Object lying flat (theta_o = 0) on the palm surface at ``x_o``.
+
+    ``y_o = w_m + w_o`` puts both bottom corners on the contact surface.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> z = flat_rest_state(Params(), x_o=0.02)
+    >>> round(float(z[Y_O]), 4)
+    0.0325
+    """
+    return make_state((x_o, params.w_m + params.w_o, 0.0), qd_o, q_m, qd_m)

@@ -1,0 +1,613 @@
+"""Independent MuJoCo model of the planar palm–block system.
+
+The plane of the air table is modelled as MuJoCo's x–y plane with gravity (0, -g, 0)
+(g = in-plane gravity, 9.81·sin 23° by default).  Both bodies are constrained to the plane by
+slide-x / slide-y / hinge-z joints, so ``qpos`` of each body is directly (x, y, θ) in W.
+
+* Palm frame (default, ``MujocoSettings.frame="palm"``): MuJoCo's frame *is* M; the palm is
+  static and the block receives gravity and the inertial forces of the moving frame
+  (translation, Euler, centrifugal, Coriolis; torque -I_o θ̈_m) as generalized forces, with the
+  palm's W state integrated from u(t).  Exact for a planar rigid body, and free of the contact
+  chatter that MuJoCo shows for a heavy *rotating* palm body (docs/validation.md).
+* World frame (``frame="world"``) — palm: a box of half-sizes (l_m, w_m) whose top face
+  (y_M = w_m) is the contact surface.  It is driven *kinematically*: it has a huge mass and inertia, receives the feed-forward
+  generalized force ``M_palm·u(t)`` (plus its own weight), and after every step its state is
+  overwritten with the prescribed one (the profile integrated with the same semi-implicit Euler
+  scheme MuJoCo uses for the block).  The pre-overwrite deviation is recorded as the tracking
+  error; the reaction of the block on the palm changes its acceleration by ~|F|/M_palm ≈ 1e-5.
+* Block: mass m and rotational inertia I_o about its COM set explicitly (``inertial``), with
+  contact points only at its four corners, modelled as small spheres of radius ``corner_radius``
+  whose lowest point is the geometric corner when the block is flat.  Point contacts at the
+  corners are exactly what the analytic model assumes (box–box contact in a plane produces
+  extra, noisy contact points and is not used).  The block's box shape is kept as a visual geom
+  without collisions.
+* Contacts: explicit corner–palm ``<pair>``s, ``cone="elliptic"``, ``impratio`` 100, condim 3,
+  time step 1e-4 s, stiff ``solref``/``solimp`` and a soft ``solreffriction`` (0.3 s) that
+  limits the spurious normal push of sliding contacts (see :class:`MujocoSettings`).
+
+Contact classification (per corner, per sample; thresholds in :class:`ClassifyThresholds`):
+  * in contact  ⇔ the corner's normal force averaged over the sample interval (or the
+                  instantaneous one, ``use_mean_force=False``) > ``normal_force_rel``·m·g (1e-3);
+  * sliding     ⇔ in contact and the corner's tangential velocity relative to the palm surface
+                  (in M) exceeds ``slip_speed`` (default 1e-3 m/s): sign < 0 → "L", > 0 → "R";
+  * otherwise   "F" when in contact, "N" when not.
+Corner A is the block-frame corner (-l_o, -w_o) and B is (l_o, -w_o) ("left"/"right"); after a
+large rotation the two lowest corners (in M) take these roles, left one first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+try:  # MuJoCo is an optional dependency (extra "validation").
+    import mujoco
+except ImportError:  # pragma: no cover - exercised only without mujoco
+    mujoco = None
+
+G_INPLANE = 9.81 * np.sin(np.deg2rad(23.0))
+
+#: corner labels in the block frame, signs of (x, y)
+CORNER_SIGNS = {"A": (-1.0, -1.0), "B": (1.0, -1.0), "C": (1.0, 1.0), "D": (-1.0, 1.0)}
+
+COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
+
+
+# --------------------------------------------------------------------------------------
+# parameters and settings
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SystemParams:
+    """Plain-float parameters (semi-dimensions in metres).  Duck-type compatible with
+    ``nonprehensile.model.Params``."""
+
+    m: float = 0.075
+    mu: float = 1.5
+    g: float = G_INPLANE
+    l_o: float = 0.051 / 2
+    w_o: float = 0.045 / 2
+    l_m: float = 0.10
+    w_m: float = 0.01
+    I_o: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.I_o is None:
+            object.__setattr__(
+                self, "I_o", self.m * ((2 * self.l_o) ** 2 + (2 * self.w_o) ** 2) / 12.0
+            )
+
+
+def as_params(params: Any = None, **overrides: float) -> SystemParams:
+    """Turn ``None`` (defaults), a duck-typed params object or a mapping into SystemParams."""
+    if params is None:
+        base: dict[str, Any] = {}
+    elif isinstance(params, SystemParams):
+        base = {k: getattr(params, k) for k in ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")}
+    elif isinstance(params, dict):
+        base = dict(params)
+    else:
+        base = {}
+        for k in ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o"):
+            if hasattr(params, k):
+                base[k] = float(getattr(params, k))
+    base.update(overrides)
+    return SystemParams(**base)
+
+
+@dataclass(frozen=True)
+class MujocoSettings:
+    timestep: float = 1e-4
+    impratio: float = 100.0
+    #: contact solref (time constant, damping ratio): stiff, critically damped
+    solref: tuple[float, float] = (0.0005, 1.0)
+    #: friction-row solref of the corner–palm contact pairs ((0, 0): same as solref)
+    solreffriction: tuple[float, float] = (0.3, 1.0)
+    #: contact solimp (d0, dwidth, width, midpoint, power)
+    solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 1e-4, 0.5, 2.0)
+    corner_radius: float = 5e-4
+    palm_mass: float = 1e5
+    palm_inertia: float = 1e3
+    iterations: int = 200
+    tolerance: float = 1e-12
+    noslip_iterations: int = 0
+    #: "palm": simulate in the palm frame M (palm static in MuJoCo, inertial forces of the moving
+    #: frame applied to the block); "world": palm as a heavy joint-driven body in W (see docs)
+    frame: str = "palm"
+
+
+@dataclass(frozen=True)
+class ClassifyThresholds:
+    #: normal force (fraction of m·g) above which a corner counts as in contact
+    normal_force_rel: float = 1e-3
+    #: tangential slip speed (m/s) above which a corner in contact counts as sliding
+    slip_speed: float = 1e-3
+    #: classify contact on the normal force averaged over the sample interval (the impulse
+    #: per unit time, robust to MuJoCo's micro-bouncing of sliding contacts) instead of the
+    #: instantaneous force at the sample
+    use_mean_force: bool = True
+
+
+# --------------------------------------------------------------------------------------
+# MJCF
+# --------------------------------------------------------------------------------------
+def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> str:
+    """MJCF text of the palm–block model (see module docstring)."""
+    p = as_params(params)
+    s = settings or MujocoSettings()
+    r = s.corner_radius
+    thick = 0.02  # out-of-plane half thickness, irrelevant (no motion out of the plane)
+    solref = f"{s.solref[0]:.9g} {s.solref[1]:.9g}"
+    solimp = " ".join(f"{v:.9g}" for v in s.solimp)
+    if s.frame not in ("palm", "world"):
+        raise ValueError(f"frame must be 'palm' or 'world', got {s.frame!r}")
+    palm_frame = s.frame == "palm"
+    grav = 0.0 if palm_frame else -p.g  # palm frame: gravity applied with the frame forces
+    palm_joints = "" if palm_frame else (
+        '<joint name="palm_x" type="slide" axis="1 0 0" damping="0" armature="0"/>\n'
+        '      <joint name="palm_y" type="slide" axis="0 1 0" damping="0" armature="0"/>\n'
+        '      <joint name="palm_th" type="hinge" axis="0 0 1" damping="0" armature="0"/>\n'
+        f'      <inertial pos="0 0 0" mass="{s.palm_mass:.9g}"'
+        f' diaginertia="{s.palm_inertia:.9g} {s.palm_inertia:.9g} {s.palm_inertia:.9g}"/>')
+    corners = []
+    for name, (sx, sy) in CORNER_SIGNS.items():
+        # sphere centre inset by r so that its extreme point is the geometric corner
+        cx = sx * p.l_o
+        cy = sy * (p.w_o - r)
+        corners.append(
+            f'<geom name="corner_{name}" type="sphere" size="{r:.9g}" pos="{cx:.9g} {cy:.9g} 0"'
+            f' friction="{p.mu:.9g} 0 0" condim="3" solref="{solref}" solimp="{solimp}"'
+            f' contype="0" conaffinity="0" mass="0"/>'
+        )
+    corners_xml = "\n        ".join(corners)
+    srf = f"{s.solreffriction[0]:.9g} {s.solreffriction[1]:.9g}"
+    pairs = "\n    ".join(
+        f'<pair geom1="corner_{name}" geom2="palm_box" condim="3" friction="{p.mu:.9g} {p.mu:.9g} 0 0 0"'
+        f' solref="{solref}" solreffriction="{srf}" solimp="{solimp}"/>'
+        for name in CORNER_SIGNS)
+    return f"""<mujoco model="palm_block_planar">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{s.timestep:.9g}" gravity="0 {grav:.12g} 0" cone="elliptic"
+          impratio="{s.impratio:.9g}" integrator="Euler" iterations="{s.iterations}"
+          tolerance="{s.tolerance:.3g}" noslip_iterations="{s.noslip_iterations}">
+    <flag energy="disable"/>
+  </option>
+  <worldbody>
+    <body name="palm" pos="0 0 0">
+      {palm_joints}
+      <geom name="palm_box" type="box" size="{p.l_m:.9g} {p.w_m:.9g} {thick:.9g}"
+            friction="{p.mu:.9g} 0 0" condim="3" solref="{solref}" solimp="{solimp}"
+            contype="0" conaffinity="0"/>
+    </body>
+    <body name="block" pos="0 0 0">
+      <joint name="block_x" type="slide" axis="1 0 0" damping="0" armature="0"/>
+      <joint name="block_y" type="slide" axis="0 1 0" damping="0" armature="0"/>
+      <joint name="block_th" type="hinge" axis="0 0 1" damping="0" armature="0"/>
+      <inertial pos="0 0 0" mass="{p.m:.12g}" diaginertia="{p.I_o:.12g} {p.I_o:.12g} {p.I_o:.12g}"/>
+      <geom name="block_box" type="box" size="{p.l_o:.9g} {p.w_o:.9g} {thick:.9g}"
+            contype="0" conaffinity="0" mass="0" rgba="0.8 0.3 0.2 0.5"/>
+        {corners_xml}
+    </body>
+  </worldbody>
+  <contact>
+    {pairs}
+  </contact>
+</mujoco>
+"""
+
+
+def build_model(params: Any = None, settings: MujocoSettings | None = None):
+    """Compile the MJCF; returns ``mujoco.MjModel``."""
+    if mujoco is None:  # pragma: no cover
+        raise ImportError("mujoco is required for nonprehensile.validation (extra 'validation')")
+    return mujoco.MjModel.from_xml_string(build_mjcf(params, settings))
+
+
+# --------------------------------------------------------------------------------------
+# planar kinematics helpers
+# --------------------------------------------------------------------------------------
+def _rot(th: float) -> np.ndarray:
+    c, s = np.cos(th), np.sin(th)
+    return np.array([[c, -s], [s, c]])
+
+
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def object_world_from_z(z: Sequence[float], params: Any = None) -> np.ndarray:
+    """Block pose/velocity in W (x, y, θ, ẋ, ẏ, θ̇) from the 12-vector z."""
+    z = np.asarray(z, dtype=float)
+    s, sd = z[0:2], z[3:5]
+    pm, pmd = z[6:8], z[9:11]
+    thm, thmd = z[8], z[11]
+    R = _rot(thm)
+    p = pm + R @ s
+    pd = pmd + R @ sd + thmd * _J @ (R @ s)
+    return np.array([p[0], p[1], z[2] + thm, pd[0], pd[1], z[5] + thmd])
+
+
+def z_from_world(obj: np.ndarray, palm: np.ndarray) -> np.ndarray:
+    """12-vector z from world-frame block and palm states (x, y, θ, ẋ, ẏ, θ̇)."""
+    R = _rot(palm[2])
+    d = obj[0:2] - palm[0:2]
+    s = R.T @ d
+    sd = R.T @ (obj[3:5] - palm[3:5]) - palm[5] * _J @ s
+    return np.array(
+        [s[0], s[1], obj[2] - palm[2], sd[0], sd[1], obj[5] - palm[5], *palm[0:6]], dtype=float
+    )
+
+
+def flat_rest_z(params: Any = None, theta_m: float = 0.0, x_o: float = 0.0) -> np.ndarray:
+    """z of the block lying flat on a palm at rest at the origin with orientation θ_m."""
+    p = as_params(params)
+    z = np.zeros(12)
+    z[0] = x_o
+    z[1] = p.w_m + p.w_o
+    z[8] = theta_m
+    return z
+
+
+# --------------------------------------------------------------------------------------
+# acceleration profiles
+# --------------------------------------------------------------------------------------
+AccelProfile = Callable[[float], Sequence[float]]
+
+
+def constant_profile(u: Sequence[float]) -> AccelProfile:
+    u = np.asarray(u, dtype=float)
+    return lambda t: u
+
+
+def piecewise_constant_profile(times: Sequence[float], values: Sequence[Sequence[float]]):
+    """u(t) = values[k] for times[k] <= t < times[k+1] (last value held)."""
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float)
+
+    def u(t: float) -> np.ndarray:
+        k = int(np.searchsorted(times, t, side="right") - 1)
+        return values[max(0, min(k, len(values) - 1))]
+
+    return u
+
+
+def along_palm_profile(theta0: float, a_along: float, alpha: float, a_normal: float = 0.0):
+    """Palm accelerating a_along (and a_normal) along its own axes while rotating with constant
+    angular acceleration α from rest at orientation θ0: u(t) in W."""
+
+    def u(t: float) -> np.ndarray:
+        th = theta0 + 0.5 * alpha * t * t
+        a = _rot(th) @ np.array([a_along, a_normal])
+        return np.array([a[0], a[1], alpha])
+
+    return u
+
+
+# --------------------------------------------------------------------------------------
+# simulation
+# --------------------------------------------------------------------------------------
+@dataclass
+class CornerInfo:
+    in_contact: np.ndarray
+    normal_force: np.ndarray  # N, in M (≥ 0)
+    tangential_force: np.ndarray  # N, along palm x (on the block)
+    normal_force_mean: np.ndarray  # N, averaged over the interval ending at the sample
+    tangential_force_mean: np.ndarray
+    slip_velocity: np.ndarray  # m/s, along palm x, corner relative to palm surface
+    gap: np.ndarray  # m, distance of the corner's lowest point above the palm surface (<0: pen.)
+    label: list[str]
+
+
+@dataclass
+class MujocoResult:
+    t: np.ndarray
+    z: np.ndarray  # (n, 12) our state convention
+    q_o: np.ndarray  # (n, 3) block pose relative to M
+    qd_o: np.ndarray  # (n, 3)
+    palm: np.ndarray  # (n, 6) palm pose/vel in W (prescribed)
+    u: np.ndarray  # (n, 3) palm acceleration applied at each sample
+    corners: dict[str, CornerInfo]  # keys "A", "B": the two lowest corners at each sample
+    combination: list[str]
+    tracking_error: dict[str, float] = field(default_factory=dict)
+    thresholds: ClassifyThresholds = field(default_factory=ClassifyThresholds)
+
+    def dominant_combination(self, t_from: float = 0.0, t_to: float | None = None) -> tuple[str, float]:
+        """Most frequent combination among samples with t_from < t <= t_to, and its share."""
+        t_to = self.t[-1] if t_to is None else t_to
+        sel = [c for t, c in zip(self.t, self.combination) if t_from < t <= t_to + 1e-12]
+        if not sel:
+            return self.combination[-1], 1.0
+        best = max(set(sel), key=sel.count)
+        return best, sel.count(best) / len(sel)
+
+    def combination_at(self, t: float) -> str:
+        k = int(np.argmin(np.abs(self.t - t)))
+        return self.combination[k]
+
+    @property
+    def final_combination(self) -> str:
+        return self.combination[-1]
+
+
+class PalmBlockSim:
+    """Stateful MuJoCo simulator; one instance can be reused for many runs (bisection)."""
+
+    def __init__(self, params: Any = None, settings: MujocoSettings | None = None,
+                 thresholds: ClassifyThresholds | None = None):
+        self.params = as_params(params)
+        self.settings = settings or MujocoSettings()
+        self.thresholds = thresholds or ClassifyThresholds()
+        self.model = build_model(self.params, self.settings)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.palm_frame = self.settings.frame == "palm"
+        if not self.palm_frame:
+            self._palm_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
+            self._palm_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
+        self._palm_state = np.zeros(6)  # palm state in W (palm frame mode)
+        self._blk_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
+        self._blk_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
+        self._corner_geom = {k: m.geom(f"corner_{k}").id for k in CORNER_SIGNS}
+        self._geom_corner = {v: k for k, v in self._corner_geom.items()}
+        self._palm_geom = m.geom("palm_box").id
+        self._Mdiag = np.array([self.settings.palm_mass, self.settings.palm_mass,
+                                self.settings.palm_inertia])
+        self._force6 = np.zeros(6)
+
+    # ---- state access ------------------------------------------------------------------
+    def _set_state(self, obj_w: np.ndarray, palm_w: np.ndarray) -> None:
+        d = self.data
+        if self.palm_frame:
+            self._palm_state = np.array(palm_w, dtype=float).copy()
+            z = z_from_world(obj_w, palm_w)
+            d.qpos[self._blk_q] = z[0:3]
+            d.qvel[self._blk_v] = z[3:6]
+            return
+        d.qpos[self._palm_q] = palm_w[0:3]
+        d.qvel[self._palm_v] = palm_w[3:6]
+        d.qpos[self._blk_q] = obj_w[0:3]
+        d.qvel[self._blk_v] = obj_w[3:6]
+
+    def _obj_world(self) -> np.ndarray:
+        d = self.data
+        if self.palm_frame:
+            z = np.concatenate([d.qpos[self._blk_q], d.qvel[self._blk_v], self._palm_state])
+            return object_world_from_z(z)
+        return np.concatenate([d.qpos[self._blk_q], d.qvel[self._blk_v]])
+
+    def _palm_world(self) -> np.ndarray:
+        d = self.data
+        if self.palm_frame:
+            return self._palm_state.copy()
+        return np.concatenate([d.qpos[self._palm_q], d.qvel[self._palm_v]])
+
+    def _corner_forces(self) -> dict[str, np.ndarray]:
+        """Contact force on each corner sphere, in M (tangential x, normal y)."""
+        d, m = self.data, self.model
+        out = {k: np.zeros(2) for k in CORNER_SIGNS}
+        R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[2]])
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in self._geom_corner:
+                corner, sign = self._geom_corner[g1], -1.0
+            elif g2 in self._geom_corner:
+                corner, sign = self._geom_corner[g2], 1.0
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, i, self._force6)
+            frame = np.asarray(c.frame).reshape(3, 3)
+            fw = frame.T @ self._force6[:3]  # force on geom2, world
+            fM = R.T @ (sign * fw[:2])
+            out[corner] += fM
+        return out
+
+    def _corner_kinematics(self, obj: np.ndarray, palm: np.ndarray):
+        """Per corner: (position in M of its lowest point, tangential slip velocity in M)."""
+        p = self.params
+        r = self.settings.corner_radius
+        Rm = _rot(palm[2])
+        Rb = _rot(obj[2])
+        res = {}
+        for k, (sx, sy) in CORNER_SIGNS.items():
+            centre_b = np.array([sx * p.l_o, sy * (p.w_o - r)])
+            pw = obj[0:2] + Rb @ centre_b
+            vw = obj[3:5] + obj[5] * _J @ (Rb @ centre_b)
+            d = pw - palm[0:2]
+            sM = Rm.T @ d
+            sdM = Rm.T @ (vw - palm[3:5]) - palm[5] * _J @ sM
+            res[k] = (np.array([sM[0], sM[1] - r - p.w_m]), sdM)
+        return res
+
+    # ---- run -------------------------------------------------------------------------------
+    def run(self, z0: Sequence[float], accel_profile: AccelProfile | Sequence[float],
+            t_final: float, sample_dt: float | None = 1e-3, settle: float = 0.0,
+            stop: Callable[[float, np.ndarray, dict], bool] | None = None,
+            reset_palm: bool = True) -> MujocoResult:
+        """Simulate from z0 (our 12-vector) under palm acceleration u(t) for t in [0, t_final].
+
+        ``settle`` > 0 (and a palm at rest in z0) first lets the contact forces build up with
+        the palm held at z0's palm state (the block state is then restored except for its small penetration) so that the
+        step in acceleration at t = 0 acts on a loaded contact.  ``stop(t, z, corners)`` may end
+        the run early (used by the bisections).
+        """
+        if not callable(accel_profile):
+            accel_profile = constant_profile(accel_profile)
+        p, s, th = self.params, self.settings, self.thresholds
+        m, d = self.model, self.data
+        h = m.opt.timestep
+        z0 = np.asarray(z0, dtype=float)
+        mujoco.mj_resetData(m, d)
+        palm = z0[6:12].copy()
+        obj = object_world_from_z(z0, p)
+        self._set_state(obj, palm)
+        if settle > 0 and not np.any(palm[3:6]):  # settling only from a palm at rest
+            n_settle = int(round(settle / h))
+            zero = np.zeros(3)
+            for _ in range(n_settle):
+                self._apply_drive(palm, zero)
+                mujoco.mj_step(m, d)
+                if not self.palm_frame:
+                    d.qpos[self._palm_q] = palm[0:3]
+                    d.qvel[self._palm_v] = palm[3:6]
+            # keep the settled penetration in the normal direction only, zero velocities
+            zs = z_from_world(self._obj_world(), palm)
+            z_start = z0.copy()
+            z_start[1] = zs[1]
+            self._set_state(object_world_from_z(z_start, p), palm)
+        d.time = 0.0
+        n_steps = int(round(t_final / h))
+        every = max(1, int(round((sample_dt or h) / h)))
+        ts, zs_, us, corners_log = [], [], [], []
+        max_pos_err = 0.0
+        max_vel_err = 0.0
+        pq = palm[0:3].copy()
+        pv = palm[3:6].copy()
+
+        acc = {k: np.zeros(2) for k in CORNER_SIGNS}
+        nacc = [0]
+
+        def sample(t, u):
+            obj_w = self._obj_world()
+            palm_w = self._palm_world()
+            z = z_from_world(obj_w, palm_w)
+            forces = self._corner_forces()
+            if nacc[0]:
+                mean = {k: v / nacc[0] for k, v in acc.items()}
+            else:
+                mean = {k: v.copy() for k, v in forces.items()}
+            for v in acc.values():
+                v[:] = 0.0
+            nacc[0] = 0
+            kin = self._corner_kinematics(obj_w, palm_w)
+            ts.append(t)
+            zs_.append(z)
+            us.append(np.array(u, dtype=float))
+            corners_log.append((forces, kin, mean))
+            return z, forces, kin, mean
+
+        u = np.asarray(accel_profile(0.0), dtype=float)
+        mujoco.mj_forward(m, d)
+        z, forces, kin, mean = sample(0.0, u)
+        for k in range(1, n_steps + 1):
+            t = (k - 1) * h
+            u = np.asarray(accel_profile(t), dtype=float)
+            self._apply_drive(np.concatenate([pq, pv]), u)
+            mujoco.mj_step(m, d)
+            for kk, fv in self._corner_forces().items():  # forces applied during this step
+                acc[kk] += fv
+            nacc[0] += 1
+            # prescribed palm state: same semi-implicit Euler as MuJoCo's integrator
+            pv = pv + h * u
+            pq = pq + h * pv
+            if self.palm_frame:
+                self._palm_state = np.concatenate([pq, pv])
+            else:
+                max_pos_err = max(max_pos_err, float(np.max(np.abs(d.qpos[self._palm_q] - pq))))
+                max_vel_err = max(max_vel_err, float(np.max(np.abs(d.qvel[self._palm_v] - pv))))
+                if reset_palm:
+                    d.qpos[self._palm_q] = pq
+                    d.qvel[self._palm_v] = pv
+            if k % every == 0 or k == n_steps:
+                mujoco.mj_forward(m, d)
+                z, forces, kin, mean = sample(k * h, u)
+                if stop is not None and stop(k * h, z, self._corner_summary(forces, kin, mean)):
+                    break
+        return self._make_result(np.array(ts), np.array(zs_), np.array(us), corners_log,
+                                 max_pos_err, max_vel_err, accel_profile)
+
+    def _apply_drive(self, palm: np.ndarray, u: np.ndarray) -> None:
+        """Generalized forces for one step with the palm in state ``palm`` (W) and input u.
+
+        world frame: feed-forward force on the heavy palm (plus its weight).
+        palm frame: gravity and the inertial forces of the moving frame M on the block,
+            F = m Rᵀ(g_W - a_m) - m θ̈_m J s + m θ̇_m² s - 2 m θ̇_m J ṡ  (at the COM, in M),
+            τ = -I_o θ̈_m,
+        with s, ṡ the block COM position / velocity in M (MuJoCo's block qpos / qvel).
+        """
+        d, p = self.data, self.params
+        if not self.palm_frame:
+            d.qfrc_applied[self._palm_v] = self._Mdiag * (u + np.array([0.0, p.g, 0.0]))
+            return
+        s = d.qpos[self._blk_q[0:2]]
+        sd = d.qvel[self._blk_v[0:2]]
+        R = _rot(palm[2])
+        w, al = palm[5], u[2]
+        F = p.m * (R.T @ (np.array([0.0, -p.g]) - u[0:2]) - al * (_J @ s) + w * w * s
+                   - 2.0 * w * (_J @ sd))
+        d.qfrc_applied[self._blk_v] = (F[0], F[1], -p.I_o * al)
+
+    def _corner_summary(self, forces, kin, mean=None) -> dict[str, dict[str, float]]:
+        """Two lowest corners (in M), left one first, with their force and kinematics."""
+        lowest = sorted(kin, key=lambda k: kin[k][0][1])[:2]
+        lowest.sort(key=lambda k: kin[k][0][0])
+        out = {}
+        for role, k in zip(("A", "B"), lowest):
+            pos, vel = kin[k]
+            mk = forces[k] if mean is None else mean[k]
+            out[role] = {"corner": k, "gap": float(pos[1]), "slip": float(vel[0]),
+                         "normal": float(forces[k][1]), "tangential": float(forces[k][0]),
+                         "normal_mean": float(mk[1]), "tangential_mean": float(mk[0])}
+        return out
+
+    def classify_corner(self, info: dict[str, float]) -> str:
+        n_min = self.thresholds.normal_force_rel * self.params.m * self.params.g
+        key = "normal_mean" if self.thresholds.use_mean_force else "normal"
+        if info[key] <= n_min:
+            return "N"
+        if info["slip"] < -self.thresholds.slip_speed:
+            return "L"
+        if info["slip"] > self.thresholds.slip_speed:
+            return "R"
+        return "F"
+
+    def _make_result(self, t, z, u, corners_log, pos_err, vel_err, profile) -> MujocoResult:
+        n = len(t)
+        cols = {role: {key: np.zeros(n) for key in ("gap", "slip", "normal", "tangential",
+                                                    "normal_mean", "tangential_mean")}
+                for role in ("A", "B")}
+        labels = {"A": [], "B": []}
+        combos = []
+        for i, (forces, kin, mean) in enumerate(corners_log):
+            summ = self._corner_summary(forces, kin, mean)
+            combo = ""
+            for role in ("A", "B"):
+                for key in cols[role]:
+                    cols[role][key][i] = summ[role][key]
+                lab = self.classify_corner(summ[role])
+                labels[role].append(lab)
+                combo += lab
+            combos.append(combo)
+        corners = {
+            role: CornerInfo(
+                in_contact=np.array([lab != "N" for lab in labels[role]]),
+                normal_force=cols[role]["normal"],
+                tangential_force=cols[role]["tangential"],
+                normal_force_mean=cols[role]["normal_mean"],
+                tangential_force_mean=cols[role]["tangential_mean"],
+                slip_velocity=cols[role]["slip"],
+                gap=cols[role]["gap"],
+                label=labels[role],
+            )
+            for role in ("A", "B")
+        }
+        return MujocoResult(
+            t=t, z=z, q_o=z[:, 0:3].copy(), qd_o=z[:, 3:6].copy(), palm=z[:, 6:12].copy(), u=u,
+            corners=corners, combination=combos,
+            tracking_error={"max_position": pos_err, "max_velocity": vel_err},
+            thresholds=self.thresholds,
+        )
+
+
+def simulate_mujoco(params: Any, z0: Sequence[float], accel_profile: AccelProfile | Sequence[float],
+                    t_final: float, *, settings: MujocoSettings | None = None,
+                    thresholds: ClassifyThresholds | None = None, sample_dt: float | None = 1e-3,
+                    settle: float = 0.005) -> MujocoResult:
+    """Simulate the palm–block system in MuJoCo (see module docstring).
+
+    params: SystemParams, ``nonprehensile.model.Params`` or any object with the attributes
+    m, mu, g, l_o, w_o, l_m, w_m (I_o optional); z0: our 12-vector; accel_profile: a callable
+    u(t) -> (ẍ_m, ÿ_m, θ̈_m) in W, or a constant 3-vector.
+    """
+    sim = PalmBlockSim(params, settings, thresholds)
+    return sim.run(z0, accel_profile, t_final, sample_dt=sample_dt, settle=settle)

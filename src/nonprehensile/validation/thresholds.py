@@ -1,0 +1,465 @@
+"""Onset thresholds measured in MuJoCo by bisection, compared with closed-form values and with
+bisection on our analytic model's ``active_combinations``.
+
+Three scenarios, all starting with the block lying flat and at rest on a palm at rest (block
+centred on the palm, x_o = 0), the palm then given a constant acceleration at t = 0:
+
+a. tip-over:  horizontal palm, u = (a, 0, 0).  The block's inertia pushes it back (-x) relative
+   to the palm, friction at the corners points +x, the net moment about the trailing corner
+   A = (-l_o, -w_o) is counterclockwise: corner B lifts, the combination goes FF -> FN
+   ("roll counterclockwise about A").  Analytic threshold a* = g·l_o/w_o (reached before the
+   slide threshold μ·g because μ·w_o/l_o > 1).
+b. tilted-palm slide: palm at orientation θ_m (default -0.3 rad), from rest; it accelerates a
+   along its own x-axis while rotating with constant angular acceleration α (default 150 rad/s²),
+   i.e. u(t) = (R(θ_m(t)) (a, 0), α), θ_m(t) = θ_m0 + α t²/2.  At t = 0+ (palm and block at rest,
+   FF), Newton–Euler in M with s = (0, w_m + w_o) the COM relative to the palm centre gives
+       f = m (a + g sin θ_m - α s_y),  N = m g cos θ_m,
+       N_A = (l_o N + w_o f - I_o α) / (2 l_o),  N_B = (l_o N - w_o f + I_o α) / (2 l_o),
+   so two-point sliding to the left (LL, f = +μN) starts at
+       a* = μ g cos θ_m - g sin θ_m + α (w_m + w_o)
+   provided N_A, N_B ≥ 0 there (checked; with α = 0 the block would tip first, N_B < 0).
+c. toss: horizontal palm, u = (0, a, 0), a < 0.  The block separates (NN) when a < -g; the
+   threshold is a* = -g.  Toss-and-land: the palm accelerates at -1.5 g, then decelerates at
+   +1.5 g to rest; the block lands (plastic impact) and ends FF.
+
+MuJoCo criteria (documented in docs/validation.md):
+* tip: corner B's gap above the palm exceeds ``lift`` (1e-5 m) within ``horizon`` (0.1 s);
+* slide: a corner in contact slips faster than ``slip`` (5e-5 m/s) within ``horizon`` (4 ms);
+* toss: both corners' gaps exceed ``gap`` (1e-6 m) within ``horizon`` (0.05 s).
+The bias of each criterion (the excess acceleration needed to reach the criterion within the
+horizon) is below 0.2 % of the threshold; see docs/validation.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from .mujoco_model import (
+    ClassifyThresholds,
+    MujocoResult,
+    MujocoSettings,
+    PalmBlockSim,
+    along_palm_profile,
+    as_params,
+    flat_rest_z,
+    piecewise_constant_profile,
+)
+
+__all__ = [
+    "ThresholdMeasurement",
+    "bisect",
+    "analytic_tip_threshold",
+    "analytic_tilted_slide",
+    "analytic_toss_threshold",
+    "mujoco_tip_threshold",
+    "mujoco_tilted_slide_threshold",
+    "mujoco_toss_threshold",
+    "mujoco_toss_and_land",
+    "landing_summary",
+    "toss_and_land_profile",
+    "model_params",
+    "model_tip_threshold",
+    "model_tilted_slide_threshold",
+    "model_toss_threshold",
+    "model_combination_at",
+    "project_to_contacts",
+    "measure_tip_over",
+    "measure_tilted_slide",
+    "measure_toss",
+    "measure_all",
+]
+
+
+# --------------------------------------------------------------------------------------
+@dataclass
+class ThresholdMeasurement:
+    name: str
+    mujoco: float
+    analytic: float
+    model: float | None = None
+    combination_below: str = ""  # MuJoCo combination just below the threshold
+    combination_above: str = ""  # MuJoCo combination just above the threshold
+    model_combination_below: str | None = None
+    model_combination_above: str | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def rel_diff(self) -> float:
+        """|MuJoCo − analytic| / |analytic|."""
+        return abs(self.mujoco - self.analytic) / abs(self.analytic)
+
+    @property
+    def model_rel_diff(self) -> float | None:
+        """|ours − analytic| / |analytic| (None without the model)."""
+        if self.model is None:
+            return None
+        return abs(self.model - self.analytic) / abs(self.analytic)
+
+    @property
+    def mujoco_vs_model_rel_diff(self) -> float | None:
+        if self.model is None:
+            return None
+        return abs(self.mujoco - self.model) / abs(self.model)
+
+    def as_row(self) -> dict[str, Any]:
+        return {
+            "quantity": self.name,
+            "analytic": self.analytic,
+            "ours": self.model,
+            "mujoco": self.mujoco,
+            "rel_diff_mujoco_analytic": self.rel_diff,
+            "rel_diff_mujoco_ours": self.mujoco_vs_model_rel_diff,
+            "mujoco_below/above": f"{self.combination_below}/{self.combination_above}",
+            "ours_below/above": f"{self.model_combination_below}/{self.model_combination_above}",
+        }
+
+
+def bisect(pred: Callable[[float], bool], lo: float, hi: float, *, tol: float = 1e-4,
+           max_iter: int = 60) -> float:
+    """Boundary of ``pred`` between lo (pred False) and hi (pred True) to |hi - lo| <= tol.
+    lo may be greater than hi (a decreasing threshold)."""
+    if pred(lo):
+        raise ValueError(f"bisect: predicate already true at the lower bracket {lo}")
+    if not pred(hi):
+        raise ValueError(f"bisect: predicate false at the upper bracket {hi}")
+    for _ in range(max_iter):
+        if abs(hi - lo) <= tol:
+            break
+        mid = 0.5 * (lo + hi)
+        if pred(mid):
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+# --------------------------------------------------------------------------------------
+# closed-form values
+# --------------------------------------------------------------------------------------
+def analytic_tip_threshold(params: Any = None) -> float:
+    p = as_params(params)
+    return p.g * p.l_o / p.w_o
+
+
+def analytic_tilted_slide(params: Any = None, theta_m: float = -0.3, alpha: float = 150.0,
+                          ) -> dict[str, float]:
+    """Slide onset a* (along-palm acceleration) on a tilted, rotating palm; see module doc.
+
+    Returns a*, the corner normal forces at onset and the validity flag (both ≥ 0)."""
+    p = as_params(params)
+    s_y = p.w_m + p.w_o
+    N = p.m * p.g * np.cos(theta_m)
+    a_star = p.mu * p.g * np.cos(theta_m) - p.g * np.sin(theta_m) + alpha * s_y
+    f = p.m * (a_star + p.g * np.sin(theta_m) - alpha * s_y)  # = μ N
+    NA = (p.l_o * N + p.w_o * f - p.I_o * alpha) / (2 * p.l_o)
+    NB = (p.l_o * N - p.w_o * f + p.I_o * alpha) / (2 * p.l_o)
+    return {"a_star": float(a_star), "N": float(N), "f": float(f), "N_A": float(NA),
+            "N_B": float(NB), "valid": bool(NA >= 0 and NB >= 0)}
+
+
+def analytic_toss_threshold(params: Any = None) -> float:
+    return -as_params(params).g
+
+
+# --------------------------------------------------------------------------------------
+# MuJoCo bisections
+# --------------------------------------------------------------------------------------
+def _sim(params, settings, thresholds) -> PalmBlockSim:
+    return PalmBlockSim(params, settings, thresholds)
+
+
+def _tip_run(sim: PalmBlockSim, a: float, horizon: float, lift: float) -> tuple[bool, MujocoResult]:
+    z0 = flat_rest_z(sim.params)
+    lifted = {"v": False}
+
+    def stop(t, z, corners):
+        if max(corners["A"]["gap"], corners["B"]["gap"]) > lift:
+            lifted["v"] = True
+            return True
+        return False
+
+    r = sim.run(z0, [a, 0.0, 0.0], horizon, sample_dt=5e-4, settle=0.005, stop=stop)
+    return lifted["v"], r
+
+
+def mujoco_tip_threshold(params: Any = None, settings: MujocoSettings | None = None, *,
+                         horizon: float = 0.1, lift: float = 1e-5, bracket: Sequence[float] | None = None,
+                         tol: float = 2e-4, thresholds: ClassifyThresholds | None = None,
+                         ) -> ThresholdMeasurement:
+    sim = _sim(params, settings, thresholds)
+    p = sim.params
+    lo, hi = bracket if bracket is not None else (0.0, 2.0 * p.mu * p.g)
+    a_star = bisect(lambda a: _tip_run(sim, a, horizon, lift)[0], lo, hi, tol=tol)
+    _, r_lo = _tip_run(sim, a_star * 0.98, horizon, lift)
+    _, r_hi = _tip_run(sim, a_star * 1.02, horizon, lift)
+    lifted_corner = "B" if r_hi.corners["B"].gap[-1] > r_hi.corners["A"].gap[-1] else "A"
+    return ThresholdMeasurement(
+        name="tip-over onset ẍ_m [m/s²]", mujoco=a_star, analytic=analytic_tip_threshold(p),
+        combination_below=r_lo.final_combination, combination_above=r_hi.final_combination,
+        details={"lifted_corner": lifted_corner, "theta_o_sign_above": float(np.sign(r_hi.q_o[-1, 2])),
+                 "horizon": horizon, "lift": lift,
+                 "tracking_error": r_hi.tracking_error},
+    )
+
+
+def _slide_run(sim, a, theta_m, alpha, horizon, slip):
+    z0 = flat_rest_z(sim.params, theta_m=theta_m)
+    slid = {"v": False}
+    n_min = sim.thresholds.normal_force_rel * sim.params.m * sim.params.g
+
+    def stop(t, z, corners):
+        for c in corners.values():
+            if c["normal_mean"] > n_min and abs(c["slip"]) > slip:
+                slid["v"] = True
+                return True
+        return False
+
+    r = sim.run(z0, along_palm_profile(theta_m, a, alpha), horizon, sample_dt=2e-4,
+                settle=0.005, stop=stop)
+    return slid["v"], r
+
+
+def mujoco_tilted_slide_threshold(params: Any = None, settings: MujocoSettings | None = None, *,
+                                  theta_m: float = -0.3, alpha: float = 150.0,
+                                  horizon: float = 0.004, slip: float = 5e-5,
+                                  bracket: Sequence[float] = (8.0, 16.0), tol: float = 5e-4,
+                                  thresholds: ClassifyThresholds | None = None,
+                                  ) -> ThresholdMeasurement:
+    sim = _sim(params, settings, thresholds)
+    p = sim.params
+    ana = analytic_tilted_slide(p, theta_m, alpha)
+    a_star = bisect(lambda a: _slide_run(sim, a, theta_m, alpha, horizon, slip)[0],
+                    bracket[0], bracket[1], tol=tol)
+    # classification a little below / above the onset over 10 ms, with 2 ms force windows
+    # (the dominant combination: MuJoCo's sliding contacts micro-bounce, see docs/validation.md)
+    z0 = flat_rest_z(p, theta_m=theta_m)
+    r_lo = sim.run(z0, along_palm_profile(theta_m, 0.97 * a_star, alpha), 0.01, sample_dt=2e-3,
+                   settle=0.005)
+    r_hi = sim.run(z0, along_palm_profile(theta_m, 1.03 * a_star, alpha), 0.01, sample_dt=2e-3,
+                   settle=0.005)
+    below, share_lo = r_lo.dominant_combination()
+    above, share_hi = r_hi.dominant_combination()
+    return ThresholdMeasurement(
+        name=f"slide onset along-palm accel [m/s²] (θ_m={theta_m}, θ̈_m={alpha})",
+        mujoco=a_star, analytic=ana["a_star"],
+        combination_below=below, combination_above=above,
+        details={"analytic": ana, "horizon": horizon, "slip": slip,
+                 "share_below": share_lo, "share_above": share_hi,
+                 "combinations_above": list(r_hi.combination),
+                 "mujoco_N_A_above": float(r_hi.corners["A"].normal_force_mean[1]),
+                 "mujoco_N_B_above": float(r_hi.corners["B"].normal_force_mean[1]),
+                 "tracking_error": r_hi.tracking_error},
+    )
+
+
+def _toss_run(sim, a, horizon, gap):
+    z0 = flat_rest_z(sim.params)
+    sep = {"v": False}
+
+    def stop(t, z, corners):
+        if min(corners["A"]["gap"], corners["B"]["gap"]) > gap:
+            sep["v"] = True
+            return True
+        return False
+
+    r = sim.run(z0, [0.0, a, 0.0], horizon, sample_dt=5e-4, settle=0.005, stop=stop)
+    return sep["v"], r
+
+
+def mujoco_toss_threshold(params: Any = None, settings: MujocoSettings | None = None, *,
+                          horizon: float = 0.05, gap: float = 1e-6, bracket: Sequence[float] | None = None,
+                          tol: float = 2e-4, thresholds: ClassifyThresholds | None = None,
+                          ) -> ThresholdMeasurement:
+    sim = _sim(params, settings, thresholds)
+    p = sim.params
+    lo, hi = bracket if bracket is not None else (0.0, -2.0 * p.g)
+    a_star = bisect(lambda a: _toss_run(sim, a, horizon, gap)[0], lo, hi, tol=tol)
+    _, r_lo = _toss_run(sim, a_star * 0.98, horizon, gap)
+    _, r_hi = _toss_run(sim, a_star * 1.02, horizon, gap)
+    return ThresholdMeasurement(
+        name="separation onset ÿ_m [m/s²]", mujoco=a_star, analytic=analytic_toss_threshold(p),
+        combination_below=r_lo.final_combination, combination_above=r_hi.final_combination,
+        details={"horizon": horizon, "gap": gap, "tracking_error": r_hi.tracking_error},
+    )
+
+
+def toss_and_land_profile(params: Any = None, factor: float = 1.5, t_down: float = 0.04):
+    """Palm: ÿ_m = -factor·g for t_down, then +factor·g for t_down (back to rest), then 0."""
+    p = as_params(params)
+    a = factor * p.g
+    return piecewise_constant_profile([0.0, t_down, 2 * t_down],
+                                      [[0.0, -a, 0.0], [0.0, a, 0.0], [0.0, 0.0, 0.0]])
+
+
+def mujoco_toss_and_land(params: Any = None, settings: MujocoSettings | None = None, *,
+                         factor: float = 1.5, t_down: float = 0.04, t_final: float = 0.25,
+                         thresholds: ClassifyThresholds | None = None) -> MujocoResult:
+    sim = _sim(params, settings, thresholds)
+    return sim.run(flat_rest_z(sim.params), toss_and_land_profile(sim.params, factor, t_down),
+                   t_final, sample_dt=5e-4, settle=0.005)
+
+
+def landing_summary(result: MujocoResult) -> dict[str, Any]:
+    """Separation / landing times and the final combination of a toss-and-land run."""
+    combos = result.combination
+    t_sep = next((result.t[i] for i, c in enumerate(combos) if c == "NN"), None)
+    t_land = None
+    if t_sep is not None:
+        i0 = int(np.argmin(np.abs(result.t - t_sep)))
+        t_land = next((result.t[i] for i in range(i0, len(combos)) if combos[i] != "NN"), None)
+    return {"t_separation": t_sep, "t_landing": t_land, "final_combination": combos[-1],
+            "final_relative_speed": float(np.linalg.norm(result.qd_o[-1])),
+            "combinations": sorted(set(combos))}
+
+
+# --------------------------------------------------------------------------------------
+# our model (nonprehensile.model), imported lazily
+# --------------------------------------------------------------------------------------
+def _model():
+    import nonprehensile.model as model  # noqa: PLC0415 - optional at import time
+
+    for name in ("Params", "active_combinations"):
+        if not hasattr(model, name):
+            raise ImportError(f"nonprehensile.model has no {name} yet")
+    return model
+
+
+def model_params(params: Any = None):
+    """Our model's Params from any duck-typed params object."""
+    model = _model()
+    if isinstance(params, model.Params):
+        return params
+    p = as_params(params)
+    return model.Params(m=p.m, mu=p.mu, g=p.g, l_o=p.l_o, w_o=p.w_o, l_m=p.l_m, w_m=p.w_m,
+                        I_o=p.I_o)
+
+
+def _combos(P, z, u) -> list[str]:
+    return list(_model().active_combinations(P, np.asarray(z, float), np.asarray(u, float)))
+
+
+def model_tip_threshold(params: Any = None, *, tol: float = 1e-6) -> dict[str, Any]:
+    P = model_params(params)
+    p = as_params(params)
+    z0 = flat_rest_z(p)
+    a = bisect(lambda a: "FF" not in _combos(P, z0, [a, 0, 0]), 0.0, 2 * p.mu * p.g, tol=tol)
+    return {"threshold": a, "below": _combos(P, z0, [0.98 * a, 0, 0]),
+            "above": _combos(P, z0, [1.02 * a, 0, 0])}
+
+
+def model_tilted_slide_threshold(params: Any = None, theta_m: float = -0.3, alpha: float = 150.0,
+                                 *, bracket: Sequence[float] = (8.0, 16.0), tol: float = 1e-6,
+                                 ) -> dict[str, Any]:
+    P = model_params(params)
+    p = as_params(params)
+    z0 = flat_rest_z(p, theta_m=theta_m)
+
+    def u(a):
+        return along_palm_profile(theta_m, a, alpha)(0.0)
+
+    a = bisect(lambda a: "FF" not in _combos(P, z0, u(a)), bracket[0], bracket[1], tol=tol)
+    return {"threshold": a, "below": _combos(P, z0, u(0.98 * a)), "above": _combos(P, z0, u(1.02 * a))}
+
+
+def model_toss_threshold(params: Any = None, *, tol: float = 1e-6) -> dict[str, Any]:
+    P = model_params(params)
+    p = as_params(params)
+    z0 = flat_rest_z(p)
+    a = bisect(lambda a: "FF" not in _combos(P, z0, [0, a, 0]), 0.0, -2 * p.g, tol=tol)
+    return {"threshold": a, "below": _combos(P, z0, [0, 0.98 * a, 0]),
+            "above": _combos(P, z0, [0, 1.02 * a, 0])}
+
+
+def project_to_contacts(z: Sequence[float], combination: str, params: Any = None) -> np.ndarray:
+    """Project a MuJoCo state onto our model's contact manifold for ``combination``.
+
+    MuJoCo's corners are small spheres in soft contact (nm penetration, µm/s micro-velocities,
+    rolling on the sphere when tilting).  Our model needs the contacting sharp corners exactly
+    on the palm: for every corner in contact (F, L, R) the gap and the normal relative velocity
+    are set to zero, and for fixed corners the tangential relative velocity too, by the
+    least-squares (minimum-norm) correction of (y_o, θ_o) and (ẋ_o, ẏ_o, θ̇_o).  The palm state
+    is not touched.  Corners: A = (-l_o, -w_o), B = (l_o, -w_o) in the block frame.
+    """
+    p = as_params(params)
+    z = np.array(z, dtype=float)
+    corners = {"A": np.array([-p.l_o, -p.w_o]), "B": np.array([p.l_o, -p.w_o])}
+    c, s_ = np.cos(z[2]), np.sin(z[2])
+    R = np.array([[c, -s_], [s_, c]])
+    Jm = np.array([[0.0, -1.0], [1.0, 0.0]])
+    pos_rows, pos_rhs, vel_rows, vel_rhs = [], [], [], []
+    for role, lab in zip(("A", "B"), combination):
+        if lab == "N":
+            continue
+        rc = R @ corners[role]
+        gap = z[1] + rc[1] - p.w_m
+        pos_rows.append([1.0, (Jm @ rc)[1]])  # d gap / d(y_o, θ_o)
+        pos_rhs.append(-gap)
+        v = z[3:5] + z[5] * (Jm @ rc)
+        vel_rows.append([0.0, 1.0, (Jm @ rc)[1]])
+        vel_rhs.append(-v[1])
+        if lab == "F":
+            vel_rows.append([1.0, 0.0, (Jm @ rc)[0]])
+            vel_rhs.append(-v[0])
+    if pos_rows:
+        dq = np.linalg.lstsq(np.array(pos_rows), np.array(pos_rhs), rcond=None)[0]
+        z[1] += dq[0]
+        z[2] += dq[1]
+        dv = np.linalg.lstsq(np.array(vel_rows), np.array(vel_rhs), rcond=None)[0]
+        z[3:6] += dv
+    return z
+
+
+def model_combination_at(result: MujocoResult, index: int, params: Any = None) -> list[str]:
+    """Our model's active combinations at MuJoCo's state (sample ``index``), after
+    :func:`project_to_contacts` with MuJoCo's own classification of that sample."""
+    P = model_params(params)
+    z = project_to_contacts(result.z[index], result.combination[index], params)
+    return _combos(P, z, result.u[index])
+
+
+# --------------------------------------------------------------------------------------
+# combined measurements
+# --------------------------------------------------------------------------------------
+def _attach_model(meas: ThresholdMeasurement, fn, *args, with_model: bool, **kw) -> None:
+    if not with_model:
+        return
+    try:
+        res = fn(*args, **kw)
+    except ImportError as exc:  # our model is not there (yet)
+        meas.details["model_error"] = str(exc)
+        return
+    meas.model = res["threshold"]
+    meas.model_combination_below = "/".join(res["below"])
+    meas.model_combination_above = "/".join(res["above"])
+
+
+def measure_tip_over(params: Any = None, settings: MujocoSettings | None = None, *,
+                     with_model: bool = True, **kw) -> ThresholdMeasurement:
+    m = mujoco_tip_threshold(params, settings, **kw)
+    _attach_model(m, model_tip_threshold, params, with_model=with_model)
+    return m
+
+
+def measure_tilted_slide(params: Any = None, settings: MujocoSettings | None = None, *,
+                         theta_m: float = -0.3, alpha: float = 150.0, with_model: bool = True,
+                         **kw) -> ThresholdMeasurement:
+    m = mujoco_tilted_slide_threshold(params, settings, theta_m=theta_m, alpha=alpha, **kw)
+    _attach_model(m, model_tilted_slide_threshold, params, theta_m, alpha, with_model=with_model)
+    return m
+
+
+def measure_toss(params: Any = None, settings: MujocoSettings | None = None, *,
+                 with_model: bool = True, **kw) -> ThresholdMeasurement:
+    m = mujoco_toss_threshold(params, settings, **kw)
+    _attach_model(m, model_toss_threshold, params, with_model=with_model)
+    return m
+
+
+def measure_all(params: Any = None, settings: MujocoSettings | None = None, *,
+                with_model: bool = True) -> list[ThresholdMeasurement]:
+    return [measure_tip_over(params, settings, with_model=with_model),
+            measure_tilted_slide(params, settings, with_model=with_model),
+            measure_toss(params, settings, with_model=with_model)]

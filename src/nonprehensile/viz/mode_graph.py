@@ -1,0 +1,52 @@
+"""Drawing of the mode graph (like the thesis's figure 6.1), from graph data only."""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["plot_mode_graph"]
+
+_SHADES = {"grasp": "#4d4d4d", "slide": "#7f7f7f", "roll": "#a6a6a6",
+           "slide-roll": "#cccccc", "flight": "#f2f2f2"}
+
+
+def plot_mode_graph(graph, path=None, ax=None):
+    """Draw ``graph`` (from :func:`nonprehensile.model.graph.mode_graph`).
+
+    Nodes show combination, mode and dimension; impact edges end in a black dot; the
+    edge labels are the dimension changes.  Saves to ``path`` when given; returns the
+    matplotlib figure.
+    """
+    import matplotlib
+
+    if ax is None:
+        matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig = ax.figure if ax is not None else plt.figure(figsize=(9, 9))
+    ax = ax or fig.add_subplot(111)
+    nodes = list(graph.nodes)
+    pos = {n: (math.cos(2 * math.pi * k / len(nodes)), math.sin(2 * math.pi * k / len(nodes)))
+           for k, n in enumerate(nodes)}
+    for s, t, a in graph.edges(data=True):
+        (x0, y0), (x1, y1) = pos[s], pos[t]
+        ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
+                    arrowprops=dict(arrowstyle="-|>", color="0.4", lw=0.8, shrinkA=18, shrinkB=18,
+                                    connectionstyle="arc3,rad=0.08"))
+        fx, fy = x0 + 0.8 * (x1 - x0), y0 + 0.8 * (y1 - y0)
+        if a.get("impact"):
+            ax.plot([fx], [fy], "ko", ms=4)
+        ax.text(fx, fy + 0.03, f"{a['ddim']:+d}", fontsize=7, ha="center")
+    for n, a in graph.nodes(data=True):
+        x, y = pos[n]
+        ax.add_patch(plt.Circle((x, y), 0.13, color=_SHADES.get(a["mode"], "white"), ec="k", zorder=3))
+        col = "white" if a["mode"] in ("grasp", "slide") else "black"
+        ax.text(x, y, f"{n}\n{a['mode']}\n{a['dim']}", ha="center", va="center", fontsize=7,
+                zorder=4, color=col)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-1.3, 1.3)
+    ax.axis("off")
+    if path is not None:
+        fig.savefig(path, bbox_inches="tight")
+    return fig

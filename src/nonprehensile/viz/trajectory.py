@@ -1,0 +1,59 @@
+"""Pictures of a palm–object trajectory, drawn from :class:`ModelTrajectory` data only."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from nonprehensile.model.dynamics import COMBINATIONS  # noqa: E402
+from nonprehensile.model.geometry import object_pose_world, rotation  # noqa: E402
+
+__all__ = ["plot_trajectory"]
+
+_COLORS = dict(zip(COMBINATIONS, plt.get_cmap("tab10").colors))
+
+
+def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
+    pts = np.array([[-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
+    return pts @ rotation(phi).T + np.array([cx, cy])
+
+
+def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure:
+    """Left: snapshots of palm and block in W. Right: θ_o and the object's height in M
+    against time, coloured by contact combination, with the events marked."""
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
+    idx = np.unique(np.linspace(0, len(traj.t) - 1, snapshots).astype(int))
+    for n, k in enumerate(idx):
+        z = traj.z[k]
+        shade = 0.25 + 0.65 * (1 - n / max(len(idx) - 1, 1))
+        palm = _rect(z[6], z[7], z[8], params.l_m, params.w_m)
+        ax0.plot(palm[:, 0], palm[:, 1], color=str(shade), lw=1)
+        x, y, phi = object_pose_world(z)
+        obj = _rect(x, y, phi, params.l_o, params.w_o)
+        ax0.fill(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], alpha=0.35)
+        ax0.plot(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], lw=1)
+    ax0.set_aspect("equal")
+    ax0.set_xlabel("x (m), W")
+    ax0.set_ylabel("y (m), W (up the incline)")
+    ax0.set_title("snapshots (light = early)")
+    t = traj.t
+    for c in dict.fromkeys(traj.combinations):
+        sel = np.array([cc == c for cc in traj.combinations])
+        ax1.plot(t[sel], traj.z[sel, 2], ".", ms=3, color=_COLORS[c], label=f"{c}")
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("θ_o (rad)")
+    ax2 = ax1.twinx()
+    ax2.plot(t, traj.z[:, 1] - params.w_m, color="0.5", lw=0.8)
+    ax2.set_ylabel("COM height above the palm (m)", color="0.5")
+    for e in traj.events:
+        ax1.axvline(e.t, color="k", lw=0.5, ls=":" if not e.impact else "-")
+    ax1.legend(fontsize=8, loc="best", title="combination")
+    ax1.set_title("events: dotted = mode change, solid = impact")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
