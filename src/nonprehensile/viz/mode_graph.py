@@ -25,14 +25,24 @@ def plot_mode_graph(graph, path=None, ax=None):
 
     fig = ax.figure if ax is not None else plt.figure(figsize=(9, 9))
     ax = ax or fig.add_subplot(111)
-    nodes = list(graph.nodes)
-    pos = {n: (math.cos(2 * math.pi * k / len(nodes)), math.sin(2 * math.pi * k / len(nodes)))
-           for k, n in enumerate(nodes)}
+    # Layered like the thesis's figure 6.1: one row per control-state dimension, the most
+    # constrained mode (grasp, 10) on top and free flight (15) at the bottom.
+    levels: dict[int, list] = {}
+    for n, a in graph.nodes(data=True):
+        levels.setdefault(a["dim"], []).append(n)
+    dims = sorted(levels)
+    pos = {}
+    for row, d in enumerate(dims):
+        members = levels[d]
+        for k, n in enumerate(members):
+            x = 0.0 if len(members) == 1 else -1.0 + 2.0 * k / (len(members) - 1)
+            pos[n] = (x, 1.0 - 2.0 * row / max(len(dims) - 1, 1))
     for s, t, a in graph.edges(data=True):
         (x0, y0), (x1, y1) = pos[s], pos[t]
         ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
-                    arrowprops=dict(arrowstyle="-|>", color="0.4", lw=0.8, shrinkA=18, shrinkB=18,
-                                    connectionstyle="arc3,rad=0.08"))
+                    arrowprops=dict(arrowstyle="-|>", color="tab:red" if a.get("impact") else "0.45",
+                                    lw=0.8, shrinkA=18, shrinkB=18,
+                                    connectionstyle="arc3,rad=0.12"))
         fx, fy = x0 + 0.8 * (x1 - x0), y0 + 0.8 * (y1 - y0)
         if a.get("impact"):
             ax.plot([fx], [fy], "ko", ms=4)
@@ -47,6 +57,8 @@ def plot_mode_graph(graph, path=None, ax=None):
     ax.set_xlim(-1.3, 1.3)
     ax.set_ylim(-1.3, 1.3)
     ax.axis("off")
+    ax.set_title("Mode graph: rows by control-state dimension; red = impact edges, labels = Δdim",
+                 fontsize=9)
     if path is not None:
         fig.savefig(path, bbox_inches="tight")
     return fig
