@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from nonprehensile.model.dynamics import VEL_TOL
 from nonprehensile.model import (
     COMBINATIONS, GUARD_KINDS, Params, active_combinations, flat_rest_state, guards,
 )
@@ -68,7 +69,10 @@ def test_guards_nonnegative_while_consistent(th, thd, slip, palm, u):
         for g in guards(P, comb):
             if g.kind in ("palm-end",):
                 continue
-            assert g(z, u) >= -1e-7, (comb, g.name)
+            # A sliding corner counts as sticking within VEL_TOL of zero slip speed, so a
+            # consistent stick guard may read down to -VEL_TOL; force guards to -1e-7.
+            bound = VEL_TOL if g.kind == "stick" else 1e-7
+            assert g(z, u) >= -bound, (comb, g.name)
 
 
 @settings(max_examples=100, deadline=None)
@@ -77,4 +81,7 @@ def test_guards_nonnegative_flat(th_m, u):
     z = flat_rest_state(P, q_m=(0, 0, th_m))
     for comb in active_combinations(P, z, u):
         for g in guards(P, comb):
-            assert g(z, u) >= -1e-7, (comb, g.name)
+            # A sliding corner counts as sticking within VEL_TOL of zero slip speed, so a
+            # consistent stick guard may read down to -VEL_TOL; force guards to -1e-7.
+            bound = VEL_TOL if g.kind == "stick" else 1e-7
+            assert g(z, u) >= -bound, (comb, g.name)

@@ -7,6 +7,25 @@ output with Brent's method, and the earliest crossing wins. We drive the stepper
 instead of calling ``solve_ivp(events=...)`` because ``solve_ivp`` drops every crossing after
 the first terminal one in a step: here all of them are located and reported
 (:attr:`Jump.competing`), and ties are broken by declaration order.
+
+Two optional, generic hooks let a mode supply compiled code (duck-typed attributes of the
+mode object, e.g. on a :class:`Mode` subclass; the core knows nothing of what they compute):
+
+``mode.witness_vector(t, x, u) -> array``
+    All guard values at once, in ``mode.guards`` order (one call instead of one per guard
+    where the simulator decides at a point).
+``mode.look_ahead(t, x, u, k, options) -> float | None``
+    The look-ahead of guard ``k`` (:func:`_look_ahead`) under the constant input ``u``; used
+    only with a piecewise-constant input and no breakpoint within the longest horizon
+    (1000 × ``lookahead``); ``None`` declines.
+``mode.segment(t0, x0, u, t_stop, options) -> SegmentResult | None``
+    Integrate one flow interval under the constant input ``u`` and locate its events with the
+    semantics of the generic loop below (every accepted step checked, sign changes in each
+    guard's direction root-found on the dense output to ``event_tol``, guards starting on
+    their zero level watched for reaching the jump side). Used only when the input is
+    piecewise constant, the mode has no flow-set constraints, the priority is
+    :attr:`Priority.JUMP` and no dense sampling (``sample_dt``) is asked for; returning
+    ``None`` declines, and the generic loop runs instead.
 """
 
 from __future__ import annotations
@@ -19,11 +38,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import DOP853, RK23, RK45
 from scipy.optimize import brentq
 
-from nonprehensile.hybrid.inputs import Input, as_input
+from nonprehensile.hybrid.inputs import Input, PiecewiseConstantInput, ZeroInput, as_input
 from nonprehensile.hybrid.solution import Ambiguity, HybridSolution, Jump, Termination
 from nonprehensile.hybrid.system import Guard, HybridSystem, Mode, Priority
 
-__all__ = ["simulate", "SimulationOptions"]
+__all__ = ["simulate", "SimulationOptions", "SegmentResult"]
 
 _METHODS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23}
 
@@ -56,6 +75,26 @@ class SimulationOptions:
             raise ValueError(f"zeno_jumps: must be >= 2 (got {self.zeno_jumps})")
         if self.sample_dt is not None and not self.sample_dt > 0:
             raise ValueError(f"sample_dt: must be > 0 (got {self.sample_dt})")
+
+
+@dataclass(frozen=True)
+class SegmentResult:
+    """What a mode's optional ``segment`` hook returns (see the module docstring).
+
+    ``status``: ``"end"`` (reached ``t_stop``), ``"event"``, ``"failed"`` (the step size
+    collapsed) or ``"nan"`` (non-finite flow). ``t`` (n,) and ``x`` (n, dim): the accepted
+    steps (for an event, those before the step holding it). ``t_end``, ``x_end``: the state
+    at ``t_stop`` or at the first event. ``roots``: for an event, every crossing located in
+    that step as ``(time, guard index, guard value)``, sorted by time then index.
+    """
+
+    status: str
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    t_end: float
+    x_end: NDArray[np.float64]
+    roots: tuple[tuple[float, int, float], ...] = ()
+    message: str = ""
 
 
 class _Recorder:
@@ -215,6 +254,28 @@ def simulate(
             return Termination.JUMP_CAP
         return None
 
+    def finish_event(t_ev: float, x_ev: NDArray[np.float64], u_ev: NDArray[np.float64],
+                     roots: list[tuple[float, tuple[str, int, object], float]],
+                     ) -> tuple[Termination | None, str]:
+        """The jump at a located event of the current mode: (termination or None, message)."""
+        simultaneous = [r for r in roots if abs(r[0] - t_ev) <= opts.event_tol]
+        guard_hits = [r for r in simultaneous if r[1][0] == "guard"]
+        # Other guards located in the same step (a flow-set boundary reached together with
+        # a guard is the expected case, not a competitor).
+        competing = tuple((r[1][2].name, r[0]) for r in roots  # type: ignore[union-attr]
+                          if r[1][0] == "guard" and r is not (guard_hits[0] if guard_hits else None))
+        if guard_hits:
+            guard = guard_hits[0][1][2]
+            return do_jump(guard, t_ev, x_ev, u_ev, guard_hits[0][2], competing), ""  # type: ignore[arg-type]
+        # Leaving C: jump through a guard whose jump set holds the state, if any.
+        candidates = [g for g in mode.guards
+                      if g.in_jump_set(float(g.function(t_ev, x_ev, u_ev)))
+                      or abs(float(g.function(t_ev, x_ev, u_ev))) <= opts.guard_tol]
+        if not candidates:
+            return Termination.LEFT_DOMAIN, f"mode {q!r} at t={t_ev:.9g}"
+        return do_jump(candidates[0], t_ev, x_ev, u_ev, float(candidates[0].function(t_ev, x_ev, u_ev)),
+                       competing), ""
+
     while True:
         if t >= t_final and len(rec.t) > 1:
             return rec.finish(Termination.END_TIME)
@@ -222,10 +283,14 @@ def simulate(
         u_plus = uin.right_limit(t, x)
         fired: tuple[Guard, float] | None = None
         in_c = mode.in_flow_set(t, x, u_plus, opts.guard_tol)
-        for guard in mode.guards:
-            value = float(guard.function(t, x, u_plus))
+        wv = getattr(mode, "witness_vector", None)
+        values = wv(t, x, u_plus) if wv is not None else None
+        befores = wv(t, x, uin.left_limit(t, x)) if (wv is not None and at_breakpoint) else None
+        for kg, guard in enumerate(mode.guards):
+            value = float(values[kg]) if values is not None else float(guard.function(t, x, u_plus))
             if at_breakpoint:
-                before = float(guard.function(t, x, uin.left_limit(t, x)))
+                before = (float(befores[kg]) if befores is not None
+                          else float(guard.function(t, x, uin.left_limit(t, x))))
                 if guard.crossed(before, value) and abs(value) > opts.guard_tol:
                     if system.priority is Priority.JUMP or not in_c:
                         fired = (guard, value)
@@ -233,7 +298,13 @@ def simulate(
                     continue
             if abs(value) <= opts.guard_tol:
                 # On the guard's zero level: does the flow cross it in its direction next?
-                ahead = _look_ahead(mode, guard, uin, t, x, opts)
+                la = getattr(mode, "look_ahead", None)
+                ahead = None
+                if (la is not None and isinstance(uin, (PiecewiseConstantInput, ZeroInput))
+                        and uin.breakpoints(t, t + 1000.0 * opts.lookahead * (1 + 1e-9)).size == 0):
+                    ahead = la(t, x, u_plus, kg, opts)
+                if ahead is None:
+                    ahead = _look_ahead(mode, guard, uin, t, x, opts)
                 if abs(ahead) <= opts.ambiguity_tol:
                     rule = ("jump priority: the jump is taken" if system.priority is Priority.JUMP
                             else f"flow priority: mode {q!r} is kept")
@@ -275,6 +346,34 @@ def simulate(
             # piecewise-constant input already holds its next value, which belongs to the
             # next interval.
             return uin(tt, xx) if tt < _stop else uin.left_limit(tt, xx)
+
+        seg = getattr(flow_mode, "segment", None)
+        if (seg is not None and opts.sample_dt is None and not flow_mode.flow_set
+                and system.priority is Priority.JUMP
+                and isinstance(uin, (PiecewiseConstantInput, ZeroInput))):
+            res = seg(t, x, u_flow(t, x), t_stop, opts)
+            if res is not None:
+                for tt, xx in zip(res.t, res.x):
+                    rec.add(tt, j, xx, flow_q)
+                if res.status == "failed":
+                    return rec.finish(Termination.SOLVER_FAILURE, res.message)
+                if res.status == "nan":
+                    return rec.finish(Termination.NAN_STATE,
+                                      f"flow of mode {flow_q!r} near t={res.t_end:.9g}")
+                if res.status == "end":
+                    t, x = float(res.t_end), np.array(res.x_end, dtype=float)
+                    at_breakpoint = t < t_final
+                    continue
+                t_ev = float(res.t_end)
+                roots = [(float(rt), ("guard", int(k), flow_mode.guards[int(k)]), float(rv))
+                         for rt, k, rv in res.roots]
+                x_ev = np.array(res.x_end, dtype=float)
+                rec.add(t_ev, j, x_ev, flow_q)
+                t, x = t_ev, x_ev
+                cause, message = finish_event(t, x, u_flow(t, x), roots)
+                if cause is not None:
+                    return rec.finish(cause, message)
+                continue
 
         nonfinite = [False]
 
@@ -388,24 +487,6 @@ def simulate(
                 next_sample += opts.sample_dt  # type: ignore[operator]
         rec.add(t_ev, j, x_ev, flow_q)
         t, x = float(t_ev), x_ev
-        u_ev = u_flow(t, x)
-        simultaneous = [r for r in roots if abs(r[0] - t_ev) <= opts.event_tol]
-        guard_hits = [r for r in simultaneous if r[1][0] == "guard"]
-        # Other guards located in the same step (a flow-set boundary reached together with
-        # a guard is the expected case, not a competitor).
-        competing = tuple((r[1][2].name, r[0]) for r in roots  # type: ignore[union-attr]
-                          if r[1][0] == "guard" and r is not (guard_hits[0] if guard_hits else None))
-        if guard_hits:
-            guard = guard_hits[0][1][2]
-            cause = do_jump(guard, t, x, u_ev, guard_hits[0][2], competing)  # type: ignore[arg-type]
-        else:
-            # Leaving C: jump through a guard whose jump set holds the state, if any.
-            candidates = [g for g in flow_mode.guards
-                          if g.in_jump_set(float(g.function(t, x, u_ev)))
-                          or abs(float(g.function(t, x, u_ev))) <= opts.guard_tol]
-            if not candidates:
-                return rec.finish(Termination.LEFT_DOMAIN, f"mode {flow_q!r} at t={t:.9g}")
-            cause = do_jump(candidates[0], t, x, u_ev, float(candidates[0].function(t, x, u_ev)),
-                            competing)
+        cause, message = finish_event(t, x, u_flow(t, x), roots)
         if cause is not None:
-            return rec.finish(cause)
+            return rec.finish(cause, message)

@@ -20,6 +20,8 @@ consistent it is taken. Otherwise a documented rule decides and a note is record
 
 from __future__ import annotations
 
+import os
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -31,10 +33,12 @@ from nonprehensile.hybrid import (
     Guard as CoreGuard,
     HybridSystem,
     Mode,
+    PiecewiseConstantInput,
     Priority,
     Termination,
     simulate as simulate_hybrid,
 )
+from nonprehensile.hybrid.simulator import SegmentResult
 from nonprehensile.model.dynamics import COMBINATIONS, MODE_OF, state_derivative
 from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
@@ -201,6 +205,11 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
     for face in _FACES:
         for comb in COMBINATIONS:
             gs = combination_guards(params, comb, face=face)
+            def look_ahead(t, x, u, k, opts):
+                return float(K.look_ahead(pk, cid, face, spec, np.asarray(x, dtype=float),
+                                          np.asarray(u, dtype=float), int(k), float(opts.lookahead),
+                                          float(opts.ambiguity_tol)))
+
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _f=g.function: float(_f(x, u))), make_jump(g, comb, face),
                           direction=g.direction)
@@ -210,10 +219,188 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
     return HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
 
 
+# ------------------------------------------------------------------------ fast path
+#
+# The same automaton with compiled flow maps, guards, jump maps and flow segments
+# (:mod:`nonprehensile.model._kernels`), built once per parameter set.  Set the environment
+# variable ``NONPREHENSILE_REFERENCE=1`` (or pass ``fast=False``) for the pure-Python path.
+
+_ZERO3 = np.zeros(3)
+_KIND = None  # guard kind codes, filled lazily with the kernels
+
+
+def _guard_spec(comb: str, gs: tuple[ModelGuard, ...]) -> NDArray[np.int64]:
+    """Kernel rows ``(kind, corner, sign)`` of the guards of ``comb``, in their order."""
+    from nonprehensile.model import _kernels as K
+
+    rows = []
+    for g in gs:
+        if g.direction != -1:
+            raise ValueError(f"guard {g.name}: the kernels handle direction -1 only")
+        ci = {"A": 0, "B": 1}.get(g.corner, -1)
+        if g.kind == "separation":
+            rows.append((K.G_TOTAL_NORMAL, -1, 0) if ci < 0 else (K.G_NORMAL, ci, 0))
+        elif g.kind == "slip":
+            rows.append((K.G_CONE, ci, 1 if "left" in g.name else -1))
+        elif g.kind == "stick":
+            i = 0 if ci < 0 else ci
+            rows.append((K.G_SLIPV, i, -1 if comb[i] == "L" else 1))
+        elif g.kind == "impact":
+            rows.append((K.G_BOTH, -1, 0) if ci < 0 else (K.G_GAP, ci, 0))
+        elif g.kind == "flip":
+            rows.append((K.G_FLIP, ci, 1 if comb[0] != "N" else -1))
+        elif g.kind == "palm-end":
+            rows.append((K.G_PALM_END, ci, 0))
+        else:  # pragma: no cover - guards.py and this table are kept in step
+            raise ValueError(f"guard {g.name}: unknown kind {g.kind!r}")
+    return np.array(rows, dtype=np.int64).reshape(-1, 3)
+
+
+@dataclass(frozen=True)
+class _FastMode(Mode):
+    """A mode with the core's optional compiled hooks (see :mod:`nonprehensile.hybrid.simulator`)."""
+
+    witness_vector: Callable | None = None
+    segment: Callable | None = None
+    look_ahead: Callable | None = None
+
+
+class _RunContext(threading.local):
+    notes: list[str]
+    events: list[ModelEvent]
+
+
+def _rank(cands: list[str], preferred: tuple[str, ...]) -> list[str]:
+    return sorted(cands, key=lambda c: (c not in preferred, -_contacts(c), COMBINATIONS.index(c)))
+
+
+def _select_fast(pk: NDArray[np.float64], z: NDArray[np.float64], u: NDArray[np.float64], face: int,
+                 preferred: tuple[str, ...] = ()) -> tuple[str | None, NDArray[np.float64], str]:
+    """:func:`select_combination` on the kernels (same choices, same notes)."""
+    from nonprehensile.model import _kernels as K
+
+    mask = K.classify_mask(pk, z, u, face)
+    act = [COMBINATIONS[c] for c in range(len(COMBINATIONS)) if mask[c] == 2]
+    if len(act) == 1:
+        return act[0], z, ""
+    if act:
+        ranked = _rank(act, preferred)
+        return ranked[0], z, (f"several consistent {act}: chose {ranked[0]} "
+                              "(guard targets, then most contacts)")
+    gaps = K.common(pk, z, _ZERO3, face)[11:13]
+    if (gaps <= K.IMPACT_GAP_TOL).any():
+        z_plus, c = K.impact(pk, z, face)
+        if c < 0:
+            raise RuntimeError("impact: no admissible impulse (please report this state)")
+        mask2 = K.classify_mask(pk, z_plus, u, face)
+        act2 = [COMBINATIONS[c2] for c2 in range(len(COMBINATIONS)) if mask2[c2] == 2]
+        if act2:
+            ranked = _rank(act2, preferred)
+            return ranked[0], z_plus, (f"no consistent combination (Painlevé): tangential impact "
+                                       f"({COMBINATIONS[c]}), then {ranked[0]}")
+    return None, z, "no consistent combination and no tangential impact resolves it"
+
+
+class _FastSystem:
+    """The compiled automaton of one parameter set; runs record into :attr:`ctx`."""
+
+    def __init__(self, params: Params) -> None:
+        from nonprehensile.model import _kernels as K
+
+        self.pk = pk = np.array(params.packed, dtype=float)
+        self.ctx = ctx = _RunContext()
+        modes: dict[tuple[str, int], Mode] = {}
+
+        def make_jump(g: ModelGuard, comb: str, face: int) -> Callable:
+            new_face = face + ((1 if comb[0] != "N" else -1) if g.kind == "flip" else 0)
+
+            def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
+                if g.kind == "palm-end":
+                    ctx.events.append(ModelEvent(t, comb, None, g.name, g.kind, False,
+                                                 "object reached the palm's end"))
+                    return None
+                z = np.array(x, dtype=float)
+                uu = np.asarray(u, dtype=float)
+                if g.impact:
+                    z, c = K.impact(pk, z, new_face)
+                    if c < 0:
+                        raise RuntimeError("impact: no admissible impulse (please report this state)")
+                comb_next, z, note = _select_fast(pk, z, uu, new_face, g.targets)
+                ctx.events.append(ModelEvent(t, comb, comb_next, g.name, g.kind, g.impact, note))
+                if note:
+                    ctx.notes.append(f"t={t:.6f}: {note}")
+                if comb_next is None or new_face not in _FACES:
+                    return None
+                return (comb_next, new_face), z
+            return jump
+
+        def make_mode(comb: str, face: int) -> Mode:
+            cid = COMBINATIONS.index(comb)
+            gs = combination_guards(params, comb, face=face)
+            spec = _guard_spec(comb, gs)
+
+            def witness_vector(t, x, u):
+                return K.guard_values(pk, np.asarray(x, dtype=float), np.asarray(u, dtype=float),
+                                      cid, face, spec)
+
+            def flow(t, x, u):
+                return K.derivative(pk, np.asarray(x, dtype=float), np.asarray(u, dtype=float), cid, face)
+
+            def segment(t0, x0, u, t_stop, opts):
+                if opts.method != "DOP853":
+                    return None
+                first = -1.0 if opts.first_step is None else min(opts.first_step, t_stop - t0)
+                st, ts, xs, t_end, x_end, rt, rk, rv = K.segment(
+                    pk, cid, face, spec, float(t0), np.asarray(x0, dtype=float),
+                    np.asarray(u, dtype=float), float(t_stop), float(opts.rtol), float(opts.atol),
+                    float(opts.max_step), float(first), float(opts.event_tol), float(opts.guard_tol))
+                status = ("end", "event", "failed", "nan")[st]
+                return SegmentResult(status, ts, xs, float(t_end), x_end,
+                                     tuple(zip(rt.tolist(), rk.tolist(), rv.tolist())),
+                                     "Required step size is less than spacing between numbers."
+                                     if st == 2 else "")
+
+            def look_ahead(t, x, u, k, opts):
+                return float(K.look_ahead(pk, cid, face, spec, np.asarray(x, dtype=float),
+                                          np.asarray(u, dtype=float), int(k), float(opts.lookahead),
+                                          float(opts.ambiguity_tol)))
+
+            core_guards = tuple(
+                CoreGuard(g.name, (lambda t, x, u, _k=k: float(witness_vector(t, x, u)[_k])),
+                          make_jump(g, comb, face), direction=g.direction)
+                for k, g in enumerate(gs))
+            return _FastMode((comb, face), flow, guards=core_guards,
+                             witness_vector=witness_vector, segment=segment, look_ahead=look_ahead)
+
+        for face in _FACES:
+            for comb in COMBINATIONS:
+                modes[(comb, face)] = make_mode(comb, face)
+        self.system = HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
+
+
+_FAST_CACHE: dict[tuple[float, ...], _FastSystem] = {}
+
+
+def _fast_system(params: Params) -> _FastSystem:
+    key = tuple(params.packed)
+    entry = _FAST_CACHE.get(key)
+    if entry is None:
+        if len(_FAST_CACHE) > 64:
+            _FAST_CACHE.clear()
+        entry = _FAST_CACHE[key] = _FastSystem(params)
+    return entry
+
+
+def _use_fast(fast: bool | None) -> bool:
+    if fast is not None:
+        return bool(fast)
+    return os.environ.get("NONPREHENSILE_REFERENCE", "") in ("", "0")
+
+
 def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
              combination: str | None = None, face: int | None = None, max_jumps: int = 200,
              rtol: float = 1e-9, atol: float = 1e-11, max_step: float = np.inf,
-             sample_dt: float | None = None) -> ModelTrajectory:
+             sample_dt: float | None = None, fast: bool | None = None) -> ModelTrajectory:
     """Simulate the object on the palm under a palm acceleration profile.
 
     Parameters
@@ -229,6 +416,12 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
         Horizon (s).
     combination, face
         Initial combination and face; by default selected at (z0, u(0)).
+    fast
+        Use the compiled path (Numba kernels for the contact solve, guards, impacts and the
+        flow segments under piecewise-constant inputs); ``False`` runs the pure-Python
+        reference. Default: compiled unless the environment variable
+        ``NONPREHENSILE_REFERENCE`` is set to a non-zero value. Both give the same events
+        and combinations (to round-off; see ``tests/model/test_simulator_speedpath.py``).
 
     Returns
     -------
@@ -246,19 +439,39 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
     k0 = face_index(float(z[2])) if face is None else int(face)
     notes: list[str] = []
     events: list[ModelEvent] = []
+    use_fast = _use_fast(fast)
+    entry = _fast_system(params) if use_fast else None
     if combination is None:
-        combination, z, note = select_combination(params, z, u0, k0)
+        if entry is not None:
+            combination, z, note = _select_fast(entry.pk, z, u0, k0)
+        else:
+            combination, z, note = select_combination(params, z, u0, k0)
         if note:
             notes.append(f"t=0: {note}")
         if combination is None:
             raise ValueError("z0: no consistent contact combination at the initial state")
     elif combination not in COMBINATIONS:
         raise ValueError(f"combination: unknown {combination!r} (known: {', '.join(COMBINATIONS)})")
-    system = palm_object_system(params, notes, events)
-    sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
-                          rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
-                          guard_tol=1e-12)
-    us = np.array([uin(t, x) for t, x in zip(sol.t, sol.x)], dtype=float).reshape(len(sol.t), 3)
+    if entry is not None:
+        system = entry.system
+        saved = getattr(entry.ctx, "notes", None), getattr(entry.ctx, "events", None)
+        entry.ctx.notes, entry.ctx.events = notes, events
+        try:
+            sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
+                                  rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
+                                  guard_tol=1e-12)
+        finally:
+            entry.ctx.notes, entry.ctx.events = saved
+    else:
+        system = palm_object_system(params, notes, events)
+        sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
+                              rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
+                              guard_tol=1e-12)
+    if isinstance(uin, PiecewiseConstantInput):
+        idx = np.maximum(np.searchsorted(uin.times, sol.t, side="right") - 1, 0)
+        us = np.array(uin.values[idx], dtype=float).reshape(len(sol.t), 3)
+    else:
+        us = np.array([uin(t, x) for t, x in zip(sol.t, sol.x)], dtype=float).reshape(len(sol.t), 3)
     combos = tuple(q[0] for q in sol.modes)
     faces = np.array([q[1] for q in sol.modes], dtype=np.int64)
     return ModelTrajectory(sol.t, sol.x, us, combos, faces, tuple(events), sol.termination,
