@@ -1,0 +1,149 @@
+"""Planner benchmark: grasp tree nodes/s, grasp-8.2 over seeds, and OMPL's control RRT.
+
+Run: ``.venv/bin/python benchmarks/bench_planner.py [--seeds 20] [--ompl-seeds 5] [--ompl-time 20]``.
+Writes ``benchmarks/results/bench_planner.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from nonprehensile.planning.problem import GoalRegion, PlanningProblem
+from nonprehensile.planning.rrt import RRTPlanner, plan
+from nonprehensile.planning.tasks import load_task
+
+
+def nodes_per_second(n: int, rg: bool, nearest: str) -> float:
+    """Tree growth rate in grasp on grasp-8.2's space, goal unreachable (runs to the cap)."""
+    task = load_task("grasp-8.2")
+    problem, prop = task.build()
+    problem = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
+                              problem.start_z)
+    RRTPlanner(problem, prop, rg=rg, max_samples=200, seed=0, nearest=nearest, keep_tree=False).solve()  # warm
+    r = RRTPlanner(problem, prop, rg=rg, max_samples=n, seed=0, nearest=nearest, keep_tree=False).solve()
+    return r.samples / r.time_s
+
+
+def ompl_grasp_82(seed: int, time_limit: float) -> dict:
+    """grasp-8.2 with OMPL's control RRT: same dynamics (exact grasp step), same admissible inputs
+    (controls = the 4 cone coefficients in [0, coef]), a Python propagator."""
+    from ompl import base as ob
+    from ompl import control as oc
+    from ompl import util as ou
+
+    task = load_task("grasp-8.2")
+    problem, prop = task.build()
+    sp = problem.space
+    space = ob.RealVectorStateSpace(6)
+    b = ob.RealVectorBounds(6)
+    for i in range(6):
+        b.setLow(i, float(sp.low[i]))
+        b.setHigh(i, float(sp.high[i]))
+    space.setBounds(b)
+    cspace = oc.RealVectorControlSpace(space, 4)
+    cb = ob.RealVectorBounds(4)
+    cb.setLow(0.0)
+    cb.setHigh(float(prop.coef))
+    cspace.setBounds(cb)
+    ss = oc.SimpleSetup(cspace)
+    cone = prop.cone()
+    calls = [0]
+    valid_props = [0]
+
+    def propagate(start, control, duration, result):
+        calls[0] += 1
+        s = np.array([start[i] for i in range(6)])
+        k = np.array([control[i] for i in range(4)])
+        u = prop.wrench_to_input(s, k @ cone)
+        new, ok = prop.step(s, u)
+        if not ok:
+            new = np.full(6, np.nan)  # rejected by the validity checker
+        elif sp.contains(new):
+            valid_props[0] += 1
+        for i in range(6):
+            result[i] = float(new[i])
+
+    def valid(state):
+        v = [state[i] for i in range(6)]
+        return bool(np.all(np.isfinite(v))) and bool(sp.contains(np.array(v)))
+
+    ss.setStatePropagator(propagate)
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    si.setPropagationStepSize(float(prop.dt))
+    si.setMinMaxControlDuration(1, 1)
+    start = space.allocState()
+    goal = space.allocState()
+    for i in range(6):
+        start[i] = float(problem.start[i])
+        goal[i] = float(problem.goal.goal[i])
+    # OMPL's goal is a ball in its own metric (weighted by nothing): use a threshold equal to the
+    # distance of a goal-region corner in position only; report whether our box region is met.
+    ss.setStartAndGoalStates(start, goal, 0.05)
+    planner = oc.RRT(si)
+    planner.setGoalBias(task.goal_bias)
+    ss.setPlanner(planner)
+    t0 = time.perf_counter()
+    solved = ss.solve(time_limit)
+    el = time.perf_counter() - t0
+    # control RRT adds one node per valid propagation (PlannerData has no Python constructor
+    # in ompl 2.0's bindings), so the tree size is the count of valid propagations
+    return {"seed": seed, "solved": bool(ss.haveExactSolutionPath()), "time_s": el,
+            "samples": int(valid_props[0]) + 1, "propagations": calls[0], "status": str(solved)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--ompl-seeds", type=int, default=5)
+    ap.add_argument("--ompl-time", type=float, default=20.0)
+    ap.add_argument("--seed-ompl", type=int, default=1)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_planner.json"))
+    a = ap.parse_args()
+    out: dict = {"machine": platform.processor() or platform.machine(), "python": platform.python_version()}
+    rates = {}
+    for n in (10_000, 50_000, 100_000):
+        for rg in (False, True):
+            for nearest in ("brute", "kdtree"):
+                key = f"{'rg-rrt' if rg else 'rrt'}_{nearest}_{n}"
+                rates[key] = nodes_per_second(n, rg, nearest)
+                print(f"nodes/s {key}: {rates[key]:.0f}", flush=True)
+    out["grasp_nodes_per_s"] = rates
+    runs = []
+    for s in range(a.seeds):
+        r = plan("grasp-8.2", seed=s, keep_tree=False)
+        runs.append({"seed": s, "solved": r.solved, "samples": r.samples, "time_s": r.time_s})
+        print(runs[-1], flush=True)
+    out["grasp_82"] = {"runs": runs, "solved": sum(r["solved"] for r in runs),
+                       "median_samples": float(np.median([r["samples"] for r in runs])),
+                       "median_time_s": float(np.median([r["time_s"] for r in runs]))}
+    try:
+        from ompl import util as ou
+
+        ou.RNG.setSeed(a.seed_ompl)  # OMPL allows one seed per process, before any sampling
+        om = [ompl_grasp_82(s, a.ompl_time) for s in range(a.ompl_seeds)]
+        for r in om:
+            print("ompl", r, flush=True)
+        rate_ompl = sum(r["samples"] for r in om) / sum(r["time_s"] for r in om)
+        ours = [r for r in runs[: a.ompl_seeds]]
+        rate_ours = sum(r["samples"] for r in ours) / sum(r["time_s"] for r in ours)
+        out["ompl_control_rrt"] = {"runs": om, "solved": sum(r["solved"] for r in om),
+                                   "nodes_per_s": rate_ompl, "ours_nodes_per_s_same_seeds": rate_ours,
+                                   "speed_ratio_ours_over_ompl": rate_ours / rate_ompl,
+                                   "median_time_s": float(np.median([r["time_s"] for r in om]))}
+        print(json.dumps({k: v for k, v in out["ompl_control_rrt"].items() if k != "runs"}), flush=True)
+    except Exception as exc:  # noqa: BLE001 - report, don't lose the other figures
+        out["ompl_control_rrt"] = {"error": f"{type(exc).__name__}: {exc}"}
+        print("ompl failed:", exc)
+    Path(a.out).write_text(json.dumps(out, indent=2) + "\n")
+    print("wrote", a.out)
+
+
+if __name__ == "__main__":
+    main()

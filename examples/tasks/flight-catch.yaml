@@ -1,0 +1,68 @@
+name: flight-catch
+description: 'Free flight (NN): the block is 5 cm above the palm; the palm meets it
+  with matched velocity'
+mode: free-flight
+combination: null
+params: {}
+start:
+  x: 0.0
+  y: 0.0825
+  theta: 0.0
+  vx: 0.0
+  vy: 0.2
+  omega: 0.0
+goal:
+  x: 0.0
+  y: 0.0375
+  theta: 0.0
+  vx: 0.0
+  vy: 0.0
+  omega: 0.0
+palm_start:
+  x: 0.0
+  y: 0.0
+  theta: 0.0
+  vx: 0.0
+  vy: 0.0
+  omega: 0.0
+x_on_palm: 0.0
+max_samples: 3000
+dt: 0.01
+weights:
+- 1.0
+- 1.0
+- 0.5
+- 0.16666666666666666
+- 0.16666666666666666
+- 0.16666666666666666
+goal_bias: 0.3
+num_inputs: 10
+coef: 0.3
+tolerance:
+- 0.02
+- 0.005
+- 0.1745
+- 0.1
+- 0.1
+- 0.1745
+workspace:
+  x:
+  - -0.1
+  - 0.1
+  y:
+  - 0.0325
+  - 0.2
+  theta:
+  - -0.5
+  - 0.5
+  v_max: 1.0
+  omega_max: 3.0
+accel_bounds:
+- 10.0
+- 10.0
+- 20.0
+accel_center:
+- 0.0
+- -3.833
+- 0.0
+n_check: 4

@@ -1,0 +1,5 @@
+import sys
+
+from nonprehensile.cli import main
+
+sys.exit(main())

@@ -1,0 +1,315 @@
+"""Planning tasks: YAML files validated with pydantic, and the built-in tasks.
+
+Every user input of Appendix C's script is a field, with the thesis's default:
+``start``/``goal`` (pos_i, vel_i, pos_g, vel_g), ``max_samples`` (threshold = 10 000), ``dt``
+(delta_t = 0.01), ``weights`` (weight = 1, 1, 1/2, 1/6, 1/6, 1/6), ``goal_bias`` (bias = 0.3),
+``num_inputs`` (num_inputs = 10), ``coef`` (coef = 0.3), ``tolerance`` (r = 0.05 m, 0.05 m,
+10°, 0.1 m/s, 0.1 m/s, 10°/s); plus ``workspace`` (wspace_bounds, not printed in the seed:
+0.5 m × 0.5 m, velocity bounds our choice), the physical ``params`` (passed to
+``model.Params``) and the mode.  States are (x, y, theta, vx, vy, omega): the object in W for
+grasp, the object relative to the palm (z[:6]) for every other mode, whose palm start is
+``palm_start`` (in W).
+
+Errors are one line naming the field, e.g. ``goal.x: outside the workspace (0.7 > 0.25)``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
+from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
+from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
+
+__all__ = ["StateSpec", "Workspace", "Task", "BUILTIN_TASKS", "builtin_task_names", "load_task",
+           "task_from_mapping", "write_builtin_yaml"]
+
+_COMPONENTS = ("x", "y", "theta", "vx", "vy", "omega")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class StateSpec(_Strict):
+    """A 6-D state (x [m], y [m], theta [rad], vx [m/s], vy [m/s], omega [rad/s])."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    omega: float = 0.0
+
+    @field_validator("*")
+    @classmethod
+    def _finite(cls, v: float) -> float:
+        if not math.isfinite(v):
+            raise ValueError("must be finite")
+        return v
+
+    def array(self) -> np.ndarray:
+        return np.array([getattr(self, c) for c in _COMPONENTS], dtype=float)
+
+
+class Workspace(_Strict):
+    """Bounds of the planning state (Appendix C ``wspace_bounds``)."""
+
+    x: tuple[float, float] = (-0.25, 0.25)
+    y: tuple[float, float] = (-0.25, 0.25)
+    theta: tuple[float, float] = (-math.pi, math.pi)
+    v_max: float = Field(0.3, gt=0)
+    omega_max: float = Field(math.pi, gt=0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Workspace:
+        for name in ("x", "y", "theta"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+                raise ValueError(f"{name}: needs low < high (got [{lo}, {hi}])")
+        return self
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo = np.array([self.x[0], self.y[0], self.theta[0], -self.v_max, -self.v_max, -self.omega_max])
+        hi = np.array([self.x[1], self.y[1], self.theta[1], self.v_max, self.v_max, self.omega_max])
+        return lo, hi
+
+
+class Task(_Strict):
+    """A planning task (see the module docstring and ``docs/planning.md``)."""
+
+    name: str = "task"
+    description: str = ""
+    mode: Literal["grasp", "slide", "roll", "slide-roll", "free-flight"] = "grasp"
+    combination: str | None = None
+    params: dict[str, float] = Field(default_factory=dict)
+    start: StateSpec = StateSpec()
+    goal: StateSpec = StateSpec(x=-0.2, y=0.1, theta=-math.pi / 12)
+    palm_start: StateSpec = StateSpec()
+    x_on_palm: float = 0.0
+    max_samples: int = Field(10_000, ge=1, le=5_000_000)
+    dt: float = Field(0.01, gt=0, le=1.0)
+    weights: tuple[float, float, float, float, float, float] = DEFAULT_WEIGHTS
+    goal_bias: float = Field(DEFAULT_GOAL_BIAS, ge=0, lt=1)
+    num_inputs: int = Field(10, ge=1, le=1000)
+    coef: float = Field(0.3, gt=0)
+    tolerance: tuple[float, float, float, float, float, float] = DEFAULT_TOLERANCE
+    workspace: Workspace = Workspace()
+    accel_bounds: tuple[float, float, float] = (10.0, 10.0, 100.0)
+    accel_center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    n_check: int = Field(4, ge=1, le=100)
+
+    @field_validator("weights")
+    @classmethod
+    def _weights(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(w < 0 or not math.isfinite(w) for w in v) or not any(w > 0 for w in v):
+            raise ValueError("must be finite, >= 0 and not all zero")
+        return v
+
+    @field_validator("tolerance", "accel_bounds")
+    @classmethod
+    def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(not (t > 0 and math.isfinite(t)) for t in v):
+            raise ValueError("every component must be > 0")
+        return v
+
+    @field_validator("params")
+    @classmethod
+    def _params(cls, v: dict[str, float]) -> dict[str, float]:
+        from nonprehensile.model import Params
+
+        Params(**v)  # raises ValueError naming the field
+        return v
+
+    @model_validator(mode="after")
+    def _inside(self) -> Task:
+        lo, hi = self.workspace.bounds()
+        for which in ("start", "goal"):
+            s = getattr(self, which).array()
+            for i, c in enumerate(_COMPONENTS):
+                if s[i] < lo[i]:
+                    raise ValueError(f"{which}.{c}: outside the workspace ({s[i]:g} < {lo[i]:g})")
+                if s[i] > hi[i]:
+                    raise ValueError(f"{which}.{c}: outside the workspace ({s[i]:g} > {hi[i]:g})")
+        if self.combination is not None:
+            from nonprehensile.model import MODE_OF
+
+            if MODE_OF.get(self.combination) is None:
+                raise ValueError(f"combination: unknown combination {self.combination!r}")
+        return self
+
+    # ------------------------------------------------------------------------------------
+    @property
+    def physical_params(self) -> Any:
+        from nonprehensile.model import Params
+
+        return Params(**self.params)
+
+    def start_z(self) -> np.ndarray:
+        """Full 12-D model state at the start."""
+        if self.mode == "grasp":
+            from nonprehensile.planning.propagators import GraspPropagator
+
+            return GraspPropagator(self.physical_params, x_on_palm=self.x_on_palm).full_state(self.start.array())
+        return np.concatenate([self.start.array(), self.palm_start.array()])
+
+    def build(self) -> tuple[PlanningProblem, Any]:
+        """(PlanningProblem, propagator) for this task."""
+        p = self.physical_params
+        lo, hi = self.workspace.bounds()
+        space = StateSpace(lo, hi, np.array(self.weights))
+        if self.mode == "grasp":
+            prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
+                                   x_on_palm=self.x_on_palm, n_check=self.n_check)
+        else:
+            prop = make_propagator(self.mode, p, combination=self.combination, dt=self.dt,
+                                   n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
+                                   accel_center=self.accel_center, n_sub=self.n_check)
+        problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
+                                  self.start_z())
+        return problem, prop
+
+    def to_yaml_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json")
+
+
+def _err(exc: ValidationError) -> str:
+    e = exc.errors()[0]
+    loc = ".".join(str(p) for p in e["loc"])
+    msg = str(e["msg"])
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    msg = msg.splitlines()[0]
+    if not loc:
+        return msg
+    return msg if msg.startswith(loc) else f"{loc}: {msg}"
+
+
+def task_from_mapping(data: Any, source: str = "task") -> Task:
+    """Validate a mapping as a :class:`Task`; raise a one-line ``ValueError``."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{source}: a task file must be a YAML mapping")
+    try:
+        return Task(**data)
+    except ValidationError as exc:
+        raise ValueError(_err(exc)) from None
+    except TypeError as exc:
+        raise ValueError(f"{source}: {str(exc).splitlines()[0]}") from None
+
+
+_PI = math.pi
+_BALANCE = math.atan2(0.0255, 0.0225)  # roll about A until the COM is above it (defaults)
+
+#: Built-in tasks (also in ``examples/tasks/*.yaml``).
+BUILTIN_TASKS: dict[str, dict[str, Any]] = {
+    "grasp-8.1": {
+        "name": "grasp-8.1",
+        "description": "Thesis 8.1 / Appendix C: grasp from rest at the origin to (-0.2 m, 0.1 m, -pi/12) at rest",
+        "mode": "grasp",
+        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
+        "goal": {"x": -0.2, "y": 0.1, "theta": -_PI / 12},
+        "max_samples": 10_000,
+    },
+    "grasp-8.2": {
+        "name": "grasp-8.2",
+        "description": "Thesis 8.2: grasp from rest at the origin to (-0.3 m, 0.1 m, 0) at rest",
+        "mode": "grasp",
+        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
+        "goal": {"x": -0.3, "y": 0.1, "theta": 0.0},
+        "max_samples": 100_000,
+        "workspace": {"x": [-0.35, 0.15], "y": [-0.15, 0.35]},
+    },
+    "roll-balance": {
+        "name": "roll-balance",
+        "description": "Roll (FN, about corner A) from a 0.3 rad tilt at rest to the balance angle at rest",
+        "mode": "roll",
+        "start": {"x": -0.0255 + 0.0340168 * math.cos(0.3 + math.atan2(0.0225, 0.0255)),
+                  "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3},
+        "goal": {"x": -0.0255, "y": 0.01 + 0.0340168, "theta": _BALANCE},
+        "tolerance": [0.01, 0.01, 0.1745, 0.1, 0.1, 0.1745],
+        "max_samples": 3000,
+        "workspace": {"x": [-0.1, 0.1], "y": [-0.05, 0.15], "theta": [-0.2, 1.6], "v_max": 1.0, "omega_max": 6.0},
+        "accel_bounds": [15.0, 15.0, 60.0],
+    },
+    "slide-5cm": {
+        "name": "slide-5cm",
+        "description": "Slide (LL) 5 cm to the left along a tilted, rotating palm",
+        "mode": "slide",
+        "start": {"x": 0.0, "y": 0.0325, "vx": -0.05},
+        "goal": {"x": -0.05, "y": 0.0325, "vx": -0.05},
+        "palm_start": {"theta": -0.3},
+        "tolerance": [0.01, 0.005, 0.1745, 0.1, 0.1, 0.1745],
+        "max_samples": 3000,
+        "workspace": {"x": [-0.1, 0.1], "y": [0.0, 0.1], "theta": [-0.5, 0.5], "v_max": 0.5, "omega_max": 3.0},
+        "accel_center": [11.46, -3.55, 150.0],
+        "accel_bounds": [6.0, 6.0, 100.0],
+    },
+    "flight-catch": {
+        "name": "flight-catch",
+        "description": "Free flight (NN): the block is 5 cm above the palm; the palm meets it with matched velocity",
+        "mode": "free-flight",
+        "start": {"x": 0.0, "y": 0.0825, "vy": 0.2},
+        "goal": {"x": 0.0, "y": 0.0375},
+        "tolerance": [0.02, 0.005, 0.1745, 0.1, 0.1, 0.1745],
+        "max_samples": 3000,
+        "workspace": {"x": [-0.1, 0.1], "y": [0.0325, 0.2], "theta": [-0.5, 0.5], "v_max": 1.0, "omega_max": 3.0},
+        "accel_bounds": [10.0, 10.0, 20.0],
+        "accel_center": [0.0, -3.833, 0.0],
+    },
+    "slide-roll": {
+        "name": "slide-roll",
+        "description": "Slide-roll (LN): on corner A, sliding left while tilting",
+        "mode": "slide-roll",
+        "start": {"x": -0.0255 + 0.0340168 * math.cos(0.3 + math.atan2(0.0225, 0.0255)),
+                  "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3, "vx": -0.05},
+        "goal": {"x": -0.04, "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3,
+                 "vx": -0.05},
+        "tolerance": [0.01, 0.01, 0.1745, 0.2, 0.2, 0.5],
+        "max_samples": 3000,
+        "workspace": {"x": [-0.1, 0.1], "y": [-0.05, 0.15], "theta": [-0.2, 1.6], "v_max": 1.0, "omega_max": 6.0},
+        "accel_bounds": [15.0, 15.0, 60.0],
+    },
+}
+
+
+def builtin_task_names() -> list[str]:
+    return sorted(BUILTIN_TASKS)
+
+
+def load_task(name_or_path: str | Path) -> Task:
+    """A built-in task by name, or a YAML task file; raises a one-line ``ValueError``."""
+    key = str(name_or_path)
+    if key in BUILTIN_TASKS:
+        return task_from_mapping(copy.deepcopy(BUILTIN_TASKS[key]), key)
+    path = Path(key)
+    if not (path.suffix in (".yaml", ".yml") or path.exists()):
+        raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtin_task_names())}; or a YAML file)")
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such task file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark is not None else ""
+        raise ValueError(f"{path}: malformed YAML{where}") from None
+    if isinstance(data, dict) and "name" not in data:
+        data["name"] = path.stem
+    return task_from_mapping(data, str(path))
+
+
+def write_builtin_yaml(directory: str | Path) -> list[Path]:
+    """Write every built-in task to ``directory/<name>.yaml``."""
+    out = []
+    for name in builtin_task_names():
+        p = Path(directory) / f"{name}.yaml"
+        p.write_text(yaml.safe_dump(load_task(name).to_yaml_dict(), sort_keys=False))
+        out.append(p)
+    return out
