@@ -66,10 +66,13 @@ def test_bad_input_one_line_error(argv, option, tmp_path):
     assert not plot.exists()
 
 
-def test_demo_prints_summary(capsys):
-    code, out, _ = run(capsys, "demo")
+def test_demo_prints_summary(capsys, tmp_path):
+    code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0
     assert "0.3192754" in out
+    assert "FF → FN" in out and "final FF" in out
+    assert "solved" in out and "combinations match: True" in out
+    assert (tmp_path / "tip-over.png").exists() and (tmp_path / "grasp-8.2-tree.png").exists()
 
 
 def test_version(capsys):

@@ -1,28 +1,84 @@
-"""``nonprehensile demo``: the main job on embedded defaults."""
+"""``nonprehensile demo``: the main job on embedded defaults.
+
+Three steps, each standing on the one before: the hybrid core on the chapter-2 bouncing ball,
+the palm–object model through a tip-over with impacts, and the contact-mode planner on the
+thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator. Pictures go
+to ``--out-dir`` (default ``demo-output/``).
+"""
 
 from __future__ import annotations
 
 import argparse
+import time
+from pathlib import Path
 from typing import Any
 
 from nonprehensile.bouncing_ball import ground_ball_closed_form, impact_times, simulate_ground_ball
+from nonprehensile.cli.common import CLIError, save_figure_atomic
 
 __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
+    out = Path(args.out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CLIError(f"--out-dir: cannot create {out} ({exc.strerror})") from None
+    print("nonprehensile demo")
+
+    # 1. The hybrid core on the bouncing ball (closed form known).
     h, lam, g, n = 0.5, 0.8, 9.81, 10
     sol = simulate_ground_ball(h, lam, g, n)
     cf = ground_ball_closed_form(h, lam, g, n)
     times = impact_times(sol)
     err = max(abs(a - b) for a, b in zip(times, cf.impact_times))
-    print("nonprehensile demo — the hybrid core on the bouncing ball of chapter 2")
-    print(f"  drop from {h} m, restitution {lam}: {len(sol.jumps)} impacts, termination: {sol.termination}")
-    print("  first impacts (s): " + ", ".join(f"{t:.7f}" for t in times[:3]))
-    print(f"  max |error| against the closed form: {err:.1e} s; Zeno time t_inf = {cf.zeno_time:.6f} s")
+    print(f"1. hybrid core, bouncing ball (h = {h} m, λ = {lam}): {len(sol.jumps)} impacts, first at "
+          + ", ".join(f"{t:.7f}" for t in times[:3]) + f" s; |error| vs closed form ≤ {err:.1e} s")
+
+    # 2. The palm–object model: tip-over, rocking impacts, back to grasp.
+    from nonprehensile.model.scenarios import load_scenario
+    from nonprehensile.model.simulator import simulate
+    from nonprehensile.viz.trajectory import plot_trajectory
+
+    sc = load_scenario("tip-over")
+    p = sc.model_params
+    simulate(p, sc.initial_state(), sc.palm_input, sc.duration)  # warm-up (compiled kernels)
+    t0 = time.perf_counter()
+    traj = simulate(p, sc.initial_state(), sc.palm_input, sc.duration)
+    wall = time.perf_counter() - t0
+    impacts = sum(e.impact for e in traj.events)
+    first = traj.events[0]
+    print(f"2. palm–object model, tip-over: {first.source} → {first.target} at t = {first.t:.3f} s "
+          f"({first.guard}), {impacts} plastic impacts, final {traj.final_combination}; "
+          f"{sc.duration:g} s simulated in {wall * 1e3:.2f} ms ({sc.duration / wall:,.0f}× real time)")
+    dense = simulate(p, sc.initial_state(), sc.palm_input, sc.duration, sample_dt=sc.duration / 400)
+    save_figure_atomic(plot_trajectory(dense, p, title="tip-over"), out / "tip-over.png")
+
+    # 3. The contact-mode planner on the thesis's grasp task 8.2, replayed open loop.
+    from nonprehensile.planning.replay import replay
+    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.viz.tree import plot_tree
+
+    task = load_task("grasp-8.2")
+    result = plan(task, planner="rg-rrt", seed=args.seed)
+    status = "solved" if result.status else str(result.status.value)
+    print(f"3. RG-RRT on grasp-8.2 (seed {args.seed}): {status} with {result.samples} samples in "
+          f"{result.time_s:.2f} s, goal distance {result.goal_distance:.3f}, "
+          f"{len(result.path.times) - 1} steps of {task.dt} s")
+    if result.status:
+        rep = replay(result)
+        print(f"   open-loop replay in the forward simulator: max object deviation "
+              f"{rep.max_object_deviation_m:.1e} m, combinations match: {rep.combinations_match}")
+    save_figure_atomic(plot_tree(result), out / "grasp-8.2-tree.png")
+    print(f"pictures: {out / 'tip-over.png'}, {out / 'grasp-8.2-tree.png'}")
     return 0
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("demo", help="run the demonstration on embedded defaults")
+    p = sub.add_parser("demo", help="run the demonstration on embedded defaults",
+                       description="Bouncing ball, tip-over simulation and a grasp plan, with pictures.")
+    p.add_argument("--out-dir", default="demo-output", help="folder for the pictures (default demo-output/)")
+    p.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
     p.set_defaults(func=_run)
