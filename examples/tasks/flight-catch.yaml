@@ -1,6 +1,7 @@
 name: flight-catch
-description: 'Free flight (NN): the block is 5 cm above the palm; the palm meets it
-  with matched velocity'
+description: 'Free flight (NN): tossed 5 cm above the palm at 0.2 m/s (relative),
+  the block flies ballistically; the palm moves to meet it flat, 5 mm below its corners,
+  with a small relative velocity (landing-ready)'
 mode: free-flight
 combination: null
 params: {}
@@ -26,7 +27,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 3000
+max_samples: 15000
 dt: 0.01
 weights:
 - 1.0
@@ -40,11 +41,11 @@ num_inputs: 10
 coef: 0.3
 tolerance:
 - 0.02
-- 0.005
-- 0.1745
+- 0.004
 - 0.1
 - 0.1
-- 0.1745
+- 0.1
+- 0.5
 workspace:
   x:
   - -0.1

@@ -1,19 +1,19 @@
 name: roll-balance
-description: Roll (FN, about corner A) from a 0.3 rad tilt at rest to the balance
-  angle at rest
+description: Roll (FN, pivot on corner A) from a 0.3 rad tilt at rest up to the balance
+  angle atan(l_o/w_o) = 0.848 rad at rest (COM above the pivot)
 mode: roll
 combination: null
 params: {}
 start:
-  x: -0.00778320349968821
-  y: 0.039038901563360484
+  x: -0.0077881241771771866
+  y: 0.039030836275190293
   theta: 0.3
   vx: 0.0
   vy: 0.0
   omega: 0.0
 goal:
   x: -0.0255
-  y: 0.0440168
+  y: 0.044007352146263896
   theta: 0.8478169733934057
   vx: 0.0
   vy: 0.0
@@ -26,7 +26,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 3000
+max_samples: 20000
 dt: 0.01
 weights:
 - 1.0
@@ -41,26 +41,26 @@ coef: 0.3
 tolerance:
 - 0.01
 - 0.01
-- 0.1745
+- 0.05
 - 0.1
 - 0.1
-- 0.1745
+- 0.3
 workspace:
   x:
-  - -0.1
-  - 0.1
+  - -0.06
+  - 0.02
   y:
-  - -0.05
-  - 0.15
+  - 0.0
+  - 0.06
   theta:
-  - -0.2
-  - 1.6
-  v_max: 1.0
-  omega_max: 6.0
+  - 0.0
+  - 1.4
+  v_max: 0.5
+  omega_max: 8.0
 accel_bounds:
-- 15.0
-- 15.0
-- 60.0
+- 10.0
+- 10.0
+- 50.0
 accel_center:
 - 0.0
 - 0.0

@@ -1,5 +1,6 @@
 name: slide-5cm
-description: Slide (LL) 5 cm to the left along a tilted, rotating palm
+description: Slide (LL) the flat block 5 cm to the left along the palm, sliding at
+  0.2 m/s; the palm (tilted -0.3 rad) must spin up (model notes section 3)
 mode: slide
 combination: null
 params: {}
@@ -7,14 +8,14 @@ start:
   x: 0.0
   y: 0.0325
   theta: 0.0
-  vx: -0.05
+  vx: -0.2
   vy: 0.0
   omega: 0.0
 goal:
   x: -0.05
   y: 0.0325
   theta: 0.0
-  vx: -0.05
+  vx: -0.2
   vy: 0.0
   omega: 0.0
 palm_start:
@@ -25,7 +26,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 3000
+max_samples: 20000
 dt: 0.01
 weights:
 - 1.0
@@ -36,18 +37,18 @@ weights:
 - 0.16666666666666666
 goal_bias: 0.3
 num_inputs: 10
-coef: 0.3
+coef: 0.1
 tolerance:
-- 0.01
+- 0.005
 - 0.005
 - 0.1745
-- 0.1
+- 0.15
 - 0.1
 - 0.1745
 workspace:
   x:
-  - -0.1
-  - 0.1
+  - -0.09
+  - 0.09
   y:
   - 0.0
   - 0.1
@@ -57,11 +58,11 @@ workspace:
   v_max: 0.5
   omega_max: 3.0
 accel_bounds:
-- 6.0
-- 6.0
-- 100.0
+- 10.0
+- 10.0
+- 50.0
 accel_center:
-- 11.46
-- -3.55
-- 150.0
+- 0.0
+- 0.0
+- 0.0
 n_check: 4

@@ -1,20 +1,21 @@
 name: slide-roll
-description: 'Slide-roll (LN): on corner A, sliding left while tilting'
+description: 'Slide-roll (LN): tilted 0.3 rad on corner A, which slides left at 0.1
+  m/s; slide it 1 cm further left while tilting up to 0.4 rad'
 mode: slide-roll
 combination: null
 params: {}
 start:
-  x: -0.00778320349968821
-  y: 0.039038901563360484
+  x: -0.0077881241771771866
+  y: 0.039030836275190293
   theta: 0.3
-  vx: -0.05
+  vx: -0.1
   vy: 0.0
   omega: 0.0
 goal:
-  x: -0.04
-  y: 0.039038901563360484
-  theta: 0.3
-  vx: -0.05
+  x: -0.020774857354871064
+  y: 0.0406540400939355
+  theta: 0.4
+  vx: -0.1
   vy: 0.0
   omega: 0.0
 palm_start:
@@ -25,7 +26,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 3000
+max_samples: 12000
 dt: 0.01
 weights:
 - 1.0
@@ -38,28 +39,28 @@ goal_bias: 0.3
 num_inputs: 10
 coef: 0.3
 tolerance:
-- 0.01
-- 0.01
-- 0.1745
-- 0.2
-- 0.2
-- 0.5
+- 0.005
+- 0.005
+- 0.05
+- 0.15
+- 0.15
+- 1.0
 workspace:
   x:
-  - -0.1
-  - 0.1
+  - -0.09
+  - 0.09
   y:
-  - -0.05
-  - 0.15
+  - 0.0
+  - 0.06
   theta:
-  - -0.2
-  - 1.6
-  v_max: 1.0
-  omega_max: 6.0
+  - 0.0
+  - 1.4
+  v_max: 0.5
+  omega_max: 8.0
 accel_bounds:
-- 15.0
-- 15.0
-- 60.0
+- 10.0
+- 10.0
+- 50.0
 accel_center:
 - 0.0
 - 0.0

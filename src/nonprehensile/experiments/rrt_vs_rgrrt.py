@@ -43,14 +43,24 @@ class ComparisonResult:
         stats = {}
         for p in ("rrt", "rg-rrt"):
             d = np.array([r.goal_distance for r in self.of(p)])
+            # The thesis's figure 8.2 compares configurations: the closest node's (x, y)
+            # against the goal's, as well as the planner's own weighted metric.
+            e = np.array([np.hypot(r.final_xy[0] - self.goal_xy[0], r.final_xy[1] - self.goal_xy[1])
+                          for r in self.of(p)])
             stats[p] = {"runs": int(d.size), "solved": int(sum(r.solved for r in self.of(p))),
                         "mean_distance": float(d.mean()) if d.size else None,
-                        "median_distance": float(np.median(d)) if d.size else None}
+                        "median_distance": float(np.median(d)) if d.size else None,
+                        "mean_position_error_m": float(e.mean()) if e.size else None,
+                        "median_position_error_m": float(np.median(e)) if e.size else None}
         out["planners"] = stats
-        a, b = stats["rrt"]["mean_distance"], stats["rg-rrt"]["mean_distance"]
-        out["relative_improvement_mean"] = (a - b) / a if a and b is not None else None
-        a, b = stats["rrt"]["median_distance"], stats["rg-rrt"]["median_distance"]
-        out["relative_improvement_median"] = (a - b) / a if a and b is not None else None
+
+        def improvement(key: str) -> float | None:
+            a, b = stats["rrt"][key], stats["rg-rrt"][key]
+            return (a - b) / a if a and b is not None else None
+
+        out["relative_improvement_mean"] = improvement("mean_distance")
+        out["relative_improvement_median"] = improvement("median_distance")
+        out["relative_improvement_position_mean"] = improvement("mean_position_error_m")
         return out
 
     def to_json_dict(self) -> dict[str, Any]:

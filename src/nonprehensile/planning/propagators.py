@@ -11,11 +11,12 @@ ever changes mode silently.
   derivation is in :mod:`nonprehensile.planning._grasp_kernel` and ``docs/planning.md``).
   Vectorised over a batch of nodes; the planner uses the compiled kernel with the same
   formulas.
-* :class:`ModelPropagator` (slide, roll, slide-roll, free flight): samples palm accelerations
-  uniformly in a box and keeps those whose combination is consistent (model notes §6:
-  equivalent to sampling forces on the cone edge / none in flight), integrating
-  ``model.state_derivative`` with RK4 substeps and checking ``contact_dynamics(...).consistent``
-  at every substep.
+* :class:`ModelPropagator` (slide, roll, slide-roll, free flight): samples the combination's
+  contact forces in its admissible set (in the cone for a fixed corner, on its edge for a
+  sliding one, none in flight; model notes §6) and the palm acceleration producing them,
+  integrates the compiled ``state_derivative`` with RK4 substeps and keeps the step only if
+  the model's consistency test and strict margins hold at every substep
+  (:mod:`nonprehensile.planning._mode_kernel`).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.planning import _grasp_kernel as _k
+from nonprehensile.planning import _mode_kernel as _mk
 
 __all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator"]
 
@@ -223,6 +225,16 @@ class GraspPropagator:
 class ModelPropagator:
     """Propagator of a non-grasp mode; planning state = object pose/velocity in M (z[:6]).
 
+    Inputs are drawn as in the seed (model notes §6): the combination's independent contact
+    force parameters — cone coefficients ``k ~ U(0, coef)`` of a fixed corner, the normal
+    force ``N ~ U(0, coef)`` of a sliding corner (friction ``±μN`` on the cone edge), none in
+    flight — plus a palm acceleration ``u_box`` uniform in ``accel_center ± accel_bounds``;
+    the palm acceleration used is the smallest correction of ``u_box`` that produces the
+    sampled forces (they are affine in u).  Each step integrates the combination's compiled
+    ``state_derivative`` with RK4 (``n_sub`` substeps) and is kept only if the model's
+    consistency test and strict margins hold at the start and after every substep
+    (:mod:`nonprehensile.planning._mode_kernel`).
+
     Parameters
     ----------
     params : nonprehensile.model.Params
@@ -232,11 +244,17 @@ class ModelPropagator:
         Holding time (s).
     n_inputs : int
         Inputs sampled per extension.
-    accel_bounds : tuple of 3 floats
-        Palm accelerations are sampled in ``[-b, b]`` per component (m/s², m/s², rad/s²)
-        around ``accel_center``.
+    accel_bounds, accel_center : tuple of 3 floats
+        Box of ``u_box`` (m/s², m/s², rad/s²).
     n_sub : int
-        RK4 substeps per step; consistency is checked at each substep's start.
+        RK4 substeps per step.
+    coef : float
+        Upper bound of the force parameters (N).
+    face : int
+        Face index k (corner roles) kept throughout, e.g. past ``θ_o = π/4`` in a roll.
+    n_min, v_min, gap_min, flip_min, palm_min : float
+        Strict margins: normal force and cone margin (N), slip speed (m/s), free-corner gap
+        (m), distance to the next face landing (rad), distance to the palm's ends (m).
     """
 
     params: Any
@@ -246,6 +264,13 @@ class ModelPropagator:
     accel_bounds: tuple[float, float, float] = (10.0, 10.0, 100.0)
     accel_center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     n_sub: int = 4
+    coef: float = 0.3
+    face: int = 0
+    n_min: float = 5e-3
+    v_min: float = 2e-3
+    gap_min: float = 2e-4
+    flip_min: float = 0.02
+    palm_min: float = 1e-3
 
     @property
     def mode(self) -> str:
@@ -253,38 +278,60 @@ class ModelPropagator:
 
         return str(MODE_OF[self.combination])
 
+    @property
+    def comb_id(self) -> int:
+        from nonprehensile.model import COMBINATIONS
+
+        return COMBINATIONS.index(self.combination)
+
+    @property
+    def pk(self) -> NDArray[np.float64]:
+        return np.asarray(self.params.packed, dtype=float)
+
+    @property
+    def margins(self) -> NDArray[np.float64]:
+        return np.array([self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min])
+
     def planning_state(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.asarray(z, dtype=float)[..., :6]
 
-    def _consistent(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
-        from nonprehensile.model import contact_dynamics
+    def _args(self):
+        return (np.asarray(self.accel_center, dtype=float), np.asarray(self.accel_bounds, dtype=float),
+                float(self.coef))
 
-        try:
-            return bool(contact_dynamics(self.params, z, u, self.combination).consistent)
-        except (ValueError, np.linalg.LinAlgError, FloatingPointError):
-            return False
+    def consistent(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
+        """Model consistency test plus the strict margins at (z, u)."""
+        from nonprehensile.model import _kernels as K
+
+        return bool(_mk.check(self.pk, np.asarray(z, dtype=float), np.asarray(u, dtype=float),
+                              self.comb_id, int(self.face), self.margins, K.make_ws()))
 
     def step(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> tuple[NDArray[np.float64], bool]:
-        """RK4 over Δt with ``n_sub`` substeps of the model's ``state_derivative``."""
-        from nonprehensile.model import state_derivative
+        """RK4 over Δt (``n_sub`` substeps of the compiled ``state_derivative``); (z_new, ok)."""
+        from nonprehensile.model import _kernels as K
 
-        h = self.dt / self.n_sub
-        z = np.array(z, dtype=float)
-        for _ in range(self.n_sub):
-            if not self._consistent(z, u):
-                return z, False
-            k1 = state_derivative(self.params, z, u, self.combination)
-            k2 = state_derivative(self.params, z + 0.5 * h * k1, u, self.combination)
-            k3 = state_derivative(self.params, z + 0.5 * h * k2, u, self.combination)
-            k4 = state_derivative(self.params, z + h * k3, u, self.combination)
-            z = z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            if not np.all(np.isfinite(z)):
-                return z, False
-        return z, self._consistent(z, u)
+        out = np.empty(12)
+        ok = _mk.step(self.pk, np.asarray(z, dtype=float), np.asarray(u, dtype=float), self.comb_id,
+                      int(self.face), float(self.dt), int(self.n_sub), self.margins, K.make_ws(), out, True)
+        return out, bool(ok)
 
-    def sample_inputs(self, rng: np.random.Generator, n: int) -> NDArray[np.float64]:
-        b = np.asarray(self.accel_bounds, dtype=float)
-        return np.asarray(self.accel_center) + b * (2.0 * rng.random((n, 3)) - 1.0)
+    def sample_inputs(self, z: NDArray[np.float64], rng: np.random.Generator, n: int) -> NDArray[np.float64]:
+        """``n`` palm accelerations at state z (rows; NaN where the force map is degenerate)."""
+        from nonprehensile.model import _kernels as K
+
+        z = np.asarray(z, dtype=float)
+        A, b = np.zeros((4, 3)), np.zeros(4)
+        out = np.full((n, 3), np.nan)
+        ws = K.make_ws()
+        if not _mk.force_map(self.pk, z, self.comb_id, int(self.face), ws, A, b):
+            return out
+        c, bd, coef = self._args()
+        p, rows, tgt, ub, u = np.empty(4), np.empty(4, np.int64), np.empty(4), np.empty(3), np.empty(3)
+        for i in range(n):
+            if _mk.sample_input(self.pk, z, self.comb_id, int(self.face), A, b, c, bd, coef, rng, p, rows,
+                                tgt, ub, u):
+                out[i] = u
+        return out
 
     def propagate(self, states: NDArray[np.float64], rng: np.random.Generator, n: int | None = None):
         """Sample ``n`` inputs at each full state (B, 12) and step; see GraspPropagator."""
@@ -294,24 +341,22 @@ class ModelPropagator:
         us = np.empty((states.shape[0], n, 3))
         ok = np.zeros((states.shape[0], n), dtype=bool)
         for b in range(states.shape[0]):
-            u = self.sample_inputs(rng, n)
-            us[b] = u
+            us[b] = self.sample_inputs(states[b], rng, n)
             for i in range(n):
-                new[b, i], ok[b, i] = self.step(states[b], u[i])
+                new[b, i], ok[b, i] = self.step(states[b], us[b, i])
         return new, us, None, ok
 
     def reachable_set(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Approximate reachable set: the 6 extreme axis inputs and the centre input (7, 12)."""
-        b = np.asarray(self.accel_bounds, dtype=float)
-        c = np.asarray(self.accel_center, dtype=float)
-        us = [c] + [c + sgn * b[i] * np.eye(3)[i] for i in range(3) for sgn in (-1.0, 1.0)]
-        return np.array([self.step(z, u)[0] for u in us])
+        """Approximate reachable set (R, 6) in planning coordinates (NaN rows: unused)."""
+        c, bd, coef = self._args()
+        return np.asarray(_mk.reachable_set(self.pk, np.asarray(z, dtype=float), self.comb_id, int(self.face),
+                                            float(self.dt), int(self.n_sub), self.margins, c, bd, coef))
 
     def contact_forces(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
         """(f_A, N_A, f_B, N_B) from the model at (z, u)."""
         from nonprehensile.model import contact_dynamics
 
-        sol = contact_dynamics(self.params, z, u, self.combination)
+        sol = contact_dynamics(self.params, z, u, self.combination, face=self.face)
         fa = sol.forces.get("A", (0.0, 0.0))
         fb = sol.forces.get("B", (0.0, 0.0))
         return np.array([fa[0], fa[1], fb[0], fb[1]], dtype=float)

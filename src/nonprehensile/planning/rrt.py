@@ -8,7 +8,8 @@ state of the node's reachable-set approximation R(z_near) is closer to ``z_rand`
 and stop when a node lies in the goal region or the tree holds ``max_samples`` nodes.
 
 In grasp the whole loop runs in a compiled kernel (:mod:`._grasp_kernel`); the other modes run
-a NumPy loop over :class:`~nonprehensile.planning.propagators.ModelPropagator`.  Nearest
+the compiled loop of :mod:`._mode_kernel` with the same dynamics as
+:class:`~nonprehensile.planning.propagators.ModelPropagator`.  Nearest
 neighbours are exact in both: brute force over a preallocated array (default; measured
 faster than a k-d tree up to ~50 000 nodes, see ``benchmarks/bench_planner.py``) or a
 periodically rebuilt k-d tree (``nearest="kdtree"``), with the goal sample's nearest node
@@ -25,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.planning import _grasp_kernel as _k
+from nonprehensile.planning import _mode_kernel as _mk
 from nonprehensile.planning.problem import PlanningProblem
 from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator, object_world_state
 from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
@@ -133,43 +135,19 @@ class RRTPlanner:
         wn = sp.normalized_weights
         goal = pb.goal.goal
         cap = int(self.max_samples)
-        Z = np.empty((cap, 12))
-        S = np.empty((cap, 6))
-        parent = np.empty(cap, np.int64)
+        Z = np.zeros((cap, 12))
+        parent = np.full(cap, -1, np.int64)
         inputs = np.zeros((cap, 3))
+        cforces = np.zeros((cap, 4))
         Z[0] = pb.start_z
-        S[0] = prop.planning_state(Z[0])
-        parent[0] = -1
-        reach: list[NDArray[np.float64]] = []
-        if self.rg:
-            reach.append(prop.planning_state(prop.reachable_set(Z[0])))
-        n, it, rejected, inconsistent, goal_idx = 1, 0, 0, 0, -1
+        c, bd, coef = prop._args()
         t0 = time.perf_counter()
-        if pb.goal.contains(S[0]):
-            goal_idx = 0
-        while goal_idx < 0 and n < cap and it < max_it:
-            it += 1
-            q = sp.sample(rng, goal, self.goal_bias)
-            d = np.abs(S[:n] - q) @ wn
-            near = int(np.argmin(d))
-            if self.rg and not np.any(np.abs(reach[near] - q) @ wn < d[near]):
-                rejected += 1
-                continue
-            new, us, _, ok = prop.propagate(Z[near][None, :], rng)
-            new, us, ok = new[0], us[0], ok[0]
-            s_new = prop.planning_state(new)
-            ok &= sp.contains(s_new)
-            inconsistent += int(np.count_nonzero(~ok))
-            if not ok.any():
-                continue
-            dd = np.where(ok, np.abs(s_new - q) @ wn, np.inf)
-            b = int(np.argmin(dd))
-            Z[n], S[n], inputs[n], parent[n] = new[b], s_new[b], us[b], near
-            if self.rg:
-                reach.append(prop.planning_state(prop.reachable_set(Z[n])))
-            n += 1
-            if pb.goal.contains(S[n - 1]):
-                goal_idx = n - 1
+        n, it, goal_idx, rejected, inconsistent = _mk.mode_rrt(
+            prop.pk, prop.comb_id, int(prop.face), float(prop.dt), int(prop.n_sub), prop.margins, c, bd,
+            coef, int(prop.n_inputs), float(self.goal_bias), wn, sp.low, sp.high, goal, pb.goal.tolerance,
+            int(max_it), bool(self.rg), rng, Z, parent, inputs, cforces)
+        Z, parent = Z[:n], parent[:n]
+        S = Z[:, :6]
         elapsed = time.perf_counter() - t0
         if goal_idx >= 0:
             last, status = goal_idx, PlanStatus.SOLVED
@@ -178,14 +156,13 @@ class RRTPlanner:
             status = PlanStatus.APPROXIMATE if n > 1 else PlanStatus.FAILED
         idx = _chain(parent[:n], last)
         zp = Z[idx]
-        forces = np.array([prop.contact_forces(zp[i], inputs[idx[i + 1]]) for i in range(len(idx) - 1)]
-                          ).reshape(-1, 4)
+        forces = cforces[idx[1:]]
         path = PlanPath(times=np.arange(len(idx)) * prop.dt, object_world=object_world_state(zp),
                         object_palm=zp[:, :6], palm=zp[:, 6:], palm_accel=inputs[idx[1:]],
                         contact_forces=forces,
                         combinations=tuple(prop.combination for _ in idx[1:]))
         return self._result(status, n, it, elapsed, float(sp.distance(S[last], goal)), path,
-                            {"rg_rejections": rejected, "inconsistent_inputs": inconsistent},
+                            {"rg_rejections": int(rejected), "inconsistent_inputs": int(inconsistent)},
                             PlanTree(S[:n].copy(), parent[:n].copy()) if self.keep_tree else None)
 
     def _result(self, status, n, it, elapsed, dist, path, stats, tree) -> PlanResult:

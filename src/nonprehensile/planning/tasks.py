@@ -169,9 +169,12 @@ class Task(_Strict):
             prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
                                    x_on_palm=self.x_on_palm, n_check=self.n_check)
         else:
+            from nonprehensile.model import face_index
+
             prop = make_propagator(self.mode, p, combination=self.combination, dt=self.dt,
                                    n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
-                                   accel_center=self.accel_center, n_sub=self.n_check)
+                                   accel_center=self.accel_center, n_sub=self.n_check, coef=self.coef,
+                                   face=face_index(self.start.theta))
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
                                   self.start_z())
         return problem, prop
@@ -206,7 +209,21 @@ def task_from_mapping(data: Any, source: str = "task") -> Task:
 
 
 _PI = math.pi
-_BALANCE = math.atan2(0.0255, 0.0225)  # roll about A until the COM is above it (defaults)
+# default block (Params()): semi-dimensions, palm surface at y_M = w_m
+_L_O, _W_O, _W_M = 0.0255, 0.0225, 0.01
+_BALANCE = math.atan2(_L_O, _W_O)  # tilt about A at which the COM is above A (0.848 rad)
+
+
+def _on_corner_a(theta: float, x_a: float = -_L_O, v_a: float = 0.0, omega: float = 0.0) -> dict[str, float]:
+    """Object state in M (x, y, theta, vx, vy, omega) with corner A (face 0's (-l_o, -w_o))
+    on the palm surface at x = x_a, tilted by theta, corner A slipping at v_a along the palm.
+
+    COM = A + R(θ)(l_o, w_o); its velocity (v_a, 0) + ω J R(θ)(l_o, w_o)."""
+    ct, st = math.cos(theta), math.sin(theta)
+    rx, ry = ct * _L_O - st * _W_O, st * _L_O + ct * _W_O
+    return {"x": x_a + rx, "y": _W_M + ry, "theta": theta, "vx": v_a - omega * ry, "vy": omega * rx,
+            "omega": omega}
+
 
 #: Built-in tasks (also in ``examples/tasks/*.yaml``).
 BUILTIN_TASKS: dict[str, dict[str, Any]] = {
@@ -229,53 +246,64 @@ BUILTIN_TASKS: dict[str, dict[str, Any]] = {
     },
     "roll-balance": {
         "name": "roll-balance",
-        "description": "Roll (FN, about corner A) from a 0.3 rad tilt at rest to the balance angle at rest",
+        "description": ("Roll (FN, pivot on corner A) from a 0.3 rad tilt at rest up to the balance angle "
+                        "atan(l_o/w_o) = 0.848 rad at rest (COM above the pivot)"),
         "mode": "roll",
-        "start": {"x": -0.0255 + 0.0340168 * math.cos(0.3 + math.atan2(0.0225, 0.0255)),
-                  "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3},
-        "goal": {"x": -0.0255, "y": 0.01 + 0.0340168, "theta": _BALANCE},
-        "tolerance": [0.01, 0.01, 0.1745, 0.1, 0.1, 0.1745],
-        "max_samples": 3000,
-        "workspace": {"x": [-0.1, 0.1], "y": [-0.05, 0.15], "theta": [-0.2, 1.6], "v_max": 1.0, "omega_max": 6.0},
-        "accel_bounds": [15.0, 15.0, 60.0],
+        "start": _on_corner_a(0.3),
+        "goal": _on_corner_a(_BALANCE),
+        "tolerance": [0.01, 0.01, 0.05, 0.1, 0.1, 0.3],
+        "max_samples": 20_000,
+        "coef": 0.3,
+        "workspace": {"x": [-0.06, 0.02], "y": [0.0, 0.06], "theta": [0.0, 1.4], "v_max": 0.5,
+                      "omega_max": 8.0},
+        "accel_center": [0.0, 0.0, 0.0],
+        "accel_bounds": [10.0, 10.0, 50.0],
     },
     "slide-5cm": {
         "name": "slide-5cm",
-        "description": "Slide (LL) 5 cm to the left along a tilted, rotating palm",
+        "description": ("Slide (LL) the flat block 5 cm to the left along the palm, sliding at 0.2 m/s; "
+                        "the palm (tilted -0.3 rad) must spin up (model notes section 3)"),
         "mode": "slide",
-        "start": {"x": 0.0, "y": 0.0325, "vx": -0.05},
-        "goal": {"x": -0.05, "y": 0.0325, "vx": -0.05},
+        "start": {"x": 0.0, "y": _W_M + _W_O, "vx": -0.2},
+        "goal": {"x": -0.05, "y": _W_M + _W_O, "vx": -0.2},
         "palm_start": {"theta": -0.3},
-        "tolerance": [0.01, 0.005, 0.1745, 0.1, 0.1, 0.1745],
-        "max_samples": 3000,
-        "workspace": {"x": [-0.1, 0.1], "y": [0.0, 0.1], "theta": [-0.5, 0.5], "v_max": 0.5, "omega_max": 3.0},
-        "accel_center": [11.46, -3.55, 150.0],
-        "accel_bounds": [6.0, 6.0, 100.0],
-    },
-    "flight-catch": {
-        "name": "flight-catch",
-        "description": "Free flight (NN): the block is 5 cm above the palm; the palm meets it with matched velocity",
-        "mode": "free-flight",
-        "start": {"x": 0.0, "y": 0.0825, "vy": 0.2},
-        "goal": {"x": 0.0, "y": 0.0375},
-        "tolerance": [0.02, 0.005, 0.1745, 0.1, 0.1, 0.1745],
-        "max_samples": 3000,
-        "workspace": {"x": [-0.1, 0.1], "y": [0.0325, 0.2], "theta": [-0.5, 0.5], "v_max": 1.0, "omega_max": 3.0},
-        "accel_bounds": [10.0, 10.0, 20.0],
-        "accel_center": [0.0, -3.833, 0.0],
+        "tolerance": [0.005, 0.005, 0.1745, 0.15, 0.1, 0.1745],
+        "max_samples": 20_000,
+        "coef": 0.1,
+        "workspace": {"x": [-0.09, 0.09], "y": [0.0, 0.1], "theta": [-0.5, 0.5], "v_max": 0.5,
+                      "omega_max": 3.0},
+        "accel_center": [0.0, 0.0, 0.0],
+        "accel_bounds": [10.0, 10.0, 50.0],
     },
     "slide-roll": {
         "name": "slide-roll",
-        "description": "Slide-roll (LN): on corner A, sliding left while tilting",
+        "description": ("Slide-roll (LN): tilted 0.3 rad on corner A, which slides left at 0.1 m/s; slide "
+                        "it 1 cm further left while tilting up to 0.4 rad"),
         "mode": "slide-roll",
-        "start": {"x": -0.0255 + 0.0340168 * math.cos(0.3 + math.atan2(0.0225, 0.0255)),
-                  "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3, "vx": -0.05},
-        "goal": {"x": -0.04, "y": 0.01 + 0.0340168 * math.sin(0.3 + math.atan2(0.0225, 0.0255)), "theta": 0.3,
-                 "vx": -0.05},
-        "tolerance": [0.01, 0.01, 0.1745, 0.2, 0.2, 0.5],
-        "max_samples": 3000,
-        "workspace": {"x": [-0.1, 0.1], "y": [-0.05, 0.15], "theta": [-0.2, 1.6], "v_max": 1.0, "omega_max": 6.0},
-        "accel_bounds": [15.0, 15.0, 60.0],
+        "start": _on_corner_a(0.3, v_a=-0.1),
+        "goal": _on_corner_a(0.4, x_a=-_L_O - 0.01, v_a=-0.1),
+        "tolerance": [0.005, 0.005, 0.05, 0.15, 0.15, 1.0],
+        "max_samples": 12_000,
+        "coef": 0.3,
+        "workspace": {"x": [-0.09, 0.09], "y": [0.0, 0.06], "theta": [0.0, 1.4], "v_max": 0.5,
+                      "omega_max": 8.0},
+        "accel_center": [0.0, 0.0, 0.0],
+        "accel_bounds": [10.0, 10.0, 50.0],
+    },
+    "flight-catch": {
+        "name": "flight-catch",
+        "description": ("Free flight (NN): tossed 5 cm above the palm at 0.2 m/s (relative), the block flies "
+                        "ballistically; the palm moves to meet it flat, 5 mm below its corners, with a small "
+                        "relative velocity (landing-ready)"),
+        "mode": "free-flight",
+        "start": {"x": 0.0, "y": 0.0825, "vy": 0.2},
+        "goal": {"x": 0.0, "y": 0.0375},
+        "tolerance": [0.02, 0.004, 0.1, 0.1, 0.1, 0.5],
+        "max_samples": 15_000,
+        "workspace": {"x": [-0.1, 0.1], "y": [0.0325, 0.2], "theta": [-0.5, 0.5], "v_max": 1.0,
+                      "omega_max": 3.0},
+        "accel_bounds": [10.0, 10.0, 20.0],
+        "accel_center": [0.0, -3.833, 0.0],
     },
 }
 
