@@ -38,6 +38,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from nonprehensile.planning._tree_kernel import in_bounds, in_goal, nearest_scaled, weighted_l1
+
+
 __all__: list[str] = []
 
 # Layout of the ``phys`` vector passed to the kernels.
@@ -153,39 +156,6 @@ def step_exact(phys, state, u, dt, n_check, out):
             out[4] = vmy + u[1] * t + om * rcx
             out[5] = om
     return ok
-
-
-@njit(cache=True)
-def _dist(a, b, wn):
-    d = 0.0
-    for i in range(6):
-        d += wn[i] * abs(a[i] - b[i])
-    return d
-
-
-@njit(cache=True)
-def _nearest(nodes, n, q, wn):
-    best = 0
-    bd = np.inf
-    w0 = wn[0]
-    w1 = wn[1]
-    w2 = wn[2]
-    w3 = wn[3]
-    w4 = wn[4]
-    w5 = wn[5]
-    q0 = q[0]
-    q1 = q[1]
-    q2 = q[2]
-    q3 = q[3]
-    q4 = q[4]
-    q5 = q[5]
-    for i in range(n):
-        d = (w0 * abs(nodes[i, 0] - q0) + w1 * abs(nodes[i, 1] - q1) + w2 * abs(nodes[i, 2] - q2)
-             + w3 * abs(nodes[i, 3] - q3) + w4 * abs(nodes[i, 4] - q4) + w5 * abs(nodes[i, 5] - q5))
-        if d < bd:
-            bd = d
-            best = i
-    return best, bd
 
 
 # ---------------------------------------------------------------------------------------------
@@ -316,22 +286,6 @@ def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, b
 
 
 @njit(cache=True)
-def _in_bounds(s, lo, hi):
-    for i in range(6):
-        if s[i] < lo[i] or s[i] > hi[i]:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _in_goal(s, goal, tol):
-    for i in range(6):
-        if abs(s[i] - goal[i]) > tol[i]:
-            return False
-    return True
-
-
-@njit(cache=True)
 def reachable_set(phys, edges, state, coef, dt, out):
     """Reachable-set approximation: the 4 extreme edge inputs at ``coef`` and zero force."""
     u = np.empty(3)
@@ -349,25 +303,6 @@ def reachable_set(phys, edges, state, coef, dt, out):
         step_exact(phys, state, u, dt, 1, tmp)
         for i in range(6):
             out[j, i] = tmp[i]
-
-
-@njit(cache=True)
-def _brute_nearest(pts, n, q):
-    best = 0
-    bd = np.inf
-    q0 = q[0]
-    q1 = q[1]
-    q2 = q[2]
-    q3 = q[3]
-    q4 = q[4]
-    q5 = q[5]
-    for i in range(n):
-        d = (abs(pts[i, 0] - q0) + abs(pts[i, 1] - q1) + abs(pts[i, 2] - q2)
-             + abs(pts[i, 3] - q3) + abs(pts[i, 4] - q4) + abs(pts[i, 5] - q5))
-        if d < bd:
-            bd = d
-            best = i
-    return best, bd
 
 
 @njit(cache=True)
@@ -400,14 +335,14 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
         pts[0, k] = nodes[0, k] * wn[k]
     # the goal sample (drawn with probability ``bias``) needs no search: track its nearest
     goal_near = 0
-    goal_d = _dist(nodes[0], goal, wn)
+    goal_d = weighted_l1(nodes[0], goal, wn)
     n = 1
     parent[0] = -1
     reach_row = np.empty((5, 6))
     if rg:
         reachable_set(phys, edges, nodes[0], coef, dt, reach_row)
         reach[0] = reach_row
-    if _in_goal(nodes[0], goal, tol):
+    if in_goal(nodes[0], goal, tol):
         return n, 0, 0, 0, 0
     q = np.empty(6)
     qs = np.empty(6)
@@ -449,11 +384,11 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
                     dnear = d
                     near = i
         else:
-            near, dnear = _brute_nearest(pts, n, qs)
+            near, dnear = nearest_scaled(pts, n, qs)
         if rg:
             accepted = False
             for j in range(5):
-                if _dist(reach[near, j], q, wn) < dnear:
+                if weighted_l1(reach[near, j], q, wn) < dnear:
                     accepted = True
                     break
             if not accepted:
@@ -475,9 +410,9 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
             if not step_exact(phys, nodes[near], u, dt, n_check, cand):
                 inconsistent += 1
                 continue
-            if not _in_bounds(cand, lo, hi):
+            if not in_bounds(cand, lo, hi):
                 continue
-            d = _dist(cand, q, wn)
+            d = weighted_l1(cand, q, wn)
             if d < best_d:
                 best_d = d
                 found = True
@@ -499,7 +434,7 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
         for i in range(4):
             corner_forces[n, i] = best_cf[i]
         parent[n] = near
-        dg = _dist(best_state, goal, wn)
+        dg = weighted_l1(best_state, goal, wn)
         if dg < goal_d:
             goal_d = dg
             goal_near = n
@@ -510,6 +445,6 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
         if use_kdtree and n - n_indexed > max(TAIL_MIN, TAIL_FACTOR * np.sqrt(n)):
             kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right)
             n_indexed = n
-        if _in_goal(best_state, goal, tol):
+        if in_goal(best_state, goal, tol):
             return n, it, n - 1, rejected, inconsistent
     return n, it, -1, rejected, inconsistent

@@ -36,6 +36,7 @@ import numpy as np
 from numba import njit
 
 from nonprehensile.model import _kernels as K
+from nonprehensile.planning._tree_kernel import in_goal, nearest_weighted, weighted_l1
 
 _SOL = K._SOL
 LETTERS = K.LETTERS
@@ -321,22 +322,6 @@ def reachable_set(pk, z, comb, face, dt, n_sub, mg, center, bounds, coef):
 
 
 @njit(cache=True)
-def _dist(a, b, wn):
-    d = 0.0
-    for i in range(6):
-        d += wn[i] * abs(a[i] - b[i])
-    return d
-
-
-@njit(cache=True)
-def _in_goal(s, goal, tol):
-    for i in range(6):
-        if abs(s[i] - goal[i]) > tol[i]:
-            return False
-    return True
-
-
-@njit(cache=True)
 def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias, wn, lo, hi,
              goal, tol, max_iterations, rg, rng, Z, parent, inputs, forces):
     """RRT / RG-RRT in one non-grasp combination.  Z (cap, 12) row 0 = start; fills Z, parent,
@@ -353,12 +338,12 @@ def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias
         S[0, i] = Z[0, i]
     parent[0] = -1
     n = 1
-    if _in_goal(S[0], goal, tol):
+    if in_goal(S[0], goal, tol):
         return n, 0, 0, 0, 0
     if rg:
         _reach(pk, Z[0], comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, reach[0])
     goal_near = 0
-    goal_d = _dist(S[0], goal, wn)
+    goal_d = weighted_l1(S[0], goal, wn)
     q = np.empty(6)
     p = np.empty(4)
     rows = np.empty(4, np.int64)
@@ -382,19 +367,11 @@ def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias
         else:
             for i in range(6):
                 q[i] = lo[i] + (hi[i] - lo[i]) * rng.random()
-            near = 0
-            dnear = np.inf
-            for j in range(n):
-                d = 0.0
-                for i in range(6):
-                    d += wn[i] * abs(S[j, i] - q[i])
-                if d < dnear:
-                    dnear = d
-                    near = j
+            near, dnear = nearest_weighted(S, n, q, wn)
         if rg:
             closer = False
             for r in range(R_MAX):
-                if math.isfinite(reach[near, r, 0]) and _dist(reach[near, r], q, wn) < dnear:
+                if math.isfinite(reach[near, r, 0]) and weighted_l1(reach[near, r], q, wn) < dnear:
                     closer = True
                     break
             if not closer:
@@ -419,7 +396,7 @@ def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias
             if not inside:
                 inconsistent += 1
                 continue
-            d = _dist(zn, q, wn)
+            d = weighted_l1(zn, q, wn)
             if d < bd:
                 bd = d
                 best_z[:] = zn
@@ -437,11 +414,11 @@ def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias
             S[n, i] = best_z[i]
         if rg:
             _reach(pk, best_z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, reach[n])
-        dg = _dist(S[n], goal, wn)
+        dg = weighted_l1(S[n], goal, wn)
         if dg < goal_d:
             goal_d = dg
             goal_near = n
         n += 1
-        if _in_goal(S[n - 1], goal, tol):
+        if in_goal(S[n - 1], goal, tol):
             return n, it, n - 1, rejected, inconsistent
     return n, it, -1, rejected, inconsistent
