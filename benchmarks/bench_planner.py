@@ -110,7 +110,7 @@ def main() -> None:
     rates = {}
     for n in (10_000, 50_000, 100_000):
         for rg in (False, True):
-            for nearest in ("brute", "kdtree"):
+            for nearest in ("grid", "brute", "kdtree"):
                 key = f"{'rg-rrt' if rg else 'rrt'}_{nearest}_{n}"
                 rates[key] = nodes_per_second(n, rg, nearest)
                 print(f"nodes/s {key}: {rates[key]:.0f}", flush=True)

@@ -102,11 +102,16 @@ def test_same_seed_same_plan(planner):
     assert c["path"] != a["path"]
 
 
-def test_kdtree_and_brute_force_give_identical_plans():
-    a = plan("grasp-8.1", seed=2, max_samples=4000, nearest="brute").to_json_dict()
-    b = plan("grasp-8.1", seed=2, max_samples=4000, nearest="kdtree").to_json_dict()
-    a.pop("time_s"), b.pop("time_s")
-    assert a == b
+@pytest.mark.parametrize("planner", ["rg-rrt", "rrt"])
+def test_nearest_neighbour_methods_give_identical_plans(planner):
+    # The grid, the scan and the k-d tree are all exact: the same node, so the same plan.
+    plans = []
+    for nearest in ("grid", "brute", "kdtree"):
+        d = plan("grasp-8.2", planner=planner, seed=1, max_samples=6000, nearest=nearest).to_json_dict()
+        d.pop("time_s")
+        plans.append(d)
+    assert plans[0]["samples"] > 1000
+    assert plans[0] == plans[1] == plans[2]
 
 
 def test_json_round_trip():

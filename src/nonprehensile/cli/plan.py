@@ -19,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--planner", choices=("rg-rrt", "rrt"), default="rg-rrt")
     p.add_argument("--seed", type=nonnegative_int, default=0)
     p.add_argument("--max-samples", type=positive_int, default=None)
-    p.add_argument("--nearest", choices=("brute", "kdtree"), default="brute")
+    p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default="grid",
+                   help="exact nearest-neighbour method in grasp (default grid)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.add_argument("--out", help="write the plan as JSON")
     p.add_argument("--plot", help="save the tree/path figure (PNG, SVG, ...)")

@@ -38,7 +38,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from nonprehensile.planning._tree_kernel import in_bounds, in_goal, nearest_scaled, weighted_l1
+from nonprehensile.planning._tree_kernel import (
+    GRID_CELLS,
+    grid_insert,
+    in_bounds,
+    in_goal,
+    nearest_grid,
+    nearest_scaled,
+    weighted_l1,
+)
+
+#: Nearest-neighbour methods of :func:`grasp_rrt` (all exact, same node returned).
+NN_SCAN, NN_KDTREE, NN_GRID = 0, 1, 2
 
 
 __all__: list[str] = []
@@ -307,7 +318,7 @@ def reachable_set(phys, edges, state, coef, dt, out):
 
 @njit(cache=True)
 def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, max_samples,
-              max_iterations, rg, use_kdtree, rng, nodes, parent, inputs, corner_forces, reach):
+              max_iterations, rg, nn_method, rng, nodes, parent, inputs, corner_forces, reach):
     """Run RRT (``rg`` False) or RG-RRT (``rg`` True) in grasp; return counters.
 
     Arrays ``nodes`` (cap, 6), ``parent`` (cap,), ``inputs`` (cap, 3), ``corner_forces``
@@ -331,8 +342,18 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
     st_rd = np.empty(256)
     st_off = np.empty((256, 6))
     n_indexed = 0
+    use_kdtree = nn_method == NN_KDTREE
     for k in range(6):
         pts[0, k] = nodes[0, k] * wn[k]
+    g_lo = np.empty(2)
+    g_span = np.empty(2)
+    for k in range(2):
+        g_lo[k] = lo[k] * wn[k]
+        g_span[k] = max((hi[k] - lo[k]) * wn[k], 1e-300)
+    head = np.full(GRID_CELLS * GRID_CELLS, -1, np.int64)
+    nxt = np.full(cap if nn_method == NN_GRID else 1, -1, np.int64)
+    if nn_method == NN_GRID:
+        grid_insert(pts, 0, g_lo, g_span, head, nxt)
     # the goal sample (drawn with probability ``bias``) needs no search: track its nearest
     goal_near = 0
     goal_d = weighted_l1(nodes[0], goal, wn)
@@ -383,6 +404,8 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
                 if d < dnear or (d == dnear and i < near):
                     dnear = d
                     near = i
+        elif nn_method == NN_GRID:
+            near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt)
         else:
             near, dnear = nearest_scaled(pts, n, qs)
         if rg:
@@ -429,6 +452,8 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
         for i in range(6):
             nodes[n, i] = best_state[i]
             pts[n, i] = best_state[i] * wn[i]
+        if nn_method == NN_GRID:
+            grid_insert(pts, n, g_lo, g_span, head, nxt)
         for i in range(3):
             inputs[n, i] = best_u[i]
         for i in range(4):

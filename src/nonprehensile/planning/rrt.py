@@ -10,10 +10,11 @@ and stop when a node lies in the goal region or the tree holds ``max_samples`` n
 In grasp the whole loop runs in a compiled kernel (:mod:`._grasp_kernel`); the other modes run
 the compiled loop of :mod:`._mode_kernel` with the same dynamics as
 :class:`~nonprehensile.planning.propagators.ModelPropagator`.  Nearest
-neighbours are exact in both: brute force over a preallocated array (default; measured
-faster than a k-d tree up to ~50 000 nodes, see ``benchmarks/bench_planner.py``) or a
-periodically rebuilt k-d tree (``nearest="kdtree"``), with the goal sample's nearest node
-tracked incrementally.
+neighbours are exact in both, with the goal sample's nearest node tracked incrementally. In
+grasp three methods return the same node: a grid over the positions with per-cell pruning
+(``nearest="grid"``, default; measured fastest from 10^4 nodes on), a plain scan
+(``"brute"``) and a periodically rebuilt k-d tree (``"kdtree"``); see
+``benchmarks/bench_planner.py``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ from nonprehensile.planning import _grasp_kernel as _k
 from nonprehensile.planning import _mode_kernel as _mk
 from nonprehensile.planning.problem import PlanningProblem
 from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator, object_world_state
+
+#: Nearest-neighbour methods of the grasp kernel.
+_NN_METHODS = {"brute": _k.NN_SCAN, "kdtree": _k.NN_KDTREE, "grid": _k.NN_GRID}
 from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
 
@@ -55,7 +59,7 @@ class RRTPlanner:
         Probability of sampling the goal (Appendix C ``bias``).
     max_iterations : int or None
         Cap on random samples drawn (RG rejections included); default ``50 * max_samples``.
-    nearest : {"brute", "kdtree"}
+    nearest : {"grid", "brute", "kdtree"}
         Nearest-neighbour method (grasp kernel only; both are exact and give the same plan).
     keep_tree : bool
         Attach the tree to the result (for plotting).
@@ -70,7 +74,7 @@ class RRTPlanner:
     seed: int | None = None
     goal_bias: float = DEFAULT_GOAL_BIAS
     max_iterations: int | None = None
-    nearest: str = "brute"
+    nearest: str = "grid"
     keep_tree: bool = True
     task: str | None = None
 
@@ -82,8 +86,8 @@ class RRTPlanner:
         """Plan; returns a :class:`PlanResult` (``bool(result.status)`` when solved)."""
         if self.max_samples < 1:
             raise ValueError("max_samples: must be >= 1")
-        if self.nearest not in ("brute", "kdtree"):
-            raise ValueError(f"nearest: expected 'brute' or 'kdtree', got {self.nearest!r}")
+        if self.nearest not in _NN_METHODS:
+            raise ValueError(f"nearest: expected one of {', '.join(_NN_METHODS)}, got {self.nearest!r}")
         rng = np.random.default_rng(self.seed)
         max_it = self.max_iterations if self.max_iterations is not None else 50 * self.max_samples
         if isinstance(self.propagator, GraspPropagator):
@@ -106,7 +110,7 @@ class RRTPlanner:
         n, it, goal_idx, rejected, inconsistent = _k.grasp_rrt(
             prop.phys, float(prop.dt), int(prop.n_check), float(prop.coef), int(prop.n_inputs),
             float(self.goal_bias), sp.normalized_weights, sp.low, sp.high, pb.goal.goal,
-            pb.goal.tolerance, cap, int(max_it), bool(self.rg), self.nearest == "kdtree", rng,
+            pb.goal.tolerance, cap, int(max_it), bool(self.rg), _NN_METHODS[self.nearest], rng,
             nodes, parent, inputs, cforces, reach)
         elapsed = time.perf_counter() - t0
         nodes = nodes[:n]
@@ -185,7 +189,7 @@ def _chain(parent: NDArray[np.int64], last: int) -> list[int]:
 
 
 def plan(task: Any, *, planner: str = "rg-rrt", seed: int | None = 0, max_samples: int | None = None,
-         nearest: str = "brute", keep_tree: bool = True) -> PlanResult:
+         nearest: str = "grid", keep_tree: bool = True) -> PlanResult:
     """Plan a :class:`~nonprehensile.planning.tasks.Task` (or a task name / YAML path)."""
     from nonprehensile.planning.tasks import Task, load_task
 
