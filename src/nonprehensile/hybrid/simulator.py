@@ -193,12 +193,15 @@ def simulate(
 
     Notes
     -----
-    At the start of every flow interval (t0, after a jump, at an input breakpoint) each guard
-    is examined: strictly inside its jump set, it fires (under :attr:`Priority.FLOW` only when
-    the state is also outside C); on the boundary (|g| ≤ ``guard_tol``) a short RK4
-    look-ahead tells whether the flow enters D (fire) or leaves it (flow). When the look-ahead
-    cannot tell either (|g| stays ≤ ``ambiguity_tol``, e.g. the thesis's ball at u = −g, x =
-    ẋ = 0) an :class:`Ambiguity` is recorded and the system's priority decides.
+    A jump set is where a guard *crosses* zero in its direction. At the start of every flow
+    interval (t0, after a jump, at an input breakpoint) each guard is examined: it fires if
+    the input's jump at a breakpoint carried it across zero in its direction, or if it lies on
+    its zero level (|g| ≤ ``guard_tol``) and a short RK4 look-ahead shows the flow crossing
+    it; under :attr:`Priority.FLOW` either fires only when the state is outside C. A state
+    outside C jumps through a guard on the far side of its zero level, or the run ends with
+    :attr:`Termination.LEFT_DOMAIN`. When the look-ahead cannot tell (|g| stays ≤
+    ``ambiguity_tol`` up to 1000 × ``lookahead``, e.g. the thesis's ball at u = −g,
+    x = ẋ = 0) an :class:`Ambiguity` is recorded and the system's priority decides.
 
     Examples
     --------
