@@ -22,6 +22,7 @@ in ``examples/scenarios/``.
 from __future__ import annotations
 
 import math
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -39,12 +40,29 @@ __all__ = ["Scenario", "load_scenario", "builtin_scenarios", "format_validation_
 
 
 def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
-    """The first pydantic error as one line: ``field.path: message``."""
+    """The first pydantic error as one line: ``field.path: message``.
+
+    A nested validator's own ``"name: message"`` (e.g. from :class:`Params`) is joined to the
+    path: ``params.m: must be > 0``.
+
+    Examples
+    --------
+    >>> try:
+    ...     Inputs(times=[0.0], values=[(0.0, 0.0)])
+    ... except ValidationError as exc:
+    ...     print(format_validation_error(exc))
+    values.0.2: Field required
+    """
     err = exc.errors()[0]
     loc = ".".join(str(p) for p in err.get("loc", ()))
-    msg = err.get("msg", "invalid").removeprefix("Value error, ")
+    msg = str(err.get("msg", "invalid"))
+    for head in ("Value error, ", "Assertion failed, "):
+        msg = msg.removeprefix(head)
+    msg = msg.splitlines()[0] if msg else "invalid"
     if not loc:  # a model-level check: its message already names the field
-        return f"{prefix}{msg}" if prefix else msg
+        return f"{prefix}{msg}"
+    if re.match(r"^[A-Za-z_][\w.]*: ", msg):
+        return f"{prefix}{loc}.{msg}"
     return f"{prefix}{loc}: {msg}"
 
 
@@ -180,8 +198,8 @@ def scenario_state(params: Params, init: Initial) -> np.ndarray:
     Examples
     --------
     >>> z = scenario_state(Params(), Initial(object=ObjectInit(rest_on="A", theta=0.2)))
-    >>> round(float(z[1] - Params().w_m), 6)   # COM height above the surface
-    0.027084
+    >>> round(float(z[1] - Params().w_m), 6)   # w_o cos θ + l_o sin θ above the surface
+    0.027118
     """
     o, pm = init.object, init.palm
     q_m, qd_m = (pm.x, pm.y, pm.theta), (pm.xd, pm.yd, pm.thetad)

@@ -24,6 +24,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from nonprehensile.model.scenarios import format_validation_error
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
@@ -184,16 +185,7 @@ class Task(_Strict):
 
 
 def _err(exc: ValidationError) -> str:
-    e = exc.errors()[0]
-    loc = ".".join(str(p) for p in e["loc"])
-    msg = str(e["msg"])
-    for prefix in ("Value error, ", "Assertion failed, "):
-        if msg.startswith(prefix):
-            msg = msg[len(prefix):]
-    msg = msg.splitlines()[0]
-    if not loc:
-        return msg
-    return msg if msg.startswith(loc) else f"{loc}: {msg}"
+    return format_validation_error(exc)
 
 
 def task_from_mapping(data: Any, source: str = "task") -> Task:
