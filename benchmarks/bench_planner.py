@@ -19,15 +19,21 @@ from nonprehensile.planning.rrt import RRTPlanner, plan
 from nonprehensile.planning.tasks import load_task
 
 
-def nodes_per_second(n: int, rg: bool, nearest: str) -> float:
-    """Tree growth rate in grasp on grasp-8.2's space, goal unreachable (runs to the cap)."""
+def nodes_per_second(n: int, rg: bool, nearest: str, repeats: int = 3) -> float:
+    """Tree growth rate in grasp on grasp-8.2's space, goal unreachable (runs to the cap).
+
+    The best of ``repeats`` runs: a throughput on a shared machine is its least-disturbed run.
+    """
     task = load_task("grasp-8.2")
     problem, prop = task.build()
     problem = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
                               problem.start_z)
     RRTPlanner(problem, prop, rg=rg, max_samples=200, seed=0, nearest=nearest, keep_tree=False).solve()  # warm
-    r = RRTPlanner(problem, prop, rg=rg, max_samples=n, seed=0, nearest=nearest, keep_tree=False).solve()
-    return r.samples / r.time_s
+    best = 0.0
+    for _ in range(repeats):
+        r = RRTPlanner(problem, prop, rg=rg, max_samples=n, seed=0, nearest=nearest, keep_tree=False).solve()
+        best = max(best, r.samples / r.time_s)
+    return best
 
 
 def ompl_grasp_82(seed: int, time_limit: float) -> dict:
@@ -115,6 +121,10 @@ def main() -> None:
                 rates[key] = nodes_per_second(n, rg, nearest)
                 print(f"nodes/s {key}: {rates[key]:.0f}", flush=True)
     out["grasp_nodes_per_s"] = rates
+    for n in (10_000, 50_000, 100_000):
+        for p in ("rrt", "rg-rrt"):
+            g, b = rates[f"{p}_grid_{n}"], rates[f"{p}_brute_{n}"]
+            print(f"ratio grid/scan {p} {n}: {g / b:.2f}", flush=True)
     runs = []
     for s in range(a.seeds):
         r = plan("grasp-8.2", seed=s, keep_tree=False)
@@ -138,6 +148,10 @@ def main() -> None:
                                    "speed_ratio_ours_over_ompl": rate_ours / rate_ompl,
                                    "median_time_s": float(np.median([r["time_s"] for r in om]))}
         print(json.dumps({k: v for k, v in out["ompl_control_rrt"].items() if k != "runs"}), flush=True)
+        print(f"ratio ours/OMPL nodes per second: {rate_ours / rate_ompl:.1f}; OMPL solved "
+              f"{out['ompl_control_rrt']['solved']}/{len(om)} in {a.ompl_time:g} s each, ours "
+              f"{out['grasp_82']['solved']}/{len(runs)} (median {out['grasp_82']['median_time_s']:.2f} s)",
+              flush=True)
     except Exception as exc:  # noqa: BLE001 - report, don't lose the other figures
         out["ompl_control_rrt"] = {"error": f"{type(exc).__name__}: {exc}"}
         print("ompl failed:", exc)
