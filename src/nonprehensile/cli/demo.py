@@ -62,6 +62,11 @@ def _run(args: argparse.Namespace) -> int:
     from nonprehensile.viz.tree import plot_tree
 
     task = load_task("grasp-8.2")
+    t0 = time.perf_counter()
+    plan(task, planner="rg-rrt", seed=args.seed, max_samples=50, keep_tree=False)  # warm-up
+    warm = time.perf_counter() - t0
+    if warm > 1.0:
+        print(f"   (compiled the planner's kernels once, {warm:.0f} s; later runs load them from cache)")
     result = plan(task, planner="rg-rrt", seed=args.seed)
     status = "solved" if result.status else str(result.status.value)
     print(f"3. RG-RRT on grasp-8.2 (seed {args.seed}): {status} with {result.samples} samples in "
