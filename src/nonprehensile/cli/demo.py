@@ -44,14 +44,16 @@ def _run(args: argparse.Namespace) -> int:
     sc = load_scenario("tip-over")
     p = sc.model_params
     simulate(p, sc.initial_state(), sc.palm_input, sc.duration)  # warm-up (compiled kernels)
-    t0 = time.perf_counter()
-    traj = simulate(p, sc.initial_state(), sc.palm_input, sc.duration)
-    wall = time.perf_counter() - t0
+    wall = float("inf")
+    for _ in range(5):  # best of five: the machine's own noise is not the simulator's
+        t0 = time.perf_counter()
+        traj = simulate(p, sc.initial_state(), sc.palm_input, sc.duration)
+        wall = min(wall, time.perf_counter() - t0)
     impacts = sum(e.impact for e in traj.events)
     first = traj.events[0]
     print(f"2. palm–object model, tip-over: {first.source} → {first.target} at t = {first.t:.3f} s "
           f"({first.guard}), {impacts} plastic impacts, final {traj.final_combination}; "
-          f"{sc.duration:g} s simulated in {wall * 1e3:.2f} ms ({sc.duration / wall:,.0f}× real time)")
+          f"{sc.duration:g} s simulated in {wall * 1e3:.2f} ms, best of 5 ({sc.duration / wall:,.0f}× real time)")
     dense = simulate(p, sc.initial_state(), sc.palm_input, sc.duration, sample_dt=sc.duration / 400)
     save_figure_atomic(plot_trajectory(dense, p, title="tip-over"), out / "tip-over.png")
 
