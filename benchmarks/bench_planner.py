@@ -89,9 +89,21 @@ def ompl_grasp_82(seed: int, time_limit: float) -> dict:
     for i in range(6):
         start[i] = float(problem.start[i])
         goal[i] = float(problem.goal.goal[i])
-    # OMPL's goal is a ball in its own metric (weighted by nothing): use a threshold equal to the
-    # distance of a goal-region corner in position only; report whether our box region is met.
-    ss.setStartAndGoalStates(start, goal, 0.05)
+    g_ref, tol = problem.goal.goal.copy(), problem.goal.tolerance.copy()
+
+    class BoxGoal(ob.GoalState):
+        """Our goal region in OMPL: the goal state (sampled by the goal bias, as ours is) and
+        the same tolerance box: distance ≤ 0 exactly inside it."""
+
+        def distanceGoal(self, state):  # noqa: N802 - OMPL's name
+            v = np.array([state[i] for i in range(6)])
+            return max(float(np.max(np.abs(v - g_ref) / tol)) - 1.0, 0.0)
+
+    box = BoxGoal(si)
+    box.setState(goal)
+    box.setThreshold(0.0)
+    ss.setStartState(start)
+    ss.setGoal(box)
     planner = oc.RRT(si)
     planner.setGoalBias(task.goal_bias)
     ss.setPlanner(planner)
