@@ -181,7 +181,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
     def make_jump(g: ModelGuard, comb: str, face: int) -> Callable:
         def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
             if g.kind == "palm-end":
-                events.append(ModelEvent(t, comb, None, g.name, g.kind, False, "object reached the palm's end"))
+                events.append(ModelEvent(float(t), comb, None, g.name, g.kind, False, "object reached the palm's end"))
                 return None
             z = np.array(x, dtype=float)
             new_face = face
@@ -192,7 +192,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
                 res = impact(params, z, corners=corners, face=new_face)
                 z = res.z_plus
             comb_next, z, note = select_combination(params, z, u, new_face, g.targets)
-            events.append(ModelEvent(t, comb, comb_next, g.name, g.kind, g.impact, note))
+            events.append(ModelEvent(float(t), comb, comb_next, g.name, g.kind, g.impact, note))
             if note:
                 notes.append(f"t={t:.6f}: {note}")
             if comb_next is None:
@@ -205,11 +205,6 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
     for face in _FACES:
         for comb in COMBINATIONS:
             gs = combination_guards(params, comb, face=face)
-            def look_ahead(t, x, u, k, opts):
-                return float(K.look_ahead(pk, cid, face, spec, np.asarray(x, dtype=float),
-                                          np.asarray(u, dtype=float), int(k), float(opts.lookahead),
-                                          float(opts.ambiguity_tol)))
-
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _f=g.function: float(_f(x, u))), make_jump(g, comb, face),
                           direction=g.direction)
@@ -316,7 +311,7 @@ class _FastSystem:
 
             def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
                 if g.kind == "palm-end":
-                    ctx.events.append(ModelEvent(t, comb, None, g.name, g.kind, False,
+                    ctx.events.append(ModelEvent(float(t), comb, None, g.name, g.kind, False,
                                                  "object reached the palm's end"))
                     return None
                 z = np.array(x, dtype=float)
@@ -326,7 +321,7 @@ class _FastSystem:
                     if c < 0:
                         raise RuntimeError("impact: no admissible impulse (please report this state)")
                 comb_next, z, note = _select_fast(pk, z, uu, new_face, g.targets)
-                ctx.events.append(ModelEvent(t, comb, comb_next, g.name, g.kind, g.impact, note))
+                ctx.events.append(ModelEvent(float(t), comb, comb_next, g.name, g.kind, g.impact, note))
                 if note:
                     ctx.notes.append(f"t={t:.6f}: {note}")
                 if comb_next is None or new_face not in _FACES:
