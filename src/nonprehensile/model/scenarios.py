@@ -8,7 +8,7 @@ the field)::
     params: {}                        # overrides of Params (thesis defaults otherwise)
     initial:
       object: {rest_on: flat, x: 0.0} # flat | A | B (tilted by theta on that corner) | free
-      palm: {x: 0, y: 0, theta: 0, xd: 0, yd: 0, thetad: 0}
+      palm: {x: 0, y: 0, theta: 0, vx: 0, vy: 0, omega: 0}
     inputs:                           # palm acceleration (xdd_m, ydd_m, thdd_m) in W,
       times: [0.0, 0.05, 0.2]         # each row held from its time to the next
       values: [[4.0, 0, 0], [5.0, 0, 0], [0, 0, 0]]
@@ -36,7 +36,7 @@ from nonprehensile.model.dynamics import COMBINATIONS
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import make_state
 
-__all__ = ["Scenario", "load_scenario", "builtin_scenarios", "format_validation_error", "scenario_state"]
+__all__ = ["STATE_COMPONENTS", "StateSpec", "Scenario", "load_scenario", "builtin_scenarios", "format_validation_error", "scenario_state"]
 
 
 def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
@@ -76,6 +76,31 @@ def _finite(v: float, what: str = "value") -> float:
     return v
 
 
+STATE_COMPONENTS = ("x", "y", "theta", "vx", "vy", "omega")
+
+
+class StateSpec(_Strict):
+    """A planar pose and velocity: x, y [m], theta [rad], vx, vy [m/s], omega [rad/s].
+
+    The one vocabulary of the project's files (scenarios here, planning tasks too).
+    """
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    omega: float = 0.0
+
+    @field_validator("*")
+    @classmethod
+    def _fin(cls, v: float) -> float:
+        return _finite(v)
+
+    def array(self) -> np.ndarray:
+        return np.array([getattr(self, c) for c in STATE_COMPONENTS], dtype=float)
+
+
 class ObjectInit(_Strict):
     """The object's initial pose and velocity relative to the palm frame M."""
 
@@ -83,11 +108,11 @@ class ObjectInit(_Strict):
     x: float = 0.0  # COM x in M (flat/free), or the pivot corner's x (A/B)
     y: float | None = None  # only for "free": COM y in M
     theta: float = 0.0  # tilt (A/B) or orientation (free)
-    xd: float = 0.0
-    yd: float = 0.0
-    thetad: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    omega: float = 0.0
 
-    @field_validator("x", "theta", "xd", "yd", "thetad")
+    @field_validator("x", "theta", "vx", "vy", "omega")
     @classmethod
     def _fin(cls, v: float) -> float:
         return _finite(v)
@@ -101,23 +126,9 @@ class ObjectInit(_Strict):
         return self
 
 
-class PalmInit(_Strict):
-    x: float = 0.0
-    y: float = 0.0
-    theta: float = 0.0
-    xd: float = 0.0
-    yd: float = 0.0
-    thetad: float = 0.0
-
-    @field_validator("*")
-    @classmethod
-    def _fin(cls, v: float) -> float:
-        return _finite(v)
-
-
 class Initial(_Strict):
     object: ObjectInit = Field(default_factory=ObjectInit)
-    palm: PalmInit = Field(default_factory=PalmInit)
+    palm: StateSpec = Field(default_factory=StateSpec)
 
 
 class Inputs(_Strict):
@@ -202,7 +213,7 @@ def scenario_state(params: Params, init: Initial) -> np.ndarray:
     0.027118
     """
     o, pm = init.object, init.palm
-    q_m, qd_m = (pm.x, pm.y, pm.theta), (pm.xd, pm.yd, pm.thetad)
+    q_m, qd_m = (pm.x, pm.y, pm.theta), (pm.vx, pm.vy, pm.omega)
     if o.rest_on == "flat":
         q_o = (o.x, params.w_m + params.w_o, 0.0)
     elif o.rest_on == "free":
@@ -212,10 +223,7 @@ def scenario_state(params: Params, init: Initial) -> np.ndarray:
         c, s = math.cos(o.theta), math.sin(o.theta)
         com = np.array([o.x, params.w_m]) - np.array([[c, -s], [s, c]]) @ corner
         q_o = (float(com[0]), float(com[1]), o.theta)
-    z = make_state(q_o, (o.xd, o.yd, o.thetad), q_m, qd_m)
-    if o.rest_on != "free" and (o.xd or o.yd or o.thetad):
-        pass  # velocities are taken as given: the user asked for them
-    return z
+    return make_state(q_o, (o.vx, o.vy, o.omega), q_m, qd_m)
 
 
 def _builtin_dir() -> Path:

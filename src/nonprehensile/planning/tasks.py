@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from nonprehensile.model.scenarios import format_validation_error
+from nonprehensile.model.scenarios import STATE_COMPONENTS, StateSpec, format_validation_error
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
@@ -32,32 +32,9 @@ from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHT
 __all__ = ["StateSpec", "Workspace", "Task", "BUILTIN_TASKS", "builtin_task_names", "load_task",
            "task_from_mapping", "write_builtin_yaml"]
 
-_COMPONENTS = ("x", "y", "theta", "vx", "vy", "omega")
-
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class StateSpec(_Strict):
-    """A 6-D state (x [m], y [m], theta [rad], vx [m/s], vy [m/s], omega [rad/s])."""
-
-    x: float = 0.0
-    y: float = 0.0
-    theta: float = 0.0
-    vx: float = 0.0
-    vy: float = 0.0
-    omega: float = 0.0
-
-    @field_validator("*")
-    @classmethod
-    def _finite(cls, v: float) -> float:
-        if not math.isfinite(v):
-            raise ValueError("must be finite")
-        return v
-
-    def array(self) -> np.ndarray:
-        return np.array([getattr(self, c) for c in _COMPONENTS], dtype=float)
 
 
 class Workspace(_Strict):
@@ -134,7 +111,7 @@ class Task(_Strict):
         lo, hi = self.workspace.bounds()
         for which in ("start", "goal"):
             s = getattr(self, which).array()
-            for i, c in enumerate(_COMPONENTS):
+            for i, c in enumerate(STATE_COMPONENTS):
                 if s[i] < lo[i]:
                     raise ValueError(f"{which}.{c}: outside the workspace ({s[i]:g} < {lo[i]:g})")
                 if s[i] > hi[i]:
