@@ -19,6 +19,7 @@ from nonprehensile.bouncing_ball import (
 )
 from nonprehensile.cli.common import (
     CLIError,
+    check_output_path,
     finite_float,
     positive_float,
     positive_int,
@@ -127,6 +128,8 @@ def ball_report(args: argparse.Namespace) -> tuple[dict[str, Any], HybridSolutio
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.plot:
+        check_output_path(args.plot)
     report, sol = ball_report(args)
     if args.plot:
         from nonprehensile.viz.ball import plot_ball_state_space

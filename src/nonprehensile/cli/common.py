@@ -23,6 +23,7 @@ __all__ = [
     "nonnegative_int",
     "finite_float",
     "unit_interval_open",
+    "check_output_path",
     "write_json_atomic",
     "save_figure_atomic",
     "print_json",
@@ -120,7 +121,8 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def _atomic_target(path: str | os.PathLike[str]) -> Path:
+def check_output_path(path: str | os.PathLike[str]) -> Path:
+    """The target of an output file, refused early (one line) if it cannot be written."""
     target = Path(path)
     if target.is_dir():
         raise CLIError(f"{target}: is a directory")
@@ -132,7 +134,7 @@ def _atomic_target(path: str | os.PathLike[str]) -> Path:
 
 def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> None:
     """Write JSON through a temporary file and rename, so a failure leaves no half file."""
-    target = _atomic_target(path)
+    target = check_output_path(path)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as fh:
@@ -146,7 +148,7 @@ def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> None:
 
 def save_figure_atomic(fig: Any, path: str | os.PathLike[str]) -> None:
     """Save a matplotlib figure atomically (format from the suffix of ``path``)."""
-    target = _atomic_target(path)
+    target = check_output_path(path)
     suffix = target.suffix or ".png"
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
     os.close(fd)

@@ -6,7 +6,7 @@ import argparse
 import time
 from typing import Any
 
-from nonprehensile.cli.common import positive_float, print_json, save_figure_atomic, write_json_atomic
+from nonprehensile.cli.common import check_output_path, positive_float, print_json, save_figure_atomic, write_json_atomic
 
 __all__ = ["register"]
 
@@ -45,6 +45,9 @@ def _simulate(args: argparse.Namespace) -> int:
     from nonprehensile.model.simulator import simulate
 
     scenario = load_scenario(args.scenario)
+    for target in (args.out, args.plot):
+        if target:
+            check_output_path(target)
     if args.duration is not None:
         scenario = scenario.model_copy(update={"duration": args.duration})
     params = scenario.model_params

@@ -7,8 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from nonprehensile.cli.common import (CLIError, positive_int, nonnegative_int, print_json,
-                                      save_figure_atomic, write_json_atomic)
+from nonprehensile.cli.common import (CLIError, check_output_path, nonnegative_int, positive_int,
+                                      print_json, save_figure_atomic, write_json_atomic)
 
 __all__ = ["register"]
 
@@ -50,7 +50,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     task = load_task(args.task)
     for target in (args.out, args.plot):
         if target:
-            _check_target(target)
+            check_output_path(target)
     result = plan(task, planner=args.planner, seed=args.seed, max_samples=args.max_samples,
                   nearest=args.nearest, keep_tree=bool(args.plot))
     if args.out:
@@ -67,14 +67,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
               f"in {summary['time_s']:.3f} s; goal distance {summary['goal_distance']:.4f}; "
               f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)")
     return 0
-
-
-def _check_target(path: str) -> None:
-    t = Path(path)
-    if t.is_dir():
-        raise CLIError(f"{t}: is a directory")
-    if not (t.parent if str(t.parent) else Path(".")).exists():
-        raise CLIError(f"{t}: directory {t.parent} does not exist")
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
@@ -105,7 +97,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
     for target in (args.out, args.plot):
         if target:
-            _check_target(target)
+            check_output_path(target)
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
     from rich.console import Console
 
