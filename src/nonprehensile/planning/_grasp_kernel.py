@@ -350,10 +350,13 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
     for k in range(2):
         g_lo[k] = lo[k] * wn[k]
         g_span[k] = max((hi[k] - lo[k]) * wn[k], 1e-300)
-    head = np.full(GRID_CELLS * GRID_CELLS, -1, np.int64)
+    k_cells = GRID_CELLS * GRID_CELLS
+    head = np.full(k_cells, -1, np.int64)
     nxt = np.full(cap if nn_method == NN_GRID else 1, -1, np.int64)
+    bb_lo = np.full((k_cells, 6), np.inf)
+    bb_hi = np.full((k_cells, 6), -np.inf)
     if nn_method == NN_GRID:
-        grid_insert(pts, 0, g_lo, g_span, head, nxt)
+        grid_insert(pts, 0, g_lo, g_span, head, nxt, bb_lo, bb_hi)
     # the goal sample (drawn with probability ``bias``) needs no search: track its nearest
     goal_near = 0
     goal_d = weighted_l1(nodes[0], goal, wn)
@@ -405,7 +408,7 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
                     dnear = d
                     near = i
         elif nn_method == NN_GRID:
-            near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt)
+            near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt, bb_lo, bb_hi)
         else:
             near, dnear = nearest_scaled(pts, n, qs)
         if rg:
@@ -453,7 +456,7 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
             nodes[n, i] = best_state[i]
             pts[n, i] = best_state[i] * wn[i]
         if nn_method == NN_GRID:
-            grid_insert(pts, n, g_lo, g_span, head, nxt)
+            grid_insert(pts, n, g_lo, g_span, head, nxt, bb_lo, bb_hi)
         for i in range(3):
             inputs[n, i] = best_u[i]
         for i in range(4):

@@ -78,14 +78,17 @@ def nearest_weighted(nodes, n, q, wn):
 #
 # The metric is dominated by the positions (weight 1 over the workspace extent against 1/6
 # over the velocity range), so nodes are bucketed by their weighted (x, y) in a
-# GRID_CELLS × GRID_CELLS grid (linked lists: ``head`` per cell, ``nxt`` per node). A query
-# visits rings of cells of growing Chebyshev radius around its own cell, skips every cell
-# whose L1 distance to the query in (x, y) alone is already worse than the best so far, and
-# stops once the next ring cannot hold a closer node. Measured against the plain scan on
-# grasp-8.2 trees with uniform queries (the RRT's worst case, far from the tree): 1.6× faster
-# at 10^4 nodes, 2.2× at 5·10^4; it returns the same node (ties to the lowest index).
+# GRID_CELLS × GRID_CELLS grid (linked lists: ``head`` per cell, ``nxt`` per node), and each
+# cell keeps the 6-D bounding box of its nodes (``bb_lo``, ``bb_hi``). A query visits rings of
+# cells of growing Chebyshev radius around its own cell, skips every cell whose bounding box
+# is already farther (in L1) than the best node so far, and stops once the next ring cannot
+# hold a closer node. It returns the same node as the plain scan (ties to the lowest index).
+# Measured (benchmarks/bench_planner.py, grasp-8.2 trees, one core) against the scan: RRT
+# 1.3× faster at 10^4 nodes, 4.2× at 5·10^4; RG-RRT 1.4× and 4.7×. Without the boxes (pruning
+# on (x, y) alone) the gain at 5·10^4 was 2.2–2.9×; 24, 32, 48 or 64 cells per axis differ by
+# less than the machine's noise.
 
-GRID_CELLS = 48
+GRID_CELLS = 32
 
 
 @njit(cache=True)
@@ -99,30 +102,24 @@ def grid_cell(v, lo, span, cells):
 
 
 @njit(cache=True)
-def grid_insert(pts, i, g_lo, g_span, head, nxt):
-    """Add node ``i`` (scaled coordinates ``pts[i]``) to its cell."""
+def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
+    """Add node ``i`` (scaled coordinates ``pts[i]``) to its cell and the cell's box."""
     cells = GRID_CELLS
     k = grid_cell(pts[i, 0], g_lo[0], g_span[0], cells) * cells + grid_cell(pts[i, 1], g_lo[1], g_span[1], cells)
     nxt[i] = head[k]
     head[k] = i
+    for c in range(6):
+        if pts[i, c] < bb_lo[k, c]:
+            bb_lo[k, c] = pts[i, c]
+        if pts[i, c] > bb_hi[k, c]:
+            bb_hi[k, c] = pts[i, c]
 
 
 @njit(cache=True)
-def _axis_gap(q, lo_edge, width, index, cells):
-    # Distance from q to the cell's interval; the border cells extend to infinity, as
-    # points beyond the grid are clamped into them.
-    below = lo_edge - q if index > 0 else 0.0
-    above = q - (lo_edge + width) if index < cells - 1 else 0.0
-    return max(0.0, below, above)
-
-
-@njit(cache=True)
-def nearest_grid(pts, q, g_lo, g_span, head, nxt):
+def nearest_grid(pts, q, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Exact L1 nearest neighbour of ``q`` (scaled coordinates) among the gridded nodes."""
     cells = GRID_CELLS
-    hx = g_span[0] / cells
-    hy = g_span[1] / cells
-    h = min(hx, hy)
+    h = min(g_span[0], g_span[1]) / cells
     cx = grid_cell(q[0], g_lo[0], g_span[0], cells)
     cy = grid_cell(q[1], g_lo[1], g_span[1], cells)
     best = -1
@@ -133,18 +130,25 @@ def nearest_grid(pts, q, g_lo, g_span, head, nxt):
         x0, x1, y0, y1 = cx - ring, cx + ring, cy - ring, cy + ring
         for gx in range(max(x0, 0), min(x1, cells - 1) + 1):
             step = 1 if (gx == x0 or gx == x1) else y1 - y0  # interior columns: two cells
-            dx = _axis_gap(q[0], g_lo[0] + gx * hx, hx, gx, cells)
             gy = y0
             while gy <= y1:
                 if 0 <= gy < cells:
-                    i = head[gx * cells + gy]
-                    if i >= 0 and dx + _axis_gap(q[1], g_lo[1] + gy * hy, hy, gy, cells) <= bd:
-                        while i >= 0:
-                            d = (abs(pts[i, 0] - q[0]) + abs(pts[i, 1] - q[1]) + abs(pts[i, 2] - q[2])
-                                 + abs(pts[i, 3] - q[3]) + abs(pts[i, 4] - q[4]) + abs(pts[i, 5] - q[5]))
-                            if d < bd or (d == bd and i < best):
-                                bd = d
-                                best = i
-                            i = nxt[i]
+                    k = gx * cells + gy
+                    i = head[k]
+                    if i >= 0:
+                        lb = 0.0  # L1 distance from q to the cell's bounding box
+                        for c in range(6):
+                            if q[c] < bb_lo[k, c]:
+                                lb += bb_lo[k, c] - q[c]
+                            elif q[c] > bb_hi[k, c]:
+                                lb += q[c] - bb_hi[k, c]
+                        if lb <= bd:
+                            while i >= 0:
+                                d = (abs(pts[i, 0] - q[0]) + abs(pts[i, 1] - q[1]) + abs(pts[i, 2] - q[2])
+                                     + abs(pts[i, 3] - q[3]) + abs(pts[i, 4] - q[4]) + abs(pts[i, 5] - q[5]))
+                                if d < bd or (d == bd and i < best):
+                                    bd = d
+                                    best = i
+                                i = nxt[i]
                 gy += step
     return best, bd
