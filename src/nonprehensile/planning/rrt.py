@@ -12,7 +12,7 @@ the compiled loop of :mod:`._mode_kernel` with the same dynamics as
 :class:`~nonprehensile.planning.propagators.ModelPropagator`.  Nearest
 neighbours are exact in both, with the goal sample's nearest node tracked incrementally. In
 grasp three methods return the same node: a grid over the positions with per-cell pruning
-(``nearest="grid"``, default; as fast as the scan at 10^4 nodes, 2.2–2.9× faster at
+(``nearest="grid"``, default; 1.4× faster than the scan at 10^4 nodes, 4–6× at
 5·10^4–10^5), a plain scan
 (``"brute"``) and a periodically rebuilt k-d tree (``"kdtree"``); see
 ``benchmarks/bench_planner.py``.
