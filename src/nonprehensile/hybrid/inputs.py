@@ -7,6 +7,7 @@ jump in u (the thesis's palm accelerations are held constant over each Δt).
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -71,6 +72,9 @@ class PiecewiseConstantInput:
         v.setflags(write=False)
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "values", v)
+        # The simulator asks for u at every step and event: bisect on a tuple costs a
+        # fraction of a microsecond, np.searchsorted several (measured on the tip-over run).
+        object.__setattr__(self, "_times_list", tuple(t.tolist()))
 
     @classmethod
     def uniform(cls, dt: float, values: ArrayLike, t0: float = 0.0) -> "PiecewiseConstantInput":
@@ -79,7 +83,7 @@ class PiecewiseConstantInput:
         return cls(t0 + dt * np.arange(v.shape[0]), v)
 
     def _index(self, t: float) -> int:
-        return max(int(np.searchsorted(self.times, t, side="right")) - 1, 0)
+        return max(bisect_right(self._times_list, t) - 1, 0)
 
     def __call__(self, t: float, x: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         return self.values[self._index(t)]
@@ -88,11 +92,13 @@ class PiecewiseConstantInput:
         return self.values[self._index(t)]
 
     def left_limit(self, t: float, x: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-        k = max(int(np.searchsorted(self.times, t, side="left")) - 1, 0)
+        k = max(bisect_left(self._times_list, t) - 1, 0)
         return self.values[k]
 
     def breakpoints(self, t0: float, t1: float) -> NDArray[np.float64]:
-        return self.times[(self.times > t0) & (self.times < t1)]
+        lo = bisect_right(self._times_list, t0)
+        hi = bisect_left(self._times_list, t1)
+        return self.times[lo:max(hi, lo)]
 
 
 @dataclass(frozen=True)
