@@ -214,14 +214,12 @@ class Params(BaseModel):
 
         An empty file gives the defaults.  A top-level ``params:`` key is also accepted.
         """
-        import yaml
+        from nonprehensile.files import read_yaml
 
-        text = Path(path).read_text(encoding="utf-8")
         try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            first = str(exc).splitlines()[0] if str(exc) else "invalid YAML"
-            raise ValueError(f"params: cannot parse {path}: {first}") from None
+            data = read_yaml(path)
+        except ValueError as exc:
+            raise ValueError(f"params: {exc}") from None
         if data is None:
             data = {}
         if isinstance(data, Mapping) and set(data) == {"params"}:

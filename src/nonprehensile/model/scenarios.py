@@ -22,48 +22,20 @@ in ``examples/scenarios/``.
 from __future__ import annotations
 
 import math
-import re
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from nonprehensile.files import format_validation_error, read_yaml
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model.dynamics import COMBINATIONS
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import make_state
 
-__all__ = ["STATE_COMPONENTS", "StateSpec", "Scenario", "load_scenario", "builtin_scenarios", "format_validation_error", "scenario_state"]
-
-
-def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
-    """The first pydantic error as one line: ``field.path: message``.
-
-    A nested validator's own ``"name: message"`` (e.g. from :class:`Params`) is joined to the
-    path: ``params.m: must be > 0``.
-
-    Examples
-    --------
-    >>> try:
-    ...     Inputs(times=[0.0], values=[(0.0, 0.0)])
-    ... except ValidationError as exc:
-    ...     print(format_validation_error(exc))
-    values.0.2: Field required
-    """
-    err = exc.errors()[0]
-    loc = ".".join(str(p) for p in err.get("loc", ()))
-    msg = str(err.get("msg", "invalid"))
-    for head in ("Value error, ", "Assertion failed, "):
-        msg = msg.removeprefix(head)
-    msg = msg.splitlines()[0] if msg else "invalid"
-    if not loc:  # a model-level check: its message already names the field
-        return f"{prefix}{msg}"
-    if re.match(r"^[A-Za-z_][\w.]*: ", msg):
-        return f"{prefix}{loc}.{msg}"
-    return f"{prefix}{loc}: {msg}"
+__all__ = ["STATE_COMPONENTS", "StateSpec", "Scenario", "load_scenario", "builtin_scenarios", "scenario_state"]
 
 
 class _Strict(BaseModel):
@@ -248,12 +220,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     elif not path.is_file():
         raise ValueError(f"scenario: unknown scenario {str(name_or_path)!r} "
                          f"(built-ins: {', '.join(builtins)}; or give a YAML file)")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ValueError(f"scenario: {path.name} is not valid YAML{where}") from None
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ValueError(f"scenario: {path.name} must hold a mapping of fields")
     try:

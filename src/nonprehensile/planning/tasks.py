@@ -24,7 +24,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from nonprehensile.model.scenarios import STATE_COMPONENTS, StateSpec, format_validation_error
+from nonprehensile.files import format_validation_error, read_yaml
+from nonprehensile.model.scenarios import STATE_COMPONENTS, StateSpec
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
@@ -291,12 +292,7 @@ def load_task(name_or_path: str | Path) -> Task:
         raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtin_task_names())}; or a YAML file)")
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such task file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ValueError(f"{path}: malformed YAML{where}") from None
+    data = read_yaml(path)
     if isinstance(data, dict) and "name" not in data:
         data["name"] = path.stem
     return task_from_mapping(data, str(path))
