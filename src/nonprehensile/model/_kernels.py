@@ -601,6 +601,17 @@ def _brentq(pk, u, comb, face, spec, k, F, y_old, t_old, h, xa, xb, xtol, rtol, 
 
 
 @njit(cache=True)
+def _stage(pk, u, comb, face, K, y, h, s, ytmp, ws):
+    """Runge–Kutta stage ``s``: K[s] = f(y + h Σ_{r<s} A[s, r] K[r]) (DOP853 step and dense output)."""
+    for q in range(y.size):
+        acc = 0.0
+        for r in range(s):
+            acc += K[r, q] * _A[s, r]
+        ytmp[q] = y[q] + acc * h
+    derivative_into(pk, ytmp, u, comb, face, K[s], ws)
+
+
+@njit(cache=True)
 def segment(pk, comb, face, spec, t0, x0, u, t_stop, rtol, atol, max_step, first_step,
             event_tol, guard_tol):
     """Integrate one flow segment under constant ``u`` until ``t_stop`` or an event.
@@ -684,12 +695,7 @@ def segment(pk, comb, face, spec, t0, x0, u, t_stop, rtol, atol, max_step, first
             h_abs = abs(h)
             K[0] = f
             for s in range(1, _NS):
-                for q in range(n):
-                    acc = 0.0
-                    for r in range(s):
-                        acc += K[r, q] * _A[s, r]
-                    ytmp[q] = y[q] + acc * h
-                derivative_into(pk, ytmp, u, comb, face, K[s], ws)
+                _stage(pk, u, comb, face, K, y, h, s, ytmp, ws)
             for q in range(n):
                 acc = 0.0
                 for r in range(_NS):
@@ -824,12 +830,7 @@ def _dense_prepare(pk, u, comb, face, K, y_old, y_new, f_old, f_new, t_old, h, F
     """DOP853's dense output: the three extra stages and the interpolant's coefficients."""
     n = y_old.size
     for s in range(_NS + 1, _NSE):
-        for q in range(n):
-            acc = 0.0
-            for r in range(s):
-                acc += K[r, q] * _A[s, r]
-            ytmp[q] = y_old[q] + acc * h
-        derivative_into(pk, ytmp, u, comb, face, K[s], ws)
+        _stage(pk, u, comb, face, K, y_old, h, s, ytmp, ws)
     for q in range(n):
         dy = y_new[q] - y_old[q]
         F[0, q] = dy

@@ -447,6 +447,16 @@ def _finish(params, z, u, combination, qdd, forces_pair, singular, face):
 
 # ------------------------------------------------------------ reference: world frame
 
+def _solve_well_posed(A, b):
+    """``solve(A, b)``, or ``None`` when A is singular or ill-conditioned (cond > 1e12)."""
+    try:
+        if np.linalg.cond(A) > 1e12:
+            return None
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return None
+
+
 def contact_dynamics(params, z, u, combination: str, face: int | None = None) -> ContactSolution:
     """Dynamics of one contact combination by world-frame Newton–Euler.
 
@@ -536,11 +546,8 @@ def contact_dynamics(params, z, u, combination: str, face: int | None = None) ->
         A[3 + k, 0:2] = nW
         A[3 + k, 2] = nW @ (Jm @ rw)
         b[3 + k] = -nW @ const
-    try:
-        if np.linalg.cond(A) > 1e12:
-            raise np.linalg.LinAlgError
-        xsol = np.linalg.solve(A, b)
-    except np.linalg.LinAlgError:
+    xsol = _solve_well_posed(A, b)
+    if xsol is None:
         return _finish(params, z, u, combination, None, ((0, 0), (0, 0)), True, face)
     a_o, phidd = xsol[:2], xsol[2]
     lam = list(xsol[3:])
@@ -638,11 +645,8 @@ def contact_dynamics_palm_frame(params, z, u, combination: str, face: int | None
         A[3 + k, 1] = ny
         A[3 + k, 2] = nx * (-rho[1]) + ny * rho[0]
         b[3 + k] = thd * thd * (nx * rho[0] + ny * rho[1])
-    try:
-        if np.linalg.cond(A) > 1e12:
-            raise np.linalg.LinAlgError
-        xsol = np.linalg.solve(A, b)
-    except np.linalg.LinAlgError:
+    xsol = _solve_well_posed(A, b)
+    if xsol is None:
         return _finish(params, z, u, combination, None, ((0, 0), (0, 0)), True, face)
     lam = list(xsol[3:])
     fa, fb = _forces_from_lambda(combination, mu, lam) if combination != "NN" else ((0.0, 0.0), (0.0, 0.0))

@@ -40,6 +40,7 @@ from numba import njit
 
 from nonprehensile.planning._tree_kernel import (
     GRID_CELLS,
+    draw_sample,
     grid_insert,
     in_bounds,
     in_goal,
@@ -382,13 +383,7 @@ def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, ma
     while n < max_samples and it < max_iterations:
         # 1. sample + nearest (+ RG test): Algorithm 2, lines 2-5
         it += 1
-        is_goal = rng.random() < bias
-        if is_goal:
-            for i in range(6):
-                q[i] = goal[i]
-        else:
-            for i in range(6):
-                q[i] = lo[i] + (hi[i] - lo[i]) * rng.random()
+        is_goal = draw_sample(q, rng, bias, goal, lo, hi)
         for i in range(6):
             qs[i] = q[i] * wn[i]
         if is_goal:

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from nonprehensile.model import _kernels as K
-from nonprehensile.planning._tree_kernel import in_goal, nearest_weighted, weighted_l1
+from nonprehensile.planning._tree_kernel import draw_sample, in_goal, nearest_weighted, weighted_l1
 
 _SOL = K._SOL
 LETTERS = K.LETTERS
@@ -358,15 +358,10 @@ def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias
     inconsistent = 0
     while n < cap and it < max_iterations:
         it += 1
-        is_goal = rng.random() < bias
-        if is_goal:
-            for i in range(6):
-                q[i] = goal[i]
+        if draw_sample(q, rng, bias, goal, lo, hi):
             near = goal_near
             dnear = goal_d
         else:
-            for i in range(6):
-                q[i] = lo[i] + (hi[i] - lo[i]) * rng.random()
             near, dnear = nearest_weighted(S, n, q, wn)
         if rg:
             closer = False

@@ -10,8 +10,23 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "nearest_weighted", "nearest_grid",
+__all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "nearest_weighted", "nearest_grid",
            "grid_insert", "GRID_CELLS"]
+
+
+@njit(cache=True)
+def draw_sample(q, rng, bias, goal, lo, hi):
+    """Fill ``q`` with the goal (probability ``bias``) or a uniform state in [lo, hi].
+
+    Returns whether the goal was drawn. One draw for the bias, then one per coordinate.
+    """
+    if rng.random() < bias:
+        for i in range(6):
+            q[i] = goal[i]
+        return True
+    for i in range(6):
+        q[i] = lo[i] + (hi[i] - lo[i]) * rng.random()
+    return False
 
 
 @njit(cache=True)
