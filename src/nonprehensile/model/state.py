@@ -15,7 +15,7 @@ __all__ = [
     "X_M", "Y_M", "TH_M", "XD_M", "YD_M", "THD_M",
     "Q_O", "QD_O", "Q_M", "QD_M", "STATE_DIM", "INPUT_DIM", "CONTROL_STATE_DIM",
     "UX", "UY", "UTH", "STATE_NAMES", "INPUT_NAMES",
-    "make_state", "split_state", "flat_rest_state",
+    "make_state", "split_state", "flat_rest_state", "as_state", "as_input",
 ]
 
 X_O, Y_O, TH_O, XD_O, YD_O, THD_O = range(6)
@@ -73,3 +73,50 @@ def flat_rest_state(params, x_o: float = 0.0, q_m=(0.0, 0.0, 0.0),
     0.0325
     """
     return make_state((x_o, params.w_m + params.w_o, 0.0), qd_o, q_m, qd_m)
+
+
+def as_state(z, name: str = "z") -> np.ndarray:
+    """``z`` as a finite float array of shape (12,); a one-line ``ValueError`` naming ``name``.
+
+    The one check of a state handed in by a caller (public functions call it first).
+
+    Examples
+    --------
+    >>> as_state([0.0] * 12).shape
+    (12,)
+    >>> try:
+    ...     as_state([0.0] * 5)
+    ... except ValueError as exc:
+    ...     print(exc)
+    z: expected 12 values (x_o ... thd_m), got shape (5,)
+    """
+    return _finite_vector(z, STATE_DIM, name, "x_o ... thd_m")
+
+
+def as_input(u, name: str = "u") -> np.ndarray:
+    """``u`` as a finite float array of shape (3,) (palm acceleration in W), or ``ValueError``.
+
+    Examples
+    --------
+    >>> try:
+    ...     as_input((float("nan"), 0.0, 0.0))
+    ... except ValueError as exc:
+    ...     print(exc)
+    u: must be finite (xdd_m is nan)
+    """
+    return _finite_vector(u, INPUT_DIM, name, "xdd_m, ydd_m, thdd_m", INPUT_NAMES)
+
+
+def _finite_vector(v, size: int, name: str, what: str, names: tuple[str, ...] = STATE_NAMES) -> np.ndarray:
+    if isinstance(v, (str, bytes)):
+        raise ValueError(f"{name}: expected {size} numbers, got a string")
+    try:
+        arr = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected {size} numbers ({what})") from None
+    if arr.shape != (size,):
+        raise ValueError(f"{name}: expected {size} values ({what}), got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise ValueError(f"{name}: must be finite ({names[bad[0]]} is {arr[bad[0]]})")
+    return arr
