@@ -2,7 +2,8 @@
 and the mode graph.  (The forward simulator and scenarios live in ``simulator`` and
 ``scenarios``.)
 
-Conventions: ``shared/docs/model-notes.md`` and ``docs/architecture.md``.
+Conventions (frames W, M, B; the state z; the combination letters) and the thesis's
+corrected equations: ``docs/model.md``.
 """
 
 from .dynamics import (
