@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
-__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "SCHEMA_VERSION"]
+from nonprehensile.files import format_validation_error, read_json
+
+__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan"]
 
 SCHEMA_VERSION = 1
 
@@ -65,14 +69,12 @@ class PlanPath:
         }
 
     @classmethod
-    def from_json_dict(cls, d: dict[str, Any]) -> PlanPath:
-        def arr(key: str, cols: int) -> NDArray[np.float64]:
-            return np.asarray(d[key], dtype=float).reshape(-1, cols)
-
-        return cls(times=np.asarray(d["times"], dtype=float), object_world=arr("object_world", 6),
-                   object_palm=arr("object_palm", 6), palm=arr("palm", 6),
-                   palm_accel=arr("palm_accel", 3), contact_forces=arr("contact_forces", 4),
-                   combinations=tuple(str(c) for c in d["combinations"]))
+    def from_json_dict(cls, d: Any) -> PlanPath:
+        """Rebuild from :meth:`to_json_dict`'s output, validated (:class:`PlanPathFile`)."""
+        try:
+            return PlanPathFile.model_validate(d).to_path()
+        except ValidationError as exc:
+            raise ValueError(format_validation_error(exc, "path.")) from None
 
 
 @dataclass(frozen=True)
@@ -86,9 +88,12 @@ class PlanTree:
         return {"states": self.states.tolist(), "parent": self.parent.tolist()}
 
     @classmethod
-    def from_json_dict(cls, d: dict[str, Any]) -> PlanTree:
-        return cls(np.asarray(d["states"], dtype=float).reshape(-1, 6),
-                   np.asarray(d["parent"], dtype=np.int64))
+    def from_json_dict(cls, d: Any) -> PlanTree:
+        """Rebuild from :meth:`to_json_dict`'s output, validated (:class:`PlanTreeFile`)."""
+        try:
+            return PlanTreeFile.model_validate(d).to_tree()
+        except ValidationError as exc:
+            raise ValueError(format_validation_error(exc, "tree.")) from None
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,9 @@ class PlanResult:
     ``bool(result.status)`` is True when solved.  ``samples`` is the tree size, ``iterations``
     the random samples drawn (RG-rejected ones included), ``goal_distance`` the metric
     distance from the path's last node to the goal state (0 < it when unsolved).
+    ``time_s`` is the planning time alone; ``compile_time_s`` the time spent before it
+    compiling the planner's kernel or loading it from Numba's cache (0 when it was already
+    loaded in this process).
     """
 
     status: PlanStatus
@@ -117,6 +125,7 @@ class PlanResult:
     params: dict[str, float] = field(default_factory=dict)
     stats: dict[str, int] = field(default_factory=dict)
     tree: PlanTree | None = field(default=None, compare=False, repr=False)
+    compile_time_s: float = 0.0
 
     @property
     def solved(self) -> bool:
@@ -136,6 +145,7 @@ class PlanResult:
             "solved": self.solved, "status": self.status.value, "planner": self.planner,
             "task": self.task, "mode": self.mode, "seed": self.seed, "samples": self.samples,
             "iterations": self.iterations, "time_s": self.time_s,
+            "compile_time_s": self.compile_time_s,
             "goal_distance": self.goal_distance, "combinations": self.distinct_combinations,
             "path_length": self.path.n_steps, "duration_s": self.path.n_steps * self.dt,
         }
@@ -146,6 +156,7 @@ class PlanResult:
             "status": self.status.value, "planner": self.planner, "mode": self.mode,
             "task": self.task, "seed": self.seed, "samples": self.samples,
             "iterations": self.iterations, "time_s": self.time_s,
+            "compile_time_s": self.compile_time_s,
             "goal_distance": self.goal_distance, "dt": self.dt,
             "goal": self.goal.tolist(), "tolerance": self.tolerance.tolist(),
             "start_z": self.start_z.tolist(), "params": dict(self.params),
@@ -156,23 +167,190 @@ class PlanResult:
         return d
 
     @classmethod
-    def from_json_dict(cls, d: dict[str, Any]) -> PlanResult:
-        try:
-            if int(d.get("schema_version", 0)) != SCHEMA_VERSION:
-                raise ValueError(f"schema_version: expected {SCHEMA_VERSION}, got {d.get('schema_version')!r}")
-            tree = PlanTree.from_json_dict(d["tree"]) if d.get("tree") else None
-            return cls(status=PlanStatus(d["status"]), planner=str(d["planner"]), mode=str(d["mode"]),
-                       seed=d.get("seed"), samples=int(d["samples"]), iterations=int(d["iterations"]),
-                       time_s=float(d["time_s"]), goal_distance=float(d["goal_distance"]),
-                       dt=float(d["dt"]), goal=np.asarray(d["goal"], dtype=float),
-                       tolerance=np.asarray(d["tolerance"], dtype=float),
-                       start_z=np.asarray(d["start_z"], dtype=float),
-                       path=PlanPath.from_json_dict(d["path"]), task=d.get("task"),
-                       params={k: float(v) for k, v in d.get("params", {}).items()},
-                       stats={k: int(v) for k, v in d.get("stats", {}).items()}, tree=tree)
-        except KeyError as exc:
-            raise ValueError(f"plan file: missing field {exc.args[0]!r}") from None
-        except (TypeError, ValueError) as exc:
-            if str(exc).startswith(("schema_version", "plan file")):
-                raise
-            raise ValueError(f"plan file: malformed ({str(exc).splitlines()[0]})") from None
+    def from_json_dict(cls, d: Any) -> PlanResult:
+        """Rebuild a result from :meth:`to_json_dict`'s output, validated by the plan-file
+        schema (:class:`PlanFile`); errors are one line starting with the field."""
+        return _validated(d).to_result()
+
+
+# ------------------------------------------------------------------------- plan files
+#
+# One schema for plan files (``load_plan``) and ``PlanResult.from_json_dict``: every number
+# finite, shapes consistent with the K steps, combinations known and of the plan's mode, and
+# ``params`` a mapping that builds a valid ``Params``.
+
+_Num = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+_Count = Annotated[int, Strict(), Field(ge=0)]
+_Row3 = tuple[_Num, _Num, _Num]
+_Row4 = tuple[_Num, _Num, _Num, _Num]
+_Row6 = tuple[_Num, _Num, _Num, _Num, _Num, _Num]
+_Row12 = tuple[_Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num]
+#: mode names a plan may carry (the model's, and the task files' ``free-flight``)
+_MODE_NAMES = ("grasp", "slide", "roll", "slide-roll", "flight", "free-flight")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class PlanPathFile(_Strict):
+    """``path`` of a plan file (see :class:`PlanPath`)."""
+
+    times: list[_Num]
+    object_world: list[_Row6]
+    object_palm: list[_Row6]
+    palm: list[_Row6]
+    palm_accel: list[_Row3]
+    contact_forces: list[_Row4]
+    combinations: list[Annotated[str, Strict()]]
+
+    @model_validator(mode="after")
+    def _shapes(self) -> PlanPathFile:
+        from nonprehensile.model import COMBINATIONS
+
+        k = len(self.combinations)
+        for name, want in (("times", k + 1), ("object_world", k + 1), ("object_palm", k + 1),
+                           ("palm", k + 1), ("palm_accel", k), ("contact_forces", k)):
+            got = len(getattr(self, name))
+            if got != want:
+                raise ValueError(f"{name}: expected {want} rows for {k} combinations (one per step), got {got}")
+        for i, c in enumerate(self.combinations):
+            if c not in COMBINATIONS:
+                raise ValueError(f"combinations.{i}: unknown combination {c!r} (known: {', '.join(COMBINATIONS)})")
+        return self
+
+    def to_path(self) -> PlanPath:
+        return PlanPath(times=np.array(self.times, dtype=float),
+                        object_world=np.array(self.object_world, dtype=float).reshape(-1, 6),
+                        object_palm=np.array(self.object_palm, dtype=float).reshape(-1, 6),
+                        palm=np.array(self.palm, dtype=float).reshape(-1, 6),
+                        palm_accel=np.array(self.palm_accel, dtype=float).reshape(-1, 3),
+                        contact_forces=np.array(self.contact_forces, dtype=float).reshape(-1, 4),
+                        combinations=tuple(self.combinations))
+
+
+class PlanTreeFile(_Strict):
+    """``tree`` of a plan file (see :class:`PlanTree`)."""
+
+    states: list[_Row6]
+    parent: list[Annotated[int, Strict()]]
+
+    @model_validator(mode="after")
+    def _topology(self) -> PlanTreeFile:
+        if len(self.parent) != len(self.states):
+            raise ValueError(f"parent: expected {len(self.states)} entries (one per state), got {len(self.parent)}")
+        for i, p in enumerate(self.parent):
+            if (i == 0 and p != -1) or (i > 0 and not 0 <= p < i):
+                raise ValueError(f"parent.{i}: must be {'-1 (the root)' if i == 0 else f'an earlier node (0..{i - 1})'}, got {p}")
+        return self
+
+    def to_tree(self) -> PlanTree:
+        return PlanTree(np.array(self.states, dtype=float).reshape(-1, 6), np.array(self.parent, dtype=np.int64))
+
+
+class PlanFile(_Strict):
+    """The plan-file schema (``docs/planning.md``), version :data:`SCHEMA_VERSION`."""
+
+    schema_version: Annotated[int, Strict()]
+    status: Literal["solved", "approximate", "failed"]
+    planner: Literal["rg-rrt", "rrt"]
+    mode: Literal["grasp", "slide", "roll", "slide-roll", "flight", "free-flight"]
+    task: Annotated[str, Strict()] | None = None
+    seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] | None = None
+    samples: Annotated[int, Strict(), Field(ge=1)]
+    iterations: _Count
+    time_s: Annotated[_Num, Field(ge=0)]
+    compile_time_s: Annotated[_Num, Field(ge=0)] = 0.0
+    goal_distance: Annotated[_Num, Field(ge=0)]
+    dt: Annotated[_Num, Field(gt=0, le=1.0)]
+    goal: _Row6
+    tolerance: _Row6
+    start_z: _Row12
+    params: dict[str, Any]
+    stats: dict[str, _Count] = {}
+    path: PlanPathFile
+    tree: PlanTreeFile | None = None
+
+    @field_validator("schema_version")
+    @classmethod
+    def _version(cls, v: int) -> int:
+        if v != SCHEMA_VERSION:
+            raise ValueError(f"expected {SCHEMA_VERSION}, got {v}")
+        return v
+
+    @field_validator("tolerance")
+    @classmethod
+    def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if min(v) <= 0:
+            raise ValueError("every component must be > 0")
+        return v
+
+    @field_validator("params")
+    @classmethod
+    def _params(cls, v: dict[str, Any]) -> dict[str, Any]:
+        from nonprehensile.model import Params
+
+        for k, x in v.items():  # Params skips None (= default); a plan records every value
+            if x is None:
+                raise ValueError(f"{k}: must be a number (got null)")
+        Params.from_mapping(v)  # one line naming the parameter, e.g. "m: must be > 0"
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PlanFile:
+        from nonprehensile.model import MODE_OF
+
+        mode = "flight" if self.mode == "free-flight" else self.mode
+        for i, c in enumerate(self.path.combinations):
+            if MODE_OF[c] != mode:
+                raise ValueError(f"path.combinations.{i}: {c} is not a combination of mode {self.mode}")
+        # node k is at k dt: the replay holds input k over [k dt, (k + 1) dt)
+        for k, t in enumerate(self.path.times):
+            if abs(t - k * self.dt) > 1e-9 * (1.0 + k * self.dt):
+                raise ValueError(f"path.times.{k}: expected k dt = {k * self.dt:.9g} s (dt = {self.dt:g}), got {t:.9g}")
+        if self.tree is not None and len(self.tree.states) != self.samples:
+            raise ValueError(f"tree.states: expected {self.samples} rows (samples), got {len(self.tree.states)}")
+        return self
+
+    def to_result(self) -> PlanResult:
+        return PlanResult(status=PlanStatus(self.status), planner=self.planner, mode=self.mode,
+                          seed=self.seed, samples=self.samples, iterations=self.iterations,
+                          time_s=self.time_s, goal_distance=self.goal_distance, dt=self.dt,
+                          goal=np.array(self.goal, dtype=float), tolerance=np.array(self.tolerance, dtype=float),
+                          start_z=np.array(self.start_z, dtype=float), path=self.path.to_path(),
+                          task=self.task, params={k: float(v) for k, v in self.params.items()},
+                          stats=dict(self.stats), tree=self.tree.to_tree() if self.tree is not None else None,
+                          compile_time_s=self.compile_time_s)
+
+
+def _validated(d: Any, prefix: str = "") -> PlanFile:
+    if not isinstance(d, dict):
+        raise ValueError(f"{prefix}a plan must be a JSON object (got {type(d).__name__})")
+    try:
+        return PlanFile.model_validate(d)
+    except ValidationError as exc:
+        raise ValueError(format_validation_error(exc, prefix)) from None
+    except RecursionError:
+        raise ValueError(f"{prefix}nested too deeply") from None
+
+
+def load_plan(path: str | Path) -> PlanResult:
+    """Read and validate a plan file written by ``nonprehensile plan --out`` (or
+    ``PlanResult.to_json_dict``).
+
+    Every error is one ``ValueError`` line naming the file and the field, e.g.
+    ``plan.json: dt: Input should be greater than 0``.
+
+    Examples
+    --------
+    >>> import json, tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "plan.json"
+    >>> _ = f.write_text(json.dumps({"schema_version": 1, "params": [1, 2]}))
+    >>> try:
+    ...     load_plan(f)
+    ... except ValueError as exc:
+    ...     print(str(exc).split(": ", 1)[1])
+    status: Field required
+    """
+    data = read_json(path)
+    return _validated(data, f"{path}: ").to_result()

@@ -16,12 +16,19 @@ grasp three methods return the same node: a grid over the positions with per-cel
 5·10^4–10^5), a plain scan
 (``"brute"``) and a periodically rebuilt k-d tree (``"kdtree"``); see
 ``benchmarks/bench_planner.py``.
+
+Compilation is kept out of the planning time: before the clock starts, :meth:`RRTPlanner.solve`
+calls the kernel once on a two-node scratch tree with a throwaway generator (that triggers
+Numba's compilation, or its load from the on-disk cache, in a fresh process) and reports that
+time as ``PlanResult.compile_time_s``. The warm-up touches neither the planner's generator nor
+its arrays, so the plan is the same bit for bit.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,14 +39,52 @@ from nonprehensile.planning import _mode_kernel as _mk
 from nonprehensile.planning.problem import PlanningProblem
 from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator, object_world_state
 
-#: Nearest-neighbour methods of the grasp kernel.
-_NN_METHODS = {"brute": _k.NN_SCAN, "kdtree": _k.NN_KDTREE, "grid": _k.NN_GRID}
 from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
 
-__all__ = ["PLANNERS", "RRTPlanner", "plan"]
+__all__ = ["PLANNERS", "NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner", "plan"]
 
 PLANNERS = ("rg-rrt", "rrt")
+#: Nearest-neighbour methods of the grasp kernel.
+_NN_METHODS = {"grid": _k.NN_GRID, "brute": _k.NN_SCAN, "kdtree": _k.NN_KDTREE}
+NEAREST_METHODS = tuple(_NN_METHODS)
+#: Largest tree (the task files' cap): the arrays are allocated up front (~0.4 kB a node).
+MAX_SAMPLES = 5_000_000
+#: Largest ``max_iterations`` (int64 counters in the kernels).
+MAX_ITERATIONS = 2**62
+
+
+def _is_int(v: Any) -> bool:
+    # bool is an int subclass, but True is not a count
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _check_count(name: str, v: Any, low: int, high: int) -> int:
+    if not _is_int(v):
+        raise ValueError(f"{name}: must be an integer (got {v!r})")
+    if not low <= v <= high:
+        raise ValueError(f"{name}: must be between {low} and {high:,} (got {v})")
+    return int(v)
+
+
+def _check_seed(v: Any) -> int | None:
+    if v is None:
+        return None
+    if not _is_int(v) or not 0 <= v < 2**63:
+        raise ValueError(f"seed: must be an integer in [0, 2**63) or None (got {v!r})")
+    return int(v)
+
+
+def _check_bool(name: str, v: Any) -> bool:
+    if not isinstance(v, (bool, np.bool_)):
+        raise ValueError(f"{name}: must be True or False (got {v!r})")
+    return bool(v)
+
+
+def _check_choice(name: str, v: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(v, str) or v not in choices:
+        raise ValueError(f"{name}: expected one of {', '.join(choices)}, got {v!r}")
+    return v
 
 
 @dataclass
@@ -83,14 +128,37 @@ class RRTPlanner:
     def name(self) -> str:
         return "rg-rrt" if self.rg else "rrt"
 
+    def __post_init__(self) -> None:
+        self._validate()
+
+    def _validate(self) -> None:
+        """One-line ``ValueError`` naming the first bad argument (fields are mutable, so
+        :meth:`solve` checks again)."""
+        if not isinstance(self.problem, PlanningProblem):
+            raise ValueError(f"problem: expected a PlanningProblem (got {type(self.problem).__name__})")
+        if not isinstance(self.propagator, (GraspPropagator, ModelPropagator)):
+            raise ValueError(f"propagator: expected a GraspPropagator or ModelPropagator "
+                             f"(got {type(self.propagator).__name__})")
+        _check_bool("rg", self.rg)
+        _check_count("max_samples", self.max_samples, 1, MAX_SAMPLES)
+        _check_seed(self.seed)
+        gb = self.goal_bias
+        if isinstance(gb, (bool, np.bool_)) or not isinstance(gb, (int, float, np.integer, np.floating)) \
+                or not 0.0 <= gb < 1.0:
+            raise ValueError(f"goal_bias: must be a number in [0, 1) (got {gb!r})")
+        if self.max_iterations is not None:
+            _check_count("max_iterations", self.max_iterations, 1, MAX_ITERATIONS)
+        _check_choice("nearest", self.nearest, NEAREST_METHODS)
+        _check_bool("keep_tree", self.keep_tree)
+        if self.task is not None and not isinstance(self.task, str):
+            raise ValueError(f"task: must be a name or None (got {type(self.task).__name__})")
+
     def solve(self) -> PlanResult:
         """Plan; returns a :class:`PlanResult` (``bool(result.status)`` when solved)."""
-        if self.max_samples < 1:
-            raise ValueError("max_samples: must be >= 1")
-        if self.nearest not in _NN_METHODS:
-            raise ValueError(f"nearest: expected one of {', '.join(_NN_METHODS)}, got {self.nearest!r}")
+        self._validate()
         rng = np.random.default_rng(self.seed)
         max_it = self.max_iterations if self.max_iterations is not None else 50 * self.max_samples
+        max_it = min(int(max_it), MAX_ITERATIONS)
         if isinstance(self.propagator, GraspPropagator):
             return self._solve_grasp(rng, max_it)
         return self._solve_generic(rng, max_it)
@@ -107,12 +175,19 @@ class RRTPlanner:
         inputs = np.zeros((cap, 3))
         cforces = np.zeros((cap, 4))
         reach = np.empty((cap if self.rg else 1, 5, 6))
+
+        def run(cap, max_it, rng, nodes, parent, inputs, cforces, reach):
+            return _k.grasp_rrt(
+                prop.phys, float(prop.dt), int(prop.n_check), float(prop.coef), int(prop.n_inputs),
+                float(self.goal_bias), sp.normalized_weights, sp.low, sp.high, pb.goal.goal,
+                pb.goal.tolerance, int(cap), int(max_it), bool(self.rg), _NN_METHODS[self.nearest], rng,
+                nodes, parent, inputs, cforces, reach)
+
+        compile_s = _warm(_k.grasp_rrt, lambda: run(
+            2, 0, np.random.default_rng(0), np.tile(pb.start, (2, 1)), np.empty(2, np.int64),
+            np.zeros((2, 3)), np.zeros((2, 4)), np.empty((2, 5, 6))))
         t0 = time.perf_counter()
-        n, it, goal_idx, rejected, inconsistent = _k.grasp_rrt(
-            prop.phys, float(prop.dt), int(prop.n_check), float(prop.coef), int(prop.n_inputs),
-            float(self.goal_bias), sp.normalized_weights, sp.low, sp.high, pb.goal.goal,
-            pb.goal.tolerance, cap, int(max_it), bool(self.rg), _NN_METHODS[self.nearest], rng,
-            nodes, parent, inputs, cforces, reach)
+        n, it, goal_idx, rejected, inconsistent = run(cap, max_it, rng, nodes, parent, inputs, cforces, reach)
         elapsed = time.perf_counter() - t0
         nodes = nodes[:n]
         parent = parent[:n]
@@ -130,7 +205,7 @@ class RRTPlanner:
                         combinations=tuple("FF" for _ in idx[1:]))
         return self._result(status, n, it, elapsed, float(sp.distance(ow[-1], pb.goal.goal)),
                             path, {"rg_rejections": int(rejected), "inconsistent_inputs": int(inconsistent)},
-                            PlanTree(nodes.copy(), parent.copy()) if self.keep_tree else None)
+                            PlanTree(nodes.copy(), parent.copy()) if self.keep_tree else None, compile_s)
 
     # --------------------------------------------------------------------------------------
     def _solve_generic(self, rng: np.random.Generator, max_it: int) -> PlanResult:
@@ -146,11 +221,18 @@ class RRTPlanner:
         cforces = np.zeros((cap, 4))
         Z[0] = pb.start_z
         c, bd, coef = prop._args()
+
+        def run(max_it, rng, Z, parent, inputs, cforces):
+            return _mk.mode_rrt(
+                prop.pk, prop.comb_id, int(prop.face), float(prop.dt), int(prop.n_sub), prop.margins, c, bd,
+                coef, int(prop.n_inputs), float(self.goal_bias), wn, sp.low, sp.high, goal, pb.goal.tolerance,
+                int(max_it), bool(self.rg), rng, Z, parent, inputs, cforces)
+
+        compile_s = _warm(_mk.mode_rrt, lambda: run(
+            0, np.random.default_rng(0), np.tile(pb.start_z, (2, 1)), np.full(2, -1, np.int64),
+            np.zeros((2, 3)), np.zeros((2, 4))))
         t0 = time.perf_counter()
-        n, it, goal_idx, rejected, inconsistent = _mk.mode_rrt(
-            prop.pk, prop.comb_id, int(prop.face), float(prop.dt), int(prop.n_sub), prop.margins, c, bd,
-            coef, int(prop.n_inputs), float(self.goal_bias), wn, sp.low, sp.high, goal, pb.goal.tolerance,
-            int(max_it), bool(self.rg), rng, Z, parent, inputs, cforces)
+        n, it, goal_idx, rejected, inconsistent = run(max_it, rng, Z, parent, inputs, cforces)
         Z, parent = Z[:n], parent[:n]
         S = Z[:, :6]
         elapsed = time.perf_counter() - t0
@@ -168,9 +250,9 @@ class RRTPlanner:
                         combinations=tuple(prop.combination for _ in idx[1:]))
         return self._result(status, n, it, elapsed, float(sp.distance(S[last], goal)), path,
                             {"rg_rejections": int(rejected), "inconsistent_inputs": int(inconsistent)},
-                            PlanTree(S[:n].copy(), parent[:n].copy()) if self.keep_tree else None)
+                            PlanTree(S[:n].copy(), parent[:n].copy()) if self.keep_tree else None, compile_s)
 
-    def _result(self, status, n, it, elapsed, dist, path, stats, tree) -> PlanResult:
+    def _result(self, status, n, it, elapsed, dist, path, stats, tree, compile_s) -> PlanResult:
         pb = self.problem
         params = self.propagator.params
         pd = params.to_dict() if hasattr(params, "to_dict") else {}
@@ -179,7 +261,17 @@ class RRTPlanner:
                           goal_distance=dist, dt=float(self.propagator.dt), goal=pb.goal.goal.copy(),
                           tolerance=pb.goal.tolerance.copy(), start_z=pb.start_z.copy(), path=path,
                           task=self.task, params={k: float(v) for k, v in pd.items()},
-                          stats=stats, tree=tree)
+                          stats=stats, tree=tree, compile_time_s=float(compile_s))
+
+
+def _warm(kernel: Any, call: Any) -> float:
+    """Seconds spent compiling (or loading from cache) ``kernel`` by running ``call`` once;
+    0.0 when this process already holds it compiled (then nothing is run)."""
+    if getattr(kernel, "signatures", None):
+        return 0.0
+    t0 = time.perf_counter()
+    call()
+    return time.perf_counter() - t0
 
 
 def _chain(parent: NDArray[np.int64], last: int) -> list[int]:
@@ -191,14 +283,33 @@ def _chain(parent: NDArray[np.int64], last: int) -> list[int]:
 
 def plan(task: Any, *, planner: str = "rg-rrt", seed: int | None = 0, max_samples: int | None = None,
          nearest: str = "grid", keep_tree: bool = True) -> PlanResult:
-    """Plan a :class:`~nonprehensile.planning.tasks.Task` (or a task name / YAML path)."""
+    """Plan a :class:`~nonprehensile.planning.tasks.Task` (or a task name / YAML path).
+
+    ``max_samples`` None means the task's own cap; otherwise an integer in
+    [1, :data:`MAX_SAMPLES`].  Bad arguments are one-line ``ValueError`` s naming them.
+
+    Examples
+    --------
+    >>> try:
+    ...     plan("grasp-8.1", max_samples=0)
+    ... except ValueError as exc:
+    ...     print(exc)
+    max_samples: must be between 1 and 5,000,000 (got 0)
+    """
     from nonprehensile.planning.tasks import Task, load_task
 
+    # the cheap checks first: a bad argument is reported before any task is read
+    _check_choice("planner", planner, PLANNERS)
+    _check_seed(seed)
+    if max_samples is not None:
+        _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
+    _check_choice("nearest", nearest, NEAREST_METHODS)
+    _check_bool("keep_tree", keep_tree)
     if not isinstance(task, Task):
+        if not isinstance(task, (str, Path)):
+            raise ValueError(f"task: expected a Task, a built-in task name or a YAML path (got {type(task).__name__})")
         task = load_task(task)
-    if planner not in PLANNERS:
-        raise ValueError(f"planner: expected one of {', '.join(PLANNERS)}, got {planner!r}")
     problem, prop = task.build()
     return RRTPlanner(problem, prop, rg=planner == "rg-rrt", seed=seed,
-                      max_samples=max_samples or task.max_samples, goal_bias=task.goal_bias,
-                      nearest=nearest, keep_tree=keep_tree, task=task.name).solve()
+                      max_samples=task.max_samples if max_samples is None else max_samples,
+                      goal_bias=task.goal_bias, nearest=nearest, keep_tree=keep_tree, task=task.name).solve()
