@@ -220,3 +220,33 @@ def read_json(path: str | Path) -> Any:
         raise ValueError(f"{path}: not valid JSON (nested too deeply)") from None
     except ValueError as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from None
+
+
+def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
+    """The first pydantic error as one line: ``field.path: message``.
+
+    A nested validator's own ``"name: message"`` (e.g. from ``Params``) is joined to the
+    path: ``params.m: must be > 0``.
+
+    Examples
+    --------
+    >>> from pydantic import BaseModel
+    >>> class Inputs(BaseModel):
+    ...     values: list[tuple[float, float, float]]
+    >>> try:
+    ...     Inputs(values=[(0.0, 0.0)])
+    ... except ValidationError as exc:
+    ...     print(format_validation_error(exc))
+    values.0.2: Field required
+    """
+    err = exc.errors()[0]
+    loc = ".".join(str(p) for p in err.get("loc", ()))
+    msg = str(err.get("msg", "invalid"))
+    for head in ("Value error, ", "Assertion failed, "):
+        msg = msg.removeprefix(head)
+    msg = msg.splitlines()[0] if msg else "invalid"
+    if not loc:  # a model-level check: its message already names the field
+        return f"{prefix}{msg}"
+    if re.match(r"^[A-Za-z_][\w.]*: ", msg):
+        return f"{prefix}{loc}.{msg}"
+    return f"{prefix}{loc}: {msg}"
