@@ -1,8 +1,10 @@
 """Command-line interface: ``nonprehensile <command> ...``.
 
 Each area registers its sub-commands from its own module (``ball``, ``model``, ``plan``);
-this module only assembles the parser and turns user errors into one-line messages with a
-non-zero exit status. Nothing in the library imports this package.
+this module only assembles the parser and turns failures into one-line messages and the
+exit statuses listed in :mod:`nonprehensile.cli.common` (0 done, 1 did not succeed, 2 bad
+input, 70 internal error, 130 interrupted, 141 broken pipe). Nothing in the library imports
+this package.
 """
 
 from __future__ import annotations
@@ -11,15 +13,24 @@ import sys
 from collections.abc import Sequence
 
 from nonprehensile import __version__
-from nonprehensile.cli.common import CLIError, ArgumentParser, run_command
+from nonprehensile.cli.common import (
+    EXIT_BROKEN_PIPE,
+    EXIT_INTERRUPTED,
+    ArgumentParser,
+    CLIError,
+    run_command,
+    silence_stdout,
+)
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "CLIError"]
 
 
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="nonprehensile",
-        description="Hybrid dynamic nonprehensile manipulation with a 3-dof palm.",
+        description="Hybrid dynamic nonprehensile manipulation with a 3-dof palm: the hybrid core "
+                    "(bouncing ball), the palm-object model (modes, simulate) and contact-mode "
+                    "planning (plan, replay, experiment). `nonprehensile COMMAND --help` for each.",
     )
     parser.add_argument("--version", action="version", version=f"nonprehensile {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
@@ -41,9 +52,17 @@ def build_parser() -> ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    return run_command(args.func, args)
+    """Run one command; returns its exit status (argparse's own errors exit with 2)."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        return run_command(args.func, args)
+    except BrokenPipeError:  # e.g. `--help | head -1`
+        silence_stdout()
+        return EXIT_BROKEN_PIPE
+    except KeyboardInterrupt:
+        sys.stderr.write("nonprehensile: interrupted\n")
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

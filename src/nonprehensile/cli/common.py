@@ -1,28 +1,71 @@
-"""Shared CLI plumbing: one-line errors, atomic output files, JSON printing."""
+"""Shared CLI plumbing: one-line errors and exit statuses, option types with caps, outputs.
+
+Exit statuses (also in the README and every ``--help``):
+
+==== ==================================================================================
+0    done (plan solved, replay matched)
+1    ran but did not succeed (plan not solved within its budget, replay diverged, or an
+     output could not be written, e.g. disk full); the reason is one line on stderr
+2    bad input (an option, an input file or an output path); one line naming it
+70   internal error: a bug, reported in one line; ``NONPREHENSILE_DEBUG=1`` shows the
+     traceback (70 is ``EX_SOFTWARE`` of sysexits.h, so a crash never reads as "not solved")
+130  interrupted (Ctrl-C)
+141  standard output was closed early (``| head``): ends quietly, as a shell reports SIGPIPE
+==== ==================================================================================
+"""
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import os
 import sys
-import tempfile
+import textwrap
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from nonprehensile.output import (
+    STDOUT,
+    OutputError,
+    OutputTarget,
+    OutputWriteError,
+    check_output,
+    save_figure,
+    to_jsonable,
+    write_json,
+)
 
 __all__ = [
     "ArgumentParser",
+    "HelpFormatter",
     "CLIError",
+    "EXIT_OK",
+    "EXIT_NOT_SOLVED",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "EXIT_BROKEN_PIPE",
+    "EXIT_STATUS_EPILOG",
+    "MAX_SAMPLES",
+    "MAX_SEED",
     "run_command",
+    "silence_stdout",
     "positive_float",
     "positive_int",
     "nonnegative_int",
     "finite_float",
     "unit_interval_open",
+    "bounded_int",
+    "bounded_float",
+    "seed_int",
+    "check_outputs",
+    "report_stream",
+    "STDOUT",
+    "OutputError",
+    "OutputTarget",
     "check_output_path",
     "write_json_atomic",
     "save_figure_atomic",
@@ -30,37 +73,164 @@ __all__ = [
     "to_jsonable",
 ]
 
+EXIT_OK = 0
+EXIT_NOT_SOLVED = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
+
+#: Same cap as ``max_samples`` in task files (nonprehensile.planning.tasks.Task).
+MAX_SAMPLES = 5_000_000
+#: Seeds are NumPy/Numba 64-bit signed integers: 0 <= seed < 2**63.
+MAX_SEED = 2**63 - 1
+
+EXIT_STATUS_EPILOG = """\
+exit status:
+  0    done (plan solved, replay matched)
+  1    ran but did not succeed (plan not solved, replay diverged, output not written);
+       the reason is one line on stderr
+  2    bad input (option, input file or output path); one line on stderr naming it
+  70   internal error (a bug: please report; NONPREHENSILE_DEBUG=1 shows the traceback)
+  130  interrupted
+  141  standard output closed early (broken pipe, e.g. `| head`); ends quietly
+outputs: '-' is standard output; files are written atomically (temporary file + rename),
+follow the umask, and a symlink is written through (its target is replaced)."""
+
+# errno values meaning "the path given is wrong" (bad input) rather than "writing failed".
+_BAD_PATH_ERRNOS = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOENT, errno.ENOTDIR,
+                              errno.EISDIR, errno.ENAMETOOLONG, errno.ELOOP, errno.EEXIST,
+                              errno.EINVAL, errno.ENXIO, errno.ENODEV, errno.ETXTBSY})
+
 
 class CLIError(Exception):
     """A user error: printed as one line ``nonprehensile: error: ...``, exit status 2."""
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps epilogs as written and appends ``(default: ...)`` to every option's help."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "(default" in text or action.default is argparse.SUPPRESS or not action.option_strings:
+            return text
+        if isinstance(action, (argparse._HelpAction, argparse._VersionAction)):
+            return text
+        if isinstance(action, argparse._StoreTrueAction):
+            shown = "off"
+        elif action.default is None:
+            shown = "none"
+        else:
+            shown = "%(default)s"
+        return f"{text} (default: {shown})"
+
+
 class ArgumentParser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump) so that scripts can parse them."""
+    """argparse with one-line errors (no usage dump), defaults in the help, the exit-status
+    epilog, and an epilog that may be a callable (computed only when help is shown)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        kwargs.setdefault("epilog", EXIT_STATUS_EPILOG)
+        if isinstance(kwargs.get("description"), str):  # the formatter keeps text raw: wrap here
+            kwargs["description"] = "\n\n".join(textwrap.fill(par, 88) for par in kwargs["description"].split("\n\n"))
+        super().__init__(*args, **kwargs)
+
+    def format_help(self) -> str:
+        epilog = self.epilog
+        if callable(epilog):
+            self.epilog = epilog()
+            try:
+                return super().format_help()
+            finally:
+                self.epilog = epilog
+        return super().format_help()
 
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so that the interpreter's final flush
+    does not print a second BrokenPipeError (the recipe of Python's signal docs)."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # replaced stdout (tests): nothing to do
+        return
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    except OSError:  # pragma: no cover
+        pass
+
+
+def _debug() -> bool:
+    return os.environ.get("NONPREHENSILE_DEBUG", "") not in ("", "0")
+
+
+def _error(message: str) -> None:
+    sys.stderr.write(f"nonprehensile: error: {message}\n")
 
 
 def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace) -> int:
-    """Run a sub-command, mapping user errors to one line on stderr and exit status 2."""
+    """Run a sub-command; map every failure to one line on stderr and an exit status.
+
+    User errors never show a traceback.  An unexpected exception is a bug: one line with
+    "(internal error; please report)" and status 70, or the traceback itself when
+    ``NONPREHENSILE_DEBUG=1`` (so that tests and developers see it).
+    """
     try:
         status = func(args)
-    except (CLIError, ValueError, FileNotFoundError, IsADirectoryError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        sys.stderr.write(f"nonprehensile: error: {message}\n")
-        return 2
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+    except BrokenPipeError:
+        silence_stdout()
+        return EXIT_BROKEN_PIPE
     except KeyboardInterrupt:
         sys.stderr.write("nonprehensile: interrupted\n")
-        return 130
-    return 0 if status is None else int(status)
+        return EXIT_INTERRUPTED
+    except (CLIError, ValueError) as exc:  # OutputError and pydantic's errors included
+        _error(_first_line(exc))
+        return EXIT_BAD_INPUT
+    except OutputWriteError as exc:
+        _error(_first_line(exc))
+        return EXIT_BAD_INPUT if exc.errno in _BAD_PATH_ERRNOS else EXIT_NOT_SOLVED
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        _error(f"{where}{exc.strerror or _first_line(exc)}")
+        return EXIT_BAD_INPUT if exc.errno in _BAD_PATH_ERRNOS else EXIT_NOT_SOLVED
+    except RecursionError:
+        if _debug():
+            raise
+        _error("input nested too deeply")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        if _debug():
+            raise
+        _error("out of memory (an input too large?)")
+        return EXIT_BAD_INPUT
+    except Exception as exc:
+        if _debug():
+            raise
+        _error(f"{type(exc).__name__}: {_first_line(exc)} (internal error; please report; "
+               "NONPREHENSILE_DEBUG=1 shows the traceback)")
+        return EXIT_INTERNAL
+    return EXIT_OK if status is None else int(status)
 
+
+# ---------------------------------------------------------------------------------------
+# Option types: finite numbers with ranges and caps (argparse names the option on error).
 
 def _number(kind: Callable[[str], Any], text: str) -> Any:
     try:
-        value = kind(text)
-    except ValueError:
+        value = kind(text.strip())
+    except (ValueError, OverflowError):
         raise argparse.ArgumentTypeError(f"invalid {kind.__name__} value: {text!r}") from None
     if isinstance(value, float) and not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be finite (got {text!r})")
@@ -99,21 +269,73 @@ def unit_interval_open(text: str) -> float:
     return value
 
 
-def to_jsonable(obj: Any) -> Any:
-    """Convert NumPy scalars/arrays, tuples, enums and dataclass-like objects for ``json``."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if hasattr(obj, "value") and hasattr(obj, "name") and not isinstance(obj, (int, float, str)):
-        return obj.value  # enums
-    return obj
+def bounded_int(low: int, high: int) -> Callable[[str], int]:
+    """An integer option in ``[low, high]``."""
+
+    def parse(text: str) -> int:
+        value = _number(int, text)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be between {low:,} and {high:,} (got {text})")
+        return value
+
+    parse.__name__ = "int"
+    return parse
+
+
+def bounded_float(low: float, high: float, *, low_open: bool = True) -> Callable[[str], float]:
+    """A finite float option in ``(low, high]`` (``[low, high]`` when not ``low_open``)."""
+
+    def parse(text: str) -> float:
+        value = _number(float, text)
+        if (value <= low if low_open else value < low) or value > high:
+            bracket = "(" if low_open else "["
+            raise argparse.ArgumentTypeError(f"must be in {bracket}{low:g}, {high:g}] (got {text})")
+        return value
+
+    parse.__name__ = "float"
+    return parse
+
+
+def seed_int(text: str) -> int:
+    """A seed: 0 <= seed < 2**63."""
+    value = _number(int, text)
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2**63) (got {text})")
+    return value
+
+
+# ---------------------------------------------------------------------------------------
+# Outputs: one writer (nonprehensile.output); these names are kept for the commands.
+
+def check_outputs(*, json_stdout: bool = False, figures: tuple[str, ...] = ("--plot",),
+                  **by_option: str | None) -> dict[str, OutputTarget | None]:
+    """Check every output option of a command before any work starts.
+
+    Keys are option names with ``_`` for ``-`` after the leading ``--`` (``out="x.json"``
+    checks ``--out``).  At most one output may be ``-``, and none when ``json_stdout`` (the
+    command already prints JSON there).  Returns the checked targets, ``None`` for unset.
+    """
+    targets: dict[str, OutputTarget | None] = {}
+    on_stdout: list[str] = []
+    for key, value in by_option.items():
+        option = "--" + key.replace("_", "-")
+        if value is None:
+            targets[option] = None
+            continue
+        target = check_output(value, option, figure=option in figures)
+        if target.is_stdout:
+            on_stdout.append(option)
+        targets[option] = target
+    if len(on_stdout) > 1:
+        raise CLIError(f"{on_stdout[1]}: standard output ('-') is already taken by {on_stdout[0]}")
+    if on_stdout and json_stdout:
+        raise CLIError(f"{on_stdout[0]}: standard output ('-') is already taken by --json")
+    return targets
+
+
+def report_stream(targets: dict[str, OutputTarget | None]) -> Any:
+    """Where a command's human-readable summary goes: stderr when a file streams to stdout."""
+    return sys.stderr if any(t is not None and t.is_stdout for t in targets.values()) else sys.stdout
 
 
 def print_json(obj: Any) -> None:
@@ -121,40 +343,22 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def check_output_path(path: str | os.PathLike[str]) -> Path:
-    """The target of an output file, refused early (one line) if it cannot be written."""
-    target = Path(path)
-    if target.is_dir():
-        raise CLIError(f"{target}: is a directory")
-    parent = target.parent if str(target.parent) else Path(".")
-    if not parent.exists():
-        raise CLIError(f"{target}: directory {parent} does not exist")
-    return target
+def check_output_path(path: str | os.PathLike[str], option: str = "--out") -> Path:
+    """The file an output will replace, refused early (one line) if it cannot be written.
+
+    Kept for the commands that check a single file path (``-`` is not accepted here).
+    """
+    target = check_output(path, option, allow_stdout=False)
+    assert target.path is not None
+    return target.path
 
 
-def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> None:
-    """Write JSON through a temporary file and rename, so a failure leaves no half file."""
-    target = check_output_path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(to_jsonable(obj), fh, indent=2)
-            fh.write("\n")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+def write_json_atomic(path: str | os.PathLike[str] | OutputTarget, obj: Any, option: str = "--out") -> None:
+    """Write JSON atomically through :func:`nonprehensile.output.write_json`."""
+    write_json(path, obj, option)
 
 
-def save_figure_atomic(fig: Any, path: str | os.PathLike[str]) -> None:
+def save_figure_atomic(fig: Any, path: str | os.PathLike[str] | OutputTarget, option: str = "--plot") -> None:
     """Save a matplotlib figure atomically (format from the suffix of ``path``)."""
-    target = check_output_path(path)
-    suffix = target.suffix or ".png"
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    save_figure(fig, path, option)
+

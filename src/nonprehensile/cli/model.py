@@ -6,19 +6,33 @@ import argparse
 import time
 from typing import Any
 
-from nonprehensile.cli.common import check_output_path, positive_float, print_json, save_figure_atomic, write_json_atomic
+from nonprehensile.cli.common import (
+    EXIT_STATUS_EPILOG,
+    bounded_float,
+    check_outputs,
+    print_json,
+    report_stream,
+    save_figure_atomic,
+    write_json_atomic,
+)
 
-__all__ = ["register"]
+__all__ = ["register", "MAX_DURATION_S"]
+
+#: Cap on ``simulate --duration`` (about a second of computing at ~1000x real time).
+MAX_DURATION_S = 1000.0
+
+_SCENARIOS = "tip-over, tilted-slide, toss-and-land, roll-back, slide-roll"
 
 
 def _modes(args: argparse.Namespace) -> int:
     from nonprehensile.model import mode_graph, to_dot, to_json_dict
 
+    targets = check_outputs(json_stdout=args.json or args.dot, plot=args.plot)
     graph = mode_graph()
-    if args.plot:
+    if targets["--plot"] is not None:
         from nonprehensile.viz.mode_graph import plot_mode_graph
 
-        save_figure_atomic(plot_mode_graph(graph), args.plot)
+        save_figure_atomic(plot_mode_graph(graph), targets["--plot"])
     if args.json:
         data = to_json_dict(graph)
         modes: dict[str, dict[str, Any]] = {}
@@ -31,7 +45,7 @@ def _modes(args: argparse.Namespace) -> int:
         print_json(data)
     elif args.dot:
         print(to_dot(graph), end="")
-    elif not args.plot:
+    elif args.plot is None:
         data = to_json_dict(graph)
         for node in data["nodes"]:
             outs = [f"{e['target']}({e['ddim']:+d}{', impact' if e['impact'] else ''})"
@@ -44,17 +58,16 @@ def _simulate(args: argparse.Namespace) -> int:
     from nonprehensile.model.scenarios import load_scenario
     from nonprehensile.model.simulator import simulate
 
+    # Every output is checked before the scenario runs and before any file is written.
+    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     scenario = load_scenario(args.scenario)
-    for target in (args.out, args.plot):
-        if target:
-            check_output_path(target)
     if args.duration is not None:
         scenario = scenario.model_copy(update={"duration": args.duration})
     params = scenario.model_params
     start = time.perf_counter()
     traj = simulate(params, scenario.initial_state(), scenario.palm_input, scenario.duration)
     wall = time.perf_counter() - start
-    if args.plot or args.out:
+    if args.plot is not None or args.out is not None:
         # Dense samples for pictures and files; the timed run above is the plain one.
         traj = simulate(params, scenario.initial_state(), scenario.palm_input, scenario.duration,
                         sample_dt=scenario.duration / 400)
@@ -71,41 +84,56 @@ def _simulate(args: argparse.Namespace) -> int:
         "samples": len(traj.t),
         "wall_time_s": wall,
     }
-    if args.out:
-        write_json_atomic(args.out, {**summary, "trajectory": traj.to_json_dict()})
-    if args.plot:
+    figure = None
+    if targets["--plot"] is not None:  # drawn before any file is written: a drawing error leaves none
         from nonprehensile.viz.trajectory import plot_trajectory
 
-        save_figure_atomic(plot_trajectory(traj, params, title=scenario.name), args.plot)
+        figure = plot_trajectory(traj, params, title=scenario.name)
+    if targets["--out"] is not None:
+        write_json_atomic(targets["--out"], {**summary, "trajectory": traj.to_json_dict()})
+    if figure is not None:
+        save_figure_atomic(figure, targets["--plot"])
     if args.json:
         print_json(summary)
     else:
+        out = report_stream(targets)
         print(f"{scenario.name}: {scenario.duration:g} s simulated in {wall * 1e3:.1f} ms, "
-              f"termination: {traj.termination}")
-        print(f"  start {traj.combinations[0]}")
+              f"termination: {traj.termination}", file=out)
+        print(f"  start {traj.combinations[0]}", file=out)
         for e in traj.events:
-            print(f"  t = {e.t:.6f} s  {e.source} -> {e.target}  ({e.guard}{', impact' if e.impact else ''})")
-        print(f"  final {traj.final_combination}")
+            print(f"  t = {e.t:.6f} s  {e.source} -> {e.target}  ({e.guard}{', impact' if e.impact else ''})",
+                  file=out)
+        print(f"  final {traj.final_combination}", file=out)
         for note in traj.notes:
-            print(f"  note: {note}")
+            print(f"  note: {note}", file=out)
     return 0
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("modes", help="the mode graph: modes, combinations, dimensions, adjacency")
+    p = sub.add_parser("modes", help="the mode graph: modes, combinations, dimensions, adjacency",
+                       description="The palm-object mode graph: five modes, ten contact combinations, "
+                                   "the dimension of each and the transitions between them (with the "
+                                   "change of dimension, and whether an impact is involved). Without "
+                                   "options, one line per combination.")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--json", action="store_true", help="print the graph as JSON")
     g.add_argument("--dot", action="store_true", help="print the graph in Graphviz DOT")
-    p.add_argument("--plot", metavar="FILE.png", help="draw the graph (thesis fig. 6.1)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the graph (thesis fig. 6.1); format from the suffix, '-' for stdout (PNG)")
     p.set_defaults(func=_modes)
 
     s = sub.add_parser("simulate", help="forward hybrid simulation of a scenario",
                        description="Simulate a scenario (built-in name or YAML path) through "
-                                   "mode changes and impacts.")
-    s.add_argument("scenario", metavar="SCENARIO", help="built-in name (tip-over, tilted-slide, "
-                   "toss-and-land, roll-back, slide-roll) or a YAML file")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--out", metavar="traj.json", help="write the full trajectory as JSON")
-    s.add_argument("--plot", metavar="FILE.png", help="draw snapshots and the mode timeline")
-    s.add_argument("--duration", type=positive_float, default=None, help="override the horizon (s)")
+                                   "mode changes and impacts, and print its events.",
+                       epilog=f"built-in scenarios: {_SCENARIOS}\n"
+                              f"cap: --duration <= {MAX_DURATION_S:g} s\n" + EXIT_STATUS_EPILOG)
+    s.add_argument("scenario", metavar="SCENARIO", help=f"built-in name ({_SCENARIOS}) or a YAML file")
+    s.add_argument("--json", action="store_true", help="print a JSON summary")
+    s.add_argument("--out", metavar="traj.json",
+                   help="write the summary and the full sampled trajectory as JSON ('-': stdout)")
+    s.add_argument("--plot", metavar="FILE.png",
+                   help="draw snapshots and the mode timeline; format from the suffix, '-' for stdout (PNG)")
+    s.add_argument("--duration", type=bounded_float(0.0, MAX_DURATION_S), default=None,
+                   help=f"override the scenario's horizon, in s (0 < d <= {MAX_DURATION_S:g}; default: "
+                        "the scenario's)")
     s.set_defaults(func=_simulate)

@@ -3,103 +3,200 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
+from typing import Any
 
-from nonprehensile.cli.common import (CLIError, check_output_path, nonnegative_int, positive_int,
-                                      print_json, save_figure_atomic, write_json_atomic)
+from nonprehensile.cli.common import (
+    EXIT_INTERRUPTED,
+    EXIT_NOT_SOLVED,
+    EXIT_STATUS_EPILOG,
+    MAX_SAMPLES,
+    MAX_SEED,
+    CLIError,
+    bounded_int,
+    check_outputs,
+    print_json,
+    report_stream,
+    save_figure_atomic,
+    seed_int,
+    write_json_atomic,
+)
 
-__all__ = ["register"]
+__all__ = ["register", "MAX_RUNS", "unsolved_reason"]
+
+#: Cap on ``experiment --runs`` (the thesis ran 1000 pairs).
+MAX_RUNS = 10_000
+
+
+def _tasks_epilog() -> str:
+    # Computed only when help is shown: importing the task module costs ~1 s.
+    from nonprehensile.planning.tasks import builtin_task_names
+
+    return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
+            f"caps: --max-samples <= {MAX_SAMPLES:,} (as in task files), 0 <= --seed < 2**63\n"
+            + EXIT_STATUS_EPILOG)
+
+
+def _experiment_epilog() -> str:
+    from nonprehensile.planning.tasks import builtin_task_names
+
+    return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
+            f"caps: --runs <= {MAX_RUNS:,}, --samples <= {MAX_SAMPLES:,}, seeds --seed ... "
+            "--seed + --runs - 1 below 2**63\n" + EXIT_STATUS_EPILOG)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("plan", help="plan within one contact mode (RG-RRT / RRT)")
-    p.add_argument("task", help="built-in task name or YAML task file")
-    p.add_argument("--planner", choices=("rg-rrt", "rrt"), default="rg-rrt")
-    p.add_argument("--seed", type=nonnegative_int, default=0)
-    p.add_argument("--max-samples", type=positive_int, default=None)
+    p = subparsers.add_parser(
+        "plan", help="plan within one contact mode (RG-RRT / RRT)",
+        description="Plan palm accelerations that take the block from the task's start to its goal "
+                    "region within one contact mode, with RRT or reachability-guided RRT (thesis "
+                    "§7.3). Exit status 1 when the goal is not reached within the sample budget.",
+        epilog=_tasks_epilog)
+    p.add_argument("task", help="a built-in task name (listed below) or a YAML task file")
+    p.add_argument("--planner", choices=("rg-rrt", "rrt"), default="rg-rrt", help="the planner")
+    p.add_argument("--seed", type=seed_int, default=0, help="random seed, 0 <= seed < 2**63")
+    p.add_argument("--max-samples", type=bounded_int(1, MAX_SAMPLES), default=None, metavar="N",
+                   help=f"tree size budget, 1 to {MAX_SAMPLES:,} (default: the task's max_samples)")
     p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default="grid",
-                   help="exact nearest-neighbour method in grasp (default grid)")
+                   help="exact nearest-neighbour method in grasp")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
-    p.add_argument("--out", help="write the plan as JSON")
-    p.add_argument("--plot", help="save the tree/path figure (PNG, SVG, ...)")
+    p.add_argument("--out", metavar="plan.json", help="write the plan as JSON ('-': stdout)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="save the tree/path figure; format from the suffix (PNG, SVG, PDF, ...), '-' for stdout")
     p.set_defaults(func=_cmd_plan)
 
-    r = subparsers.add_parser("replay", help="re-simulate a plan open loop")
+    r = subparsers.add_parser(
+        "replay", help="re-simulate a plan open loop",
+        description="Feed a plan's palm accelerations to the forward simulator from the plan's start "
+                    "state and compare the simulated block with the planned one. Exit status 1 when "
+                    "the replay diverges (the reason on one line).")
     r.add_argument("plan", help="plan JSON written by `plan --out`")
-    r.add_argument("--json", action="store_true")
+    r.add_argument("--json", action="store_true", help="print the replay report as JSON")
     r.set_defaults(func=_cmd_replay)
 
-    e = subparsers.add_parser("experiment", help="chapter-8 experiments")
-    e.add_argument("name", choices=("rrt-vs-rgrrt",))
-    e.add_argument("--runs", type=positive_int, default=100)
-    e.add_argument("--samples", type=positive_int, default=10_000)
-    e.add_argument("--seed", type=nonnegative_int, default=0)
-    e.add_argument("--task", default="grasp-8.1")
-    e.add_argument("--json", action="store_true")
-    e.add_argument("--out", help="write all runs as JSON")
-    e.add_argument("--plot", help="save the histogram figure")
+    e = subparsers.add_parser(
+        "experiment", help="chapter-8 experiments",
+        description="rrt-vs-rgrrt: grow RRT and RG-RRT trees to --samples nodes for --runs seeds each "
+                    "and compare the distances of their closest nodes to the goal (thesis fig. 8.2).",
+        epilog=_experiment_epilog)
+    e.add_argument("name", choices=("rrt-vs-rgrrt",), help="the experiment")
+    e.add_argument("--runs", type=bounded_int(1, MAX_RUNS), default=100,
+                   help=f"seeds per planner, 1 to {MAX_RUNS:,}")
+    e.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=10_000,
+                   help=f"tree size of each run, 1 to {MAX_SAMPLES:,}")
+    e.add_argument("--seed", type=seed_int, default=0, help="first seed")
+    e.add_argument("--task", default="grasp-8.1", help="built-in task name or YAML task file")
+    e.add_argument("--json", action="store_true", help="print a JSON summary")
+    e.add_argument("--out", metavar="runs.json", help="write all runs as JSON ('-': stdout)")
+    e.add_argument("--plot", metavar="FILE.png",
+                   help="save the histogram figure; format from the suffix, '-' for stdout (PNG)")
     e.set_defaults(func=_cmd_experiment)
+
+
+def unsolved_reason(summary: dict[str, Any]) -> str:
+    """One line saying why a plan is not solved.
+
+    Examples
+    --------
+    >>> unsolved_reason({"status": "approximate", "samples": 10000, "goal_distance": 0.1234})
+    'not solved: approximate after 10000 samples, goal distance 0.123 (tolerance not met)'
+    """
+    status, samples = summary["status"], summary["samples"]
+    if status == "failed":
+        return f"not solved: failed after {samples} samples (no extension from the start was possible)"
+    return (f"not solved: {status} after {samples} samples, goal distance "
+            f"{summary['goal_distance']:.3g} (tolerance not met)")
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from nonprehensile.planning.rrt import plan
     from nonprehensile.planning.tasks import load_task
 
+    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     task = load_task(args.task)
-    for target in (args.out, args.plot):
-        if target:
-            check_output_path(target)
     result = plan(task, planner=args.planner, seed=args.seed, max_samples=args.max_samples,
-                  nearest=args.nearest, keep_tree=bool(args.plot))
-    if args.out:
-        write_json_atomic(args.out, result.to_json_dict())
-    if args.plot:
+                  nearest=args.nearest, keep_tree=args.plot is not None)
+    figure = None
+    if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
         from nonprehensile.viz.tree import plot_tree
 
-        save_figure_atomic(plot_tree(result), args.plot)
+        figure = plot_tree(result)
+    if targets["--out"] is not None:
+        write_json_atomic(targets["--out"], result.to_json_dict())
+    if figure is not None:
+        save_figure_atomic(figure, targets["--plot"])
     summary = result.summary()
     if args.json:
         print_json(summary)
     else:
+        compile_s = summary.get("compile_time_s")
+        compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s else ""
         print(f"{summary['planner']} {summary['task']}: {summary['status']} after {summary['samples']} samples "
-              f"in {summary['time_s']:.3f} s; goal distance {summary['goal_distance']:.4f}; "
-              f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)")
+              f"in {summary['time_s']:.3f} s{compiled}; goal distance {summary['goal_distance']:.4f}; "
+              f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)", file=report_stream(targets))
+    if not summary["solved"]:
+        sys.stderr.write(f"nonprehensile: {unsolved_reason(summary)}\n")
+        return EXIT_NOT_SOLVED
     return 0
+
+
+def _load_plan(path: Path) -> Any:
+    from nonprehensile.planning import result as result_module
+
+    load_plan = getattr(result_module, "load_plan", None)
+    if load_plan is not None:
+        return load_plan(path)
+    # Until planning.result.load_plan exists: the strict JSON reader and the JSON schema.
+    from nonprehensile.files import read_json
+
+    data = read_json(path)
+    if not isinstance(data, dict):
+        raise CLIError(f"{path}: a plan file must be a JSON object")
+    try:
+        return result_module.PlanResult.from_json_dict(data)
+    except ValueError as exc:
+        raise CLIError(f"{path}: {exc}") from None
+    except (IndexError, AttributeError, TypeError) as exc:
+        raise CLIError(f"{path}: malformed plan ({type(exc).__name__})") from None
+
+
+def _replay_verdict(report: Any) -> tuple[bool, str | None]:
+    ok = getattr(report, "ok", None)
+    if ok is not None:
+        return bool(ok), getattr(report, "reason", None)
+    # Until ReplayReport has ok/reason: the combinations decide.
+    if report.combinations_match:
+        return True, None
+    return False, (f"combinations differ: planned {', '.join(report.planned_combinations)}, "
+                   f"simulated {', '.join(report.simulated_combinations)}")
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.result import PlanResult
 
-    path = Path(args.plan)
-    if not path.is_file():
-        raise CLIError(f"{path}: no such plan file")
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise CLIError(f"{path}: not valid JSON (line {exc.lineno})") from None
-    if not isinstance(data, dict):
-        raise CLIError(f"{path}: a plan file must be a JSON object")
-    report = replay(PlanResult.from_json_dict(data))
+    report = replay(_load_plan(Path(args.plan)))
+    ok, reason = _replay_verdict(report)
     if args.json:
         print_json(report.to_json_dict())
     else:
         print(f"max object deviation {report.max_object_deviation_m:.3g} m, angle "
               f"{report.max_angle_deviation_rad:.3g} rad, combinations "
               f"{'match' if report.combinations_match else 'DIFFER'}")
+    if not ok:
+        sys.stderr.write(f"nonprehensile: replay diverged: {reason or 'see the report'}\n")
+        return EXIT_NOT_SOLVED
     return 0
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from nonprehensile.experiments.rrt_vs_rgrrt import run_comparison
 
-    for target in (args.out, args.plot):
-        if target:
-            check_output_path(target)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    if args.seed + args.runs - 1 > MAX_SEED:
+        raise CLIError(f"--seed: the last seed {args.seed} + {args.runs} - 1 must be below 2**63")
+    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     console = Console(file=sys.stderr)
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -109,17 +206,22 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                 progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {len(result.runs)} finished runs\n")
-    if args.out:
-        write_json_atomic(args.out, result.to_json_dict())
-    if args.plot:
+    figure = None
+    if targets["--plot"] is not None:
         from nonprehensile.viz.histogram import plot_comparison
 
-        save_figure_atomic(plot_comparison(result), args.plot)
+        figure = plot_comparison(result)
+    if targets["--out"] is not None:
+        write_json_atomic(targets["--out"], result.to_json_dict())
+    if figure is not None:
+        save_figure_atomic(figure, targets["--plot"])
     s = result.summary()
     if args.json:
         print_json(s)
     else:
+        out = report_stream(targets)
         for p, st in s["planners"].items():
-            print(f"{p:7s} runs {st['runs']:4d}  mean distance {st['mean_distance']}  median {st['median_distance']}")
-        print(f"relative improvement (mean) {s['relative_improvement_mean']}")
-    return 130 if result.interrupted else 0
+            print(f"{p:7s} runs {st['runs']:4d}  mean distance {st['mean_distance']}  "
+                  f"median {st['median_distance']}", file=out)
+        print(f"relative improvement (mean) {s['relative_improvement_mean']}", file=out)
+    return EXIT_INTERRUPTED if result.interrupted else 0
