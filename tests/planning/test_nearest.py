@@ -165,3 +165,17 @@ def test_ties_go_to_the_lowest_index(space):
         ref = reference(pts, q)
         assert kd.nearest(q) == ref
         assert grid.nearest(q) == ref
+
+
+@pytest.mark.xfail(strict=True, reason="kd_query prunes a subtree whose bound EQUALS the best "
+                   "distance (`rd_far < bd`, `rd >= bd`), so a lower-index tie there is lost")
+def test_kdtree_tie_on_the_pruning_bound():
+    # 13 points (> LEAF_SIZE) on the x axis, x = 6, 5, ..., -6: the root splits at x = 0
+    # (index 6 goes right). The query at x = -0.5 is 0.5 from index 6 (x = 0, right side)
+    # and index 7 (x = -1, left, searched first); the right subtree's bound is exactly 0.5.
+    pts = np.zeros((13, 6))
+    pts[:, 0] = 6.0 - np.arange(13)
+    q = np.zeros(6)
+    q[0] = -0.5
+    assert reference(pts, q) == (6, 0.5)
+    assert KdTree(pts).nearest(q) == (6, 0.5)
