@@ -39,8 +39,8 @@ def test_slip_guard_direction(p):
     # the slip-left guard mu N - f shrinks as the push grows.
     gs = {x.name: x for x in guards(p, "FF")}
     z = flat_rest_state(p)
-    assert gs["slip_left"](z, (2.0, 0, 0)) < gs["slip_left"](z, (1.0, 0, 0))
-    assert gs["slip_left"].targets == ("LL",) and gs["slip_right"].targets == ("RR",)
+    assert gs["slip_onset_AB_left"](z, (2.0, 0, 0)) < gs["slip_onset_AB_left"](z, (1.0, 0, 0))
+    assert gs["slip_onset_AB_left"].targets == ("LL",) and gs["slip_onset_AB_right"].targets == ("RR",)
 
 
 def test_stick_and_impact_guards(p):
@@ -50,7 +50,7 @@ def test_stick_and_impact_guards(p):
     assert gs["stick_A"].targets == ("FN",)
     assert gs["impact_B"](z, (0, 0, 0)) == pytest.approx(2 * p.l_o * math.sin(0.3))
     assert gs["impact_B"].impact
-    assert gs["flip"](z, (0, 0, 0)) == pytest.approx(math.pi / 2 - 0.3)
+    assert gs["roll_over_A"](z, (0, 0, 0)) == pytest.approx(math.pi / 2 - 0.3)
 
 
 def test_palm_end(p):

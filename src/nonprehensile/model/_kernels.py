@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import math
 
+import functools
+
 import numpy as np
-from numba import njit
+from numba import njit as _njit
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from .dynamics import COMBINATIONS, GAP_TOL, REL_TOL, VEL_TOL
@@ -30,6 +32,11 @@ LETTERS = np.array([[_CODE[c] for c in comb] for comb in COMBINATIONS], dtype=np
 FF_ID = COMBINATIONS.index("FF")
 NN_ID = COMBINATIONS.index("NN")
 IMPACT_GAP_TOL = 1e-6
+
+# Float division by zero gives inf/nan as in NumPy and SciPy's C code (the reference path)
+# instead of raising ZeroDivisionError: an extreme input then ends the run as a solver
+# failure or a NaN state, as it does on the reference path.
+njit = functools.partial(_njit, error_model="numpy")
 
 # guard kinds of guard_spec rows
 G_NORMAL, G_TOTAL_NORMAL, G_CONE, G_SLIPV, G_GAP, G_PALM_END, G_FLIP, G_BOTH = range(8)
@@ -404,6 +411,7 @@ def impact(pk, z, face):
     m, mu, I = cm[0], cm[1], cm[2]
     tol = REL_TOL * (1.0 + abs(z[3]) + abs(z[4]) + abs(z[5]) * (pk[3] + pk[4])) + 1e-12
     ptol = tol * pk[0]
+    e_before = 0.5 * m * (z[3] * z[3] + z[4] * z[4]) + 0.5 * I * z[5] * z[5]
     zp = z.copy()
     for comb in range(len(LETTERS)):
         skip = False
@@ -462,6 +470,9 @@ def impact(pk, z, face):
             f, N = ws[_F4] + ws[_F4 + 2], ws[_F4 + 1] + ws[_F4 + 3]
             if ws[_F4 + 1] < -ptol or ws[_F4 + 3] < -ptol or mu * N - abs(f) < -ptol:
                 ok = False
+        # a normal impulse negative within the tolerance must not feed energy in
+        if 0.5 * m * (xd * xd + yd * yd) + 0.5 * I * thd * thd > e_before * (1.0 + 1e-12) + 1e-15:
+            ok = False
         if ok:
             zp[3] = xd
             zp[4] = yd
@@ -681,11 +692,11 @@ def segment(pk, comb, face, spec, t0, x0, u, t_stop, rtol, atol, max_step, first
         min_step = 10 * abs(np.nextafter(t, np.inf) - t)
         if h_abs > max_step:
             h_abs = max_step
-        elif h_abs < min_step:
+        elif not h_abs >= min_step:  # also a NaN step size (non-finite initial estimate)
             h_abs = min_step
         step_rejected = False
         while True:
-            if h_abs < min_step:
+            if not h_abs >= min_step:
                 return (3 if nonfinite else 2), ts[:nsteps], xs[:nsteps], t, y, roots_t[:0], roots_k[:0], roots_v[:0]
             h = h_abs
             t_new = t + h

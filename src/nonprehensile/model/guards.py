@@ -14,6 +14,18 @@ Kinds (thesis tables 5.1–5.5):
 ``impact``      a free corner's gap reaching zero
 ``flip``        a one-point roll reaching ``|theta_o - k pi/2| = pi/2`` (the next face lands)
 ``palm-end``    a contact corner reaching the end of the palm, ``|s_x| = l_m`` (terminal)
+
+Names say what the jump does to which corner (``X`` is ``A``, ``B`` or ``AB`` for both):
+
+========================  ==========================================================
+``separation_X``          X leaves the palm (its normal force reaches zero)
+``slip_onset_X_left``     fixed X starts sliding left (-x on the palm): F -> L
+``slip_onset_X_right``    fixed X starts sliding right: F -> R
+``stick_X``               sliding X sticks: L/R -> F
+``impact_X``              free X reaches the palm (plastic impact)
+``roll_over_X``           the block, rolling about X, lands on its next face
+``palm_end_X``            X reaches the end of the palm (the run ends)
+========================  ==========================================================
 """
 
 from __future__ import annotations
@@ -179,11 +191,11 @@ def guards(params, combination: str, face: int | None = None) -> tuple[Guard, ..
             add(f"separation_{c}", "separation", normal(i), (replace_letter(combination, i, "N"),), False, c)
         add("separation_AB", "separation", total_normal, ("NN",), False, "AB")
         if combination == "FF":
-            add("slip_left", "slip", cone(None, +1.0), ("LL",), False, "AB")
-            add("slip_right", "slip", cone(None, -1.0), ("RR",), False, "AB")
+            add("slip_onset_AB_left", "slip", cone(None, +1.0), ("LL",), False, "AB")
+            add("slip_onset_AB_right", "slip", cone(None, -1.0), ("RR",), False, "AB")
         else:
             sign = -1.0 if combination == "LL" else 1.0
-            add("stick", "stick", slip_velocity(0, sign), ("FF",), False, "AB")
+            add("stick_AB", "stick", slip_velocity(0, sign), ("FF",), False, "AB")
     elif combination != "NN":
         i = contacts[0]
         c = CORNERS[i]
@@ -191,13 +203,13 @@ def guards(params, combination: str, face: int | None = None) -> tuple[Guard, ..
         other = 1 - i
         add(f"separation_{c}", "separation", normal(i), ("NN",), False, c)
         if letter == "F":
-            add(f"slip_left_{c}", "slip", cone(i, +1.0), (replace_letter(combination, i, "L"),), False, c)
-            add(f"slip_right_{c}", "slip", cone(i, -1.0), (replace_letter(combination, i, "R"),), False, c)
+            add(f"slip_onset_{c}_left", "slip", cone(i, +1.0), (replace_letter(combination, i, "L"),), False, c)
+            add(f"slip_onset_{c}_right", "slip", cone(i, -1.0), (replace_letter(combination, i, "R"),), False, c)
         else:
             sign = -1.0 if letter == "L" else 1.0
             add(f"stick_{c}", "stick", slip_velocity(i, sign), (replace_letter(combination, i, "F"),), False, c)
         add(f"impact_{CORNERS[other]}", "impact", gap(other), _TWO, True, CORNERS[other])
-        add("flip", "flip", flip(+1.0 if i == 0 else -1.0), _TWO, True, c)
+        add(f"roll_over_{c}", "flip", flip(+1.0 if i == 0 else -1.0), _TWO, True, c)
     else:
         add("impact_A", "impact", gap(0), ("FN", "LN", "RN"), True, "A")
         add("impact_B", "impact", gap(1), ("NF", "NL", "NR"), True, "B")

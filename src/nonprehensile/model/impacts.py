@@ -1,4 +1,4 @@
-"""Plastic impacts with Coulomb friction (jump maps; model-notes section 5).
+"""Plastic impacts with Coulomb friction (the jump maps; see docs/model.md).
 
 The palm is kinematically driven, so an impulse changes only the object's velocity.  In
 palm coordinates a corner impulse ``P_i = (P_t, P_n)`` (M axes) changes the object's
@@ -154,6 +154,7 @@ def impact(params, z, corners=None, face=None) -> ImpactResult:
     corners = tuple(corners)
     tol = REL_TOL * (1.0 + abs(zl[XD_O]) + abs(zl[YD_O]) + abs(zl[THD_O]) * (pk[3] + pk[4])) + 1e-12
     mu = pk[1]
+    e_before = relative_kinetic_energy(params, zl)
     admissible = []
     results = {}
     for comb in COMBINATIONS:
@@ -185,6 +186,11 @@ def impact(params, z, corners=None, face=None) -> ImpactResult:
             ptol = tol * pk[0]
             if pa[1] < -ptol or pb[1] < -ptol or mu * N - abs(f) < -ptol:
                 ok = False
+        # A normal impulse that is negative within the tolerance (a corner already leaving
+        # at round-off speed) must not feed energy in through friction: plastic impacts
+        # never raise the relative kinetic energy.
+        if 0.5 * pk[0] * (xd * xd + yd * yd) + 0.5 * pk[7] * thd * thd > e_before * (1.0 + 1e-12) + 1e-15:
+            ok = False
         if ok:
             admissible.append(comb)
             results[comb] = ((xd, yd, thd), (pa, pb))

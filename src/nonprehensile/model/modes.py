@@ -10,11 +10,36 @@ are (indeterminacy, e.g. slide-roll and flight together, or exact boundary cases
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-from .dynamics import COMBINATIONS, MODE_OF, _as_list, _common, _geometric, _is_consistent_fast, _params_tuple
+import numpy as np
 
-__all__ = ["active_combinations", "possible_combinations", "classify", "Classification"]
+from .dynamics import (
+    COMBINATIONS, GAP_TOL, MODE_OF, VEL_TOL, _as_list, _check_combination, _common, _geometric,
+    _is_consistent_fast, _params_tuple,
+)
+from .geometry import face_index
+from .state import THD_O, TH_O, XD_O, Y_O, YD_O, as_input, as_state
+
+__all__ = ["active_combinations", "possible_combinations", "classify", "Classification",
+           "project_state", "constraint_residuals"]
+
+_TWO = ("FF", "LL", "RR")
+
+
+def _checked(params, z, u=None, face=None):
+    """Validate the public arguments once (one-line ValueErrors naming the argument)."""
+    from .params import Params
+
+    if not isinstance(params, Params):
+        raise ValueError(f"params: expected a Params, got {type(params).__name__}")
+    z = as_state(z, "z")
+    if u is not None:
+        u = as_input(u, "u")
+    if face is not None and (isinstance(face, bool) or not isinstance(face, (int, np.integer))):
+        raise ValueError(f"face: expected an integer face index, got {face!r}")
+    return z, u
 
 
 def possible_combinations(params, z, face=None) -> list[str]:
@@ -28,6 +53,7 @@ def possible_combinations(params, z, face=None) -> list[str]:
     >>> len(possible_combinations(p, flat_rest_state(p)))
     10
     """
+    z, _ = _checked(params, z, None, face)
     cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
     return [c for c in COMBINATIONS if _geometric(cm, c)]
 
@@ -47,6 +73,7 @@ def active_combinations(params, z, u, face=None) -> list[str]:
     >>> active_combinations(p, z, (0, -3.9, 0))
     ['NN']
     """
+    z, u = _checked(params, z, u, face)
     cm = _common(_params_tuple(params), _as_list(z), _as_list(u), face)
     return [c for c in COMBINATIONS if _is_consistent_fast(cm, c)]
 
@@ -97,8 +124,114 @@ def classify(params, z, u, face=None) -> Classification:
     >>> classify(p, z, (0, 0, 0)).status, classify(p, z, (0, -p.g, 0)).status
     ('unique', 'several')
     """
+    z, u = _checked(params, z, u, face)
     cm = _common(_params_tuple(params), _as_list(z), _as_list(u), face)
     possible = tuple(c for c in COMBINATIONS if _geometric(cm, c))
     act = tuple(c for c in possible if _is_consistent_fast(cm, c))
     status = "unique" if len(act) == 1 else ("none" if not act else "several")
     return Classification(status, act, possible)
+
+
+# ----------------------------------------------------------------- states that match labels
+
+def _project(pk, z, combination, face=None):
+    """:func:`project_state` without the checks (the simulator's jump maps call it)."""
+    zp = np.array(z, dtype=float)
+    if combination == "NN":
+        return zp
+    m, l_o, w_o, w_m, I = pk[0], pk[3], pk[4], pk[6], pk[7]
+    k = face_index(float(zp[TH_O])) if face is None else int(face)
+    if combination in _TWO:
+        # Both bottom corners on the surface: the face lies flat, theta_o = k pi/2 exactly.
+        zp[TH_O] = k * 0.5 * math.pi
+        zp[Y_O] = w_m + (w_o if k % 2 == 0 else l_o)
+        zp[YD_O] = 0.0
+        zp[THD_O] = 0.0
+        if combination == "FF":
+            zp[XD_O] = 0.0
+        return zp
+    i = 0 if combination[0] != "N" else 1
+    cm = _common(pk, zp.tolist(), (0.0, 0.0, 0.0), face)
+    zp[Y_O] -= cm[11 + i]  # translate along the palm normal: the corner's x is kept
+    rx, ry = cm[6 + 2 * i], cm[7 + 2 * i]
+    qd = zp[XD_O:THD_O + 1]
+    # Rows of the constrained corner velocities (slip t: (1, 0, -ry), normal n: (0, 1, rx)).
+    rows = [(0.0, 1.0, rx)] if combination[i] != "F" else [(1.0, 0.0, -ry), (0.0, 1.0, rx)]
+    Jm = np.array(rows)
+    minv = np.array([1.0 / m, 1.0 / m, 1.0 / I])
+    # Closest velocity in the kinetic-energy metric (the impulse that cancels the violation):
+    # qd+ = qd - M^-1 J^T (J M^-1 J^T)^-1 J qd; it never raises the relative kinetic energy.
+    lam = np.linalg.solve((Jm * minv) @ Jm.T, Jm @ qd)
+    zp[XD_O:THD_O + 1] = qd - minv * (Jm.T @ lam)
+    return zp
+
+
+def _check_comb(combination) -> None:
+    if not isinstance(combination, str):
+        raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {combination!r}")
+    _check_combination(combination)
+
+
+def constraint_residuals(params, z, combination: str, face=None) -> dict[str, float]:
+    """What ``combination`` requires of ``z`` and how far ``z`` is from it.
+
+    Gaps of its contact corners (``gap_A``...), their normal velocities (``vn_A``...), the
+    slip velocities of its fixed corners (``vt_A``...) and, for FF, the object's velocity
+    relative to the palm (``qd``, its largest component).  All are zero on the combination.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p)
+    >>> r = constraint_residuals(p, z, "FF")
+    >>> sorted(r), max(abs(v) for v in r.values()) < 1e-15
+    (['gap_A', 'gap_B', 'qd', 'vn_A', 'vn_B', 'vt_A', 'vt_B'], True)
+    """
+    _check_comb(combination)
+    z, _ = _checked(params, z, None, face)
+    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
+    out: dict[str, float] = {}
+    for i, (c, letter) in enumerate(zip("AB", combination)):
+        if letter == "N":
+            continue
+        out[f"gap_{c}"] = float(cm[11 + i])
+        out[f"vn_{c}"] = float(cm[14 + 2 * i])
+        if letter == "F":
+            out[f"vt_{c}"] = float(cm[13 + 2 * i])
+    if combination == "FF":
+        out["qd"] = float(np.max(np.abs(z[XD_O:THD_O + 1])))
+    return out
+
+
+def project_state(params, z, combination: str, face=None):
+    """``z`` projected onto the constraints of ``combination``, which it must meet within
+    the contact tolerances (``|gap| <= GAP_TOL``, corner speeds ``<= VEL_TOL``).
+
+    A combination accepted within a tolerance is made exact, so that the state matches its
+    label: contact corners on the palm surface (two contacts: the face flat,
+    ``theta_o = k pi/2``; one contact: the block moved along the palm normal), fixed
+    corners at zero relative velocity, sliding corners at zero normal velocity, and FF at
+    rest relative to the palm.  The velocity is the closest one in the kinetic-energy
+    metric (an impulse at the contacts), so the kinetic energy relative to the palm never
+    rises; the palm state is unchanged.
+
+    Raises ``ValueError`` when ``z`` is not within the tolerances of ``combination``.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p); z[4] = 5e-7      # separating at 0.5 µm/s
+    >>> float(project_state(p, z, "FF")[4])
+    0.0
+    """
+    _check_comb(combination)
+    z, _ = _checked(params, z, None, face)
+    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
+    if not _geometric(cm, combination):
+        worst = max(((k, v) for k, v in constraint_residuals(params, z, combination, face).items()
+                     if k != "qd"), key=lambda kv: abs(kv[1]) / (GAP_TOL if kv[0][0] == "g" else VEL_TOL))
+        raise ValueError(f"z: not in combination {combination} within the contact tolerances "
+                         f"({worst[0]} = {worst[1]:.3g})")
+    return _project(_params_tuple(params), z, combination, face)

@@ -20,6 +20,7 @@ consistent it is taken. Otherwise a documented rule decides and a note is record
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 from collections.abc import Callable
@@ -44,14 +45,70 @@ from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import impact, touching_corners
-from nonprehensile.model.modes import classify
+from nonprehensile.model.dynamics import _common, _geometric
+from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
-from nonprehensile.model.state import STATE_DIM
+from nonprehensile.model.state import STATE_DIM, TH_O, as_input as as_input_vector, as_state
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
 
 #: Faces a block can land on in one run (k π/2 for k in this range).
 _FACES = range(-4, 5)
+#: Longest horizon accepted [s] and most samples a run may record (``sample_dt``).
+MAX_T_FINAL = 1e5
+MAX_SAMPLES = 10_000_000
+MAX_JUMPS = 1_000_000
+#: A witness at or below this counts as crossed when an event is named (see _event_name).
+_NAME_TOL = 1e-9
+
+_CHANGE = {("F", "L"): ("slip", "slip_onset_{}_left"), ("F", "R"): ("slip", "slip_onset_{}_right"),
+           ("L", "F"): ("stick", "stick_{}"), ("R", "F"): ("stick", "stick_{}"),
+           ("L", "R"): ("slip", "slip_reversal_{}"), ("R", "L"): ("slip", "slip_reversal_{}"),
+           ("F", "N"): ("separation", "separation_{}"), ("L", "N"): ("separation", "separation_{}"),
+           ("R", "N"): ("separation", "separation_{}"), ("N", "F"): ("contact", "contact_{}"),
+           ("N", "L"): ("contact", "contact_{}"), ("N", "R"): ("contact", "contact_{}")}
+
+
+def transition_name(source: str, target: str) -> tuple[str, str]:
+    """``(name, kind)`` saying what a change of combination does to each corner.
+
+    Examples
+    --------
+    >>> transition_name("FN", "RN")
+    ('slip_onset_A_right', 'slip')
+    >>> transition_name("FF", "NN")
+    ('separation_AB', 'separation')
+    >>> transition_name("FF", "NL")
+    ('separation_A+slip_onset_B_left', 'separation')
+    """
+    changes = [(c, _CHANGE[(a, b)]) for c, a, b in zip("AB", source, target) if a != b]
+    if not changes:
+        return "none", "none"
+    if len(changes) == 2 and changes[0][1] == changes[1][1]:
+        changes = [("AB", changes[0][1])]
+    return "+".join(fmt.format(c) for c, (_, fmt) in changes), changes[0][1][0]
+
+
+def _event_name(g: ModelGuard, source: str, target: str | None, witnesses: Callable,
+                both_touch: bool) -> tuple[str, str, str]:
+    """``(name, kind, note)`` of the event of guard ``g`` from ``source`` to ``target``.
+
+    The core fires the first guard of a mode that crossed (at an input step several may
+    cross at once, e.g. N_A and the cone of A in slide-roll); the event is named by what
+    happened: the fired guard when the outcome is one of its targets, else another guard
+    of the mode that crossed too and leads there, else the change of combination itself.
+    """
+    if g.impact:
+        if source == "NN" and both_touch and target is not None and "N" not in target:
+            return "impact_AB", g.kind, ""  # landing flat: the impulse acts at both corners
+        return g.name, g.kind, ""
+    if target is None or target in g.targets:
+        return g.name, g.kind, ""
+    for g2, value in witnesses():
+        if not g2.impact and target in g2.targets and value <= _NAME_TOL:
+            return g2.name, g2.kind, f"{g.name} crossed too"
+    name, kind = transition_name(source, target)
+    return name, kind, f"fired by {g.name}"
 
 
 @dataclass(frozen=True)
@@ -132,6 +189,10 @@ class ModelTrajectory:
         }
 
 
+def _join(*parts: str) -> str:
+    return "; ".join(p for p in parts if p)
+
+
 def _contacts(comb: str) -> int:
     return sum(c != "N" for c in comb)
 
@@ -177,6 +238,8 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
     ``notes`` and ``events`` collect what the jump maps decide, in order.
     """
     modes: dict[tuple[str, int], Mode] = {}
+    pk = params.packed
+    gs_of: dict[tuple[str, int], tuple[ModelGuard, ...]] = {}
 
     def make_jump(g: ModelGuard, comb: str, face: int) -> Callable:
         def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
@@ -192,7 +255,12 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
                 res = impact(params, z, corners=corners, face=new_face)
                 z = res.z_plus
             comb_next, z, note = select_combination(params, z, u, new_face, g.targets)
-            events.append(ModelEvent(float(t), comb, comb_next, g.name, g.kind, g.impact, note))
+            if comb_next is not None:
+                z = _project(pk, z, comb_next, new_face)  # the state matches its label
+            name, kind, why = _event_name(
+                g, comb, comb_next, lambda: [(g2, float(g2.function(x, u))) for g2 in gs_of[(comb, face)]],
+                len(touching_corners(params, x, face=new_face)) == 2)
+            events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
             if note:
                 notes.append(f"t={t:.6f}: {note}")
             if comb_next is None:
@@ -204,7 +272,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
 
     for face in _FACES:
         for comb in COMBINATIONS:
-            gs = combination_guards(params, comb, face=face)
+            gs = gs_of[(comb, face)] = combination_guards(params, comb, face=face)
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _f=g.function: float(_f(x, u))), make_jump(g, comb, face),
                           direction=g.direction)
@@ -236,7 +304,8 @@ def _guard_spec(comb: str, gs: tuple[ModelGuard, ...]) -> NDArray[np.int64]:
         if g.kind == "separation":
             rows.append((K.G_TOTAL_NORMAL, -1, 0) if ci < 0 else (K.G_NORMAL, ci, 0))
         elif g.kind == "slip":
-            rows.append((K.G_CONE, ci, 1 if "left" in g.name else -1))
+            # the cone edge is the one of the target's letter (L: mu N - f, R: mu N + f)
+            rows.append((K.G_CONE, ci, 1 if g.targets[0][max(ci, 0)] == "L" else -1))
         elif g.kind == "stick":
             i = 0 if ci < 0 else ci
             rows.append((K.G_SLIPV, i, -1 if comb[i] == "L" else 1))
@@ -303,10 +372,12 @@ class _FastSystem:
         from nonprehensile.model import _kernels as K
 
         self.pk = pk = np.array(params.packed, dtype=float)
+        pk_t = params.packed
         self.ctx = ctx = _RunContext()
         modes: dict[tuple[str, int], Mode] = {}
 
-        def make_jump(g: ModelGuard, comb: str, face: int) -> Callable:
+        def make_jump(g: ModelGuard, comb: str, face: int, gs: tuple[ModelGuard, ...],
+                      witness_vector: Callable) -> Callable:
             new_face = face + ((1 if comb[0] != "N" else -1) if g.kind == "flip" else 0)
 
             def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
@@ -321,7 +392,13 @@ class _FastSystem:
                     if c < 0:
                         raise RuntimeError("impact: no admissible impulse (please report this state)")
                 comb_next, z, note = _select_fast(pk, z, uu, new_face, g.targets)
-                ctx.events.append(ModelEvent(float(t), comb, comb_next, g.name, g.kind, g.impact, note))
+                if comb_next is not None:
+                    z = _project(pk_t, z, comb_next, new_face)  # the state matches its label
+                gaps = K.common(pk, np.asarray(x, dtype=float), _ZERO3, new_face)[11:13]
+                name, kind, why = _event_name(
+                    g, comb, comb_next, lambda: list(zip(gs, witness_vector(t, x, uu).tolist())),
+                    bool((gaps <= K.IMPACT_GAP_TOL).all()))
+                ctx.events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
                 if note:
                     ctx.notes.append(f"t={t:.6f}: {note}")
                 if comb_next is None or new_face not in _FACES:
@@ -362,7 +439,7 @@ class _FastSystem:
 
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _k=k: float(witness_vector(t, x, u)[_k])),
-                          make_jump(g, comb, face), direction=g.direction)
+                          make_jump(g, comb, face, gs, witness_vector), direction=g.direction)
                 for k, g in enumerate(gs))
             return _FastMode((comb, face), flow, guards=core_guards,
                              witness_vector=witness_vector, segment=segment, look_ahead=look_ahead)
@@ -392,6 +469,73 @@ def _use_fast(fast: bool | None) -> bool:
     return os.environ.get("NONPREHENSILE_REFERENCE", "") in ("", "0")
 
 
+def _positive(name: str, value: object, allow_inf: bool = False, cap: float = math.inf) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and not allow_inf) or v <= 0.0:
+        raise ValueError(f"{name}: must be a {'' if allow_inf else 'finite '}number > 0 (got {v})")
+    if v > cap:
+        raise ValueError(f"{name}: at most {cap:g} (got {v:g})")
+    return v
+
+
+def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, rtol, atol,
+                     max_step, sample_dt, fast):
+    """The checks of :func:`simulate`: ``(z0, input, u(0), face)`` or a one-line ValueError."""
+    from nonprehensile.hybrid import as_input
+
+    if not isinstance(params, Params):
+        raise ValueError(f"params: expected a Params, got {type(params).__name__}")
+    z = as_state(z0, "z0")
+    t_final = _positive("t_final", t_final, cap=MAX_T_FINAL)
+    if isinstance(max_jumps, bool) or not isinstance(max_jumps, (int, np.integer)) \
+            or not 0 <= max_jumps <= MAX_JUMPS:
+        raise ValueError(f"max_jumps: must be an integer in [0, {MAX_JUMPS}] (got {max_jumps!r})")
+    _positive("rtol", rtol, cap=1.0)
+    _positive("atol", atol, cap=1.0)
+    _positive("max_step", max_step, allow_inf=True)
+    if sample_dt is not None:
+        dt = _positive("sample_dt", sample_dt)
+        if t_final / dt > MAX_SAMPLES:
+            raise ValueError(f"sample_dt: {dt:g} s gives more than {MAX_SAMPLES} samples over {t_final:g} s")
+    if fast is not None and not isinstance(fast, (bool, np.bool_)):
+        raise ValueError(f"fast: expected True, False or None, got {fast!r}")
+    if isinstance(inputs, PiecewiseConstantInput):
+        v = inputs.values
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise ValueError(f"inputs: expected rows of 3 values (xdd_m, ydd_m, thdd_m), got shape {v.shape}")
+    try:
+        uin = as_input(inputs)
+    except TypeError:
+        raise ValueError(f"inputs: expected a PiecewiseConstantInput or a callable u(t, z), "
+                         f"got {type(inputs).__name__}") from None
+    if inputs is None:
+        raise ValueError("inputs: a palm acceleration is needed (xdd_m, ydd_m, thdd_m)")
+    u0 = as_input_vector(uin.right_limit(0.0, z), "inputs")
+    if face is None:
+        k0 = face_index(float(z[TH_O]))
+    else:
+        if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or int(face) not in _FACES:
+            raise ValueError(f"face: expected an integer in [{_FACES[0]}, {_FACES[-1]}], got {face!r}")
+        k0 = int(face)
+        # the block must be within its roll of that face (the flip guard ends it at pi/2)
+        if abs(float(z[TH_O]) - k0 * 0.5 * math.pi) > 0.5 * math.pi + 1e-9:
+            raise ValueError(f"face: {k0} does not rest under the block (theta_o = {float(z[TH_O]):.6g} rad)")
+    if k0 not in _FACES:
+        raise ValueError(f"z0: theta_o must be within ±{(_FACES[-1] + 0.5) * 0.5 * math.pi:.4g} rad "
+                         f"(got {float(z[TH_O]):.6g})")
+    if combination is not None:
+        _check_comb(combination)
+        cm = _common(params.packed, z.tolist(), (0.0, 0.0, 0.0), k0)
+        if not _geometric(cm, combination):
+            raise ValueError(
+                f"combination: {combination} does not hold at z0 (corner gaps {cm[11]:.3g}, {cm[12]:.3g} m; "
+                f"relative corner velocities ({cm[13]:.3g}, {cm[14]:.3g}), ({cm[15]:.3g}, {cm[16]:.3g}) m/s; "
+                "contact needs gap and normal speed near 0, F also no slip)")
+    return z, uin, u0, k0
+
+
 def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
              combination: str | None = None, face: int | None = None, max_jumps: int = 200,
              rtol: float = 1e-9, atol: float = 1e-11, max_step: float = np.inf,
@@ -418,20 +562,20 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
         ``NONPREHENSILE_REFERENCE`` is set to a non-zero value. Both give the same events
         and combinations (to round-off; see ``tests/model/test_simulator_speedpath.py``).
 
+    Every argument is checked first (one-line ``ValueError`` naming it): ``params`` a
+    :class:`Params`, ``z0`` 12 finite numbers, ``t_final`` in (0, 1e5] s, the input 3
+    finite values, ``combination`` one of :data:`COMBINATIONS` that holds at ``z0`` (its
+    contact corners on the palm), ``face`` the face under the block, ``sample_dt > 0``.
+    The start state and every state after a jump are projected onto their combination's
+    constraints (:func:`~nonprehensile.model.modes.project_state`), so labels are exact.
+
     Returns
     -------
     ModelTrajectory
     """
-    from nonprehensile.hybrid import as_input
-
-    z = np.array(z0, dtype=float).reshape(-1)
-    if z.size != STATE_DIM or not np.all(np.isfinite(z)):
-        raise ValueError(f"z0: must be 12 finite numbers (got {z.size} values)")
-    uin = as_input(inputs)
-    u0 = np.asarray(uin.right_limit(0.0, z), dtype=float)
-    if u0.size != 3 or not np.all(np.isfinite(u0)):
-        raise ValueError("inputs: the palm acceleration must be 3 finite numbers (xdd_m, ydd_m, thdd_m)")
-    k0 = face_index(float(z[2])) if face is None else int(face)
+    z, uin, u0, k0 = _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps,
+                                      rtol, atol, max_step, sample_dt, fast)
+    t_final = float(t_final)
     notes: list[str] = []
     events: list[ModelEvent] = []
     use_fast = _use_fast(fast)
@@ -445,23 +589,25 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
             notes.append(f"t=0: {note}")
         if combination is None:
             raise ValueError("z0: no consistent contact combination at the initial state")
-    elif combination not in COMBINATIONS:
-        raise ValueError(f"combination: unknown {combination!r} (known: {', '.join(COMBINATIONS)})")
-    if entry is not None:
-        system = entry.system
-        saved = getattr(entry.ctx, "notes", None), getattr(entry.ctx, "events", None)
-        entry.ctx.notes, entry.ctx.events = notes, events
-        try:
+    # The start matches its label exactly, as every state after a jump does.
+    z = _project(params.packed, z, combination, k0)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        # an extreme input ends the run as a solver failure or a NaN state (termination)
+        if entry is not None:
+            system = entry.system
+            saved = getattr(entry.ctx, "notes", None), getattr(entry.ctx, "events", None)
+            entry.ctx.notes, entry.ctx.events = notes, events
+            try:
+                sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
+                                      rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
+                                      guard_tol=1e-12)
+            finally:
+                entry.ctx.notes, entry.ctx.events = saved
+        else:
+            system = palm_object_system(params, notes, events)
             sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
                                   rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
                                   guard_tol=1e-12)
-        finally:
-            entry.ctx.notes, entry.ctx.events = saved
-    else:
-        system = palm_object_system(params, notes, events)
-        sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
-                              rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
-                              guard_tol=1e-12)
     if isinstance(uin, PiecewiseConstantInput):
         idx = np.maximum(np.searchsorted(uin.times, sol.t, side="right") - 1, 0)
         us = np.array(uin.values[idx], dtype=float).reshape(len(sol.t), 3)
