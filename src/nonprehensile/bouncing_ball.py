@@ -47,16 +47,40 @@ __all__ = [
     "apex_heights",
     "GRASP",
     "FLIGHT",
+    "MAX_BOUNCES",
 ]
 
 GRASP = "dynamic grasp"
 FLIGHT = "free flight"
 
 
+#: Most impacts a closed form lists or a ground-ball run simulates: far past the last one
+#: that a float time can tell from the Zeno time for any λ the examples use.
+MAX_BOUNCES = 1_000_000
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be finite (got {v})")
+    return v
+
+
+def _count(name: str, value: object, low: int, high: int = MAX_BOUNCES) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name}: expected an integer, got {value!r}")
+    if not low <= value <= high:
+        raise ValueError(f"{name}: must be in [{low}, {high:,}] (got {value})")
+    return int(value)
+
+
 def _check(restitution: float, gravity: float) -> None:
-    if not (math.isfinite(restitution) and 0.0 < restitution < 1.0):
+    restitution, gravity = _number("restitution", restitution), _number("gravity", gravity)
+    if not 0.0 < restitution < 1.0:
         raise ValueError(f"restitution: must be in (0, 1) (got {restitution})")
-    if not (math.isfinite(gravity) and gravity > 0.0):
+    if not gravity > 0.0:
         raise ValueError(f"gravity: must be > 0 (got {gravity})")
 
 
@@ -103,6 +127,11 @@ def ground_ball_closed_form(height: float, restitution: float, gravity: float, b
     λᵏ v₀, the flight lasts 2 λᵏ v₀/g and the apex is λ²ᵏ h. The impacts accumulate at
     t∞ = (v₀/g)(1+λ)/(1−λ).
 
+    At most ``bounces`` impacts are listed, and fewer when the flights become shorter than
+    the resolution of a float time: the impacts after that share one time (the Zeno time
+    to round-off), so the list stops there (a few hundred impacts for λ = 0.95), whatever
+    ``bounces`` asks (at most :data:`MAX_BOUNCES`).
+
     Examples
     --------
     >>> cf = ground_ball_closed_form(0.5, 0.8, 9.81, 3)
@@ -110,15 +139,24 @@ def ground_ball_closed_form(height: float, restitution: float, gravity: float, b
     [0.3192754, 0.8301161, 1.2387887]
     >>> round(cf.zeno_time, 6)
     2.873479
+    >>> len(ground_ball_closed_form(0.5, 0.8, 9.81, 10**6).impact_times)   # then t stops moving
+    160
     """
     _check(restitution, gravity)
+    height = _number("height", height)
+    if not height > 0.0:
+        raise ValueError(f"height: must be > 0 (got {height})")
+    bounces = _count("bounces", bounces, 0)
     v0 = math.sqrt(2.0 * gravity * height)
     times, apexes = [], []
     t = v0 / gravity
     for k in range(bounces):
         times.append(t)
         apexes.append(height * restitution ** (2 * (k + 1)))
-        t += 2.0 * v0 * restitution ** (k + 1) / gravity
+        t_next = t + 2.0 * v0 * restitution ** (k + 1) / gravity
+        if t_next == t:  # the next flight is below the time resolution: the sequence is done
+            break
+        t = t_next
     zeno = v0 / gravity * (1.0 + restitution) / (1.0 - restitution)
     return GroundBallClosedForm(tuple(times), tuple(apexes), zeno)
 
@@ -126,15 +164,25 @@ def ground_ball_closed_form(height: float, restitution: float, gravity: float, b
 def simulate_ground_ball(height: float = 0.5, restitution: float = 0.8, gravity: float = 9.81,
                          bounces: int = 10, t_final: float | None = None,
                          sample_dt: float | None = None) -> HybridSolution:
-    """Drop the ball from rest at ``height`` and simulate ``bounces`` impacts."""
-    if not (math.isfinite(height) and height > 0.0):
+    """Drop the ball from rest at ``height`` and simulate up to ``bounces`` impacts (the run
+    ends earlier at the Zeno point, where the core detects accumulating jumps)."""
+    height = _number("height", height)
+    if not height > 0.0:
         raise ValueError(f"height: must be > 0 (got {height})")
-    if bounces < 1:
-        raise ValueError(f"bounces: must be >= 1 (got {bounces})")
+    bounces = _count("bounces", bounces, 1)
     system = ground_ball_system(restitution, gravity)
     cf = ground_ball_closed_form(height, restitution, gravity, 1)
-    horizon = t_final if t_final is not None else cf.zeno_time * 1.5 + 1.0
+    horizon = _horizon(t_final) if t_final is not None else cf.zeno_time * 1.5 + 1.0
+    if sample_dt is not None and not _number("sample_dt", sample_dt) > 0.0:
+        raise ValueError(f"sample_dt: must be > 0 (got {sample_dt})")
     return simulate(system, "flight", [height, 0.0], horizon, max_jumps=bounces, sample_dt=sample_dt)
+
+
+def _horizon(t_final: object) -> float:
+    t = _number("t_final", t_final)
+    if not 0.0 < t <= 1e5:
+        raise ValueError(f"t_final: must be in (0, 1e5] s (got {t})")
+    return t
 
 
 def palm_ball_system(restitution: float = 0.8, gravity: float = 9.81,
@@ -155,6 +203,8 @@ def palm_ball_system(restitution: float = 0.8, gravity: float = 9.81,
     ['dynamic grasp', 'free flight']
     """
     _check(restitution, gravity)
+    if _number("settle_speed", settle_speed) < 0.0:
+        raise ValueError(f"settle_speed: must be >= 0 (got {settle_speed})")
     lam, g = float(restitution), float(gravity)
 
     def grasp_flow(t, x, u):
@@ -195,8 +245,13 @@ def simulate_palm_ball(u: object, t_final: float, *, height: float = 0.0, restit
                        gravity: float = 9.81, max_jumps: int = 200, settle_speed: float = 1e-9,
                        sample_dt: float | None = None) -> HybridSolution:
     """Simulate the palm–ball system from rest, in grasp when ``height`` is 0."""
-    if not (math.isfinite(height) and height >= 0.0):
+    height = _number("height", height)
+    if not height >= 0.0:
         raise ValueError(f"height: must be >= 0 (got {height})")
+    t_final = _horizon(t_final)
+    max_jumps = _count("max_jumps", max_jumps, 0)
+    if sample_dt is not None and not _number("sample_dt", sample_dt) > 0.0:
+        raise ValueError(f"sample_dt: must be > 0 (got {sample_dt})")
     system = palm_ball_system(restitution, gravity, settle_speed)
     mode0 = GRASP if height == 0.0 else FLIGHT
     return simulate(system, mode0, [height, 0.0, 0.0, 0.0], t_final, u,

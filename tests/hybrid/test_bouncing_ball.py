@@ -107,3 +107,44 @@ def test_invalid_parameters_name_the_field():
         simulate_ground_ball(-1.0, 0.5)
     with pytest.raises(ValueError, match="^gravity"):
         simulate_ground_ball(0.5, 0.5, gravity=0.0)
+
+
+@pytest.mark.parametrize("lam", [0.3, 0.8, 0.95])
+def test_closed_form_stops_where_the_impacts_stop_moving(lam):
+    # Asking for a million impacts lists only those a float time can tell apart: the list
+    # ends within round-off of the Zeno time, its times strictly increase, and the
+    # simulated run (which stops at the Zeno point) has no more impacts than it lists.
+    cf = ground_ball_closed_form(0.5, lam, G, 1_000_000)
+    n = len(cf.impact_times)
+    assert 10 < n < 2000
+    assert np.all(np.diff(cf.impact_times) > 0)
+    assert cf.impact_times[-1] == pytest.approx(cf.zeno_time, rel=1e-14)
+    assert len(cf.apex_heights) == n
+    sol = simulate_ground_ball(0.5, lam, G, bounces=1_000_000)
+    assert len(impact_times(sol)) <= n
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"bounces": 10**20}, "bounces"), ({"bounces": 2.5}, "bounces"), ({"bounces": True}, "bounces"),
+    ({"bounces": -1}, "bounces"), ({"height": float("nan")}, "height"), ({"height": 0.0}, "height"),
+    ({"restitution": 1.0}, "restitution"), ({"gravity": float("inf")}, "gravity"),
+    ({"restitution": "0.8"}, "restitution"),
+])
+def test_closed_form_rejects_bad_arguments(kwargs, field):
+    args = {"height": 0.5, "restitution": 0.8, "gravity": G, "bounces": 3, **kwargs}
+    with pytest.raises(ValueError, match=rf"^{field}: ") as exc:
+        ground_ball_closed_form(**args)
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("call, field", [
+    (lambda: simulate_ground_ball(bounces=10**20), "bounces"),
+    (lambda: simulate_ground_ball(t_final=float("nan")), "t_final"),
+    (lambda: simulate_ground_ball(sample_dt=0.0), "sample_dt"),
+    (lambda: simulate_palm_ball(lambda t, x: [0.0], -1.0), "t_final"),
+    (lambda: simulate_palm_ball(lambda t, x: [0.0], 1.0, max_jumps=1.5), "max_jumps"),
+    (lambda: simulate_palm_ball(lambda t, x: [0.0], 1.0, settle_speed=-1.0), "settle_speed"),
+])
+def test_ball_simulations_reject_bad_arguments(call, field):
+    with pytest.raises(ValueError, match=rf"^{field}: "):
+        call()
