@@ -3,7 +3,7 @@ description: 'Free flight (NN): tossed 5 cm above the palm at 0.2 m/s (relative)
   the block flies ballistically; the palm moves to meet it flat, 5 mm below its corners,
   with a small relative velocity (landing-ready)'
 mode: free-flight
-combination: null
+combination: NN
 params: {}
 start:
   x: 0.0

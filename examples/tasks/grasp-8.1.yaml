@@ -2,7 +2,7 @@ name: grasp-8.1
 description: 'Thesis 8.1 / Appendix C: grasp from rest at the origin to (-0.2 m, 0.1
   m, -pi/12) at rest'
 mode: grasp
-combination: null
+combination: FF
 params: {}
 start:
   x: 0.0

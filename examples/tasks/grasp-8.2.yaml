@@ -1,7 +1,7 @@
 name: grasp-8.2
 description: 'Thesis 8.2: grasp from rest at the origin to (-0.3 m, 0.1 m, 0) at rest'
 mode: grasp
-combination: null
+combination: FF
 params: {}
 start:
   x: 0.0

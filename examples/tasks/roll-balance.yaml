@@ -2,7 +2,7 @@ name: roll-balance
 description: Roll (FN, pivot on corner A) from a 0.3 rad tilt at rest up to the balance
   angle atan(l_o/w_o) = 0.848 rad at rest (COM above the pivot)
 mode: roll
-combination: null
+combination: FN
 params: {}
 start:
   x: -0.0077881241771771866

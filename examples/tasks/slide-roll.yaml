@@ -2,7 +2,7 @@ name: slide-roll
 description: 'Slide-roll (LN): tilted 0.3 rad on corner A, which slides left at 0.1
   m/s; slide it 1 cm further left while tilting up to 0.4 rad'
 mode: slide-roll
-combination: null
+combination: LN
 params: {}
 start:
   x: -0.0077881241771771866

@@ -21,15 +21,18 @@ malformed YAML (line 2
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BeforeValidator, ValidationError
 
 __all__ = ["read_yaml", "read_json", "read_text", "format_validation_error", "MAX_FILE_BYTES",
-           "MAX_YAML_BYTES", "MAX_YAML_DEPTH", "MAX_YAML_NODES"]
+           "MAX_YAML_BYTES", "MAX_YAML_DEPTH", "MAX_YAML_NODES", "Number", "bounded", "as_number",
+           "as_count", "counted",
+           "refuse_nulls", "one_line_text"]
 
 #: Largest user file read (a plan of 10^5 steps is ~60 MB of JSON).
 MAX_FILE_BYTES = 512 * 2**20
@@ -44,6 +47,8 @@ MAX_YAML_DEPTH = 64
 MAX_YAML_NODES = 1_000_000
 
 _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+# a plain decimal number (what YAML 1.1 leaves as text when the exponent has no dot)
+_DECIMAL = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*$")
 
 
 def read_text(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> str:
@@ -250,3 +255,111 @@ def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
     if re.match(r"^[A-Za-z_][\w.]*: ", msg):
         return f"{prefix}{loc}.{msg}"
     return f"{prefix}{loc}: {msg}"
+
+
+# ------------------------------------------------------------------ field vocabulary
+def as_number(value: Any, low: float = -math.inf, high: float = math.inf, *,
+              low_open: bool = False) -> float:
+    """``value`` as a finite float within ``[low, high]`` (``(low, high]`` when ``low_open``);
+    otherwise a ``ValueError`` without the field name (pydantic adds the location).
+
+    Booleans, ``None``, containers and words are refused: a YAML ``true`` is never a physical
+    quantity.  A string is taken only when it is a plain decimal number such as ``"1e4"``:
+    YAML 1.1 reads an exponent without a dot (``1e4``) as text, and users write it so.
+
+    Examples
+    --------
+    >>> as_number(3)
+    3.0
+    >>> for bad in (float("nan"), True, "1e308"):
+    ...     try:
+    ...         as_number(bad, high=1e4)
+    ...     except ValueError as exc:
+    ...         print(exc)
+    must be finite (got nan)
+    must be a number (got True)
+    must be <= 10000 (got 1e+308)
+    >>> as_number("1e3")
+    1000.0
+    """
+    if isinstance(value, str) and _DECIMAL.match(value):
+        value = float(value)  # may be inf ("1e400"): refused below
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if type(value).__module__ == "numpy" and hasattr(value, "dtype") and value.dtype.kind in "iuf":
+            value = value.item()  # a numpy scalar from Python callers
+        else:
+            text = repr(value)
+            raise ValueError(f"must be a number (got {text if len(text) <= 40 else text[:37] + '...'})")
+    try:
+        x = float(value)
+    except OverflowError:  # an int beyond the float range
+        raise ValueError("must be finite (got an integer beyond the float range)") from None
+    if not math.isfinite(x):
+        raise ValueError(f"must be finite (got {x})")
+    if low_open and not x > low:
+        raise ValueError(f"must be > {low:g} (got {x:g})")
+    if not x >= low:
+        raise ValueError(f"must be >= {low:g} (got {x:g})")
+    if not x <= high:
+        raise ValueError(f"must be <= {high:g} (got {x:g})")
+    return x
+
+
+def as_count(value: Any, low: int, high: int) -> int:
+    """``value`` as an integer in ``[low, high]``: an int, or a float or decimal string with
+    no fractional part (``1e5``); ``1.5``, booleans and words are refused.
+
+    Examples
+    --------
+    >>> as_count("1e5", 1, 10**6), as_count(3.0, 1, 10)
+    (100000, 3)
+    """
+    if isinstance(value, bool):
+        raise ValueError(f"must be a whole number (got {value!r})")
+    if isinstance(value, int) or (type(value).__module__ == "numpy" and getattr(value, "dtype", None) is not None
+                                  and value.dtype.kind in "iu"):
+        n = int(value)
+    else:
+        x = as_number(value)
+        if x != math.floor(x):
+            raise ValueError(f"must be a whole number (got {x:g})")
+        n = int(x)
+    if not low <= n <= high:
+        raise ValueError(f"must be in [{low:,}, {high:,}] (got {n:,})" if abs(n) < 10**30 else
+                         f"must be in [{low:,}, {high:,}]")
+    return n
+
+
+def counted(low: int, high: int) -> Any:
+    """A pydantic field type: an integer in ``[low, high]`` (see :func:`as_count`)."""
+    return Annotated[int, BeforeValidator(lambda v: as_count(v, low, high))]
+
+
+def bounded(low: float = -math.inf, high: float = math.inf, *, low_open: bool = False) -> Any:
+    """A pydantic field type: a finite float in ``[low, high]`` (see :func:`as_number`)."""
+    return Annotated[float, BeforeValidator(lambda v: as_number(v, low, high, low_open=low_open))]
+
+
+#: A pydantic field type: any finite float (no bool, no string).
+Number = bounded()
+
+
+def refuse_nulls(data: Any) -> Any:
+    """For a model's ``mode="before"`` validator: an explicit ``null`` is an error naming the
+    key, never "use the default" (a file cut off after ``goal:`` must not run on defaults)."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            if value is None:
+                raise ValueError(f"{key}: empty value (null); give a value, or leave the key out for the default")
+    return data
+
+
+def one_line_text(value: Any, max_chars: int) -> str:
+    """``value`` as one line of printable text of at most ``max_chars`` characters."""
+    if not isinstance(value, str):
+        raise ValueError(f"must be text (got {type(value).__name__})")
+    if len(value) > max_chars:
+        raise ValueError(f"longer than {max_chars} characters")
+    if not value.isprintable():
+        raise ValueError("must be one line of printable text")
+    return value

@@ -20,7 +20,7 @@ def test_overrides_and_derived_inertia():
     p = Params(mu=0.5, m=0.15)
     assert p.mu == 0.5
     assert math.isclose(p.I_o, 0.15 * (0.051 ** 2 + 0.045 ** 2) / 12)
-    assert Params(I_o=1e-4).I_o == 1e-4
+    assert Params(I_o=5e-5).I_o == 5e-5  # below m (l_o^2 + w_o^2) = 8.7e-5
     assert math.isclose(Params(incline_deg=90).g, 9.81)
     assert math.isclose(Params(g=9.81 * 0.5).incline_deg, 30.0)
 

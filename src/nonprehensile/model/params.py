@@ -1,6 +1,6 @@
 """Physical parameters of the palm–object system.
 
-The defaults are the seed thesis's chapter 8 table (see ``shared/docs/model-notes.md``):
+The defaults are the seed thesis's chapter 8 table:
 a 0.051 m x 0.045 m block of 75 g with friction coefficient 1.5 on a table inclined at
 23 degrees.  The palm size is not in the thesis; we choose a 0.20 m x 0.02 m palm
 (semi-dimensions ``l_m = 0.10``, ``w_m = 0.01``).
@@ -15,7 +15,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, PrivateAttr
+from pydantic import BaseModel, ConfigDict, PrivateAttr, model_validator
+
+from nonprehensile.files import as_number
 
 __all__ = ["Params", "DEFAULT_INCLINE_DEG", "G_EARTH", "rectangle_inertia"]
 
@@ -27,18 +29,21 @@ G_EARTH = 9.81
 # Order of the packed tuple used by the hot loops (``Params.packed``).
 _PACKED = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
 
-# field -> (lower bound, strict?) ; None: no bound.  Upper bounds handled separately.
-_BOUNDS: dict[str, tuple[float, bool]] = {
-    "m": (0.0, True),
-    "mu": (0.0, False),
-    "g": (0.0, False),
-    "g_earth": (0.0, True),
-    "incline_deg": (0.0, False),
-    "l_o": (0.0, True),
-    "w_o": (0.0, True),
-    "l_m": (0.0, True),
-    "w_m": (0.0, True),
-    "I_o": (0.0, True),
+# field -> (low, low is strict?, smallest accepted, largest accepted).  The caps keep every
+# product and quotient of the contact dynamics (m g, I_o, 1/m, 1/I_o, g l_o / w_o, ...) far
+# from overflow and underflow while leaving any laboratory set-up well inside: 1 mg .. 10 t,
+# lengths 10 µm .. 100 m.
+_BOUNDS: dict[str, tuple[float, bool, float, float]] = {
+    "m": (0.0, True, 1e-6, 1e4),
+    "mu": (0.0, False, 0.0, 100.0),
+    "g": (0.0, False, 0.0, 1e3),
+    "g_earth": (0.0, True, 1e-3, 1e3),
+    "incline_deg": (0.0, False, 0.0, 90.0),
+    "l_o": (0.0, True, 1e-5, 100.0),
+    "w_o": (0.0, True, 1e-5, 100.0),
+    "l_m": (0.0, True, 1e-5, 100.0),
+    "w_m": (0.0, True, 1e-5, 100.0),
+    "I_o": (0.0, True, 0.0, math.inf),  # bounded above by the block's mass and size (below)
 }
 _FIELDS = tuple(_BOUNDS)
 
@@ -67,29 +72,23 @@ def rectangle_inertia(m: float, l_o: float, w_o: float) -> float:
 
 
 def _as_number(name: str, value: Any) -> float:
-    # bool is an int subclass; a flag is never a physical quantity.
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np  # numpy scalars are fine
-
-            if isinstance(value, np.generic) and np.issubdtype(type(value), np.number):
-                value = float(value)
-            else:
-                raise TypeError
-        except TypeError:
-            raise ValueError(f"{name}: must be a number (got {value!r})") from None
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: must be finite (got {value!r})")
-    return value
+    # The files' one rule for numbers: no bool, no None, no word; finite (nonprehensile.files).
+    try:
+        return as_number(value)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
 
 
 def _check_bound(name: str, value: float) -> None:
-    low, strict = _BOUNDS[name]
+    low, strict, smallest, largest = _BOUNDS[name]
     if strict and not value > low:
         raise ValueError(f"{name}: must be > {low:g} (got {value!r})")
     if not strict and not value >= low:
         raise ValueError(f"{name}: must be >= {low:g} (got {value!r})")
+    if value < smallest:
+        raise ValueError(f"{name}: must be >= {smallest:g} (got {value!r})")
+    if value > largest:
+        raise ValueError(f"{name}: must be <= {largest:g} (got {value!r})")
 
 
 class Params(BaseModel):
@@ -118,11 +117,18 @@ class Params(BaseModel):
     I_o : float
         Object inertia about its COM [kg m^2], default ``m((2l_o)^2 + (2w_o)^2)/12``.
 
+    Ranges (so that nothing downstream overflows, and the block fits the palm):
+    ``m`` in [1e-6, 1e4] kg; ``mu`` in [0, 100]; ``g_earth`` in (0, 1000] m/s^2 and
+    ``0 <= g <= g_earth``; ``incline_deg`` in [0, 90]; ``l_o, w_o, l_m, w_m`` in
+    [1e-5, 100] m with ``l_o < l_m`` (a flat block lies wholly on the palm);
+    ``0 < I_o <= m (l_o^2 + w_o^2)`` (no mass distribution inside the block exceeds it).
+
     Raises
     ------
     ValueError
         On any invalid value, with a one-line message that starts with the field name,
-        e.g. ``"m: must be > 0 (got -1.0)"``.
+        e.g. ``"m: must be > 0 (got -1.0)"`` or ``"l_o: the block (2 l_o = 10 m) must be
+        shorter than the palm (2 l_m = 0.2 m)"``.
 
     Examples
     --------
@@ -152,18 +158,28 @@ class Params(BaseModel):
         clean = self._validated(data)
         super().__init__(**clean)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _validate_any_way(cls, data: Any) -> Any:
+        # ``Params.model_validate(...)`` skips ``__init__``: the same checks apply.
+        if not isinstance(data, Mapping):
+            raise ValueError(f"params: expected a mapping (got {type(data).__name__})")
+        return cls._validated(data)
+
     @staticmethod
     def _validated(data: Mapping[str, Any]) -> dict[str, float]:
         # Validate by hand so that every error is one line starting with the field name
         # (pydantic's ValidationError is multi-line).
         for key in data:
+            if not isinstance(key, str):
+                raise ValueError(f"params: parameter names must be strings (got {key!r})")
             if key not in _FIELDS:
                 raise ValueError(f"{key}: unknown parameter (known: {', '.join(_FIELDS)})")
-        clean = {k: _as_number(k, v) for k, v in data.items() if v is not None}
+        # An explicit None is an error, not "the default": a file cut off after ``mu:`` must
+        # not run on the thesis's friction.
+        clean = {k: _as_number(k, v) for k, v in data.items()}
         for k, v in clean.items():
             _check_bound(k, v)
-        if clean.get("incline_deg", 0.0) > 90.0:
-            raise ValueError(f"incline_deg: must be <= 90 (got {clean['incline_deg']!r})")
         g_earth = clean.setdefault("g_earth", G_EARTH)
         if "g" in clean:
             g = clean["g"]
@@ -185,6 +201,20 @@ class Params(BaseModel):
         l_o = clean.setdefault("l_o", 0.0255)
         w_o = clean.setdefault("w_o", 0.0225)
         clean.setdefault("I_o", rectangle_inertia(m, l_o, w_o))
+        l_m = clean.setdefault("l_m", 0.10)
+        clean.setdefault("w_m", 0.01)
+        if not l_o < l_m:
+            # Both bottom corners of a flat block must rest on the palm (the palm-end guard
+            # |s_x| = l_m ends every run at once otherwise).
+            name = "l_o" if "l_o" in data or "l_m" not in data else "l_m"
+            raise ValueError(f"{name}: the block (2 l_o = {2 * l_o:g} m) must be shorter than the palm "
+                             f"(2 l_m = {2 * l_m:g} m)")
+        i_max = m * (l_o * l_o + w_o * w_o)
+        if clean["I_o"] > i_max:
+            # Every mass distribution inside the 2 l_o x 2 w_o rectangle has I <= m (l_o^2 + w_o^2)
+            # about its centre (all the mass at the corners).
+            raise ValueError(f"I_o: larger than any block of this mass and size can have "
+                             f"(m (l_o^2 + w_o^2) = {i_max:.6g} kg m^2, got {clean['I_o']!r})")
         return clean
 
     def model_post_init(self, __context: Any) -> None:
@@ -206,13 +236,17 @@ class Params(BaseModel):
         """Build from a mapping of field names to values (unknown keys are errors)."""
         if not isinstance(data, Mapping):
             raise ValueError(f"params: expected a mapping (got {type(data).__name__})")
+        for key in data:
+            if not isinstance(key, str):
+                raise ValueError(f"params: parameter names must be strings (got {key!r})")
         return cls(**dict(data))
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> Params:
         """Read a YAML file holding a mapping of field names to values.
 
-        An empty file gives the defaults.  A top-level ``params:`` key is also accepted.
+        An empty file gives the defaults.  A top-level ``params:`` key is also accepted (an
+        empty ``params:`` is an error: a file cut off there must not run on the defaults).
         """
         from nonprehensile.files import read_yaml
 
@@ -223,7 +257,9 @@ class Params(BaseModel):
         if data is None:
             data = {}
         if isinstance(data, Mapping) and set(data) == {"params"}:
-            data = data["params"] or {}
+            data = data["params"]
+            if data is None:
+                raise ValueError("params: empty (null); give a mapping of parameters, or {} for the defaults")
         return cls.from_mapping(data)
 
     def to_dict(self) -> dict[str, float]:

@@ -29,45 +29,62 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from nonprehensile.files import format_validation_error, read_yaml
+from nonprehensile.files import bounded, format_validation_error, one_line_text, read_yaml, refuse_nulls
 from nonprehensile.hybrid import PiecewiseConstantInput
-from nonprehensile.model.dynamics import COMBINATIONS
+from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, corner_state
+from nonprehensile.model.geometry import corner_positions_palm, face_index, role_corners_body
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import make_state
 
-__all__ = ["STATE_COMPONENTS", "StateSpec", "Scenario", "load_scenario", "builtin_scenarios", "scenario_state"]
+__all__ = ["STATE_COMPONENTS", "STATE_LIMITS", "MAX_PALM_ACCEL", "MAX_DURATION", "MAX_INPUT_ROWS",
+           "CONTACT_GAP_TOL", "CONTACT_VEL_TOL", "StateSpec", "Scenario", "load_scenario",
+           "builtin_scenarios", "scenario_state", "contact_claim_problem"]
+
+#: Largest magnitude accepted for each state component of a file (positions [m], angles
+#: [rad], speeds [m/s], angular speeds [rad/s]): far beyond any palm, far below overflow.
+STATE_LIMITS = {"x": 1e3, "y": 1e3, "theta": 1e3, "vx": 1e3, "vy": 1e3, "omega": 1e4}
+#: Largest |palm acceleration| component of a scenario [m/s^2 or rad/s^2] (1000 g).  Without
+#: a cap an input of 1e308 overflows the integrator's initial-step estimate (ZeroDivisionError).
+MAX_PALM_ACCEL = 1e4
+#: Longest scenario horizon [s].
+MAX_DURATION = 1e3
+#: Most rows of a scenario's piecewise-constant input.
+MAX_INPUT_ROWS = 100_000
+#: A corner claimed in contact must lie this close to the palm surface [m] ...
+CONTACT_GAP_TOL = 1e-6
+#: ... and move along the normal (and, when fixed, along the palm) slower than this [m/s].
+CONTACT_VEL_TOL = 1e-6
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-
-def _finite(v: float, what: str = "value") -> float:
-    if not math.isfinite(v):
-        raise ValueError(f"must be finite (got {v})")
-    return v
+    @model_validator(mode="before")
+    @classmethod
+    def _no_nulls(cls, data: Any) -> Any:
+        return refuse_nulls(data)
 
 
 STATE_COMPONENTS = ("x", "y", "theta", "vx", "vy", "omega")
 
 
+def _limit(c: str) -> Any:
+    return bounded(-STATE_LIMITS[c], STATE_LIMITS[c])
+
+
 class StateSpec(_Strict):
     """A planar pose and velocity: x, y [m], theta [rad], vx, vy [m/s], omega [rad/s].
 
-    The one vocabulary of the project's files (scenarios here, planning tasks too).
+    The one vocabulary of the project's files (scenarios here, planning tasks too).  Each
+    component is a finite number within :data:`STATE_LIMITS`.
     """
 
-    x: float = 0.0
-    y: float = 0.0
-    theta: float = 0.0
-    vx: float = 0.0
-    vy: float = 0.0
-    omega: float = 0.0
-
-    @field_validator("*")
-    @classmethod
-    def _fin(cls, v: float) -> float:
-        return _finite(v)
+    x: _limit("x") = 0.0
+    y: _limit("y") = 0.0
+    theta: _limit("theta") = 0.0
+    vx: _limit("vx") = 0.0
+    vy: _limit("vy") = 0.0
+    omega: _limit("omega") = 0.0
 
     def array(self) -> np.ndarray:
         return np.array([getattr(self, c) for c in STATE_COMPONENTS], dtype=float)
@@ -77,22 +94,21 @@ class ObjectInit(_Strict):
     """The object's initial pose and velocity relative to the palm frame M."""
 
     rest_on: Literal["flat", "A", "B", "free"] = "flat"
-    x: float = 0.0  # COM x in M (flat/free), or the pivot corner's x (A/B)
-    y: float | None = None  # only for "free": COM y in M
-    theta: float = 0.0  # tilt (A/B) or orientation (free)
-    vx: float = 0.0
-    vy: float = 0.0
-    omega: float = 0.0
-
-    @field_validator("x", "theta", "vx", "vy", "omega")
-    @classmethod
-    def _fin(cls, v: float) -> float:
-        return _finite(v)
+    x: _limit("x") = 0.0  # COM x in M (flat/free), or the pivot corner's x (A/B)
+    y: _limit("y") | None = None  # only for "free": COM y in M
+    theta: _limit("theta") = 0.0  # tilt (A/B) or orientation (free)
+    vx: _limit("vx") = 0.0
+    vy: _limit("vy") = 0.0
+    omega: _limit("omega") = 0.0
 
     @model_validator(mode="after")
     def _check(self) -> "ObjectInit":
         if self.rest_on == "free" and self.y is None:
             raise ValueError("y: required when rest_on is 'free'")
+        if self.rest_on != "free" and self.y is not None:
+            raise ValueError(f"y: only for rest_on 'free' (rest_on {self.rest_on} puts the block on the palm)")
+        if self.rest_on == "flat" and self.theta != 0.0:
+            raise ValueError("theta: a flat block has theta = 0 (use rest_on A or B for a tilt)")
         if self.rest_on in ("A", "B") and not 0.0 < abs(self.theta) < math.pi / 2:
             raise ValueError(f"theta: a tilt on a corner must be in (0, pi/2) in magnitude (got {self.theta})")
         return self
@@ -104,8 +120,11 @@ class Initial(_Strict):
 
 
 class Inputs(_Strict):
-    times: list[float]
-    values: list[tuple[float, float, float]]
+    """Palm acceleration rows ``(xdd_m, ydd_m, thdd_m)`` in W, each held from its time."""
+
+    times: list[bounded(0.0, MAX_DURATION)] = Field(max_length=MAX_INPUT_ROWS)
+    values: list[tuple[bounded(-MAX_PALM_ACCEL, MAX_PALM_ACCEL), bounded(-MAX_PALM_ACCEL, MAX_PALM_ACCEL),
+                       bounded(-MAX_PALM_ACCEL, MAX_PALM_ACCEL)]] = Field(max_length=MAX_INPUT_ROWS)
 
     @model_validator(mode="after")
     def _check(self) -> "Inputs":
@@ -113,51 +132,79 @@ class Inputs(_Strict):
             raise ValueError("times: at least one entry")
         if len(self.times) != len(self.values):
             raise ValueError(f"values: {len(self.values)} rows for {len(self.times)} times")
-        if any(not math.isfinite(v) for row in self.values for v in row) or \
-                any(not math.isfinite(t) for t in self.times):
-            raise ValueError("values: must be finite")
-        if any(b <= a for a, b in zip(self.times, self.times[1:])):
-            raise ValueError("times: must be strictly increasing")
+        for k, (a, b) in enumerate(zip(self.times, self.times[1:])):
+            if b <= a:
+                raise ValueError(f"times: must be strictly increasing (times[{k + 1}] = {b:g} <= {a:g})")
         return self
+
+
+def _combination(v: Any) -> str:
+    if not isinstance(v, str) or v not in COMBINATIONS:
+        raise ValueError(f"unknown combination {v!r} (known: {', '.join(COMBINATIONS)})")
+    return v
 
 
 class Expect(_Strict):
     first_event: tuple[str, str] | None = None
     final_combination: str | None = None
-    visits: list[str] = Field(default_factory=list)
+    visits: list[str] = Field(default_factory=list, max_length=len(COMBINATIONS))
 
     @field_validator("final_combination")
     @classmethod
     def _comb(cls, v: str | None) -> str | None:
-        if v is not None and v not in COMBINATIONS:
-            raise ValueError(f"unknown combination {v!r}")
-        return v
+        return v if v is None else _combination(v)
+
+    @field_validator("first_event")
+    @classmethod
+    def _pair(cls, v: tuple[str, str] | None) -> tuple[str, str] | None:
+        return v if v is None else (_combination(v[0]), _combination(v[1]))
+
+    @field_validator("visits")
+    @classmethod
+    def _visits(cls, v: list[str]) -> list[str]:
+        return [_combination(c) for c in v]
 
 
 class Scenario(_Strict):
-    """A validated scenario (see the module docstring for the file format)."""
+    """A validated scenario (see the module docstring for the file format).
+
+    Besides types and ranges it checks that the initial state means what it says: the
+    corners that ``rest_on`` puts on the palm lie within the palm's length and do not move
+    along its normal, and no corner is below the palm surface (see :func:`contact_claim_problem`).
+    """
 
     name: str
     description: str = ""
     params: dict[str, Any] = Field(default_factory=dict)
     initial: Initial = Field(default_factory=Initial)
     inputs: Inputs
-    duration: float
+    duration: bounded(0.0, MAX_DURATION, low_open=True)
     expect: Expect = Field(default_factory=Expect)
 
-    @field_validator("duration")
+    @field_validator("name")
     @classmethod
-    def _dur(cls, v: float) -> float:
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"must be > 0 (got {v})")
+    def _name(cls, v: Any) -> str:
+        v = one_line_text(v, 200)
+        if not v.strip():
+            raise ValueError("must not be empty")
+        return v
+
+    @field_validator("description")
+    @classmethod
+    def _description(cls, v: Any) -> str:
+        if not isinstance(v, str) or len(v) > 10_000:
+            raise ValueError("must be text of at most 10000 characters")
         return v
 
     @model_validator(mode="after")
     def _params(self) -> "Scenario":
         try:
-            Params.from_mapping(self.params)
+            p = Params.from_mapping(self.params)
         except ValueError as exc:
             raise ValueError(f"params.{exc}") from None
+        problem = _initial_problem(p, self.initial)
+        if problem:
+            raise ValueError(problem)
         return self
 
     @property
@@ -170,6 +217,90 @@ class Scenario(_Strict):
 
     def initial_state(self) -> np.ndarray:
         return scenario_state(self.model_params, self.initial)
+
+
+def contact_claim_problem(params: Params, z: np.ndarray, claim: str, who: str,
+                          face: int | None = None) -> tuple[str, str] | None:
+    """What contradicts a claim about the role corners at ``z``, or None.
+
+    ``claim`` holds one letter per role corner (A, B): ``F`` fixed, ``L``/``R`` sliding left
+    or right, ``C`` in contact (fixed or sliding), ``N`` not in contact; ``who`` names the
+    claim in the message (e.g. ``"combination FN"``).  A corner in contact must lie on the
+    palm surface (within :data:`CONTACT_GAP_TOL`), within the palm's length, with no normal
+    velocity (within :data:`CONTACT_VEL_TOL`), no slip if fixed and no slip against its
+    direction if sliding; a corner not in contact must not be below the surface, nor touch
+    it moving into it.  Returns ``(what, message)`` with ``what`` one of ``"gap"``,
+    ``"along"``, ``"normal"``, ``"slip"`` (the caller names the field).
+
+    Examples
+    --------
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p)
+    >>> contact_claim_problem(p, z, "FF", "combination FF") is None
+    True
+    >>> z[1] += 0.003
+    >>> contact_claim_problem(p, z, "FN", "combination FN")[1]
+    'corner A is 0.003 m above the palm surface, but combination FN has it in contact'
+    """
+    face = face_index(float(z[2])) if face is None else face
+    cs = corner_state(params, z, face)
+    along = corner_positions_palm(params, z, face)[:, 0]
+    for i, c in enumerate(CORNERS):
+        letter = claim[i]
+        gap, slip, vn = cs[f"gap_{c}"], cs[f"slip_vel_{c}"], cs[f"normal_vel_{c}"]
+        if letter == "N":
+            if gap < -CONTACT_GAP_TOL:
+                return "gap", f"corner {c} is {-gap:.3g} m below the palm surface, but {who} has it off the palm"
+            if gap <= CONTACT_GAP_TOL and abs(along[i]) > params.l_m:
+                # the model's surface is a line: a corner on it beyond the palm's end would
+                # be taken as touching the palm
+                return "along", (f"corner {c} is at x = {along[i]:.4g} m on the palm surface's line, beyond "
+                                 f"the palm's end (|x| <= {params.l_m:g} m)")
+            if gap <= CONTACT_GAP_TOL and vn < -CONTACT_VEL_TOL:
+                return "normal", (f"corner {c} touches the palm moving into it at {-vn:.3g} m/s, but {who} "
+                                  "has it off the palm")
+            continue
+        if gap > CONTACT_GAP_TOL:
+            return "gap", f"corner {c} is {gap:.3g} m above the palm surface, but {who} has it in contact"
+        if gap < -CONTACT_GAP_TOL:
+            return "gap", f"corner {c} is {-gap:.3g} m below the palm surface, but {who} has it in contact"
+        if abs(along[i]) > params.l_m:
+            return "along", (f"corner {c} is at x = {along[i]:.4g} m, beyond the palm's end "
+                             f"(|x| <= {params.l_m:g} m), but {who} has it on the palm")
+        if abs(vn) > CONTACT_VEL_TOL:
+            return "normal", f"corner {c} moves at {vn:.3g} m/s normal to the palm, but {who} has it in contact"
+        if letter == "F" and abs(slip) > CONTACT_VEL_TOL:
+            return "slip", f"corner {c} slips at {slip:.3g} m/s along the palm, but {who} has it fixed"
+        if letter == "L" and slip > CONTACT_VEL_TOL:
+            return "slip", f"corner {c} slips right (at {slip:.3g} m/s), but {who} has it sliding left"
+        if letter == "R" and slip < -CONTACT_VEL_TOL:
+            return "slip", f"corner {c} slips left (at {slip:.3g} m/s), but {who} has it sliding right"
+    return None
+
+
+def _initial_problem(params: Params, init: Initial) -> str:
+    """One line naming the ``initial.object`` field that contradicts ``rest_on``, or ''."""
+    o = init.object
+    z = scenario_state(params, init)
+    face = face_index(o.theta)
+    if o.rest_on == "flat":
+        claim = "CC"
+    elif o.rest_on == "free":
+        claim = "NN"
+    else:
+        # The pivot is the body corner (-l_o, -w_o) (A) or (l_o, -w_o) (B); which role it
+        # plays depends on the face nearest the palm.  Not a role corner at all: the block
+        # is tilted the wrong way and a role corner is below the surface ("NN" says so).
+        pivot = np.array([-params.l_o if o.rest_on == "A" else params.l_o, -params.w_o])
+        roles = role_corners_body(params, o.theta, face)
+        claim = "CN" if np.allclose(roles[0], pivot) else "NC" if np.allclose(roles[1], pivot) else "NN"
+    found = contact_claim_problem(params, z, claim, f"rest_on {o.rest_on}", face)
+    if found is None:
+        return ""
+    what, message = found
+    field = {"gap": "y" if o.rest_on == "free" else "theta", "along": "x",
+             "normal": "vy" if o.vy != 0.0 or o.rest_on == "free" else "omega", "slip": "vx"}[what]
+    return f"initial.object.{field}: {message}"
 
 
 def scenario_state(params: Params, init: Initial) -> np.ndarray:

@@ -24,34 +24,51 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from nonprehensile.files import format_validation_error, read_yaml
-from nonprehensile.model.scenarios import STATE_COMPONENTS, StateSpec
+from nonprehensile.files import bounded, counted, format_validation_error, one_line_text, read_yaml, refuse_nulls
+from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
+                                           contact_claim_problem)
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
 
 __all__ = ["StateSpec", "Workspace", "Task", "BUILTIN_TASKS", "builtin_task_names", "load_task",
-           "task_from_mapping", "write_builtin_yaml"]
+           "task_from_mapping", "write_builtin_yaml", "MAX_SAMPLES"]
+
+#: Largest ``max_samples`` of a task (the tree's arrays are sized by it).
+MAX_SAMPLES = 5_000_000
+#: Task mode -> the model's mode name (``nonprehensile.model.MODE_OF``).
+_MODEL_MODE = {"grasp": "grasp", "slide": "slide", "roll": "roll", "slide-roll": "slide-roll",
+               "free-flight": "flight"}
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _no_nulls(cls, data: Any) -> Any:
+        return refuse_nulls(data)
+
+
+def _interval(c: str) -> Any:
+    lim = STATE_LIMITS[c]
+    return tuple[bounded(-lim, lim), bounded(-lim, lim)]
+
 
 class Workspace(_Strict):
     """Bounds of the planning state (Appendix C ``wspace_bounds``)."""
 
-    x: tuple[float, float] = (-0.25, 0.25)
-    y: tuple[float, float] = (-0.25, 0.25)
-    theta: tuple[float, float] = (-math.pi, math.pi)
-    v_max: float = Field(0.3, gt=0)
-    omega_max: float = Field(math.pi, gt=0)
+    x: _interval("x") = (-0.25, 0.25)
+    y: _interval("y") = (-0.25, 0.25)
+    theta: _interval("theta") = (-math.pi, math.pi)
+    v_max: bounded(0.0, STATE_LIMITS["vx"], low_open=True) = 0.3
+    omega_max: bounded(0.0, STATE_LIMITS["omega"], low_open=True) = math.pi
 
     @model_validator(mode="after")
     def _ordered(self) -> Workspace:
         for name in ("x", "y", "theta"):
             lo, hi = getattr(self, name)
-            if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+            if hi <= lo:
                 raise ValueError(f"{name}: needs low < high (got [{lo}, {hi}])")
         return self
 
@@ -61,8 +78,23 @@ class Workspace(_Strict):
         return lo, hi
 
 
+_Accel = bounded(-MAX_PALM_ACCEL, MAX_PALM_ACCEL)
+_AccelBound = bounded(0.0, MAX_PALM_ACCEL, low_open=True)
+_Weight = bounded(0.0, 1e6)
+_Tol = bounded(0.0, 1e3, low_open=True)
+
+
 class Task(_Strict):
-    """A planning task (see the module docstring and ``docs/planning.md``)."""
+    """A planning task (see the module docstring and ``docs/planning.md``).
+
+    Beyond types and ranges the task must make physical sense: ``combination`` belongs to
+    ``mode`` (omitted: the mode's planned combination, ``FF`` for grasp), the block lies
+    within the palm's length (``x_on_palm``, and every corner in contact), and for the
+    non-grasp modes the start and the goal (states of that combination, object relative to
+    the palm) have the combination's contacts: corners in contact on the palm surface
+    within 1e-6 m and not moving along its normal, fixed corners not slipping, sliding
+    corners not slipping the other way, corners out of contact not below the surface.
+    """
 
     name: str = "task"
     description: str = ""
@@ -72,40 +104,67 @@ class Task(_Strict):
     start: StateSpec = StateSpec()
     goal: StateSpec = StateSpec(x=-0.2, y=0.1, theta=-math.pi / 12)
     palm_start: StateSpec = StateSpec()
-    x_on_palm: float = 0.0
-    max_samples: int = Field(10_000, ge=1, le=5_000_000)
-    dt: float = Field(0.01, gt=0, le=1.0)
-    weights: tuple[float, float, float, float, float, float] = DEFAULT_WEIGHTS
-    goal_bias: float = Field(DEFAULT_GOAL_BIAS, ge=0, lt=1)
-    num_inputs: int = Field(10, ge=1, le=1000)
-    coef: float = Field(0.3, gt=0)
-    tolerance: tuple[float, float, float, float, float, float] = DEFAULT_TOLERANCE
+    x_on_palm: bounded(-STATE_LIMITS["x"], STATE_LIMITS["x"]) = 0.0
+    max_samples: counted(1, MAX_SAMPLES) = 10_000
+    dt: bounded(0.0, 1.0, low_open=True) = 0.01
+    weights: tuple[_Weight, _Weight, _Weight, _Weight, _Weight, _Weight] = DEFAULT_WEIGHTS
+    goal_bias: bounded(0.0, 1.0) = DEFAULT_GOAL_BIAS
+    num_inputs: counted(1, 1000) = 10
+    coef: bounded(0.0, 1e3, low_open=True) = 0.3
+    tolerance: tuple[_Tol, _Tol, _Tol, _Tol, _Tol, _Tol] = DEFAULT_TOLERANCE
     workspace: Workspace = Workspace()
-    accel_bounds: tuple[float, float, float] = (10.0, 10.0, 100.0)
-    accel_center: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    n_check: int = Field(4, ge=1, le=100)
+    accel_bounds: tuple[_AccelBound, _AccelBound, _AccelBound] = (10.0, 10.0, 100.0)
+    accel_center: tuple[_Accel, _Accel, _Accel] = (0.0, 0.0, 0.0)
+    n_check: counted(1, 100) = 4
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_combination(cls, data: Any) -> Any:
+        # An omitted combination is the mode's planned one, stored explicitly so that a
+        # task file written back states it (and a null, e.g. a file cut off after
+        # ``combination:``, is refused by the null check rather than meaning the default).
+        if isinstance(data, dict) and "combination" not in data:
+            mode = data.get("mode", "grasp")
+            if isinstance(mode, str) and mode in MODE_COMBINATIONS:
+                data = {**data, "combination": MODE_COMBINATIONS[mode]}
+        return data
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: Any) -> str:
+        v = one_line_text(v, 200)
+        if not v.strip():
+            raise ValueError("must not be empty")
+        return v
+
+    @field_validator("description")
+    @classmethod
+    def _description(cls, v: Any) -> str:
+        if not isinstance(v, str) or len(v) > 10_000:
+            raise ValueError("must be text of at most 10000 characters")
+        return v
+
+    @field_validator("goal_bias")
+    @classmethod
+    def _bias(cls, v: float) -> float:
+        if not v < 1.0:
+            raise ValueError(f"must be < 1 (got {v:g})")
+        return v
 
     @field_validator("weights")
     @classmethod
     def _weights(cls, v: tuple[float, ...]) -> tuple[float, ...]:
-        if any(w < 0 or not math.isfinite(w) for w in v) or not any(w > 0 for w in v):
-            raise ValueError("must be finite, >= 0 and not all zero")
+        if not any(w > 0 for w in v):
+            raise ValueError("must not be all zero")
         return v
 
-    @field_validator("tolerance", "accel_bounds")
+    @field_validator("params", mode="before")
     @classmethod
-    def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
-        if any(not (t > 0 and math.isfinite(t)) for t in v):
-            raise ValueError("every component must be > 0")
-        return v
-
-    @field_validator("params")
-    @classmethod
-    def _params(cls, v: dict[str, float]) -> dict[str, float]:
+    def _params(cls, v: Any) -> dict[str, float]:
         from nonprehensile.model import Params
 
-        Params(**v)  # raises ValueError naming the field
-        return v
+        p = Params.from_mapping(v)  # raises ValueError naming the parameter
+        return {k: float(getattr(p, k)) for k in v}
 
     @model_validator(mode="after")
     def _inside(self) -> Task:
@@ -117,12 +176,40 @@ class Task(_Strict):
                     raise ValueError(f"{which}.{c}: outside the workspace ({s[i]:g} < {lo[i]:g})")
                 if s[i] > hi[i]:
                     raise ValueError(f"{which}.{c}: outside the workspace ({s[i]:g} > {hi[i]:g})")
-        if self.combination is not None:
-            from nonprehensile.model import MODE_OF
+        from nonprehensile.model import COMBINATIONS, MODE_OF
 
-            if MODE_OF.get(self.combination) is None:
-                raise ValueError(f"combination: unknown combination {self.combination!r}")
+        comb = self.combination
+        if comb not in MODE_OF:
+            raise ValueError(f"combination: unknown combination {comb!r} (known: {', '.join(COMBINATIONS)})")
+        model_mode = _MODEL_MODE[self.mode]
+        if MODE_OF[comb] != model_mode:
+            own = [c for c in COMBINATIONS if MODE_OF[c] == model_mode]
+            raise ValueError(f"combination: {comb} is a {MODE_OF[comb]} combination, not one of mode "
+                             f"{self.mode} ({', '.join(own)})")
+        problem = self._physical_problem()
+        if problem:
+            raise ValueError(problem)
         return self
+
+    def _physical_problem(self) -> str:
+        """One line naming the field whose value contradicts the physics, or ''."""
+        from nonprehensile.model import face_index, flat_rest_state
+
+        p = self.physical_params
+        # The grasped block lies flat at x_on_palm: both corners on the palm.
+        found = contact_claim_problem(p, flat_rest_state(p, self.x_on_palm), "FF", "the grasp", face=0)
+        if found:
+            return f"x_on_palm: {found[1]}"
+        if self.mode == "grasp":
+            return ""  # start and goal are in W; the palm follows from them
+        face = face_index(self.start.theta)  # the propagator's face, the goal's too
+        names = {"gap": "y", "along": "x", "normal": "vy", "slip": "vx"}
+        for which in ("start", "goal"):
+            z = np.concatenate([getattr(self, which).array(), self.palm_start.array()])
+            found = contact_claim_problem(p, z, self.combination, f"combination {self.combination}", face=face)
+            if found:
+                return f"{which}.{names[found[0]]}: {found[1]}"
+        return ""
 
     # ------------------------------------------------------------------------------------
     @property
@@ -291,7 +378,7 @@ def load_task(name_or_path: str | Path) -> Task:
     if not (path.suffix in (".yaml", ".yml") or path.exists()):
         raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtin_task_names())}; or a YAML file)")
     if not path.exists():
-        raise FileNotFoundError(f"{path}: no such task file")
+        raise ValueError(f"{path}: no such task file")
     data = read_yaml(path)
     if isinstance(data, dict) and "name" not in data:
         data["name"] = path.stem
