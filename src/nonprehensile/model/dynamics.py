@@ -38,8 +38,9 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .state import THD_M, THD_O, TH_M, TH_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O
+from .state import THD_M, THD_O, TH_M, TH_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, as_input, as_state
 from .geometry import _role_corners_body_tuple
+from .params import Params
 
 __all__ = [
     "COMBINATIONS",
@@ -87,6 +88,46 @@ def _params_tuple(params):
 
 def _as_list(x):
     return x.tolist() if isinstance(x, np.ndarray) else list(x)
+
+
+# ------------------------------------------------------------ checks of public arguments
+#
+# The public functions below check what a caller hands in (one-line ValueErrors naming the
+# argument); the internal helpers (``_common``, ``_solve_fast``, ...) that the guards,
+# impacts and the simulator call in loops do not.
+
+def _check_params(params):
+    # ``type(...) is`` first: isinstance on a pydantic model goes through ABCMeta (~1 µs)
+    if type(params) is not Params and not isinstance(params, Params):
+        raise ValueError(f"params: expected a Params, got {type(params).__name__}")
+    return params.packed
+
+
+def _check_face(face):
+    if face is not None and (isinstance(face, (bool, np.bool_)) or not isinstance(face, (int, np.integer))):
+        raise ValueError(f"face: expected an integer face index or None, got {face!r}")
+
+
+def _check_number(name, v):
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a number, got {type(v).__name__}")
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be finite (got {v})")
+    return float(v)
+
+
+def _state_input_lists(z, u):
+    """``(z, u)`` as lists, checked: 12 and 3 finite numbers.  A cheap test first (this runs
+    in the reference simulator's flow map); anything it cannot vouch for goes through
+    :func:`~nonprehensile.model.state.as_state` / ``as_input`` for the exact message."""
+    try:
+        zl = _as_list(z)
+        ul = _as_list(u)
+        if len(zl) == 12 and len(ul) == 3 and math.isfinite(sum(zl) + sum(ul)):
+            return zl, ul
+    except (TypeError, ValueError):
+        pass
+    return as_state(z, "z").tolist(), as_input(u, "u").tolist()
 
 
 # ----------------------------------------------------------------------------- kinematics
@@ -326,14 +367,33 @@ def geometrically_possible(params, z, combination, face=None) -> bool:
     >>> geometrically_possible(p, z, "FF"), geometrically_possible(p, z + 0.001, "FF")
     (True, False)
     """
+    pk = _check_params(params)
+    z = as_state(z, "z")
     _check_combination(combination)
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
+    _check_face(face)
+    cm = _common(pk, z.tolist(), (0.0, 0.0, 0.0), face)
     return _geometric(cm, combination)
 
 
 def corner_state(params, z, face=None) -> dict:
-    """Gaps and relative velocities ``(slip, normal)`` of the role corners, as floats."""
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
+    """Gaps and relative velocities ``(slip, normal)`` of the role corners, as floats.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); abs(corner_state(p, flat_rest_state(p))["gap_A"]) < 1e-15
+    True
+    >>> try:
+    ...     corner_state(p, [0.0] * 6)
+    ... except ValueError as exc:
+    ...     print(exc)
+    z: expected 12 values (x_o ... thd_m), got shape (6,)
+    """
+    pk = _check_params(params)
+    z = as_state(z, "z")
+    _check_face(face)
+    cm = _common(pk, z.tolist(), (0.0, 0.0, 0.0), face)
     return {
         "gap_A": cm[11], "gap_B": cm[12],
         "slip_vel_A": cm[13], "normal_vel_A": cm[14],
@@ -342,7 +402,7 @@ def corner_state(params, z, face=None) -> dict:
 
 
 def _check_combination(combination):
-    if combination not in MODE_OF:
+    if not isinstance(combination, str) or combination not in MODE_OF:
         raise ValueError(f"combination: must be one of {', '.join(COMBINATIONS)} (got {combination!r})")
 
 
@@ -407,6 +467,15 @@ def object_accel_world_from_relative(z, u, qdd_o) -> np.ndarray:
     >>> object_accel_world_from_relative(make_state(), (1.0, 2.0, 3.0), (0.0, 0.0, 0.0))
     array([1., 2., 3.])
     """
+    z = as_state(z, "z")
+    u = as_input(u, "u")
+    qdd = np.asarray(qdd_o, dtype=float) if not isinstance(qdd_o, (str, bytes)) else None
+    if qdd is None or qdd.shape != (3,) or not np.all(np.isfinite(qdd)):
+        raise ValueError("qdd_o: expected 3 finite numbers (xdd_o, ydd_o, thdd_o)")
+    return _object_accel_world(z, u, qdd)
+
+
+def _object_accel_world(z, u, qdd_o):
     z = np.asarray(z, dtype=float)
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
     om, al = z[THD_M], u[2]
@@ -434,7 +503,7 @@ def _finish(params, z, u, combination, qdd, forces_pair, singular, face):
     return ContactSolution(
         combination=combination,
         qdd_o=qdd,
-        object_accel_world=object_accel_world_from_relative(z, u, qdd),
+        object_accel_world=_object_accel_world(z, u, qdd),
         forces=MappingProxyType({"A": (float(fa[0]), float(fa[1])), "B": (float(fb[0]), float(fb[1]))}),
         total_force=(float(fa[0] + fb[0]), float(fa[1] + fb[1])),
         consistent=not viol,
@@ -496,11 +565,12 @@ def contact_dynamics(params, z, u, combination: str, face: int | None = None) ->
     >>> sol.consistent, np.round(sol.object_accel_world, 9).tolist()
     (True, [4.3, 0.0, 0.0])
     """
+    pk = _check_params(params)
+    z = as_state(z, "z")
+    u = as_input(u, "u")
     _check_combination(combination)
-    pk = _params_tuple(params)
+    _check_face(face)
     m, mu, g, l_o, w_o, l_m, w_m, I = pk
-    z = np.asarray(z, dtype=float)
-    u = np.asarray(u, dtype=float)
     Rm = np.array([[math.cos(z[TH_M]), -math.sin(z[TH_M])], [math.sin(z[TH_M]), math.cos(z[TH_M])]])
     Jm = np.array([[0.0, -1.0], [1.0, 0.0]])
     phi = z[TH_M] + z[TH_O]
@@ -577,6 +647,11 @@ def fictitious_forces(params, z, u) -> dict[str, np.ndarray]:
     >>> (ff["coriolis"] + 0.0).tolist()          # 2 m ω J q̇ = 2*0.075*2*(0, 1)
     [0.0, 0.3]
     """
+    _check_params(params)
+    return _fictitious(params, as_state(z, "z"), as_input(u, "u"))
+
+
+def _fictitious(params, z, u):
     m = params.m
     z = np.asarray(z, dtype=float)
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
@@ -615,13 +690,14 @@ def contact_dynamics_palm_frame(params, z, u, combination: str, face: int | None
     >>> bool(np.allclose(a, b, atol=1e-12))
     True
     """
+    pk = _check_params(params)
+    z = as_state(z, "z")
+    u = as_input(u, "u")
     _check_combination(combination)
-    pk = _params_tuple(params)
+    _check_face(face)
     m, mu, g, l_o, w_o, l_m, w_m, I = pk
-    z = np.asarray(z, dtype=float)
-    u = np.asarray(u, dtype=float)
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
-    F_fic = sum(fictitious_forces(params, z, u).values())
+    F_fic = sum(_fictitious(params, z, u).values())
     grav = m * np.array([-s * g, -c * g])  # m R_mᵀ (0, -g)
     cA, cB = _role_corners_body_tuple(l_o, w_o, z[TH_O], face)
     ct, st = math.cos(z[TH_O]), math.sin(z[TH_O])
@@ -668,6 +744,8 @@ def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[floa
     >>> abs(grasp_normal_forces(p, p.m * a, p.m * p.g, 0.0)[1]) < 1e-15
     True
     """
+    _check_params(params)
+    f, N, thdd_m = _check_number("f", f), _check_number("N", N), _check_number("thdd_m", thdd_m)
     l_o, w_o, I = params.l_o, params.w_o, params.I_o
     return ((l_o * N + w_o * f - I * thdd_m) / (2 * l_o),
             (l_o * N - w_o * f + I * thdd_m) / (2 * l_o))
@@ -690,9 +768,11 @@ def state_derivative(params, z, u, combination: str, face: int | None = None) ->
     >>> bool(np.allclose(zd, 0.0))
     True
     """
-    zl = _as_list(z)
-    ul = _as_list(u)
-    cm = _common(_params_tuple(params), zl, ul, face)
+    pk = _check_params(params)
+    zl, ul = _state_input_lists(z, u)
+    _check_combination(combination)
+    _check_face(face)
+    cm = _common(pk, zl, ul, face)
     sol = _solve_fast(cm, combination)
     if sol is None:
         ax = ay = at = math.nan

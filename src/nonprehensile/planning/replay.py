@@ -3,6 +3,12 @@
 The plan's palm accelerations, held over each Δt, are fed to the simulator from the plan's
 start state; the simulated object trajectory (in W) and combinations are compared with the
 planned ones at the plan's node times.  That is what makes a plan executable.
+
+A replay *matches* (``ReplayReport.ok``) when the simulation runs the whole plan, holds the
+planned combination over every step (checked at each step's midpoint, and no other
+combination is entered in between), and the object stays within :data:`POSITION_TOL`
+(1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned object pose at every node.
+Otherwise ``reason`` says, in one line, what diverged first.
 """
 
 from __future__ import annotations
@@ -15,12 +21,22 @@ import numpy as np
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanResult
 
-__all__ = ["ReplayReport", "replay"]
+__all__ = ["POSITION_TOL", "ANGLE_TOL", "ReplayReport", "replay"]
+
+#: Largest position deviation of the object's centre (m, in W) for a replay to match.
+POSITION_TOL = 1e-3
+#: Largest deviation of the object's angle (rad) for a replay to match.
+ANGLE_TOL = 1e-2
 
 
 @dataclass(frozen=True)
 class ReplayReport:
-    """Replay outcome: deviations at the node times and whether the modes were reproduced."""
+    """Replay outcome: deviations at the node times and whether the modes were reproduced.
+
+    ``ok`` is True when the plan was reproduced (see the module docstring); ``reason`` is
+    None then, and otherwise one line saying what diverged first, e.g.
+    ``combinations differ from step 12 (t = 0.120 s): planned FN, simulated NN``.
+    """
 
     max_object_deviation_m: float
     max_angle_deviation_rad: float
@@ -31,9 +47,12 @@ class ReplayReport:
     n_events: int
     termination: str
     duration_s: float
+    ok: bool = True
+    reason: str | None = None
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
+            "ok": self.ok, "reason": self.reason,
             "max_object_deviation_m": self.max_object_deviation_m,
             "max_angle_deviation_rad": self.max_angle_deviation_rad,
             "max_velocity_deviation": self.max_velocity_deviation,
@@ -61,30 +80,79 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     plan : PlanResult
     params : nonprehensile.model.Params, optional
         Default: ``Params(**plan.params)``.
+
+    Examples
+    --------
+    >>> try:
+    ...     replay({"path": []})
+    ... except ValueError as exc:
+    ...     print(exc)
+    plan: expected a PlanResult (got dict); read plan files with planning.result.load_plan
     """
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model import Params
     from nonprehensile.model.simulator import simulate
 
-    params = params if params is not None else Params(**plan.params)
+    if not isinstance(plan, PlanResult):
+        raise ValueError(f"plan: expected a PlanResult (got {type(plan).__name__}); "
+                         "read plan files with planning.result.load_plan")
+    if params is None:
+        params = Params.from_mapping(plan.params)
+    elif not isinstance(params, Params):
+        raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
     path = plan.path
     k = path.n_steps
     if k == 0:
-        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, "empty plan", 0.0)
+        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, "empty plan", 0.0, True, None)
     u = PiecewiseConstantInput(path.times[:-1], path.palm_accel)
     t_final = float(path.times[-1])
     traj = simulate(params, plan.start_z, u, t_final, combination=path.combinations[0])
-    sim = object_world_state(traj.state_at(path.times))
-    dev = np.linalg.norm(sim[:, :2] - path.object_world[:, :2], axis=1)
-    ang = np.abs(sim[:, 2] - path.object_world[:, 2])
-    vel = np.abs(sim[:, 3:] - path.object_world[:, 3:]).max(axis=1)
+    t_end = float(traj.t[-1])
+    ends = t_end >= t_final - 1e-9
+    # deviations only where the simulation ran (state_at would hold its last sample)
+    ran = path.times <= t_end + 1e-9
+    sim = object_world_state(traj.state_at(path.times[ran]))
+    ref = path.object_world[ran]
+    dev = np.linalg.norm(sim[:, :2] - ref[:, :2], axis=1)
+    ang = np.abs(sim[:, 2] - ref[:, 2])
+    vel = np.abs(sim[:, 3:] - ref[:, 3:]).max(axis=1)
     mids = path.times[:-1] + 0.5 * plan.dt
     sim_mid = traj.combination_at(mids)
-    ends = float(traj.t[-1]) >= t_final - 1e-9
-    match = ends and list(sim_mid) == list(path.combinations) and set(traj.combinations) <= set(path.combinations)
+    planned_set = set(path.combinations)
+    match = ends and list(sim_mid) == list(path.combinations) and set(traj.combinations) <= planned_set
+
+    # what diverged first: (time, order among simultaneous findings, message)
+    found: list[tuple[float, int, str]] = []
+    for i, (p, s) in enumerate(zip(path.combinations, sim_mid)):
+        if mids[i] > t_end:
+            break
+        if p != s:
+            found.append((float(path.times[i]), 0,
+                          f"combinations differ from step {i} (t = {path.times[i]:.3f} s): planned {p}, simulated {s}"))
+            break
+    for e in traj.events:
+        if e.target is not None and e.target not in planned_set:
+            step = min(int(e.t / plan.dt), k - 1)
+            found.append((float(e.t), 1, f"the simulation entered {e.target} at t = {e.t:.3f} s (step {step}, "
+                                         f"{e.guard}); the plan holds {'/'.join(sorted(planned_set))}"))
+            break
+    far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL))
+    if far.size:
+        j = int(far[0])
+        what = (f"position by {dev[j] * 1e3:.3g} mm (tolerance {POSITION_TOL * 1e3:g} mm)" if dev[j] > POSITION_TOL
+                else f"angle by {ang[j]:.3g} rad (tolerance {ANGLE_TOL:g} rad)")
+        found.append((float(path.times[j]), 2, f"the object deviates from the plan at node {j} "
+                                               f"(t = {path.times[j]:.3f} s): {what}"))
+    if not ends:
+        found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
+                                f"({getattr(traj.termination, 'value', traj.termination)}"
+                                + (f": {traj.message}" if traj.message else "") + ")"))
+    reason = min(found)[2].splitlines()[0] if found else None
+    if reason is None and not match:  # not expected: every mismatch above is named
+        reason = "the simulated combinations differ from the plan's"
     return ReplayReport(max_object_deviation_m=float(dev.max()), max_angle_deviation_rad=float(ang.max()),
                         max_velocity_deviation=float(vel.max()), combinations_match=bool(match),
                         planned_combinations=_distinct(path.combinations),
                         simulated_combinations=_distinct(traj.combinations), n_events=len(traj.events),
                         termination=str(getattr(traj.termination, "value", traj.termination)),
-                        duration_s=float(traj.t[-1]))
+                        duration_s=t_end, ok=reason is None, reason=reason)
