@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.planning.state_space import StateSpace
+from nonprehensile.planning.state_space import COMPONENTS, StateSpace, _states, as_state6
 
 __all__ = ["DEFAULT_TOLERANCE", "GoalRegion", "PlanningProblem"]
 
@@ -22,18 +22,17 @@ class GoalRegion:
     tolerance: NDArray[np.float64] = field(default_factory=lambda: np.array(DEFAULT_TOLERANCE))
 
     def __post_init__(self) -> None:
-        g = np.asarray(self.goal, dtype=float).reshape(-1)
-        t = np.asarray(self.tolerance, dtype=float).reshape(-1)
-        if g.shape != (6,) or t.shape != (6,):
-            raise ValueError("goal region: goal and tolerance must have 6 components")
-        if np.any(t <= 0):
-            raise ValueError("goal region: tolerances must be > 0")
+        g = as_state6(self.goal, "goal")
+        t = as_state6(self.tolerance, "tolerance")
+        bad = np.flatnonzero(~(t > 0))
+        if bad.size:
+            raise ValueError(f"tolerance: must be > 0 ({COMPONENTS[bad[0]]} is {t[bad[0]]:g})")
         object.__setattr__(self, "goal", g)
         object.__setattr__(self, "tolerance", t)
 
     def contains(self, s: NDArray[np.float64]) -> bool | NDArray[np.bool_]:
         """Whether state(s) lie in the region (vectorised over leading axes)."""
-        inside = np.all(np.abs(np.asarray(s, dtype=float) - self.goal) <= self.tolerance, axis=-1)
+        inside = np.all(np.abs(_states(s, "s") - self.goal) <= self.tolerance, axis=-1)
         return bool(inside) if np.ndim(inside) == 0 else inside
 
 
@@ -58,9 +57,20 @@ class PlanningProblem:
     start_z: NDArray[np.float64]
 
     def __post_init__(self) -> None:
-        s = np.asarray(self.start, dtype=float).reshape(-1)
-        z = np.asarray(self.start_z, dtype=float).reshape(-1)
-        if s.shape != (6,) or z.shape != (12,):
-            raise ValueError("problem: start must have 6 and start_z 12 components")
+        from nonprehensile.model.state import as_state
+
+        if not isinstance(self.space, StateSpace):
+            raise ValueError(f"space: expected a StateSpace (got {type(self.space).__name__})")
+        if not isinstance(self.goal, GoalRegion):
+            raise ValueError(f"goal: expected a GoalRegion (got {type(self.goal).__name__})")
+        s = as_state6(self.start, "start")
+        z = self.start_z
+        if isinstance(z, np.ndarray) and z.size == 12:
+            z = z.reshape(-1)  # (1, 12) and (12, 1) were always accepted
+        z = as_state(z, "start_z").copy()
+        for i, c in enumerate(COMPONENTS):
+            if not self.space.low[i] <= s[i] <= self.space.high[i]:
+                raise ValueError(f"start.{c}: outside the state space ({s[i]:g} not in "
+                                 f"[{self.space.low[i]:g}, {self.space.high[i]:g}])")
         object.__setattr__(self, "start", s)
         object.__setattr__(self, "start_z", z)
