@@ -4,6 +4,10 @@ Three steps, each standing on the one before: the hybrid core on the chapter-2 b
 the palm–object model through a tip-over with impacts, and the contact-mode planner on the
 thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator. Pictures go
 to ``--out-dir`` (default ``demo-output/``).
+
+Every compiled (Numba) kernel the demo uses — the simulator's, which the replay also runs, and
+the planner's — is compiled or loaded from the cache first and that time is printed on its
+own line, so that no timing below includes compilation.
 """
 
 from __future__ import annotations
@@ -27,6 +31,27 @@ def _run(args: argparse.Namespace) -> int:
         raise CLIError(f"--out-dir: cannot create {out} ({exc.strerror})") from None
     print("nonprehensile demo")
 
+    # 0. Compile (or load from Numba's on-disk cache) every kernel used below, timed apart.
+    from nonprehensile.model.scenarios import load_scenario
+    from nonprehensile.model.simulator import simulate
+    from nonprehensile.planning.replay import replay
+    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.tasks import load_task
+
+    sc = load_scenario("tip-over")
+    p = sc.model_params
+    task = load_task("grasp-8.2")
+    t0 = time.perf_counter()
+    simulate(p, sc.initial_state(), sc.palm_input, sc.duration)  # flow segments, guards, impacts
+    sim_compile = time.perf_counter() - t0
+    tiny = plan(task, planner="rg-rrt", seed=args.seed, max_samples=50, keep_tree=False)
+    plan_compile = tiny.compile_time_s  # the planner times its own kernel's compilation
+    t0 = time.perf_counter()
+    replay(tiny)  # the replay's simulator path (piecewise-constant inputs, FF)
+    replay_compile = time.perf_counter() - t0
+    print(f"0. compiled kernels (or loaded them from Numba's cache), kept out of every timing below: "
+          f"simulator {sim_compile:.2f} s, planner {plan_compile:.2f} s, replay {replay_compile:.2f} s")
+
     # 1. The hybrid core on the bouncing ball (closed form known).
     h, lam, g, n = 0.5, 0.8, 9.81, 10
     sol = simulate_ground_ball(h, lam, g, n)
@@ -37,13 +62,8 @@ def _run(args: argparse.Namespace) -> int:
           + ", ".join(f"{t:.7f}" for t in times[:3]) + f" s; |error| vs closed form ≤ {err:.1e} s")
 
     # 2. The palm–object model: tip-over, rocking impacts, back to grasp.
-    from nonprehensile.model.scenarios import load_scenario
-    from nonprehensile.model.simulator import simulate
     from nonprehensile.viz.trajectory import plot_trajectory
 
-    sc = load_scenario("tip-over")
-    p = sc.model_params
-    simulate(p, sc.initial_state(), sc.palm_input, sc.duration)  # warm-up (compiled kernels)
     wall = float("inf")
     for _ in range(5):  # best of five: the machine's own noise is not the simulator's
         t0 = time.perf_counter()
@@ -58,26 +78,17 @@ def _run(args: argparse.Namespace) -> int:
     save_figure_atomic(plot_trajectory(dense, p, title="tip-over"), out / "tip-over.png")
 
     # 3. The contact-mode planner on the thesis's grasp task 8.2, replayed open loop.
-    from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.rrt import plan
-    from nonprehensile.planning.tasks import load_task
     from nonprehensile.viz.tree import plot_tree
 
-    task = load_task("grasp-8.2")
-    t0 = time.perf_counter()
-    plan(task, planner="rg-rrt", seed=args.seed, max_samples=50, keep_tree=False)  # warm-up
-    warm = time.perf_counter() - t0
-    if warm > 1.0:
-        print(f"   (compiled the planner's kernels once, {warm:.0f} s; later runs load them from cache)")
     result = plan(task, planner="rg-rrt", seed=args.seed)
     status = "solved" if result.status else str(result.status.value)
     print(f"3. RG-RRT on grasp-8.2 (seed {args.seed}): {status} with {result.samples} samples in "
-          f"{result.time_s:.2f} s, goal distance {result.goal_distance:.3f}, "
-          f"{len(result.path.times) - 1} steps of {task.dt} s")
+          f"{result.time_s:.2f} s (planning only; compilation {result.compile_time_s:.2f} s), goal distance "
+          f"{result.goal_distance:.3f}, {len(result.path.times) - 1} steps of {task.dt} s")
     if result.status:
         rep = replay(result)
         print(f"   open-loop replay in the forward simulator: max object deviation "
-              f"{rep.max_object_deviation_m:.1e} m, combinations match: {rep.combinations_match}")
+              f"{rep.max_object_deviation_m:.1e} m, " + ("plan reproduced" if rep.ok else f"DIVERGED: {rep.reason}"))
     save_figure_atomic(plot_tree(result), out / "grasp-8.2-tree.png")
     print(f"pictures: {out / 'tip-over.png'}, {out / 'grasp-8.2-tree.png'}")
     return 0

@@ -61,6 +61,40 @@ def object_world_state(z: NDArray[np.float64]) -> NDArray[np.float64]:
     return out
 
 
+# ------------------------------------------------------------ checks of constructor arguments
+
+def _check_params(params: Any) -> None:
+    from nonprehensile.model import Params
+
+    if not isinstance(params, Params):
+        raise ValueError(f"params: expected a nonprehensile.model.Params, got {type(params).__name__}")
+
+
+def _number(name: str, v: Any, low: float | None = None, strict: bool = True) -> None:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a number, got {v!r}")
+    if not np.isfinite(v):
+        raise ValueError(f"{name}: must be finite (got {v})")
+    if low is not None and (v <= low if strict else v < low):
+        raise ValueError(f"{name}: must be {'>' if strict else '>='} {low:g} (got {v})")
+
+
+def _count(name: str, v: Any, low: int = 1, high: int = 10**6) -> None:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not low <= v <= high:
+        raise ValueError(f"{name}: expected an integer in [{low}, {high:,}], got {v!r}")
+
+
+def _triple(name: str, v: Any, positive: bool) -> None:
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected 3 numbers") from None
+    if isinstance(v, (str, bytes)) or a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected 3 finite numbers, got {v!r}")
+    if positive and np.any(a <= 0):
+        raise ValueError(f"{name}: every component must be > 0 (got {v!r})")
+
+
 def _rot(th: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return np.cos(th), np.sin(th)
 
@@ -95,6 +129,18 @@ class GraspPropagator:
     margin: float = 1e-6
     combination: str = field(default="FF", init=False)
     mode: str = field(default="grasp", init=False)
+
+    def __post_init__(self) -> None:
+        _check_params(self.params)
+        _number("dt", self.dt, 0.0)
+        _number("coef", self.coef, 0.0)
+        _count("n_inputs", self.n_inputs)
+        _number("x_on_palm", self.x_on_palm)
+        if abs(self.x_on_palm) + self.params.l_o > self.params.l_m:
+            raise ValueError(f"x_on_palm: the block must lie on the palm (|x_on_palm| + l_o <= l_m = "
+                             f"{self.params.l_m:g}, got {self.x_on_palm:g})")
+        _count("n_check", self.n_check)
+        _number("margin", self.margin, 0.0, strict=False)
 
     @property
     def phys(self) -> NDArray[np.float64]:
@@ -272,6 +318,23 @@ class ModelPropagator:
     flip_min: float = 0.02
     palm_min: float = 1e-3
 
+    def __post_init__(self) -> None:
+        from nonprehensile.model import COMBINATIONS
+
+        _check_params(self.params)
+        if not isinstance(self.combination, str) or self.combination not in COMBINATIONS:
+            raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {self.combination!r}")
+        _number("dt", self.dt, 0.0)
+        _count("n_inputs", self.n_inputs)
+        _triple("accel_bounds", self.accel_bounds, positive=True)
+        _triple("accel_center", self.accel_center, positive=False)
+        _count("n_sub", self.n_sub)
+        _number("coef", self.coef, 0.0)
+        if isinstance(self.face, (bool, np.bool_)) or not isinstance(self.face, (int, np.integer)):
+            raise ValueError(f"face: expected an integer face index, got {self.face!r}")
+        for name in ("n_min", "v_min", "gap_min", "flip_min", "palm_min"):
+            _number(name, getattr(self, name), 0.0, strict=False)
+
     @property
     def mode(self) -> str:
         from nonprehensile.model import MODE_OF
@@ -364,7 +427,7 @@ class ModelPropagator:
 
 def make_propagator(mode: str, params: Any, **kwargs: Any):
     """Propagator for a mode name (``grasp``, ``slide``, ``roll``, ``slide-roll``, ``free-flight``)."""
-    if mode not in MODE_COMBINATIONS:
+    if not isinstance(mode, str) or mode not in MODE_COMBINATIONS:
         raise ValueError(f"mode: unknown mode {mode!r} (expected one of {', '.join(MODE_COMBINATIONS)})")
     if mode == "grasp":
         return GraspPropagator(params, **kwargs)
