@@ -338,20 +338,29 @@ def builtin_scenarios() -> dict[str, Path]:
     return {p.stem: p for p in sorted(_builtin_dir().glob("*.yaml"))}
 
 
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except (OSError, ValueError):  # a NUL byte or an over-long name: not a file of ours
+        return False
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a built-in scenario by name, or a YAML file by path.
 
     Raises ``ValueError`` with one line naming what is wrong (unknown name, unreadable or
     malformed file, invalid field).
     """
+    if not isinstance(name_or_path, (str, Path)):
+        raise ValueError(f"scenario: expected a built-in name or a YAML path (got {type(name_or_path).__name__})")
     builtins = builtin_scenarios()
     path = Path(name_or_path)
     if str(name_or_path) in builtins:
         path = builtins[str(name_or_path)]
-    elif not path.is_file():
+    elif not _exists(path):
         raise ValueError(f"scenario: unknown scenario {str(name_or_path)!r} "
                          f"(built-ins: {', '.join(builtins)}; or give a YAML file)")
-    data = read_yaml(path)
+    data = read_yaml(path)  # a directory or unreadable file: one line naming it
     if not isinstance(data, dict):
         raise ValueError(f"scenario: {path.name} must hold a mapping of fields")
     try:

@@ -371,13 +371,19 @@ def builtin_task_names() -> list[str]:
 
 def load_task(name_or_path: str | Path) -> Task:
     """A built-in task by name, or a YAML task file; raises a one-line ``ValueError``."""
+    if not isinstance(name_or_path, (str, Path)):
+        raise ValueError(f"task: expected a built-in name or a YAML path (got {type(name_or_path).__name__})")
     key = str(name_or_path)
     if key in BUILTIN_TASKS:
         return task_from_mapping(copy.deepcopy(BUILTIN_TASKS[key]), key)
     path = Path(key)
-    if not (path.suffix in (".yaml", ".yml") or path.exists()):
+    try:
+        exists = path.exists()
+    except (OSError, ValueError):  # a NUL byte or an over-long name
+        exists = False
+    if not (path.suffix in (".yaml", ".yml") or exists):
         raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtin_task_names())}; or a YAML file)")
-    if not path.exists():
+    if not exists:
         raise ValueError(f"{path}: no such task file")
     data = read_yaml(path)
     if isinstance(data, dict) and "name" not in data:
