@@ -40,12 +40,12 @@ from nonprehensile.hybrid import (
     simulate as simulate_hybrid,
 )
 from nonprehensile.hybrid.simulator import SegmentResult
-from nonprehensile.model.dynamics import COMBINATIONS, MODE_OF, state_derivative
+from nonprehensile.model.dynamics import COMBINATIONS, MODE_OF
 from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import impact, touching_corners
-from nonprehensile.model.dynamics import _common, _geometric
+from nonprehensile.model.dynamics import _common, _geometric, _solve_fast
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import STATE_DIM, TH_O, as_input as as_input_vector, as_state
@@ -189,6 +189,16 @@ class ModelTrajectory:
         }
 
 
+def _flow(pk: tuple, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, face: int) -> NDArray[np.float64]:
+    """:func:`~nonprehensile.model.dynamics.state_derivative` without its argument checks:
+    the integrator's trial stages may be non-finite (an extreme input), and the run must
+    then end as a NaN state or a solver failure, not raise."""
+    zl, ul = z.tolist(), np.asarray(u, dtype=float).tolist()
+    sol = _solve_fast(_common(pk, zl, ul, face), comb)
+    ax, ay, at = (math.nan, math.nan, math.nan) if sol is None else sol[:3]
+    return np.array([zl[3], zl[4], zl[5], ax, ay, at, zl[9], zl[10], zl[11], ul[0], ul[1], ul[2]])
+
+
 def _join(*parts: str) -> str:
     return "; ".join(p for p in parts if p)
 
@@ -277,7 +287,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
                 CoreGuard(g.name, (lambda t, x, u, _f=g.function: float(_f(x, u))), make_jump(g, comb, face),
                           direction=g.direction)
                 for g in gs)
-            flow = (lambda t, x, u, _c=comb, _k=face: state_derivative(params, x, u, _c, _k))
+            flow = (lambda t, x, u, _c=comb, _k=face: _flow(pk, x, u, _c, _k))
             modes[(comb, face)] = Mode((comb, face), flow, guards=core_guards)
     return HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
 
