@@ -71,7 +71,7 @@ def test_demo_prints_summary(capsys, tmp_path):
     assert code == 0
     assert "0.3192754" in out
     assert "FF → FN" in out and "final FF" in out
-    assert "solved" in out and "combinations match: True" in out
+    assert "solved with" in out and "plan reproduced" in out
     assert (tmp_path / "tip-over.png").exists() and (tmp_path / "grasp-8.2-tree.png").exists()
 
 

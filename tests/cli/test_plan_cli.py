@@ -7,8 +7,9 @@ from nonprehensile.cli import main
 
 def test_plan_json_out_and_replay(tmp_path, capsys):
     out = tmp_path / "plan.json"
-    assert main(["plan", "grasp-8.1", "--seed", "2", "--json", "--out", str(out), "--plot", str(tmp_path / "t.png")]) == 0
+    assert main(["plan", "grasp-8.2", "--seed", "0", "--json", "--out", str(out), "--plot", str(tmp_path / "t.png")]) == 0
     s = json.loads(capsys.readouterr().out)
+    assert s["solved"] is True
     for key in ("solved", "planner", "samples", "time_s", "goal_distance", "combinations", "path_length"):
         assert key in s
     assert s["combinations"] == ["FF"] and (tmp_path / "t.png").stat().st_size > 0
@@ -32,13 +33,13 @@ def test_experiment_small(tmp_path, capsys):
 def test_bad_task_files(tmp_path, capsys, content, fragment):
     f = tmp_path / "task.yaml"
     f.write_text(content)
-    assert main(["plan", str(f)]) != 0
+    assert main(["plan", str(f)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and fragment in err
 
 
 def test_unknown_task(capsys):
-    assert main(["plan", "no-such-task"]) != 0
+    assert main(["plan", "no-such-task"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "grasp-8.1" in err
 
@@ -46,5 +47,5 @@ def test_unknown_task(capsys):
 def test_replay_bad_file(tmp_path, capsys):
     f = tmp_path / "p.json"
     f.write_text("{not json")
-    assert main(["replay", str(f)]) != 0
+    assert main(["replay", str(f)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1

@@ -57,7 +57,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(argv)
         return run_command(args.func, args)
-    except BrokenPipeError:  # e.g. `--help | head -1`
+    except BrokenPipeError:  # e.g. `--help | false`
         silence_stdout()
         return EXIT_BROKEN_PIPE
     except KeyboardInterrupt:

@@ -111,6 +111,8 @@ def parse_palm_profile(text: str) -> PiecewiseConstantInput:
     ...     print(exc)
     --palm-accel: item 2: expected 2 values (t, u), got 1 in '0.1'
     """
+    if not text.strip():
+        raise CLIError("--palm-accel: empty profile")
     path = Path(text)
     if path.is_file() or (":" not in text and text.strip() != ""):
         if not path.exists():

@@ -146,6 +146,20 @@ class ArgumentParser(argparse.ArgumentParser):
                 self.epilog = epilog
         return super().format_help()
 
+    def _print_message(self, message: str, file: Any = None) -> None:
+        # argparse swallows OSError here; a closed stdout (`--help | false`) must be seen.
+        if not message:
+            return
+        file = file or sys.stderr
+        if file is sys.stdout:
+            file.write(message)
+            file.flush()
+            return
+        try:
+            file.write(message)
+        except OSError:
+            pass
+
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(EXIT_BAD_INPUT)
