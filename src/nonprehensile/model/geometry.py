@@ -1,6 +1,6 @@
 """Planar geometry of the palm–object system: frames W, M, B, corners, wrenches, cones.
 
-Frames (model-notes section 2): W world (y up the incline), M palm frame at the palm's
+Frames (see docs/model.md): W world (y up the incline), M palm frame at the palm's
 centre with x along the palm and the contact surface at ``y_M = w_m``, B object frame at
 its centre of mass.  Angles are counterclockwise positive.
 

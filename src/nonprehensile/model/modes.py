@@ -1,8 +1,8 @@
 """Which combinations are consistent at (z, u): active set and classification.
 
 A combination is *active* when it is geometrically possible at ``z`` (its contact corners
-touch, fixed ones do not slip) and its own solution satisfies its inequalities (model-notes
-section 3, :mod:`nonprehensile.model.dynamics`).  At a generic (z, u) exactly one is.  Where
+touch, fixed ones do not slip) and its own solution satisfies its inequalities
+(:mod:`nonprehensile.model.dynamics`; docs/model.md).  At a generic (z, u) exactly one is.  Where
 none is (Painlevé-type inconsistency, e.g. a sliding corner with large friction) or several
 are (indeterminacy, e.g. slide-roll and flight together, or exact boundary cases such as
 ``ÿ_m = -g``), :func:`classify` says so; nothing here silently picks one.
@@ -63,7 +63,7 @@ def active_combinations(params, z, u, face=None) -> list[str]:
 
     Examples
     --------
-    Horizontal palm at rest, object flat (model-notes section 3 figures):
+    Horizontal palm at rest, object flat: it tips about A above g l_o / w_o = 4.344 m/s²:
 
     >>> from nonprehensile.model.params import Params
     >>> from nonprehensile.model.state import flat_rest_state
