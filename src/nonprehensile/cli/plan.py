@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Any
 
 from nonprehensile.cli.common import (
@@ -141,50 +140,19 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _load_plan(path: Path) -> Any:
-    from nonprehensile.planning import result as result_module
-
-    load_plan = getattr(result_module, "load_plan", None)
-    if load_plan is not None:
-        return load_plan(path)
-    # Until planning.result.load_plan exists: the strict JSON reader and the JSON schema.
-    from nonprehensile.files import read_json
-
-    data = read_json(path)
-    if not isinstance(data, dict):
-        raise CLIError(f"{path}: a plan file must be a JSON object")
-    try:
-        return result_module.PlanResult.from_json_dict(data)
-    except ValueError as exc:
-        raise CLIError(f"{path}: {exc}") from None
-    except (IndexError, AttributeError, TypeError) as exc:
-        raise CLIError(f"{path}: malformed plan ({type(exc).__name__})") from None
-
-
-def _replay_verdict(report: Any) -> tuple[bool, str | None]:
-    ok = getattr(report, "ok", None)
-    if ok is not None:
-        return bool(ok), getattr(report, "reason", None)
-    # Until ReplayReport has ok/reason: the combinations decide.
-    if report.combinations_match:
-        return True, None
-    return False, (f"combinations differ: planned {', '.join(report.planned_combinations)}, "
-                   f"simulated {', '.join(report.simulated_combinations)}")
-
-
 def _cmd_replay(args: argparse.Namespace) -> int:
     from nonprehensile.planning.replay import replay
+    from nonprehensile.planning.result import load_plan
 
-    report = replay(_load_plan(Path(args.plan)))
-    ok, reason = _replay_verdict(report)
+    report = replay(load_plan(args.plan))  # a bad plan file: one ValueError line naming it
     if args.json:
         print_json(report.to_json_dict())
     else:
         print(f"max object deviation {report.max_object_deviation_m:.3g} m, angle "
               f"{report.max_angle_deviation_rad:.3g} rad, combinations "
               f"{'match' if report.combinations_match else 'DIFFER'}")
-    if not ok:
-        sys.stderr.write(f"nonprehensile: replay diverged: {reason or 'see the report'}\n")
+    if not report.ok:
+        sys.stderr.write(f"nonprehensile: replay diverged: {report.reason or 'see the report'}\n")
         return EXIT_NOT_SOLVED
     return 0
 
