@@ -156,3 +156,10 @@ def test_empty_out_is_bad_input(capsys, tmp_path, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--out" in err[0] and "empty" in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_simulate_duration_cap_is_the_scenario_files_cap():
+    from nonprehensile.cli.model import MAX_DURATION_S
+    from nonprehensile.model.scenarios import MAX_DURATION
+
+    assert MAX_DURATION_S == MAX_DURATION
