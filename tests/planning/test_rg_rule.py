@@ -230,3 +230,20 @@ def test_mode_rule_matches_its_definition(task):
             assert loop.accepts(q, wn) == rule(R, s0, q, wn) == True  # noqa: E712
             ties += 1
     assert ties >= 2, ties
+
+
+@pytest.mark.parametrize("task", ["slide-5cm", "roll-balance"])
+def test_mode_accepts_when_only_one_member_of_R_is_closer(task):
+    # Every member of R counts, wherever it sits in the kernel's R_MAX rows.
+    loop = ModeLoop(task)
+    rows = np.flatnonzero(np.all(np.isfinite(loop.R), axis=1))
+    finite = loop.R[rows]
+    found = []
+    for j in range(len(finite)):
+        try:
+            q, wn = only_closer(finite, loop.s0, j, np.random.default_rng(j), tries=300)
+        except AssertionError:
+            continue  # no metric isolates this member (it is never alone in being closer)
+        assert loop.accepts(q, wn), f"R row {rows[j]}"
+        found.append(int(rows[j]))
+    assert len(found) >= 8, found
