@@ -97,6 +97,13 @@ def test_issue_example_head_c1_is_quiet(shell):
     assert err == ""
 
 
+@pytest.fixture(scope="module")
+def solved_plan(tmp_path_factory):
+    path = tmp_path_factory.mktemp("plan") / "plan.json"
+    assert main(["plan", "grasp-8.2", "--seed", "0", "--out", str(path), "--json"]) == 0
+    return path
+
+
 def _ns(func):
     return argparse.Namespace(func=func)
 
@@ -146,3 +153,30 @@ def test_internal_error_as_a_process(cli, tmp_path, one_line):
     r = cli("simulate", "dir.yaml", cwd=tmp_path, env={"NONPREHENSILE_DEBUG": "0"})
     assert r.code == 2
     one_line(r.err, "dir.yaml")
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda d: d["path"].update(combinations=[]), "combinations"),
+    (lambda d: d.update(params=[1, 2]), "params"),
+    (lambda d: d.update(dt=None), "dt"),
+    (lambda d: d.update(schema_version=99), "schema_version"),
+    (lambda d: d["path"].update(palm_accel=[[0.0, 0.0]]), "palm_accel"),
+])
+def test_replay_malformed_plan_fields_exit_2(tmp_path, capsys, solved_plan, edit, field):
+    data = json.loads(solved_plan.read_text())
+    assert data["path"]["combinations"]
+    edit(data)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["replay", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.json" in err[0] and field in err[0], err
+
+
+def test_rejected_seed_writes_nothing(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["plan", "grasp-8.2", "--seed", "-3", "--out", "p.json", "--plot", "t.png"])
+    assert exc.value.code == 2
+    assert list(tmp_path.iterdir()) == []
