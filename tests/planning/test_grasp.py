@@ -7,6 +7,7 @@ import pytest
 
 from nonprehensile.model import Params, contact_dynamics
 from nonprehensile.planning import _grasp_kernel as K
+from nonprehensile.planning.problem import GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import GraspPropagator
 from nonprehensile.planning.replay import replay
 from nonprehensile.planning.result import PlanResult, PlanStatus
@@ -153,9 +154,35 @@ def test_grasp_82_statistics():
 def test_rg_rrt_never_extends_without_passing_the_test():
     task = load_task("grasp-8.1")
     problem, prop = task.build()
+    sp = problem.space
+    # Each iteration is a rejection, a new node or a failed extension — never two of them.
     r = RRTPlanner(problem, prop, rg=True, seed=0, max_samples=500).solve()
-    assert r.iterations == r.samples - 1 + r.stats["rg_rejections"] + (r.iterations - r.samples + 1 - r.stats["rg_rejections"])
-    assert r.stats["rg_rejections"] > 0
+    rejected = r.stats["rg_rejections"]
+    assert rejected > 0
+    assert r.iterations >= (r.samples - 1) + rejected
+    plain = RRTPlanner(problem, prop, rg=False, seed=0, max_samples=500).solve()
+    assert plain.stats["rg_rejections"] == 0
+    assert plain.iterations >= plain.samples - 1
+
+    # A goal 1 mm beside the start that no state of R(start) comes closer to: with (almost)
+    # only goal samples, RG-RRT must reject every one and keep the one-node tree, while plain
+    # RRT extends towards it. A goal ON a state of R(start) is accepted at once.
+    start = problem.start
+    reach = prop.reachable_set(start)
+    beside = start + np.array([1e-3, 0, 0, 0, 0, 0])
+    assert np.all(sp.distance(reach, beside) > sp.distance(start, beside))
+    tiny = np.full(6, 1e-9)
+
+    def run(goal, rg):
+        pb = PlanningProblem(sp, start, GoalRegion(goal, tiny), problem.start_z)
+        return RRTPlanner(pb, prop, rg=rg, seed=0, max_samples=50, goal_bias=1 - 1e-12,
+                          max_iterations=200).solve()
+
+    r = run(beside, rg=True)
+    assert (r.samples, r.iterations, r.stats["rg_rejections"]) == (1, 200, 200)
+    assert run(beside, rg=False).samples > 1
+    r = run(reach[4], rg=True)  # the zero-force member
+    assert r.samples > 1 and r.stats["rg_rejections"] < r.iterations
 
 
 def test_end_of_step_check_agrees_with_model(prop):
