@@ -75,3 +75,69 @@ def test_property_invalid_named(field, value):
     with pytest.raises(ValueError) as e:
         Params(**{field: value})
     assert str(e.value).split(":")[0] == field
+
+
+# ---------------------------------------------------------------- caps and consistency
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(l_o=5), "l_o: the block (2 l_o = 10 m) must be shorter than the palm (2 l_m = 0.2 m)"),
+    (dict(l_m=0.02), "l_m: the block (2 l_o = 0.051 m) must be shorter than the palm (2 l_m = 0.04 m)"),
+    (dict(l_o=0.1), "l_o: the block (2 l_o = 0.2 m) must be shorter than the palm (2 l_m = 0.2 m)"),
+    (dict(I_o=1e-4), "I_o: larger than any block of this mass and size can have"),
+    (dict(m=1e-9), "m: must be >= 1e-06 (got 1e-09)"),
+    (dict(m=1e9), "m: must be <= 10000 (got 1000000000.0)"),
+    (dict(mu=1e300), "mu: must be <= 100 (got 1e+300)"),
+    (dict(w_m=1e-300), "w_m: must be >= 1e-05 (got 1e-300)"),
+    (dict(l_m=1e308), "l_m: must be <= 100 (got 1e+308)"),
+    (dict(g_earth=0), "g_earth: must be > 0 (got 0.0)"),
+    (dict(g=20.0), "g: must be <= g_earth = 9.81 (got 20.0)"),
+    (dict(mu=None), "mu: must be a number (got None)"),
+    (dict(mu="slippery"), "mu: must be a number (got 'slippery')"),
+    (dict(m=10**400), "m: must be finite"),
+])
+def test_caps_and_consistency(kwargs, message):
+    with pytest.raises(ValueError) as e:
+        Params(**kwargs)
+    assert str(e.value).startswith(message) and "\n" not in str(e.value)
+
+
+def test_inertia_bound_is_the_corner_masses():
+    # All the mass in the four corners: I = m (l_o^2 + w_o^2) exactly; that is allowed, more is not.
+    p = Params()
+    i_max = p.m * (p.l_o ** 2 + p.w_o ** 2)
+    assert Params(I_o=i_max).I_o == i_max
+    with pytest.raises(ValueError, match="^I_o:"):
+        Params(I_o=i_max * (1 + 1e-9))
+    assert p.I_o < i_max  # the uniform block is well inside
+
+
+def test_block_just_shorter_than_the_palm():
+    assert Params(l_o=0.0999).l_o == 0.0999
+
+
+def test_decimal_strings_and_numpy_scalars():
+    import numpy as np
+
+    assert Params(mu="1e-1").mu == 0.1  # YAML 1.1 reads 1e-1 as text
+    assert Params(m=np.float32(0.5)).m == 0.5
+
+
+def test_model_validate_runs_the_same_checks():
+    with pytest.raises(Exception, match="m: must be > 0"):
+        Params.model_validate({"m": -1})
+    assert Params.model_validate(Params().to_dict()) == Params()
+
+
+def test_from_mapping_and_yaml_refuse_bad_shapes(tmp_path):
+    with pytest.raises(ValueError, match=r"^params: parameter names must be strings \(got 1\)$"):
+        Params.from_mapping({1: 2})
+    with pytest.raises(ValueError, match=r"^params: expected a mapping \(got list\)$"):
+        Params.from_mapping([1, 2])
+    f = tmp_path / "p.yaml"
+    f.write_text("params:\n")  # cut off after the key: not the defaults
+    with pytest.raises(ValueError, match=r"^params: empty \(null\)"):
+        Params.from_yaml(f)
+    f.write_text("mu:\n")
+    with pytest.raises(ValueError, match=r"^mu: must be a number \(got None\)$"):
+        Params.from_yaml(f)
+    with pytest.raises(ValueError, match=r"^params: .*no such file$"):
+        Params.from_yaml(tmp_path / "missing.yaml")
