@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from nonprehensile.hybrid import (
     Guard,
@@ -87,16 +88,29 @@ def test_two_guards_in_one_step_earlier_wins_and_both_located():
 
 
 def test_located_events_are_on_the_guard():
-    # A nonlinear guard on a nonlinear flow: x' = -x, guard x - exp(-1) (crossed at t = 1).
-    flow = lambda t, x, u: -x
-    g = Guard("g", lambda t, x, u: x[0] - np.exp(-1.0) - 0.1 * np.sin(5 * t) * 0.0,
-              lambda t, x, u: ("q", np.array([1.0])))
-    sol = simulate(one_mode(flow, (g,)), "q", [1.0], 3.5, max_jumps=3)
+    # A guard nonlinear in the state AND the time, on a nonlinear flow: x' = -x, guard
+    # x - e^-1 - 0.1 sin 5t, reset x = 1. Between jumps x = exp(-(t - t_k)), so the jump times
+    # solve exp(-(t - t_k)) = e^-1 + 0.1 sin 5t, found here independently by brentq.
+    def level(t, x, u=None):
+        return x[0] - np.exp(-1.0) - 0.1 * np.sin(5.0 * t)
+
+    g = Guard("g", level, lambda t, x, u: ("q", np.array([1.0])))
+    sol = simulate(one_mode(lambda t, x, u: -x, (g,)), "q", [1.0], 4.0, max_jumps=3)
+    expected, t_k = [], 0.0
+    for _ in range(3):
+        def h(t, t_k=t_k):
+            return np.exp(-(t - t_k)) - np.exp(-1.0) - 0.1 * np.sin(5.0 * t)
+        grid = np.linspace(t_k + 1e-6, t_k + 3.0, 30001)
+        v = h(grid)
+        i = np.flatnonzero(np.sign(v[1:]) != np.sign(v[:-1]))[0]  # the first crossing
+        t_k = brentq(h, grid[i], grid[i + 1], xtol=1e-14)
+        expected.append(t_k)
     assert len(sol.jumps) == 3
+    np.testing.assert_allclose(sol.jump_times, expected, atol=1e-9)  # not at 1, 2, 3
     for jp in sol.jumps:
         k = np.flatnonzero(sol.j == jp.j)[-1]
-        assert abs(sol.x[k, 0] - np.exp(-1.0)) <= 1e-9
-    np.testing.assert_allclose(sol.jump_times, [1.0, 2.0, 3.0], atol=1e-9)
+        assert sol.t[k] == pytest.approx(jp.t, abs=1e-12)
+        assert abs(level(sol.t[k], sol.x[k])) <= 1e-9
 
 
 def test_same_inputs_same_result():
