@@ -1,8 +1,9 @@
 """Independent MuJoCo check of the onset thresholds (tip-over, tilted-palm slide, toss/land).
 
 Each threshold is measured in MuJoCo by bisection and compared (3 %) with the closed-form value
-and, when ``nonprehensile.model`` is importable, with the bisection on our model's
-``active_combinations``; the combinations on either side (and after landing) must agree.
+and with the bisection on our model's ``active_combinations``; the combinations on either side
+(and after landing) must agree.  The module is skipped only when MuJoCo itself is not
+installed; any other error (in our model, in the MuJoCo model built from it) fails the tests.
 """
 
 from __future__ import annotations
@@ -10,23 +11,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco")
+try:
+    import mujoco  # noqa: F401
+except ModuleNotFoundError as exc:  # only a missing MuJoCo skips; a broken install fails
+    if exc.name != "mujoco":
+        raise
+    pytest.skip("mujoco is not installed", allow_module_level=True)
 
 from nonprehensile.validation import mujoco_model as mm  # noqa: E402
 from nonprehensile.validation import thresholds as th  # noqa: E402
 
 REL_TOL = 0.03
-
-
-def _model_available() -> bool:
-    try:
-        th.model_params(None)
-    except Exception:  # noqa: BLE001 - model package missing or incomplete
-        return False
-    return True
-
-
-needs_model = pytest.mark.skipif(not _model_available(), reason="nonprehensile.model not available yet")
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +83,6 @@ def test_tip_over_threshold_matches_analytic(tip, params):
     assert tip.details["theta_o_sign_above"] > 0
 
 
-@needs_model
 def test_tip_over_threshold_matches_model(tip, params):
     ours = th.model_tip_threshold(params)
     assert abs(tip.mujoco - ours["threshold"]) / ours["threshold"] < REL_TOL
@@ -96,7 +90,6 @@ def test_tip_over_threshold_matches_model(tip, params):
     assert tip.combination_above in ours["above"]
 
 
-@needs_model
 def test_tipping_combination_along_mujoco_run(params):
     r = mm.simulate_mujoco(params, mm.flat_rest_z(params), [4.6, 0.0, 0.0], 0.04, sample_dt=5e-3)
     for i in range(1, len(r.t)):
@@ -119,7 +112,6 @@ def test_no_flat_slide_without_rotation(params):
     assert not ana["valid"] and ana["N_B"] < 0
 
 
-@needs_model
 def test_tilted_slide_threshold_matches_model(slide, params):
     ours = th.model_tilted_slide_threshold(params)
     assert abs(slide.mujoco - ours["threshold"]) / ours["threshold"] < REL_TOL
@@ -127,7 +119,6 @@ def test_tilted_slide_threshold_matches_model(slide, params):
     assert slide.combination_above in ours["above"]
 
 
-@needs_model
 def test_sliding_combination_along_mujoco_run(params):
     r = mm.simulate_mujoco(params, mm.flat_rest_z(params, theta_m=-0.3),
                            mm.along_palm_profile(-0.3, 12.0, 150.0), 0.01, sample_dt=2e-3)
@@ -144,7 +135,6 @@ def test_toss_threshold_matches_analytic(toss, params):
     assert toss.combination_above == "NN"
 
 
-@needs_model
 def test_toss_threshold_matches_model(toss, params):
     ours = th.model_toss_threshold(params)
     assert abs(toss.mujoco - ours["threshold"]) / abs(ours["threshold"]) < REL_TOL
@@ -165,7 +155,6 @@ def test_toss_and_land_ends_in_grasp(landing, params):
     assert s["final_relative_speed"] < 1e-6
 
 
-@needs_model
 def test_toss_and_land_combinations_match_model(landing, params):
     idx = np.linspace(1, len(landing.t) - 1, 12).astype(int)
     for i in idx:
