@@ -18,7 +18,26 @@ P = Params()
 # ---------------------------------------------------------------- model-notes figures
 
 def test_tipping_threshold_value(p):
-    assert math.isclose(p.g * p.l_o / p.w_o, 4.344, abs_tol=5e-4)
+    # Closed form from the thesis's numbers, not from Params: a flat block on a horizontal palm
+    # accelerating at a along +x. Forces on the block: total (m a, m g); moments about the
+    # COM, corners at (∓l_o, -w_o): l_o (N_B - N_A) + w_o (m a) = 0, so
+    # N_A = m (g l_o + a w_o) / (2 l_o), N_B = m (g l_o - a w_o) / (2 l_o); B unloads at a = g l_o / w_o.
+    m, l_o, w_o = 0.075, 0.0255, 0.0225
+    g = 9.81 * math.sin(math.radians(23.0))
+    a_tip = g * l_o / w_o
+    assert math.isclose(a_tip, 4.344, abs_tol=5e-4)
+    z = flat_rest_state(p)
+    for a in (0.0, 1.0, 0.5 * a_tip, 0.99 * a_tip, -2.0):
+        sol = contact_dynamics(p, z, (a, 0.0, 0.0), "FF")
+        assert sol.consistent
+        np.testing.assert_allclose(sol.qdd_o, 0.0, atol=1e-12)  # it moves with the palm
+        (fa, na), (fb, nb) = sol.forces["A"], sol.forces["B"]
+        assert math.isclose(fa + fb, m * a, rel_tol=1e-9, abs_tol=1e-12)
+        assert math.isclose(na, m * (g * l_o + a * w_o) / (2 * l_o), rel_tol=1e-9)
+        assert math.isclose(nb, m * (g * l_o - a * w_o) / (2 * l_o), rel_tol=1e-9)
+    # the model's own switch sits at the closed form
+    assert active_combinations(p, z, (a_tip * (1 - 1e-6), 0.0, 0.0)) == ["FF"]
+    assert active_combinations(p, z, (a_tip * (1 + 1e-6), 0.0, 0.0)) == ["FN"]
 
 
 @pytest.mark.parametrize("u, expected", [
