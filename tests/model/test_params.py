@@ -141,3 +141,16 @@ def test_from_mapping_and_yaml_refuse_bad_shapes(tmp_path):
         Params.from_yaml(f)
     with pytest.raises(ValueError, match=r"^params: .*no such file$"):
         Params.from_yaml(tmp_path / "missing.yaml")
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(g=0.0), "g: must be > 0 (got 0.0)"),
+    (dict(incline_deg=0), "incline_deg: must be > 0 (got 0.0)"),
+    (dict(incline_deg=1e-9), "incline_deg: too small (in-plane gravity"),
+])
+def test_level_table_is_refused(kwargs, message):
+    # with no in-plane gravity nothing presses the block on a resting palm
+    with pytest.raises(ValueError) as e:
+        Params(**kwargs)
+    assert str(e.value).startswith(message)
+    assert Params(g=1e-3).g == 1e-3

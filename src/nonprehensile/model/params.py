@@ -33,12 +33,15 @@ _PACKED = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
 # product and quotient of the contact dynamics (m g, I_o, 1/m, 1/I_o, g l_o / w_o, ...) far
 # from overflow and underflow while leaving any laboratory set-up well inside: 1 mg .. 10 t,
 # lengths 10 µm .. 100 m.
+# A level table (g = 0) leaves nothing pressing the block on a resting palm: every rest state
+# sits on the boundary between FF and NN and the contact forces vanish.
+_G_MIN = 1e-3
 _BOUNDS: dict[str, tuple[float, bool, float, float]] = {
     "m": (0.0, True, 1e-6, 1e4),
     "mu": (0.0, False, 0.0, 100.0),
-    "g": (0.0, False, 0.0, 1e3),
-    "g_earth": (0.0, True, 1e-3, 1e3),
-    "incline_deg": (0.0, False, 0.0, 90.0),
+    "g": (0.0, True, _G_MIN, 1e3),
+    "g_earth": (0.0, True, _G_MIN, 1e3),
+    "incline_deg": (0.0, True, 0.0, 90.0),
     "l_o": (0.0, True, 1e-5, 100.0),
     "w_o": (0.0, True, 1e-5, 100.0),
     "l_m": (0.0, True, 1e-5, 100.0),
@@ -118,8 +121,9 @@ class Params(BaseModel):
         Object inertia about its COM [kg m^2], default ``m((2l_o)^2 + (2w_o)^2)/12``.
 
     Ranges (so that nothing downstream overflows, and the block fits the palm):
-    ``m`` in [1e-6, 1e4] kg; ``mu`` in [0, 100]; ``g_earth`` in (0, 1000] m/s^2 and
-    ``0 <= g <= g_earth``; ``incline_deg`` in [0, 90]; ``l_o, w_o, l_m, w_m`` in
+    ``m`` in [1e-6, 1e4] kg; ``mu`` in [0, 100]; ``g_earth`` in [1e-3, 1000] m/s^2 and
+    ``1e-3 <= g <= g_earth`` (a level table, g = 0, holds nothing on the palm);
+    ``incline_deg`` in (0, 90]; ``l_o, w_o, l_m, w_m`` in
     [1e-5, 100] m with ``l_o < l_m`` (a flat block lies wholly on the palm);
     ``0 < I_o <= m (l_o^2 + w_o^2)`` (no mass distribution inside the block exceeds it).
 
@@ -197,6 +201,9 @@ class Params(BaseModel):
         else:
             incline = clean.setdefault("incline_deg", DEFAULT_INCLINE_DEG)
             clean["g"] = g_earth * math.sin(math.radians(incline))
+            if clean["g"] < _G_MIN:
+                raise ValueError(f"incline_deg: too small (in-plane gravity g_earth sin(incline) = {clean['g']:.3g} "
+                                 f"m/s^2 < {_G_MIN:g}; nothing would hold the block on the palm)")
         m = clean.setdefault("m", 0.075)
         l_o = clean.setdefault("l_o", 0.0255)
         w_o = clean.setdefault("w_o", 0.0225)
