@@ -15,6 +15,16 @@ the field)::
     duration: 1.0
     expect: {first_event: [FF, FN], final_combination: FF}   # checked by the tests
 
+Validation beyond types: every number finite (no ``true``, no word; ``1e4`` is a number),
+no ``null`` (a file cut off after ``duration:`` is an error, not a default), caps on sizes
+(:data:`MAX_PALM_ACCEL` per input component, :data:`MAX_DURATION`, :data:`MAX_INPUT_ROWS`,
+:data:`STATE_LIMITS`), ``params`` as in :class:`~nonprehensile.model.Params` (the block fits
+the palm), and an initial state that means what ``rest_on`` says: the corners it puts on
+the palm lie within the palm's length and do not move along its normal, no corner is below
+the palm surface (a tilt the wrong way, a free block too low), e.g.
+``initial.object.x: corner A is at x = 0.9745 m, beyond the palm's end (|x| <= 0.1 m), but
+rest_on flat has it on the palm``.
+
 Built-in scenarios ship with the package (``nonprehensile/data/scenarios``) and are copied
 in ``examples/scenarios/``.
 """

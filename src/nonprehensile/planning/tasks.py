@@ -11,6 +11,12 @@ grasp, the object relative to the palm (z[:6]) for every other mode, whose palm 
 ``palm_start`` (in W).
 
 Errors are one line naming the field, e.g. ``goal.x: outside the workspace (0.7 > 0.25)``.
+Every number is finite and capped (``max_samples`` <= :data:`MAX_SAMPLES`, accelerations
+<= 1e4, state components within ``model.scenarios.STATE_LIMITS``); ``null`` is never "the
+default" (a file cut off after ``combination:`` is an error); and the task must make
+physical sense (see :class:`Task`), e.g. ``combination: FN is a roll combination, not one of
+mode slide (LL, RR)`` or ``start.y: corner A is 0.003 m above the palm surface, but
+combination FN has it in contact``.
 """
 
 from __future__ import annotations
