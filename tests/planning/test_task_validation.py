@@ -166,6 +166,9 @@ def test_flight_start_below_the_surface():
     ("grasp-8.1", {"name": "a\nb"}, "name: must be one line of printable text"),
     ("grasp-8.1", {"num_inputs": 10**6}, "num_inputs: must be in [1, 1,000]"),
     ("grasp-8.1", {"n_check": -1}, "n_check: must be in [1, 100]"),
+    ("grasp-8.1", {"params": [1, 2]}, "params: expected a mapping (got list)"),
+    ("grasp-8.1", {"params": {"mu": -1}}, "params.mu: must be >= 0 (got -1.0)"),
+    ("grasp-8.1", {"params": {"colour": 1}}, "params.colour: unknown parameter"),
 ])
 def test_bad_values_name_the_field(name, over, message):
     assert error_of(task(name, **over)).startswith(message)

@@ -169,7 +169,11 @@ class Task(_Strict):
     def _params(cls, v: Any) -> dict[str, float]:
         from nonprehensile.model import Params
 
-        p = Params.from_mapping(v)  # raises ValueError naming the parameter
+        try:
+            p = Params.from_mapping(v)  # raises ValueError naming the parameter
+        except ValueError as exc:
+            # "params: expected a mapping" is about this field itself: pydantic adds "params"
+            raise ValueError(str(exc).removeprefix("params: ")) from None
         return {k: float(getattr(p, k)) for k in v}
 
     @model_validator(mode="after")
