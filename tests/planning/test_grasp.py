@@ -97,7 +97,8 @@ def test_status_truthiness():
 def test_same_seed_same_plan(planner):
     a = plan("grasp-8.1", planner=planner, seed=5, max_samples=3000).to_json_dict()
     b = plan("grasp-8.1", planner=planner, seed=5, max_samples=3000).to_json_dict()
-    a.pop("time_s"), b.pop("time_s")
+    for d in (a, b):
+        d.pop("time_s"), d.pop("compile_time_s")
     assert json.dumps(a) == json.dumps(b)
     c = plan("grasp-8.1", planner=planner, seed=6, max_samples=3000).to_json_dict()
     assert c["path"] != a["path"]
@@ -109,7 +110,7 @@ def test_nearest_neighbour_methods_give_identical_plans(planner):
     plans = []
     for nearest in ("grid", "brute", "kdtree"):
         d = plan("grasp-8.2", planner=planner, seed=1, max_samples=6000, nearest=nearest).to_json_dict()
-        d.pop("time_s")
+        d.pop("time_s"), d.pop("compile_time_s")
         plans.append(d)
     assert plans[0]["samples"] > 1000
     assert plans[0] == plans[1] == plans[2]

@@ -167,9 +167,9 @@ def test_ties_go_to_the_lowest_index(space):
         assert grid.nearest(q) == ref
 
 
-@pytest.mark.xfail(strict=True, reason="kd_query prunes a subtree whose bound EQUALS the best "
-                   "distance (`rd_far < bd`, `rd >= bd`), so a lower-index tie there is lost")
 def test_kdtree_tie_on_the_pruning_bound():
+    # Fails if kd_query prunes a subtree whose bound EQUALS the best distance: a lower-index
+    # tie there would be lost.
     # 13 points (> LEAF_SIZE) on the x axis, x = 6, 5, ..., -6: the root splits at x = 0
     # (index 6 goes right). The query at x = -0.5 is 0.5 from index 6 (x = 0, right side)
     # and index 7 (x = -1, left, searched first); the right subtree's bound is exactly 0.5.

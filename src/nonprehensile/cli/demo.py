@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from nonprehensile.bouncing_ball import ground_ball_closed_form, impact_times, simulate_ground_ball
-from nonprehensile.cli.common import CLIError, save_figure_atomic
+from nonprehensile.cli.common import CLIError, save_figure_atomic, seed_int
 
 __all__ = ["register"]
 
@@ -98,5 +98,5 @@ def register(sub: Any) -> None:
     p = sub.add_parser("demo", help="run the demonstration on embedded defaults",
                        description="Bouncing ball, tip-over simulation and a grasp plan, with pictures.")
     p.add_argument("--out-dir", default="demo-output", help="folder for the pictures (default demo-output/)")
-    p.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    p.add_argument("--seed", type=seed_int, default=0, help="planner seed, 0 <= seed < 2**63 (default 0)")
     p.set_defaults(func=_run)

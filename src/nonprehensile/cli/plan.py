@@ -188,6 +188,9 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         print_json(s)
     else:
         out = report_stream(targets)
+        unpaired = s.get("unpaired_runs", 0)
+        print(f"{s['paired_runs']} paired runs (the same seed for both planners)"
+              + (f"; {unpaired} unpaired run(s) left out" if unpaired else ""), file=out)
         for p, st in s["planners"].items():
             print(f"{p:7s} runs {st['runs']:4d}  mean distance {st['mean_distance']}  "
                   f"median {st['median_distance']}", file=out)

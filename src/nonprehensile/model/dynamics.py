@@ -1,6 +1,6 @@
 """Forward dynamics of the ten contact combinations of the palm–object system.
 
-Every combination is one small linear problem (model-notes section 3): Newton–Euler for
+Every combination is one small linear problem (see docs/model.md): Newton–Euler for
 the object with the unknown contact forces, plus one constraint row per contact
 direction (a fixed corner has zero relative acceleration in both palm axes, a sliding
 corner in the normal axis only, with its friction on the cone edge opposing the slip).
@@ -11,7 +11,7 @@ Three implementations of the same physics are provided, and tested against each 
   accelerations from world kinematics, full linear system (NumPy).
 * :func:`contact_dynamics_palm_frame` – the thesis's form in the palm frame M with the
   fictitious forces (inertial, Coriolis, Euler, centrifugal; with the errata of
-  model-notes section 4 corrected).
+  the thesis's equations corrected as listed in docs/model.md).
 * :func:`state_derivative` (and the fast path behind :func:`active_combinations`) – the
   same palm-frame equations reduced to the contact unknowns only (a Delassus-type system
   of size <= 3) and written with plain floats, because the simulator and the planners

@@ -30,7 +30,7 @@ both normal forces are positive and the total friction lies in the cone:
     N_A = (l_o N + w_o f - τ) / (2 l_o) > 0,  N_B = (l_o N - w_o f + τ) / (2 l_o) > 0,
     |f| < μ (N_A + N_B)
 
-(model notes, erratum 1).  These are exactly the FF consistency conditions of the model.
+(the thesis's (5.18)/(5.28) corrected; docs/model.md).  These are exactly the FF consistency conditions of the model.
 """
 
 from __future__ import annotations
@@ -265,7 +265,7 @@ def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, b
         for k in range(dim):
             off[k] = st_off[top, k]
         top -= 1
-        if rd >= bd:
+        if rd > bd:  # a bound equal to the best may still hold a lower-index tie
             continue
         while kd_left[node] >= 0:
             a = kd_axis[node]
@@ -278,7 +278,7 @@ def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, b
                 near = kd_right[node]
                 far = kd_left[node]
             rd_far = rd - off[a] + diff
-            if rd_far < bd:
+            if rd_far <= bd:
                 top += 1
                 st_node[top] = far
                 st_rd[top] = rd_far

@@ -5,7 +5,7 @@ face, with the model's own compiled contact solve (:mod:`nonprehensile.model._ke
 
 Inputs.  The contact forces of a combination are affine in the palm acceleration u at a
 fixed state: ``F(u) = A u + b`` (the per-corner forces ``(f_A, N_A, f_B, N_B)``; ``A`` and
-``b`` are read off four solves).  An input is drawn as the seed does (model notes §6): the
+``b`` are read off four solves).  An input is drawn as the thesis does (docs/planning.md): the
 *independent* force parameters of the combination — cone coefficients ``k1, k2 ~ U(0, coef)``
 of a fixed corner, ``(f, N) = ((k2 − k1) sin σ, (k1 + k2) cos σ)``, the normal force
 ``N ~ U(0, coef)`` of a sliding corner (its friction is ``±μN``) — and a palm acceleration

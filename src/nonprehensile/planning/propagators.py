@@ -13,7 +13,7 @@ ever changes mode silently.
   formulas.
 * :class:`ModelPropagator` (slide, roll, slide-roll, free flight): samples the combination's
   contact forces in its admissible set (in the cone for a fixed corner, on its edge for a
-  sliding one, none in flight; model notes §6) and the palm acceleration producing them,
+  sliding one, none in flight; docs/planning.md) and the palm acceleration producing them,
   integrates the compiled ``state_derivative`` with RK4 substeps and keeps the step only if
   the model's consistency test and strict margins hold at every substep
   (:mod:`nonprehensile.planning._mode_kernel`).
@@ -271,7 +271,7 @@ class GraspPropagator:
 class ModelPropagator:
     """Propagator of a non-grasp mode; planning state = object pose/velocity in M (z[:6]).
 
-    Inputs are drawn as in the seed (model notes §6): the combination's independent contact
+    Inputs are drawn as in the thesis (docs/planning.md): the combination's independent contact
     force parameters — cone coefficients ``k ~ U(0, coef)`` of a fixed corner, the normal
     force ``N ~ U(0, coef)`` of a sliding corner (friction ``±μN`` on the cone edge), none in
     flight — plus a palm acceleration ``u_box`` uniform in ``accel_center ± accel_bounds``;
