@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 from nonprehensile.cli import main
 
 FUZZ_COUNTS: Counter[str] = Counter()
-_SETTINGS = settings(max_examples=60, deadline=None,
+_SETTINGS = settings(max_examples=250, deadline=None,
                      suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 #: Values that are wrong for every numeric command-line option.
@@ -320,9 +320,11 @@ def test_fuzz_malformed_yaml(text: str, kind: str, tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def plan_dict(tmp_path_factory: pytest.TempPathFactory) -> dict:
     f = tmp_path_factory.mktemp("plan") / "plan.json"
-    code, _, err = run_cli(["plan", "grasp-8.2", "--max-samples", "30", "--seed", "1", "--out", str(f)])
+    code, _, err = run_cli(["plan", "grasp-8.2", "--max-samples", "400", "--seed", "1", "--out", str(f)])
     assert code in (0, 1), err
-    return json.loads(f.read_text())
+    d = json.loads(f.read_text())
+    assert len(d["path"]["combinations"]) >= 2  # every mutation below is then a wrong file
+    return d
 
 
 PLAN_MUTATIONS = st.sampled_from(["drop", "nan", "string", "null", "list", "nested", "empty", "short",
@@ -368,14 +370,13 @@ def _mutate_plan(d: dict, field: str, how: str) -> dict:
 @given(field=PLAN_FIELDS, how=PLAN_MUTATIONS)
 def test_fuzz_plan_files(plan_dict: dict, field: str, how: str, tmp_path: Path) -> None:
     FUZZ_COUNTS["plan files"] += 1
-    if field in ("path.palm_accel", "path.contact_forces", "path.combinations") and how in ("short", "long") \
-            and len(plan_dict["path"]["combinations"]) == 0:
-        how = "string"
     if how == "negative" and field in ("goal", "start_z", "status", "planner", "mode", "path", "params",
                                        "path.times", "path.palm_accel", "path.object_world",
                                        "path.object_palm", "path.palm", "path.contact_forces",
                                        "path.combinations", "tolerance"):
         how = "nan" if field not in ("status", "planner", "mode") else "list"
+    if how == "drop" and field.startswith("params."):
+        how = "string"  # a parameter left out is the default, a legitimate file
     d = _mutate_plan(plan_dict, field, how)
     f = tmp_path / "plan.json"
     f.write_text(json.dumps(d))  # NaN written as the NaN literal: refused too
@@ -458,6 +459,8 @@ def test_fuzz_plan_function(arg: str, value: Any) -> None:
         value = -5
     if arg == "seed" and value is True:
         value = 1.5
+    if arg == "seed" and value == 10**12:
+        value = 2**63  # 10**12 is a valid seed; the first invalid one
     with pytest.raises((ValueError, TypeError)) as info:
         plan("grasp-8.2", **{arg: value})
     assert arg in str(info.value)

@@ -146,6 +146,13 @@ class ArgumentParser(argparse.ArgumentParser):
                 self.epilog = epilog
         return super().format_help()
 
+    def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
+        # argparse drops a lone '--' value and hands the option an empty list, bypassing its
+        # type check; '--' is never a value of ours.
+        if action.option_strings and arg_strings == ["--"]:
+            self.error(f"argument {'/'.join(action.option_strings)}: expected a value, got '--'")
+        return super()._get_values(action, arg_strings)
+
     def _print_message(self, message: str, file: Any = None) -> None:
         # argparse swallows OSError here; a closed stdout (`--help | false`) must be seen.
         if not message:

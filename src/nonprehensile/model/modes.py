@@ -28,15 +28,17 @@ __all__ = ["active_combinations", "possible_combinations", "classify", "Classifi
 _TWO = ("FF", "LL", "RR")
 
 
-def _checked(params, z, u=None, face=None):
+_NO_INPUT = object()  # a function without an input argument (None is a caller's bad input)
+
+
+def _checked(params, z, u=_NO_INPUT, face=None):
     """Validate the public arguments once (one-line ValueErrors naming the argument)."""
     from .params import Params
 
     if not isinstance(params, Params):
         raise ValueError(f"params: expected a Params, got {type(params).__name__}")
     z = as_state(z, "z")
-    if u is not None:
-        u = as_input(u, "u")
+    u = None if u is _NO_INPUT else as_input(u, "u")
     if face is not None and (isinstance(face, bool) or not isinstance(face, (int, np.integer))):
         raise ValueError(f"face: expected an integer face index, got {face!r}")
     return z, u
@@ -53,7 +55,7 @@ def possible_combinations(params, z, face=None) -> list[str]:
     >>> len(possible_combinations(p, flat_rest_state(p)))
     10
     """
-    z, _ = _checked(params, z, None, face)
+    z, _ = _checked(params, z, face=face)
     cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
     return [c for c in COMBINATIONS if _geometric(cm, c)]
 
@@ -189,7 +191,7 @@ def constraint_residuals(params, z, combination: str, face=None) -> dict[str, fl
     (['gap_A', 'gap_B', 'qd', 'vn_A', 'vn_B', 'vt_A', 'vt_B'], True)
     """
     _check_comb(combination)
-    z, _ = _checked(params, z, None, face)
+    z, _ = _checked(params, z, face=face)
     cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
     out: dict[str, float] = {}
     for i, (c, letter) in enumerate(zip("AB", combination)):
@@ -227,7 +229,7 @@ def project_state(params, z, combination: str, face=None):
     0.0
     """
     _check_comb(combination)
-    z, _ = _checked(params, z, None, face)
+    z, _ = _checked(params, z, face=face)
     cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
     if not _geometric(cm, combination):
         worst = max(((k, v) for k, v in constraint_residuals(params, z, combination, face).items()
