@@ -65,6 +65,17 @@ def test_a_floating_block_is_not_labelled_in_contact(comb):
     assert traj.combinations[0] == "NN"
 
 
+@pytest.mark.parametrize("x_o, corner", [(0.09, "B"), (-0.09, "A"), (1.0, "A")])
+def test_a_block_past_the_palm_end_is_refused(x_o, corner):
+    # Flat on the surface's line but overhanging (0.09 + l_o > l_m) or wholly beside the palm:
+    # no corner there touches the palm, and the model has no palm-edge contact.
+    z = flat_rest_state(P, x_o=x_o)
+    for fast in (True, False):
+        with pytest.raises(ValueError, match=rf"^z0: corner {corner} lies on the palm surface's line"):
+            simulate(P, z, U, 0.1, fast=fast)
+    assert simulate(P, flat_rest_state(P, x_o=0.07), U, 0.1).combinations[0] == "FF"  # still on it
+
+
 def test_given_combination_that_holds_is_accepted_and_made_exact():
     z = Z.copy()
     z[4] = 5e-7          # separating below the contact tolerance: accepted as FF ...

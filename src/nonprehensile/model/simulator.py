@@ -40,11 +40,11 @@ from nonprehensile.hybrid import (
     simulate as simulate_hybrid,
 )
 from nonprehensile.hybrid.simulator import SegmentResult
-from nonprehensile.model.dynamics import COMBINATIONS, MODE_OF
-from nonprehensile.model.geometry import face_index
+from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF
+from nonprehensile.model.geometry import corner_gaps, corner_positions_palm, face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
-from nonprehensile.model.impacts import impact, touching_corners
+from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
 from nonprehensile.model.dynamics import _common, _geometric, _solve_fast
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
@@ -535,6 +535,14 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
     if k0 not in _FACES:
         raise ValueError(f"z0: theta_o must be within ±{(_FACES[-1] + 0.5) * 0.5 * math.pi:.4g} rad "
                          f"(got {float(z[TH_O]):.6g})")
+    # The palm's surface is a segment: a corner on its line beyond the palm's end would be
+    # taken as touching it (and the palm-end guard fires only on a crossing).
+    gaps = corner_gaps(params, z, k0)
+    along = corner_positions_palm(params, z, k0)[:, 0]
+    for i, c in enumerate(CORNERS):
+        if gaps[i] <= IMPACT_GAP_TOL and abs(along[i]) > params.l_m:
+            raise ValueError(f"z0: corner {c} lies on the palm surface's line at x = {along[i]:.4g} m, beyond "
+                             f"the palm's end (|x| <= {params.l_m:g} m): the block overhangs the palm")
     if combination is not None:
         _check_comb(combination)
         cm = _common(params.packed, z.tolist(), (0.0, 0.0, 0.0), k0)
