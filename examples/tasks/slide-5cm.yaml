@@ -1,6 +1,6 @@
 name: slide-5cm
 description: Slide (LL) the flat block 5 cm to the left along the palm, sliding at
-  0.2 m/s; the palm (tilted -0.3 rad) must spin up (model notes section 3)
+  0.2 m/s; the palm (tilted -0.3 rad) must spin up (docs/model.md, two-point sliding)
 mode: slide
 combination: LL
 params: {}

@@ -15,7 +15,7 @@ from model_test_helpers import one_corner_state, rel_close
 P = Params()
 
 
-# ---------------------------------------------------------------- model-notes figures
+# ---------------------------------------------------------------- analytic figures (docs/model.md)
 
 def test_tipping_threshold_value(p):
     # Closed form from the thesis's numbers, not from Params: a flat block on a horizontal palm

@@ -329,7 +329,7 @@ BUILTIN_TASKS: dict[str, dict[str, Any]] = {
     "slide-5cm": {
         "name": "slide-5cm",
         "description": ("Slide (LL) the flat block 5 cm to the left along the palm, sliding at 0.2 m/s; "
-                        "the palm (tilted -0.3 rad) must spin up (model notes section 3)"),
+                        "the palm (tilted -0.3 rad) must spin up (docs/model.md, two-point sliding)"),
         "mode": "slide",
         "start": {"x": 0.0, "y": _W_M + _W_O, "vx": -0.2},
         "goal": {"x": -0.05, "y": _W_M + _W_O, "vx": -0.2},

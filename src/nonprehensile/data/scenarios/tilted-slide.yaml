@@ -1,6 +1,6 @@
 name: tilted-slide
 description: >
-  Two-point sliding needs the palm to rotate (model-notes section 3: mu*w_o/l_o = 1.32 > 1).
+  Two-point sliding needs the palm to rotate (docs/model.md, two-point sliding: mu*w_o/l_o = 1.32 > 1).
   The palm is tilted at -0.3 rad; from t = 0.02 s it accelerates 12 m/s^2 along its own
   x-axis while spinning up at 150 rad/s^2, and the block slides flat to the left (FF -> LL).
 params: {}
