@@ -1,0 +1,110 @@
+"""Behaviour fingerprints: what users see, recorded so that a refactor can prove it kept it.
+
+Plans of every built-in task (grasp-8.2 seeds 0-9, every other task seeds 0-4: status,
+samples, iterations and the whole path) and the events of every built-in scenario (from, to,
+guard, time).  ``--write FILE`` records them; ``--check FILE`` compares the current code
+with a record (counts and names exactly, path arrays and event times to ``--tol``) and
+exits 1 on any difference, listing each.
+
+    python benchmarks/fingerprints.py --write benchmarks/results/fingerprints.json
+    python benchmarks/fingerprints.py --check benchmarks/results/fingerprints.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nonprehensile.model.scenarios import builtin_scenarios, load_scenario
+from nonprehensile.model.simulator import simulate
+from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.tasks import builtin_task_names
+
+PATH_KEYS = ("times", "object_world", "object_palm", "palm", "palm_accel", "contact_forces")
+
+
+def plan_fingerprints() -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for task in builtin_task_names():
+        seeds = range(10) if task == "grasp-8.2" else range(5)
+        for seed in seeds:
+            r = plan(task, seed=seed, keep_tree=False)
+            d = r.to_json_dict()
+            out[f"{task}/{seed}"] = {"status": d["status"], "samples": d["samples"],
+                                     "iterations": d["iterations"], "stats": d["stats"],
+                                     "goal_distance": d["goal_distance"],
+                                     "combinations": d["path"]["combinations"],
+                                     **{k: d["path"][k] for k in PATH_KEYS}}
+            print(f"  {task} seed {seed}: {d['status']} {d['samples']} samples", file=sys.stderr)
+    return out
+
+
+def event_fingerprints() -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name in builtin_scenarios():
+        sc = load_scenario(name)
+        traj = simulate(sc.model_params, sc.initial_state(), sc.palm_input, sc.duration)
+        out[name] = {"events": [[e.source, e.target, e.guard, float(e.t)] for e in traj.events],
+                     "final_state": traj.final_state.tolist(), "termination": str(traj.termination)}
+    return out
+
+
+def compare(ref: dict[str, Any], new: dict[str, Any], tol: float) -> list[str]:
+    diffs: list[str] = []
+    for key, a in ref["plans"].items():
+        b = new["plans"].get(key)
+        if b is None:
+            diffs.append(f"plan {key}: missing")
+            continue
+        for k in ("status", "samples", "iterations", "stats", "combinations"):
+            if a[k] != b[k]:
+                diffs.append(f"plan {key}: {k} {a[k]!r} -> {b[k]!r}")
+        for k in PATH_KEYS:
+            x, y = np.asarray(a[k], float), np.asarray(b[k], float)
+            if x.shape != y.shape:
+                diffs.append(f"plan {key}: {k} shape {x.shape} -> {y.shape}")
+            elif x.size and np.max(np.abs(x - y)) > tol:
+                diffs.append(f"plan {key}: {k} differs by {np.max(np.abs(x - y)):.3g}")
+    for key, a in ref["events"].items():
+        b = new["events"].get(key)
+        if b is None:
+            diffs.append(f"scenario {key}: missing")
+            continue
+        ea, eb = a["events"], b["events"]
+        if [e[:3] for e in ea] != [e[:3] for e in eb]:
+            diffs.append(f"scenario {key}: events {[e[:3] for e in ea]} -> {[e[:3] for e in eb]}")
+        elif ea and max(abs(x[3] - y[3]) for x, y in zip(ea, eb)) > 1e-9:
+            diffs.append(f"scenario {key}: event times differ by "
+                         f"{max(abs(x[3] - y[3]) for x, y in zip(ea, eb)):.3g} s")
+        if a["termination"] != b["termination"]:
+            diffs.append(f"scenario {key}: termination {a['termination']} -> {b['termination']}")
+    return diffs
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("--write", type=Path, help="record the fingerprints in this JSON file")
+    g.add_argument("--check", type=Path, help="compare with the fingerprints in this JSON file")
+    ap.add_argument("--tol", type=float, default=1e-12, help="path tolerance (default 1e-12)")
+    args = ap.parse_args()
+    new = {"plans": plan_fingerprints(), "events": event_fingerprints()}
+    if args.write:
+        args.write.write_text(json.dumps(new) + "\n")
+        print(f"wrote {len(new['plans'])} plans and {len(new['events'])} scenarios to {args.write}")
+        return 0
+    diffs = compare(json.loads(args.check.read_text()), new, args.tol)
+    for d in diffs:
+        print(d)
+    print(f"{len(new['plans'])} plans, {len(new['events'])} scenarios: "
+          + ("identical" if not diffs else f"{len(diffs)} differences"))
+    return 1 if diffs else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
