@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from nonprehensile.model.layout import PACKED_FIELDS as _PACKED  # order of Params.packed
 from pydantic import BaseModel, ConfigDict, PrivateAttr, model_validator
 
 from nonprehensile.files import as_number
@@ -26,8 +27,6 @@ DEFAULT_INCLINE_DEG = 23.0
 #: Standard gravity, m/s^2.
 G_EARTH = 9.81
 
-# Order of the packed tuple used by the hot loops (``Params.packed``).
-_PACKED = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
 
 # field -> (low, low is strict?, smallest accepted, largest accepted).  The caps keep every
 # product and quotient of the contact dynamics (m g, I_o, 1/m, 1/I_o, g l_o / w_o, ...) far

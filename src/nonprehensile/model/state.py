@@ -1,4 +1,5 @@
-"""Named indices into the 12-D state ``z`` and the 3-D input ``u``.
+"""The 12-D state ``z`` and the 3-D input ``u``: named slots (from :mod:`.layout`), assembly
+and the one check of a state or input handed in by a caller.
 
 ``z = (x_o, y_o, th_o, xd_o, yd_o, thd_o, x_m, y_m, th_m, xd_m, yd_m, thd_m)``: object pose
 and velocity relative to the palm frame M, then palm pose and velocity in the world W.
@@ -18,21 +19,11 @@ __all__ = [
     "make_state", "split_state", "flat_rest_state", "as_state", "as_input",
 ]
 
-X_O, Y_O, TH_O, XD_O, YD_O, THD_O = range(6)
-X_M, Y_M, TH_M, XD_M, YD_M, THD_M = range(6, 12)
-Q_O = slice(0, 3)
-QD_O = slice(3, 6)
-Q_M = slice(6, 9)
-QD_M = slice(9, 12)
-STATE_DIM = 12
-INPUT_DIM = 3
-#: dimension of w = (z, u)
-CONTROL_STATE_DIM = STATE_DIM + INPUT_DIM
-UX, UY, UTH = range(3)
-
-STATE_NAMES = ("x_o", "y_o", "th_o", "xd_o", "yd_o", "thd_o",
-               "x_m", "y_m", "th_m", "xd_m", "yd_m", "thd_m")
-INPUT_NAMES = ("xdd_m", "ydd_m", "thdd_m")
+# The names are declared once, in the layout module; re-exported here for the model's API.
+from nonprehensile.model.layout import (  # noqa: E402
+    CONTROL_STATE_DIM, INPUT_DIM, INPUT_NAMES, Q_M, Q_O, QD_M, QD_O, STATE_DIM, STATE_NAMES, TH_M, TH_O,
+    THD_M, THD_O, UTH, UX, UY, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O,
+)
 
 
 def make_state(q_o=(0.0, 0.0, 0.0), qd_o=(0.0, 0.0, 0.0),

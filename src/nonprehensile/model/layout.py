@@ -1,0 +1,130 @@
+"""Every array layout of the product, declared once with names.
+
+Nothing outside this module indexes a state, an input, a packed parameter vector, a contact
+force vector or a scratch array by a bare number: it uses these names (compiled code too:
+Numba freezes module-level integers as constants, so a name costs nothing).
+
+State ``z`` (12,): object pose and velocity relative to the palm frame M, then the palm's
+pose and velocity in the world W.  Input ``u`` (3,): the palm's acceleration in W.
+
+Examples
+--------
+>>> STATE_NAMES[Y_O], STATE_NAMES[THD_M], INPUT_NAMES[UTH]
+('y_o', 'thd_m', 'thdd_m')
+>>> cm_gap(1) == CM_GAP_B, cm_r(0) == CM_RAX, force_n(1) == N_B
+(True, True, True)
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    # state and input
+    "X_O", "Y_O", "TH_O", "XD_O", "YD_O", "THD_O", "X_M", "Y_M", "TH_M", "XD_M", "YD_M", "THD_M",
+    "Q_O", "QD_O", "Q_M", "QD_M", "OBJECT", "PALM", "STATE_DIM", "INPUT_DIM", "CONTROL_STATE_DIM",
+    "UX", "UY", "UTH", "STATE_NAMES", "INPUT_NAMES",
+    # packed parameters
+    "P_M", "P_MU", "P_G", "P_LO", "P_WO", "P_LM", "P_WM", "P_I", "PACKED_FIELDS", "PACKED_SIZE",
+    # contact forces
+    "F_A", "N_A", "F_B", "N_B", "FORCES_SIZE", "force_f", "force_n",
+    # quantities common to every combination at (z, u)
+    "CM_M", "CM_MU", "CM_I", "CM_Q0X", "CM_Q0Y", "CM_T0", "CM_RAX", "CM_RAY", "CM_RBX", "CM_RBY",
+    "CM_THD", "CM_GAP_A", "CM_GAP_B", "CM_VAX", "CM_VAY", "CM_VBX", "CM_VBY", "CM_FTOL", "CM_ATOL",
+    "CM_XD", "CM_YD", "CM_SIZE", "cm_r", "cm_gap", "cm_v",
+    # solution of one combination
+    "SOL_AX", "SOL_AY", "SOL_AT", "SOL_FORCES", "SOL_SIZE",
+    # scratch of the compiled kernels
+    "WS_CM", "WS_SOL", "WS_GR", "WS_GV", "WS_RR", "WS_RN", "WS_AM", "WS_BV", "WS_LAM", "WS_F4",
+    "WS_SIZE",
+]
+
+# ---------------------------------------------------------------------- state and input
+X_O, Y_O, TH_O, XD_O, YD_O, THD_O = range(6)
+X_M, Y_M, TH_M, XD_M, YD_M, THD_M = range(6, 12)
+Q_O = slice(0, 3)
+QD_O = slice(3, 6)
+Q_M = slice(6, 9)
+QD_M = slice(9, 12)
+OBJECT = slice(0, 6)  # the object's pose and velocity relative to M
+PALM = slice(6, 12)  # the palm's pose and velocity in W
+STATE_DIM = 12
+INPUT_DIM = 3
+#: dimension of w = (z, u), the control-state vector
+CONTROL_STATE_DIM = STATE_DIM + INPUT_DIM
+UX, UY, UTH = range(3)
+
+STATE_NAMES = ("x_o", "y_o", "th_o", "xd_o", "yd_o", "thd_o",
+               "x_m", "y_m", "th_m", "xd_m", "yd_m", "thd_m")
+INPUT_NAMES = ("xdd_m", "ydd_m", "thdd_m")
+
+# ---------------------------------------------------------------------- packed parameters
+#: Order of ``Params.packed`` (the float vector the compiled kernels take).
+PACKED_FIELDS = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
+P_M, P_MU, P_G, P_LO, P_WO, P_LM, P_WM, P_I = range(8)
+PACKED_SIZE = 8
+
+# ---------------------------------------------------------------------- contact forces
+#: Per-corner forces in M: (tangential, normal) of corner A (index 0), then of corner B.
+F_A, N_A, F_B, N_B = range(4)
+FORCES_SIZE = 4
+
+
+def force_f(i: int) -> int:
+    """Slot of corner ``i``'s tangential force (0: A, 1: B)."""
+    return 2 * i
+
+
+def force_n(i: int) -> int:
+    """Slot of corner ``i``'s normal force."""
+    return 2 * i + 1
+
+
+# ---------------------------------------------------------------------- common quantities
+# What every combination needs at (z, u): mass, friction, inertia; the object's acceleration
+# with no contact (gravity and fictitious forces, in M); the role corners' offsets from the
+# COM (in M), gaps and relative velocities; the tolerances of the consistency tests.
+CM_M, CM_MU, CM_I = 0, 1, 2
+CM_Q0X, CM_Q0Y, CM_T0 = 3, 4, 5  # free acceleration (x, y, theta) relative to M
+CM_RAX, CM_RAY, CM_RBX, CM_RBY = 6, 7, 8, 9  # corner offsets from the COM, in M
+CM_THD = 10  # the object's angular velocity relative to M
+CM_GAP_A, CM_GAP_B = 11, 12  # corner heights above the palm surface
+CM_VAX, CM_VAY, CM_VBX, CM_VBY = 13, 14, 15, 16  # corner velocities relative to M
+CM_FTOL, CM_ATOL = 17, 18  # force and acceleration tolerances
+CM_XD, CM_YD = 19, 20  # the object's velocity relative to M
+CM_SIZE = 21
+
+
+def cm_r(i: int) -> int:
+    """Slot of corner ``i``'s x offset (its y offset follows)."""
+    return CM_RAX + 2 * i
+
+
+def cm_gap(i: int) -> int:
+    """Slot of corner ``i``'s gap."""
+    return CM_GAP_A + i
+
+
+def cm_v(i: int) -> int:
+    """Slot of corner ``i``'s slip velocity (its normal velocity follows)."""
+    return CM_VAX + 2 * i
+
+
+# ---------------------------------------------------------------------- one combination's solution
+SOL_AX, SOL_AY, SOL_AT = 0, 1, 2  # relative acceleration (x, y, theta) in M
+SOL_FORCES = 3  # then FORCES_SIZE contact forces, laid out as F_A, N_A, F_B, N_B
+SOL_SIZE = SOL_FORCES + FORCES_SIZE
+
+# ---------------------------------------------------------------------- compiled scratch
+# One flat float array per kernel call: the common quantities, the solution, and the rows of
+# the small linear system (force directions, their moment arms, constraint rows, the matrix,
+# right-hand side and multipliers, and the four per-corner forces).
+WS_CM = 0  # CM_SIZE slots (24 reserved)
+WS_SOL = 24  # SOL_SIZE slots (8 reserved)
+WS_GR = 32  # moment arms of the force directions, 2 per unknown (4 unknowns)
+WS_GV = 40  # force directions, 2 per unknown
+WS_RR = 48  # constraint rows: corner offsets, 2 per row
+WS_RN = 56  # constraint rows: directions, 2 per row
+WS_AM = 64  # the 4x4 matrix, row-major
+WS_BV = 80  # right-hand side, 4
+WS_LAM = 84  # multipliers, 4
+WS_F4 = 88  # per-corner forces, FORCES_SIZE (8 reserved)
+WS_SIZE = 96
