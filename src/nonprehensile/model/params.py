@@ -156,6 +156,8 @@ class Params(BaseModel):
     I_o: float = rectangle_inertia(0.075, 0.0255, 0.0225)
 
     _packed: tuple = PrivateAttr(default=())
+    _packed_array: Any = PrivateAttr(default=None)
+    _derived: dict = PrivateAttr(default_factory=dict)
 
     def __init__(self, **data: Any) -> None:
         clean = self._validated(data)
@@ -226,11 +228,51 @@ class Params(BaseModel):
     def model_post_init(self, __context: Any) -> None:
         # A plain tuple for the hot loops: attribute access on a pydantic model is slow.
         self._packed = tuple(float(getattr(self, k)) for k in _PACKED)
+        import numpy as np
+
+        arr = np.array(self._packed, dtype=np.float64)
+        arr.setflags(write=False)
+        self._packed_array = arr
+        self._derived = {}
+
+    def __eq__(self, other: object) -> bool:
+        # The fields decide; the private caches (arrays, derived objects) do not.
+        if not isinstance(other, Params):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self.to_dict().items())))
 
     @property
     def packed(self) -> tuple[float, ...]:
         """Plain tuple ``(m, mu, g, l_o, w_o, l_m, w_m, I_o)`` for inner loops."""
         return self._packed
+
+    @property
+    def packed_array(self) -> Any:
+        """The same values as a read-only float64 array, built once (what compiled kernels take;
+        slots named in :mod:`nonprehensile.model.layout`)."""
+        return self._packed_array
+
+    def derived(self, key: str, make: Any) -> Any:
+        """``make(self)``, computed once per ``Params`` object and kept on it under ``key``.
+
+        The cache for what is built from the parameters alone (a compiled system, packed
+        kernel arguments): it lives and dies with this frozen object, so it never outlives or
+        confuses the values it was made from.
+
+        Examples
+        --------
+        >>> p = Params()
+        >>> p.derived("weight", lambda q: q.m * q.g) is p.derived("weight", lambda q: 0.0)
+        True
+        """
+        try:
+            return self._derived[key]
+        except KeyError:
+            value = self._derived[key] = make(self)
+            return value
 
     @property
     def friction_angle(self) -> float:
