@@ -25,6 +25,17 @@ from numba import njit as _njit
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from .dynamics import COMBINATIONS, GAP_TOL, REL_TOL, VEL_TOL
+from .layout import (WS_AM, WS_BV, WS_CM, WS_F4, WS_GR, WS_GV, WS_LAM, WS_RN, WS_RR, WS_SIZE,
+                     WS_SOL)
+
+#: what other packages (the planner's kernels) may call; scratch offsets are layout.WS_*
+__all__ = [
+    "LETTERS", "FF_ID", "NN_ID", "IMPACT_GAP_TOL", "WS_SOL", "WS_CM", "WS_SIZE",
+    "make_ws", "common", "common_into", "solve", "consistent", "classify_mask",
+    "derivative", "derivative_into", "impact", "guard_values", "guard_values_into",
+    "segment", "look_ahead",
+    "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE", "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH",
+]
 
 _CODE = {"N": 0, "F": 1, "L": 2, "R": 3}
 #: letters of each combination, (10, 2)
@@ -57,9 +68,11 @@ _IP = _dc.INTERPOLATOR_POWER
 
 # ------------------------------------------------------------------- contact dynamics
 
-# layout of the flat scratch array ``ws`` (one allocation per kernel call or segment)
-_CM, _SOL, _GR, _GV, _RR, _RN, _AM, _BV, _LAM, _F4 = 0, 24, 32, 40, 48, 56, 64, 80, 84, 88
-_WS = 96
+# the flat scratch array ``ws`` (one allocation per kernel call or segment): layout.WS_*;
+# the old private names stay as aliases for callers outside the model
+_CM, _SOL, _GR, _GV, _RR, _RN, _AM, _BV, _LAM, _F4 = (WS_CM, WS_SOL, WS_GR, WS_GV, WS_RR, WS_RN,
+                                                      WS_AM, WS_BV, WS_LAM, WS_F4)
+_WS = WS_SIZE
 
 
 @njit(cache=True)
@@ -338,7 +351,10 @@ def _geometric(cm, comb):
 
 
 @njit(cache=True)
-def _consistent(cm, comb, ws):
+def consistent(cm, comb, ws):
+    """Whether combination ``comb`` is consistent at the common quantities ``cm`` (the
+    ``CM_*`` layout; may be ``ws`` itself): geometry, then the solve into ``ws``, then the
+    force and acceleration signs (``contact_dynamics(...).consistent``)."""
     if not _geometric(cm, comb):
         return False
     if not solve(comb, ws):
@@ -384,6 +400,9 @@ def _consistent(cm, comb, ws):
     return True
 
 
+_consistent = consistent  # old private name, kept for callers outside the model
+
+
 @njit(cache=True)
 def classify_mask(pk, z, u, face):
     """Per combination: 0 not possible, 1 possible but inconsistent, 2 consistent."""
@@ -393,7 +412,7 @@ def classify_mask(pk, z, u, face):
     out = np.zeros(len(LETTERS), dtype=np.int64)
     for c in range(len(LETTERS)):
         if _geometric(cm, c):
-            out[c] = 2 if _consistent(cm, c, ws) else 1
+            out[c] = 2 if consistent(cm, c, ws) else 1
     return out
 
 
