@@ -128,3 +128,31 @@ WS_BV = 80  # right-hand side, 4
 WS_LAM = 84  # multipliers, 4
 WS_F4 = 88  # per-corner forces, FORCES_SIZE (8 reserved)
 WS_SIZE = 96
+
+
+# ====================================================================== planning
+# Appended for the planner (nonprehensile.planning); the lines above are the model's.
+
+# ---------------------------------------------------------------------- planning state
+#: The six planning coordinates: the object's pose and velocity, in W in grasp and in M in
+#: the other modes (the same order as the object's slots of ``z``).
+PS_X, PS_Y, PS_TH, PS_XD, PS_YD, PS_THD = range(6)
+PLAN_DIM = 6
+
+# ---------------------------------------------------------------------- grasp kernel
+#: The grasp propagator's packed vector ``phys``: the block's mass, gravity, friction,
+#: semi-dimensions and inertia, the COM's constant position (c_x, c_y) in M, the relative
+#: consistency margin, then the holding time Δt and the cone-coefficient bound.
+GP_M, GP_G, GP_MU, GP_LO, GP_WO, GP_I, GP_CX, GP_CY, GP_MARGIN, GP_DT, GP_COEF = range(11)
+GP_SIZE = 11
+#: Components of a body wrench (f, N, τ) in B, e.g. a row of the composite wrench cone.
+W_F, W_N, W_TAU = range(3)
+WRENCH_DIM = 3
+#: Edges of the composite wrench cone: corner A's two friction-cone edges, then corner B's.
+CONE_EDGES = 4
+
+# ---------------------------------------------------------------------- mode kernel
+#: Strict margins of a non-grasp step: normal force and cone margin, slip speed, free-corner
+#: gap, distance to the next face landing, distance to the palm's ends.
+MG_NMIN, MG_VMIN, MG_GAP, MG_FLIP, MG_PALM = range(5)
+MG_SIZE = 5
