@@ -34,7 +34,14 @@ __all__ = [
     "SOL_AX", "SOL_AY", "SOL_AT", "SOL_FORCES", "SOL_SIZE",
     # scratch of the compiled kernels
     "WS_CM", "WS_SOL", "WS_GR", "WS_GV", "WS_RR", "WS_RN", "WS_AM", "WS_BV", "WS_LAM", "WS_F4",
-    "WS_SIZE",
+    "WS_MV", "WS_MT", "WS_MK", "WS_MC", "WS_SIZE",
+    # inequality margins
+    "MARGINS_MAX", "MG_N", "MG_CONE", "MG_SLIP", "MG_GAP", "MG_GAP_ACCEL", "MARGIN_KIND_NAMES",
+    # compiled guard rows
+    "GR_KIND", "GR_CORNER", "GR_SIGN", "GUARD_ROW_SIZE", "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE",
+    "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH", "WITNESS_NAMES",
+    # bouncing ball
+    "BALL_H", "BALL_V", "BALL_STATE_DIM", "BALL_PALM_H", "BALL_PALM_V",
 ]
 
 # ---------------------------------------------------------------------- state and input
@@ -127,7 +134,35 @@ WS_AM = 64  # the 4x4 matrix, row-major
 WS_BV = 80  # right-hand side, 4
 WS_LAM = 84  # multipliers, 4
 WS_F4 = 88  # per-corner forces, FORCES_SIZE (8 reserved)
-WS_SIZE = 96
+WS_MV = 96  # inequality margins of a solved combination: values, MARGINS_MAX
+WS_MT = 100  # ... their tolerances
+WS_MK = 104  # ... their kinds (MG_*, as floats)
+WS_MC = 108  # ... their corners (0 A, 1 B, -1 both)
+WS_SIZE = 112
+
+# ---------------------------------------------------------------------- margin kinds
+#: At most this many inequality margins per combination (two per corner, three for FF).
+MARGINS_MAX = 4
+MG_N, MG_CONE, MG_SLIP, MG_GAP, MG_GAP_ACCEL = range(5)
+#: name prefix of each margin kind (``N_A``, ``cone_B``, ``cone`` for FF's total, ...)
+MARGIN_KIND_NAMES = ("N", "cone", "slip", "gap", "gap_accel")
+
+# ---------------------------------------------------------------------- guard rows
+#: A compiled guard row is ``(kind, corner, sign)``: GR_KIND one of the G_* witnesses,
+#: GR_CORNER 0 A, 1 B or -1 both, GR_SIGN the side (+1/-1, or 0 when it has none).
+GR_KIND, GR_CORNER, GR_SIGN = range(3)
+GUARD_ROW_SIZE = 3
+G_NORMAL, G_TOTAL_NORMAL, G_CONE, G_SLIPV, G_GAP, G_PALM_END, G_FLIP, G_BOTH = range(8)
+#: witness of each G_* kind, as named in the guard table of :mod:`.guards`
+WITNESS_NAMES = ("normal", "total-normal", "cone", "slip-velocity", "gap", "palm-end", "flip",
+                 "both-gaps")
+
+# ---------------------------------------------------------------------- bouncing ball
+#: State of the chapter-2 bouncing ball, ``(height, vertical velocity)``; its palm input
+#: adds the palm's height and velocity after them.
+BALL_H, BALL_V = 0, 1
+BALL_STATE_DIM = 2
+BALL_PALM_H, BALL_PALM_V = 2, 3
 
 
 # ====================================================================== planning
