@@ -189,5 +189,5 @@ CONE_EDGES = 4
 # ---------------------------------------------------------------------- mode kernel
 #: Strict margins of a non-grasp step: normal force and cone margin, slip speed, free-corner
 #: gap, distance to the next face landing, distance to the palm's ends.
-MG_NMIN, MG_VMIN, MG_GAP, MG_FLIP, MG_PALM = range(5)
-MG_SIZE = 5
+PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM = range(5)
+PM_SIZE = 5
