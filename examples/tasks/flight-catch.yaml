@@ -1,3 +1,5 @@
+# the flat block's corners lie on the palm surface at y = w_m + w_o = 0.0325: the start is 5 cm
+# above that (0.0825), the goal 5 mm (0.0375).
 name: flight-catch
 description: 'Free flight (NN): tossed 5 cm above the palm at 0.2 m/s (relative),
   the block flies ballistically; the palm moves to meet it flat, 5 mm below its corners,

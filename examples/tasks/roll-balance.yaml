@@ -1,3 +1,7 @@
+# The start and the goal states: corner A (face 0's (-l_o, -w_o)) on the palm surface y_M = w_m at x = -l_o, the
+# COM at A + R(theta)(l_o, w_o) for the default block (l_o = 0.0255, w_o = 0.0225, w_m = 0.01);
+# the goal's theta is the balance angle atan2(l_o, w_o), the COM above the pivot.  Written with
+# every digit (repr), so the task is the same bit for bit as the computed one.
 name: roll-balance
 description: Roll (FN, pivot on corner A) from a 0.3 rad tilt at rest up to the balance
   angle atan(l_o/w_o) = 0.848 rad at rest (COM above the pivot)

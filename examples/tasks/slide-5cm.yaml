@@ -1,3 +1,4 @@
+# The start and the goal states: the flat block on the palm surface, y = w_m + w_o = 0.01 + 0.0225.
 name: slide-5cm
 description: Slide (LL) the flat block 5 cm to the left along the palm, sliding at
   0.2 m/s; the palm (tilted -0.3 rad) must spin up (docs/model.md, two-point sliding)

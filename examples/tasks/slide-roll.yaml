@@ -1,3 +1,7 @@
+# The start and the goal states: corner A (face 0's (-l_o, -w_o)) on the palm surface y_M = w_m, the COM at
+# A + R(theta)(l_o, w_o) for the default block (l_o = 0.0255, w_o = 0.0225, w_m = 0.01), corner A
+# slipping left at 0.1 m/s (COM velocity (v_A, 0) + omega J R(theta)(l_o, w_o) with omega = 0);
+# start at x_A = -l_o, goal at x_A = -l_o - 0.01.  Every digit written (repr).
 name: slide-roll
 description: 'Slide-roll (LN): tilted 0.3 rad on corner A, which slides left at 0.1
   m/s; slide it 1 cm further left while tilting up to 0.4 rad'

@@ -3,7 +3,6 @@ naming the field; valid built-in tasks keep their meaning (and their plans)."""
 
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
@@ -13,14 +12,14 @@ import pytest
 from nonprehensile.model import Params
 from nonprehensile.planning.problem import GoalRegion, PlanningProblem
 from nonprehensile.planning.state_space import StateSpace
-from nonprehensile.planning.tasks import BUILTIN_TASKS, MAX_SAMPLES, load_task, task_from_mapping
+from nonprehensile.planning.tasks import MAX_SAMPLES, builtin_task_data, builtin_task_names, load_task, task_from_mapping
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "tasks"
 P = Params()
 
 
 def task(_name: str, **over):
-    d = copy.deepcopy(BUILTIN_TASKS[_name])
+    d = builtin_task_data(_name)
     for k, v in over.items():
         d[k] = {**d[k], **v} if isinstance(v, dict) and isinstance(d.get(k), dict) else v
     return d
@@ -40,7 +39,7 @@ def on_corner_a(theta: float, x_a: float = -P.l_o, v_a: float = 0.0) -> dict:
             "y": P.w_m + P.l_o * math.sin(theta) + P.w_o * math.cos(theta), "theta": theta, "vx": v_a}
 
 
-@pytest.mark.parametrize("name", sorted(BUILTIN_TASKS))
+@pytest.mark.parametrize("name", builtin_task_names())
 def test_builtins_and_examples_validate(name):
     t = load_task(name)
     assert load_task(EXAMPLES / f"{name}.yaml") == t

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import yaml
 
-from nonprehensile.planning.tasks import BUILTIN_TASKS, load_task, task_from_mapping
+from nonprehensile.planning.tasks import builtin_task_data, builtin_task_names, load_task, task_from_mapping, write_builtin_yaml
 
 
 def test_builtins_load_and_defaults_are_appendix_c():
@@ -13,16 +13,49 @@ def test_builtins_load_and_defaults_are_appendix_c():
     np.testing.assert_allclose(t.tolerance, [0.05, 0.05, np.radians(10), 0.1, 0.1, np.radians(10)])
     np.testing.assert_allclose(t.goal.array(), [-0.2, 0.1, -np.pi / 12, 0, 0, 0])
     np.testing.assert_allclose(load_task("grasp-8.2").goal.array(), [-0.3, 0.1, 0, 0, 0, 0])
-    for name in BUILTIN_TASKS:
+    for name in builtin_task_names():
         load_task(name).build()
 
 
-def test_example_yaml_files_match_builtins():
+def test_example_yaml_files_match_builtins(tmp_path):
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2] / "examples" / "tasks"
-    for name in BUILTIN_TASKS:
+    assert builtin_task_names() == ["flight-catch", "grasp-8.1", "grasp-8.2", "roll-balance", "slide-5cm",
+                                    "slide-roll"]
+    # examples/tasks/ is a byte-for-byte copy of the package files (nothing more, nothing less)
+    assert sorted(p.stem for p in root.glob("*.yaml")) == builtin_task_names()
+    written = {p.stem: p for p in write_builtin_yaml(tmp_path)}
+    for name in builtin_task_names():
+        assert (root / f"{name}.yaml").read_bytes() == written[name].read_bytes()
         assert load_task(root / f"{name}.yaml") == load_task(name)
+
+
+def test_builtin_task_data_is_a_fresh_copy_and_unknown_names_are_one_line():
+    d = builtin_task_data("roll-balance")
+    d["goal"]["theta"] = 0.0
+    assert builtin_task_data("roll-balance")["goal"]["theta"] != 0.0
+    with pytest.raises(ValueError, match="^unknown task 'nope' \\(built-in tasks: flight-catch, "):
+        builtin_task_data("nope")
+
+
+def test_computed_builtin_states_are_exact():
+    # The package files write the computed numbers with every digit: corner A exactly on the
+    # palm surface, the balance angle atan2(l_o, w_o) (the COM above the pivot).
+    import math
+
+    from nonprehensile.model import Params
+
+    p = Params()
+    for name, which, theta, x_a, v_a in (("roll-balance", "start", 0.3, -p.l_o, 0.0),
+                                         ("roll-balance", "goal", math.atan2(p.l_o, p.w_o), -p.l_o, 0.0),
+                                         ("slide-roll", "start", 0.3, -p.l_o, -0.1),
+                                         ("slide-roll", "goal", 0.4, -p.l_o - 0.01, -0.1)):
+        s = builtin_task_data(name)[which]
+        ct, st = math.cos(theta), math.sin(theta)
+        rx, ry = ct * p.l_o - st * p.w_o, st * p.l_o + ct * p.w_o
+        assert (s["x"], s["y"], s["theta"], s["vx"], s["vy"], s["omega"]) == \
+            (x_a + rx, p.w_m + ry, theta, v_a, 0.0, 0.0), (name, which)
 
 
 @pytest.mark.parametrize("data, message", [

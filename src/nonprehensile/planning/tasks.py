@@ -1,4 +1,4 @@
-"""Planning tasks: YAML files validated with pydantic, and the built-in tasks.
+"""Planning tasks: YAML files validated with pydantic; the built-in tasks are package YAML files.
 
 Every user input of Appendix C's script is a field, with the thesis's default:
 ``start``/``goal`` (pos_i, vel_i, pos_g, vel_g), ``max_samples`` (threshold = 10 000), ``dt``
@@ -21,13 +21,12 @@ combination FN has it in contact``.
 
 from __future__ import annotations
 
-import copy
 import math
+from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import bounded, counted, format_validation_error, one_line_text, read_yaml, refuse_nulls
@@ -37,7 +36,7 @@ from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, Planni
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
 
-__all__ = ["StateSpec", "Workspace", "Task", "BUILTIN_TASKS", "builtin_task_names", "load_task",
+__all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task_data", "load_task",
            "task_from_mapping", "write_builtin_yaml", "MAX_SAMPLES"]
 
 #: Largest ``max_samples`` of a task (the tree's arrays are sized by it).
@@ -275,108 +274,41 @@ def task_from_mapping(data: Any, source: str = "task") -> Task:
         raise ValueError(f"{source}: {str(exc).splitlines()[0]}") from None
 
 
-_PI = math.pi
-# default block (Params()): semi-dimensions, palm surface at y_M = w_m
-_L_O, _W_O, _W_M = 0.0255, 0.0225, 0.01
-_BALANCE = math.atan2(_L_O, _W_O)  # tilt about A at which the COM is above A (0.848 rad)
+def _builtin_dir() -> Path:
+    return Path(str(resources.files("nonprehensile") / "data" / "tasks"))
 
 
-def _on_corner_a(theta: float, x_a: float = -_L_O, v_a: float = 0.0, omega: float = 0.0) -> dict[str, float]:
-    """Object state in M (x, y, theta, vx, vy, omega) with corner A (face 0's (-l_o, -w_o))
-    on the palm surface at x = x_a, tilted by theta, corner A slipping at v_a along the palm.
-
-    COM = A + R(θ)(l_o, w_o); its velocity (v_a, 0) + ω J R(θ)(l_o, w_o)."""
-    ct, st = math.cos(theta), math.sin(theta)
-    rx, ry = ct * _L_O - st * _W_O, st * _L_O + ct * _W_O
-    return {"x": x_a + rx, "y": _W_M + ry, "theta": theta, "vx": v_a - omega * ry, "vy": omega * rx,
-            "omega": omega}
+def _builtin_files() -> dict[str, Path]:
+    return {p.stem: p for p in sorted(_builtin_dir().glob("*.yaml"))}
 
 
-#: Built-in tasks (also in ``examples/tasks/*.yaml``).
-BUILTIN_TASKS: dict[str, dict[str, Any]] = {
-    "grasp-8.1": {
-        "name": "grasp-8.1",
-        "description": "Thesis 8.1 / Appendix C: grasp from rest at the origin to (-0.2 m, 0.1 m, -pi/12) at rest",
-        "mode": "grasp",
-        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
-        "goal": {"x": -0.2, "y": 0.1, "theta": -_PI / 12},
-        "max_samples": 10_000,
-    },
-    "grasp-8.2": {
-        "name": "grasp-8.2",
-        "description": "Thesis 8.2: grasp from rest at the origin to (-0.3 m, 0.1 m, 0) at rest",
-        "mode": "grasp",
-        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
-        "goal": {"x": -0.3, "y": 0.1, "theta": 0.0},
-        "max_samples": 100_000,
-        "workspace": {"x": [-0.35, 0.15], "y": [-0.15, 0.35]},
-    },
-    "roll-balance": {
-        "name": "roll-balance",
-        "description": ("Roll (FN, pivot on corner A) from a 0.3 rad tilt at rest up to the balance angle "
-                        "atan(l_o/w_o) = 0.848 rad at rest (COM above the pivot)"),
-        "mode": "roll",
-        "start": _on_corner_a(0.3),
-        "goal": _on_corner_a(_BALANCE),
-        "tolerance": [0.01, 0.01, 0.05, 0.1, 0.1, 0.3],
-        "max_samples": 20_000,
-        "coef": 0.3,
-        "workspace": {"x": [-0.06, 0.02], "y": [0.0, 0.06], "theta": [0.0, 1.4], "v_max": 0.5,
-                      "omega_max": 8.0},
-        "accel_center": [0.0, 0.0, 0.0],
-        "accel_bounds": [10.0, 10.0, 50.0],
-    },
-    "slide-5cm": {
-        "name": "slide-5cm",
-        "description": ("Slide (LL) the flat block 5 cm to the left along the palm, sliding at 0.2 m/s; "
-                        "the palm (tilted -0.3 rad) must spin up (docs/model.md, two-point sliding)"),
-        "mode": "slide",
-        "start": {"x": 0.0, "y": _W_M + _W_O, "vx": -0.2},
-        "goal": {"x": -0.05, "y": _W_M + _W_O, "vx": -0.2},
-        "palm_start": {"theta": -0.3},
-        "tolerance": [0.005, 0.005, 0.1745, 0.15, 0.1, 0.1745],
-        "max_samples": 20_000,
-        "coef": 0.1,
-        "workspace": {"x": [-0.09, 0.09], "y": [0.0, 0.1], "theta": [-0.5, 0.5], "v_max": 0.5,
-                      "omega_max": 3.0},
-        "accel_center": [0.0, 0.0, 0.0],
-        "accel_bounds": [10.0, 10.0, 50.0],
-    },
-    "slide-roll": {
-        "name": "slide-roll",
-        "description": ("Slide-roll (LN): tilted 0.3 rad on corner A, which slides left at 0.1 m/s; slide "
-                        "it 1 cm further left while tilting up to 0.4 rad"),
-        "mode": "slide-roll",
-        "start": _on_corner_a(0.3, v_a=-0.1),
-        "goal": _on_corner_a(0.4, x_a=-_L_O - 0.01, v_a=-0.1),
-        "tolerance": [0.005, 0.005, 0.05, 0.15, 0.15, 1.0],
-        "max_samples": 12_000,
-        "coef": 0.3,
-        "workspace": {"x": [-0.09, 0.09], "y": [0.0, 0.06], "theta": [0.0, 1.4], "v_max": 0.5,
-                      "omega_max": 8.0},
-        "accel_center": [0.0, 0.0, 0.0],
-        "accel_bounds": [10.0, 10.0, 50.0],
-    },
-    "flight-catch": {
-        "name": "flight-catch",
-        "description": ("Free flight (NN): tossed 5 cm above the palm at 0.2 m/s (relative), the block flies "
-                        "ballistically; the palm moves to meet it flat, 5 mm below its corners, with a small "
-                        "relative velocity (landing-ready)"),
-        "mode": "free-flight",
-        "start": {"x": 0.0, "y": 0.0825, "vy": 0.2},
-        "goal": {"x": 0.0, "y": 0.0375},
-        "tolerance": [0.02, 0.004, 0.1, 0.1, 0.1, 0.5],
-        "max_samples": 15_000,
-        "workspace": {"x": [-0.1, 0.1], "y": [0.0325, 0.2], "theta": [-0.5, 0.5], "v_max": 1.0,
-                      "omega_max": 3.0},
-        "accel_bounds": [10.0, 10.0, 20.0],
-        "accel_center": [0.0, -3.833, 0.0],
-    },
-}
+def builtin_task_data(name: str) -> dict[str, Any]:
+    """The mapping of a built-in task as its package file holds it (a fresh copy, to edit).
+
+    Built-in tasks are YAML files shipped with the package (``nonprehensile/data/tasks``,
+    copied in ``examples/tasks/``); their computed numbers (states with a corner on the palm
+    surface, the balance angle) are written with every digit.
+
+    Examples
+    --------
+    >>> builtin_task_data("grasp-8.2")["goal"]["x"]
+    -0.3
+    """
+    files = _builtin_files()
+    if name not in files:
+        raise ValueError(f"unknown task {name!r} (built-in tasks: {', '.join(files)})")
+    return read_yaml(files[name])
 
 
 def builtin_task_names() -> list[str]:
-    return sorted(BUILTIN_TASKS)
+    """Names of the built-in tasks, sorted.
+
+    Examples
+    --------
+    >>> builtin_task_names()[:2]
+    ['flight-catch', 'grasp-8.1']
+    """
+    return list(_builtin_files())
 
 
 def load_task(name_or_path: str | Path) -> Task:
@@ -384,15 +316,16 @@ def load_task(name_or_path: str | Path) -> Task:
     if not isinstance(name_or_path, (str, Path)):
         raise ValueError(f"task: expected a built-in name or a YAML path (got {type(name_or_path).__name__})")
     key = str(name_or_path)
-    if key in BUILTIN_TASKS:
-        return task_from_mapping(copy.deepcopy(BUILTIN_TASKS[key]), key)
+    builtins = _builtin_files()
+    if key in builtins:
+        return task_from_mapping(read_yaml(builtins[key]), key)
     path = Path(key)
     try:
         exists = path.exists()
     except (OSError, ValueError):  # a NUL byte or an over-long name
         exists = False
     if not (path.suffix in (".yaml", ".yml") or exists):
-        raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtin_task_names())}; or a YAML file)")
+        raise ValueError(f"unknown task {key!r} (built-in tasks: {', '.join(builtins)}; or a YAML file)")
     if not exists:
         raise ValueError(f"{path}: no such task file")
     data = read_yaml(path)
@@ -402,10 +335,11 @@ def load_task(name_or_path: str | Path) -> Task:
 
 
 def write_builtin_yaml(directory: str | Path) -> list[Path]:
-    """Write every built-in task to ``directory/<name>.yaml``."""
+    """Copy every built-in task file to ``directory/<name>.yaml`` (what ``examples/tasks/``
+    holds)."""
     out = []
-    for name in builtin_task_names():
+    for name, src in _builtin_files().items():
         p = Path(directory) / f"{name}.yaml"
-        p.write_text(yaml.safe_dump(load_task(name).to_yaml_dict(), sort_keys=False))
+        p.write_bytes(src.read_bytes())
         out.append(p)
     return out
