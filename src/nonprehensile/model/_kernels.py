@@ -1,56 +1,74 @@
-"""Numba kernels of the palm–object fast simulation path.
+"""Numba kernels of the palm–object model: the product's only implementation of its physics.
 
-Compiled twins of the plain-float fast path of :mod:`nonprehensile.model.dynamics`
-(``_common``, ``_solve_fast``, ``_margins``), of the guards of
-:mod:`nonprehensile.model.guards`, of the impact map of :mod:`nonprehensile.model.impacts`
-and a Dormand–Prince 8(5,3) flow-segment integrator (a port of SciPy's ``DOP853`` stepper:
-same tableau, step-size control and dense output) with the event location of
-:func:`nonprehensile.hybrid.simulate` (sign changes root-found with a port of SciPy's
-``brentq`` on the dense output).  The same operations are done in the same order as the
-Python code, so results agree to round-off; ``tests/model/test_simulator_speedpath.py``
-checks fast and reference paths against each other.
+Every formula of the model is written once, here, on flat float arrays whose layouts are
+named in :mod:`nonprehensile.model.layout`: the corner kinematics (role corners, offsets,
+gaps, relative velocities: :func:`common_into`), the contact solve of a combination
+(:func:`solve`), its inequality margins and the wrench-cone tests (:func:`margins_into`,
+:func:`consistent`), the plastic impact solve (:func:`impact_all`, :func:`impact`) and the
+guard values (:func:`guard_values_into`).  The typed Python API of :mod:`.dynamics`,
+:mod:`.guards`, :mod:`.impacts`, :mod:`.geometry` and :mod:`.modes` wraps these; the
+independent reference formulations that check them live in ``tests/reference/``.  With
+``NUMBA_DISABLE_JIT=1`` everything runs as plain Python (for debugging).
 
-Conventions: a combination is its index in :data:`~nonprehensile.model.dynamics.COMBINATIONS`;
-corner letters are coded ``0 N, 1 F, 2 L, 3 R``; ``pk`` is ``Params.packed`` as an array.
+The flow-segment integrator (DOP853 with dense output and event location) follows at the
+end of this module; ``tests/model/test_simulator_speedpath.py`` checks it against the
+generic core of :mod:`nonprehensile.hybrid`.
+
+Conventions: a combination is its index in :data:`~nonprehensile.model.constants.COMBINATIONS`;
+corner letters are coded ``0 N, 1 F, 2 L, 3 R`` (:data:`LETTERS`); ``pk`` is
+``Params.packed_array`` (``P_*`` slots); ``ws`` is a scratch array from :func:`make_ws`
+(``WS_*`` slots; ``ws[WS_CM:]`` holds the common quantities ``CM_*``).
+
+What other packages may call (stable names; the old private ones are kept as aliases):
+:data:`LETTERS`, :data:`FF_ID`, :data:`NN_ID`, :func:`make_ws`, :func:`common_into`,
+:func:`solve`, :func:`consistent`, :func:`derivative_into`, :func:`guard_values_into` and the
+``WS_*`` offsets of :mod:`.layout`.
 """
 
 from __future__ import annotations
 
-import math
-
 import functools
+import math
 
 import numpy as np
 from numba import njit as _njit
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
-from .dynamics import COMBINATIONS, GAP_TOL, REL_TOL, VEL_TOL
-from .layout import (WS_AM, WS_BV, WS_CM, WS_F4, WS_GR, WS_GV, WS_LAM, WS_RN, WS_RR, WS_SIZE,
-                     WS_SOL)
+from .constants import COMBINATIONS, GAP_TOL, IMPACT_GAP_TOL, REL_TOL, VEL_TOL
+from .layout import (
+    CM_ATOL, CM_FTOL, CM_GAP_A, CM_GAP_B, CM_I, CM_M, CM_MU, CM_Q0X, CM_Q0Y, CM_RAX, CM_RAY,
+    CM_RBX, CM_RBY, CM_SIZE, CM_T0, CM_THD, CM_VAX, CM_VAY, CM_VBX, CM_VBY, CM_XD, CM_YD,
+    F_A, F_B, FORCES_SIZE, G_BOTH, G_CONE, G_FLIP, G_GAP, G_NORMAL, G_PALM_END, G_SLIPV,
+    G_TOTAL_NORMAL, GR_CORNER, GR_KIND, GR_SIGN, MG_CONE, MG_GAP, MG_GAP_ACCEL, MG_N, MG_SLIP,
+    N_A, N_B, P_G, P_I, P_LM, P_LO, P_M, P_MU, P_WM, P_WO, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES,
+    SOL_SIZE, STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, WS_AM, WS_BV, WS_CM, WS_F4,
+    WS_GR, WS_GV, WS_LAM, WS_MC, WS_MK, WS_MT, WS_MV, WS_RN, WS_RR, WS_SIZE, WS_SOL, X_M, X_O,
+    XD_M, XD_O, Y_M, Y_O, YD_M, YD_O,
+)
 
 #: what other packages (the planner's kernels) may call; scratch offsets are layout.WS_*
 __all__ = [
     "LETTERS", "FF_ID", "NN_ID", "IMPACT_GAP_TOL", "WS_SOL", "WS_CM", "WS_SIZE",
-    "make_ws", "common", "common_into", "solve", "consistent", "classify_mask",
-    "derivative", "derivative_into", "impact", "guard_values", "guard_values_into",
-    "segment", "look_ahead",
+    "L_N", "L_F", "L_L", "L_R",
+    "make_ws", "role_corners", "common", "common_into", "solve", "margins_into", "consistent",
+    "geometric", "classify_mask", "derivative", "derivative_into", "impact", "impact_all",
+    "guard_values", "guard_values_into", "segment", "look_ahead",
     "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE", "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH",
 ]
 
-_CODE = {"N": 0, "F": 1, "L": 2, "R": 3}
+#: corner letter codes
+L_N, L_F, L_L, L_R = range(4)
+_CODE = {"N": L_N, "F": L_F, "L": L_L, "R": L_R}
 #: letters of each combination, (10, 2)
 LETTERS = np.array([[_CODE[c] for c in comb] for comb in COMBINATIONS], dtype=np.int64)
 FF_ID = COMBINATIONS.index("FF")
 NN_ID = COMBINATIONS.index("NN")
-IMPACT_GAP_TOL = 1e-6
+N_COMBINATIONS = len(COMBINATIONS)
 
 # Float division by zero gives inf/nan as in NumPy and SciPy's C code (the reference path)
 # instead of raising ZeroDivisionError: an extreme input then ends the run as a solver
 # failure or a NaN state, as it does on the reference path.
 njit = functools.partial(_njit, error_model="numpy")
-
-# guard kinds of guard_spec rows
-G_NORMAL, G_TOTAL_NORMAL, G_CONE, G_SLIPV, G_GAP, G_PALM_END, G_FLIP, G_BOTH = range(8)
 
 _HALF_PI = 0.5 * math.pi
 
@@ -65,50 +83,69 @@ _E5 = np.ascontiguousarray(_dc.E5)
 _D = np.ascontiguousarray(_dc.D)
 _IP = _dc.INTERPOLATOR_POWER
 
-
-# ------------------------------------------------------------------- contact dynamics
-
-# the flat scratch array ``ws`` (one allocation per kernel call or segment): layout.WS_*;
-# the old private names stay as aliases for callers outside the model
+# the old private names of the scratch offsets, kept for callers outside the model
 _CM, _SOL, _GR, _GV, _RR, _RN, _AM, _BV, _LAM, _F4 = (WS_CM, WS_SOL, WS_GR, WS_GV, WS_RR, WS_RN,
                                                       WS_AM, WS_BV, WS_LAM, WS_F4)
 _WS = WS_SIZE
 
+# force slots relative to SOL_FORCES / WS_F4, per corner i: tangential 2 i, normal 2 i + 1
+_FT, _FN = F_A, N_A
+
+
+# ------------------------------------------------------------------- kinematics
 
 @njit(cache=True)
 def make_ws():
-    return np.empty(_WS)
+    """A scratch array (``WS_SIZE`` floats) for the kernels below."""
+    return np.empty(WS_SIZE)
+
+
+@njit(cache=True)
+def role_corners(l_o, w_o, face):
+    """Body-frame coordinates ``(ax, ay, bx, by)`` of the corners playing roles A and B on
+    face ``face``: after rotating by ``face * pi/2`` the bottom-left and bottom-right corners
+    are ``(-L, -W)`` and ``(L, -W)``, mapped back with ``R(-face pi/2)``."""
+    km = face % 4
+    if km == 0:
+        return -l_o, -w_o, l_o, -w_o
+    if km == 1:  # R(-pi/2)(x, y) = (y, -x)
+        return -l_o, w_o, -l_o, -w_o
+    if km == 2:
+        return l_o, w_o, -l_o, w_o
+    return l_o, -w_o, l_o, w_o
 
 
 @njit(cache=True)
 def common(pk, z, u, face):
-    """``_common`` of dynamics.py as an array (21,); entries 19, 20 are ẋ_o, ẏ_o."""
-    out = np.empty(21)
+    """:func:`common_into` into a new array (``CM_SIZE``)."""
+    out = np.empty(CM_SIZE)
     common_into(pk, z, u, face, out)
     return out
 
 
 @njit(cache=True)
 def common_into(pk, z, u, face, out):
-    m, mu, g, l_o, w_o, l_m, w_m, I = pk[0], pk[1], pk[2], pk[3], pk[4], pk[5], pk[6], pk[7]
-    x, y, th, xd, yd, thd = z[0], z[1], z[2], z[3], z[4], z[5]
-    thm, om = z[8], z[11]
-    ux, uy, al = u[0], u[1], u[2]
+    """The quantities every combination needs at ``(z, u)`` into ``out[CM_*]``.
+
+    Palm-frame free accelerations (no contact force): the object falls with gravity and
+    the fictitious accelerations act, ``q̈0 = R_mᵀ g - F_fic/m``, ``θ̈0 = -θ̈_m``; the role
+    corners' offsets ``ρ = R(θ_o) c`` from the COM, gaps ``y + ρ_y - w_m`` and velocities
+    relative to M ``q̇ + θ̇ J ρ``; the tolerances of the consistency tests.
+    """
+    m, mu, g, l_o, w_o = pk[P_M], pk[P_MU], pk[P_G], pk[P_LO], pk[P_WO]
+    l_m, w_m, I = pk[P_LM], pk[P_WM], pk[P_I]
+    x, y, th, xd, yd, thd = z[X_O], z[Y_O], z[TH_O], z[XD_O], z[YD_O], z[THD_O]
+    thm, om = z[TH_M], z[THD_M]
+    ux, uy, al = u[UX], u[UY], u[UTH]
     c, s = math.cos(thm), math.sin(thm)
+    # fictitious acceleration per unit mass (inertial + Coriolis + Euler + centrifugal),
+    # F_fic/m = R_mᵀ a_m + 2 ω J q̇ + α J q - ω² q
     ffx = c * ux + s * uy - 2.0 * om * yd - al * y - om * om * x
     ffy = -s * ux + c * uy + 2.0 * om * xd + al * x - om * om * y
     q0x = -g * s - ffx
     q0y = -g * c - ffy
     t0 = -al
-    km = face % 4
-    if km == 0:
-        cax, cay, cbx, cby = -l_o, -w_o, l_o, -w_o
-    elif km == 1:
-        cax, cay, cbx, cby = -l_o, w_o, -l_o, -w_o
-    elif km == 2:
-        cax, cay, cbx, cby = l_o, w_o, -l_o, w_o
-    else:
-        cax, cay, cbx, cby = l_o, -w_o, l_o, w_o
+    cax, cay, cbx, cby = role_corners(l_o, w_o, face)
     ct, st = math.cos(th), math.sin(th)
     rAx, rAy = ct * cax - st * cay, st * cax + ct * cay
     rBx, rBy = ct * cbx - st * cby, st * cbx + ct * cby
@@ -119,67 +156,77 @@ def common_into(pk, z, u, face, out):
     scale = g + abs(ux) + abs(uy) + abs(al) * (l_m + abs(x) + abs(y)) + om * om * (abs(x) + abs(y)) \
         + abs(om * xd) + abs(om * yd) + thd * thd * (l_o + w_o) + 1.0
     tol_a = REL_TOL * scale
-    out[0] = m
-    out[1] = mu
-    out[2] = I
-    out[3] = q0x
-    out[4] = q0y
-    out[5] = t0
-    out[6] = rAx
-    out[7] = rAy
-    out[8] = rBx
-    out[9] = rBy
-    out[10] = thd
-    out[11] = gapA
-    out[12] = gapB
-    out[13] = vAx
-    out[14] = vAy
-    out[15] = vBx
-    out[16] = vBy
-    out[17] = tol_a * m
-    out[18] = tol_a
-    out[19] = xd
-    out[20] = yd
+    out[CM_M] = m
+    out[CM_MU] = mu
+    out[CM_I] = I
+    out[CM_Q0X] = q0x
+    out[CM_Q0Y] = q0y
+    out[CM_T0] = t0
+    out[CM_RAX] = rAx
+    out[CM_RAY] = rAy
+    out[CM_RBX] = rBx
+    out[CM_RBY] = rBy
+    out[CM_THD] = thd
+    out[CM_GAP_A] = gapA
+    out[CM_GAP_B] = gapB
+    out[CM_VAX] = vAx
+    out[CM_VAY] = vAy
+    out[CM_VBX] = vBx
+    out[CM_VBY] = vBy
+    out[CM_FTOL] = tol_a * m
+    out[CM_ATOL] = tol_a
+    out[CM_XD] = xd
+    out[CM_YD] = yd
 
+
+# ------------------------------------------------------------------- contact solve
 
 @njit(cache=True)
 def _put(ws, j, rx, ry, gx, gy, nx, ny):
-    ws[_GR + 2 * j] = rx
-    ws[_GR + 2 * j + 1] = ry
-    ws[_GV + 2 * j] = gx
-    ws[_GV + 2 * j + 1] = gy
-    ws[_RR + 2 * j] = rx
-    ws[_RR + 2 * j + 1] = ry
-    ws[_RN + 2 * j] = nx
-    ws[_RN + 2 * j + 1] = ny
+    ws[WS_GR + 2 * j] = rx
+    ws[WS_GR + 2 * j + 1] = ry
+    ws[WS_GV + 2 * j] = gx
+    ws[WS_GV + 2 * j + 1] = gy
+    ws[WS_RR + 2 * j] = rx
+    ws[WS_RR + 2 * j + 1] = ry
+    ws[WS_RN + 2 * j] = nx
+    ws[WS_RN + 2 * j + 1] = ny
 
 
 @njit(cache=True)
 def _structure(comb, mu, ws):
-    """Generators (offset GR, direction GV) and rows (offset RR, normal RN) of a
-    combination (``_structure`` of dynamics.py) into ``ws``; returns their count."""
-    rAx, rAy, rBx, rBy = ws[_CM + 6], ws[_CM + 7], ws[_CM + 8], ws[_CM + 9]
+    """Force generators and constraint rows of a combination into ``ws``; returns their count.
+
+    A unit of unknown ``j`` applies force ``ws[WS_GV + 2j:+2]`` (M axes) at offset
+    ``ws[WS_GR + 2j:+2]`` from the COM; row ``i`` says the relative acceleration of the corner
+    at ``ws[WS_RR + 2i:+2]`` along ``ws[WS_RN + 2i:+2]`` vanishes.  A fixed corner has two
+    rows, a sliding one the normal row with its friction on the cone edge opposing the slip
+    (L: ``f = +mu N``, R: ``f = -mu N``).
+    """
+    rAx, rAy = ws[WS_CM + CM_RAX], ws[WS_CM + CM_RAY]
+    rBx, rBy = ws[WS_CM + CM_RBX], ws[WS_CM + CM_RBY]
     if comb == FF_ID:
         _put(ws, 0, rAx, rAy, 1.0, 0.0, 1.0, 0.0)
         _put(ws, 1, rAx, rAy, 0.0, 1.0, 0.0, 1.0)
         _put(ws, 2, rBx, rBy, 0.0, 1.0, 0.0, 1.0)
-        # the total tangential force acts at the corners' midpoint
-        ws[_GR] = 0.5 * (rAx + rBx)
-        ws[_GR + 1] = 0.5 * (rAy + rBy)
+        # the total tangential force acts along the (common) bottom line; its moment arm is
+        # the corners' common palm-normal offset, the midpoint's
+        ws[WS_GR] = 0.5 * (rAx + rBx)
+        ws[WS_GR + 1] = 0.5 * (rAy + rBy)
         return 3
     n = 0
     for i in range(2):
         letter = LETTERS[comb, i]
         rx = rAx if i == 0 else rBx
         ry = rAy if i == 0 else rBy
-        if letter == 1:
+        if letter == L_F:
             _put(ws, n, rx, ry, 1.0, 0.0, 1.0, 0.0)
             _put(ws, n + 1, rx, ry, 0.0, 1.0, 0.0, 1.0)
             n += 2
-        elif letter == 2:
+        elif letter == L_L:
             _put(ws, n, rx, ry, mu, 1.0, 0.0, 1.0)
             n += 1
-        elif letter == 3:
+        elif letter == L_R:
             _put(ws, n, rx, ry, -mu, 1.0, 0.0, 1.0)
             n += 1
     return n
@@ -187,11 +234,12 @@ def _structure(comb, mu, ws):
 
 @njit(cache=True)
 def _solve_small(ws, n):
-    """``_solve_small`` of dynamics.py on ws[AM] (4×4, first n), ws[BV] → ws[LAM]."""
+    """Gaussian elimination with partial pivoting on ``ws[WS_AM]`` (4×4, first ``n``) and
+    ``ws[WS_BV]`` into ``ws[WS_LAM]``; False when (numerically) singular."""
     big = 0.0
     for r in range(n):
         for c in range(n):
-            v = abs(ws[_AM + 4 * r + c])
+            v = abs(ws[WS_AM + 4 * r + c])
             if v > big:
                 big = v
     if big == 0.0:
@@ -199,133 +247,161 @@ def _solve_small(ws, n):
     for k in range(n):
         p = k
         for r in range(k + 1, n):
-            if abs(ws[_AM + 4 * r + k]) > abs(ws[_AM + 4 * p + k]):
+            if abs(ws[WS_AM + 4 * r + k]) > abs(ws[WS_AM + 4 * p + k]):
                 p = r
-        if abs(ws[_AM + 4 * p + k]) <= 1e-12 * big:
+        if abs(ws[WS_AM + 4 * p + k]) <= 1e-12 * big:
             return False
         if p != k:
             for c in range(n):
-                tmp = ws[_AM + 4 * k + c]
-                ws[_AM + 4 * k + c] = ws[_AM + 4 * p + c]
-                ws[_AM + 4 * p + c] = tmp
-            tmp = ws[_BV + k]
-            ws[_BV + k] = ws[_BV + p]
-            ws[_BV + p] = tmp
+                tmp = ws[WS_AM + 4 * k + c]
+                ws[WS_AM + 4 * k + c] = ws[WS_AM + 4 * p + c]
+                ws[WS_AM + 4 * p + c] = tmp
+            tmp = ws[WS_BV + k]
+            ws[WS_BV + k] = ws[WS_BV + p]
+            ws[WS_BV + p] = tmp
         for r in range(k + 1, n):
-            f = ws[_AM + 4 * r + k] / ws[_AM + 4 * k + k]
+            f = ws[WS_AM + 4 * r + k] / ws[WS_AM + 4 * k + k]
             if f != 0.0:
                 for c in range(k, n):
-                    ws[_AM + 4 * r + c] -= f * ws[_AM + 4 * k + c]
-                ws[_BV + r] -= f * ws[_BV + k]
+                    ws[WS_AM + 4 * r + c] -= f * ws[WS_AM + 4 * k + c]
+                ws[WS_BV + r] -= f * ws[WS_BV + k]
     for k in range(n - 1, -1, -1):
-        acc = ws[_BV + k]
+        acc = ws[WS_BV + k]
         for c in range(k + 1, n):
-            acc -= ws[_AM + 4 * k + c] * ws[_LAM + c]
-        ws[_LAM + k] = acc / ws[_AM + 4 * k + k]
+            acc -= ws[WS_AM + 4 * k + c] * ws[WS_LAM + c]
+        ws[WS_LAM + k] = acc / ws[WS_AM + 4 * k + k]
     return True
 
 
 @njit(cache=True)
 def _forces(comb, mu, ws):
-    """Per-corner ``(fA, NA, fB, NB)`` into ws[F4] from ws[LAM] (``_forces_from_lambda``)."""
+    """Per-corner forces ``ws[WS_F4 + F_A/N_A/F_B/N_B]`` in M from the unknowns ``ws[WS_LAM]``.
+
+    FF is statically indeterminate in how the tangential force is shared: the total is
+    split in proportion to the normals (an admissible split exists iff the total force is
+    in the total cone, and the proportional split is one whenever one exists).
+    """
     if comb == FF_ID:
-        f, nA, nB = ws[_LAM], ws[_LAM + 1], ws[_LAM + 2]
+        f, nA, nB = ws[WS_LAM], ws[WS_LAM + 1], ws[WS_LAM + 2]
         tot = nA + nB
         if abs(tot) > 0.0:
-            ws[_F4] = f * nA / tot
-            ws[_F4 + 2] = f * nB / tot
+            ws[WS_F4 + F_A] = f * nA / tot
+            ws[WS_F4 + F_B] = f * nB / tot
         else:
-            ws[_F4] = 0.5 * f
-            ws[_F4 + 2] = 0.5 * f
-        ws[_F4 + 1] = nA
-        ws[_F4 + 3] = nB
+            ws[WS_F4 + F_A] = 0.5 * f
+            ws[WS_F4 + F_B] = 0.5 * f
+        ws[WS_F4 + N_A] = nA
+        ws[WS_F4 + N_B] = nB
         return
     k = 0
     for i in range(2):
         letter = LETTERS[comb, i]
-        if letter == 1:
-            ws[_F4 + 2 * i] = ws[_LAM + k]
-            ws[_F4 + 2 * i + 1] = ws[_LAM + k + 1]
+        ft, fn = WS_F4 + 2 * i + _FT, WS_F4 + 2 * i + _FN
+        if letter == L_F:
+            ws[ft] = ws[WS_LAM + k]
+            ws[fn] = ws[WS_LAM + k + 1]
             k += 2
-        elif letter == 2:
-            ws[_F4 + 2 * i] = mu * ws[_LAM + k]
-            ws[_F4 + 2 * i + 1] = ws[_LAM + k]
+        elif letter == L_L:
+            ws[ft] = mu * ws[WS_LAM + k]
+            ws[fn] = ws[WS_LAM + k]
             k += 1
-        elif letter == 3:
-            ws[_F4 + 2 * i] = -mu * ws[_LAM + k]
-            ws[_F4 + 2 * i + 1] = ws[_LAM + k]
+        elif letter == L_R:
+            ws[ft] = -mu * ws[WS_LAM + k]
+            ws[fn] = ws[WS_LAM + k]
             k += 1
         else:
-            ws[_F4 + 2 * i] = 0.0
-            ws[_F4 + 2 * i + 1] = 0.0
+            ws[ft] = 0.0
+            ws[fn] = 0.0
+
+
+@njit(cache=True)
+def _delassus_rows(comb, ws, inv_m, inv_I):
+    """The rows' matrix ``ws[WS_AM]``: constraint ``i``'s response to a unit of unknown ``j``
+    (the Delassus matrix of the combination, shared by the contact and the impact solve);
+    returns the number of unknowns."""
+    n = _structure(comb, ws[WS_CM + CM_MU], ws)
+    for i in range(n):
+        nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
+        rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]
+        jx, jy = -riy, rix  # J rho_i
+        for j in range(n):
+            gx, gy = ws[WS_GV + 2 * j], ws[WS_GV + 2 * j + 1]
+            tau = (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) * inv_I
+            ws[WS_AM + 4 * i + j] = nx * (gx * inv_m + tau * jx) + ny * (gy * inv_m + tau * jy)
+    return n
 
 
 @njit(cache=True)
 def solve(comb, ws):
-    """``_solve_fast`` on ws[CM]: ws[SOL] = (ax, ay, at, fA, NA, fB, NB); False when singular."""
-    m, mu, I = ws[_CM], ws[_CM + 1], ws[_CM + 2]
-    q0x, q0y, t0, thd = ws[_CM + 3], ws[_CM + 4], ws[_CM + 5], ws[_CM + 10]
+    """Dynamics of combination ``comb`` on the common quantities ``ws[WS_CM:]``.
+
+    Newton–Euler in the palm frame reduced to the contact unknowns (a Delassus-type system
+    of size <= 3): ``ws[WS_SOL + SOL_AX/AY/AT]`` the object's acceleration relative to M,
+    ``ws[WS_SOL + SOL_FORCES + F_A ...]`` the corner forces.  False when singular.
+    """
+    m, mu, I = ws[WS_CM + CM_M], ws[WS_CM + CM_MU], ws[WS_CM + CM_I]
+    q0x, q0y, t0 = ws[WS_CM + CM_Q0X], ws[WS_CM + CM_Q0Y], ws[WS_CM + CM_T0]
+    thd = ws[WS_CM + CM_THD]
     if comb == NN_ID:
-        ws[_SOL] = q0x
-        ws[_SOL + 1] = q0y
-        ws[_SOL + 2] = t0
-        for k in range(3, 7):
-            ws[_SOL + k] = 0.0
+        ws[WS_SOL + SOL_AX] = q0x
+        ws[WS_SOL + SOL_AY] = q0y
+        ws[WS_SOL + SOL_AT] = t0
+        for k in range(FORCES_SIZE):
+            ws[WS_SOL + SOL_FORCES + k] = 0.0
         return True
-    n = _structure(comb, mu, ws)
     inv_m, inv_I, w2 = 1.0 / m, 1.0 / I, thd * thd
+    n = _delassus_rows(comb, ws, inv_m, inv_I)
     for i in range(n):
-        nx, ny = ws[_RN + 2 * i], ws[_RN + 2 * i + 1]
-        rix, riy = ws[_RR + 2 * i], ws[_RR + 2 * i + 1]
+        nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
+        rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]
         jx, jy = -riy, rix
-        for j in range(n):
-            gx, gy = ws[_GV + 2 * j], ws[_GV + 2 * j + 1]
-            tau = (ws[_GR + 2 * j] * gy - ws[_GR + 2 * j + 1] * gx) * inv_I
-            ws[_AM + 4 * i + j] = nx * (gx * inv_m + tau * jx) + ny * (gy * inv_m + tau * jy)
-        ws[_BV + i] = -(nx * (q0x + t0 * jx - w2 * rix) + ny * (q0y + t0 * jy - w2 * riy))
+        # free relative acceleration of the corner: q̈0 + θ̈0 J ρ - θ̇² ρ
+        ws[WS_BV + i] = -(nx * (q0x + t0 * jx - w2 * rix) + ny * (q0y + t0 * jy - w2 * riy))
     if not _solve_small(ws, n):
         return False
     ax, ay, at = q0x, q0y, t0
     for j in range(n):
-        gx, gy = ws[_GV + 2 * j], ws[_GV + 2 * j + 1]
-        lj = ws[_LAM + j]
+        gx, gy = ws[WS_GV + 2 * j], ws[WS_GV + 2 * j + 1]
+        lj = ws[WS_LAM + j]
         ax += gx * lj * inv_m
         ay += gy * lj * inv_m
-        at += (ws[_GR + 2 * j] * gy - ws[_GR + 2 * j + 1] * gx) * lj * inv_I
-    ws[_SOL] = ax
-    ws[_SOL + 1] = ay
-    ws[_SOL + 2] = at
+        at += (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) * lj * inv_I
+    ws[WS_SOL + SOL_AX] = ax
+    ws[WS_SOL + SOL_AY] = ay
+    ws[WS_SOL + SOL_AT] = at
     _forces(comb, mu, ws)
-    for k in range(4):
-        ws[_SOL + 3 + k] = ws[_F4 + k]
+    for k in range(FORCES_SIZE):
+        ws[WS_SOL + SOL_FORCES + k] = ws[WS_F4 + k]
     return True
 
 
 @njit(cache=True)
 def derivative_into(pk, z, u, comb, face, out, ws):
+    """``ż = (q̇_o, q̈_o, q̇_m, u)`` under combination ``comb`` into ``out`` (NaN object
+    accelerations when singular)."""
     common_into(pk, z, u, face, ws)
     if solve(comb, ws):
-        ax, ay, at = ws[_SOL], ws[_SOL + 1], ws[_SOL + 2]
+        ax, ay, at = ws[WS_SOL + SOL_AX], ws[WS_SOL + SOL_AY], ws[WS_SOL + SOL_AT]
     else:
         ax = ay = at = math.nan
-    out[0] = z[3]
-    out[1] = z[4]
-    out[2] = z[5]
-    out[3] = ax
-    out[4] = ay
-    out[5] = at
-    out[6] = z[9]
-    out[7] = z[10]
-    out[8] = z[11]
-    out[9] = u[0]
-    out[10] = u[1]
-    out[11] = u[2]
+    out[X_O] = z[XD_O]
+    out[Y_O] = z[YD_O]
+    out[TH_O] = z[THD_O]
+    out[XD_O] = ax
+    out[YD_O] = ay
+    out[THD_O] = at
+    out[X_M] = z[XD_M]
+    out[Y_M] = z[YD_M]
+    out[TH_M] = z[THD_M]
+    out[XD_M] = u[UX]
+    out[YD_M] = u[UY]
+    out[THD_M] = u[UTH]
 
 
 @njit(cache=True)
 def derivative(pk, z, u, comb, face):
-    """``state_derivative(params, z, u, COMBINATIONS[comb], face)``."""
-    out = np.empty(12)
+    """:func:`derivative_into` into a new array."""
+    out = np.empty(STATE_DIM)
     derivative_into(pk, z, u, comb, face, out, make_ws())
     return out
 
@@ -334,69 +410,100 @@ def derivative(pk, z, u, comb, face):
 
 @njit(cache=True)
 def _touching(cm, i):
-    return abs(cm[11 + i]) <= GAP_TOL and abs(cm[14 + 2 * i]) <= VEL_TOL
+    return abs(cm[CM_GAP_A + i]) <= GAP_TOL and abs(cm[CM_VAY + 2 * i]) <= VEL_TOL
 
 
 @njit(cache=True)
-def _geometric(cm, comb):
+def geometric(cm, comb):
+    """Whether the corners ``comb`` puts in contact touch (``|gap| <= GAP_TOL``, ``|normal
+    speed| <= VEL_TOL``) and its fixed corners do not slip (``|slip speed| <= VEL_TOL``)."""
     for i in range(2):
         letter = LETTERS[comb, i]
-        if letter == 0:
+        if letter == L_N:
             continue
         if not _touching(cm, i):
             return False
-        if letter == 1 and abs(cm[13 + 2 * i]) > VEL_TOL:
+        if letter == L_F and abs(cm[CM_VAX + 2 * i]) > VEL_TOL:
             return False
     return True
+
+
+_geometric = geometric  # old private name
+
+
+@njit(cache=True)
+def _margin(ws, k, value, tol, kind, corner):
+    ws[WS_MV + k] = value
+    ws[WS_MT + k] = tol
+    ws[WS_MK + k] = kind
+    ws[WS_MC + k] = corner
+    return k + 1
+
+
+@njit(cache=True)
+def margins_into(cm, comb, ws):
+    """The inequality margins of a solved combination (``ws[WS_SOL]`` from :func:`solve`)
+    into ``ws[WS_MV/MT/MK/MC + k]`` (value, tolerance, ``MG_*`` kind, corner); returns their
+    count.  A margin holds when ``value >= -tolerance``.
+
+    Normal forces ``N >= 0``; the wrench cone ``mu N - |f| >= 0`` of a fixed corner (FF: of
+    the totals); a sliding corner's slip agreeing with its friction (its velocity, or at
+    onset its relative acceleration ``s̈ = q̈ + θ̈ J ρ - θ̇² ρ``); a free corner's gap, and
+    at touch its normal relative acceleration.
+    """
+    mu = cm[CM_MU]
+    tol_f, tol_a = cm[CM_FTOL], cm[CM_ATOL]
+    ax, ay, at = ws[WS_SOL + SOL_AX], ws[WS_SOL + SOL_AY], ws[WS_SOL + SOL_AT]
+    w2 = cm[CM_THD] * cm[CM_THD]
+    fA, nA = ws[WS_SOL + SOL_FORCES + F_A], ws[WS_SOL + SOL_FORCES + N_A]
+    fB, nB = ws[WS_SOL + SOL_FORCES + F_B], ws[WS_SOL + SOL_FORCES + N_B]
+    k = 0
+    if comb == FF_ID:
+        f = fA + fB
+        k = _margin(ws, k, nA, tol_f, MG_N, 0)
+        k = _margin(ws, k, nB, tol_f, MG_N, 1)
+        k = _margin(ws, k, mu * (nA + nB) - abs(f), tol_f, MG_CONE, -1)
+        return k
+    for i in range(2):
+        letter = LETTERS[comb, i]
+        fi = fA if i == 0 else fB
+        Ni = nA if i == 0 else nB
+        rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
+        sax = ax - at * ry - w2 * rx
+        say = ay + at * rx - w2 * ry
+        if letter == L_F:
+            k = _margin(ws, k, Ni, tol_f, MG_N, i)
+            k = _margin(ws, k, mu * Ni - abs(fi), tol_f, MG_CONE, i)
+        elif letter == L_L or letter == L_R:
+            sign = -1.0 if letter == L_L else 1.0  # L: the slip velocity must be <= 0
+            k = _margin(ws, k, Ni, tol_f, MG_N, i)
+            v = cm[CM_VAX + 2 * i]
+            if abs(v) > VEL_TOL:
+                k = _margin(ws, k, sign * v, 0.0, MG_SLIP, i)
+            else:
+                # at onset the slip must *start* in the direction the friction opposes
+                k = _margin(ws, k, sign * sax, tol_a, MG_SLIP, i)
+        else:
+            gap = cm[CM_GAP_A + i]
+            k = _margin(ws, k, gap, GAP_TOL, MG_GAP, i)
+            if abs(gap) <= GAP_TOL and abs(cm[CM_VAY + 2 * i]) <= VEL_TOL:
+                k = _margin(ws, k, say, tol_a, MG_GAP_ACCEL, i)
+    return k
 
 
 @njit(cache=True)
 def consistent(cm, comb, ws):
     """Whether combination ``comb`` is consistent at the common quantities ``cm`` (the
-    ``CM_*`` layout; may be ``ws`` itself): geometry, then the solve into ``ws``, then the
-    force and acceleration signs (``contact_dynamics(...).consistent``)."""
-    if not _geometric(cm, comb):
+    ``CM_*`` layout; may be ``ws`` itself): :func:`geometric`, then :func:`solve` into
+    ``ws``, then every margin of :func:`margins_into` (``contact_dynamics(...).consistent``)."""
+    if not geometric(cm, comb):
         return False
     if not solve(comb, ws):
         return False
-    sol = ws[_SOL:_SOL + 7]
-    mu = cm[1]
-    tol_f, tol_a = cm[17], cm[18]
-    ax, ay, at = sol[0], sol[1], sol[2]
-    w2 = cm[10] * cm[10]
-    if comb == FF_ID:
-        f = sol[3] + sol[5]
-        if sol[4] < -tol_f or sol[6] < -tol_f:
+    n = margins_into(cm, comb, ws)
+    for k in range(n):
+        if ws[WS_MV + k] < -ws[WS_MT + k]:
             return False
-        if mu * (sol[4] + sol[6]) - abs(f) < -tol_f:
-            return False
-        return True
-    for i in range(2):
-        letter = LETTERS[comb, i]
-        fi, Ni = sol[3 + 2 * i], sol[4 + 2 * i]
-        rx, ry = cm[6 + 2 * i], cm[7 + 2 * i]
-        sax = ax - at * ry - w2 * rx
-        say = ay + at * rx - w2 * ry
-        if letter == 1:
-            if Ni < -tol_f or mu * Ni - abs(fi) < -tol_f:
-                return False
-        elif letter == 2 or letter == 3:
-            sign = -1.0 if letter == 2 else 1.0
-            if Ni < -tol_f:
-                return False
-            v = cm[13 + 2 * i]
-            if abs(v) > VEL_TOL:
-                if sign * v < 0.0:
-                    return False
-            elif sign * sax < -tol_a:
-                return False
-        else:
-            gap = cm[11 + i]
-            if gap < -GAP_TOL:
-                return False
-            if abs(gap) <= GAP_TOL and abs(cm[14 + 2 * i]) <= VEL_TOL:
-                if say < -tol_a:
-                    return False
     return True
 
 
@@ -408,10 +515,10 @@ def classify_mask(pk, z, u, face):
     """Per combination: 0 not possible, 1 possible but inconsistent, 2 consistent."""
     ws = make_ws()
     common_into(pk, z, u, face, ws)
-    cm = ws[:21].copy()
-    out = np.zeros(len(LETTERS), dtype=np.int64)
-    for c in range(len(LETTERS)):
-        if _geometric(cm, c):
+    cm = ws[WS_CM:WS_CM + CM_SIZE].copy()
+    out = np.zeros(N_COMBINATIONS, dtype=np.int64)
+    for c in range(N_COMBINATIONS):
+        if geometric(cm, c):
             out[c] = 2 if consistent(cm, c, ws) else 1
     return out
 
@@ -419,83 +526,110 @@ def classify_mask(pk, z, u, face):
 # ---------------------------------------------------------------------------- impacts
 
 @njit(cache=True)
-def impact(pk, z, face):
-    """``impact(params, z, corners=None, face=face)``: (z_plus, chosen combination or -1)."""
+def impact_all(pk, z, face, touch, vel, imp):
+    """Every impulse pattern of a plastic frictional impact at the corners ``touch`` (bool,
+    per corner).
+
+    For each combination (in :data:`COMBINATIONS` order) whose contact corners all touch,
+    solve ``ṡ⁺ = 0`` on its rows (the Delassus matrix of :func:`solve`, right-hand side the
+    pre-impact corner velocities) and test the impact conditions: ``P_n >= 0``, a fixed
+    impulse in the cone, a sliding one on the cone edge opposing the post-impact slip, a
+    free touching corner not closing, and the relative kinetic energy not increasing.
+    Writes the post-impact ``(ẋ_o, ẏ_o, θ̇_o)`` into ``vel[comb]`` and the corner impulses
+    (``F_A ... N_B`` layout) into ``imp[comb]``; returns the admissible mask.
+    """
     ws = make_ws()
-    common_into(pk, z, np.zeros(3), face, ws)
-    cm = ws[:21].copy()
-    touch = np.zeros(2, dtype=np.bool_)
-    for i in range(2):
-        touch[i] = cm[11 + i] <= IMPACT_GAP_TOL
-    m, mu, I = cm[0], cm[1], cm[2]
-    tol = REL_TOL * (1.0 + abs(z[3]) + abs(z[4]) + abs(z[5]) * (pk[3] + pk[4])) + 1e-12
-    ptol = tol * pk[0]
-    e_before = 0.5 * m * (z[3] * z[3] + z[4] * z[4]) + 0.5 * I * z[5] * z[5]
-    zp = z.copy()
-    for comb in range(len(LETTERS)):
+    zero3 = np.zeros(3)
+    common_into(pk, z, zero3, face, ws)
+    cm = ws[WS_CM:WS_CM + CM_SIZE].copy()
+    ok_mask = np.zeros(N_COMBINATIONS, dtype=np.bool_)
+    m, mu, I = cm[CM_M], cm[CM_MU], cm[CM_I]
+    tol = REL_TOL * (1.0 + abs(z[XD_O]) + abs(z[YD_O]) + abs(z[THD_O]) * (pk[P_LO] + pk[P_WO])) + 1e-12
+    ptol = tol * pk[P_M]
+    e_before = 0.5 * m * (z[XD_O] * z[XD_O] + z[YD_O] * z[YD_O]) + 0.5 * I * z[THD_O] * z[THD_O]
+    for comb in range(N_COMBINATIONS):
         skip = False
         for i in range(2):
-            if LETTERS[comb, i] != 0 and not touch[i]:
+            if LETTERS[comb, i] != L_N and not touch[i]:
                 skip = True
         if skip:
             continue
-        xd, yd, thd = cm[19], cm[20], cm[10]
-        for k in range(4):
-            ws[_F4 + k] = 0.0
+        xd, yd, thd = cm[CM_XD], cm[CM_YD], cm[CM_THD]
+        for k in range(FORCES_SIZE):
+            ws[WS_F4 + k] = 0.0
         if comb != NN_ID:
-            n = _structure(comb, mu, ws)
+            n = _delassus_rows(comb, ws, 1.0 / m, 1.0 / I)
             for i in range(n):
-                nx, ny = ws[_RN + 2 * i], ws[_RN + 2 * i + 1]
-                rix, riy = ws[_RR + 2 * i], ws[_RR + 2 * i + 1]
-                jx, jy = -riy, rix
-                for j in range(n):
-                    gx, gy = ws[_GV + 2 * j], ws[_GV + 2 * j + 1]
-                    tau = (ws[_GR + 2 * j] * gy - ws[_GR + 2 * j + 1] * gx) / I
-                    ws[_AM + 4 * i + j] = nx * (gx / m + tau * jx) + ny * (gy / m + tau * jy)
-                # the corner velocity of the row's offset (A first, as the dict lookup does)
-                if rix == cm[6] and riy == cm[7]:
-                    v0, v1 = cm[13], cm[14]
+                nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
+                rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]
+                # the corner velocity of the row's offset (A first)
+                if rix == cm[CM_RAX] and riy == cm[CM_RAY]:
+                    v0, v1 = cm[CM_VAX], cm[CM_VAY]
                 else:
-                    v0, v1 = cm[15], cm[16]
-                ws[_BV + i] = -(nx * v0 + ny * v1)
+                    v0, v1 = cm[CM_VBX], cm[CM_VBY]
+                ws[WS_BV + i] = -(nx * v0 + ny * v1)
             if not _solve_small(ws, n):
                 continue
             for j in range(n):
-                gx, gy = ws[_GV + 2 * j], ws[_GV + 2 * j + 1]
-                lj = ws[_LAM + j]
+                gx, gy = ws[WS_GV + 2 * j], ws[WS_GV + 2 * j + 1]
+                lj = ws[WS_LAM + j]
                 xd += gx * lj / m
                 yd += gy * lj / m
-                thd += (ws[_GR + 2 * j] * gy - ws[_GR + 2 * j + 1] * gx) * lj / I
+                thd += (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) * lj / I
             _forces(comb, mu, ws)
         ok = True
         for i in range(2):
             letter = LETTERS[comb, i]
-            Pt, Pn = ws[_F4 + 2 * i], ws[_F4 + 2 * i + 1]
-            rx, ry = cm[6 + 2 * i], cm[7 + 2 * i]
+            Pt, Pn = ws[WS_F4 + 2 * i + _FT], ws[WS_F4 + 2 * i + _FN]
+            rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
             vt = xd - thd * ry
             vn = yd + thd * rx
-            if letter == 0:
+            if letter == L_N:
                 if touch[i] and vn < -tol:
                     ok = False
-            elif letter == 1:
+            elif letter == L_F:
                 if comb != FF_ID and (Pn < -ptol or mu * Pn - abs(Pt) < -ptol):
                     ok = False
             else:
                 if Pn < -ptol:
                     ok = False
-                if (letter == 2 and vt > tol) or (letter == 3 and vt < -tol):
+                if (letter == L_L and vt > tol) or (letter == L_R and vt < -tol):
                     ok = False
         if comb == FF_ID:
-            f, N = ws[_F4] + ws[_F4 + 2], ws[_F4 + 1] + ws[_F4 + 3]
-            if ws[_F4 + 1] < -ptol or ws[_F4 + 3] < -ptol or mu * N - abs(f) < -ptol:
+            f, N = ws[WS_F4 + F_A] + ws[WS_F4 + F_B], ws[WS_F4 + N_A] + ws[WS_F4 + N_B]
+            if ws[WS_F4 + N_A] < -ptol or ws[WS_F4 + N_B] < -ptol or mu * N - abs(f) < -ptol:
                 ok = False
-        # a normal impulse negative within the tolerance must not feed energy in
+        # a normal impulse negative within the tolerance (a corner already leaving at
+        # round-off speed) must not feed energy in through friction
         if 0.5 * m * (xd * xd + yd * yd) + 0.5 * I * thd * thd > e_before * (1.0 + 1e-12) + 1e-15:
             ok = False
-        if ok:
-            zp[3] = xd
-            zp[4] = yd
-            zp[5] = thd
+        vel[comb, 0] = xd
+        vel[comb, 1] = yd
+        vel[comb, 2] = thd
+        for k in range(FORCES_SIZE):
+            imp[comb, k] = ws[WS_F4 + k]
+        ok_mask[comb] = ok
+    return ok_mask
+
+
+@njit(cache=True)
+def impact(pk, z, face):
+    """The impact at the corners within ``IMPACT_GAP_TOL``: ``(z_plus, chosen combination)``,
+    the first admissible pattern of :func:`impact_all` (-1 when none is)."""
+    ws = make_ws()
+    common_into(pk, z, np.zeros(3), face, ws)
+    touch = np.zeros(2, dtype=np.bool_)
+    for i in range(2):
+        touch[i] = ws[WS_CM + CM_GAP_A + i] <= IMPACT_GAP_TOL
+    vel = np.empty((N_COMBINATIONS, 3))
+    imp = np.empty((N_COMBINATIONS, FORCES_SIZE))
+    ok = impact_all(pk, z, face, touch, vel, imp)
+    zp = z.copy()
+    for comb in range(N_COMBINATIONS):
+        if ok[comb]:
+            zp[XD_O] = vel[comb, 0]
+            zp[YD_O] = vel[comb, 1]
+            zp[THD_O] = vel[comb, 2]
             return zp, comb
     return zp, -1
 
@@ -504,15 +638,20 @@ def impact(pk, z, face):
 
 @njit(cache=True)
 def guard_values_into(pk, z, u, comb, face, spec, out, ws):
-    """All guards of a combination (rows of ``spec``: kind, corner, sign) at (z, u)."""
+    """All guards of a combination (rows of ``spec``: ``GR_KIND, GR_CORNER, GR_SIGN``) at
+    ``(z, u)`` into ``out``; each is positive while the combination holds.
+
+    ``G_NORMAL`` a corner's normal force, ``G_TOTAL_NORMAL`` their sum, ``G_CONE`` the cone
+    edge ``mu N - sign f`` (corner -1: the totals), ``G_SLIPV`` ``sign`` × the slip
+    velocity, ``G_GAP`` a gap, ``G_BOTH`` the larger gap, ``G_PALM_END`` ``l_m - |s_x|``,
+    ``G_FLIP`` ``pi/2 - sign (θ_o - face pi/2)``.  Force witnesses are NaN when singular.
+    """
     common_into(pk, z, u, face, ws)
-    cm = ws
-    sol = ws[_SOL:_SOL + 7]
     solved = False
     ok = False
-    mu, l_m = pk[1], pk[5]
+    mu, l_m = pk[P_MU], pk[P_LM]
     for k in range(spec.shape[0]):
-        kind, i, sign = spec[k, 0], spec[k, 1], spec[k, 2]
+        kind, i, sign = spec[k, GR_KIND], spec[k, GR_CORNER], spec[k, GR_SIGN]
         if kind <= G_CONE:
             if not solved:
                 ok = solve(comb, ws)
@@ -520,27 +659,30 @@ def guard_values_into(pk, z, u, comb, face, spec, out, ws):
             if not ok:
                 out[k] = math.nan
             elif kind == G_NORMAL:
-                out[k] = sol[4 + 2 * i]
+                out[k] = ws[WS_SOL + SOL_FORCES + 2 * i + _FN]
             elif kind == G_TOTAL_NORMAL:
-                out[k] = sol[4] + sol[6]
+                out[k] = ws[WS_SOL + SOL_FORCES + N_A] + ws[WS_SOL + SOL_FORCES + N_B]
             elif i < 0:
-                out[k] = mu * (sol[4] + sol[6]) - sign * (sol[3] + sol[5])
+                out[k] = mu * (ws[WS_SOL + SOL_FORCES + N_A] + ws[WS_SOL + SOL_FORCES + N_B]) \
+                    - sign * (ws[WS_SOL + SOL_FORCES + F_A] + ws[WS_SOL + SOL_FORCES + F_B])
             else:
-                out[k] = mu * sol[4 + 2 * i] - sign * sol[3 + 2 * i]
+                out[k] = mu * ws[WS_SOL + SOL_FORCES + 2 * i + _FN] \
+                    - sign * ws[WS_SOL + SOL_FORCES + 2 * i + _FT]
         elif kind == G_SLIPV:
-            out[k] = sign * cm[13 + 2 * i]
+            out[k] = sign * ws[WS_CM + CM_VAX + 2 * i]
         elif kind == G_GAP:
-            out[k] = cm[11 + i]
+            out[k] = ws[WS_CM + CM_GAP_A + i]
         elif kind == G_PALM_END:
-            out[k] = l_m - abs(z[0] + cm[6 + 2 * i])
+            out[k] = l_m - abs(z[X_O] + ws[WS_CM + CM_RAX + 2 * i])
         elif kind == G_FLIP:
-            out[k] = 0.5 * math.pi - sign * (z[2] - face * 0.5 * math.pi)
+            out[k] = _HALF_PI - sign * (z[TH_O] - face * _HALF_PI)
         else:
-            out[k] = max(cm[11], cm[12])
+            out[k] = max(ws[WS_CM + CM_GAP_A], ws[WS_CM + CM_GAP_B])
 
 
 @njit(cache=True)
 def guard_values(pk, z, u, comb, face, spec):
+    """:func:`guard_values_into` into a new array."""
     out = np.empty(spec.shape[0])
     guard_values_into(pk, z, u, comb, face, spec, out, make_ws())
     return out

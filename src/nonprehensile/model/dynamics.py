@@ -61,25 +61,7 @@ __all__ = [
     "corner_state",
 ]
 
-#: The ten feasible combinations; first letter corner A (left), second corner B (right).
-COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
-#: The five modes.
-MODES = ("grasp", "slide", "roll", "slide-roll", "flight")
-#: combination -> mode
-MODE_OF = MappingProxyType({
-    "FF": "grasp", "LL": "slide", "RR": "slide", "FN": "roll", "NF": "roll",
-    "LN": "slide-roll", "NL": "slide-roll", "RN": "slide-roll", "NR": "slide-roll",
-    "NN": "flight",
-})
-CORNERS = ("A", "B")
-
-#: A corner is "on" the palm if its gap is within GAP_TOL [m] ...
-GAP_TOL = 1e-7
-#: ... and its relative normal (and, for F, tangential) speed within VEL_TOL [m/s].
-VEL_TOL = 1e-6
-#: Relative tolerance on force / acceleration inequalities, scaled by the problem's
-#: magnitude (m (g + |u_x| + |u_y| + ...)), so that exact ties are not decided by round-off.
-REL_TOL = 1e-9
+from .constants import COMBINATIONS, CORNERS, GAP_TOL, MODE_OF, MODES, REL_TOL, VEL_TOL  # noqa: E402
 
 
 def _params_tuple(params):

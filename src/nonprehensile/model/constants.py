@@ -1,0 +1,39 @@
+"""The contact combinations, modes and tolerances of the model (no physics here).
+
+Kept apart from :mod:`.dynamics` so that the compiled kernels (:mod:`._kernels`) and the
+Python wrappers over them can both import them without a cycle.
+
+Examples
+--------
+>>> COMBINATIONS.index("NN"), MODE_OF["FN"]
+(9, 'roll')
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+__all__ = ["COMBINATIONS", "MODES", "MODE_OF", "CORNERS", "GAP_TOL", "VEL_TOL", "REL_TOL",
+           "IMPACT_GAP_TOL"]
+
+#: The ten feasible combinations; first letter corner A (left), second corner B (right).
+COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
+#: The five modes.
+MODES = ("grasp", "slide", "roll", "slide-roll", "flight")
+#: combination -> mode
+MODE_OF = MappingProxyType({
+    "FF": "grasp", "LL": "slide", "RR": "slide", "FN": "roll", "NF": "roll",
+    "LN": "slide-roll", "NL": "slide-roll", "RN": "slide-roll", "NR": "slide-roll",
+    "NN": "flight",
+})
+CORNERS = ("A", "B")
+
+#: A corner is "on" the palm if its gap is within GAP_TOL [m] ...
+GAP_TOL = 1e-7
+#: ... and its relative normal (and, for F, tangential) speed within VEL_TOL [m/s].
+VEL_TOL = 1e-6
+#: Relative tolerance on force / acceleration inequalities, scaled by the problem's
+#: magnitude (m (g + |u_x| + |u_y| + ...)), so that exact ties are not decided by round-off.
+REL_TOL = 1e-9
+#: A corner within this gap [m] counts as touching for an impact.
+IMPACT_GAP_TOL = 1e-6
