@@ -79,7 +79,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     ----------
     plan : PlanResult
     params : nonprehensile.model.Params, optional
-        Default: ``Params(**plan.params)``.
+        Default: the plan's own (``plan.params``).
 
     Examples
     --------
@@ -97,7 +97,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
         raise ValueError(f"plan: expected a PlanResult (got {type(plan).__name__}); "
                          "read plan files with planning.result.load_plan")
     if params is None:
-        params = Params.from_mapping(plan.params)
+        params = plan.params
     elif not isinstance(params, Params):
         raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
     path = plan.path

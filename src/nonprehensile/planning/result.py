@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
 
@@ -105,7 +105,9 @@ class PlanResult:
     distance from the path's last node to the goal state (0 < it when unsolved).
     ``time_s`` is the planning time alone; ``compile_time_s`` the time spent before it
     compiling the planner's kernel or loading it from Numba's cache (0 when it was already
-    loaded in this process).
+    loaded in this process).  ``params`` is the :class:`~nonprehensile.model.Params` the plan
+    was made with (given as a mapping, it is validated and built once); the JSON holds its
+    fields.
     """
 
     status: PlanStatus
@@ -122,10 +124,22 @@ class PlanResult:
     start_z: NDArray[np.float64]
     path: PlanPath
     task: str | None = None
-    params: dict[str, float] = field(default_factory=dict)
+    params: Any = None
     stats: dict[str, int] = field(default_factory=dict)
     tree: PlanTree | None = field(default=None, compare=False, repr=False)
     compile_time_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        from nonprehensile.model import Params
+
+        # The plan's one Params: the planner hands over the task's object; a mapping (the
+        # values of a plan file) is validated and built here, once.
+        p = self.params
+        if p is None:
+            p = Params()
+        elif not isinstance(p, Params):
+            p = Params.from_mapping(p)
+        object.__setattr__(self, "params", p)
 
     @property
     def solved(self) -> bool:
@@ -159,7 +173,7 @@ class PlanResult:
             "compile_time_s": self.compile_time_s,
             "goal_distance": self.goal_distance, "dt": self.dt,
             "goal": self.goal.tolist(), "tolerance": self.tolerance.tolist(),
-            "start_z": self.start_z.tolist(), "params": dict(self.params),
+            "start_z": self.start_z.tolist(), "params": self.params.to_dict(),
             "stats": dict(self.stats), "path": self.path.to_json_dict(),
         }
         if include_tree and self.tree is not None:
@@ -191,6 +205,16 @@ _MODE_NAMES = ("grasp", "slide", "roll", "slide-roll", "flight", "free-flight")
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+def _plan_params(v: Any) -> Any:
+    # The plan's Params, validated and built once here; the result keeps this object.
+    from nonprehensile.model import Params
+
+    for k, x in v.items():  # a plan records every value: null is not "the default"
+        if x is None:
+            raise ValueError(f"{k}: must be a number (got null)")
+    return Params.from_mapping(v)  # one line naming the parameter, e.g. "m: must be > 0"
 
 
 class PlanPathFile(_Strict):
@@ -266,7 +290,7 @@ class PlanFile(_Strict):
     goal: _Row6
     tolerance: _Row6
     start_z: _Row12
-    params: dict[str, Any]
+    params: Annotated[dict[str, Any], AfterValidator(_plan_params)]  # -> the Params
     stats: dict[str, _Count] = {}
     path: PlanPathFile
     tree: PlanTreeFile | None = None
@@ -283,17 +307,6 @@ class PlanFile(_Strict):
     def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
         if min(v) <= 0:
             raise ValueError("every component must be > 0")
-        return v
-
-    @field_validator("params")
-    @classmethod
-    def _params(cls, v: dict[str, Any]) -> dict[str, Any]:
-        from nonprehensile.model import Params
-
-        for k, x in v.items():  # Params skips None (= default); a plan records every value
-            if x is None:
-                raise ValueError(f"{k}: must be a number (got null)")
-        Params.from_mapping(v)  # one line naming the parameter, e.g. "m: must be > 0"
         return v
 
     @model_validator(mode="after")
@@ -318,7 +331,7 @@ class PlanFile(_Strict):
                           time_s=self.time_s, goal_distance=self.goal_distance, dt=self.dt,
                           goal=np.array(self.goal, dtype=float), tolerance=np.array(self.tolerance, dtype=float),
                           start_z=np.array(self.start_z, dtype=float), path=self.path.to_path(),
-                          task=self.task, params={k: float(v) for k, v in self.params.items()},
+                          task=self.task, params=self.params,
                           stats=dict(self.stats), tree=self.tree.to_tree() if self.tree is not None else None,
                           compile_time_s=self.compile_time_s)
 

@@ -23,11 +23,12 @@ from __future__ import annotations
 
 import math
 from importlib import resources
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import bounded, counted, format_validation_error, one_line_text, read_yaml, refuse_nulls
 from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
@@ -122,6 +123,8 @@ class Task(_Strict):
     accel_center: tuple[_Accel, _Accel, _Accel] = (0.0, 0.0, 0.0)
     n_check: counted(1, 100) = 4
 
+    _physical: Any = PrivateAttr(default=None)  # the one Params (``physical_params``)
+
     @model_validator(mode="before")
     @classmethod
     def _default_combination(cls, data: Any) -> Any:
@@ -165,15 +168,12 @@ class Task(_Strict):
 
     @field_validator("params", mode="before")
     @classmethod
-    def _params(cls, v: Any) -> dict[str, float]:
-        from nonprehensile.model import Params
-
-        try:
-            p = Params.from_mapping(v)  # raises ValueError naming the parameter
-        except ValueError as exc:
-            # "params: expected a mapping" is about this field itself: pydantic adds "params"
-            raise ValueError(str(exc).removeprefix("params: ")) from None
-        return {k: float(getattr(p, k)) for k in v}
+    def _params(cls, v: Any) -> Any:
+        # The values were checked (and the Params built) by ``_with_params`` before the
+        # fields; what reaches here unchecked is a non-mapping.
+        if not isinstance(v, Mapping):
+            raise ValueError(f"expected a mapping (got {type(v).__name__})")
+        return v
 
     @model_validator(mode="after")
     def _inside(self) -> Task:
@@ -195,10 +195,32 @@ class Task(_Strict):
             own = [c for c in COMBINATIONS if MODE_OF[c] == model_mode]
             raise ValueError(f"combination: {comb} is a {MODE_OF[comb]} combination, not one of mode "
                              f"{self.mode} ({', '.join(own)})")
-        problem = self._physical_problem()
+        return self  # the physics checks need the Params: ``_with_params`` runs them
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _with_params(cls, data: Any, handler: Any) -> Task:
+        # Defined after ``_inside`` so that it wraps it: the field and workspace checks come first.
+        # The one Params of this task is built here, once, from the file's values, and kept
+        # on the task (``physical_params``): everything downstream (the physics checks, the
+        # propagator, the plan, the replay) uses this object.
+        from nonprehensile.model import Params
+
+        physical = None
+        if isinstance(data, Mapping) and isinstance(data.get("params"), Mapping):
+            given = data["params"]
+            try:
+                physical = Params.from_mapping(given)
+            except ValueError as exc:  # "m: must be > 0" -> "params.m: must be > 0"
+                msg = str(exc)
+                raise ValueError(msg if msg.startswith("params: ") else f"params.{msg}") from None
+            data = {**data, "params": {k: float(getattr(physical, k)) for k in given}}
+        task = handler(data)
+        task._physical = physical if physical is not None else Params.from_mapping(task.params)
+        problem = task._physical_problem()
         if problem:
             raise ValueError(problem)
-        return self
+        return task
 
     def _physical_problem(self) -> str:
         """One line naming the field whose value contradicts the physics, or ''."""
@@ -223,9 +245,13 @@ class Task(_Strict):
     # ------------------------------------------------------------------------------------
     @property
     def physical_params(self) -> Any:
-        from nonprehensile.model import Params
+        """The task's validated, frozen :class:`~nonprehensile.model.Params`, built once when
+        the task was validated (the same object on every access)."""
+        if self._physical is None:  # made without validation (``model_construct``)
+            from nonprehensile.model import Params
 
-        return Params(**self.params)
+            self._physical = Params.from_mapping(self.params)
+        return self._physical
 
     def start_z(self) -> np.ndarray:
         """Full 12-D model state at the start."""
@@ -236,13 +262,14 @@ class Task(_Strict):
         return np.concatenate([self.start.array(), self.palm_start.array()])
 
     def build(self) -> tuple[PlanningProblem, Any]:
-        """(PlanningProblem, propagator) for this task."""
+        """(PlanningProblem, propagator) for this task, both on :attr:`physical_params`."""
         p = self.physical_params
         lo, hi = self.workspace.bounds()
         space = StateSpace(lo, hi, np.array(self.weights))
         if self.mode == "grasp":
             prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
                                    x_on_palm=self.x_on_palm, n_check=self.n_check)
+            start_z = prop.full_state(self.start.array())  # the palm under the grasped block
         else:
             from nonprehensile.model import face_index
 
@@ -250,8 +277,9 @@ class Task(_Strict):
                                    n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
                                    accel_center=self.accel_center, n_sub=self.n_check, coef=self.coef,
                                    face=face_index(self.start.theta))
+            start_z = self.start_z()
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
-                                  self.start_z())
+                                  start_z)
         return problem, prop
 
     def to_yaml_dict(self) -> dict[str, Any]:
