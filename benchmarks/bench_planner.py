@@ -1,7 +1,14 @@
-"""Planner benchmark: grasp tree nodes/s, grasp-8.2 over seeds, and OMPL's control RRT.
+"""Planner benchmark: grasp tree nodes/s, the other modes' nodes/s, grasp-8.2 over seeds, and
+OMPL's control RRT.
 
 Run: ``.venv/bin/python benchmarks/bench_planner.py [--seeds 20] [--ompl-seeds 5] [--ompl-time 20]``.
 Writes ``benchmarks/results/bench_planner.json``.
+
+``--quick`` measures only the growth rates the redesign must keep (grasp, default nearest
+neighbours, RRT and RG-RRT at 10,000 and 50,000 nodes; every other built-in mode task at
+``--mode-nodes``), best of 3 each.  ``--src DIR`` runs against another checkout's ``src``
+(e.g. an exported older commit), so two versions are measured by the same script on the same
+machine: ``git archive 441f39a src | tar -x -C /tmp/old`` then ``--src /tmp/old/src``.
 """
 
 from __future__ import annotations
@@ -9,8 +16,12 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import sys
 import time
 from pathlib import Path
+
+if "--src" in sys.argv:  # before the package is imported: measure another checkout
+    sys.path.insert(0, sys.argv[sys.argv.index("--src") + 1])
 
 import numpy as np
 
@@ -18,13 +29,18 @@ from nonprehensile.planning.problem import GoalRegion, PlanningProblem
 from nonprehensile.planning.rrt import RRTPlanner, plan
 from nonprehensile.planning.tasks import load_task
 
+#: the built-in tasks of the modes other than grasp
+MODE_TASKS = ("roll-balance", "slide-5cm", "slide-roll", "flight-catch")
 
-def nodes_per_second(n: int, rg: bool, nearest: str, repeats: int = 3) -> float:
-    """Tree growth rate in grasp on grasp-8.2's space, goal unreachable (runs to the cap).
+
+def nodes_per_second(n: int, rg: bool, nearest: str, repeats: int = 3, task_name: str = "grasp-8.2") -> float:
+    """Tree growth rate on a task's space, goal unreachable (runs to the cap).
 
     The best of ``repeats`` runs: a throughput on a shared machine is its least-disturbed run.
+    (The tiny goal box is the one spelling of "grow to the cap" that every version of the
+    planner accepts, so old and new checkouts are measured alike.)
     """
-    task = load_task("grasp-8.2")
+    task = load_task(task_name)
     problem, prop = task.build()
     problem = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
                               problem.start_z)
@@ -123,8 +139,28 @@ def main() -> None:
     ap.add_argument("--ompl-time", type=float, default=20.0)
     ap.add_argument("--seed-ompl", type=int, default=1)
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_planner.json"))
+    ap.add_argument("--quick", action="store_true", help="only the growth rates (see the module docstring)")
+    ap.add_argument("--mode-nodes", type=int, default=3000)
+    ap.add_argument("--src", default=None, help="the src directory of another checkout to measure")
     a = ap.parse_args()
-    out: dict = {"machine": platform.processor() or platform.machine(), "python": platform.python_version()}
+    out: dict = {"machine": platform.processor() or platform.machine(), "python": platform.python_version(),
+                 "src": a.src or "this checkout"}
+    if a.quick:
+        quick = {}
+        for n in (10_000, 50_000):
+            for rg in (False, True):
+                key = f"grasp_{'rg-rrt' if rg else 'rrt'}_{n}"
+                quick[key] = nodes_per_second(n, rg, "grid")
+                print(f"nodes/s {key}: {quick[key]:.0f}", flush=True)
+        for t in MODE_TASKS:
+            for rg in (False, True):
+                key = f"{t}_{'rg-rrt' if rg else 'rrt'}_{a.mode_nodes}"
+                quick[key] = nodes_per_second(a.mode_nodes, rg, "grid", task_name=t)
+                print(f"nodes/s {key}: {quick[key]:.0f}", flush=True)
+        out["nodes_per_s"] = quick
+        Path(a.out).write_text(json.dumps(out, indent=2) + "\n")
+        print("wrote", a.out)
+        return
     rates = {}
     for n in (10_000, 50_000, 100_000):
         for rg in (False, True):

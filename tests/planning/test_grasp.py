@@ -65,7 +65,7 @@ def test_kernel_matches_vectorised_propagator(prop):
     new, ok = prop.step(np.broadcast_to(s, (10, 6)), u)
     for i in range(10):
         uk = np.empty(3)
-        K.wrench_to_input(prop.phys, s, w[i, 0], w[i, 1], w[i, 2], uk)
+        K.wrench_to_input(prop.phys, s, w[i, 0], w[i, 1], w[i, 2], uk)  # the compiled function itself
         np.testing.assert_allclose(uk, u[i], rtol=1e-13, atol=1e-12)
         out = np.empty(6)
         assert K.step_exact(prop.phys, s, uk, prop.dt, prop.n_check, out) == ok[i]

@@ -12,7 +12,7 @@ import pytest
 from nonprehensile.model import active_combinations, contact_dynamics
 from nonprehensile.model.simulator import simulate
 from nonprehensile.hybrid import PiecewiseConstantInput
-from nonprehensile.planning import _mode_kernel as _mk
+from nonprehensile.planning.interface import TreeSearch
 from nonprehensile.planning.propagators import ModelPropagator
 from nonprehensile.planning.replay import replay
 from nonprehensile.planning.rrt import plan
@@ -97,21 +97,12 @@ def test_same_seed_same_plan(name):
 
 
 def _grow(name: str, seed: int, cap: int):
-    """Run the compiled loop directly to get every node's full state and input."""
+    """Run the generic search to get every node's full state and input."""
     task = load_task(name)
     problem, prop = task.build()
-    sp = problem.space
-    Z = np.zeros((cap, 12))
-    parent = np.full(cap, -1, np.int64)
-    inputs = np.zeros((cap, 3))
-    forces = np.zeros((cap, 4))
-    Z[0] = problem.start_z
-    c, bd, coef = prop._args()
-    n, *_ = _mk.mode_rrt(prop.pk, prop.comb_id, prop.face, prop.dt, prop.n_sub, prop.margins, c, bd, coef,
-                         prop.n_inputs, task.goal_bias, sp.normalized_weights, sp.low, sp.high,
-                         problem.goal.goal, problem.goal.tolerance, 50 * cap, True,
-                         np.random.default_rng(seed), Z, parent, inputs, forces)
-    return prop, Z[:n], parent[:n], inputs[:n], forces[:n]
+    r = TreeSearch(problem.space, prop, problem.start_z, problem.goal, rg=True, seed=seed,
+                   goal_bias=task.goal_bias, max_samples=cap).solve()
+    return prop, r.nodes, r.parent, r.inputs, r.forces
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))

@@ -1,6 +1,6 @@
 """The grasp planner's exact nearest-neighbour searches, called directly.
 
-The grid (``_tree_kernel.nearest_grid``) and the k-d tree (``_grasp_kernel.kd_build`` /
+The grid (``_tree_kernel.nearest_grid``) and the k-d tree (``_tree_kernel.kd_build`` /
 ``kd_query``) must return exactly the node the plain scan returns (``nearest_scaled``; ties to
 the lowest index).  A whole-plan comparison on one task cannot see a search that is wrong only
 on rare queries, so these tests use what makes such searches fail: SPARSE point sets (a few
@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nonprehensile.planning import _grasp_kernel as GK
+from nonprehensile.planning import _tree_kernel as GK
 from nonprehensile.planning._tree_kernel import GRID_CELLS, grid_insert, nearest_grid, nearest_scaled
 from nonprehensile.planning.tasks import load_task
 

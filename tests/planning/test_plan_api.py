@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nonprehensile.planning import rrt
+from nonprehensile.planning import interface
 from nonprehensile.planning.rrt import MAX_SAMPLES, RRTPlanner, plan
 from nonprehensile.planning.tasks import load_task
 
@@ -100,12 +100,12 @@ def test_the_warm_up_does_not_change_the_plan(monkeypatch, task, samples):
     skipped = plan(task, seed=2, max_samples=samples)
     calls = []
 
-    def forced(kernel, call):  # ignore "already compiled": always run the warm-up
+    def forced(kernel, call, args):  # ignore "already compiled": always run the warm-up
         calls.append(kernel)
         call()
         return 1.25
 
-    monkeypatch.setattr(rrt, "_warm", forced)
+    monkeypatch.setattr(interface, "_warm", forced)
     warmed = plan(task, seed=2, max_samples=samples)
     assert len(calls) == 1
     _same_plan(skipped, warmed)

@@ -4,11 +4,12 @@ Rule: the nearest node z_near is extended towards z_rand exactly when SOME state
 reachable-set approximation R(z_near) is strictly closer to z_rand, in the planner's weighted
 L1 metric, than z_near itself:  ∃ r ∈ R(z_near): ρ(r, z_rand) < ρ(z_near, z_rand).
 
-The rule has no function of its own: it is inlined in ``_grasp_kernel.grasp_rrt`` and
-``_mode_kernel.mode_rrt``.  Each loop is therefore run for ONE iteration from a one-node tree
-with goal bias 1, so z_rand is the goal we choose, z_near is the start, and the returned
-rejection count (0 or 1) is the rule's verdict.  R(start) comes from the kernels' own
-``reachable_set``; the expected verdict from a plain-Python transcription of the rule.
+The rule has no function of its own: it is inlined in the one compiled loop
+(``_loop._grow``), which every propagator runs.  The loop is therefore run for ONE iteration
+from a one-node tree with goal bias 1 and the metric set directly, so z_rand is the goal we
+choose, z_near is the start, and the rejection count (0 or 1) is the rule's verdict.  R(start)
+comes from the propagator's own ``reachable_set`` (the compiled ``reach``); the expected
+verdict from a plain-Python transcription of the rule.
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ import pytest
 from scipy.optimize import linprog
 
 from nonprehensile.model import Params
-from nonprehensile.planning import _grasp_kernel as GK
-from nonprehensile.planning import _mode_kernel as MK
+from nonprehensile.planning import _loop
+from nonprehensile.planning.goals import GoalRegion
+from nonprehensile.planning.interface import TreeSearch, _Run
 from nonprehensile.planning.propagators import GraspPropagator
+from nonprehensile.planning.state_space import StateSpace
 from nonprehensile.planning.tasks import load_task
 
 TINY_TOL = np.full(6, 1e-12)  # the start is never in the goal box
@@ -40,30 +43,34 @@ def rule(R, z_near, q, wn):
     return any(np.all(np.isfinite(r)) and rho(r, q, wn) < d_near for r in R)
 
 
+def one_iteration(prop, start, q, wn, lo, hi):
+    """One RG-RRT iteration of the compiled loop towards ``q`` under metric ``wn``; (run, R(start))."""
+    cp = prop.compiled()
+    grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces)
+    goal = GoalRegion(np.asarray(q, float), TINY_TOL)
+    search = TreeSearch(StateSpace(lo, hi), prop, start, goal, rg=True, nearest="brute", max_samples=3)
+    run = _Run(search, cp, goal.compiled(), goal.target, 3, 1, True, np.random.default_rng(0))
+    run.reals[_loop.R_BIAS] = 1.0  # z_rand is the goal
+    run.space[_loop.SP_WN] = wn  # the metric, exactly
+    run.reach[:] = np.nan
+    run.chunk(grow, 1)
+    return run
+
+
 # ------------------------------------------------------------------------------ grasp loop
 class Grasp:
     def __init__(self, s0):
         self.prop = GraspPropagator(Params())
         self.s0 = np.asarray(s0, float)
-        self.R = np.empty((5, 6))
-        GK.reachable_set(self.prop.phys, GK.cone_edges(self.prop.phys), self.s0, self.prop.coef,
-                         self.prop.dt, self.R)
+        self.R = self.prop.reachable_set(self.s0)
 
     def accepts(self, q, wn):
-        """One iteration of grasp_rrt towards ``q``; True when the RG test let it extend."""
-        p = self.prop
-        cap = 3
-        nodes = np.zeros((cap, 6))
-        nodes[0] = self.s0
-        reach = np.full((cap, 5, 6), np.nan)
+        """One iteration of the loop towards ``q``; True when the RG test let it extend."""
         big = np.full(6, 1e3)  # bounds never limit the extension here
-        n, it, _, rejected, _ = GK.grasp_rrt(
-            p.phys, float(p.dt), int(p.n_check), float(p.coef), int(p.n_inputs), 1.0,
-            np.asarray(wn, float), -big, big, np.asarray(q, float), TINY_TOL, cap, 1, True, GK.NN_SCAN,
-            np.random.default_rng(0), nodes, np.empty(cap, np.int64), np.zeros((cap, 3)),
-            np.zeros((cap, 4)), reach)
+        run = one_iteration(self.prop, self.s0, q, wn, -big, big)
+        n, it, rejected = (int(run.counters[k]) for k in (_loop.C_N, _loop.C_IT, _loop.C_REJECTED))
         assert it == 1 and rejected in (0, 1)
-        np.testing.assert_array_equal(reach[0], self.R)  # the kernel tested this R(z_near)
+        np.testing.assert_array_equal(run.reach[0], self.R)  # the loop tested this R(z_near)
         if rejected:
             assert n == 1  # a rejected sample never extends the tree
         return rejected == 0
@@ -171,22 +178,13 @@ class ModeLoop:
         self.problem, self.prop = problem, prop
         self.z0 = problem.start_z.copy()
         self.s0 = self.z0[:6].copy()
-        c, bd, coef = prop._args()
-        self.args = (c, bd, coef)
-        self.R = np.asarray(MK.reachable_set(prop.pk, self.z0, prop.comb_id, int(prop.face), float(prop.dt),
-                                             int(prop.n_sub), prop.margins, c, bd, coef))
+        self.R = prop.reachable_set(self.z0)
 
     def accepts(self, q, wn):
-        p, sp = self.prop, self.problem.space
-        c, bd, coef = self.args
-        cap = 3
-        Z = np.zeros((cap, 12))
-        Z[0] = self.z0
-        n, it, _, rejected, _ = MK.mode_rrt(
-            p.pk, p.comb_id, int(p.face), float(p.dt), int(p.n_sub), p.margins, c, bd, coef,
-            int(p.n_inputs), 1.0, np.asarray(wn, float), sp.low, sp.high, np.asarray(q, float), TINY_TOL, 1,
-            True, np.random.default_rng(0), Z, np.full(cap, -1, np.int64), np.zeros((cap, 3)),
-            np.zeros((cap, 4)))
+        sp = self.problem.space
+        run = one_iteration(self.prop, self.z0, q, wn, sp.low, sp.high)
+        n, it, rejected = (int(run.counters[k]) for k in (_loop.C_N, _loop.C_IT, _loop.C_REJECTED))
+        np.testing.assert_array_equal(run.reach[0], self.R)
         assert it == 1 and rejected in (0, 1)
         if rejected:
             assert n == 1

@@ -1,8 +1,10 @@
 """Compiled (Numba) inner loop of the grasp-mode planner.
 
-Everything here is private: the public entry points are
-:class:`nonprehensile.planning.propagators.GraspPropagator` and
-:class:`nonprehensile.planning.rrt.RRTPlanner`.  The functions are compiled once and cached on
+Everything here is private: the public entry point is
+:class:`nonprehensile.planning.propagators.GraspPropagator`, whose ``compiled()`` hands the
+five protocol functions at the end of this module (``prepare`` … ``forces``) and the packed
+arrays ``(phys, edges, ints)`` to the one planner loop (:mod:`._loop`); its Python ``step``,
+``propagate`` and ``reachable_set`` call the same functions.  The functions are compiled once and cached on
 disk (``cache=True``), so a fresh process pays the compilation only the first time the cache is
 built.
 
@@ -38,73 +40,84 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from nonprehensile.planning._tree_kernel import (
-    GRID_CELLS,
-    draw_sample,
-    grid_insert,
-    in_bounds,
-    in_goal,
-    nearest_grid,
-    nearest_scaled,
-    weighted_l1,
+from nonprehensile.model.layout import (
+    CONE_EDGES,
+    F_A,
+    F_B,
+    GP_CX,
+    GP_CY,
+    GP_COEF,
+    GP_DT,
+    GP_G,
+    GP_I,
+    GP_LO,
+    GP_M,
+    GP_MARGIN,
+    GP_MU,
+    GP_WO,
+    N_A,
+    N_B,
+    PS_TH,
+    PS_THD,
+    PS_X,
+    PS_XD,
+    PS_Y,
+    PS_YD,
+    UTH,
+    UX,
+    UY,
+    W_F,
+    W_N,
+    W_TAU,
 )
-
-#: Nearest-neighbour methods of :func:`grasp_rrt` (all exact, same node returned).
-NN_SCAN, NN_KDTREE, NN_GRID = 0, 1, 2
-
 
 __all__: list[str] = []
 
-# Layout of the ``phys`` vector passed to the kernels.
-# 0 m, 1 g, 2 mu, 3 l_o, 4 w_o, 5 I_o, 6 c_x, 7 c_y, 8 margin (relative), 9 theta_o
-PHYS_SIZE = 10
+# ``ints`` of the packed arrays: the instants checked per step
+GI_NCHECK = 0
+#: rows of the reachable-set approximation: the four cone edges at ``coef``, and zero force
+REACH_ROWS = CONE_EDGES + 1
 
 
 @njit(cache=True, fastmath=False)
 def cone_edges(phys):
     """Composite wrench cone (7.1) in B: rows (f, N, τ) of the four unit edge forces."""
-    mu = phys[2]
-    lo = phys[3]
-    wo = phys[4]
+    mu = phys[GP_MU]
+    lo = phys[GP_LO]
+    wo = phys[GP_WO]
     s = mu / np.sqrt(1.0 + mu * mu)
     c = 1.0 / np.sqrt(1.0 + mu * mu)
-    e = np.empty((4, 3))
-    # corner A = (-l_o, -w_o): torque = -l_o N + w_o f
-    e[0, 0] = -s
-    e[0, 1] = c
-    e[0, 2] = -lo * c + wo * (-s)
-    e[1, 0] = s
-    e[1, 1] = c
-    e[1, 2] = -lo * c + wo * s
-    # corner B = (l_o, -w_o): torque = l_o N + w_o f
-    e[2, 0] = -s
-    e[2, 1] = c
-    e[2, 2] = lo * c + wo * (-s)
-    e[3, 0] = s
-    e[3, 1] = c
-    e[3, 2] = lo * c + wo * s
+    e = np.empty((CONE_EDGES, 3))
+    # corner A = (-l_o, -w_o): torque = -l_o N + w_o f; edges 0 (f = -s) and 1 (f = +s)
+    # corner B = (l_o, -w_o): torque = l_o N + w_o f; edges 2 and 3
+    for k in range(CONE_EDGES):
+        f = -s if k % 2 == 0 else s
+        x = -lo if k < 2 else lo
+        e[k, W_F] = f
+        e[k, W_N] = c
+        e[k, W_TAU] = x * c + wo * f
     return e
 
 
 @njit(cache=True)
 def wrench_to_input(phys, state, f, n, tau, out):
     """Palm acceleration ``out = (ẍ_m, ÿ_m, θ̈_m)`` realising body wrench (f, N, τ) in grasp."""
-    m = phys[0]
-    th = state[2]
-    om = state[5]
+    m = phys[GP_M]
+    th = state[PS_TH]
+    om = state[PS_THD]
     ct = np.cos(th)
     st = np.sin(th)
-    cx = phys[6]
-    cy = phys[7]
+    cx = phys[GP_CX]
+    cy = phys[GP_CY]
     ax = (ct * f - st * n) / m
-    ay = (st * f + ct * n) / m - phys[1]
-    alpha = tau / phys[5]
+    ay = (st * f + ct * n) / m - phys[GP_G]
+    alpha = tau / phys[GP_I]
     rcx = ct * cx - st * cy
     rcy = st * cx + ct * cy
     # a - α J R c + Θ̇² R c,  J (x, y) = (-y, x)
-    out[0] = ax + alpha * rcy + om * om * rcx
-    out[1] = ay - alpha * rcx + om * om * rcy
-    out[2] = alpha
+    out[UX] = ax + alpha * rcy + om * om * rcx
+    out[UY] = ay - alpha * rcx + om * om * rcy
+    out[UTH] = alpha
 
 
 @njit(cache=True)
@@ -112,29 +125,29 @@ def step_exact(phys, state, u, dt, n_check, out):
     """Integrate the grasp exactly over ``dt`` with palm input ``u``; return consistency.
 
     ``out`` receives the object's world state at ``t = dt``.  Returns True when the FF
-    inequalities hold (with the relative margin ``phys[8]``) at ``n_check`` instants in
-    (0, dt].
+    inequalities hold (with the relative margin ``phys[GP_MARGIN]``) at ``n_check`` instants
+    in (0, dt].
     """
-    m = phys[0]
-    g = phys[1]
-    mu = phys[2]
-    lo = phys[3]
-    wo = phys[4]
-    io = phys[5]
-    cx = phys[6]
-    cy = phys[7]
-    margin = phys[8]
-    th0 = state[2]
-    om0 = state[5]
+    m = phys[GP_M]
+    g = phys[GP_G]
+    mu = phys[GP_MU]
+    lo = phys[GP_LO]
+    wo = phys[GP_WO]
+    io = phys[GP_I]
+    cx = phys[GP_CX]
+    cy = phys[GP_CY]
+    margin = phys[GP_MARGIN]
+    th0 = state[PS_TH]
+    om0 = state[PS_THD]
     c0 = np.cos(th0)
     s0 = np.sin(th0)
     rcx0 = c0 * cx - s0 * cy
     rcy0 = s0 * cx + c0 * cy
-    pmx = state[0] - rcx0
-    pmy = state[1] - rcy0
-    vmx = state[3] + om0 * rcy0
-    vmy = state[4] - om0 * rcx0
-    alpha = u[2]
+    pmx = state[PS_X] - rcx0
+    pmy = state[PS_Y] - rcy0
+    vmx = state[PS_XD] + om0 * rcy0
+    vmy = state[PS_YD] - om0 * rcx0
+    alpha = u[UTH]
     tau = io * alpha
     scale = m * g
     ok = True
@@ -145,8 +158,8 @@ def step_exact(phys, state, u, dt, n_check, out):
         ct = np.cos(th)
         st = np.sin(th)
         # object acceleration in palm axes: R^T u + α J c - Θ̇² c, then remove gravity
-        ux = ct * u[0] + st * u[1]
-        uy = -st * u[0] + ct * u[1]
+        ux = ct * u[UX] + st * u[UY]
+        uy = -st * u[UX] + ct * u[UY]
         gx = -st * g  # R^T (0, -g)
         gy = ct * (-g)
         ab_x = ux - alpha * cy - om * om * cx
@@ -161,313 +174,80 @@ def step_exact(phys, state, u, dt, n_check, out):
         if j == n_check:
             rcx = ct * cx - st * cy
             rcy = st * cx + ct * cy
-            out[0] = pmx + vmx * t + 0.5 * u[0] * t * t + rcx
-            out[1] = pmy + vmy * t + 0.5 * u[1] * t * t + rcy
-            out[2] = th
-            out[3] = vmx + u[0] * t - om * rcy
-            out[4] = vmy + u[1] * t + om * rcx
-            out[5] = om
+            out[PS_X] = pmx + vmx * t + 0.5 * u[UX] * t * t + rcx
+            out[PS_Y] = pmy + vmy * t + 0.5 * u[UY] * t * t + rcy
+            out[PS_TH] = th
+            out[PS_XD] = vmx + u[UX] * t - om * rcy
+            out[PS_YD] = vmy + u[UY] * t + om * rcx
+            out[PS_THD] = om
     return ok
-
-
-# ---------------------------------------------------------------------------------------------
-# Nearest neighbours, exact, in the weighted L1 metric (coordinates pre-scaled by the weights).
-#
-# A balanced, bucketed k-d tree over the first ``n_indexed`` points, rebuilt when the
-# un-indexed tail of recently added points exceeds ``max(TAIL_MIN, TAIL_FACTOR * sqrt(n))``;
-# a query searches the tree (branch and bound with the incremental L1 distance to the cell)
-# and the tail by brute force.  An incremental point k-d tree degenerates on RRT insertion
-# order (chains of nearby nodes), so it is not used.
-
-LEAF_SIZE = 12
-TAIL_MIN = 256
-TAIL_FACTOR = 25.0
-
-
-@njit(cache=True)
-def kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right):
-    """Build the tree over points ``0..n-1``; return the number of tree nodes."""
-    for i in range(n):
-        perm[i] = i
-    stack = np.empty((128, 2), np.int64)
-    ids = np.empty(128, np.int64)
-    top = 0
-    stack[0, 0] = 0
-    stack[0, 1] = n
-    ids[0] = 0
-    n_nodes = 1
-    dim = pts.shape[1]
-    while top >= 0:
-        start = stack[top, 0]
-        end = stack[top, 1]
-        node = ids[top]
-        top -= 1
-        kd_lo[node] = start
-        kd_hi[node] = end
-        if end - start <= LEAF_SIZE:
-            kd_left[node] = -1
-            kd_right[node] = -1
-            continue
-        best_a = 0
-        best_spread = -1.0
-        for a in range(dim):
-            mn = np.inf
-            mx = -np.inf
-            for k in range(start, end):
-                v = pts[perm[k], a]
-                if v < mn:
-                    mn = v
-                if v > mx:
-                    mx = v
-            if mx - mn > best_spread:
-                best_spread = mx - mn
-                best_a = a
-        seg = perm[start:end].copy()
-        vals = np.empty(end - start)
-        for k in range(end - start):
-            vals[k] = pts[seg[k], best_a]
-        order = np.argsort(vals, kind="mergesort")
-        for k in range(end - start):
-            perm[start + k] = seg[order[k]]
-        mid = (start + end) // 2
-        kd_axis[node] = best_a
-        kd_split[node] = pts[perm[mid], best_a]
-        left = n_nodes
-        right = n_nodes + 1
-        n_nodes += 2
-        kd_left[node] = left
-        kd_right[node] = right
-        top += 1
-        stack[top, 0] = start
-        stack[top, 1] = mid
-        ids[top] = left
-        top += 1
-        stack[top, 0] = mid
-        stack[top, 1] = end
-        ids[top] = right
-    return n_nodes
-
-
-@njit(cache=True)
-def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, best, bd,
-             st_node, st_rd, st_off):
-    """Improve ``(best, bd)`` with the nearest indexed point to ``q``; return the pair."""
-    dim = pts.shape[1]
-    top = 0
-    st_node[0] = 0
-    st_rd[0] = 0.0
-    for k in range(dim):
-        st_off[0, k] = 0.0
-    off = np.empty(dim)
-    while top >= 0:
-        node = st_node[top]
-        rd = st_rd[top]
-        for k in range(dim):
-            off[k] = st_off[top, k]
-        top -= 1
-        if rd > bd:  # a bound equal to the best may still hold a lower-index tie
-            continue
-        while kd_left[node] >= 0:
-            a = kd_axis[node]
-            diff = q[a] - kd_split[node]
-            if diff < 0.0:
-                near = kd_left[node]
-                far = kd_right[node]
-                diff = -diff
-            else:
-                near = kd_right[node]
-                far = kd_left[node]
-            rd_far = rd - off[a] + diff
-            if rd_far <= bd:
-                top += 1
-                st_node[top] = far
-                st_rd[top] = rd_far
-                for k in range(dim):
-                    st_off[top, k] = off[k]
-                st_off[top, a] = diff
-            node = near
-        for k in range(kd_lo[node], kd_hi[node]):
-            i = perm[k]
-            d = 0.0
-            for c in range(dim):
-                d += abs(pts[i, c] - q[c])
-            if d < bd or (d == bd and i < best):
-                bd = d
-                best = i
-    return best, bd
 
 
 @njit(cache=True)
 def reachable_set(phys, edges, state, coef, dt, out):
     """Reachable-set approximation: the 4 extreme edge inputs at ``coef`` and zero force."""
     u = np.empty(3)
-    tmp = np.empty(6)
-    for j in range(5):
-        if j < 4:
-            f = coef * edges[j, 0]
-            nn = coef * edges[j, 1]
-            tau = coef * edges[j, 2]
+    tmp = np.empty(out.shape[1])
+    for j in range(REACH_ROWS):
+        if j < CONE_EDGES:
+            f = coef * edges[j, W_F]
+            nn = coef * edges[j, W_N]
+            tau = coef * edges[j, W_TAU]
         else:
             f = 0.0
             nn = 0.0
             tau = 0.0
         wrench_to_input(phys, state, f, nn, tau, u)
         step_exact(phys, state, u, dt, 1, tmp)
-        for i in range(6):
+        for i in range(out.shape[1]):
             out[j, i] = tmp[i]
 
 
-@njit(cache=True)
-def grasp_rrt(phys, dt, n_check, coef, n_inputs, bias, wn, lo, hi, goal, tol, max_samples,
-              max_iterations, rg, nn_method, rng, nodes, parent, inputs, corner_forces, reach):
-    """Run RRT (``rg`` False) or RG-RRT (``rg`` True) in grasp; return counters.
+# ------------------------------------------------------------------ the propagator protocol
+# params = (phys, edges, ints); no scratch.  ``extra`` carries the sampled input's corner
+# forces (f_A, N_A, f_B, N_B) in M, read off its cone coefficients.
 
-    Arrays ``nodes`` (cap, 6), ``parent`` (cap,), ``inputs`` (cap, 3), ``corner_forces``
-    (cap, 4) and ``reach`` (cap, 5, 6) (only used with ``rg``) are preallocated by the caller;
-    row 0 of ``nodes`` holds the start.  Nearest neighbours: exact, weighted L1, by an
-    incremental k-d tree (``use_kdtree``) or brute force.  Returns ``(n_nodes, iterations,
-    goal_index, rg_rejections, inconsistent)`` with ``goal_index = -1`` when unsolved.
-    """
-    cap = nodes.shape[0]
-    edges = cone_edges(phys)
-    pts = np.empty((cap, 6))
-    n_tree_max = 4 * cap // LEAF_SIZE + 64
-    perm = np.empty(cap, np.int64)
-    kd_lo = np.empty(n_tree_max, np.int64)
-    kd_hi = np.empty(n_tree_max, np.int64)
-    kd_axis = np.empty(n_tree_max, np.int64)
-    kd_split = np.empty(n_tree_max)
-    kd_left = np.empty(n_tree_max, np.int64)
-    kd_right = np.empty(n_tree_max, np.int64)
-    st_node = np.empty(256, np.int64)
-    st_rd = np.empty(256)
-    st_off = np.empty((256, 6))
-    n_indexed = 0
-    use_kdtree = nn_method == NN_KDTREE
-    for k in range(6):
-        pts[0, k] = nodes[0, k] * wn[k]
-    g_lo = np.empty(2)
-    g_span = np.empty(2)
-    for k in range(2):
-        g_lo[k] = lo[k] * wn[k]
-        g_span[k] = max((hi[k] - lo[k]) * wn[k], 1e-300)
-    k_cells = GRID_CELLS * GRID_CELLS
-    head = np.full(k_cells, -1, np.int64)
-    nxt = np.full(cap if nn_method == NN_GRID else 1, -1, np.int64)
-    bb_lo = np.full((k_cells, 6), np.inf)
-    bb_hi = np.full((k_cells, 6), -np.inf)
-    if nn_method == NN_GRID:
-        grid_insert(pts, 0, g_lo, g_span, head, nxt, bb_lo, bb_hi)
-    # the goal sample (drawn with probability ``bias``) needs no search: track its nearest
-    goal_near = 0
-    goal_d = weighted_l1(nodes[0], goal, wn)
-    n = 1
-    parent[0] = -1
-    reach_row = np.empty((5, 6))
-    if rg:
-        reachable_set(phys, edges, nodes[0], coef, dt, reach_row)
-        reach[0] = reach_row
-    if in_goal(nodes[0], goal, tol):
-        return n, 0, 0, 0, 0
-    q = np.empty(6)
-    qs = np.empty(6)
-    u = np.empty(3)
-    cand = np.empty(6)
-    best_state = np.empty(6)
-    best_u = np.empty(3)
-    best_cf = np.empty(4)
-    kk = np.empty(4)
-    it = 0
-    rejected = 0
-    inconsistent = 0
-    while n < max_samples and it < max_iterations:
-        # 1. sample + nearest (+ RG test): Algorithm 2, lines 2-5
-        it += 1
-        is_goal = draw_sample(q, rng, bias, goal, lo, hi)
-        for i in range(6):
-            qs[i] = q[i] * wn[i]
-        if is_goal:
-            near = goal_near
-            dnear = goal_d
-        elif use_kdtree:
-            near = -1
-            dnear = np.inf
-            if n_indexed > 0:
-                near, dnear = kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left,
-                                       kd_right, qs, near, dnear, st_node, st_rd, st_off)
-            for i in range(n_indexed, n):
-                d = 0.0
-                for c in range(6):
-                    d += abs(pts[i, c] - qs[c])
-                if d < dnear or (d == dnear and i < near):
-                    dnear = d
-                    near = i
-        elif nn_method == NN_GRID:
-            near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt, bb_lo, bb_hi)
-        else:
-            near, dnear = nearest_scaled(pts, n, qs)
-        if rg:
-            accepted = False
-            for j in range(5):
-                if weighted_l1(reach[near, j], q, wn) < dnear:
-                    accepted = True
-                    break
-            if not accepted:
-                rejected += 1
-                continue
-        # 2. best of n_inputs admissible inputs (Algorithm 3)
-        best_d = np.inf
-        found = False
-        for r in range(n_inputs):
-            f = 0.0
-            nn = 0.0
-            tau = 0.0
-            for j in range(4):
-                kk[j] = coef * rng.random()
-                f += kk[j] * edges[j, 0]
-                nn += kk[j] * edges[j, 1]
-                tau += kk[j] * edges[j, 2]
-            wrench_to_input(phys, nodes[near], f, nn, tau, u)
-            if not step_exact(phys, nodes[near], u, dt, n_check, cand):
-                inconsistent += 1
-                continue
-            if not in_bounds(cand, lo, hi):
-                continue
-            d = weighted_l1(cand, q, wn)
-            if d < best_d:
-                best_d = d
-                found = True
-                for i in range(6):
-                    best_state[i] = cand[i]
-                for i in range(3):
-                    best_u[i] = u[i]
-                best_cf[0] = (kk[1] - kk[0]) * edges[1, 0]
-                best_cf[1] = (kk[0] + kk[1]) * edges[0, 1]
-                best_cf[2] = (kk[3] - kk[2]) * edges[3, 0]
-                best_cf[3] = (kk[2] + kk[3]) * edges[2, 1]
-        if not found:
-            continue
-        for i in range(6):
-            nodes[n, i] = best_state[i]
-            pts[n, i] = best_state[i] * wn[i]
-        if nn_method == NN_GRID:
-            grid_insert(pts, n, g_lo, g_span, head, nxt, bb_lo, bb_hi)
-        for i in range(3):
-            inputs[n, i] = best_u[i]
-        for i in range(4):
-            corner_forces[n, i] = best_cf[i]
-        parent[n] = near
-        dg = weighted_l1(best_state, goal, wn)
-        if dg < goal_d:
-            goal_d = dg
-            goal_near = n
-        if rg:
-            reachable_set(phys, edges, nodes[n], coef, dt, reach_row)
-            reach[n] = reach_row
-        n += 1
-        if use_kdtree and n - n_indexed > max(TAIL_MIN, TAIL_FACTOR * np.sqrt(n)):
-            kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right)
-            n_indexed = n
-        if in_goal(best_state, goal, tol):
-            return n, it, n - 1, rejected, inconsistent
-    return n, it, -1, rejected, inconsistent
+@njit(cache=True)
+def prepare(params, scratch, state):
+    """Nothing to prepare per extension in grasp."""
+    return True
+
+
+@njit(cache=True)
+def sample(params, scratch, state, rng, u, extra):
+    """Cone coefficients ``k_j ~ U(0, coef)`` (four draws), their wrench ``Σ k_j C_j`` and
+    the palm acceleration realising it; ``extra`` the corner forces."""
+    phys, edges, ints = params
+    coef = phys[GP_COEF]
+    k0 = coef * rng.random()
+    k1 = coef * rng.random()
+    k2 = coef * rng.random()
+    k3 = coef * rng.random()
+    f = k0 * edges[0, W_F] + k1 * edges[1, W_F] + k2 * edges[2, W_F] + k3 * edges[3, W_F]
+    nn = k0 * edges[0, W_N] + k1 * edges[1, W_N] + k2 * edges[2, W_N] + k3 * edges[3, W_N]
+    tau = k0 * edges[0, W_TAU] + k1 * edges[1, W_TAU] + k2 * edges[2, W_TAU] + k3 * edges[3, W_TAU]
+    wrench_to_input(phys, state, f, nn, tau, u)
+    extra[F_A] = (k1 - k0) * edges[1, W_F]
+    extra[N_A] = (k0 + k1) * edges[0, W_N]
+    extra[F_B] = (k3 - k2) * edges[3, W_F]
+    extra[N_B] = (k2 + k3) * edges[2, W_N]
+    return True
+
+
+@njit(cache=True)
+def step(params, scratch, state, u, out):
+    """The exact step, FF consistency checked at ``n_check`` instants."""
+    phys, edges, ints = params
+    return step_exact(phys, state, u, phys[GP_DT], ints[GI_NCHECK], out)
+
+
+@njit(cache=True)
+def reach(params, scratch, state, rows):
+    phys, edges, ints = params
+    reachable_set(phys, edges, state, phys[GP_COEF], phys[GP_DT], rows)
+
+
+@njit(cache=True)
+def forces(params, scratch, state, u, extra, out):
+    for k in range(out.shape[0]):
+        out[k] = extra[k]

@@ -14,7 +14,7 @@ produces the sampled forces, ``u = u_box − Pᵀ(PPᵀ)⁻¹(P u_box + b_P − 
 of the parameters).  Flight has no force: ``u = u_box``.
 
 Extension.  RK4 over Δt in ``n_sub`` substeps of the combination's compiled
-``state_derivative``; the combination must pass the model's consistency test (``_consistent``
+``state_derivative``; the combination must pass the model's consistency test (``consistent``
 of ``model/_kernels.py``, i.e. ``contact_dynamics(...).consistent``) *and* strict margins at
 the start of the step and at the end of every substep, else the extension is dropped:
 
@@ -26,6 +26,11 @@ the start of the step and at the end of every substep, else the extension is dro
 
 So every guard of the combination stays strictly positive and the forward simulator, fed the
 same piecewise-constant u, cannot switch combination at a step boundary.
+
+The propagator protocol (the end of this module): ``params = (pk, margins, box, ints, reals)``
+— the packed model parameters, the margins (layout ``PM_*``), the input box (centre, bounds),
+``(combination, face, n_sub)`` and ``(dt, coef)`` — and ``scratch = (ws, A, b, us, p, rows,
+tgt, ub)``, allocated once per planner run.
 """
 
 from __future__ import annotations
@@ -36,14 +41,69 @@ import numpy as np
 from numba import njit
 
 from nonprehensile.model import _kernels as K
-from nonprehensile.planning._tree_kernel import draw_sample, in_goal, nearest_weighted, weighted_l1
+from nonprehensile.model.layout import (
+    CM_GAP_A,
+    CM_GAP_B,
+    CM_RAX,
+    CM_RBX,
+    CM_VAX,
+    CM_VBX,
+    F_A,
+    F_B,
+    FORCES_SIZE,
+    INPUT_DIM,
+    N_A,
+    N_B,
+    P_MU,
+    P_LM,
+    PM_FLIP,
+    PM_GAP,
+    PM_NMIN,
+    PM_PALM,
+    PM_VMIN,
+    SOL_FORCES,
+    STATE_DIM,
+    TH_O,
+    WS_CM,
+    WS_SOL,
+    X_O,
+)
 
-_SOL = K._SOL
 LETTERS = K.LETTERS
 NN_ID = K.NN_ID
+# corner letter codes of LETTERS
+L_NONE, L_FIXED, L_LEFT, L_RIGHT = 0, 1, 2, 3
+# params[3] (int64): combination, face, RK4 substeps; params[4] (float64): Δt, coef
+MI_COMB, MI_FACE, MI_NSUB = range(3)
+MR_DT, MR_COEF = range(2)
+# params[2] (2, 3): the input box
+BOX_CENTER, BOX_BOUNDS = range(2)
 
-# margins layout
-M_NMIN, M_VMIN, M_GAP, M_FLIP, M_PALM = range(5)
+
+# corner i's slots (layout.force_f / force_n / cm_gap / cm_v / cm_r, in compiled form)
+@njit(cache=True)
+def force_f(i):
+    return F_A + i * (F_B - F_A)
+
+
+@njit(cache=True)
+def force_n(i):
+    return N_A + i * (N_B - N_A)
+
+
+@njit(cache=True)
+def cm_gap(i):
+    return CM_GAP_A + i * (CM_GAP_B - CM_GAP_A)
+
+
+@njit(cache=True)
+def cm_v(i):
+    return CM_VAX + i * (CM_VBX - CM_VAX)
+
+
+@njit(cache=True)
+def cm_r(i):
+    return CM_RAX + i * (CM_RBX - CM_RAX)
 
 
 @njit(cache=True)
@@ -51,9 +111,9 @@ def n_params(comb):
     n = 0
     for i in range(2):
         c = LETTERS[comb, i]
-        if c == 1:
+        if c == L_FIXED:
             n += 2
-        elif c >= 2:
+        elif c >= L_LEFT:
             n += 1
     return n
 
@@ -61,39 +121,39 @@ def n_params(comb):
 @njit(cache=True)
 def check(pk, z, u, comb, face, mg, ws):
     """The model's consistency test plus the strict margins (module docstring)."""
-    for i in range(12):
+    for i in range(STATE_DIM):
         if not math.isfinite(z[i]):
             return False
     K.common_into(pk, z, u, face, ws)
-    if not K._consistent(ws, comb, ws):
+    if not K.consistent(ws, comb, ws):
         return False
-    mu = pk[1]
-    l_m = pk[5]
+    mu = pk[P_MU]
+    l_m = pk[P_LM]
     ncontact = 0
     for i in range(2):
         c = LETTERS[comb, i]
-        if c == 0:
-            if ws[11 + i] < mg[M_GAP]:
+        if c == L_NONE:
+            if ws[WS_CM + cm_gap(i)] < mg[PM_GAP]:
                 return False
             continue
         ncontact += 1
-        f = ws[_SOL + 3 + 2 * i]
-        N = ws[_SOL + 4 + 2 * i]
-        if N < mg[M_NMIN]:
+        f = ws[WS_SOL + SOL_FORCES + force_f(i)]
+        N = ws[WS_SOL + SOL_FORCES + force_n(i)]
+        if N < mg[PM_NMIN]:
             return False
-        if c == 1:
-            if mu * N - abs(f) < mg[M_NMIN]:
+        if c == L_FIXED:
+            if mu * N - abs(f) < mg[PM_NMIN]:
                 return False
         else:
-            v = ws[13 + 2 * i]
-            if c == 2 and -v < mg[M_VMIN]:
+            v = ws[WS_CM + cm_v(i)]
+            if c == L_LEFT and -v < mg[PM_VMIN]:
                 return False
-            if c == 3 and v < mg[M_VMIN]:
+            if c == L_RIGHT and v < mg[PM_VMIN]:
                 return False
-        if l_m - abs(z[0] + ws[6 + 2 * i]) < mg[M_PALM]:
+        if l_m - abs(z[X_O] + ws[WS_CM + cm_r(i)]) < mg[PM_PALM]:
             return False
     if ncontact == 1:
-        if 0.5 * math.pi - abs(z[2] - face * 0.5 * math.pi) < mg[M_FLIP]:
+        if 0.5 * math.pi - abs(z[TH_O] - face * 0.5 * math.pi) < mg[PM_FLIP]:
             return False
     return True
 
@@ -104,24 +164,24 @@ def forces_at(pk, z, u, comb, face, ws, out):
     K.common_into(pk, z, u, face, ws)
     if not K.solve(comb, ws):
         return False
-    for k in range(4):
-        out[k] = ws[_SOL + 3 + k]
+    for k in range(FORCES_SIZE):
+        out[k] = ws[WS_SOL + SOL_FORCES + k]
     return True
 
 
 @njit(cache=True)
 def force_map(pk, z, comb, face, ws, A, b):
     """F(u) = A u + b at state z (A (4, 3), b (4,)); False if singular."""
-    u = np.zeros(3)
-    tmp = np.empty(4)
+    u = np.zeros(INPUT_DIM)
+    tmp = np.empty(FORCES_SIZE)
     if not forces_at(pk, z, u, comb, face, ws, b):
         return False
-    for j in range(3):
+    for j in range(INPUT_DIM):
         u[:] = 0.0
         u[j] = 1.0
         if not forces_at(pk, z, u, comb, face, ws, tmp):
             return False
-        for k in range(4):
+        for k in range(FORCES_SIZE):
             A[k, j] = tmp[k] - b[k]
     return True
 
@@ -135,16 +195,16 @@ def param_targets(comb, mu, p, rows, tgt):
     k = 0
     for i in range(2):
         letter = LETTERS[comb, i]
-        if letter == 1:
+        if letter == L_FIXED:
             k1, k2 = p[k], p[k + 1]
-            rows[n] = 2 * i
+            rows[n] = force_f(i)
             tgt[n] = (k2 - k1) * s
-            rows[n + 1] = 2 * i + 1
+            rows[n + 1] = force_n(i)
             tgt[n + 1] = (k1 + k2) * c
             n += 2
             k += 2
-        elif letter >= 2:
-            rows[n] = 2 * i + 1
+        elif letter >= L_LEFT:
+            rows[n] = force_n(i)
             tgt[n] = p[k]
             n += 1
             k += 1
@@ -154,7 +214,7 @@ def param_targets(comb, mu, p, rows, tgt):
 @njit(cache=True)
 def input_for(A, b, ub, rows, tgt, n, u):
     """Smallest correction of ub giving F[rows] = tgt; False when degenerate."""
-    for j in range(3):
+    for j in range(INPUT_DIM):
         u[j] = ub[j]
     if n == 0:
         return True
@@ -162,12 +222,12 @@ def input_for(A, b, ub, rows, tgt, n, u):
     e = np.empty(n)
     for r in range(n):
         acc = b[rows[r]] - tgt[r]
-        for j in range(3):
+        for j in range(INPUT_DIM):
             acc += A[rows[r], j] * ub[j]
         e[r] = acc
         for q in range(n):
             s = 0.0
-            for j in range(3):
+            for j in range(INPUT_DIM):
                 s += A[rows[r], j] * A[rows[q], j]
             M[r, q] = s
     # Gauss elimination with partial pivoting (n <= 3)
@@ -203,7 +263,7 @@ def input_for(A, b, ub, rows, tgt, n, u):
             acc -= M[k, c] * y[c]
         y[k] = acc / M[k, k]
     for r in range(n):
-        for j in range(3):
+        for j in range(INPUT_DIM):
             u[j] -= A[rows[r], j] * y[r]
     return True
 
@@ -214,31 +274,31 @@ def step(pk, z, u, comb, face, dt, n_sub, mg, ws, out, do_check):
     if do_check and not check(pk, z, u, comb, face, mg, ws):
         return False
     h = dt / n_sub
-    k1 = np.empty(12)
-    k2 = np.empty(12)
-    k3 = np.empty(12)
-    k4 = np.empty(12)
-    y = np.empty(12)
-    for i in range(12):
+    k1 = np.empty(STATE_DIM)
+    k2 = np.empty(STATE_DIM)
+    k3 = np.empty(STATE_DIM)
+    k4 = np.empty(STATE_DIM)
+    y = np.empty(STATE_DIM)
+    for i in range(STATE_DIM):
         out[i] = z[i]
     for _ in range(n_sub):
         K.derivative_into(pk, out, u, comb, face, k1, ws)
-        for i in range(12):
+        for i in range(STATE_DIM):
             y[i] = out[i] + 0.5 * h * k1[i]
         K.derivative_into(pk, y, u, comb, face, k2, ws)
-        for i in range(12):
+        for i in range(STATE_DIM):
             y[i] = out[i] + 0.5 * h * k2[i]
         K.derivative_into(pk, y, u, comb, face, k3, ws)
-        for i in range(12):
+        for i in range(STATE_DIM):
             y[i] = out[i] + h * k3[i]
         K.derivative_into(pk, y, u, comb, face, k4, ws)
-        for i in range(12):
+        for i in range(STATE_DIM):
             out[i] = out[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if do_check:
             if not check(pk, out, u, comb, face, mg, ws):
                 return False
         else:
-            for i in range(12):
+            for i in range(STATE_DIM):
                 if not math.isfinite(out[i]):
                     return False
     return True
@@ -246,12 +306,13 @@ def step(pk, z, u, comb, face, dt, n_sub, mg, ws, out, do_check):
 
 @njit(cache=True)
 def sample_input(pk, z, comb, face, A, b, center, bounds, coef, rng, p, rows, tgt, ub, u):
-    for j in range(3):
+    """One input: u_box (three draws), then the force parameters (one draw each)."""
+    for j in range(INPUT_DIM):
         ub[j] = center[j] + bounds[j] * (2.0 * rng.random() - 1.0)
     npar = n_params(comb)
     for k in range(npar):
         p[k] = coef * rng.random()
-    n = param_targets(comb, pk[1], p, rows, tgt)
+    n = param_targets(comb, pk[P_MU], p, rows, tgt)
     return input_for(A, b, ub, rows, tgt, n, u)
 
 
@@ -261,17 +322,17 @@ def reach_inputs(comb, mu, A, b, center, bounds, coef, us):
     (each at 0 / coef, the others at coef/2) with u_box = centre, and the box's six axis
     extremes with the forces at coef/2; plus the centre.  Returns the count."""
     npar = n_params(comb)
-    p = np.full(4, 0.5 * coef)
-    rows = np.empty(4, np.int64)
-    tgt = np.empty(4)
-    ub = np.empty(3)
-    u = np.empty(3)
+    p = np.full(FORCES_SIZE, 0.5 * coef)
+    rows = np.empty(FORCES_SIZE, np.int64)
+    tgt = np.empty(FORCES_SIZE)
+    ub = np.empty(INPUT_DIM)
+    u = np.empty(INPUT_DIM)
     cnt = 0
     for k in range(-1, npar):
         for side in range(2):
             if k < 0 and side == 1:
                 continue
-            for q in range(4):
+            for q in range(FORCES_SIZE):
                 p[q] = 0.5 * coef
             if k >= 0:
                 p[k] = coef if side == 1 else 0.0
@@ -279,12 +340,12 @@ def reach_inputs(comb, mu, A, b, center, bounds, coef, us):
             if input_for(A, b, center, rows, tgt, n, u):
                 us[cnt] = u
                 cnt += 1
-    for q in range(4):
+    for q in range(FORCES_SIZE):
         p[q] = 0.5 * coef
     n = param_targets(comb, mu, p, rows, tgt)
-    for j in range(3):
+    for j in range(INPUT_DIM):
         for side in range(2):
-            for q in range(3):
+            for q in range(INPUT_DIM):
                 ub[q] = center[q]
             ub[j] += bounds[j] if side == 1 else -bounds[j]
             if input_for(A, b, ub, rows, tgt, n, u):
@@ -299,121 +360,66 @@ def _reach(pk, z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us,
     out[:] = np.nan
     if not force_map(pk, z, comb, face, ws, A, b):
         return
-    cnt = reach_inputs(comb, pk[1], A, b, center, bounds, coef, us)
-    zn = np.empty(12)
+    cnt = reach_inputs(comb, pk[P_MU], A, b, center, bounds, coef, us)
+    zn = np.empty(STATE_DIM)
     for r in range(cnt):
         if step(pk, z, us[r], comb, face, dt, n_sub, mg, ws, zn, False):
-            for i in range(6):
+            for i in range(out.shape[1]):
                 out[r, i] = zn[i]
 
 
 R_MAX = 15
 
 
-@njit(cache=True)
-def reachable_set(pk, z, comb, face, dt, n_sub, mg, center, bounds, coef):
-    ws = K.make_ws()
-    A = np.zeros((4, 3))
-    b = np.zeros(4)
-    us = np.zeros((R_MAX, 3))
-    out = np.empty((R_MAX, 6))
-    _reach(pk, z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, out)
-    return out
+# ------------------------------------------------------------------ the propagator protocol
+
+def make_scratch():
+    """Scratch of one planner run: (ws, A, b, us, p, rows, tgt, ub)."""
+    return (np.empty(K.WS_SIZE), np.zeros((FORCES_SIZE, INPUT_DIM)), np.zeros(FORCES_SIZE),
+            np.zeros((R_MAX, INPUT_DIM)), np.empty(FORCES_SIZE), np.empty(FORCES_SIZE, np.int64),
+            np.empty(FORCES_SIZE), np.empty(INPUT_DIM))
 
 
 @njit(cache=True)
-def mode_rrt(pk, comb, face, dt, n_sub, mg, center, bounds, coef, n_inputs, bias, wn, lo, hi,
-             goal, tol, max_iterations, rg, rng, Z, parent, inputs, forces):
-    """RRT / RG-RRT in one non-grasp combination.  Z (cap, 12) row 0 = start; fills Z, parent,
-    inputs (the u of the step into each node), forces (at the step's start).  Returns
-    (n_nodes, iterations, goal_index, rg_rejections, inconsistent)."""
-    cap = Z.shape[0]
-    ws = K.make_ws()
-    A = np.zeros((4, 3))
-    b = np.zeros(4)
-    us = np.zeros((R_MAX, 3))
-    reach = np.empty((cap if rg else 1, R_MAX, 6))
-    S = np.empty((cap, 6))
-    for i in range(6):
-        S[0, i] = Z[0, i]
-    parent[0] = -1
-    n = 1
-    if in_goal(S[0], goal, tol):
-        return n, 0, 0, 0, 0
-    if rg:
-        _reach(pk, Z[0], comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, reach[0])
-    goal_near = 0
-    goal_d = weighted_l1(S[0], goal, wn)
-    q = np.empty(6)
-    p = np.empty(4)
-    rows = np.empty(4, np.int64)
-    tgt = np.empty(4)
-    ub = np.empty(3)
-    u = np.empty(3)
-    zn = np.empty(12)
-    best_z = np.empty(12)
-    best_u = np.empty(3)
-    it = 0
-    rejected = 0
-    inconsistent = 0
-    while n < cap and it < max_iterations:
-        it += 1
-        if draw_sample(q, rng, bias, goal, lo, hi):
-            near = goal_near
-            dnear = goal_d
-        else:
-            near, dnear = nearest_weighted(S, n, q, wn)
-        if rg:
-            closer = False
-            for r in range(R_MAX):
-                if math.isfinite(reach[near, r, 0]) and weighted_l1(reach[near, r], q, wn) < dnear:
-                    closer = True
-                    break
-            if not closer:
-                rejected += 1
-                continue
-        zc = Z[near]
-        if not force_map(pk, zc, comb, face, ws, A, b):
-            inconsistent += n_inputs
-            continue
-        bd = np.inf
-        for k in range(n_inputs):
-            if not sample_input(pk, zc, comb, face, A, b, center, bounds, coef, rng, p, rows, tgt, ub, u):
-                inconsistent += 1
-                continue
-            if not step(pk, zc, u, comb, face, dt, n_sub, mg, ws, zn, True):
-                inconsistent += 1
-                continue
-            inside = True
-            for i in range(6):
-                if zn[i] < lo[i] or zn[i] > hi[i]:
-                    inside = False
-            if not inside:
-                inconsistent += 1
-                continue
-            d = weighted_l1(zn, q, wn)
-            if d < bd:
-                bd = d
-                best_z[:] = zn
-                best_u[:] = u
-        if bd == np.inf:
-            continue
-        Z[n] = best_z
-        inputs[n] = best_u
-        parent[n] = near
-        K.common_into(pk, zc, best_u, face, ws)
-        K.solve(comb, ws)
-        for k in range(4):
-            forces[n, k] = ws[_SOL + 3 + k]
-        for i in range(6):
-            S[n, i] = best_z[i]
-        if rg:
-            _reach(pk, best_z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, reach[n])
-        dg = weighted_l1(S[n], goal, wn)
-        if dg < goal_d:
-            goal_d = dg
-            goal_near = n
-        n += 1
-        if in_goal(S[n - 1], goal, tol):
-            return n, it, n - 1, rejected, inconsistent
-    return n, it, -1, rejected, inconsistent
+def prepare(params, scratch, z):
+    """The force map F(u) = A u + b at the node (False: singular, every input fails)."""
+    pk, mg, box, ints, reals = params
+    ws, A, b, us, p, rows, tgt, ub = scratch
+    return force_map(pk, z, ints[MI_COMB], ints[MI_FACE], ws, A, b)
+
+
+@njit(cache=True)
+def sample(params, scratch, z, rng, u, extra):
+    """One input at the prepared node (docstring of the module); False when degenerate."""
+    pk, mg, box, ints, reals = params
+    ws, A, b, us, p, rows, tgt, ub = scratch
+    return sample_input(pk, z, ints[MI_COMB], ints[MI_FACE], A, b, box[BOX_CENTER], box[BOX_BOUNDS],
+                        reals[MR_COEF], rng, p, rows, tgt, ub, u)
+
+
+@njit(cache=True)
+def step_checked(params, scratch, z, u, out):
+    """RK4 step with the consistency test and margins at the start and every substep."""
+    pk, mg, box, ints, reals = params
+    ws = scratch[0]
+    return step(pk, z, u, ints[MI_COMB], ints[MI_FACE], reals[MR_DT], ints[MI_NSUB], mg, ws, out, True)
+
+
+@njit(cache=True)
+def reach(params, scratch, z, rows_out):
+    """R(z) in planning coordinates (rows beyond the count NaN)."""
+    pk, mg, box, ints, reals = params
+    ws, A, b, us, p, rows, tgt, ub = scratch
+    _reach(pk, z, ints[MI_COMB], ints[MI_FACE], reals[MR_DT], ints[MI_NSUB], mg, ws, box[BOX_CENTER],
+           box[BOX_BOUNDS], reals[MR_COEF], A, b, us, rows_out)
+
+
+@njit(cache=True)
+def forces(params, scratch, z, u, extra, out):
+    """The model's contact forces (f_A, N_A, f_B, N_B) at the step's start (z, u)."""
+    pk, mg, box, ints, reals = params
+    ws = scratch[0]
+    K.common_into(pk, z, u, ints[MI_FACE], ws)
+    K.solve(ints[MI_COMB], ws)
+    for k in range(FORCES_SIZE):
+        out[k] = ws[WS_SOL + SOL_FORCES + k]

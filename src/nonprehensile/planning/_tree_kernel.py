@@ -1,8 +1,9 @@
 """Compiled helpers shared by the planners' inner loops (Numba, ``cache=True``).
 
-The weighted L1 metric of Appendix C, the goal box and the state bounds, and exact
-brute-force nearest neighbours — one copy for the grasp loop (``_grasp_kernel``) and the
-other modes' loop (``_mode_kernel``).
+The weighted L1 metric of Appendix C, the goal box and the state bounds, and the three exact
+nearest-neighbour searches (scan, grid, k-d tree) of the one RRT / RG-RRT loop
+(:mod:`._loop`).  Every function takes the planning dimension from its arrays (6 for the palm,
+2 for a pendulum); the hot six-dimensional case is written out where it pays.
 """
 
 from __future__ import annotations
@@ -10,8 +11,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from nonprehensile.model.layout import PLAN_DIM
+
 __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "nearest_weighted", "nearest_grid",
-           "grid_insert", "GRID_CELLS"]
+           "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR"]
 
 
 @njit(cache=True)
@@ -21,19 +24,19 @@ def draw_sample(q, rng, bias, goal, lo, hi):
     Returns whether the goal was drawn. One draw for the bias, then one per coordinate.
     """
     if rng.random() < bias:
-        for i in range(6):
+        for i in range(lo.shape[0]):
             q[i] = goal[i]
         return True
-    for i in range(6):
+    for i in range(lo.shape[0]):
         q[i] = lo[i] + (hi[i] - lo[i]) * rng.random()
     return False
 
 
 @njit(cache=True)
 def weighted_l1(a, b, wn):
-    """Σ wnᵢ |aᵢ − bᵢ| over the six planning coordinates."""
+    """Σ wnᵢ |aᵢ − bᵢ| over the planning coordinates (the first ``len(wn)`` of a and b)."""
     d = 0.0
-    for i in range(6):
+    for i in range(wn.shape[0]):
         d += wn[i] * abs(a[i] - b[i])
     return d
 
@@ -41,7 +44,7 @@ def weighted_l1(a, b, wn):
 @njit(cache=True)
 def in_goal(s, goal, tol):
     """Whether |sᵢ − goalᵢ| ≤ tolᵢ for every coordinate (the goal box)."""
-    for i in range(6):
+    for i in range(tol.shape[0]):
         if abs(s[i] - goal[i]) > tol[i]:
             return False
     return True
@@ -49,7 +52,8 @@ def in_goal(s, goal, tol):
 
 @njit(cache=True)
 def in_bounds(s, lo, hi):
-    for i in range(6):
+    """Whether the planning coordinates of ``s`` lie in [lo, hi]."""
+    for i in range(lo.shape[0]):
         if s[i] < lo[i] or s[i] > hi[i]:
             return False
     return True
@@ -63,6 +67,15 @@ def nearest_scaled(pts, n, q):
     """
     best = 0
     bd = np.inf
+    if pts.shape[1] != PLAN_DIM:
+        for i in range(n):
+            d = 0.0
+            for c in range(pts.shape[1]):
+                d += abs(pts[i, c] - q[c])
+            if d < bd:
+                bd = d
+                best = i
+        return best, bd
     q0, q1, q2, q3, q4, q5 = q[0], q[1], q[2], q[3], q[4], q[5]
     for i in range(n):
         d = (abs(pts[i, 0] - q0) + abs(pts[i, 1] - q1) + abs(pts[i, 2] - q2)
@@ -80,7 +93,7 @@ def nearest_weighted(nodes, n, q, wn):
     bd = np.inf
     for j in range(n):
         d = 0.0
-        for i in range(6):
+        for i in range(wn.shape[0]):
             d += wn[i] * abs(nodes[j, i] - q[i])
         if d < bd:
             bd = d
@@ -123,7 +136,7 @@ def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     k = grid_cell(pts[i, 0], g_lo[0], g_span[0], cells) * cells + grid_cell(pts[i, 1], g_lo[1], g_span[1], cells)
     nxt[i] = head[k]
     head[k] = i
-    for c in range(6):
+    for c in range(pts.shape[1]):
         if pts[i, c] < bb_lo[k, c]:
             bb_lo[k, c] = pts[i, c]
         if pts[i, c] > bb_hi[k, c]:
@@ -134,6 +147,7 @@ def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
 def nearest_grid(pts, q, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Exact L1 nearest neighbour of ``q`` (scaled coordinates) among the gridded nodes."""
     cells = GRID_CELLS
+    dim = pts.shape[1]
     h = min(g_span[0], g_span[1]) / cells
     cx = grid_cell(q[0], g_lo[0], g_span[0], cells)
     cy = grid_cell(q[1], g_lo[1], g_span[1], cells)
@@ -152,18 +166,150 @@ def nearest_grid(pts, q, g_lo, g_span, head, nxt, bb_lo, bb_hi):
                     i = head[k]
                     if i >= 0:
                         lb = 0.0  # L1 distance from q to the cell's bounding box
-                        for c in range(6):
+                        for c in range(dim):
                             if q[c] < bb_lo[k, c]:
                                 lb += bb_lo[k, c] - q[c]
                             elif q[c] > bb_hi[k, c]:
                                 lb += q[c] - bb_hi[k, c]
                         if lb <= bd:
                             while i >= 0:
-                                d = (abs(pts[i, 0] - q[0]) + abs(pts[i, 1] - q[1]) + abs(pts[i, 2] - q[2])
-                                     + abs(pts[i, 3] - q[3]) + abs(pts[i, 4] - q[4]) + abs(pts[i, 5] - q[5]))
+                                if dim == PLAN_DIM:
+                                    d = (abs(pts[i, 0] - q[0]) + abs(pts[i, 1] - q[1]) + abs(pts[i, 2] - q[2])
+                                         + abs(pts[i, 3] - q[3]) + abs(pts[i, 4] - q[4]) + abs(pts[i, 5] - q[5]))
+                                else:
+                                    d = 0.0
+                                    for c in range(dim):
+                                        d += abs(pts[i, c] - q[c])
                                 if d < bd or (d == bd and i < best):
                                     bd = d
                                     best = i
                                 i = nxt[i]
                 gy += step
+    return best, bd
+
+
+# ---------------------------------------------------------------------------------------------
+# Nearest neighbours, exact, in the weighted L1 metric (coordinates pre-scaled by the weights).
+#
+# A balanced, bucketed k-d tree over the first ``n_indexed`` points, rebuilt when the
+# un-indexed tail of recently added points exceeds ``max(TAIL_MIN, TAIL_FACTOR * sqrt(n))``;
+# a query searches the tree (branch and bound with the incremental L1 distance to the cell)
+# and the tail by brute force.  An incremental point k-d tree degenerates on RRT insertion
+# order (chains of nearby nodes), so it is not used.
+
+LEAF_SIZE = 12
+TAIL_MIN = 256
+TAIL_FACTOR = 25.0
+
+
+@njit(cache=True)
+def kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right):
+    """Build the tree over points ``0..n-1``; return the number of tree nodes."""
+    for i in range(n):
+        perm[i] = i
+    stack = np.empty((128, 2), np.int64)
+    ids = np.empty(128, np.int64)
+    top = 0
+    stack[0, 0] = 0
+    stack[0, 1] = n
+    ids[0] = 0
+    n_nodes = 1
+    dim = pts.shape[1]
+    while top >= 0:
+        start = stack[top, 0]
+        end = stack[top, 1]
+        node = ids[top]
+        top -= 1
+        kd_lo[node] = start
+        kd_hi[node] = end
+        if end - start <= LEAF_SIZE:
+            kd_left[node] = -1
+            kd_right[node] = -1
+            continue
+        best_a = 0
+        best_spread = -1.0
+        for a in range(dim):
+            mn = np.inf
+            mx = -np.inf
+            for k in range(start, end):
+                v = pts[perm[k], a]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+            if mx - mn > best_spread:
+                best_spread = mx - mn
+                best_a = a
+        seg = perm[start:end].copy()
+        vals = np.empty(end - start)
+        for k in range(end - start):
+            vals[k] = pts[seg[k], best_a]
+        order = np.argsort(vals, kind="mergesort")
+        for k in range(end - start):
+            perm[start + k] = seg[order[k]]
+        mid = (start + end) // 2
+        kd_axis[node] = best_a
+        kd_split[node] = pts[perm[mid], best_a]
+        left = n_nodes
+        right = n_nodes + 1
+        n_nodes += 2
+        kd_left[node] = left
+        kd_right[node] = right
+        top += 1
+        stack[top, 0] = start
+        stack[top, 1] = mid
+        ids[top] = left
+        top += 1
+        stack[top, 0] = mid
+        stack[top, 1] = end
+        ids[top] = right
+    return n_nodes
+
+
+@njit(cache=True)
+def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, best, bd,
+             st_node, st_rd, st_off):
+    """Improve ``(best, bd)`` with the nearest indexed point to ``q``; return the pair."""
+    dim = pts.shape[1]
+    top = 0
+    st_node[0] = 0
+    st_rd[0] = 0.0
+    for k in range(dim):
+        st_off[0, k] = 0.0
+    off = np.empty(dim)
+    while top >= 0:
+        node = st_node[top]
+        rd = st_rd[top]
+        for k in range(dim):
+            off[k] = st_off[top, k]
+        top -= 1
+        if rd > bd:  # a bound equal to the best may still hold a lower-index tie
+            continue
+        while kd_left[node] >= 0:
+            a = kd_axis[node]
+            diff = q[a] - kd_split[node]
+            if diff < 0.0:
+                near = kd_left[node]
+                far = kd_right[node]
+                diff = -diff
+            else:
+                near = kd_right[node]
+                far = kd_left[node]
+            rd_far = rd - off[a] + diff
+            if rd_far <= bd:
+                top += 1
+                st_node[top] = far
+                st_rd[top] = rd_far
+                for k in range(dim):
+                    st_off[top, k] = off[k]
+                st_off[top, a] = diff
+            node = near
+        for k in range(kd_lo[node], kd_hi[node]):
+            i = perm[k]
+            d = 0.0
+            for c in range(dim):
+                d += abs(pts[i, c] - q[c])
+            if d < bd or (d == bd and i < best):
+                bd = d
+                best = i
     return best, bd

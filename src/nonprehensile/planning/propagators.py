@@ -3,14 +3,16 @@
 A propagator samples admissible inputs at tree nodes and integrates the model's true dynamics
 over one step Δt with the palm acceleration held constant.  An extension is valid only when
 the mode's combination stays consistent throughout the step (checked at substeps); nothing
-ever changes mode silently.
+ever changes mode silently.  Both classes implement the
+:class:`~nonprehensile.planning.interface.Propagator` protocol: their Python ``step``,
+``sample_inputs``, ``propagate`` and ``reachable_set`` call the very compiled functions that
+:meth:`compiled` hands the planner's loop, so there is one implementation of each.
 
 * :class:`GraspPropagator` (FF): samples contact wrenches ``w = Σ k_j C_j`` in the composite
   wrench cone (7.1), ``k_j ~ U(0, coef)`` (Appendix C ``RandomInput``), maps each to the palm
   acceleration that realises it by rigid-body kinematics and integrates the step exactly (the
   derivation is in :mod:`nonprehensile.planning._grasp_kernel` and ``docs/planning.md``).
-  Vectorised over a batch of nodes; the planner uses the compiled kernel with the same
-  formulas.
+  Python methods accept batches (…, 6) and loop over them in the compiled functions.
 * :class:`ModelPropagator` (slide, roll, slide-roll, free flight): samples the combination's
   contact forces in its admissible set (in the cone for a fixed corner, on its edge for a
   sliding one, none in flight; docs/planning.md) and the palm acceleration producing them,
@@ -22,13 +24,49 @@ ever changes mode silently.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile.model.layout import (
+    FORCES_SIZE,
+    GP_SIZE,
+    INPUT_DIM,
+    N_A,
+    N_B,
+    OBJECT,
+    PLAN_DIM,
+    PM_SIZE,
+    PS_THD,
+    PS_TH,
+    PS_X,
+    PS_XD,
+    PS_Y,
+    PS_YD,
+    STATE_DIM,
+    TH_M,
+    TH_O,
+    THD_M,
+    THD_O,
+    W_F,
+    W_N,
+    W_TAU,
+    X_M,
+    X_O,
+    XD_M,
+    XD_O,
+    Y_M,
+    Y_O,
+    YD_M,
+    YD_O,
+    F_A,
+    F_B,
+)
 from nonprehensile.planning import _grasp_kernel as _k
 from nonprehensile.planning import _mode_kernel as _mk
+from nonprehensile.planning.interface import CompiledPropagator
 
 __all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator"]
 
@@ -45,19 +83,19 @@ MODE_COMBINATIONS: dict[str, str] = {
 def object_world_state(z: NDArray[np.float64]) -> NDArray[np.float64]:
     """Object pose/velocity in W (…, 6) from model state(s) z (…, 12)."""
     z = np.asarray(z, dtype=float)
-    ct, st = np.cos(z[..., 8]), np.sin(z[..., 8])
-    x, y = z[..., 0], z[..., 1]
-    vx, vy = z[..., 3], z[..., 4]
-    om = z[..., 11]
+    ct, st = np.cos(z[..., TH_M]), np.sin(z[..., TH_M])
+    x, y = z[..., X_O], z[..., Y_O]
+    vx, vy = z[..., XD_O], z[..., YD_O]
+    om = z[..., THD_M]
     px = x * ct - y * st
     py = x * st + y * ct
-    out = np.empty(z.shape[:-1] + (6,))
-    out[..., 0] = z[..., 6] + px
-    out[..., 1] = z[..., 7] + py
-    out[..., 2] = z[..., 8] + z[..., 2]
-    out[..., 3] = z[..., 9] + (vx * ct - vy * st) - om * py
-    out[..., 4] = z[..., 10] + (vx * st + vy * ct) + om * px
-    out[..., 5] = om + z[..., 5]
+    out = np.empty(z.shape[:-1] + (PLAN_DIM,))
+    out[..., PS_X] = z[..., X_M] + px
+    out[..., PS_Y] = z[..., Y_M] + py
+    out[..., PS_TH] = z[..., TH_M] + z[..., TH_O]
+    out[..., PS_XD] = z[..., XD_M] + (vx * ct - vy * st) - om * py
+    out[..., PS_YD] = z[..., YD_M] + (vx * st + vy * ct) + om * px
+    out[..., PS_THD] = om + z[..., THD_O]
     return out
 
 
@@ -97,6 +135,15 @@ def _triple(name: str, v: Any, positive: bool) -> None:
 
 def _rot(th: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return np.cos(th), np.sin(th)
+
+
+def _frozen(a: NDArray[Any]) -> NDArray[Any]:
+    a.setflags(write=False)
+    return a
+
+
+def _rows(a: NDArray[np.float64], dim: int) -> NDArray[np.float64]:
+    return np.ascontiguousarray(np.reshape(a, (-1, dim)), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -142,12 +189,25 @@ class GraspPropagator:
         _count("n_check", self.n_check)
         _number("margin", self.margin, 0.0, strict=False)
 
-    @property
+    @cached_property
     def phys(self) -> NDArray[np.float64]:
-        """Packed parameter vector of the compiled kernel."""
+        """Packed parameter vector of the compiled kernel (layout ``GP_*``), built once."""
         p = self.params
-        return np.array([p.m, p.g, p.mu, p.l_o, p.w_o, p.I_o, self.x_on_palm, p.w_m + p.w_o,
-                         self.margin, 0.0])
+        v = np.empty(GP_SIZE)
+        v[:] = (p.m, p.g, p.mu, p.l_o, p.w_o, p.I_o, self.x_on_palm, p.w_m + p.w_o, self.margin, self.dt, self.coef)
+        return _frozen(v)
+
+    @cached_property
+    def _packed(self) -> tuple[NDArray[Any], ...]:
+        # (phys, cone edges, (n_check,)): the compiled functions' params, built once
+        return (self.phys, _frozen(np.asarray(_k.cone_edges(self.phys))),
+                _frozen(np.array([self.n_check], dtype=np.int64)))
+
+    def compiled(self) -> CompiledPropagator:
+        """The grasp's compiled functions and packed arrays for the planner's loop."""
+        return CompiledPropagator(_k.prepare, _k.sample, _k.step, _k.reach, _k.forces, params=self._packed,
+                                  scratch=(), state_dim=PLAN_DIM, input_dim=INPUT_DIM, forces_dim=FORCES_SIZE,
+                                  reach_rows=_k.REACH_ROWS)
 
     @property
     def c(self) -> NDArray[np.float64]:
@@ -156,83 +216,80 @@ class GraspPropagator:
 
     def cone(self) -> NDArray[np.float64]:
         """Composite wrench cone (4, 3): rows (f, N, τ) in B of the unit edge forces."""
-        return np.asarray(_k.cone_edges(self.phys))
+        return np.array(self._packed[1])
+
+    # --- the planner's view ----------------------------------------------------------------
+    def initial_node(self, problem: Any) -> NDArray[np.float64]:
+        """The root node: the object's world state (the problem's planning start)."""
+        return problem.start
+
+    def path_states(self, nodes: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(object world states, model states z) of nodes (K, 6)."""
+        return np.array(nodes, dtype=float), self.full_state(nodes)
 
     # --- kinematics -------------------------------------------------------------------------
     def full_state(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
         """Model state(s) z (…, 12) for object world state(s) ``s`` (…, 6) in grasp."""
         s = np.asarray(s, dtype=float)
-        th, om = s[..., 2], s[..., 5]
+        th, om = s[..., PS_TH], s[..., PS_THD]
         ct, st = _rot(th)
         cx, cy = self.c
         rcx, rcy = ct * cx - st * cy, st * cx + ct * cy
-        z = np.zeros(s.shape[:-1] + (12,))
-        z[..., 0], z[..., 1] = cx, cy
-        z[..., 6] = s[..., 0] - rcx
-        z[..., 7] = s[..., 1] - rcy
-        z[..., 8] = th
-        z[..., 9] = s[..., 3] + om * rcy
-        z[..., 10] = s[..., 4] - om * rcx
-        z[..., 11] = om
+        z = np.zeros(s.shape[:-1] + (STATE_DIM,))
+        z[..., X_O], z[..., Y_O] = cx, cy
+        z[..., X_M] = s[..., PS_X] - rcx
+        z[..., Y_M] = s[..., PS_Y] - rcy
+        z[..., TH_M] = th
+        z[..., XD_M] = s[..., PS_XD] + om * rcy
+        z[..., YD_M] = s[..., PS_YD] - om * rcx
+        z[..., THD_M] = om
         return z
 
     def planning_state(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         """Object world state(s) (…, 6) from model state(s) z (…, 12)."""
         return object_world_state(z)
 
-    # --- inputs -----------------------------------------------------------------------------
+    # --- inputs and steps (the compiled functions) -------------------------------------------
     def sample_coefficients(self, rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float64]:
-        """Cone coefficients ``k ~ U(0, coef)``, shape ``shape + (4,)``."""
+        """Cone coefficients ``k ~ U(0, coef)``, shape ``shape + (4,)`` (the draws of one
+        input are the four coefficients, in order)."""
         return self.coef * rng.random(shape + (4,))
 
     def wrench_to_input(self, s: NDArray[np.float64], wrench: NDArray[np.float64]) -> NDArray[np.float64]:
         """Palm acceleration (…, 3) realising body wrench(es) (f, N, τ) at object state(s) s."""
-        p = self.params
         s = np.asarray(s, dtype=float)
         w = np.asarray(wrench, dtype=float)
-        ct, st = _rot(s[..., 2])
-        om = s[..., 5]
-        cx, cy = self.c
-        ax = (ct * w[..., 0] - st * w[..., 1]) / p.m
-        ay = (st * w[..., 0] + ct * w[..., 1]) / p.m - p.g
-        alpha = w[..., 2] / p.I_o
-        rcx, rcy = ct * cx - st * cy, st * cx + ct * cy
-        return np.stack([ax + alpha * rcy + om**2 * rcx, ay - alpha * rcx + om**2 * rcy,
-                         np.broadcast_to(alpha, ax.shape)], axis=-1)
+        shape = np.broadcast_shapes(s.shape[:-1], w.shape[:-1])
+        ss = _rows(np.broadcast_to(s, shape + (PLAN_DIM,)), PLAN_DIM)
+        ww = _rows(np.broadcast_to(w, shape + (3,)), 3)
+        out = np.empty((ss.shape[0], INPUT_DIM))
+        for i in range(ss.shape[0]):
+            _k.wrench_to_input(self.phys, ss[i], ww[i, W_F], ww[i, W_N], ww[i, W_TAU], out[i])
+        return out.reshape(shape + (INPUT_DIM,))
+
+    def sample_inputs(self, s: NDArray[np.float64], rng: np.random.Generator, n: int) -> NDArray[np.float64]:
+        """``n`` palm accelerations at object state ``s`` (the planner's draws, in its order)."""
+        return self._sample(np.asarray(s, dtype=float), rng, n)[0]
+
+    def _sample(self, s: NDArray[np.float64], rng: np.random.Generator, n: int):
+        us = np.empty((n, INPUT_DIM))
+        cf = np.empty((n, FORCES_SIZE))
+        for i in range(n):
+            _k.sample(self._packed, (), s, rng, us[i], cf[i])
+        return us, cf
 
     def step(self, s: NDArray[np.float64], u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Exact step of object state(s) ``s`` under palm input(s) ``u``; (new, consistent)."""
-        p = self.params
         s = np.asarray(s, dtype=float)
         u = np.asarray(u, dtype=float)
-        cx, cy = self.c
-        th0, om0 = s[..., 2], s[..., 5]
-        c0, s0 = _rot(th0)
-        rcx0, rcy0 = c0 * cx - s0 * cy, s0 * cx + c0 * cy
-        pmx, pmy = s[..., 0] - rcx0, s[..., 1] - rcy0
-        vmx, vmy = s[..., 3] + om0 * rcy0, s[..., 4] - om0 * rcx0
-        alpha = u[..., 2]
-        tau = p.I_o * alpha
-        ok = np.ones(np.broadcast_shapes(s.shape[:-1], u.shape[:-1]), dtype=bool)
-        eps = self.margin * p.m * p.g
-        for j in range(1, self.n_check + 1):
-            t = self.dt * j / self.n_check
-            th = th0 + om0 * t + 0.5 * alpha * t * t
-            om = om0 + alpha * t
-            ct, st = _rot(th)
-            ux = ct * u[..., 0] + st * u[..., 1]
-            uy = -st * u[..., 0] + ct * u[..., 1]
-            f = p.m * (ux - alpha * cy - om * om * cx + st * p.g)
-            n = p.m * (uy + alpha * cx - om * om * cy + ct * p.g)
-            na = (p.l_o * n + p.w_o * f - tau) / (2 * p.l_o)
-            nb = (p.l_o * n - p.w_o * f + tau) / (2 * p.l_o)
-            ok &= (na > eps) & (nb > eps) & (np.abs(f) < p.mu * (na + nb) - eps)
-        rcx, rcy = ct * cx - st * cy, st * cx + ct * cy
-        new = np.stack([pmx + vmx * t + 0.5 * u[..., 0] * t * t + rcx,
-                        pmy + vmy * t + 0.5 * u[..., 1] * t * t + rcy,
-                        th, vmx + u[..., 0] * t - om * rcy, vmy + u[..., 1] * t + om * rcx, om],
-                       axis=-1)
-        return new, ok
+        shape = np.broadcast_shapes(s.shape[:-1], u.shape[:-1])
+        ss = _rows(np.broadcast_to(s, shape + (PLAN_DIM,)), PLAN_DIM)
+        uu = _rows(np.broadcast_to(u, shape + (INPUT_DIM,)), INPUT_DIM)
+        new = np.empty_like(ss)
+        ok = np.empty(ss.shape[0], dtype=bool)
+        for i in range(ss.shape[0]):
+            ok[i] = _k.step(self._packed, (), ss[i], uu[i], new[i])
+        return new.reshape(shape + (PLAN_DIM,)), (ok.reshape(shape) if shape else np.bool_(ok[0]))
 
     def propagate(self, states: NDArray[np.float64], rng: np.random.Generator, n: int | None = None):
         """Sample ``n`` admissible inputs at each of ``states`` (B, 6) and step them.
@@ -241,30 +298,28 @@ class GraspPropagator:
         -------
         new_states : (B, n, 6)
         inputs : (B, n, 3) palm accelerations
-        wrenches : (B, n, 3) body wrenches (f, N, τ)
+        wrenches : (B, n, 3) body wrenches (f, N, τ): the resultant of the corner forces
         valid : (B, n) bool, FF consistent throughout the step
         """
         states = np.atleast_2d(np.asarray(states, dtype=float))
         n = self.n_inputs if n is None else n
-        k = self.sample_coefficients(rng, (states.shape[0], n))
-        wrenches = k @ self.cone()
-        s = np.broadcast_to(states[:, None, :], wrenches.shape[:-1] + (6,))
-        u = self.wrench_to_input(s, wrenches)
-        new, ok = self.step(s, u)
-        return new, u, wrenches, ok
+        p = self.params
+        B = states.shape[0]
+        us = np.empty((B, n, INPUT_DIM))
+        cf = np.empty((B, n, FORCES_SIZE))
+        for b in range(B):
+            us[b], cf[b] = self._sample(states[b], rng, n)
+        wrenches = np.stack([cf[..., F_A] + cf[..., F_B], cf[..., N_A] + cf[..., N_B],
+                             -p.l_o * cf[..., N_A] + p.w_o * cf[..., F_A] + p.l_o * cf[..., N_B]
+                             + p.w_o * cf[..., F_B]], axis=-1)
+        new, ok = self.step(np.broadcast_to(states[:, None, :], (B, n, PLAN_DIM)), us)
+        return new, us, wrenches, ok
 
     def reachable_set(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
         """Section 7.3.5: states after one step under the 4 extreme inputs and zero force."""
-        w = np.vstack([self.coef * self.cone(), np.zeros(3)])
-        s = np.asarray(s, dtype=float)
-        u = self.wrench_to_input(np.broadcast_to(s, (5, 6)), w)
-        dt_check = self.n_check
-        object.__setattr__(self, "n_check", 1)
-        try:
-            new, _ = self.step(np.broadcast_to(s, (5, 6)), u)
-        finally:
-            object.__setattr__(self, "n_check", dt_check)
-        return new
+        out = np.empty((_k.REACH_ROWS, PLAN_DIM))
+        _k.reach(self._packed, (), np.ascontiguousarray(s, dtype=float), out)
+        return out
 
 
 @dataclass(frozen=True)
@@ -349,50 +404,67 @@ class ModelPropagator:
 
     @property
     def pk(self) -> NDArray[np.float64]:
-        return np.asarray(self.params.packed, dtype=float)
+        """The packed model parameters (read-only; built once, on the Params)."""
+        return self.params.packed_array
 
-    @property
+    @cached_property
     def margins(self) -> NDArray[np.float64]:
-        return np.array([self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min])
+        """The strict margins (layout ``PM_*``), read-only."""
+        v = np.empty(PM_SIZE)
+        v[:] = (self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min)
+        return _frozen(v)
+
+    @cached_property
+    def _packed(self) -> tuple[NDArray[Any], ...]:
+        # (pk, margins, input box, (combination, face, n_sub), (dt, coef)), built once
+        box = _frozen(np.array([self.accel_center, self.accel_bounds], dtype=float))
+        ints = _frozen(np.array([self.comb_id, int(self.face), int(self.n_sub)], dtype=np.int64))
+        reals = _frozen(np.array([self.dt, self.coef], dtype=float))
+        return (self.pk, self.margins, box, ints, reals)
+
+    def compiled(self) -> CompiledPropagator:
+        """The mode's compiled functions, packed arrays and fresh scratch for the planner's loop."""
+        return CompiledPropagator(_mk.prepare, _mk.sample, _mk.step_checked, _mk.reach, _mk.forces,
+                                  params=self._packed, scratch=_mk.make_scratch(), state_dim=STATE_DIM,
+                                  input_dim=INPUT_DIM, forces_dim=FORCES_SIZE, reach_rows=_mk.R_MAX,
+                                  count_out_of_bounds=True)
+
+    # --- the planner's view ----------------------------------------------------------------
+    def initial_node(self, problem: Any) -> NDArray[np.float64]:
+        """The root node: the full model state at the start."""
+        return problem.start_z
+
+    def path_states(self, nodes: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(object world states, model states z) of nodes (K, 12)."""
+        z = np.array(nodes, dtype=float)
+        return object_world_state(z), z
 
     def planning_state(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.asarray(z, dtype=float)[..., :6]
-
-    def _args(self):
-        return (np.asarray(self.accel_center, dtype=float), np.asarray(self.accel_bounds, dtype=float),
-                float(self.coef))
+        return np.asarray(z, dtype=float)[..., OBJECT]
 
     def consistent(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         """Model consistency test plus the strict margins at (z, u)."""
-        from nonprehensile.model import _kernels as K
-
         return bool(_mk.check(self.pk, np.asarray(z, dtype=float), np.asarray(u, dtype=float),
-                              self.comb_id, int(self.face), self.margins, K.make_ws()))
+                              self.comb_id, int(self.face), self.margins, _mk.make_scratch()[0]))
 
     def step(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> tuple[NDArray[np.float64], bool]:
         """RK4 over Δt (``n_sub`` substeps of the compiled ``state_derivative``); (z_new, ok)."""
-        from nonprehensile.model import _kernels as K
-
-        out = np.empty(12)
-        ok = _mk.step(self.pk, np.asarray(z, dtype=float), np.asarray(u, dtype=float), self.comb_id,
-                      int(self.face), float(self.dt), int(self.n_sub), self.margins, K.make_ws(), out, True)
+        out = np.empty(STATE_DIM)
+        ok = _mk.step_checked(self._packed, _mk.make_scratch(), np.ascontiguousarray(z, dtype=float),
+                              np.ascontiguousarray(u, dtype=float), out)
         return out, bool(ok)
 
     def sample_inputs(self, z: NDArray[np.float64], rng: np.random.Generator, n: int) -> NDArray[np.float64]:
         """``n`` palm accelerations at state z (rows; NaN where the force map is degenerate)."""
-        from nonprehensile.model import _kernels as K
-
-        z = np.asarray(z, dtype=float)
-        A, b = np.zeros((4, 3)), np.zeros(4)
-        out = np.full((n, 3), np.nan)
-        ws = K.make_ws()
-        if not _mk.force_map(self.pk, z, self.comb_id, int(self.face), ws, A, b):
+        z = np.ascontiguousarray(z, dtype=float)
+        out = np.full((n, INPUT_DIM), np.nan)
+        scratch = _mk.make_scratch()
+        if not _mk.prepare(self._packed, scratch, z):
             return out
-        c, bd, coef = self._args()
-        p, rows, tgt, ub, u = np.empty(4), np.empty(4, np.int64), np.empty(4), np.empty(3), np.empty(3)
+        u = np.empty(INPUT_DIM)
+        extra = np.empty(FORCES_SIZE)
         for i in range(n):
-            if _mk.sample_input(self.pk, z, self.comb_id, int(self.face), A, b, c, bd, coef, rng, p, rows,
-                                tgt, ub, u):
+            if _mk.sample(self._packed, scratch, z, rng, u, extra):
                 out[i] = u
         return out
 
@@ -400,8 +472,8 @@ class ModelPropagator:
         """Sample ``n`` inputs at each full state (B, 12) and step; see GraspPropagator."""
         states = np.atleast_2d(np.asarray(states, dtype=float))
         n = self.n_inputs if n is None else n
-        new = np.empty((states.shape[0], n, 12))
-        us = np.empty((states.shape[0], n, 3))
+        new = np.empty((states.shape[0], n, STATE_DIM))
+        us = np.empty((states.shape[0], n, INPUT_DIM))
         ok = np.zeros((states.shape[0], n), dtype=bool)
         for b in range(states.shape[0]):
             us[b] = self.sample_inputs(states[b], rng, n)
@@ -411,9 +483,9 @@ class ModelPropagator:
 
     def reachable_set(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         """Approximate reachable set (R, 6) in planning coordinates (NaN rows: unused)."""
-        c, bd, coef = self._args()
-        return np.asarray(_mk.reachable_set(self.pk, np.asarray(z, dtype=float), self.comb_id, int(self.face),
-                                            float(self.dt), int(self.n_sub), self.margins, c, bd, coef))
+        out = np.empty((_mk.R_MAX, PLAN_DIM))
+        _mk.reach(self._packed, _mk.make_scratch(), np.ascontiguousarray(z, dtype=float), out)
+        return out
 
     def contact_forces(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
         """(f_A, N_A, f_B, N_B) from the model at (z, u)."""

@@ -1,0 +1,310 @@
+"""Goals of a planning query: a box, a switching surface, a union.
+
+Every goal answers two questions: :meth:`contains` (is this node a goal? in Python) and
+:meth:`compiled` (the same test for the compiled loop, as a small code and arrays that
+:func:`goal_test` reads).  A goal may also name a ``target`` — a planning state that goal-biased
+samples draw and that the closest-node distance is measured to; without one the planner draws
+no goal samples.
+
+* :class:`GoalRegion` — the box ``|s_i - goal_i| <= tolerance_i`` around a goal state
+  (Appendix C's ``r``), on the planning coordinates of any dimension.
+* :class:`SwitchingSurfaceGoal` — the states of a contact combination that lie on the guard of a
+  named edge of the mode graph (:func:`nonprehensile.model.guards`) within a tolerance,
+  ``|g(z, u)| <= tolerance``, with ``u`` the input held over the step into the node (what the
+  multi-mode planner hands each segment).  The propagator's strict margins keep a step a
+  margin away from every guard, so the tolerance must exceed that margin (for the default
+  ``ModelPropagator``: 5e-3 N for a separation or a slip, 2e-3 m/s for a stick, 2e-4 m for an
+  impact, 0.02 rad for a roll-over, 1e-3 m for a palm end).
+* :class:`GoalUnion` — any of several goals; its target is the first member's that has one.
+
+Examples
+--------
+>>> import numpy as np
+>>> box = GoalRegion([0.0, 1.0], [0.1, 0.1])
+>>> box.contains(np.array([0.05, 1.0])), box.contains(np.array([0.2, 1.0]))
+(True, False)
+>>> GoalUnion((box, GoalRegion([3.0, 0.0], [0.1, 0.1]))).contains(np.array([3.0, 0.05]))
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from nonprehensile.model import _kernels as K
+from nonprehensile.model.layout import GR_CORNER, GR_KIND, GR_SIGN, GUARD_ROW_SIZE, PACKED_SIZE, STATE_DIM
+
+__all__ = ["DEFAULT_TOLERANCE", "Goal", "CompiledGoal", "GoalRegion", "SwitchingSurfaceGoal", "GoalUnion",
+           "goal_test", "GOAL_BOX", "GOAL_SURFACE"]
+
+DEFAULT_TOLERANCE: tuple[float, ...] = (0.05, 0.05, np.radians(10.0), 0.1, 0.1, np.radians(10.0))
+
+#: Codes of a compiled goal's rows.
+GOAL_BOX, GOAL_SURFACE = 0, 1
+# int row: code, dimension (box) or combination, face, then the guard row (kind, corner, sign)
+GI_CODE, GI_DIM, GI_COMB, GI_FACE, GI_GUARD = 0, 1, 1, 2, 3
+GI_SIZE = GI_GUARD + GUARD_ROW_SIZE
+# float row of a box: the goal state, then the tolerances (2 * dim); of a surface: the
+# tolerance, then the packed parameters
+GF_TOL, GF_PK = 0, 1
+
+
+class CompiledGoal(NamedTuple):
+    """A goal for the compiled loop: one row per member (any row satisfied: a goal node).
+
+    ``ints`` (k, GI_SIZE) int64 and ``reals`` (k, width) float64, read by :func:`goal_test`.
+    """
+
+    ints: NDArray[np.int64]
+    reals: NDArray[np.float64]
+
+
+@runtime_checkable
+class Goal(Protocol):
+    """What the planner asks of a goal."""
+
+    @property
+    def target(self) -> NDArray[np.float64] | None:
+        """Planning state drawn by goal-biased samples (None: no goal samples)."""
+
+    def contains(self, state: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
+        """Whether a node (its full propagator state) reached with input ``u`` is a goal."""
+
+    def compiled(self) -> CompiledGoal:
+        """The same test, for the compiled loop."""
+
+
+def _read_only(a: NDArray[Any]) -> NDArray[Any]:
+    a = np.array(a)
+    a.setflags(write=False)
+    return a
+
+
+def _vector(v: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.float64]:
+    from nonprehensile.planning.state_space import COMPONENTS, as_state6
+
+    if dim == len(COMPONENTS) or (dim is None and np.size(v) == len(COMPONENTS)):
+        return as_state6(v, name)  # the palm's messages name the component
+    if isinstance(v, (str, bytes)):
+        raise ValueError(f"{name}: expected numbers, got a string")
+    try:
+        a = np.array(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: expected numbers") from None
+    if a.size == 0 or (dim is not None and a.size != dim):
+        raise ValueError(f"{name}: expected {dim or 'some'} values, got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: must be finite")
+    return a
+
+
+@dataclass(frozen=True)
+class GoalRegion:
+    """Box ``|s_i - goal_i| <= tolerance_i`` around a goal state (read-only arrays).
+
+    Parameters
+    ----------
+    goal : array_like (P,)
+        The goal planning state (P = 6 for the palm).
+    tolerance : array_like (P,)
+        Half-widths of the box, each > 0 (default :data:`DEFAULT_TOLERANCE`, the palm's).
+    """
+
+    goal: NDArray[np.float64]
+    tolerance: NDArray[np.float64] = field(default_factory=lambda: np.array(DEFAULT_TOLERANCE))
+
+    def __post_init__(self) -> None:
+        from nonprehensile.planning.state_space import COMPONENTS
+
+        g = _vector(self.goal, "goal")
+        t = _vector(self.tolerance, "tolerance", g.size)
+        bad = np.flatnonzero(~(t > 0))
+        if bad.size:
+            what = COMPONENTS[bad[0]] if t.size == len(COMPONENTS) else f"component {bad[0]}"
+            raise ValueError(f"tolerance: must be > 0 ({what} is {t[bad[0]]:g})")
+        object.__setattr__(self, "goal", _read_only(g))
+        object.__setattr__(self, "tolerance", _read_only(t))
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        return self.goal
+
+    def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool | NDArray[np.bool_]:
+        """Whether state(s) lie in the region (vectorised over leading axes; the first P
+        coordinates of each are the planning state)."""
+        from nonprehensile.planning.state_space import _states
+
+        s = _states(s, "s", min_dim=self.goal.size)[..., : self.goal.size]
+        inside = np.all(np.abs(s - self.goal) <= self.tolerance, axis=-1)
+        return bool(inside) if np.ndim(inside) == 0 else inside
+
+    def compiled(self) -> CompiledGoal:
+        d = self.goal.size
+        ints = np.zeros((1, GI_SIZE), np.int64)
+        ints[0, GI_CODE] = GOAL_BOX
+        ints[0, GI_DIM] = d
+        return CompiledGoal(ints, np.concatenate([self.goal, self.tolerance])[None, :])
+
+
+@dataclass(frozen=True)
+class SwitchingSurfaceGoal:
+    """States of ``combination`` on the guard ``guard`` within ``tolerance``: ``|g(z, u)| <= tol``.
+
+    Parameters
+    ----------
+    params : nonprehensile.model.Params
+    combination : str
+        The combination planned in (the edge's source).
+    guard : str
+        The guard's name (:func:`nonprehensile.model.guards`), e.g. ``"stick_AB"`` for the edge
+        LL -> FF, or the name of the edge's target combination when one guard leads there.
+    tolerance : float
+        > 0, in the guard's unit (N, m/s, m or rad); above the propagator's margin.
+    face : int
+        The face index the propagator keeps (corner roles).
+    target : array_like (6,), optional
+        A planning state for goal-biased samples and the closest-node distance.
+
+    Examples
+    --------
+    >>> from nonprehensile.model import Params
+    >>> g = SwitchingSurfaceGoal(Params(), "LL", "FF", 0.01)
+    >>> g.guard, g.targets
+    ('stick_AB', ('FF',))
+    """
+
+    params: Any
+    combination: str
+    guard: str
+    tolerance: float
+    face: int = 0
+    target: NDArray[np.float64] | None = None
+    targets: tuple[str, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        from nonprehensile.model import COMBINATIONS, Params, guards
+
+        if not isinstance(self.params, Params):
+            raise ValueError(f"params: expected a nonprehensile.model.Params, got {type(self.params).__name__}")
+        if not isinstance(self.combination, str) or self.combination not in COMBINATIONS:
+            raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {self.combination!r}")
+        if isinstance(self.face, (bool, np.bool_)) or not isinstance(self.face, (int, np.integer)):
+            raise ValueError(f"face: expected an integer face index, got {self.face!r}")
+        gs = guards(self.params, self.combination, face=int(self.face))
+        by_name = {g.name: g for g in gs}
+        if self.guard in by_name:
+            g = by_name[self.guard]
+        else:
+            leading = [g for g in gs if self.guard in g.targets]
+            if len(leading) != 1:
+                names = ", ".join(by_name)
+                why = "several guards lead there" if leading else "no such guard or edge"
+                raise ValueError(f"guard: {self.guard!r} of {self.combination}: {why} (guards: {names})")
+            g = leading[0]
+        tol = self.tolerance
+        if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.integer, np.floating)) \
+                or not (np.isfinite(tol) and tol > 0):
+            raise ValueError(f"tolerance: must be a finite number > 0 (got {tol!r})")
+        object.__setattr__(self, "guard", g.name)
+        object.__setattr__(self, "targets", g.targets)
+        object.__setattr__(self, "tolerance", float(tol))
+        object.__setattr__(self, "face", int(self.face))
+        object.__setattr__(self, "_function", g.function)
+        object.__setattr__(self, "_row", _guard_row(self.combination, g))
+        if self.target is not None:
+            object.__setattr__(self, "target", _read_only(_vector(self.target, "target", 6)))
+
+    def value(self, z: ArrayLike, u: ArrayLike | None = None) -> float:
+        """The guard's witness g(z, u) (positive inside the combination)."""
+        z = np.asarray(z, dtype=float)
+        return float(self._function(z, np.zeros(3) if u is None else np.asarray(u, dtype=float)))
+
+    def contains(self, z: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
+        """Whether the full state ``z`` (12,) reached with input ``u`` lies on the surface."""
+        v = self.value(z, u)
+        return bool(abs(v) <= self.tolerance)
+
+    def compiled(self) -> CompiledGoal:
+        from nonprehensile.model import COMBINATIONS
+
+        ints = np.zeros((1, GI_SIZE), np.int64)
+        ints[0, GI_CODE] = GOAL_SURFACE
+        ints[0, GI_COMB] = COMBINATIONS.index(self.combination)
+        ints[0, GI_FACE] = self.face
+        ints[0, GI_GUARD:GI_GUARD + GUARD_ROW_SIZE] = self._row
+        reals = np.concatenate([[self.tolerance], np.asarray(self.params.packed_array, dtype=float)])
+        return CompiledGoal(ints, reals[None, :])
+
+
+def _guard_row(combination: str, g: Any) -> NDArray[np.int64]:
+    # the model's compiled guard row for one guard (kind, corner, sign)
+    from nonprehensile.model import simulator
+
+    return np.asarray(simulator._guard_spec(combination, (g,)), dtype=np.int64)[0]
+
+
+@dataclass(frozen=True)
+class GoalUnion:
+    """Any of ``goals`` (at least one); the target is the first member's that has one."""
+
+    goals: tuple[Any, ...]
+
+    def __post_init__(self) -> None:
+        gs = tuple(self.goals) if isinstance(self.goals, (list, tuple)) else None
+        if not gs:
+            raise ValueError("goals: expected a non-empty sequence of goals")
+        for i, g in enumerate(gs):
+            if not isinstance(g, Goal):
+                raise ValueError(f"goals[{i}]: expected a goal (GoalRegion, SwitchingSurfaceGoal, GoalUnion), "
+                                 f"got {type(g).__name__}")
+        object.__setattr__(self, "goals", gs)
+
+    @property
+    def target(self) -> NDArray[np.float64] | None:
+        for g in self.goals:
+            if g.target is not None:
+                return g.target
+        return None
+
+    def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
+        return any(bool(g.contains(s, u)) for g in self.goals)
+
+    def compiled(self) -> CompiledGoal:
+        parts = [g.compiled() for g in self.goals]
+        width = max(p.reals.shape[1] for p in parts)
+        ints = np.concatenate([p.ints for p in parts])
+        reals = np.concatenate([np.pad(p.reals, ((0, 0), (0, width - p.reals.shape[1]))) for p in parts])
+        return CompiledGoal(ints, reals)
+
+
+@njit(cache=True)
+def goal_test(goal, state, u):
+    """Whether ``state`` (a node, reached with input ``u``) meets any row of a compiled goal."""
+    ints, reals = goal
+    for r in range(ints.shape[0]):
+        code = ints[r, GI_CODE]
+        if code == GOAL_BOX:
+            d = ints[r, GI_DIM]
+            inside = True
+            for i in range(d):
+                if abs(state[i] - reals[r, i]) > reals[r, d + i]:
+                    inside = False
+                    break
+            if inside:
+                return True
+        elif code == GOAL_SURFACE and state.shape[0] == STATE_DIM:
+            pk = reals[r, GF_PK:GF_PK + PACKED_SIZE]
+            spec = np.empty((1, GUARD_ROW_SIZE), np.int64)
+            spec[0, GR_KIND] = ints[r, GI_GUARD + GR_KIND]
+            spec[0, GR_CORNER] = ints[r, GI_GUARD + GR_CORNER]
+            spec[0, GR_SIGN] = ints[r, GI_GUARD + GR_SIGN]
+            out = np.empty(1)
+            K.guard_values_into(pk, state, u, ints[r, GI_COMB], ints[r, GI_FACE], spec, out, K.make_ws())
+            if abs(out[0]) <= reals[r, GF_TOL]:
+                return True
+    return False
