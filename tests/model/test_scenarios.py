@@ -98,3 +98,11 @@ def test_malformed_scenarios_name_the_field(tmp_path, text, field):
         load_scenario(f)
     msg = str(exc.value)
     assert field in msg and "\n" not in msg
+
+
+def test_a_scenario_keeps_one_params_and_one_input():
+    from nonprehensile.model.scenarios import load_scenario
+
+    s = load_scenario("tip-over")
+    assert s.model_params is s.model_params and s.palm_input is s.palm_input
+    assert not s.palm_input.values.flags.writeable

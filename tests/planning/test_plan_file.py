@@ -119,3 +119,50 @@ def test_nan_given_in_python_is_refused(plan_dict):
 def test_missing_file(tmp_path):
     with pytest.raises(ValueError, match="no such file"):
         load_plan(tmp_path / "none.json")
+
+
+# ------------------------------------------------------------------ immutable results
+def test_every_array_of_a_result_is_read_only(tmp_path, plan_dict):
+    import numpy as np
+
+    from nonprehensile.model import Params
+    from nonprehensile.planning.result import PlanStatus
+
+    for r in (load_plan(_write(tmp_path, plan_dict)), plan("grasp-8.1", seed=1, max_samples=200)):
+        arrays = {"goal": r.goal, "tolerance": r.tolerance, "start_z": r.start_z, "path.z": r.path.z,
+                  **{f"path.{k}": getattr(r.path, k) for k in ("times", "object_world", "object_palm", "palm",
+                                                              "palm_accel", "contact_forces")},
+                  "tree.states": r.tree.states, "tree.parent": r.tree.parent}
+        for name, a in arrays.items():
+            assert isinstance(a, np.ndarray) and not a.flags.writeable, name
+            with pytest.raises(ValueError, match="read-only"):
+                a.flat[0] = 1.0
+        assert r.path.z is r.path.z  # made once
+        assert isinstance(r.status, PlanStatus) and isinstance(r.params, Params)
+        assert isinstance(r.path.combinations, tuple)
+
+
+def test_a_plan_file_builds_its_params_once_and_replay_uses_them(tmp_path, plan_dict, monkeypatch):
+    from nonprehensile.model import Params
+    from nonprehensile.planning import replay as replay_module
+
+    built = []
+    real = Params.model_post_init
+    monkeypatch.setattr(Params, "model_post_init", lambda self, ctx: (built.append(1), real(self, ctx))[1])
+    r = load_plan(_write(tmp_path, plan_dict))
+    assert len(built) == 1 and r.params == Params.from_mapping(plan_dict["params"])
+    seen = []
+    from nonprehensile.model import simulator
+
+    monkeypatch.setattr(simulator, "simulate", lambda params, *a, **k: (seen.append(params), 1 / 0))
+    with pytest.raises(ZeroDivisionError):
+        replay_module.replay(r)
+    assert seen[0] is r.params and len(built) == 2  # the second one: Params.from_mapping above
+
+
+def test_status_values_in_files_are_the_enum_values(plan_dict):
+    from nonprehensile.planning.result import PlanStatus
+
+    r = PlanResult.from_json_dict(plan_dict)
+    assert r.status is PlanStatus(plan_dict["status"]) and r.to_json_dict()["status"] == plan_dict["status"]
+    assert [s.value for s in PlanStatus] == ["solved", "approximate", "failed"]

@@ -104,3 +104,18 @@ def test_non_grasp_plan_replays_ok():
     # the palm's motion is replayed, not just the object: a wrong start is caught
     bad = dataclasses.replace(r, start_z=r.start_z + np.r_[np.zeros(8), 0.05, np.zeros(3)])
     assert not replay(bad).ok
+
+
+def test_termination_is_the_simulators_enum_and_json_keeps_its_value(grasp_plan):
+    from nonprehensile.hybrid import Termination
+    from nonprehensile.planning.replay import EMPTY_PLAN
+
+    rep = replay(grasp_plan)
+    assert rep.termination is Termination.END_TIME
+    assert rep.to_json_dict()["termination"] == "end time reached"
+    empty = _with(grasp_plan, times=grasp_plan.path.times[:1], object_world=grasp_plan.path.object_world[:1],
+                  object_palm=grasp_plan.path.object_palm[:1], palm=grasp_plan.path.palm[:1],
+                  palm_accel=grasp_plan.path.palm_accel[:0], contact_forces=grasp_plan.path.contact_forces[:0],
+                  combinations=())
+    rep = replay(empty)
+    assert rep.ok and rep.termination is None and rep.to_json_dict()["termination"] == EMPTY_PLAN == "empty plan"

@@ -84,3 +84,29 @@ def test_malformed_yaml(tmp_path):
     f.write_text("mode: grasp\n  goal: [1,\n")
     with pytest.raises(ValueError, match="malformed YAML"):
         load_task(f)
+
+
+def test_a_task_builds_its_params_once_and_everything_downstream_uses_that_object(monkeypatch):
+    from nonprehensile.model import Params
+
+    built = []
+    real = Params.model_post_init
+    monkeypatch.setattr(Params, "model_post_init", lambda self, ctx: (built.append(1), real(self, ctx))[1])
+    for name in ("grasp-8.1", "roll-balance"):
+        data = builtin_task_data(name)
+        data["params"] = {"mu": 1.2}
+        built.clear()
+        t = task_from_mapping(data)
+        assert len(built) == 1  # validation (the physics checks included) built one Params
+        p = t.physical_params
+        assert p is t.physical_params and p.mu == 1.2 and t.params == {"mu": 1.2}
+        problem, prop = t.build()
+        assert prop.params is p and len(built) == 1
+        np.testing.assert_array_equal(problem.start_z, t.start_z())
+
+
+def test_task_params_errors_name_the_parameter():
+    for params, message in (({"m": -1}, "params.m: must be > 0"), ([1], "params: expected a mapping (got list)"),
+                            ({1: 2}, "params: parameter names must be strings")):
+        with pytest.raises(ValueError, match="^" + message.replace("(", r"\(").replace(")", r"\)")):
+            task_from_mapping({**builtin_task_data("grasp-8.1"), "params": params})

@@ -34,17 +34,19 @@ from __future__ import annotations
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import bounded, format_validation_error, one_line_text, read_yaml, refuse_nulls
-from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, corner_state
 from nonprehensile.model.geometry import corner_positions_palm, face_index, role_corners_body
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import make_state
+
+if TYPE_CHECKING:  # the simulator's core (scipy) is imported only when an input is made
+    from nonprehensile.hybrid import PiecewiseConstantInput
 
 __all__ = ["STATE_COMPONENTS", "STATE_LIMITS", "MAX_PALM_ACCEL", "MAX_DURATION", "MAX_INPUT_ROWS",
            "CONTACT_GAP_TOL", "CONTACT_VEL_TOL", "StateSpec", "Scenario", "load_scenario",
@@ -206,6 +208,9 @@ class Scenario(_Strict):
             raise ValueError("must be text of at most 10000 characters")
         return v
 
+    _physical: Any = PrivateAttr(default=None)  # the one Params (``model_params``)
+    _input: Any = PrivateAttr(default=None)  # ``palm_input``, made on first use
+
     @model_validator(mode="after")
     def _params(self) -> "Scenario":
         try:
@@ -215,15 +220,26 @@ class Scenario(_Strict):
         problem = _initial_problem(p, self.initial)
         if problem:
             raise ValueError(problem)
+        self._physical = p
         return self
 
     @property
     def model_params(self) -> Params:
-        return Params.from_mapping(self.params)
+        """The scenario's validated, frozen Params, built once at validation (the same object
+        on every access)."""
+        if self._physical is None:  # made without validation (``model_construct``)
+            self._physical = Params.from_mapping(self.params)
+        return self._physical
 
     @property
     def palm_input(self) -> PiecewiseConstantInput:
-        return PiecewiseConstantInput(self.inputs.times, np.asarray(self.inputs.values, dtype=float))
+        """The palm acceleration as a :class:`~nonprehensile.hybrid.PiecewiseConstantInput`
+        (made once; its arrays are read-only)."""
+        if self._input is None:
+            from nonprehensile.hybrid import PiecewiseConstantInput
+
+            self._input = PiecewiseConstantInput(self.inputs.times, np.asarray(self.inputs.values, dtype=float))
+        return self._input
 
     def initial_state(self) -> np.ndarray:
         return scenario_state(self.model_params, self.initial)

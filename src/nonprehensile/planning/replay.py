@@ -21,12 +21,14 @@ import numpy as np
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanResult
 
-__all__ = ["POSITION_TOL", "ANGLE_TOL", "ReplayReport", "replay"]
+__all__ = ["POSITION_TOL", "ANGLE_TOL", "EMPTY_PLAN", "ReplayReport", "replay"]
 
 #: Largest position deviation of the object's centre (m, in W) for a replay to match.
 POSITION_TOL = 1e-3
 #: Largest deviation of the object's angle (rad) for a replay to match.
 ANGLE_TOL = 1e-2
+#: ``termination`` of an empty plan's report in JSON (nothing was simulated).
+EMPTY_PLAN = "empty plan"
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,8 @@ class ReplayReport:
     ``ok`` is True when the plan was reproduced (see the module docstring); ``reason`` is
     None then, and otherwise one line saying what diverged first, e.g.
     ``combinations differ from step 12 (t = 0.120 s): planned FN, simulated NN``.
+    ``termination`` is why the simulation stopped (:class:`nonprehensile.hybrid.Termination`),
+    None for an empty plan (nothing simulated; the JSON says ``"empty plan"``).
     """
 
     max_object_deviation_m: float
@@ -45,7 +49,7 @@ class ReplayReport:
     planned_combinations: tuple[str, ...]
     simulated_combinations: tuple[str, ...]
     n_events: int
-    termination: str
+    termination: Any  # nonprehensile.hybrid.Termination, or None: nothing simulated
     duration_s: float
     ok: bool = True
     reason: str | None = None
@@ -59,7 +63,8 @@ class ReplayReport:
             "combinations_match": self.combinations_match,
             "planned_combinations": list(self.planned_combinations),
             "simulated_combinations": list(self.simulated_combinations),
-            "n_events": self.n_events, "termination": self.termination,
+            "n_events": self.n_events,
+            "termination": EMPTY_PLAN if self.termination is None else self.termination.value,
             "duration_s": self.duration_s,
         }
 
@@ -103,7 +108,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     path = plan.path
     k = path.n_steps
     if k == 0:
-        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, "empty plan", 0.0, True, None)
+        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, True, None)
     u = PiecewiseConstantInput(path.times[:-1], path.palm_accel)
     t_final = float(path.times[-1])
     traj = simulate(params, plan.start_z, u, t_final, combination=path.combinations[0])
@@ -145,7 +150,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
                                                f"(t = {path.times[j]:.3f} s): {what}"))
     if not ends:
         found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
-                                f"({getattr(traj.termination, 'value', traj.termination)}"
+                                f"({traj.termination.value}"
                                 + (f": {traj.message}" if traj.message else "") + ")"))
     reason = min(found)[2].splitlines()[0] if found else None
     if reason is None and not match:  # not expected: every mismatch above is named
@@ -154,5 +159,5 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
                         max_velocity_deviation=float(vel.max()), combinations_match=bool(match),
                         planned_combinations=_distinct(path.combinations),
                         simulated_combinations=_distinct(traj.combinations), n_events=len(traj.events),
-                        termination=str(getattr(traj.termination, "value", traj.termination)),
+                        termination=traj.termination,
                         duration_s=t_end, ok=reason is None, reason=reason)

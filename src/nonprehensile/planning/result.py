@@ -13,9 +13,34 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, Valid
 
 from nonprehensile.files import format_validation_error, read_json
 
-__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan"]
+__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan",
+           "frozen_array"]
 
 SCHEMA_VERSION = 1
+
+
+def frozen_array(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
+    """``a`` as a read-only array that nobody else can write through.
+
+    An array that owns its data is frozen in place (no copy); a view, a list or an array
+    of another dtype is copied first, so that a writable base elsewhere cannot change it.
+
+    Examples
+    --------
+    >>> a = frozen_array([1.0, 2.0])
+    >>> a.flags.writeable
+    False
+    >>> try:
+    ...     a[0] = 5.0
+    ... except ValueError as exc:
+    ...     print(exc)
+    assignment destination is read-only
+    """
+    arr = np.asarray(a, dtype=dtype)
+    if arr.base is not None or not arr.flags.owndata:
+        arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
 
 
 class PlanStatus(enum.Enum):
@@ -37,7 +62,7 @@ class PlanPath:
     ``object_palm`` (K+1, 6) object pose/velocity relative to M (z[:6]), ``palm`` (K+1, 6)
     palm pose/velocity in W (z[6:]), ``palm_accel`` (K, 3) the inputs (ẍ_m, ÿ_m, θ̈_m) held
     over each step, ``contact_forces`` (K, 4) (f_A, N_A, f_B, N_B) in M at each step's start,
-    ``combinations`` (K,) the combination held over each step.
+    ``combinations`` (K,) the combination held over each step.  Every array is read-only.
     """
 
     times: NDArray[np.float64]
@@ -47,6 +72,12 @@ class PlanPath:
     palm_accel: NDArray[np.float64]
     contact_forces: NDArray[np.float64]
     combinations: tuple[str, ...]
+    _z: Any = field(init=False, default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in ("times", "object_world", "object_palm", "palm", "palm_accel", "contact_forces"):
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
+        object.__setattr__(self, "combinations", tuple(self.combinations))
 
     @property
     def n_steps(self) -> int:
@@ -54,8 +85,10 @@ class PlanPath:
 
     @property
     def z(self) -> NDArray[np.float64]:
-        """Full model states (K+1, 12)."""
-        return np.hstack([self.object_palm, self.palm])
+        """Full model states (K+1, 12), read-only (made on first use)."""
+        if self._z is None:
+            object.__setattr__(self, "_z", frozen_array(np.hstack([self.object_palm, self.palm])))
+        return self._z
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
@@ -79,10 +112,15 @@ class PlanPath:
 
 @dataclass(frozen=True)
 class PlanTree:
-    """The search tree: planning states (n, 6) and parent indices (n,), root parent -1."""
+    """The search tree: planning states (n, 6) and parent indices (n,), root parent -1
+    (read-only arrays)."""
 
     states: NDArray[np.float64]
     parent: NDArray[np.int64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "states", frozen_array(self.states))
+        object.__setattr__(self, "parent", frozen_array(self.parent, np.int64))
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"states": self.states.tolist(), "parent": self.parent.tolist()}
@@ -107,7 +145,7 @@ class PlanResult:
     compiling the planner's kernel or loading it from Numba's cache (0 when it was already
     loaded in this process).  ``params`` is the :class:`~nonprehensile.model.Params` the plan
     was made with (given as a mapping, it is validated and built once); the JSON holds its
-    fields.
+    fields.  Every array (here, in ``path`` and in ``tree``) is read-only.
     """
 
     status: PlanStatus
@@ -140,6 +178,9 @@ class PlanResult:
         elif not isinstance(p, Params):
             p = Params.from_mapping(p)
         object.__setattr__(self, "params", p)
+        object.__setattr__(self, "status", PlanStatus(self.status))  # "solved" -> PlanStatus.SOLVED
+        for name in ("goal", "tolerance", "start_z"):
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
 
     @property
     def solved(self) -> bool:
@@ -276,7 +317,7 @@ class PlanFile(_Strict):
     """The plan-file schema (``docs/planning.md``), version :data:`SCHEMA_VERSION`."""
 
     schema_version: Annotated[int, Strict()]
-    status: Literal["solved", "approximate", "failed"]
+    status: PlanStatus
     planner: Literal["rg-rrt", "rrt"]
     mode: Literal["grasp", "slide", "roll", "slide-roll", "flight", "free-flight"]
     task: Annotated[str, Strict()] | None = None
@@ -326,7 +367,7 @@ class PlanFile(_Strict):
         return self
 
     def to_result(self) -> PlanResult:
-        return PlanResult(status=PlanStatus(self.status), planner=self.planner, mode=self.mode,
+        return PlanResult(status=self.status, planner=self.planner, mode=self.mode,
                           seed=self.seed, samples=self.samples, iterations=self.iterations,
                           time_s=self.time_s, goal_distance=self.goal_distance, dt=self.dt,
                           goal=np.array(self.goal, dtype=float), tolerance=np.array(self.tolerance, dtype=float),
