@@ -6,11 +6,12 @@ from hypothesis import assume, given, settings, strategies as st
 
 from nonprehensile.model import (
     COMBINATIONS, MODE_OF, Params, active_combinations, classify, contact_dynamics,
-    contact_dynamics_palm_frame, flat_rest_state, grasp_normal_forces, make_state, state_derivative,
+    flat_rest_state, grasp_normal_forces, make_state, state_derivative,
 )
 from nonprehensile.model.dynamics import GAP_TOL, VEL_TOL
 
 from model_test_helpers import one_corner_state, rel_close
+from reference.contact import palm_frame_contact_dynamics, world_frame_contact_dynamics
 
 P = Params()
 
@@ -142,17 +143,27 @@ states = st.tuples(
 
 @settings(max_examples=200, deadline=None)
 @given(states, st.sampled_from(COMBINATIONS))
-def test_three_implementations_agree(s, comb):
+def test_product_agrees_with_both_references(s, comb):
+    """The compiled solve (contact_dynamics, state_derivative) against the world-frame and
+    the full palm-frame reference formulations (tests/reference): accelerations, forces,
+    margins and consistency."""
     z, u = _generic(*s)
     a = contact_dynamics(P, z, u, comb)
-    b = contact_dynamics_palm_frame(P, z, u, comb)
+    w = world_frame_contact_dynamics(P, z, u, comb)
+    b = palm_frame_contact_dynamics(P, z, u, comb)
     c = state_derivative(P, z, u, comb)
-    assume(not a.singular and not b.singular)
-    assert rel_close(a.qdd_o, b.qdd_o)
+    assume(not w.singular and not b.singular and not a.singular)
+    for ref in (w, b):
+        assert rel_close(a.qdd_o, ref.qdd_o)
+        assert rel_close(a.object_accel_world, ref.object_accel_world)
+        for k in "AB":
+            assert rel_close(a.forces[k], ref.forces[k])
+        assert a.geometric == ref.geometric
+        assert sorted(a.margins) == sorted(ref.margins)
+        for name, v in a.margins.items():
+            assert rel_close(v, ref.margins[name])
     assert rel_close(a.qdd_o, c[3:6])
-    for k in "AB":
-        assert rel_close(a.forces[k], b.forces[k])
-    assert a.consistent == b.consistent
+    assert a.consistent == w.consistent == b.consistent
 
 
 @settings(max_examples=200, deadline=None)
@@ -162,9 +173,9 @@ def test_three_implementations_agree(s, comb):
 def test_agree_on_flat_states(th_m, om, slip, u, comb):
     z = flat_rest_state(P, x_o=0.01, q_m=(0.0, 0.0, th_m), qd_o=(slip, 0.0, 0.0), qd_m=(0.3, -0.2, om))
     a = contact_dynamics(P, z, u, comb)
-    b = contact_dynamics_palm_frame(P, z, u, comb)
-    assert rel_close(a.qdd_o, b.qdd_o)
-    assert rel_close(a.object_accel_world, b.object_accel_world)
+    for ref in (world_frame_contact_dynamics(P, z, u, comb), palm_frame_contact_dynamics(P, z, u, comb)):
+        assert rel_close(a.qdd_o, ref.qdd_o)
+        assert rel_close(a.object_accel_world, ref.object_accel_world)
     assert rel_close(a.qdd_o, state_derivative(P, z, u, comb)[3:6])
 
 

@@ -8,17 +8,36 @@ from nonprehensile.model import (
     role_corners_body, rotation,
 )
 from nonprehensile.model.dynamics import corner_state
+from nonprehensile.model.layout import PALM, Q_O, QD_O
+
+from model_test_helpers import rel_close
+from reference.impact import reference_impact
 
 P = Params()
+
+
+def _against_reference(res, z):
+    """The compiled impact against the list-based reference: the same admissible patterns,
+    post-impact velocities and impulses to 1e-9."""
+    ref = reference_impact(P, z)
+    assert tuple(ref) == res.admissible
+    (vel, (pa, pb)) = ref[res.combination]
+    assert rel_close(res.z_plus[QD_O], vel)
+    if res.combination == "FF":  # only the totals are determined (the split divides by N_A + N_B)
+        assert rel_close(np.add(res.impulses["A"], res.impulses["B"]), np.add(pa, pb))
+    else:
+        assert rel_close(res.impulses["A"], pa) and rel_close(res.impulses["B"], pb)
 
 
 def _check(res, z):
     mu = P.mu
     cs = corner_state(P, res.z_plus)
-    scale = 1.0 + float(np.abs(z[3:6]).max())
+    _against_reference(res, z)
+    scale = 1.0 + float(np.abs(np.asarray(z)[QD_O]).max())
     assert res.energy_after <= res.energy_before * (1 + 1e-12) + 1e-15
     assert math.isclose(res.energy_after, relative_kinetic_energy(P, res.z_plus))
-    assert np.array_equal(res.z_plus[[0, 1, 2, 6, 7, 8, 9, 10, 11]], np.asarray(z)[[0, 1, 2, 6, 7, 8, 9, 10, 11]])
+    assert np.array_equal(res.z_plus[Q_O], np.asarray(z)[Q_O])
+    assert np.array_equal(res.z_plus[PALM], np.asarray(z)[PALM])
     comb = res.combination
     for k, letter in zip("AB", comb):
         Pt, Pn = res.impulses[k]

@@ -315,19 +315,26 @@ def _forces(comb, mu, ws):
 
 
 @njit(cache=True)
-def _delassus_rows(comb, ws, inv_m, inv_I):
+def _delassus_rows(comb, ws, m, I, by_inverse):
     """The rows' matrix ``ws[WS_AM]``: constraint ``i``'s response to a unit of unknown ``j``
     (the Delassus matrix of the combination, shared by the contact and the impact solve);
-    returns the number of unknowns."""
+    returns the number of unknowns.  ``by_inverse``: multiply by ``1/m``, ``1/I`` (the
+    contact solve) rather than divide by ``m``, ``I`` (the impact solve) — kept apart so
+    that both round exactly as they always have."""
     n = _structure(comb, ws[WS_CM + CM_MU], ws)
+    inv_m, inv_I = 1.0 / m, 1.0 / I
     for i in range(n):
         nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
         rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]
         jx, jy = -riy, rix  # J rho_i
         for j in range(n):
             gx, gy = ws[WS_GV + 2 * j], ws[WS_GV + 2 * j + 1]
-            tau = (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) * inv_I
-            ws[WS_AM + 4 * i + j] = nx * (gx * inv_m + tau * jx) + ny * (gy * inv_m + tau * jy)
+            if by_inverse:
+                tau = (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) * inv_I
+                ws[WS_AM + 4 * i + j] = nx * (gx * inv_m + tau * jx) + ny * (gy * inv_m + tau * jy)
+            else:
+                tau = (ws[WS_GR + 2 * j] * gy - ws[WS_GR + 2 * j + 1] * gx) / I
+                ws[WS_AM + 4 * i + j] = nx * (gx / m + tau * jx) + ny * (gy / m + tau * jy)
     return n
 
 
@@ -350,7 +357,7 @@ def solve(comb, ws):
             ws[WS_SOL + SOL_FORCES + k] = 0.0
         return True
     inv_m, inv_I, w2 = 1.0 / m, 1.0 / I, thd * thd
-    n = _delassus_rows(comb, ws, inv_m, inv_I)
+    n = _delassus_rows(comb, ws, m, I, True)
     for i in range(n):
         nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
         rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]
@@ -558,7 +565,7 @@ def impact_all(pk, z, face, touch, vel, imp):
         for k in range(FORCES_SIZE):
             ws[WS_F4 + k] = 0.0
         if comb != NN_ID:
-            n = _delassus_rows(comb, ws, 1.0 / m, 1.0 / I)
+            n = _delassus_rows(comb, ws, m, I, False)
             for i in range(n):
                 nx, ny = ws[WS_RN + 2 * i], ws[WS_RN + 2 * i + 1]
                 rix, riy = ws[WS_RR + 2 * i], ws[WS_RR + 2 * i + 1]

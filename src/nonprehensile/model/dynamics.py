@@ -4,18 +4,13 @@ Every combination is one small linear problem (see docs/model.md): Newton–Eule
 the object with the unknown contact forces, plus one constraint row per contact
 direction (a fixed corner has zero relative acceleration in both palm axes, a sliding
 corner in the normal axis only, with its friction on the cone edge opposing the slip).
+In the palm frame with the fictitious forces it reduces to the contact unknowns only (a
+Delassus-type system of size <= 3).
 
-Three implementations of the same physics are provided, and tested against each other:
-
-* :func:`contact_dynamics` – the reference: world-frame Newton–Euler, corner relative
-  accelerations from world kinematics, full linear system (NumPy).
-* :func:`contact_dynamics_palm_frame` – the thesis's form in the palm frame M with the
-  fictitious forces (inertial, Coriolis, Euler, centrifugal; with the errata of
-  the thesis's equations corrected as listed in docs/model.md).
-* :func:`state_derivative` (and the fast path behind :func:`active_combinations`) – the
-  same palm-frame equations reduced to the contact unknowns only (a Delassus-type system
-  of size <= 3) and written with plain floats, because the simulator and the planners
-  call it in hot loops.
+The functions here are thin typed wrappers: the formulas (corner kinematics, the solve,
+the inequality margins and the wrench cone) are written once, compiled, in
+:mod:`nonprehensile.model._kernels`.  Independent reference formulations (world-frame
+Newton–Euler and the thesis's full palm-frame system) check them in ``tests/reference``.
 
 Forces are reported in palm axes M as ``(tangential f, normal N)`` per role corner
 ("A" left, "B" right, see :mod:`nonprehensile.model.geometry`).  Friction ``f > 0``
@@ -38,9 +33,15 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .state import THD_M, THD_O, TH_M, TH_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, as_input, as_state
-from .geometry import _role_corners_body_tuple
+from .constants import COMBINATIONS, CORNERS, GAP_TOL, MODE_OF, MODES, REL_TOL, VEL_TOL
+from .geometry import face_index
+from .layout import (
+    CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY, FORCES_SIZE, F_A, F_B, MARGIN_KIND_NAMES,
+    N_A, N_B, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES, STATE_DIM, THD_M, TH_M, TH_O, UTH, UX, UY,
+    WS_MC, WS_MK, WS_MT, WS_MV, WS_SOL, X_O, XD_O, XD_M, Y_O, YD_O, YD_M,
+)
 from .params import Params
+from .state import as_input, as_state
 
 __all__ = [
     "COMBINATIONS",
@@ -61,15 +62,48 @@ __all__ = [
     "corner_state",
 ]
 
-from .constants import COMBINATIONS, CORNERS, GAP_TOL, MODE_OF, MODES, REL_TOL, VEL_TOL  # noqa: E402
+_ZERO3 = np.zeros(3)
+
+
+def _kernels():
+    # imported on first use: importing the model does not load Numba
+    from . import _kernels as K
+    return K
 
 
 def _params_tuple(params):
     return params.packed if hasattr(params, "packed") else tuple(params)
 
 
+def _pk(params):
+    """The packed parameters as the float array the kernels take (``P_*`` layout)."""
+    if hasattr(params, "packed_array"):
+        return params.packed_array
+    return np.asarray(params, dtype=float)
+
+
 def _as_list(x):
     return x.tolist() if isinstance(x, np.ndarray) else list(x)
+
+
+def _vec(x):
+    return x if type(x) is np.ndarray and x.dtype == np.float64 else np.asarray(x, dtype=float)
+
+
+def _face(z, face):
+    """The face index the kernels take: ``face``, or the one nearest the palm at ``z``."""
+    return face_index(float(z[TH_O])) if face is None else int(face)
+
+
+def _common(pk, z, u, face):
+    """The common quantities at ``(z, u)`` (``CM_*`` layout, from the kernels)."""
+    z = _vec(z)
+    return _kernels().common(_pk(pk), z, _vec(u), _face(z, face))
+
+
+def combination_id(combination: str) -> int:
+    """Index of a combination in :data:`COMBINATIONS` (the kernels' code for it)."""
+    return COMBINATIONS.index(combination)
 
 
 # ------------------------------------------------------------ checks of public arguments
@@ -82,7 +116,7 @@ def _check_params(params):
     # ``type(...) is`` first: isinstance on a pydantic model goes through ABCMeta (~1 µs)
     if type(params) is not Params and not isinstance(params, Params):
         raise ValueError(f"params: expected a Params, got {type(params).__name__}")
-    return params.packed
+    return params.packed_array
 
 
 def _check_face(face):
@@ -98,243 +132,19 @@ def _check_number(name, v):
     return float(v)
 
 
-def _state_input_lists(z, u):
-    """``(z, u)`` as lists, checked: 12 and 3 finite numbers.  A cheap test first (this runs
-    in the reference simulator's flow map); anything it cannot vouch for goes through
-    :func:`~nonprehensile.model.state.as_state` / ``as_input`` for the exact message."""
+def _state_input_arrays(z, u):
+    """``(z, u)`` as float arrays, checked: 12 and 3 finite numbers (the exact message from
+    :func:`~nonprehensile.model.state.as_state` / ``as_input`` when not)."""
     try:
-        zl = _as_list(z)
-        ul = _as_list(u)
-        if len(zl) == 12 and len(ul) == 3 and math.isfinite(sum(zl) + sum(ul)):
-            return zl, ul
+        za, ua = np.asarray(z, dtype=float), np.asarray(u, dtype=float)
+        if za.shape == (STATE_DIM,) and ua.shape == (3,) and np.isfinite(za).all() and np.isfinite(ua).all():
+            return za, ua
     except (TypeError, ValueError):
         pass
-    return as_state(z, "z").tolist(), as_input(u, "u").tolist()
+    return as_state(z, "z"), as_input(u, "u")
 
 
 # ----------------------------------------------------------------------------- kinematics
-
-def _common(pk, z, u, face):
-    """Quantities shared by all combinations at (z, u), as plain floats.
-
-    Palm-frame free accelerations (no contact force): the object falls with gravity and
-    the fictitious accelerations act, ``q̈0 = R_mᵀ g - F_fic/m``, ``θ̈0 = -θ̈_m``.
-    """
-    m, mu, g, l_o, w_o, l_m, w_m, I = pk
-    x, y, th, xd, yd, thd = z[0], z[1], z[2], z[3], z[4], z[5]
-    thm, om = z[8], z[11]
-    ux, uy, al = u[0], u[1], u[2]
-    c, s = math.cos(thm), math.sin(thm)
-    # fictitious acceleration per unit mass (inertial + Coriolis + Euler + centrifugal),
-    # F_fic/m = R_mᵀ a_m + 2 ω J q̇ + α J q - ω² q
-    ffx = c * ux + s * uy - 2.0 * om * yd - al * y - om * om * x
-    ffy = -s * ux + c * uy + 2.0 * om * xd + al * x - om * om * y
-    q0x = -g * s - ffx
-    q0y = -g * c - ffy
-    t0 = -al
-    (cax, cay), (cbx, cby) = _role_corners_body_tuple(l_o, w_o, th, face)
-    ct, st = math.cos(th), math.sin(th)
-    rAx, rAy = ct * cax - st * cay, st * cax + ct * cay
-    rBx, rBy = ct * cbx - st * cby, st * cbx + ct * cby
-    gapA = y + rAy - w_m
-    gapB = y + rBy - w_m
-    # corner velocity relative to M: q̇ + θ̇ J ρ
-    vAx, vAy = xd - thd * rAy, yd + thd * rAx
-    vBx, vBy = xd - thd * rBy, yd + thd * rBx
-    scale = g + abs(ux) + abs(uy) + abs(al) * (l_m + abs(x) + abs(y)) + om * om * (abs(x) + abs(y)) \
-        + abs(om * xd) + abs(om * yd) + thd * thd * (l_o + w_o) + 1.0
-    tol_a = REL_TOL * scale
-    return (m, mu, I, q0x, q0y, t0, rAx, rAy, rBx, rBy, thd, gapA, gapB,
-            vAx, vAy, vBx, vBy, tol_a * m, tol_a)
-
-
-def _solve_small(A, b):
-    """Gaussian elimination with partial pivoting for n <= 3 (plain floats).
-
-    Returns None when the matrix is (numerically) singular.
-    """
-    n = len(b)
-    A = [row[:] for row in A]
-    b = b[:]
-    big = max(abs(v) for row in A for v in row) or 1.0
-    for k in range(n):
-        p = max(range(k, n), key=lambda r: abs(A[r][k]))
-        if abs(A[p][k]) <= 1e-12 * big:
-            return None
-        if p != k:
-            A[k], A[p] = A[p], A[k]
-            b[k], b[p] = b[p], b[k]
-        for r in range(k + 1, n):
-            f = A[r][k] / A[k][k]
-            if f:
-                for cc in range(k, n):
-                    A[r][cc] -= f * A[k][cc]
-                b[r] -= f * b[k]
-    xs = [0.0] * n
-    for k in range(n - 1, -1, -1):
-        acc = b[k]
-        for cc in range(k + 1, n):
-            acc -= A[k][cc] * xs[cc]
-        xs[k] = acc / A[k][k]
-    return xs
-
-
-def _structure(combination, mu, rA, rB):
-    """Force generators and constraint rows of a combination.
-
-    Returns ``(gens, rows)``: ``gens`` is a list of ``(rho, (gx, gy))`` – a unit of the
-    unknown applies force ``(gx, gy)`` (M axes) at offset ``rho`` from the COM; ``rows``
-    is a list of ``(rho_i, (nx, ny))`` – the relative acceleration of the corner at
-    ``rho_i`` along ``n`` must vanish.
-    """
-    if combination == "FF":
-        mid = (0.5 * (rA[0] + rB[0]), 0.5 * (rA[1] + rB[1]))
-        # the total tangential force acts along the (common) bottom line; its moment
-        # arm is the corners' common palm-normal offset, the midpoint's.
-        gens = [(mid, (1.0, 0.0)), (rA, (0.0, 1.0)), (rB, (0.0, 1.0))]
-        rows = [(rA, (1.0, 0.0)), (rA, (0.0, 1.0)), (rB, (0.0, 1.0))]
-        return gens, rows
-    gens, rows = [], []
-    for letter, r in zip(combination, (rA, rB)):
-        if letter == "F":
-            gens += [(r, (1.0, 0.0)), (r, (0.0, 1.0))]
-            rows += [(r, (1.0, 0.0)), (r, (0.0, 1.0))]
-        elif letter == "L":
-            gens.append((r, (mu, 1.0)))
-            rows.append((r, (0.0, 1.0)))
-        elif letter == "R":
-            gens.append((r, (-mu, 1.0)))
-            rows.append((r, (0.0, 1.0)))
-    return gens, rows
-
-
-def _forces_from_lambda(combination, mu, lam):
-    """Per-corner (f, N) in M from the unknowns of :func:`_structure`."""
-    if combination == "FF":
-        f, nA, nB = lam
-        tot = nA + nB
-        if abs(tot) > 0.0:
-            return (f * nA / tot, nA), (f * nB / tot, nB)
-        return (0.5 * f, nA), (0.5 * f, nB)
-    out = []
-    k = 0
-    for letter in combination:
-        if letter == "F":
-            out.append((lam[k], lam[k + 1]))
-            k += 2
-        elif letter == "L":
-            out.append((mu * lam[k], lam[k]))
-            k += 1
-        elif letter == "R":
-            out.append((-mu * lam[k], lam[k]))
-            k += 1
-        else:
-            out.append((0.0, 0.0))
-    return out[0], out[1]
-
-
-def _solve_fast(cm, combination):
-    """Fast palm-frame solve.  Returns ``(qddx, qddy, thdd, (fA, NA), (fB, NB), lam)``
-    or None when the combination's system is singular."""
-    m, mu, I, q0x, q0y, t0, rAx, rAy, rBx, rBy, thd = cm[:11]
-    if combination == "NN":
-        return q0x, q0y, t0, (0.0, 0.0), (0.0, 0.0), []
-    rA, rB = (rAx, rAy), (rBx, rBy)
-    gens, rows = _structure(combination, mu, rA, rB)
-    inv_m, inv_I, w2 = 1.0 / m, 1.0 / I, thd * thd
-    A, b = [], []
-    for ri, (nx, ny) in rows:
-        jx, jy = -ri[1], ri[0]  # J rho_i
-        row = []
-        for rj, (gx, gy) in gens:
-            tau = (rj[0] * gy - rj[1] * gx) * inv_I
-            row.append(nx * (gx * inv_m + tau * jx) + ny * (gy * inv_m + tau * jy))
-        A.append(row)
-        # free relative acceleration of the corner: q̈0 + θ̈0 J ρ - θ̇² ρ
-        b.append(-(nx * (q0x + t0 * jx - w2 * ri[0]) + ny * (q0y + t0 * jy - w2 * ri[1])))
-    lam = _solve_small(A, b)
-    if lam is None:
-        return None
-    ax, ay, at = q0x, q0y, t0
-    for (rj, (gx, gy)), lj in zip(gens, lam):
-        ax += gx * lj * inv_m
-        ay += gy * lj * inv_m
-        at += (rj[0] * gy - rj[1] * gx) * lj * inv_I
-    fa, fb = _forces_from_lambda(combination, mu, lam)
-    return ax, ay, at, fa, fb, lam
-
-
-# ---------------------------------------------------------------------- consistency rules
-
-def _touching(cm, i):
-    gap = cm[11 + i]
-    vy = cm[14 + 2 * i]
-    return abs(gap) <= GAP_TOL and abs(vy) <= VEL_TOL
-
-
-def _geometric(cm, combination):
-    for i, letter in enumerate(combination):
-        if letter == "N":
-            continue
-        if not _touching(cm, i):
-            return False
-        if letter == "F" and abs(cm[13 + 2 * i]) > VEL_TOL:
-            return False
-    return True
-
-
-def _margins(cm, combination, sol):
-    """Inequality margins (>= -tolerance means satisfied) of a solved combination.
-
-    Returns a list of ``(name, value, tolerance)``.
-    """
-    m, mu, I, q0x, q0y, t0, rAx, rAy, rBx, rBy, thd = cm[:11]
-    tol_f, tol_a = cm[17], cm[18]
-    ax, ay, at, fa, fb = sol[:5]
-    out = []
-    w2 = thd * thd
-    if combination == "FF":
-        f = fa[0] + fb[0]
-        out.append(("N_A", fa[1], tol_f))
-        out.append(("N_B", fb[1], tol_f))
-        out.append(("cone", mu * (fa[1] + fb[1]) - abs(f), tol_f))
-        return out
-    for i, (letter, fN, r) in enumerate(zip(combination, (fa, fb), ((rAx, rAy), (rBx, rBy)))):
-        c = CORNERS[i]
-        # relative corner acceleration s̈_i = q̈ + θ̈ J ρ - θ̇² ρ
-        sax = ax - at * r[1] - w2 * r[0]
-        say = ay + at * r[0] - w2 * r[1]
-        if letter == "F":
-            out.append((f"N_{c}", fN[1], tol_f))
-            out.append((f"cone_{c}", mu * fN[1] - abs(fN[0]), tol_f))
-        elif letter in "LR":
-            sign = -1.0 if letter == "L" else 1.0  # L: slip velocity must be <= 0
-            out.append((f"N_{c}", fN[1], tol_f))
-            v = cm[13 + 2 * i]
-            if abs(v) > VEL_TOL:
-                out.append((f"slip_{c}", sign * v, 0.0))
-            else:
-                # at onset the slip must *start* in the direction the friction opposes
-                out.append((f"slip_{c}", sign * sax, tol_a))
-        else:
-            gap = cm[11 + i]
-            out.append((f"gap_{c}", gap, GAP_TOL))
-            if abs(gap) <= GAP_TOL and abs(cm[14 + 2 * i]) <= VEL_TOL:
-                out.append((f"gap_accel_{c}", say, tol_a))
-    return out
-
-
-def _is_consistent_fast(cm, combination):
-    if not _geometric(cm, combination):
-        return False
-    sol = _solve_fast(cm, combination)
-    if sol is None:
-        return False
-    for _, v, tol in _margins(cm, combination, sol):
-        if v < -tol:
-            return False
-    return True
-
 
 def geometrically_possible(params, z, combination, face=None) -> bool:
     """Whether ``combination`` can hold at ``z``: every corner it puts in contact has
@@ -353,8 +163,7 @@ def geometrically_possible(params, z, combination, face=None) -> bool:
     z = as_state(z, "z")
     _check_combination(combination)
     _check_face(face)
-    cm = _common(pk, z.tolist(), (0.0, 0.0, 0.0), face)
-    return _geometric(cm, combination)
+    return bool(_kernels().geometric(_common(pk, z, _ZERO3, face), combination_id(combination)))
 
 
 def corner_state(params, z, face=None) -> dict:
@@ -375,17 +184,18 @@ def corner_state(params, z, face=None) -> dict:
     pk = _check_params(params)
     z = as_state(z, "z")
     _check_face(face)
-    cm = _common(pk, z.tolist(), (0.0, 0.0, 0.0), face)
+    cm = _common(pk, z, _ZERO3, face).tolist()
     return {
-        "gap_A": cm[11], "gap_B": cm[12],
-        "slip_vel_A": cm[13], "normal_vel_A": cm[14],
-        "slip_vel_B": cm[15], "normal_vel_B": cm[16],
+        "gap_A": cm[CM_GAP_A], "gap_B": cm[CM_GAP_B],
+        "slip_vel_A": cm[CM_VAX], "normal_vel_A": cm[CM_VAY],
+        "slip_vel_B": cm[CM_VBX], "normal_vel_B": cm[CM_VBY],
     }
 
 
 def _check_combination(combination):
     if not isinstance(combination, str) or combination not in MODE_OF:
         raise ValueError(f"combination: must be one of {', '.join(COMBINATIONS)} (got {combination!r})")
+
 
 
 # --------------------------------------------------------------------------- results
@@ -460,52 +270,55 @@ def object_accel_world_from_relative(z, u, qdd_o) -> np.ndarray:
 def _object_accel_world(z, u, qdd_o):
     z = np.asarray(z, dtype=float)
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
-    om, al = z[THD_M], u[2]
+    om, al = z[THD_M], u[UTH]
     x, y, xd, yd = z[X_O], z[Y_O], z[XD_O], z[YD_O]
     rx = qdd_o[0] - 2 * om * yd - al * y - om * om * x
     ry = qdd_o[1] + 2 * om * xd + al * x - om * om * y
-    return np.array([u[0] + c * rx - s * ry, u[1] + s * rx + c * ry, al + qdd_o[2]])
+    return np.array([u[UX] + c * rx - s * ry, u[UY] + s * rx + c * ry, al + qdd_o[2]])
 
 
-def _finish(params, z, u, combination, qdd, forces_pair, singular, face):
-    cm = _common(_params_tuple(params), _as_list(z), _as_list(u), face)
-    geometric = _geometric(cm, combination)
-    fa, fb = forces_pair
-    if singular:
+def _margin_name(kind, corner):
+    base = MARGIN_KIND_NAMES[int(kind)]
+    return base if corner < 0 else f"{base}_{CORNERS[int(corner)]}"
+
+
+def _solution(params, z, u, combination, face) -> ContactSolution:
+    """The compiled solve of one combination, as a :class:`ContactSolution`."""
+    K = _kernels()
+    cid = combination_id(combination)
+    ws = K.make_ws()
+    K.common_into(_pk(params), z, u, _face(z, face), ws)
+    geometric = bool(K.geometric(ws, cid))
+    if not K.solve(cid, ws):
         nan3 = np.full(3, np.nan)
-        return ContactSolution(combination, nan3, nan3.copy(),
+        nan3.flags.writeable = False
+        return ContactSolution(combination, nan3, nan3,
                                MappingProxyType({"A": (math.nan, math.nan), "B": (math.nan, math.nan)}),
                                (math.nan, math.nan), False, geometric, True, MappingProxyType({}),
                                ("singular",) + (() if geometric else ("geometry",)))
-    margins = _margins(cm, combination, (qdd[0], qdd[1], qdd[2], fa, fb))
-    viol = tuple(n for n, v, t in margins if v < -t)
+    n = K.margins_into(ws, cid, ws)
+    margins = [(_margin_name(ws[WS_MK + k], ws[WS_MC + k]), float(ws[WS_MV + k]), float(ws[WS_MT + k]))
+               for k in range(n)]
+    viol = tuple(name for name, v, t in margins if v < -t)
     if not geometric:
         viol = ("geometry",) + viol
-    qdd = np.asarray(qdd, dtype=float)
+    qdd = np.array(ws[WS_SOL + SOL_AX:WS_SOL + SOL_AT + 1])
+    f = ws[WS_SOL + SOL_FORCES:WS_SOL + SOL_FORCES + FORCES_SIZE].tolist()
+    acc = _object_accel_world(z, u, qdd)
+    qdd.flags.writeable = False
+    acc.flags.writeable = False
     return ContactSolution(
         combination=combination,
         qdd_o=qdd,
-        object_accel_world=_object_accel_world(z, u, qdd),
-        forces=MappingProxyType({"A": (float(fa[0]), float(fa[1])), "B": (float(fb[0]), float(fb[1]))}),
-        total_force=(float(fa[0] + fb[0]), float(fa[1] + fb[1])),
+        object_accel_world=acc,
+        forces=MappingProxyType({"A": (f[F_A], f[N_A]), "B": (f[F_B], f[N_B])}),
+        total_force=(f[F_A] + f[F_B], f[N_A] + f[N_B]),
         consistent=not viol,
         geometric=geometric,
         singular=False,
-        margins=MappingProxyType({n: float(v) for n, v, _ in margins}),
+        margins=MappingProxyType({name: v for name, v, _ in margins}),
         violations=viol,
     )
-
-
-# ------------------------------------------------------------ reference: world frame
-
-def _solve_well_posed(A, b):
-    """``solve(A, b)``, or ``None`` when A is singular or ill-conditioned (cond > 1e12)."""
-    try:
-        if np.linalg.cond(A) > 1e12:
-            return None
-        return np.linalg.solve(A, b)
-    except np.linalg.LinAlgError:
-        return None
 
 
 def contact_dynamics(params, z, u, combination: str, face: int | None = None) -> ContactSolution:
@@ -544,72 +357,43 @@ def contact_dynamics(params, z, u, combination: str, face: int | None = None) ->
     >>> from nonprehensile.model.state import flat_rest_state
     >>> p = Params(); z = flat_rest_state(p)
     >>> sol = contact_dynamics(p, z, (4.3, 0.0, 0.0), "FF")
-    >>> sol.consistent, np.round(sol.object_accel_world, 9).tolist()
+    >>> sol.consistent, (np.round(sol.object_accel_world, 9) + 0.0).tolist()   # + 0.0: no -0.0
     (True, [4.3, 0.0, 0.0])
     """
-    pk = _check_params(params)
+    _check_params(params)
     z = as_state(z, "z")
     u = as_input(u, "u")
     _check_combination(combination)
     _check_face(face)
-    m, mu, g, l_o, w_o, l_m, w_m, I = pk
-    Rm = np.array([[math.cos(z[TH_M]), -math.sin(z[TH_M])], [math.sin(z[TH_M]), math.cos(z[TH_M])]])
-    Jm = np.array([[0.0, -1.0], [1.0, 0.0]])
-    phi = z[TH_M] + z[TH_O]
-    Rphi = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
-    p_m = z[X_M:Y_M + 1]
-    v_m = z[XD_M:YD_M + 1]
-    om, al = z[THD_M], u[2]
-    a_m = u[:2]
-    p_o = p_m + Rm @ z[X_O:Y_O + 1]
-    v_o = v_m + Rm @ (z[XD_O:YD_O + 1] + om * (Jm @ z[X_O:Y_O + 1]))
-    phid = om + z[THD_O]
-    cA, cB = _role_corners_body_tuple(l_o, w_o, z[TH_O], face)
-    rW = {"A": Rphi @ np.array(cA), "B": Rphi @ np.array(cB)}
+    return _solution(params, z, u, combination, face)
 
-    # generators and rows as in the fast path, but everything in world quantities
-    rho_M = {k: Rm.T @ v for k, v in rW.items()}
-    gens_M, rows_M = _structure(combination, mu, tuple(rho_M["A"]), tuple(rho_M["B"]))
 
-    def which(rho):  # map an offset back to its world vector (FF midpoint included)
-        return Rm @ np.asarray(rho)
+def contact_dynamics_palm_frame(params, z, u, combination: str, face: int | None = None) -> ContactSolution:
+    """Dynamics of one combination in the palm frame M with fictitious forces.
 
-    n_lam = len(gens_M)
-    n = 3 + n_lam
-    A = np.zeros((n, n))
-    b = np.zeros(n)
-    # Newton: m a - Σ R G λ = m g ;  Euler: I φ̈ - Σ (r × R G) λ = 0
-    A[0, 0] = A[1, 1] = m
-    A[2, 2] = I
-    b[:2] = (0.0, -m * g)
-    for j, (rho, gvec) in enumerate(gens_M):
-        Fw = Rm @ np.asarray(gvec)
-        rw = which(rho)
-        A[0:2, 3 + j] = -Fw
-        A[2, 3 + j] = -(rw[0] * Fw[1] - rw[1] * Fw[0])
-    # constraint rows: nᵀ s̈_i = 0 with s̈_i affine in (a, φ̈)
-    for k, (rho, nvec) in enumerate(rows_M):
-        rw = which(rho)
-        d = p_o + rw - p_m
-        dd = v_o + phid * (Jm @ rw) - v_m
-        nW = Rm @ np.asarray(nvec)  # nᵀ R_mᵀ x = (R_m n)ᵀ x
-        # d̈_i = a + φ̈ J r - φ̇² r - a_m
-        const = -phid ** 2 * rw - a_m - 2 * om * (Jm @ dd) - al * (Jm @ d) - om ** 2 * d
-        A[3 + k, 0:2] = nW
-        A[3 + k, 2] = nW @ (Jm @ rw)
-        b[3 + k] = -nW @ const
-    xsol = _solve_well_posed(A, b)
-    if xsol is None:
-        return _finish(params, z, u, combination, None, ((0, 0), (0, 0)), True, face)
-    a_o, phidd = xsol[:2], xsol[2]
-    lam = list(xsol[3:])
-    fa, fb = _forces_from_lambda(combination, mu, lam) if combination != "NN" else ((0.0, 0.0), (0.0, 0.0))
-    # relative acceleration of the COM in M: q̈ = R_mᵀ(a_o - a_m) - 2ω J q̇ - α J q + ω² q
-    q = z[X_O:Y_O + 1]
-    qd = z[XD_O:YD_O + 1]
-    qdd_xy = Rm.T @ (a_o - a_m) - 2 * om * (Jm @ qd) - al * (Jm @ q) + om ** 2 * q
-    qdd = (qdd_xy[0], qdd_xy[1], phidd - al)
-    return _finish(params, z, u, combination, qdd, (fa, fb), False, face)
+    The thesis's formulation (chapter 5), corrected::
+
+        m q̈_o            = Σ_i (f_i, N_i) + m R_mᵀ (0, -g) - F_fic
+        I_o (θ̈_o + θ̈_m) = Σ_i ρ_i × (f_i, N_i)        ρ_i: corner i from the COM, in M
+        s̈_i = q̈_o + θ̈_o J ρ_i - θ̇_o² ρ_i = 0         (constrained axes)
+
+    Moments are taken about the COM (erratum 3); for FF the normals satisfy
+    :func:`grasp_normal_forces` (erratum 1).  This is the form the compiled solve reduces to
+    the contact unknowns, so this is the same computation as :func:`contact_dynamics`
+    (kept under its name for callers); the tests check both against independent world-frame
+    and full palm-frame systems.
+
+    Examples
+    --------
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p); u = (1.0, 0.5, 3.0)
+    >>> a = contact_dynamics_palm_frame(p, z, u, "FN").qdd_o
+    >>> b = contact_dynamics(p, z, u, "FN").qdd_o
+    >>> bool(np.allclose(a, b, atol=1e-12))
+    True
+    """
+    return contact_dynamics(params, z, u, combination, face)
 
 
 # ---------------------------------------------------------------- the thesis's M form
@@ -639,76 +423,15 @@ def _fictitious(params, z, u):
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
     q = z[X_O:Y_O + 1]
     qd = z[XD_O:YD_O + 1]
-    om, al = z[THD_M], float(u[2])
-    Jq = np.array([-q[1], q[0]])
-    Jqd = np.array([-qd[1], qd[0]])
+    om, al = z[THD_M], float(u[UTH])
+    Jq = np.array([-z[Y_O], z[X_O]])  # J q: q turned by +90 degrees
+    Jqd = np.array([-z[YD_O], z[XD_O]])
     return {
-        "inertial": m * np.array([c * u[0] + s * u[1], -s * u[0] + c * u[1]]),
+        "inertial": m * np.array([c * u[UX] + s * u[UY], -s * u[UX] + c * u[UY]]),
         "coriolis": 2.0 * m * om * Jqd,
         "euler": m * al * Jq,
         "centrifugal": -m * om * om * q,
     }
-
-
-def contact_dynamics_palm_frame(params, z, u, combination: str, face: int | None = None) -> ContactSolution:
-    """Dynamics of one combination in the palm frame M with fictitious forces.
-
-    The thesis's formulation (chapter 5), corrected::
-
-        m q̈_o            = Σ_i (f_i, N_i) + m R_mᵀ (0, -g) - F_fic
-        I_o (θ̈_o + θ̈_m) = Σ_i ρ_i × (f_i, N_i)        ρ_i: corner i from the COM, in M
-        s̈_i = q̈_o + θ̈_o J ρ_i - θ̇_o² ρ_i = 0         (constrained axes)
-
-    Moments are taken about the COM (erratum 3); for FF the normals satisfy
-    :func:`grasp_normal_forces` (erratum 1).  Must agree with :func:`contact_dynamics`.
-
-    Examples
-    --------
-    >>> from nonprehensile.model.params import Params
-    >>> from nonprehensile.model.state import flat_rest_state
-    >>> p = Params(); z = flat_rest_state(p); u = (1.0, 0.5, 3.0)
-    >>> a = contact_dynamics_palm_frame(p, z, u, "FN").qdd_o
-    >>> b = contact_dynamics(p, z, u, "FN").qdd_o
-    >>> bool(np.allclose(a, b, atol=1e-12))
-    True
-    """
-    pk = _check_params(params)
-    z = as_state(z, "z")
-    u = as_input(u, "u")
-    _check_combination(combination)
-    _check_face(face)
-    m, mu, g, l_o, w_o, l_m, w_m, I = pk
-    c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
-    F_fic = sum(_fictitious(params, z, u).values())
-    grav = m * np.array([-s * g, -c * g])  # m R_mᵀ (0, -g)
-    cA, cB = _role_corners_body_tuple(l_o, w_o, z[TH_O], face)
-    ct, st = math.cos(z[TH_O]), math.sin(z[TH_O])
-    Ro = np.array([[ct, -st], [st, ct]])
-    rA, rB = tuple(Ro @ cA), tuple(Ro @ cB)
-    gens, rows = _structure(combination, mu, rA, rB)
-    thd = z[THD_O]
-    n = 3 + len(gens)
-    A = np.zeros((n, n))
-    b = np.zeros(n)
-    A[0, 0] = A[1, 1] = m
-    A[2, 2] = I
-    b[:2] = grav - F_fic
-    b[2] = -I * u[2]
-    for j, (rho, (gx, gy)) in enumerate(gens):
-        A[0, 3 + j] = -gx
-        A[1, 3 + j] = -gy
-        A[2, 3 + j] = -(rho[0] * gy - rho[1] * gx)
-    for k, (rho, (nx, ny)) in enumerate(rows):
-        A[3 + k, 0] = nx
-        A[3 + k, 1] = ny
-        A[3 + k, 2] = nx * (-rho[1]) + ny * rho[0]
-        b[3 + k] = thd * thd * (nx * rho[0] + ny * rho[1])
-    xsol = _solve_well_posed(A, b)
-    if xsol is None:
-        return _finish(params, z, u, combination, None, ((0, 0), (0, 0)), True, face)
-    lam = list(xsol[3:])
-    fa, fb = _forces_from_lambda(combination, mu, lam) if combination != "NN" else ((0.0, 0.0), (0.0, 0.0))
-    return _finish(params, z, u, combination, tuple(xsol[:3]), (fa, fb), False, face)
 
 
 def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[float, float]:
@@ -733,7 +456,7 @@ def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[floa
             (l_o * N - w_o * f + I * thdd_m) / (2 * l_o))
 
 
-# ----------------------------------------------------------------------- fast path
+# ----------------------------------------------------------------------- flow map
 
 def state_derivative(params, z, u, combination: str, face: int | None = None) -> np.ndarray:
     """Time derivative of ``z`` under one combination (fast path, no consistency check).
@@ -751,13 +474,7 @@ def state_derivative(params, z, u, combination: str, face: int | None = None) ->
     True
     """
     pk = _check_params(params)
-    zl, ul = _state_input_lists(z, u)
+    za, ua = _state_input_arrays(z, u)
     _check_combination(combination)
     _check_face(face)
-    cm = _common(pk, zl, ul, face)
-    sol = _solve_fast(cm, combination)
-    if sol is None:
-        ax = ay = at = math.nan
-    else:
-        ax, ay, at = sol[0], sol[1], sol[2]
-    return np.array([zl[3], zl[4], zl[5], ax, ay, at, zl[9], zl[10], zl[11], ul[0], ul[1], ul[2]])
+    return _kernels().derivative(_pk(params), za, ua, combination_id(combination), _face(za, face))

@@ -19,6 +19,7 @@ import networkx as nx
 import numpy as np
 
 from .dynamics import COMBINATIONS, MODE_OF, _common
+from .layout import CM_GAP_A, CM_VAX, CM_VAY
 from .guards import guards
 from .params import Params
 from .state import CONTROL_STATE_DIM, STATE_DIM
@@ -62,14 +63,14 @@ def constraint_rows(params, combination: str):
     pk = params.packed
 
     def h(w):
-        cm = _common(pk, list(w[:STATE_DIM]), list(w[STATE_DIM:]), None)
+        cm = _common(pk, w[:STATE_DIM], w[STATE_DIM:], None)
         rows = []
         for i, letter in enumerate(combination):
             if letter == "N":
                 continue
-            rows += [cm[11 + i], cm[14 + 2 * i]]
+            rows += [cm[CM_GAP_A + i], cm[CM_VAY + 2 * i]]
             if letter == "F":
-                rows.append(cm[13 + 2 * i])
+                rows.append(cm[CM_VAX + 2 * i])
         return np.array(rows)
 
     return h

@@ -1,5 +1,10 @@
 """Jump sets of each combination as signed guard functions of (z, u).
 
+One table (:func:`guard_table`: name, witness, direction, targets per combination) makes
+both the Python guards (:func:`guards`) and the compiled guard rows the simulator hands
+the kernels (:func:`guard_spec`); the witness values themselves are computed once, in
+:func:`nonprehensile.model._kernels.guard_values_into`.
+
 Convention: a guard's function is *positive while the combination is valid* and the jump
 happens when it crosses zero *downwards* (``direction = -1``).  Each guard also names the
 combinations the jump can lead to (``targets``, re-checked with
@@ -30,17 +35,49 @@ Names say what the jump does to which corner (``X`` is ``A``, ``B`` or ``AB`` fo
 
 from __future__ import annotations
 
-import math
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .dynamics import COMBINATIONS, CORNERS, _as_list, _check_combination, _common, _params_tuple, _solve_fast
-from .geometry import face_index
+import numpy as np
 
-__all__ = ["Guard", "guards", "GUARD_KINDS", "replace_letter"]
+from .constants import COMBINATIONS, CORNERS
+from .dynamics import _check_combination, _face, _kernels, _pk, _vec
+from .layout import (
+    G_BOTH, G_CONE, G_FLIP, G_GAP, G_NORMAL, G_PALM_END, G_SLIPV, G_TOTAL_NORMAL, GUARD_ROW_SIZE,
+)
+
+__all__ = ["Guard", "GuardRow", "guards", "guard_table", "guard_spec", "GUARD_KINDS", "replace_letter"]
 
 GUARD_KINDS = ("separation", "slip", "stick", "impact", "flip", "palm-end")
 _TWO = ("FF", "LL", "RR")
+_ZERO3 = np.zeros(3)
+
+
+@dataclass(frozen=True)
+class GuardRow:
+    """One row of the guard table.
+
+    Attributes
+    ----------
+    name, kind : str
+        As in :class:`Guard`.
+    witness : tuple[int, int, int]
+        The compiled witness ``(G_* kind, corner 0/1 or -1, sign)`` (layout ``GR_*``).
+    direction : int
+        -1: fires on a downward zero crossing.
+    targets : tuple[str, ...]
+    impact : bool
+    corner : str
+    """
+
+    name: str
+    kind: str
+    witness: tuple[int, int, int]
+    direction: int
+    targets: tuple[str, ...]
+    impact: bool
+    corner: str
 
 
 @dataclass(frozen=True)
@@ -65,6 +102,8 @@ class Guard:
         Whether the jump map is an impact.
     corner : str
         ``"A"``, ``"B"`` or ``"AB"``.
+    witness : tuple[int, int, int]
+        Its compiled row ``(G_* kind, corner, sign)``, from the same table.
     """
 
     name: str
@@ -75,6 +114,7 @@ class Guard:
     targets: tuple[str, ...]
     impact: bool
     corner: str
+    witness: tuple[int, int, int] = (0, 0, 0)
 
     def __call__(self, z, u) -> float:
         return self.function(z, u)
@@ -93,10 +133,82 @@ def replace_letter(combination: str, corner: int, letter: str) -> str:
     return "".join(s)
 
 
-def _solved(pk, z, u, combination, face):
-    cm = _common(pk, _as_list(z), _as_list(u), face)
-    sol = _solve_fast(cm, combination)
-    return cm, sol
+@functools.lru_cache(maxsize=None)
+def guard_table(combination: str) -> tuple[GuardRow, ...]:
+    """The guard table of one combination (thesis tables 5.1–5.5), in the guards' order.
+
+    Examples
+    --------
+    >>> [(r.name, r.targets) for r in guard_table("FN")][:2]
+    [('separation_A', ('NN',)), ('slip_onset_A_left', ('LN',))]
+    """
+    _check_combination(combination)
+    out: list[GuardRow] = []
+    contacts = [i for i, c in enumerate(combination) if c != "N"]
+
+    def add(name, kind, witness, targets, impact, corner):
+        targets = tuple(t for t in targets if t in COMBINATIONS)
+        out.append(GuardRow(name, kind, witness, -1, targets, impact, corner))
+
+    if combination in _TWO:
+        for i in contacts:
+            c = CORNERS[i]
+            add(f"separation_{c}", "separation", (G_NORMAL, i, 0), (replace_letter(combination, i, "N"),), False, c)
+        add("separation_AB", "separation", (G_TOTAL_NORMAL, -1, 0), ("NN",), False, "AB")
+        if combination == "FF":
+            # the cone edge of the target's letter (L: mu N - f, R: mu N + f)
+            add("slip_onset_AB_left", "slip", (G_CONE, -1, 1), ("LL",), False, "AB")
+            add("slip_onset_AB_right", "slip", (G_CONE, -1, -1), ("RR",), False, "AB")
+        else:
+            sign = -1 if combination == "LL" else 1
+            add("stick_AB", "stick", (G_SLIPV, 0, sign), ("FF",), False, "AB")
+    elif combination != "NN":
+        i = contacts[0]
+        c = CORNERS[i]
+        letter = combination[i]
+        other = 1 - i
+        add(f"separation_{c}", "separation", (G_NORMAL, i, 0), ("NN",), False, c)
+        if letter == "F":
+            add(f"slip_onset_{c}_left", "slip", (G_CONE, i, 1), (replace_letter(combination, i, "L"),), False, c)
+            add(f"slip_onset_{c}_right", "slip", (G_CONE, i, -1), (replace_letter(combination, i, "R"),), False, c)
+        else:
+            sign = -1 if letter == "L" else 1
+            add(f"stick_{c}", "stick", (G_SLIPV, i, sign), (replace_letter(combination, i, "F"),), False, c)
+        add(f"impact_{CORNERS[other]}", "impact", (G_GAP, other, 0), _TWO, True, CORNERS[other])
+        # sign +1: pivot A, rolling counterclockwise; -1: pivot B, clockwise
+        add(f"roll_over_{c}", "flip", (G_FLIP, i, 1 if i == 0 else -1), _TWO, True, c)
+    else:
+        add("impact_A", "impact", (G_GAP, 0, 0), ("FN", "LN", "RN"), True, "A")
+        add("impact_B", "impact", (G_GAP, 1, 0), ("NF", "NL", "NR"), True, "B")
+        # landing flat: both gaps reach zero together (thesis table 5.5, two-point rows)
+        add("impact_AB", "impact", (G_BOTH, -1, 0), _TWO, True, "AB")
+    for i in contacts:
+        add(f"palm_end_{CORNERS[i]}", "palm-end", (G_PALM_END, i, 0), (), False, CORNERS[i])
+    return tuple(out)
+
+
+def guard_spec(combination: str) -> np.ndarray:
+    """The compiled guard rows ``(kind, corner, sign)`` of a combination (read-only int array).
+
+    Examples
+    --------
+    >>> guard_spec("NN").tolist()
+    [[4, 0, 0], [4, 1, 0], [7, -1, 0]]
+    """
+    rows = [r.witness for r in guard_table(combination)]
+    spec = np.array(rows, dtype=np.int64).reshape(-1, GUARD_ROW_SIZE)
+    spec.flags.writeable = False
+    return spec
+
+
+def _witness(pk, cid, face, row):
+    K = _kernels()
+
+    def fn(z, u):
+        z = _vec(z)
+        u = _ZERO3 if u is None else _vec(u)
+        return float(K.guard_values(pk, z, u, cid, _face(z, face), row)[0])
+    return fn
 
 
 def guards(params, combination: str, face: int | None = None) -> tuple[Guard, ...]:
@@ -124,101 +236,10 @@ def guards(params, combination: str, face: int | None = None) -> tuple[Guard, ..
     >>> gs["separation_B"].targets
     ('FN',)
     """
-    _check_combination(combination)
-    pk = _params_tuple(params)
-    mu, l_m = pk[1], pk[5]
-    out: list[Guard] = []
-    contacts = [i for i, c in enumerate(combination) if c != "N"]
-    nan = math.nan
-
-    def normal(i):
-        def fn(z, u):
-            _, sol = _solved(pk, z, u, combination, face)
-            return nan if sol is None else (sol[3], sol[4])[i][1]
-        return fn
-
-    def total_normal(z, u):
-        _, sol = _solved(pk, z, u, combination, face)
-        return nan if sol is None else sol[3][1] + sol[4][1]
-
-    def cone(i, sign):
-        # mu N - sign f, for corner i (or the totals when i is None)
-        def fn(z, u):
-            _, sol = _solved(pk, z, u, combination, face)
-            if sol is None:
-                return nan
-            if i is None:
-                f, N = sol[3][0] + sol[4][0], sol[3][1] + sol[4][1]
-            else:
-                f, N = (sol[3], sol[4])[i]
-            return mu * N - sign * f
-        return fn
-
-    def slip_velocity(i, sign):
-        def fn(z, u):
-            cm = _common(pk, _as_list(z), (0.0, 0.0, 0.0), face)
-            return sign * cm[13 + 2 * i]
-        return fn
-
-    def gap(i):
-        def fn(z, u):
-            cm = _common(pk, _as_list(z), (0.0, 0.0, 0.0), face)
-            return cm[11 + i]
-        return fn
-
-    def palm_end(i):
-        def fn(z, u):
-            zl = _as_list(z)
-            cm = _common(pk, zl, (0.0, 0.0, 0.0), face)
-            return l_m - abs(zl[0] + cm[6 + 2 * i])
-        return fn
-
-    def flip(sign):
-        # sign +1: pivot A, rolling counterclockwise; -1: pivot B, clockwise
-        def fn(z, u):
-            th = _as_list(z)[2]
-            k = face_index(th) if face is None else face
-            return 0.5 * math.pi - sign * (th - k * 0.5 * math.pi)
-        return fn
-
-    def add(name, kind, fn, targets, impact, corner):
-        targets = tuple(t for t in targets if t in COMBINATIONS)
-        out.append(Guard(name, kind, fn, -1, combination, targets, impact, corner))
-
-    if combination in _TWO:
-        for i in contacts:
-            c = CORNERS[i]
-            add(f"separation_{c}", "separation", normal(i), (replace_letter(combination, i, "N"),), False, c)
-        add("separation_AB", "separation", total_normal, ("NN",), False, "AB")
-        if combination == "FF":
-            add("slip_onset_AB_left", "slip", cone(None, +1.0), ("LL",), False, "AB")
-            add("slip_onset_AB_right", "slip", cone(None, -1.0), ("RR",), False, "AB")
-        else:
-            sign = -1.0 if combination == "LL" else 1.0
-            add("stick_AB", "stick", slip_velocity(0, sign), ("FF",), False, "AB")
-    elif combination != "NN":
-        i = contacts[0]
-        c = CORNERS[i]
-        letter = combination[i]
-        other = 1 - i
-        add(f"separation_{c}", "separation", normal(i), ("NN",), False, c)
-        if letter == "F":
-            add(f"slip_onset_{c}_left", "slip", cone(i, +1.0), (replace_letter(combination, i, "L"),), False, c)
-            add(f"slip_onset_{c}_right", "slip", cone(i, -1.0), (replace_letter(combination, i, "R"),), False, c)
-        else:
-            sign = -1.0 if letter == "L" else 1.0
-            add(f"stick_{c}", "stick", slip_velocity(i, sign), (replace_letter(combination, i, "F"),), False, c)
-        add(f"impact_{CORNERS[other]}", "impact", gap(other), _TWO, True, CORNERS[other])
-        add(f"roll_over_{c}", "flip", flip(+1.0 if i == 0 else -1.0), _TWO, True, c)
-    else:
-        add("impact_A", "impact", gap(0), ("FN", "LN", "RN"), True, "A")
-        add("impact_B", "impact", gap(1), ("NF", "NL", "NR"), True, "B")
-
-        def both(z, u):
-            cm = _common(pk, _as_list(z), (0.0, 0.0, 0.0), face)
-            return max(cm[11], cm[12])
-        # landing flat: both gaps reach zero together (thesis table 5.5, two-point rows)
-        add("impact_AB", "impact", both, _TWO, True, "AB")
-    for i in contacts:
-        add(f"palm_end_{CORNERS[i]}", "palm-end", palm_end(i), (), False, CORNERS[i])
-    return tuple(out)
+    table = guard_table(combination)
+    pk = _pk(params)
+    cid = COMBINATIONS.index(combination)
+    spec = guard_spec(combination)
+    return tuple(Guard(r.name, r.kind, _witness(pk, cid, face, spec[k:k + 1]), r.direction, combination,
+                       r.targets, r.impact, r.corner, r.witness)
+                 for k, r in enumerate(table))

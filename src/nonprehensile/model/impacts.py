@@ -26,17 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import (
-    COMBINATIONS, CORNERS, REL_TOL, _as_list, _common, _forces_from_lambda, _params_tuple,
-    _solve_small, _structure,
-)
+from .constants import COMBINATIONS, CORNERS, IMPACT_GAP_TOL
+from .dynamics import _as_list, _common, _face, _kernels, _pk, _vec
+from .layout import CM_GAP_A, F_A, F_B, FORCES_SIZE, N_A, N_B, THD_O, XD_O, YD_O
 from .modes import possible_combinations
-from .state import THD_O, XD_O, YD_O
 
 __all__ = ["ImpactResult", "impact", "relative_kinetic_energy", "touching_corners", "IMPACT_GAP_TOL"]
 
-#: A corner within this gap [m] counts as touching for an impact.
-IMPACT_GAP_TOL = 1e-6
+_ZERO3 = np.zeros(3)
 
 
 def relative_kinetic_energy(params, z) -> float:
@@ -56,8 +53,8 @@ def relative_kinetic_energy(params, z) -> float:
 
 def touching_corners(params, z, gap_tol: float = IMPACT_GAP_TOL, face=None) -> tuple[str, ...]:
     """Role corners with ``gap <= gap_tol``."""
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
-    return tuple(c for i, c in enumerate(CORNERS) if cm[11 + i] <= gap_tol)
+    cm = _common(params, z, _ZERO3, face).tolist()
+    return tuple(c for i, c in enumerate(CORNERS) if cm[CM_GAP_A + i] <= gap_tol)
 
 
 @dataclass(frozen=True)
@@ -90,34 +87,6 @@ class ImpactResult:
     energy_after: float
 
 
-def _impulse_solve(cm, combination):
-    m, mu, I = cm[0], cm[1], cm[2]
-    rA, rB = (cm[6], cm[7]), (cm[8], cm[9])
-    v = {rA: (cm[13], cm[14]), rB: (cm[15], cm[16])}
-    xd, yd, thd = cm[19], cm[20], cm[10]
-    if combination == "NN":
-        return (xd, yd, thd), [], ((0.0, 0.0), (0.0, 0.0))
-    gens, rows = _structure(combination, mu, rA, rB)
-    A, b = [], []
-    for ri, (nx, ny) in rows:
-        jx, jy = -ri[1], ri[0]
-        row = []
-        for rj, (gx, gy) in gens:
-            tau = (rj[0] * gy - rj[1] * gx) / I
-            row.append(nx * (gx / m + tau * jx) + ny * (gy / m + tau * jy))
-        A.append(row)
-        vi = v[ri]
-        b.append(-(nx * vi[0] + ny * vi[1]))
-    lam = _solve_small(A, b)
-    if lam is None:
-        return None
-    for (rj, (gx, gy)), lj in zip(gens, lam):
-        xd += gx * lj / m
-        yd += gy * lj / m
-        thd += (rj[0] * gy - rj[1] * gx) * lj / I
-    return (xd, yd, thd), lam, _forces_from_lambda(combination, mu, lam)
-
-
 def impact(params, z, corners=None, face=None) -> ImpactResult:
     """Plastic frictional impact at the touching corners.
 
@@ -145,66 +114,28 @@ def impact(params, z, corners=None, face=None) -> ImpactResult:
     >>> r.combination, round(r.energy_after, 12)
     ('FF', 0.0)
     """
-    pk = _params_tuple(params)
     zl = _as_list(z)
-    cm0 = _common(pk, zl, (0.0, 0.0, 0.0), face)
-    cm = cm0 + (zl[XD_O], zl[YD_O])
+    za = _vec(zl)
+    k = _face(za, face)
     if corners is None:
-        corners = tuple(c for i, c in enumerate(CORNERS) if cm0[11 + i] <= IMPACT_GAP_TOL)
+        corners = touching_corners(params, za, IMPACT_GAP_TOL, k)
     corners = tuple(corners)
-    tol = REL_TOL * (1.0 + abs(zl[XD_O]) + abs(zl[YD_O]) + abs(zl[THD_O]) * (pk[3] + pk[4])) + 1e-12
-    mu = pk[1]
-    e_before = relative_kinetic_energy(params, zl)
-    admissible = []
-    results = {}
-    for comb in COMBINATIONS:
-        if any(comb[i] != "N" and c not in corners for i, c in enumerate(CORNERS)):
-            continue
-        sol = _impulse_solve(cm, comb)
-        if sol is None:
-            continue
-        (xd, yd, thd), lam, (pa, pb) = sol
-        ok = True
-        for i, (letter, P) in enumerate(zip(comb, (pa, pb))):
-            r = (cm[6 + 2 * i], cm[7 + 2 * i])
-            vt = xd - thd * r[1]
-            vn = yd + thd * r[0]
-            ptol = tol * pk[0]
-            if letter == "N":
-                if CORNERS[i] in corners and vn < -tol:
-                    ok = False
-            elif letter == "F":
-                if comb != "FF" and (P[1] < -ptol or mu * P[1] - abs(P[0]) < -ptol):
-                    ok = False
-            else:
-                if P[1] < -ptol:
-                    ok = False
-                if (letter == "L" and vt > tol) or (letter == "R" and vt < -tol):
-                    ok = False
-        if comb == "FF":
-            f, N = pa[0] + pb[0], pa[1] + pb[1]
-            ptol = tol * pk[0]
-            if pa[1] < -ptol or pb[1] < -ptol or mu * N - abs(f) < -ptol:
-                ok = False
-        # A normal impulse that is negative within the tolerance (a corner already leaving
-        # at round-off speed) must not feed energy in through friction: plastic impacts
-        # never raise the relative kinetic energy.
-        if 0.5 * pk[0] * (xd * xd + yd * yd) + 0.5 * pk[7] * thd * thd > e_before * (1.0 + 1e-12) + 1e-15:
-            ok = False
-        if ok:
-            admissible.append(comb)
-            results[comb] = ((xd, yd, thd), (pa, pb))
+    touch = np.array([c in corners for c in CORNERS])
+    vel = np.empty((len(COMBINATIONS), 3))
+    imp = np.empty((len(COMBINATIONS), FORCES_SIZE))
+    ok = _kernels().impact_all(_pk(params), za, k, touch, vel, imp)
+    admissible = tuple(c for c, a in zip(COMBINATIONS, ok.tolist()) if a)
     if not admissible:  # cannot happen for m, I > 0; be loud rather than guess
         raise RuntimeError("impact: no admissible impulse (please report this state)")
-    chosen = admissible[0]
-    (xd, yd, thd), (pa, pb) = results[chosen]
+    chosen = COMBINATIONS.index(admissible[0])
     zp = np.array(zl, dtype=float)
-    zp[XD_O], zp[YD_O], zp[THD_O] = xd, yd, thd
+    zp[XD_O], zp[YD_O], zp[THD_O] = vel[chosen].tolist()
+    P = imp[chosen].tolist()
     return ImpactResult(
         z_plus=zp,
-        combination=chosen,
-        impulses={"A": (float(pa[0]), float(pa[1])), "B": (float(pb[0]), float(pb[1]))},
-        admissible=tuple(admissible),
+        combination=admissible[0],
+        impulses={"A": (P[F_A], P[N_A]), "B": (P[F_B], P[N_B])},
+        admissible=admissible,
         candidates=tuple(possible_combinations(params, zp, face)),
         energy_before=relative_kinetic_energy(params, zl),
         energy_after=relative_kinetic_energy(params, zp),

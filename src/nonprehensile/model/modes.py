@@ -16,9 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import (
-    COMBINATIONS, GAP_TOL, MODE_OF, VEL_TOL, _as_list, _check_combination, _common, _geometric,
-    _is_consistent_fast, _params_tuple,
+    COMBINATIONS, GAP_TOL, MODE_OF, VEL_TOL, _check_combination, _common, _face, _kernels, _pk,
+    _vec, combination_id,
 )
+from .layout import CM_GAP_A, CM_RAX, CM_RAY, CM_VAX, CM_VAY, P_I, P_LO, P_M, P_WM, P_WO
 from .geometry import face_index
 from .state import THD_O, TH_O, XD_O, Y_O, YD_O, as_input, as_state
 
@@ -26,6 +27,15 @@ __all__ = ["active_combinations", "possible_combinations", "classify", "Classifi
            "project_state", "constraint_residuals"]
 
 _TWO = ("FF", "LL", "RR")
+
+
+_ZERO3 = np.zeros(3)
+
+
+def _mask(params, z, u, face):
+    """Per combination 0 impossible, 1 possible but inconsistent, 2 consistent (compiled)."""
+    z = _vec(z)
+    return _kernels().classify_mask(_pk(params), z, _vec(u), _face(z, face)).tolist()
 
 
 _NO_INPUT = object()  # a function without an input argument (None is a caller's bad input)
@@ -56,8 +66,7 @@ def possible_combinations(params, z, face=None) -> list[str]:
     10
     """
     z, _ = _checked(params, z, face=face)
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
-    return [c for c in COMBINATIONS if _geometric(cm, c)]
+    return [c for c, k in zip(COMBINATIONS, _mask(params, z, _ZERO3, face)) if k > 0]
 
 
 def active_combinations(params, z, u, face=None) -> list[str]:
@@ -76,8 +85,7 @@ def active_combinations(params, z, u, face=None) -> list[str]:
     ['NN']
     """
     z, u = _checked(params, z, u, face)
-    cm = _common(_params_tuple(params), _as_list(z), _as_list(u), face)
-    return [c for c in COMBINATIONS if _is_consistent_fast(cm, c)]
+    return [c for c, k in zip(COMBINATIONS, _mask(params, z, u, face)) if k == 2]
 
 
 @dataclass(frozen=True)
@@ -127,9 +135,9 @@ def classify(params, z, u, face=None) -> Classification:
     ('unique', 'several')
     """
     z, u = _checked(params, z, u, face)
-    cm = _common(_params_tuple(params), _as_list(z), _as_list(u), face)
-    possible = tuple(c for c in COMBINATIONS if _geometric(cm, c))
-    act = tuple(c for c in possible if _is_consistent_fast(cm, c))
+    mask = _mask(params, z, u, face)
+    possible = tuple(c for c, k in zip(COMBINATIONS, mask) if k > 0)
+    act = tuple(c for c, k in zip(COMBINATIONS, mask) if k == 2)
     status = "unique" if len(act) == 1 else ("none" if not act else "several")
     return Classification(status, act, possible)
 
@@ -141,7 +149,7 @@ def _project(pk, z, combination, face=None):
     zp = np.array(z, dtype=float)
     if combination == "NN":
         return zp
-    m, l_o, w_o, w_m, I = pk[0], pk[3], pk[4], pk[6], pk[7]
+    m, l_o, w_o, w_m, I = pk[P_M], pk[P_LO], pk[P_WO], pk[P_WM], pk[P_I]
     k = face_index(float(zp[TH_O])) if face is None else int(face)
     if combination in _TWO:
         # Both bottom corners on the surface: the face lies flat, theta_o = k pi/2 exactly.
@@ -153,9 +161,9 @@ def _project(pk, z, combination, face=None):
             zp[XD_O] = 0.0
         return zp
     i = 0 if combination[0] != "N" else 1
-    cm = _common(pk, zp.tolist(), (0.0, 0.0, 0.0), face)
-    zp[Y_O] -= cm[11 + i]  # translate along the palm normal: the corner's x is kept
-    rx, ry = cm[6 + 2 * i], cm[7 + 2 * i]
+    cm = _common(pk, zp, _ZERO3, face).tolist()
+    zp[Y_O] -= cm[CM_GAP_A + i]  # translate along the palm normal: the corner's x is kept
+    rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
     qd = zp[XD_O:THD_O + 1]
     # Rows of the constrained corner velocities (slip t: (1, 0, -ry), normal n: (0, 1, rx)).
     rows = [(0.0, 1.0, rx)] if combination[i] != "F" else [(1.0, 0.0, -ry), (0.0, 1.0, rx)]
@@ -192,15 +200,15 @@ def constraint_residuals(params, z, combination: str, face=None) -> dict[str, fl
     """
     _check_comb(combination)
     z, _ = _checked(params, z, face=face)
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
+    cm = _common(params, z, _ZERO3, face).tolist()
     out: dict[str, float] = {}
     for i, (c, letter) in enumerate(zip("AB", combination)):
         if letter == "N":
             continue
-        out[f"gap_{c}"] = float(cm[11 + i])
-        out[f"vn_{c}"] = float(cm[14 + 2 * i])
+        out[f"gap_{c}"] = float(cm[CM_GAP_A + i])
+        out[f"vn_{c}"] = float(cm[CM_VAY + 2 * i])
         if letter == "F":
-            out[f"vt_{c}"] = float(cm[13 + 2 * i])
+            out[f"vt_{c}"] = float(cm[CM_VAX + 2 * i])
     if combination == "FF":
         out["qd"] = float(np.max(np.abs(z[XD_O:THD_O + 1])))
     return out
@@ -224,16 +232,16 @@ def project_state(params, z, combination: str, face=None):
     --------
     >>> from nonprehensile.model.params import Params
     >>> from nonprehensile.model.state import flat_rest_state
-    >>> p = Params(); z = flat_rest_state(p); z[4] = 5e-7      # separating at 0.5 µm/s
-    >>> float(project_state(p, z, "FF")[4])
+    >>> from nonprehensile.model.layout import YD_O
+    >>> p = Params(); z = flat_rest_state(p); z[YD_O] = 5e-7      # separating at 0.5 µm/s
+    >>> float(project_state(p, z, "FF")[YD_O])
     0.0
     """
     _check_comb(combination)
     z, _ = _checked(params, z, face=face)
-    cm = _common(_params_tuple(params), _as_list(z), (0.0, 0.0, 0.0), face)
-    if not _geometric(cm, combination):
+    if not _kernels().geometric(_common(params, z, _ZERO3, face), combination_id(combination)):
         worst = max(((k, v) for k, v in constraint_residuals(params, z, combination, face).items()
                      if k != "qd"), key=lambda kv: abs(kv[1]) / (GAP_TOL if kv[0][0] == "g" else VEL_TOL))
         raise ValueError(f"z: not in combination {combination} within the contact tolerances "
                          f"({worst[0]} = {worst[1]:.3g})")
-    return _project(_params_tuple(params), z, combination, face)
+    return _project(params.packed, z, combination, face)

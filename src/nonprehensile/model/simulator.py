@@ -45,9 +45,10 @@ from nonprehensile.model.geometry import corner_gaps, corner_positions_palm, fac
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
-from nonprehensile.model.dynamics import _common, _geometric, _solve_fast
+from nonprehensile.model.dynamics import _common, _kernels, combination_id
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
+from nonprehensile.model.layout import GUARD_ROW_SIZE, CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY
 from nonprehensile.model.state import STATE_DIM, TH_O, as_input as as_input_vector, as_state
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
@@ -193,10 +194,8 @@ def _flow(pk: tuple, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, 
     """:func:`~nonprehensile.model.dynamics.state_derivative` without its argument checks:
     the integrator's trial stages may be non-finite (an extreme input), and the run must
     then end as a NaN state or a solver failure, not raise."""
-    zl, ul = z.tolist(), np.asarray(u, dtype=float).tolist()
-    sol = _solve_fast(_common(pk, zl, ul, face), comb)
-    ax, ay, at = (math.nan, math.nan, math.nan) if sol is None else sol[:3]
-    return np.array([zl[3], zl[4], zl[5], ax, ay, at, zl[9], zl[10], zl[11], ul[0], ul[1], ul[2]])
+    return _kernels().derivative(np.asarray(pk, dtype=float), np.asarray(z, dtype=float),
+                                 np.asarray(u, dtype=float), combination_id(comb), int(face))
 
 
 def _join(*parts: str) -> str:
@@ -303,31 +302,12 @@ _KIND = None  # guard kind codes, filled lazily with the kernels
 
 
 def _guard_spec(comb: str, gs: tuple[ModelGuard, ...]) -> NDArray[np.int64]:
-    """Kernel rows ``(kind, corner, sign)`` of the guards of ``comb``, in their order."""
-    from nonprehensile.model import _kernels as K
-
-    rows = []
+    """Kernel rows ``(kind, corner, sign)`` of the guards of ``comb``, in their order (from
+    the one guard table of :mod:`nonprehensile.model.guards`)."""
     for g in gs:
         if g.direction != -1:
             raise ValueError(f"guard {g.name}: the kernels handle direction -1 only")
-        ci = {"A": 0, "B": 1}.get(g.corner, -1)
-        if g.kind == "separation":
-            rows.append((K.G_TOTAL_NORMAL, -1, 0) if ci < 0 else (K.G_NORMAL, ci, 0))
-        elif g.kind == "slip":
-            # the cone edge is the one of the target's letter (L: mu N - f, R: mu N + f)
-            rows.append((K.G_CONE, ci, 1 if g.targets[0][max(ci, 0)] == "L" else -1))
-        elif g.kind == "stick":
-            i = 0 if ci < 0 else ci
-            rows.append((K.G_SLIPV, i, -1 if comb[i] == "L" else 1))
-        elif g.kind == "impact":
-            rows.append((K.G_BOTH, -1, 0) if ci < 0 else (K.G_GAP, ci, 0))
-        elif g.kind == "flip":
-            rows.append((K.G_FLIP, ci, 1 if comb[0] != "N" else -1))
-        elif g.kind == "palm-end":
-            rows.append((K.G_PALM_END, ci, 0))
-        else:  # pragma: no cover - guards.py and this table are kept in step
-            raise ValueError(f"guard {g.name}: unknown kind {g.kind!r}")
-    return np.array(rows, dtype=np.int64).reshape(-1, 3)
+    return np.array([g.witness for g in gs], dtype=np.int64).reshape(-1, GUARD_ROW_SIZE)
 
 
 @dataclass(frozen=True)
@@ -361,7 +341,7 @@ def _select_fast(pk: NDArray[np.float64], z: NDArray[np.float64], u: NDArray[np.
         ranked = _rank(act, preferred)
         return ranked[0], z, (f"several consistent {act}: chose {ranked[0]} "
                               "(guard targets, then most contacts)")
-    gaps = K.common(pk, z, _ZERO3, face)[11:13]
+    gaps = K.common(pk, z, _ZERO3, face)[CM_GAP_A:CM_GAP_B + 1]
     if (gaps <= K.IMPACT_GAP_TOL).any():
         z_plus, c = K.impact(pk, z, face)
         if c < 0:
@@ -404,7 +384,7 @@ class _FastSystem:
                 comb_next, z, note = _select_fast(pk, z, uu, new_face, g.targets)
                 if comb_next is not None:
                     z = _project(pk_t, z, comb_next, new_face)  # the state matches its label
-                gaps = K.common(pk, np.asarray(x, dtype=float), _ZERO3, new_face)[11:13]
+                gaps = K.common(pk, np.asarray(x, dtype=float), _ZERO3, new_face)[CM_GAP_A:CM_GAP_B + 1]
                 name, kind, why = _event_name(
                     g, comb, comb_next, lambda: list(zip(gs, witness_vector(t, x, uu).tolist())),
                     bool((gaps <= K.IMPACT_GAP_TOL).all()))
@@ -545,11 +525,13 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
                              f"the palm's end (|x| <= {params.l_m:g} m): the block overhangs the palm")
     if combination is not None:
         _check_comb(combination)
-        cm = _common(params.packed, z.tolist(), (0.0, 0.0, 0.0), k0)
-        if not _geometric(cm, combination):
+        cm = _common(params.packed_array, z, _ZERO3, k0)
+        if not _kernels().geometric(cm, combination_id(combination)):
+            cm = cm.tolist()
             raise ValueError(
-                f"combination: {combination} does not hold at z0 (corner gaps {cm[11]:.3g}, {cm[12]:.3g} m; "
-                f"relative corner velocities ({cm[13]:.3g}, {cm[14]:.3g}), ({cm[15]:.3g}, {cm[16]:.3g}) m/s; "
+                f"combination: {combination} does not hold at z0 (corner gaps {cm[CM_GAP_A]:.3g}, "
+                f"{cm[CM_GAP_B]:.3g} m; relative corner velocities ({cm[CM_VAX]:.3g}, {cm[CM_VAY]:.3g}), "
+                f"({cm[CM_VBX]:.3g}, {cm[CM_VBY]:.3g}) m/s; "
                 "contact needs gap and normal speed near 0, F also no slip)")
     return z, uin, u0, k0
 
@@ -631,8 +613,8 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
         us = np.array(uin.values[idx], dtype=float).reshape(len(sol.t), 3)
     else:
         us = np.array([uin(t, x) for t, x in zip(sol.t, sol.x)], dtype=float).reshape(len(sol.t), 3)
-    combos = tuple(q[0] for q in sol.modes)
-    faces = np.array([q[1] for q in sol.modes], dtype=np.int64)
+    combos = tuple(comb for comb, _ in sol.modes)
+    faces = np.array([face for _, face in sol.modes], dtype=np.int64)
     return ModelTrajectory(sol.t, sol.x, us, combos, faces, tuple(events), sol.termination,
                            tuple(notes), sol.message)
 
