@@ -12,11 +12,19 @@ planning
     Contact-mode planners (RRT, RG-RRT), tasks and plan results.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("nonprehensile")
-except PackageNotFoundError:  # running from a source tree that was not installed
-    __version__ = "0.0.0+unknown"
-
 __all__ = ["__version__"]
+
+
+def __getattr__(name: str) -> str:
+    # ``__version__`` is looked up on first use: importlib.metadata costs ~0.1 s at start-up,
+    # which every command would pay for a string only ``--version`` prints.
+    if name != "__version__":
+        raise AttributeError(f"module 'nonprehensile' has no attribute {name!r}")
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        value = version("nonprehensile")
+    except PackageNotFoundError:  # running from a source tree that was not installed
+        value = "0.0.0+unknown"
+    globals()["__version__"] = value
+    return value

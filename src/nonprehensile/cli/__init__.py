@@ -9,10 +9,10 @@ this package.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections.abc import Sequence
 
-from nonprehensile import __version__
 from nonprehensile.cli.common import (
     EXIT_BROKEN_PIPE,
     EXIT_INTERRUPTED,
@@ -25,6 +25,20 @@ from nonprehensile.cli.common import (
 __all__ = ["main", "build_parser", "CLIError"]
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: looks the version up only when asked (see ``nonprehensile.__getattr__``)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help="show program's version number and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):  # noqa: D102
+        import nonprehensile
+
+        parser._print_message(f"nonprehensile {nonprehensile.__version__}\n", sys.stdout)
+        parser.exit()
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="nonprehensile",
@@ -32,7 +46,7 @@ def build_parser() -> ArgumentParser:
                     "(bouncing ball), the palm-object model (modes, simulate) and contact-mode "
                     "planning (plan, replay, experiment). `nonprehensile COMMAND --help` for each.",
     )
-    parser.add_argument("--version", action="version", version=f"nonprehensile {__version__}")
+    parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     sub.required = True
     # Imported here so that a broken optional area cannot stop `--version` from working.

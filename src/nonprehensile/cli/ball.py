@@ -5,17 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nonprehensile.bouncing_ball import (
-    apex_heights,
-    ground_ball_closed_form,
-    impact_times,
-    simulate_ground_ball,
-    simulate_palm_ball,
-)
 from nonprehensile.cli.common import (
     EXIT_STATUS_EPILOG,
     CLIError,
@@ -27,7 +20,9 @@ from nonprehensile.cli.common import (
     save_figure_atomic,
     unit_interval_open,
 )
-from nonprehensile.hybrid import HybridSolution, PiecewiseConstantInput
+
+if TYPE_CHECKING:  # the hybrid core (scipy) is imported by the command, not by the parser
+    from nonprehensile.hybrid import HybridSolution, PiecewiseConstantInput
 
 __all__ = ["register", "parse_palm_profile", "ball_report", "MAX_BOUNCES", "MAX_PROFILE_ROWS"]
 
@@ -129,6 +124,8 @@ def parse_palm_profile(text: str) -> PiecewiseConstantInput:
     for k, (a, b) in enumerate(zip(times, times[1:]), 2):
         if b <= a:
             raise CLIError(f"--palm-accel: times must be strictly increasing (row {k}: {b:g} after {a:g})")
+    from nonprehensile.hybrid import PiecewiseConstantInput
+
     return PiecewiseConstantInput(times, [[r[1]] for r in rows])
 
 
@@ -146,6 +143,9 @@ def _flight_apexes(solution: HybridSolution) -> list[float]:
 
 def ball_report(args: argparse.Namespace) -> tuple[dict[str, Any], HybridSolution]:
     """Run the simulation the options describe and build the JSON report."""
+    from nonprehensile.bouncing_ball import (apex_heights, ground_ball_closed_form, impact_times,
+                                             simulate_ground_ball, simulate_palm_ball)
+
     if args.palm_accel is None:
         sol = simulate_ground_ball(args.height, args.restitution, args.gravity, args.bounces,
                                    sample_dt=2e-3 if args.plot else None)

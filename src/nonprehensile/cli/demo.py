@@ -17,7 +17,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-from nonprehensile.bouncing_ball import ground_ball_closed_form, impact_times, simulate_ground_ball
 from nonprehensile.cli.common import CLIError, save_figure_atomic, seed_int
 
 __all__ = ["register"]
@@ -32,6 +31,7 @@ def _run(args: argparse.Namespace) -> int:
     print("nonprehensile demo")
 
     # 0. Compile (or load from Numba's on-disk cache) every kernel used below, timed apart.
+    from nonprehensile.bouncing_ball import ground_ball_closed_form, impact_times, simulate_ground_ball
     from nonprehensile.model.scenarios import load_scenario
     from nonprehensile.model.simulator import simulate
     from nonprehensile.planning.replay import replay
