@@ -15,7 +15,7 @@ from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.planning.interface import TreeSearch
 from nonprehensile.planning.propagators import ModelPropagator
 from nonprehensile.planning.replay import replay
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.rrt import RRTPlanner, plan
 from nonprehensile.planning.tasks import load_task
 
 #: task -> (combination, seeds tried, seeds that must solve)
@@ -145,3 +145,43 @@ def test_slide_spins_the_palm_up():
     r = _plan("slide-5cm", 0)
     assert r.status
     assert np.all(r.path.palm_accel[:, 2] > 0)
+
+
+# ------------------------------------------------------------------ goals on switching surfaces
+def test_a_switching_surface_goal_stops_on_the_guard():
+    """Slide until the slip speed is nearly zero: the goal of the edge LL -> FF (stick_AB)."""
+    from nonprehensile.planning.goals import GoalUnion, SwitchingSurfaceGoal
+    from nonprehensile.planning.problem import PlanningProblem
+
+    task = load_task("slide-5cm")
+    problem, prop = task.build()
+    goal = SwitchingSurfaceGoal(prop.params, prop.combination, "FF", 0.01, face=prop.face, target=problem.goal.goal)
+    assert goal.guard == "stick_AB" and goal.value(problem.start_z) > 0.01  # sliding at the start
+    for seed in range(3):
+        r = RRTPlanner(PlanningProblem(problem.space, problem.start, goal, problem.start_z), prop, seed=seed,
+                       max_samples=3000).solve()
+        assert r.solved
+        z, u = r.path.z, r.path.palm_accel
+        assert goal.contains(z[-1], u[-1])  # the compiled test agrees with the Python guard
+        assert not any(goal.contains(z[k + 1], u[k]) for k in range(len(u) - 1))  # it stopped at the first
+        assert 0 < goal.value(z[-1], u[-1]) <= 0.01  # still sliding (the margin), within the tolerance
+    # a union: whichever member is met first ends the search
+    union = GoalUnion((problem.goal, goal))
+    a = RRTPlanner(PlanningProblem(problem.space, problem.start, union, problem.start_z), prop, seed=0,
+                   max_samples=3000).solve()
+    b = RRTPlanner(PlanningProblem(problem.space, problem.start, goal, problem.start_z), prop, seed=0,
+                   max_samples=3000).solve()
+    assert a.solved and a.samples <= b.samples
+
+
+@pytest.mark.parametrize("guard, fragment", [
+    ("FN", "guard: 'FN' of LL: no such guard or edge"),
+    ("separation_Q", "guard: 'separation_Q' of LL: no such guard or edge"),
+])
+def test_a_switching_surface_goal_names_a_guard_of_its_combination(guard, fragment):
+    from nonprehensile.model import Params
+    from nonprehensile.planning.goals import SwitchingSurfaceGoal
+
+    with pytest.raises(ValueError) as exc:
+        SwitchingSurfaceGoal(Params(), "LL", guard, 0.01)
+    assert str(exc.value).startswith(fragment)

@@ -112,3 +112,28 @@ def test_the_warm_up_does_not_change_the_plan(monkeypatch, task, samples):
     assert warmed.compile_time_s == 1.25  # reported apart ...
     assert warmed.summary()["compile_time_s"] == 1.25 and warmed.to_json_dict()["compile_time_s"] == 1.25
     assert skipped.compile_time_s == 0.0  # ... and zero once the kernel is loaded in the process
+
+
+def test_growing_to_the_cap_is_a_termination_not_a_tiny_goal():
+    """Termination(stop_at_goal=False) grows the same tree as the old unreachable-goal trick."""
+    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.problem import GoalRegion, PlanningProblem
+
+    problem, prop = load_task("grasp-8.1").build()
+    tiny = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
+                           problem.start_z)
+    for rg in (False, True):
+        old = RRTPlanner(tiny, prop, rg=rg, seed=4, max_samples=400).solve()
+        new = RRTPlanner(problem, prop, rg=rg, seed=4, max_samples=400).solve(Termination(stop_at_goal=False))
+        assert new.samples == old.samples == 400 and new.iterations == old.iterations
+        assert new.stats == old.stats and new.goal_distance == old.goal_distance
+        _same_plan(old, new)
+
+
+def test_a_time_budget_stops_the_palm_planner():
+    from nonprehensile.planning.interface import Termination
+
+    problem, prop = load_task("grasp-8.2").build()
+    r = RRTPlanner(problem, prop, seed=0, max_samples=100_000).solve(
+        Termination(time_s=1e-6, check_every=50, stop_at_goal=False))
+    assert r.iterations == 50 and not r.solved
