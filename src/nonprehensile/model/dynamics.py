@@ -75,10 +75,18 @@ def _params_tuple(params):
     return params.packed if hasattr(params, "packed") else tuple(params)
 
 
+def _kernel_pk(params):
+    """The packed parameters as the float array the kernels take (``P_*`` layout), one per
+    ``Params`` (cached on it).  A private writable copy of ``packed_array``: Numba's
+    dispatcher types a read-only array on a slow path (measured: the simulator ran ~40 %
+    slower on tip-over with the read-only array); no kernel writes it."""
+    return params.derived("kernel-packed", lambda p: np.array(p.packed, dtype=float))
+
+
 def _pk(params):
-    """The packed parameters as the float array the kernels take (``P_*`` layout)."""
-    if hasattr(params, "packed_array"):
-        return params.packed_array
+    """:func:`_kernel_pk` of a ``Params``, or a packed tuple as an array."""
+    if hasattr(params, "derived"):
+        return _kernel_pk(params)
     return np.asarray(params, dtype=float)
 
 

@@ -45,7 +45,7 @@ from nonprehensile.model.geometry import corner_gaps, corner_positions_palm, fac
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
-from nonprehensile.model.dynamics import _common, _kernels, combination_id
+from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combination_id
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
 from nonprehensile.model.layout import GUARD_ROW_SIZE, CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY
@@ -361,7 +361,7 @@ class _FastSystem:
     def __init__(self, params: Params) -> None:
         from nonprehensile.model import _kernels as K
 
-        self.pk = pk = np.array(params.packed, dtype=float)
+        self.pk = pk = _kernel_pk(params)
         pk_t = params.packed
         self.ctx = ctx = _RunContext()
         modes: dict[tuple[str, int], Mode] = {}
@@ -440,17 +440,9 @@ class _FastSystem:
         self.system = HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
 
 
-_FAST_CACHE: dict[tuple[float, ...], _FastSystem] = {}
-
-
 def _fast_system(params: Params) -> _FastSystem:
-    key = tuple(params.packed)
-    entry = _FAST_CACHE.get(key)
-    if entry is None:
-        if len(_FAST_CACHE) > 64:
-            _FAST_CACHE.clear()
-        entry = _FAST_CACHE[key] = _FastSystem(params)
-    return entry
+    """The compiled automaton of ``params``, built once and cached on the (frozen) object."""
+    return params.derived("fast-system", _FastSystem)
 
 
 def _use_fast(fast: bool | None) -> bool:
