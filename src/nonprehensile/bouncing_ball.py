@@ -50,6 +50,13 @@ __all__ = [
     "MAX_BOUNCES",
 ]
 
+# The ball's state layout (its own, not the palm-object model's): height and vertical
+# velocity; the palm ball adds the palm's height and velocity.  Its input is the palm's
+# vertical acceleration.
+BALL_H, BALL_V = 0, 1
+BALL_PALM_H, BALL_PALM_V = 2, 3
+BALL_U = 0
+
 GRASP = "dynamic grasp"
 FLIGHT = "free flight"
 
@@ -97,16 +104,16 @@ def ground_ball_system(restitution: float = 0.8, gravity: float = 9.81) -> Hybri
     lam, g = float(restitution), float(gravity)
 
     def flow(t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.array([x[1], -g])
+        return np.array([x[BALL_V], -g])
 
     def impact(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
-        return "flight", np.array([0.0, -lam * x[1]])
+        return "flight", np.array([0.0, -lam * x[BALL_V]])
 
     flight = Mode(
         "flight",
         flow,
-        guards=(Guard("impact", lambda t, x, u: float(x[0]), impact, direction=-1),),
-        flow_set=(lambda t, x, u: float(x[0]),),
+        guards=(Guard("impact", lambda t, x, u: float(x[BALL_H]), impact, direction=-1),),
+        flow_set=(lambda t, x, u: float(x[BALL_H]),),
     )
     return HybridSystem.from_modes(flight, name="bouncing ball (fixed ground)", state_names=("x", "xdot"))
 
@@ -208,23 +215,23 @@ def palm_ball_system(restitution: float = 0.8, gravity: float = 9.81,
     lam, g = float(restitution), float(gravity)
 
     def grasp_flow(t, x, u):
-        return np.array([0.0, 0.0, x[3], u[0]])
+        return np.array([0.0, 0.0, x[BALL_PALM_V], u[BALL_U]])
 
     def flight_flow(t, x, u):
-        return np.array([x[1], -g - u[0], x[3], u[0]])
+        return np.array([x[BALL_V], -g - u[BALL_U], x[BALL_PALM_V], u[BALL_U]])
 
     def release(t, x, u):
         return FLIGHT, np.array(x, dtype=float)
 
     def impact(t, x, u):
-        rebound = -lam * x[1]
-        if abs(rebound) <= settle_speed and u[0] + g > 0.0:
+        rebound = -lam * x[BALL_V]
+        if abs(rebound) <= settle_speed and u[BALL_U] + g > 0.0:
             # A landing with (almost) no rebound on a palm that pushes: dynamic grasp again
             # (the thesis's D_f = {x = 0, ẋ = 0, u > −g}).
-            return GRASP, np.array([0.0, 0.0, x[2], x[3]])
-        return FLIGHT, np.array([0.0, rebound, x[2], x[3]])
+            return GRASP, np.array([0.0, 0.0, x[BALL_PALM_H], x[BALL_PALM_V]])
+        return FLIGHT, np.array([0.0, rebound, x[BALL_PALM_H], x[BALL_PALM_V]])
 
-    contact_force = lambda t, x, u: float(u[0] + g)  # per unit mass, ≥ 0 in grasp
+    contact_force = lambda t, x, u: float(u[BALL_U] + g)  # per unit mass, ≥ 0 in grasp
     grasp = Mode(
         GRASP,
         grasp_flow,
@@ -234,8 +241,8 @@ def palm_ball_system(restitution: float = 0.8, gravity: float = 9.81,
     flight = Mode(
         FLIGHT,
         flight_flow,
-        guards=(Guard("impact (h = 0, closing)", lambda t, x, u: float(x[0]), impact, direction=-1),),
-        flow_set=(lambda t, x, u: float(x[0]),),
+        guards=(Guard("impact (h = 0, closing)", lambda t, x, u: float(x[BALL_H]), impact, direction=-1),),
+        flow_set=(lambda t, x, u: float(x[BALL_H]),),
     )
     return HybridSystem.from_modes(grasp, flight, priority=Priority.FLOW,
                                    name="bouncing ball on a palm", state_names=("h", "hdot", "y_p", "ydot_p"))

@@ -40,8 +40,6 @@ __all__ = [
     # compiled guard rows
     "GR_KIND", "GR_CORNER", "GR_SIGN", "GUARD_ROW_SIZE", "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE",
     "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH", "WITNESS_NAMES",
-    # bouncing ball
-    "BALL_H", "BALL_V", "BALL_STATE_DIM", "BALL_PALM_H", "BALL_PALM_V",
 ]
 
 # ---------------------------------------------------------------------- state and input
@@ -156,13 +154,6 @@ G_NORMAL, G_TOTAL_NORMAL, G_CONE, G_SLIPV, G_GAP, G_PALM_END, G_FLIP, G_BOTH = r
 #: witness of each G_* kind, as named in the guard table of :mod:`.guards`
 WITNESS_NAMES = ("normal", "total-normal", "cone", "slip-velocity", "gap", "palm-end", "flip",
                  "both-gaps")
-
-# ---------------------------------------------------------------------- bouncing ball
-#: State of the chapter-2 bouncing ball, ``(height, vertical velocity)``; its palm input
-#: adds the palm's height and velocity after them.
-BALL_H, BALL_V = 0, 1
-BALL_STATE_DIM = 2
-BALL_PALM_H, BALL_PALM_V = 2, 3
 
 
 # ====================================================================== planning
