@@ -253,3 +253,17 @@ def test_bad_terminations_are_one_line_errors(bad, fragment):
     with pytest.raises(ValueError) as exc:
         Termination(**bad)
     assert str(exc.value).startswith(fragment)
+
+
+def test_the_documented_example_runs():
+    """docs/planning.md's pendulum example, executed as written."""
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "docs" / "planning.md").read_text()
+    start = text.index("```python\nimport math\nimport numpy as np\nfrom dataclasses")
+    code = text[start + len("```python\n"): text.index("```", start + 10)]
+    ns: dict = {}
+    exec(compile(code, "docs/planning.md", "exec"), ns)  # noqa: S102 - our own documentation
+    r = ns["result"]
+    assert r.status is SearchStatus.SOLVED and r.stop is StopReason.GOAL
+    assert isinstance(ns["Pendulum"](), Propagator)
