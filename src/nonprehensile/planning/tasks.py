@@ -33,6 +33,8 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 from nonprehensile.files import bounded, counted, format_validation_error, one_line_text, read_yaml, refuse_nulls
 from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
                                            contact_claim_problem)
+from nonprehensile.planning.result import MODE_NAMES
+from nonprehensile.planning.result import model_mode as _model_mode
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
@@ -42,9 +44,6 @@ __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task
 
 #: Largest ``max_samples`` of a task (the tree's arrays are sized by it).
 MAX_SAMPLES = 5_000_000
-#: Task mode -> the model's mode name (``nonprehensile.model.MODE_OF``).
-_MODEL_MODE = {"grasp": "grasp", "slide": "slide", "roll": "roll", "slide-roll": "slide-roll",
-               "free-flight": "flight"}
 
 
 class _Strict(BaseModel):
@@ -104,7 +103,7 @@ class Task(_Strict):
 
     name: str = "task"
     description: str = ""
-    mode: Literal["grasp", "slide", "roll", "slide-roll", "free-flight"] = "grasp"
+    mode: Literal[MODE_NAMES] = "grasp"  # the model's modes (planning.result.MODE_NAMES)
     combination: str | None = None
     params: dict[str, float] = Field(default_factory=dict)
     start: StateSpec = StateSpec()
@@ -190,7 +189,7 @@ class Task(_Strict):
         comb = self.combination
         if comb not in MODE_OF:
             raise ValueError(f"combination: unknown combination {comb!r} (known: {', '.join(COMBINATIONS)})")
-        model_mode = _MODEL_MODE[self.mode]
+        model_mode = _model_mode(self.mode)
         if MODE_OF[comb] != model_mode:
             own = [c for c in COMBINATIONS if MODE_OF[c] == model_mode]
             raise ValueError(f"combination: {comb} is a {MODE_OF[comb]} combination, not one of mode "

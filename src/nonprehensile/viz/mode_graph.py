@@ -6,8 +6,8 @@ import math
 
 __all__ = ["plot_mode_graph"]
 
-_SHADES = {"grasp": "#4d4d4d", "slide": "#7f7f7f", "roll": "#a6a6a6",
-           "slide-roll": "#cccccc", "flight": "#f2f2f2"}
+# one grey per mode, darkest for the most constrained, in the model's order (its names)
+_GREYS = ("#4d4d4d", "#7f7f7f", "#a6a6a6", "#cccccc", "#f2f2f2")
 
 
 def plot_mode_graph(graph, path=None, ax=None):
@@ -19,6 +19,9 @@ def plot_mode_graph(graph, path=None, ax=None):
     """
     import matplotlib
 
+    from nonprehensile.model.constants import MODES
+
+    shades = dict(zip(MODES, _GREYS))
     if ax is None:
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
@@ -49,7 +52,7 @@ def plot_mode_graph(graph, path=None, ax=None):
         ax.text(fx, fy + 0.03, f"{a['ddim']:+d}", fontsize=7, ha="center")
     for n, a in graph.nodes(data=True):
         x, y = pos[n]
-        ax.add_patch(plt.Circle((x, y), 0.13, color=_SHADES.get(a["mode"], "white"), ec="k", zorder=3))
+        ax.add_patch(plt.Circle((x, y), 0.13, color=shades.get(a["mode"], "white"), ec="k", zorder=3))
         col = "white" if a["mode"] in ("grasp", "slide") else "black"
         ax.text(x, y, f"{n}\n{a['mode']}\n{a['dim']}", ha="center", va="center", fontsize=7,
                 zorder=4, color=col)
