@@ -13,7 +13,7 @@ def test_modes_json(capsys):
     assert main(["modes", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     dims = {m: v["dimension"] for m, v in data["modes"].items()}
-    assert dims == {"grasp": 10, "slide": 11, "roll": 12, "slide-roll": 13, "flight": 15}
+    assert dims == {"grasp": 10, "slide": 11, "roll": 12, "slide-roll": 13, "free-flight": 15}
     assert all("NN" in data["adjacency"][c] for c in data["adjacency"] if c != "NN")
     assert any(e["impact"] for e in data["edges"])
     assert all("ddim" in e for e in data["edges"])

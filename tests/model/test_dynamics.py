@@ -245,4 +245,4 @@ def test_fixed_geometry_required(p):
 
 def test_modes_cover_all():
     assert set(MODE_OF) == set(COMBINATIONS)
-    assert [MODE_OF[c] for c in ("FF", "LL", "FN", "LN", "NN")] == ["grasp", "slide", "roll", "slide-roll", "flight"]
+    assert [MODE_OF[c] for c in ("FF", "LL", "FN", "LN", "NN")] == ["grasp", "slide", "roll", "slide-roll", "free-flight"]

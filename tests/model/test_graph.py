@@ -11,7 +11,7 @@ def test_dimensions():
     by_mode = {}
     for n, a in G.nodes(data=True):
         by_mode.setdefault(a["mode"], set()).add(a["dim"])
-    assert by_mode == {"grasp": {10}, "slide": {11}, "roll": {12}, "slide-roll": {13}, "flight": {15}}
+    assert by_mode == {"grasp": {10}, "slide": {11}, "roll": {12}, "slide-roll": {13}, "free-flight": {15}}
     assert control_state_dimension(__import__("nonprehensile.model", fromlist=["Params"]).Params(), "FF") == 10
 
 

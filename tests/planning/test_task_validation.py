@@ -58,7 +58,7 @@ def test_builtin_plan_unchanged():
 # ------------------------------------------------------------ the combination and the mode
 @pytest.mark.parametrize("name, comb, message", [
     ("slide-5cm", "FN", "combination: FN is a roll combination, not one of mode slide (LL, RR)"),
-    ("grasp-8.1", "NN", "combination: NN is a flight combination, not one of mode grasp (FF)"),
+    ("grasp-8.1", "NN", "combination: NN is a free-flight combination, not one of mode grasp (FF)"),
     ("flight-catch", "LL", "combination: LL is a slide combination, not one of mode free-flight (NN)"),
     ("roll-balance", "XY", "combination: unknown combination 'XY'"),
     ("roll-balance", None, "combination: empty value (null)"),

@@ -19,12 +19,12 @@ __all__ = ["COMBINATIONS", "MODES", "MODE_OF", "CORNERS", "GAP_TOL", "VEL_TOL", 
 #: The ten feasible combinations; first letter corner A (left), second corner B (right).
 COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
 #: The five modes.
-MODES = ("grasp", "slide", "roll", "slide-roll", "flight")
+MODES = ("grasp", "slide", "roll", "slide-roll", "free-flight")
 #: combination -> mode
 MODE_OF = MappingProxyType({
     "FF": "grasp", "LL": "slide", "RR": "slide", "FN": "roll", "NF": "roll",
     "LN": "slide-roll", "NL": "slide-roll", "RN": "slide-roll", "NR": "slide-roll",
-    "NN": "flight",
+    "NN": "free-flight",
 })
 CORNERS = ("A", "B")
 

@@ -14,7 +14,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, Valid
 from nonprehensile.files import format_validation_error, read_json
 
 __all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan",
-           "frozen_array", "MODE_NAMES", "model_mode"]
+           "frozen_array", "MODE_NAMES"]
 
 SCHEMA_VERSION = 1
 
@@ -242,26 +242,8 @@ _Row6 = tuple[_Num, _Num, _Num, _Num, _Num, _Num]
 _Row12 = tuple[_Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num, _Num]
 from nonprehensile.model.constants import MODES as _MODEL_MODES  # noqa: E402
 
-# One vocabulary: the modes are the model's (``nonprehensile.model.MODES``).  Until the model's
-# rename of ``flight`` to ``free-flight`` (issue 8) lands, that one name is spelt here as the
-# task files, the CLI and the docs always have; the entry becomes a no-op with the rename.
-_SPELLING = {"flight": "free-flight"}
-#: Mode names of tasks and plans, in the model's order.
-MODE_NAMES = tuple(_SPELLING.get(m, m) for m in _MODEL_MODES)
-_TO_MODEL = {_SPELLING.get(m, m): m for m in _MODEL_MODES}
-#: mode names a plan file may carry (the model's own too: plans name the propagator's mode)
-_MODE_NAMES = tuple(dict.fromkeys(MODE_NAMES + tuple(_MODEL_MODES)))
-
-
-def model_mode(name: str) -> str:
-    """The model's name of a task or plan mode (``MODE_OF``'s vocabulary).
-
-    Examples
-    --------
-    >>> model_mode("roll")
-    'roll'
-    """
-    return _TO_MODEL.get(name, name)
+#: Mode names of tasks and plans: the model's own (``nonprehensile.model.MODES``), one vocabulary.
+MODE_NAMES = tuple(_MODEL_MODES)
 
 
 class _Strict(BaseModel):
@@ -339,7 +321,7 @@ class PlanFile(_Strict):
     schema_version: Annotated[int, Strict()]
     status: PlanStatus
     planner: Literal["rg-rrt", "rrt"]
-    mode: Literal[_MODE_NAMES]
+    mode: Literal[MODE_NAMES]
     task: Annotated[str, Strict()] | None = None
     seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] | None = None
     samples: Annotated[int, Strict(), Field(ge=1)]
@@ -374,7 +356,7 @@ class PlanFile(_Strict):
     def _consistent(self) -> PlanFile:
         from nonprehensile.model import MODE_OF
 
-        mode = model_mode(self.mode)
+        mode = self.mode
         for i, c in enumerate(self.path.combinations):
             if MODE_OF[c] != mode:
                 raise ValueError(f"path.combinations.{i}: {c} is not a combination of mode {self.mode}")

@@ -34,7 +34,6 @@ from nonprehensile.files import bounded, counted, format_validation_error, one_l
 from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
                                            contact_claim_problem)
 from nonprehensile.planning.result import MODE_NAMES
-from nonprehensile.planning.result import model_mode as _model_mode
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
@@ -189,9 +188,8 @@ class Task(_Strict):
         comb = self.combination
         if comb not in MODE_OF:
             raise ValueError(f"combination: unknown combination {comb!r} (known: {', '.join(COMBINATIONS)})")
-        model_mode = _model_mode(self.mode)
-        if MODE_OF[comb] != model_mode:
-            own = [c for c in COMBINATIONS if MODE_OF[c] == model_mode]
+        if MODE_OF[comb] != self.mode:
+            own = [c for c in COMBINATIONS if MODE_OF[c] == self.mode]
             raise ValueError(f"combination: {comb} is a {MODE_OF[comb]} combination, not one of mode "
                              f"{self.mode} ({', '.join(own)})")
         return self  # the physics checks need the Params: ``_with_params`` runs them
