@@ -215,7 +215,7 @@ class SwitchingSurfaceGoal:
         object.__setattr__(self, "tolerance", float(tol))
         object.__setattr__(self, "face", int(self.face))
         object.__setattr__(self, "_function", g.function)
-        object.__setattr__(self, "_row", _guard_row(self.combination, g))
+        object.__setattr__(self, "_row", _guard_row(self.params, self.combination, int(self.face), g.name))
         if self.target is not None:
             object.__setattr__(self, "target", _read_only(_vector(self.target, "target", 6)))
 
@@ -241,11 +241,14 @@ class SwitchingSurfaceGoal:
         return CompiledGoal(ints, reals[None, :])
 
 
-def _guard_row(combination: str, g: Any) -> NDArray[np.int64]:
-    # the model's compiled guard row for one guard (kind, corner, sign)
-    from nonprehensile.model import simulator
+def _guard_row(params: Any, combination: str, face: int, name: str) -> NDArray[np.int64]:
+    # the model's compiled guard row (kind, corner, sign) of one guard: its row of guard_spec,
+    # which lists the guards in the order guards() gives them
+    from nonprehensile.model import guards
+    from nonprehensile.model.guards import guard_spec
 
-    return np.asarray(simulator._guard_spec(combination, (g,)), dtype=np.int64)[0]
+    names = [g.name for g in guards(params, combination, face=face)]
+    return np.array(guard_spec(combination)[names.index(name)], dtype=np.int64)
 
 
 @dataclass(frozen=True)
