@@ -52,3 +52,19 @@ def test_exports(tmp_path):
     out = tmp_path / "g.png"
     plot_mode_graph(G, out)
     assert out.stat().st_size > 1000
+
+
+def test_importing_the_model_loads_the_graph_and_heavy_libraries_only_on_use():
+    # the mode graph's networkx (and the plotting / integration / MuJoCo libraries) are
+    # not paid for by `import nonprehensile.model`; the graph's names load on first use
+    import subprocess
+    import sys
+
+    heavy = ("networkx", "matplotlib", "scipy.integrate", "mujoco", "nonprehensile.model.graph")
+    probe = ("import sys, json\nimport nonprehensile.model as m\n"
+             f"before = [x for x in {heavy!r} if x in sys.modules]\n"
+             "from nonprehensile.model import mode_graph\n"
+             "print(json.dumps([before, 'networkx' in sys.modules, "
+             "m.mode_graph is mode_graph, set(m.__all__) <= set(dir(m))]))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [[], True, True, True]

@@ -4,7 +4,16 @@ and the mode graph.  (The forward simulator and scenarios live in ``simulator`` 
 
 Conventions (frames W, M, B; the state z; the combination letters) and the thesis's
 corrected equations: ``docs/model.md``.
+
+The mode graph (:mod:`.graph`) needs networkx, which takes a few tenths of a second to
+import; it is loaded on first use of one of its names (``from nonprehensile.model import
+mode_graph`` works as before), so that commands that never draw the graph do not pay.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from .dynamics import (
     COMBINATIONS,
@@ -41,12 +50,18 @@ from .geometry import (
     rotation,
     transform_wrench,
 )
-from .graph import control_state_dimension, mode_graph, to_dot, to_json_dict
 from .guards import GUARD_KINDS, Guard, guards
 from .impacts import ImpactResult, impact, relative_kinetic_energy, touching_corners
 from .modes import Classification, active_combinations, classify, possible_combinations
 from .params import Params
 from .state import flat_rest_state, make_state, split_state
+
+if TYPE_CHECKING:  # for type checkers and IDEs; at run time these load lazily
+    from .graph import control_state_dimension, mode_graph, to_dot, to_json_dict
+
+#: public names loaded on first access, by the submodule that defines them
+_LAZY = {name: ".graph" for name in ("control_state_dimension", "mode_graph", "to_dot",
+                                     "to_json_dict")}
 
 __all__ = [
     "Params",
@@ -64,3 +79,16 @@ __all__ = [
     "composite_wrench_cone", "composite_wrench_cone_closed_form",
     "make_state", "split_state", "flat_rest_state",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # PEP 562: import the submodule of a lazy name on first access and keep the value
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
