@@ -182,3 +182,14 @@ CONE_EDGES = 4
 #: gap, distance to the next face landing, distance to the palm's ends.
 PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM = range(5)
 PM_SIZE = 5
+
+# ====================================================================== simulator
+# Appended for the forward simulator's compiled segments (model.simulator on
+# nonprehensile.hybrid.compiled); the lines above are the model's and the planner's.
+
+# ---------------------------------------------------------------------- mode int params
+#: A mode's int parameters ``p_i`` handed to the compiled integrator: its combination id, its
+#: face, then its guard rows (GUARD_ROW_SIZE each, in the mode's guard order) flattened.
+PI_COMB, PI_FACE, PI_SPEC = range(3)
+
+__all__ += ["PI_COMB", "PI_FACE", "PI_SPEC"]
