@@ -77,6 +77,8 @@ __all__: list[str] = []
 GI_NCHECK = 0
 #: rows of the reachable-set approximation: the four cone edges at ``coef``, and zero force
 REACH_ROWS = CONE_EDGES + 1
+#: the cone's edges (rows of ``cone_edges``): corner A's with friction -x and +x, then B's
+A_MINUS, A_PLUS, B_MINUS, B_PLUS = range(CONE_EDGES)
 
 
 @njit(cache=True, fastmath=False)
@@ -223,14 +225,15 @@ def sample(params, scratch, state, rng, u, extra):
     k1 = coef * rng.random()
     k2 = coef * rng.random()
     k3 = coef * rng.random()
-    f = k0 * edges[0, W_F] + k1 * edges[1, W_F] + k2 * edges[2, W_F] + k3 * edges[3, W_F]
-    nn = k0 * edges[0, W_N] + k1 * edges[1, W_N] + k2 * edges[2, W_N] + k3 * edges[3, W_N]
-    tau = k0 * edges[0, W_TAU] + k1 * edges[1, W_TAU] + k2 * edges[2, W_TAU] + k3 * edges[3, W_TAU]
+    e = edges
+    f = k0 * e[A_MINUS, W_F] + k1 * e[A_PLUS, W_F] + k2 * e[B_MINUS, W_F] + k3 * e[B_PLUS, W_F]
+    nn = k0 * e[A_MINUS, W_N] + k1 * e[A_PLUS, W_N] + k2 * e[B_MINUS, W_N] + k3 * e[B_PLUS, W_N]
+    tau = k0 * e[A_MINUS, W_TAU] + k1 * e[A_PLUS, W_TAU] + k2 * e[B_MINUS, W_TAU] + k3 * e[B_PLUS, W_TAU]
     wrench_to_input(phys, state, f, nn, tau, u)
-    extra[F_A] = (k1 - k0) * edges[1, W_F]
-    extra[N_A] = (k0 + k1) * edges[0, W_N]
-    extra[F_B] = (k3 - k2) * edges[3, W_F]
-    extra[N_B] = (k2 + k3) * edges[2, W_N]
+    extra[F_A] = (k1 - k0) * e[A_PLUS, W_F]
+    extra[N_A] = (k0 + k1) * e[A_MINUS, W_N]
+    extra[F_B] = (k3 - k2) * e[B_PLUS, W_F]
+    extra[N_B] = (k2 + k3) * e[B_MINUS, W_N]
     return True
 
 

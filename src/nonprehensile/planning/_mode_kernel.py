@@ -401,7 +401,7 @@ def sample(params, scratch, z, rng, u, extra):
 def step_checked(params, scratch, z, u, out):
     """RK4 step with the consistency test and margins at the start and every substep."""
     pk, mg, box, ints, reals = params
-    ws = scratch[0]
+    ws, A, b, us, p, rows, tgt, ub = scratch
     return step(pk, z, u, ints[MI_COMB], ints[MI_FACE], reals[MR_DT], ints[MI_NSUB], mg, ws, out, True)
 
 
@@ -418,7 +418,7 @@ def reach(params, scratch, z, rows_out):
 def forces(params, scratch, z, u, extra, out):
     """The model's contact forces (f_A, N_A, f_B, N_B) at the step's start (z, u)."""
     pk, mg, box, ints, reals = params
-    ws = scratch[0]
+    ws, A, b, us, p, rows, tgt, ub = scratch
     K.common_into(pk, z, u, ints[MI_FACE], ws)
     K.solve(ints[MI_COMB], ws)
     for k in range(FORCES_SIZE):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from nonprehensile.model.layout import PLAN_DIM
+from nonprehensile.model.layout import PLAN_DIM, PS_X, PS_Y
 
 __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "nearest_weighted", "nearest_grid",
            "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR"]
@@ -133,7 +133,8 @@ def grid_cell(v, lo, span, cells):
 def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Add node ``i`` (scaled coordinates ``pts[i]``) to its cell and the cell's box."""
     cells = GRID_CELLS
-    k = grid_cell(pts[i, 0], g_lo[0], g_span[0], cells) * cells + grid_cell(pts[i, 1], g_lo[1], g_span[1], cells)
+    k = (grid_cell(pts[i, PS_X], g_lo[PS_X], g_span[PS_X], cells) * cells
+         + grid_cell(pts[i, PS_Y], g_lo[PS_Y], g_span[PS_Y], cells))
     nxt[i] = head[k]
     head[k] = i
     for c in range(pts.shape[1]):
@@ -148,9 +149,9 @@ def nearest_grid(pts, q, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Exact L1 nearest neighbour of ``q`` (scaled coordinates) among the gridded nodes."""
     cells = GRID_CELLS
     dim = pts.shape[1]
-    h = min(g_span[0], g_span[1]) / cells
-    cx = grid_cell(q[0], g_lo[0], g_span[0], cells)
-    cy = grid_cell(q[1], g_lo[1], g_span[1], cells)
+    h = min(g_span[PS_X], g_span[PS_Y]) / cells
+    cx = grid_cell(q[PS_X], g_lo[PS_X], g_span[PS_X], cells)
+    cy = grid_cell(q[PS_Y], g_lo[PS_Y], g_span[PS_Y], cells)
     best = -1
     bd = np.inf
     for ring in range(cells):
