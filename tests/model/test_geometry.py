@@ -5,7 +5,8 @@ from hypothesis import given, strategies as st
 
 from nonprehensile.model import (
     Params, adjoint_wrench_matrix, composite_wrench_cone, composite_wrench_cone_closed_form,
-    corner_gaps, corner_positions_palm, corner_positions_world, face_index, flat_rest_state,
+    corner_gaps, corner_positions_palm, corner_positions_world, corner_velocities_palm, face_index,
+    flat_rest_state,
     friction_cone, make_state, object_pose_world, object_velocity_world, role_corners_body, rotation,
     transform_wrench,
 )
@@ -77,3 +78,34 @@ def test_adjoint_composes(t1, x1, y1, t2, x2, y2):
     A2 = adjoint_wrench_matrix(t2, (x2, y2))
     p12 = np.array([x1, y1]) + rotation(t1) @ [x2, y2]
     assert np.allclose(A1 @ A2, adjoint_wrench_matrix(t1 + t2, p12))
+
+
+# ---------------------------------------------- the compiled kinematics against the reference
+
+@given(st.floats(-7.0, 7.0), small, small, st.floats(-5, 5), st.floats(-5, 5), st.floats(-9, 9),
+       st.one_of(st.none(), st.integers(-4, 4)))
+def test_corner_kinematics_match_the_reference(th_o, x, y, xd, yd, thd, face):
+    from nonprehensile.model.geometry import corner_offsets_palm
+    from reference.geometry import corner_kinematics, role_corners
+
+    p = Params()
+    z = make_state((x, y, th_o), (xd, yd, thd), (0.2, -0.1, 0.3), (0.4, 0.5, -0.6))
+    ref = corner_kinematics(p, z, face)
+    assert np.allclose(role_corners_body(p, th_o, face), role_corners(p.l_o, p.w_o, th_o, face),
+                       rtol=0, atol=1e-15)
+    assert np.allclose(corner_offsets_palm(p, z, face), ref["offsets"], rtol=0, atol=1e-12)
+    assert np.allclose(corner_positions_palm(p, z, face), ref["positions"], rtol=0, atol=1e-12)
+    assert np.allclose(corner_velocities_palm(p, z, face), ref["velocities"], rtol=0, atol=1e-11)
+    assert np.allclose(corner_gaps(p, z, face), ref["gaps"], rtol=0, atol=1e-12)
+
+
+def test_corner_kinematics_take_sequences_and_give_one_line_errors(p):
+    z = flat_rest_state(p, x_o=0.01)
+    assert np.array_equal(corner_gaps(p, list(z)), corner_gaps(p, z))
+    assert corner_positions_palm(p, z).shape == corner_velocities_palm(p, z).shape == (2, 2)
+    try:
+        corner_gaps(p, [0.0] * 6)
+    except ValueError as exc:
+        assert str(exc) == "z: expected 12 values (x_o ... thd_m), got shape (6,)"
+    else:
+        raise AssertionError("a short state was accepted")

@@ -12,6 +12,11 @@ explicitly: for ``k = 0`` the roles are the body corners ``(-l_o, -w_o)`` and
 swaps the roles of ``l_o`` and ``w_o`` along the palm).  A caller that tracks a roll past
 ``|theta_o - k pi/2| = pi/4`` (e.g. a simulator) passes ``face`` explicitly, so that the
 pivot keeps its role until the next face lands.
+
+The role corners and their kinematics (offsets, positions, gaps, velocities relative to M)
+are thin wrappers over the compiled kernels (:func:`nonprehensile.model._kernels.role_corners`
+and :func:`~nonprehensile.model._kernels.common_into`), the product's one implementation;
+``tests/reference/geometry.py`` checks them against an independent formulation.
 """
 
 from __future__ import annotations
@@ -20,7 +25,10 @@ import math
 
 import numpy as np
 
-from .state import TH_M, TH_O, THD_M, THD_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O
+from .layout import CM_GAP_A, CM_GAP_B, CM_RAX, CM_RAY, CM_RBX, CM_RBY, CM_VAX, CM_VAY, CM_VBX, CM_VBY
+from .state import (
+    STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, as_state,
+)
 
 __all__ = [
     "J",
@@ -72,23 +80,20 @@ def face_index(theta_o: float) -> int:
     return int(round(theta_o / _HALF_PI))
 
 
-def _role_corners_body_tuple(l_o, w_o, theta_o, face=None):
-    # Role corners in B as plain floats (hot path).  For face k the bottom-left and
-    # bottom-right corners *after* rotating by k*pi/2 are (-L, -W) and (L, -W) with
-    # (L, W) = (l_o, w_o) for even k and (w_o, l_o) for odd k; map back with R(-k pi/2).
-    k = face_index(theta_o) if face is None else int(face)
-    km = k % 4
-    if km == 0:
-        return (-l_o, -w_o), (l_o, -w_o)
-    if km == 1:  # R(-pi/2)(x, y) = (y, -x)
-        return (-l_o, w_o), (-l_o, -w_o)
-    if km == 2:
-        return (l_o, w_o), (-l_o, w_o)
-    return (l_o, -w_o), (l_o, w_o)
+def _kernels():
+    # imported on first use: importing the model does not load Numba
+    from . import _kernels as K
+    return K
+
+
+def _face(theta_o, face):
+    return face_index(float(theta_o)) if face is None else int(face)
 
 
 def role_corners_body(params, theta_o: float = 0.0, face: int | None = None) -> np.ndarray:
     """Body-frame coordinates of the corners playing roles A (row 0) and B (row 1).
+
+    The compiled table :func:`nonprehensile.model._kernels.role_corners` is the one source.
 
     Examples
     --------
@@ -97,8 +102,9 @@ def role_corners_body(params, theta_o: float = 0.0, face: int | None = None) -> 
     array([[-0.0255, -0.0225],
            [ 0.0255, -0.0225]])
     """
-    a, b = _role_corners_body_tuple(params.l_o, params.w_o, theta_o, face)
-    return np.array([a, b])
+    ax, ay, bx, by = _kernels().role_corners(float(params.l_o), float(params.w_o),
+                                             _face(theta_o, face))
+    return np.array([[ax, ay], [bx, by]])
 
 
 def all_corners_body(params) -> np.ndarray:
@@ -107,10 +113,21 @@ def all_corners_body(params) -> np.ndarray:
     return np.array([[-l, -w], [l, -w], [l, w], [-l, w]])
 
 
+def _corner_kinematics(params, z, face):
+    """``(z, common quantities CM_*)`` from the compiled :func:`~._kernels.common_into`, the
+    one implementation of the role corners' offsets, gaps and relative velocities."""
+    from .dynamics import _ZERO3, _common  # dynamics imports this module: import on use
+
+    za = np.asarray(z, dtype=float)
+    if za.shape != (STATE_DIM,):
+        as_state(za, "z")  # raises its one-line message (the kernel would read past the end)
+    return za, _common(params, za, _ZERO3, _face(za[TH_O], face))
+
+
 def corner_offsets_palm(params, z, face=None) -> np.ndarray:
     """Offsets ``rho_i = R(theta_o) c_i`` of the role corners from the COM, in M axes."""
-    R = rotation(z[TH_O])
-    return role_corners_body(params, z[TH_O], face) @ R.T
+    _, cm = _corner_kinematics(params, z, face)
+    return np.array([[cm[CM_RAX], cm[CM_RAY]], [cm[CM_RBX], cm[CM_RBY]]])
 
 
 def corner_positions_palm(params, z, face=None) -> np.ndarray:
@@ -124,18 +141,21 @@ def corner_positions_palm(params, z, face=None) -> np.ndarray:
     >>> np.round(s[:, 1], 12)        # both on the surface y_M = w_m
     array([0.01, 0.01])
     """
-    return np.asarray(z[X_O:Y_O + 1], dtype=float) + corner_offsets_palm(params, z, face)
+    za, cm = _corner_kinematics(params, z, face)
+    x, y = za[X_O], za[Y_O]
+    return np.array([[x + cm[CM_RAX], y + cm[CM_RAY]], [x + cm[CM_RBX], y + cm[CM_RBY]]])
 
 
 def corner_velocities_palm(params, z, face=None) -> np.ndarray:
     """Role corner velocities relative to M, ``ṡ_i = q̇_o + θ̇_o J rho_i`` (rows A, B)."""
-    rho = corner_offsets_palm(params, z, face)
-    return np.array([z[XD_O], z[YD_O]]) + z[THD_O] * rho @ J.T
+    _, cm = _corner_kinematics(params, z, face)
+    return np.array([[cm[CM_VAX], cm[CM_VAY]], [cm[CM_VBX], cm[CM_VBY]]])
 
 
 def corner_gaps(params, z, face=None) -> np.ndarray:
     """Signed gaps ``s_i,y - w_m`` of the role corners above the contact surface."""
-    return corner_positions_palm(params, z, face)[:, 1] - params.w_m
+    _, cm = _corner_kinematics(params, z, face)
+    return np.array([cm[CM_GAP_A], cm[CM_GAP_B]])
 
 
 def palm_to_world(z, points_m) -> np.ndarray:
