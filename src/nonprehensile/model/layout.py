@@ -193,3 +193,20 @@ PM_SIZE = 5
 PI_COMB, PI_FACE, PI_SPEC = range(3)
 
 __all__ += ["PI_COMB", "PI_FACE", "PI_SPEC"]
+
+# ====================================================================== validation
+# Appended for the MuJoCo validation (nonprehensile.validation); the lines above are others'.
+
+# ---------------------------------------------------------------------- body state in W
+#: A planar body's pose and velocity in W, ``(x, y, theta, xd, yd, thd)``: the MuJoCo
+#: block's and palm's world states (MuJoCo's ``qpos`` then ``qvel`` of a body); the palm's
+#: slots of ``z`` (``z[PALM]``) are in this order.
+BW_X, BW_Y, BW_TH, BW_XD, BW_YD, BW_THD = range(6)
+BW_POS = slice(BW_X, BW_Y + 1)  # position (x, y)
+BW_POSE = slice(BW_X, BW_TH + 1)  # pose (x, y, theta): a body's qpos
+BW_VEL = slice(BW_XD, BW_YD + 1)  # velocity (xd, yd)
+BW_TWIST = slice(BW_XD, BW_THD + 1)  # velocity (xd, yd, thd): a body's qvel
+BODY_DIM = 6
+
+__all__ += ["BW_X", "BW_Y", "BW_TH", "BW_XD", "BW_YD", "BW_THD", "BW_POS", "BW_POSE", "BW_VEL",
+            "BW_TWIST", "BODY_DIM"]
