@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 
 import pytest
@@ -163,3 +165,36 @@ def test_simulate_duration_cap_is_the_scenario_files_cap():
     from nonprehensile.model.scenarios import MAX_DURATION
 
     assert MAX_DURATION_S == MAX_DURATION
+
+
+# Found by a review as a new user would use the tool (issue 7): each is one line and exit 2,
+# or, for a run that breaks down, exit 1 with the reason.
+@pytest.mark.parametrize("argv, name", [
+    (["bouncing-ball", "--duration", "5"], "--duration"),
+    (["demo", "--out-dir="], "--out-dir"),
+    (["simulate", ""], "scenario"),
+    (["plan", ""], "task"),
+    (["experiment", "rrt-vs-rgrrt", "--task", "nosuch"], "unknown task"),
+])
+def test_review_findings_are_one_line_errors(argv, name):
+    from nonprehensile.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(argv)
+    assert code == 2
+    assert err.getvalue().count("\n") == 1 and name in err.getvalue(), err.getvalue()
+
+
+def test_a_simulation_that_breaks_down_exits_1(tmp_path):
+    # the palm spun at 500 rad/s^2 for 0.15 s: the run ends in a NaN state, which is no result
+    from nonprehensile.cli import main
+
+    f = tmp_path / "spin.yaml"
+    f.write_text("name: spin\ninputs:\n  times: [0.0, 0.05, 0.2]\n"
+                 "  values: [[4.0, 0, 0], [0.0, 0.0, 500], [0, 0, 0]]\nduration: 1.0\n")
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["simulate", str(f)])
+    assert code == 1
+    assert err.getvalue().startswith("nonprehensile: simulation failed at t = ") and err.getvalue().count("\n") == 1

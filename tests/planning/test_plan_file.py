@@ -166,3 +166,24 @@ def test_status_values_in_files_are_the_enum_values(plan_dict):
     r = PlanResult.from_json_dict(plan_dict)
     assert r.status is PlanStatus(plan_dict["status"]) and r.to_json_dict()["status"] == plan_dict["status"]
     assert [s.value for s in PlanStatus] == ["solved", "approximate", "failed"]
+
+
+def test_palm_accel_over_the_cap_and_a_start_off_the_path_are_refused(tmp_path):
+    # (a review's findings) the scenario files' cap on a palm input holds for plans too, and
+    # start_z must be the path's first node: replay simulates from it.
+    from nonprehensile.planning.result import load_plan
+    from nonprehensile.planning.rrt import plan
+
+    d = plan("grasp-8.2", seed=0, max_samples=2000, keep_tree=False).to_json_dict()
+    assert d["path"]["palm_accel"]
+    bad = json.loads(json.dumps(d))
+    bad["path"]["palm_accel"][0] = [1e300, 0.0, 0.0]
+    f = tmp_path / "a.json"
+    f.write_text(json.dumps(bad))
+    with pytest.raises(ValueError, match=r"path\.palm_accel\.0\.0: must be within ±10000"):
+        load_plan(f)
+    bad = json.loads(json.dumps(d))
+    bad["start_z"][0] = 0.5
+    f.write_text(json.dumps(bad))
+    with pytest.raises(ValueError, match=r"start_z\.0: 0\.5 differs from the path's first node"):
+        load_plan(f)

@@ -29,6 +29,8 @@ __all__ = ["register", "parse_palm_profile", "ball_report", "MAX_BOUNCES", "MAX_
 #: Cap on --bounces: the impacts accumulate at the Zeno time, and past ~10^3 of them the
 #: flights are shorter than the integrator's resolution anyway.
 MAX_BOUNCES = 10_000
+#: Horizon with --palm-accel when --duration is not given, s.
+DEFAULT_DURATION_S = 2.0
 #: Cap on --duration with --palm-accel (sampled every 0.1 ms: 10^6 samples).
 MAX_DURATION_S = 100.0
 #: Caps on the physical options (m, m/s^2): beyond them the example means nothing.
@@ -170,7 +172,7 @@ def ball_report(args: argparse.Namespace) -> tuple[dict[str, Any], HybridSolutio
         }
     else:
         profile = parse_palm_profile(args.palm_accel)
-        sol = simulate_palm_ball(profile, args.duration, height=args.height if args.height_given else 0.0,
+        sol = simulate_palm_ball(profile, DEFAULT_DURATION_S if args.duration is None else args.duration, height=args.height if args.height_given else 0.0,
                                  restitution=args.restitution, gravity=args.gravity,
                                  max_jumps=args.bounces + 1, sample_dt=1e-4)
         times = impact_times(sol)
@@ -212,6 +214,8 @@ def _print_text(report: dict[str, Any], out: Any) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
+    if args.palm_accel is None and args.duration is not None:
+        raise CLIError("--duration: only with --palm-accel (the ball over fixed ground runs for its --bounces impacts)")
     if args.palm_accel is not None:
         parse_palm_profile(args.palm_accel)  # bad input is refused before the simulation
     report, sol = ball_report(args)
@@ -254,8 +258,8 @@ def register(sub: Any) -> None:
     p.add_argument("--palm-accel", metavar="PROFILE", default=None,
                    help="palm acceleration, piecewise constant: 't0:u0,t1:u1,...' or a file of t,u rows "
                         "(CSV, or JSON [[t, u], ...])")
-    p.add_argument("--duration", type=bounded_float(0.0, MAX_DURATION_S), default=2.0,
-                   help="horizon in s with --palm-accel")
+    p.add_argument("--duration", type=bounded_float(0.0, MAX_DURATION_S), default=None,
+                   help=f"horizon in s, only with --palm-accel (default: {DEFAULT_DURATION_S:g})")
     p.add_argument("--json", action="store_true", help="print one JSON object (all impacts)")
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="write the state-space picture (fig. 2.4); format from the suffix, '-' for stdout (PNG)")

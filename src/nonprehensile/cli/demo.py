@@ -23,6 +23,8 @@ __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
+    if not args.out_dir.strip():
+        raise CLIError("--out-dir: expected a folder, got an empty name")
     out = Path(args.out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)

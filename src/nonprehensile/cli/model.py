@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from typing import Any
 
 from nonprehensile.cli.common import (
+    EXIT_NOT_SOLVED,
     EXIT_STATUS_EPILOG,
     bounded_float,
     check_outputs,
@@ -17,6 +19,12 @@ from nonprehensile.cli.common import (
 )
 
 __all__ = ["register", "MAX_DURATION_S"]
+
+
+def _failed_terminations() -> frozenset:
+    from nonprehensile.hybrid.solution import Termination
+
+    return frozenset({Termination.NAN_STATE, Termination.SOLVER_FAILURE})
 
 #: Cap on ``simulate --duration`` (about a second of computing at ~1000x real time).
 MAX_DURATION_S = 1000.0
@@ -101,11 +109,18 @@ def _simulate(args: argparse.Namespace) -> int:
               f"termination: {traj.termination}", file=out)
         print(f"  start {traj.combinations[0]}", file=out)
         for e in traj.events:
-            print(f"  t = {e.t:.6f} s  {e.source} -> {e.target}  ({e.guard}{', impact' if e.impact else ''})",
+            # an event with no target ends the run (the block reached the palm's end)
+            target = e.target if e.target is not None else "run ends"
+            print(f"  t = {e.t:.6f} s  {e.source} -> {target}  ({e.guard}{', impact' if e.impact else ''})",
                   file=out)
         print(f"  final {traj.final_combination}", file=out)
         for note in traj.notes:
             print(f"  note: {note}", file=out)
+    if traj.termination in _failed_terminations():
+        # the run broke down: scripts must not read its numbers as a result
+        sys.stderr.write(f"nonprehensile: simulation failed at t = {float(traj.t[-1]):.6g} s: "
+                         f"{traj.termination}\n")
+        return EXIT_NOT_SOLVED
     return 0
 
 
@@ -134,6 +149,6 @@ def register(sub: Any) -> None:
     s.add_argument("--plot", metavar="FILE.png",
                    help="draw snapshots and the mode timeline; format from the suffix, '-' for stdout (PNG)")
     s.add_argument("--duration", type=bounded_float(0.0, MAX_DURATION_S), default=None,
-                   help=f"override the scenario's horizon, in s (0 < d <= {MAX_DURATION_S:g}; default: "
-                        "the scenario's)")
+                   help=f"override the scenario's horizon, in s, 0 < d <= {MAX_DURATION_S:g} "
+                        "(default: the scenario's)")
     s.set_defaults(func=_simulate)

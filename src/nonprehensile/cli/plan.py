@@ -163,14 +163,18 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.seed + args.runs - 1 > MAX_SEED:
         raise CLIError(f"--seed: the last seed {args.seed} + {args.runs} - 1 must be below 2**63")
     targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
+    from nonprehensile.planning.tasks import load_task
+
+    task = load_task(args.task)  # a bad task is one line before the progress bar starts
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     console = Console(file=sys.stderr)
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), console=console, transient=True) as bar:
+                  TimeRemainingColumn(), console=console, transient=True,
+                  disable=not console.is_terminal) as bar:  # a log file gets no bar (and no stray newline)
         tid = bar.add_task("rrt vs rg-rrt", total=2 * args.runs)
-        result = run_comparison(args.runs, args.samples, args.seed, args.task,
+        result = run_comparison(args.runs, args.samples, args.seed, task,
                                 progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {len(result.runs)} finished runs\n")

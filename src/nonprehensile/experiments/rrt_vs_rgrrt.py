@@ -96,7 +96,7 @@ class ComparisonResult:
         return d
 
 
-def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, task: str = "grasp-8.1",
+def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, task: Any = "grasp-8.1",
                    progress: Callable[[int, int], None] | None = None,
                    stop_on_goal: bool = False) -> ComparisonResult:
     """Run both planners ``runs`` times with seeds ``seed … seed+runs-1``.
@@ -111,7 +111,9 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     _check_count("runs", runs, 1, 10**7)
     _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
     _check_count("seed", seed, 0, 2**63 - 1 - runs)
-    t = load_task(task)
+    from nonprehensile.planning.tasks import Task
+
+    t = task if isinstance(task, Task) else load_task(task)
     problem, prop = t.build()
     if not stop_on_goal:  # run to the cap: a goal region nobody reaches, same goal state
         from nonprehensile.planning.problem import GoalRegion, PlanningProblem

@@ -379,6 +379,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """
     if not isinstance(name_or_path, (str, Path)):
         raise ValueError(f"scenario: expected a built-in name or a YAML path (got {type(name_or_path).__name__})")
+    if not str(name_or_path).strip():
+        raise ValueError("scenario: expected a built-in name or a YAML path, got an empty name")
     builtins = builtin_scenarios()
     path = Path(name_or_path)
     if str(name_or_path) in builtins:

@@ -281,6 +281,12 @@ class PlanPathFile(_Strict):
             got = len(getattr(self, name))
             if got != want:
                 raise ValueError(f"{name}: expected {want} rows for {k} combinations (one per step), got {got}")
+        from nonprehensile.model.scenarios import MAX_PALM_ACCEL
+
+        for k, row in enumerate(self.palm_accel):  # the scenario files' cap on a palm input
+            for j, v in enumerate(row):
+                if abs(v) > MAX_PALM_ACCEL:
+                    raise ValueError(f"palm_accel.{k}.{j}: must be within ±{MAX_PALM_ACCEL:g} (got {v!r})")
         for i, c in enumerate(self.combinations):
             if c not in COMBINATIONS:
                 raise ValueError(f"combinations.{i}: unknown combination {c!r} (known: {', '.join(COMBINATIONS)})")
@@ -364,6 +370,12 @@ class PlanFile(_Strict):
         for k, t in enumerate(self.path.times):
             if abs(t - k * self.dt) > 1e-9 * (1.0 + k * self.dt):
                 raise ValueError(f"path.times.{k}: expected k dt = {k * self.dt:.9g} s (dt = {self.dt:g}), got {t:.9g}")
+        # the path starts where the plan says it starts (replay simulates from start_z)
+        first = tuple(self.path.object_palm[0]) + tuple(self.path.palm[0])
+        for i, (a, b) in enumerate(zip(self.start_z, first)):
+            if abs(a - b) > 1e-9 * (1.0 + abs(b)):
+                part, j = ("path.object_palm.0", i) if i < 6 else ("path.palm.0", i - 6)
+                raise ValueError(f"start_z.{i}: {a!r} differs from the path's first node ({part}.{j} = {b!r})")
         if self.tree is not None and len(self.tree.states) != self.samples:
             raise ValueError(f"tree.states: expected {self.samples} rows (samples), got {len(self.tree.states)}")
         return self

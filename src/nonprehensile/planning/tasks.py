@@ -341,6 +341,8 @@ def load_task(name_or_path: str | Path) -> Task:
     if not isinstance(name_or_path, (str, Path)):
         raise ValueError(f"task: expected a built-in name or a YAML path (got {type(name_or_path).__name__})")
     key = str(name_or_path)
+    if not key.strip():
+        raise ValueError("task: expected a built-in name or a YAML path, got an empty name")
     builtins = _builtin_files()
     if key in builtins:
         return task_from_mapping(read_yaml(builtins[key]), key)
