@@ -101,7 +101,7 @@ def cone_edges(phys):
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrench_to_input(phys, state, f, n, tau, out):
     """Palm acceleration ``out = (ẍ_m, ÿ_m, θ̈_m)`` realising body wrench (f, N, τ) in grasp."""
     m = phys[GP_M]
@@ -122,7 +122,7 @@ def wrench_to_input(phys, state, f, n, tau, out):
     out[UTH] = alpha
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the loop: the node's invariants hoist
 def step_exact(phys, state, u, dt, n_check, out):
     """Integrate the grasp exactly over ``dt`` with palm input ``u``; return consistency.
 
@@ -206,7 +206,10 @@ def reachable_set(phys, edges, state, coef, dt, out):
 
 
 # ------------------------------------------------------------------ the propagator protocol
-# params = (phys, edges, ints); no scratch.  ``extra`` carries the sampled input's corner
+# params = (phys, edges, ints); no scratch.  The per-candidate functions (and the physics they
+# call) are inlined into the loop at Numba's level (``inline="always"``): measured, a called
+# step cost the grasp loop ~15 % of its speed (the node's cos/sin and the packed values are
+# then recomputed for every candidate instead of once per extension).  ``extra`` carries the sampled input's corner
 # forces (f_A, N_A, f_B, N_B) in M, read off its cone coefficients.
 
 @njit(cache=True)
@@ -215,11 +218,12 @@ def prepare(params, scratch, state):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sample(params, scratch, state, rng, u, extra):
     """Cone coefficients ``k_j ~ U(0, coef)`` (four draws), their wrench ``Σ k_j C_j`` and
     the palm acceleration realising it; ``extra`` the corner forces."""
-    phys, edges, ints = params
+    phys = params[0]
+    edges = params[1]
     coef = phys[GP_COEF]
     k0 = coef * rng.random()
     k1 = coef * rng.random()
@@ -237,11 +241,11 @@ def sample(params, scratch, state, rng, u, extra):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step(params, scratch, state, u, out):
     """The exact step, FF consistency checked at ``n_check`` instants."""
-    phys, edges, ints = params
-    return step_exact(phys, state, u, phys[GP_DT], ints[GI_NCHECK], out)
+    phys = params[0]
+    return step_exact(phys, state, u, phys[GP_DT], params[2][GI_NCHECK], out)
 
 
 @njit(cache=True)

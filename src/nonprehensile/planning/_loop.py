@@ -109,9 +109,9 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
     stop_at_goal = config[CF_STOP_AT_GOAL] != 0
     max_it = config[CF_MAX_IT]
     bias = reals[R_BIAS]
-    pts = index[I_PTS]
-    g_lo = index[I_G_LO]
-    g_span = index[I_G_SPAN]
+    # the index's arrays bound once (not re-extracted from the tuple in the hot loop)
+    (pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, st_node, st_rd, st_off, g_lo, g_span,
+     head, nxt, bb_lo, bb_hi) = index
     n_rows = reach.shape[1]
     if counters[C_STARTED] == 0:
         counters[C_STARTED] = 1
@@ -123,7 +123,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
             for k in range(2):
                 g_lo[k] = lo[k] * wn[k]
                 g_span[k] = max((hi[k] - lo[k]) * wn[k], 1e-300)
-            grid_insert(pts, 0, g_lo, g_span, index[I_HEAD], index[I_NXT], index[I_BB_LO], index[I_BB_HI])
+            grid_insert(pts, 0, g_lo, g_span, head, nxt, bb_lo, bb_hi)
         counters[C_GOAL_NEAR] = 0
         reals[R_GOAL_D] = weighted_l1(nodes[0], target, wn) if has_target else math.inf
         if rg:
@@ -166,9 +166,9 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
             near = -1
             dnear = np.inf
             if n_indexed > 0:
-                near, dnear = kd_query(pts, index[I_PERM], index[I_KD_LO], index[I_KD_HI], index[I_KD_AXIS],
-                                       index[I_KD_SPLIT], index[I_KD_LEFT], index[I_KD_RIGHT], qs, near, dnear,
-                                       index[I_ST_NODE], index[I_ST_RD], index[I_ST_OFF])
+                near, dnear = kd_query(pts, perm, kd_lo, kd_hi, kd_axis,
+                                       kd_split, kd_left, kd_right, qs, near, dnear,
+                                       st_node, st_rd, st_off)
             for i in range(n_indexed, n):
                 d = 0.0
                 for c in range(dim):
@@ -177,8 +177,8 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
                     dnear = d
                     near = i
         elif nn == NN_GRID:
-            near, dnear = nearest_grid(pts, qs, g_lo, g_span, index[I_HEAD], index[I_NXT], index[I_BB_LO],
-                                       index[I_BB_HI])
+            near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt, bb_lo,
+                                       bb_hi)
         else:
             near, dnear = nearest_scaled(pts, n, qs)
         if rg:
@@ -223,7 +223,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
         for i in range(dim):
             pts[n, i] = best_state[i] * wn[i]
         if nn == NN_GRID:
-            grid_insert(pts, n, g_lo, g_span, index[I_HEAD], index[I_NXT], index[I_BB_LO], index[I_BB_HI])
+            grid_insert(pts, n, g_lo, g_span, head, nxt, bb_lo, bb_hi)
         for i in range(u.shape[0]):
             inputs[n, i] = best_u[i]
         _forces(params, scratch, zc, best_u, best_extra, forces[n])
@@ -237,8 +237,8 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
             _reach(params, scratch, nodes[n], reach[n])
         n += 1
         if nn == NN_KDTREE and n - n_indexed > max(TAIL_MIN, TAIL_FACTOR * np.sqrt(n)):
-            kd_build(pts, n, index[I_PERM], index[I_KD_LO], index[I_KD_HI], index[I_KD_AXIS], index[I_KD_SPLIT],
-                     index[I_KD_LEFT], index[I_KD_RIGHT])
+            kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split,
+                     kd_left, kd_right)
             n_indexed = n
         if stop_at_goal and _goals.goal_test(goal, nodes[n - 1], inputs[n - 1]):
             goal_idx = n - 1

@@ -380,7 +380,7 @@ def make_scratch():
             np.empty(FORCES_SIZE), np.empty(INPUT_DIM))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def prepare(params, scratch, z):
     """The force map F(u) = A u + b at the node (False: singular, every input fails)."""
     pk, mg, box, ints, reals = params
@@ -388,7 +388,7 @@ def prepare(params, scratch, z):
     return force_map(pk, z, ints[MI_COMB], ints[MI_FACE], ws, A, b)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sample(params, scratch, z, rng, u, extra):
     """One input at the prepared node (docstring of the module); False when degenerate."""
     pk, mg, box, ints, reals = params
@@ -397,7 +397,7 @@ def sample(params, scratch, z, rng, u, extra):
                         reals[MR_COEF], rng, p, rows, tgt, ub, u)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step_checked(params, scratch, z, u, out):
     """RK4 step with the consistency test and margins at the start and every substep."""
     pk, mg, box, ints, reals = params

@@ -36,6 +36,10 @@ def draw_sample(q, rng, bias, goal, lo, hi):
 def weighted_l1(a, b, wn):
     """Σ wnᵢ |aᵢ − bᵢ| over the planning coordinates (the first ``len(wn)`` of a and b)."""
     d = 0.0
+    if wn.shape[0] == PLAN_DIM:  # a constant trip count: unrolled (the palm's hot case)
+        for i in range(PLAN_DIM):
+            d += wn[i] * abs(a[i] - b[i])
+        return d
     for i in range(wn.shape[0]):
         d += wn[i] * abs(a[i] - b[i])
     return d
@@ -53,6 +57,11 @@ def in_goal(s, goal, tol):
 @njit(cache=True)
 def in_bounds(s, lo, hi):
     """Whether the planning coordinates of ``s`` lie in [lo, hi]."""
+    if lo.shape[0] == PLAN_DIM:
+        for i in range(PLAN_DIM):
+            if s[i] < lo[i] or s[i] > hi[i]:
+                return False
+        return True
     for i in range(lo.shape[0]):
         if s[i] < lo[i] or s[i] > hi[i]:
             return False
