@@ -93,3 +93,19 @@ def test_extreme_input_ends_the_run_cleanly(value, fast):
     traj = simulate(P, Z, u, 1.0, fast=fast)
     assert traj.termination.name in ("NAN_STATE", "SOLVER_FAILURE", "TERMINAL_EVENT", "END_TIME")
     assert traj.t[-1] <= 1.0
+
+
+def test_trajectory_is_immutable_and_its_termination_an_enum():
+    from nonprehensile.hybrid import Termination
+
+    traj = simulate(P, Z, U, 0.05)
+    for name in ("t", "z", "u", "faces"):
+        arr = getattr(traj, name)
+        assert not arr.flags.writeable, name
+        with pytest.raises(ValueError):
+            arr[0] = 0
+    with pytest.raises(ValueError):
+        traj.final_state[0] = 1.0
+    assert isinstance(traj.termination, Termination)
+    assert traj.termination is Termination.END_TIME
+    assert traj.to_json_dict()["termination"] == "end time reached"

@@ -10,9 +10,9 @@ guard values (:func:`guard_values_into`).  The typed Python API of :mod:`.dynami
 independent reference formulations that check them live in ``tests/reference/``.  With
 ``NUMBA_DISABLE_JIT=1`` everything runs as plain Python (for debugging).
 
-The flow-segment integrator (DOP853 with dense output and event location) follows at the
-end of this module; ``tests/model/test_simulator_speedpath.py`` checks it against the
-generic core of :mod:`nonprehensile.hybrid`.
+The flow-segment integrator (DOP853 with dense output and event location) is the hybrid
+core's, :mod:`nonprehensile.hybrid.compiled`; :func:`flow_adapter` and :func:`guards_adapter`
+at the end of this module hand it the model's flow map and guard values.
 
 Conventions: a combination is its index in :data:`~nonprehensile.model.constants.COMBINATIONS`;
 corner letters are coded ``0 N, 1 F, 2 L, 3 R`` (:data:`LETTERS`); ``pk`` is
@@ -32,7 +32,6 @@ import math
 
 import numpy as np
 from numba import njit as _njit
-from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from .constants import COMBINATIONS, GAP_TOL, IMPACT_GAP_TOL, REL_TOL, VEL_TOL
 from .layout import (
@@ -43,7 +42,7 @@ from .layout import (
     N_A, N_B, P_G, P_I, P_LM, P_LO, P_M, P_MU, P_WM, P_WO, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES,
     SOL_SIZE, STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, WS_AM, WS_BV, WS_CM, WS_F4,
     WS_GR, WS_GV, WS_LAM, WS_MC, WS_MK, WS_MT, WS_MV, WS_RN, WS_RR, WS_SIZE, WS_SOL, X_M, X_O,
-    XD_M, XD_O, Y_M, Y_O, YD_M, YD_O,
+    XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC,
 )
 
 #: what other packages (the planner's kernels) may call; scratch offsets are layout.WS_*
@@ -52,7 +51,7 @@ __all__ = [
     "L_N", "L_F", "L_L", "L_R",
     "make_ws", "role_corners", "common", "common_into", "solve", "margins_into", "consistent",
     "geometric", "classify_mask", "derivative", "derivative_into", "impact", "impact_all",
-    "guard_values", "guard_values_into", "segment", "look_ahead",
+    "guard_values", "guard_values_into", "flow_adapter", "guards_adapter",
     "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE", "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH",
 ]
 
@@ -71,17 +70,6 @@ N_COMBINATIONS = len(COMBINATIONS)
 njit = functools.partial(_njit, error_model="numpy")
 
 _HALF_PI = 0.5 * math.pi
-
-# DOP853 tableau (SciPy's)
-_NS = _dc.N_STAGES
-_NSE = _dc.N_STAGES_EXTENDED
-_A = np.ascontiguousarray(_dc.A)
-_B = np.ascontiguousarray(_dc.B)
-_C = np.ascontiguousarray(_dc.C)
-_E3 = np.ascontiguousarray(_dc.E3)
-_E5 = np.ascontiguousarray(_dc.E5)
-_D = np.ascontiguousarray(_dc.D)
-_IP = _dc.INTERPOLATOR_POWER
 
 # the old private names of the scratch offsets, kept for callers outside the model
 _CM, _SOL, _GR, _GV, _RR, _RN, _AM, _BV, _LAM, _F4 = (WS_CM, WS_SOL, WS_GR, WS_GV, WS_RR, WS_RN,
@@ -695,362 +683,19 @@ def guard_values(pk, z, u, comb, face, spec):
     return out
 
 
-# ------------------------------------------------------------------ segment integrator
+# ------------------------------------------------------- adapters for the hybrid core
+# The model's flow map and guard values in the signature of nonprehensile.hybrid.compiled
+# (its DOP853 segment integrator): p_f is ``pk``, p_i a mode's (comb, face, guard rows), laid
+# out as PI_* of :mod:`.layout`.  The time is not used (the model is autonomous under u).
 
 @njit(cache=True)
-def _rms(v):
-    return math.sqrt(np.sum(v * v) / v.size)
-
-
-@njit(cache=True)
-def _dense_eval(F, y_old, t_old, h, t, out):
-    x = (t - t_old) / h
-    for k in range(out.size):
-        out[k] = 0.0
-    for i in range(_IP):
-        f = F[_IP - 1 - i]
-        for k in range(out.size):
-            out[k] += f[k]
-            if i % 2 == 0:
-                out[k] *= x
-            else:
-                out[k] *= 1 - x
-    for k in range(out.size):
-        out[k] += y_old[k]
+def flow_adapter(p_f, p_i, t, x, u, out, ws):
+    """:func:`derivative_into` of the mode ``p_i`` for :mod:`nonprehensile.hybrid.compiled`."""
+    derivative_into(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], out, ws)
 
 
 @njit(cache=True)
-def _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, t, ybuf, gbuf, ws):
-    _dense_eval(F, y_old, t_old, h, t, ybuf)
-    guard_values_into(pk, ybuf, u, comb, face, spec, gbuf, ws)
-    return gbuf[k]
-
-
-@njit(cache=True)
-def _brentq(pk, u, comb, face, spec, k, F, y_old, t_old, h, xa, xb, xtol, rtol, ybuf, gbuf, ws):
-    """SciPy's ``brentq`` (scipy/optimize/Zeros/brentq.c) on guard ``k`` of the dense output."""
-    xpre, xcur = xa, xb
-    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    fpre = _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, xpre, ybuf, gbuf, ws)
-    fcur = _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, xcur, ybuf, gbuf, ws)
-    if fpre == 0.0:
-        return xpre
-    if fcur == 0.0:
-        return xcur
-    for _ in range(100):
-        if fpre != 0.0 and fcur != 0.0 and (math.copysign(1.0, fpre) != math.copysign(1.0, fcur)):
-            xblk = xpre
-            fblk = fpre
-            spre = scur = xcur - xpre
-        if abs(fblk) < abs(fcur):
-            xpre = xcur
-            xcur = xblk
-            xblk = xpre
-            fpre = fcur
-            fcur = fblk
-            fblk = fpre
-        delta = (xtol + rtol * abs(xcur)) / 2
-        sbis = (xblk - xcur) / 2
-        if fcur == 0.0 or abs(sbis) < delta:
-            return xcur
-        if abs(spre) > delta and abs(fcur) < abs(fpre):
-            if xpre == xblk:
-                stry = -fcur * (xcur - xpre) / (fcur - fpre)
-            else:
-                dpre = (fpre - fcur) / (xpre - xcur)
-                dblk = (fblk - fcur) / (xblk - xcur)
-                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
-            if 2 * abs(stry) < min(abs(spre), 3 * abs(sbis) - delta):
-                spre = scur
-                scur = stry
-            else:
-                spre = sbis
-                scur = sbis
-        else:
-            spre = sbis
-            scur = sbis
-        xpre = xcur
-        fpre = fcur
-        if abs(scur) > delta:
-            xcur += scur
-        else:
-            xcur += delta if sbis > 0 else -delta
-        fcur = _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, xcur, ybuf, gbuf, ws)
-    return xcur
-
-
-@njit(cache=True)
-def _stage(pk, u, comb, face, K, y, h, s, ytmp, ws):
-    """Runge–Kutta stage ``s``: K[s] = f(y + h Σ_{r<s} A[s, r] K[r]) (DOP853 step and dense output)."""
-    for q in range(y.size):
-        acc = 0.0
-        for r in range(s):
-            acc += K[r, q] * _A[s, r]
-        ytmp[q] = y[q] + acc * h
-    derivative_into(pk, ytmp, u, comb, face, K[s], ws)
-
-
-@njit(cache=True)
-def segment(pk, comb, face, spec, t0, x0, u, t_stop, rtol, atol, max_step, first_step,
-            event_tol, guard_tol):
-    """Integrate one flow segment under constant ``u`` until ``t_stop`` or an event.
-
-    The guards (rows of ``spec``, all with direction −1) are watched on every accepted
-    step exactly as :func:`nonprehensile.hybrid.simulate` does. Returns ``(status, ts, xs,
-    t_end, x_end, roots_t, roots_k, roots_v)``; status 0: reached ``t_stop``; 1: event
-    (``roots_*`` sorted by time then guard index; ``x_end`` the dense state at the first);
-    2: step size too small; 3: non-finite derivative (the step size collapsed).
-    ``ts, xs``: accepted steps (for an event, those before the event's step).
-    """
-    n = x0.size
-    ng = spec.shape[0]
-    ws = make_ws()
-    y = x0.copy()
-    t = t0
-    f = np.empty(n)
-    derivative_into(pk, y, u, comb, face, f, ws)
-    nonfinite = not np.all(np.isfinite(f))
-    K = np.empty((_NSE, n))
-    ytmp = np.empty(n)
-    ybuf = np.empty(n)
-    gbuf = np.empty(ng)
-    prev = np.empty(ng)
-    curr = np.empty(ng)
-    guard_values_into(pk, y, u, comb, face, spec, prev, ws)
-    on_boundary = np.empty(ng, dtype=np.bool_)
-    for k in range(ng):
-        on_boundary[k] = abs(prev[k]) <= guard_tol
-    interval = abs(t_stop - t0)
-    error_exponent = -1.0 / (7 + 1)
-    # initial step (select_initial_step)
-    if first_step > 0.0:
-        h_abs = first_step
-    else:
-        scale = atol + np.abs(y) * rtol
-        d0 = _rms(y / scale)
-        d1 = _rms(f / scale)
-        if d0 < 1e-5 or d1 < 1e-5:
-            h0 = 1e-6
-        else:
-            h0 = 0.01 * d0 / d1
-        h0 = min(h0, interval)
-        y1 = y + h0 * f
-        f1 = np.empty(n)
-        derivative_into(pk, y1, u, comb, face, f1, ws)
-        if not np.all(np.isfinite(f1)):
-            nonfinite = True
-        d2 = _rms((f1 - f) / scale) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** (1.0 / (7 + 1))
-        h_abs = min(100 * h0, h1, interval, max_step)
-    cap = 64
-    ts = np.empty(cap)
-    xs = np.empty((cap, n))
-    nsteps = 0
-    F = np.empty((_IP, n))
-    roots_t = np.empty(ng)
-    roots_k = np.empty(ng, dtype=np.int64)
-    roots_v = np.empty(ng)
-    y_new = np.empty(n)
-    f_new = np.empty(n)
-    while True:
-        # ---- one step (RungeKutta._step_impl)
-        min_step = 10 * abs(np.nextafter(t, np.inf) - t)
-        if h_abs > max_step:
-            h_abs = max_step
-        elif not h_abs >= min_step:  # also a NaN step size (non-finite initial estimate)
-            h_abs = min_step
-        step_rejected = False
-        while True:
-            if not h_abs >= min_step:
-                return (3 if nonfinite else 2), ts[:nsteps], xs[:nsteps], t, y, roots_t[:0], roots_k[:0], roots_v[:0]
-            h = h_abs
-            t_new = t + h
-            if t_new - t_stop > 0:
-                t_new = t_stop
-            h = t_new - t
-            h_abs = abs(h)
-            K[0] = f
-            for s in range(1, _NS):
-                _stage(pk, u, comb, face, K, y, h, s, ytmp, ws)
-            for q in range(n):
-                acc = 0.0
-                for r in range(_NS):
-                    acc += K[r, q] * _B[r]
-                y_new[q] = y[q] + h * acc
-            derivative_into(pk, y_new, u, comb, face, f_new, ws)
-            K[_NS] = f_new
-            e5 = 0.0
-            e3 = 0.0
-            for q in range(n):
-                sc = atol + max(abs(y[q]), abs(y_new[q])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for r in range(_NS + 1):
-                    a5 += K[r, q] * _E5[r]
-                    a3 += K[r, q] * _E3[r]
-                e5 += (a5 / sc) ** 2
-                e3 += (a3 / sc) ** 2
-            if e5 == 0 and e3 == 0:
-                error_norm = 0.0
-            else:
-                error_norm = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
-            if error_norm < 1:
-                if error_norm == 0:
-                    factor = 10.0
-                else:
-                    factor = 0.9 * error_norm ** error_exponent
-                    if not factor < 10.0:
-                        factor = 10.0
-                if step_rejected and factor > 1.0:
-                    factor = 1.0
-                h_abs *= factor
-                break
-            fac = 0.9 * error_norm ** error_exponent
-            if not fac > 0.2:
-                fac = 0.2
-            if not np.all(np.isfinite(y_new)) or not np.all(np.isfinite(f_new)):
-                nonfinite = True
-            h_abs *= fac
-            step_rejected = True
-        t_old = t
-        y_old = y.copy()
-        if not np.all(np.isfinite(y_new)):
-            return 3, ts[:nsteps], xs[:nsteps], t_new, y_new.copy(), roots_t[:0], roots_k[:0], roots_v[:0]
-        # ---- events on this step
-        guard_values_into(pk, y_new, u, comb, face, spec, curr, ws)
-        have_dense = False
-        nroots = 0
-        for k in range(ng):
-            before, after = prev[k], curr[k]
-            t_lo, t_hi = t_old, t_new
-            if on_boundary[k]:
-                if abs(after) > guard_tol:
-                    on_boundary[k] = False
-                if not after < -guard_tol:
-                    continue
-                if not have_dense:
-                    _dense_prepare(pk, u, comb, face, K, y_old, y_new, f, f_new, t_old, h, F, ytmp, ws)
-                    have_dense = True
-                # the grid of the generic core: last point on the allowed side
-                step_g = (t_hi - t_lo) / 32
-                i_last = -1
-                v0 = 0.0
-                for i in range(33):
-                    s_ = t_lo + i * step_g if i < 32 else t_hi
-                    v = _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, s_, ybuf, gbuf, ws)
-                    if i == 0:
-                        v0 = v
-                    if v > 0.0:
-                        i_last = i
-                if i_last < 0:
-                    roots_t[nroots] = t_lo
-                    roots_k[nroots] = k
-                    roots_v[nroots] = v0
-                    nroots += 1
-                    continue
-                t_lo = t_lo + i_last * step_g if i_last < 32 else t_hi
-            elif not (before > 0.0 and 0.0 >= after):
-                continue
-            if not have_dense:
-                _dense_prepare(pk, u, comb, face, K, y_old, y_new, f, f_new, t_old, h, F, ytmp, ws)
-                have_dense = True
-            if after == 0.0:
-                root = t_hi
-            else:
-                root = _brentq(pk, u, comb, face, spec, k, F, y_old, t_old, h, t_lo, t_hi,
-                               event_tol, 4 * 2.220446049250313e-16, ybuf, gbuf, ws)
-            roots_t[nroots] = root
-            roots_k[nroots] = k
-            roots_v[nroots] = _g_at(pk, u, comb, face, spec, k, F, y_old, t_old, h, root, ybuf, gbuf, ws)
-            nroots += 1
-        if nroots > 0:
-            # sort by (time, guard index)
-            for a in range(1, nroots):
-                b_ = a
-                while b_ > 0 and (roots_t[b_] < roots_t[b_ - 1] or
-                                  (roots_t[b_] == roots_t[b_ - 1] and roots_k[b_] < roots_k[b_ - 1])):
-                    tt = roots_t[b_]
-                    roots_t[b_] = roots_t[b_ - 1]
-                    roots_t[b_ - 1] = tt
-                    kk = roots_k[b_]
-                    roots_k[b_] = roots_k[b_ - 1]
-                    roots_k[b_ - 1] = kk
-                    vv = roots_v[b_]
-                    roots_v[b_] = roots_v[b_ - 1]
-                    roots_v[b_ - 1] = vv
-                    b_ -= 1
-            x_ev = np.empty(n)
-            _dense_eval(F, y_old, t_old, h, roots_t[0], x_ev)
-            return 1, ts[:nsteps], xs[:nsteps], roots_t[0], x_ev, roots_t[:nroots], roots_k[:nroots], roots_v[:nroots]
-        if nsteps == cap:
-            cap *= 2
-            ts2 = np.empty(cap)
-            xs2 = np.empty((cap, n))
-            ts2[:nsteps] = ts[:nsteps]
-            xs2[:nsteps] = xs[:nsteps]
-            ts, xs = ts2, xs2
-        ts[nsteps] = t_new
-        xs[nsteps] = y_new
-        nsteps += 1
-        t = t_new
-        y = y_new.copy()
-        f = f_new.copy()
-        for k in range(ng):
-            prev[k] = curr[k]
-        if t_new - t_stop >= 0:
-            return 0, ts[:nsteps], xs[:nsteps], t, y, roots_t[:0], roots_k[:0], roots_v[:0]
-
-
-@njit(cache=True)
-def _dense_prepare(pk, u, comb, face, K, y_old, y_new, f_old, f_new, t_old, h, F, ytmp, ws):
-    """DOP853's dense output: the three extra stages and the interpolant's coefficients."""
-    n = y_old.size
-    for s in range(_NS + 1, _NSE):
-        _stage(pk, u, comb, face, K, y_old, h, s, ytmp, ws)
-    for q in range(n):
-        dy = y_new[q] - y_old[q]
-        F[0, q] = dy
-        F[1, q] = h * f_old[q] - dy
-        F[2, q] = 2 * dy - h * (f_new[q] + f_old[q])
-        for p in range(_IP - 3):
-            acc = 0.0
-            for r in range(_NSE):
-                acc += _D[p, r] * K[r, q]
-            F[3 + p, q] = h * acc
-
-
-@njit(cache=True)
-def look_ahead(pk, comb, face, spec, x, u, k, lookahead, ambiguity_tol):
-    """The core's ``_look_ahead`` for guard ``k`` under constant ``u``: RK4 steps of growing
-    length ``lookahead * 10**i`` (i < 4) until the guard value exceeds ``ambiguity_tol``."""
-    n = x.size
-    ws = make_ws()
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    xt = np.empty(n)
-    g = np.empty(spec.shape[0])
-    ahead = 0.0
-    for i in range(4):
-        h = lookahead * 10.0 ** i
-        derivative_into(pk, x, u, comb, face, k1, ws)
-        for q in range(n):
-            xt[q] = x[q] + h / 2 * k1[q]
-        derivative_into(pk, xt, u, comb, face, k2, ws)
-        for q in range(n):
-            xt[q] = x[q] + h / 2 * k2[q]
-        derivative_into(pk, xt, u, comb, face, k3, ws)
-        for q in range(n):
-            xt[q] = x[q] + h * k3[q]
-        derivative_into(pk, xt, u, comb, face, k4, ws)
-        for q in range(n):
-            xt[q] = x[q] + h / 6 * (k1[q] + 2 * k2[q] + 2 * k3[q] + k4[q])
-        guard_values_into(pk, xt, u, comb, face, spec, g, ws)
-        ahead = g[k]
-        if abs(ahead) > ambiguity_tol:
-            return ahead
-    return ahead
+def guards_adapter(p_f, p_i, t, x, u, out, ws):
+    """:func:`guard_values_into` of the mode ``p_i`` for :mod:`nonprehensile.hybrid.compiled`."""
+    spec = p_i[PI_SPEC:].reshape((-1, GUARD_ROW_SIZE))
+    guard_values_into(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], spec, out, ws)

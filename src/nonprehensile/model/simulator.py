@@ -48,7 +48,9 @@ from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
 from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combination_id
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
-from nonprehensile.model.layout import GUARD_ROW_SIZE, CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY
+from nonprehensile.model.layout import (
+    CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC, WS_SIZE,
+)
 from nonprehensile.model.state import STATE_DIM, TH_O, as_input as as_input_vector, as_state
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
@@ -135,7 +137,9 @@ class ModelTrajectory:
 
     ``t`` (N,), ``z`` (N, 12) and ``u`` (N, 3) samples; ``combinations`` and ``faces`` per
     sample; ``events`` the changes of combination; ``notes`` every decision taken by a
-    rule where mode selection was not unique.
+    rule where mode selection was not unique; ``termination`` a
+    :class:`~nonprehensile.hybrid.Termination`.  The trajectory is immutable: its arrays are
+    read-only copies (writing one raises ``ValueError``).
     """
 
     t: NDArray[np.float64]
@@ -147,6 +151,16 @@ class ModelTrajectory:
     termination: Termination
     notes: tuple[str, ...] = field(default=())
     message: str = ""
+
+    def __post_init__(self) -> None:
+        for name, dtype in (("t", np.float64), ("z", np.float64), ("u", np.float64), ("faces", np.int64)):
+            a = np.array(getattr(self, name), dtype=dtype)  # a copy of its own, then frozen
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "combinations", tuple(self.combinations))
+        object.__setattr__(self, "events", tuple(self.events))
+        object.__setattr__(self, "notes", tuple(self.notes))
+        object.__setattr__(self, "termination", Termination(self.termination))
 
     @property
     def final_combination(self) -> str:
@@ -298,7 +312,8 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
 # variable ``NONPREHENSILE_REFERENCE=1`` (or pass ``fast=False``) for the pure-Python path.
 
 _ZERO3 = np.zeros(3)
-_KIND = None  # guard kind codes, filled lazily with the kernels
+#: the core's segment statuses, by nonprehensile.hybrid.compiled's SEG_* codes
+_SEG_STATUS = ("end", "event", "failed", "nan")
 
 
 def _guard_spec(comb: str, gs: tuple[ModelGuard, ...]) -> NDArray[np.int64]:
@@ -359,6 +374,7 @@ class _FastSystem:
     """The compiled automaton of one parameter set; runs record into :attr:`ctx`."""
 
     def __init__(self, params: Params) -> None:
+        from nonprehensile.hybrid import compiled as HC
         from nonprehensile.model import _kernels as K
 
         self.pk = pk = _kernel_pk(params)
@@ -408,24 +424,28 @@ class _FastSystem:
             def flow(t, x, u):
                 return K.derivative(pk, np.asarray(x, dtype=float), np.asarray(u, dtype=float), cid, face)
 
+            # the mode's int parameters for the compiled integrator (layout PI_*)
+            p_i = np.empty(PI_SPEC + spec.size, dtype=np.int64)
+            p_i[PI_COMB], p_i[PI_FACE] = cid, face
+            p_i[PI_SPEC:] = spec.reshape(-1)
+            ng = spec.shape[0]
+
             def segment(t0, x0, u, t_stop, opts):
                 if opts.method != "DOP853":
                     return None
                 first = -1.0 if opts.first_step is None else min(opts.first_step, t_stop - t0)
-                st, ts, xs, t_end, x_end, rt, rk, rv = K.segment(
-                    pk, cid, face, spec, float(t0), np.asarray(x0, dtype=float),
-                    np.asarray(u, dtype=float), float(t_stop), float(opts.rtol), float(opts.atol),
-                    float(opts.max_step), float(first), float(opts.event_tol), float(opts.guard_tol))
-                status = ("end", "event", "failed", "nan")[st]
-                return SegmentResult(status, ts, xs, float(t_end), x_end,
+                st, ts, xs, t_end, x_end, rt, rk, rv = HC.segment(
+                    K.flow_adapter, K.guards_adapter, pk, p_i, ng, WS_SIZE, t0, x0, u, t_stop,
+                    rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step, first_step=first,
+                    event_tol=opts.event_tol, guard_tol=opts.guard_tol)
+                return SegmentResult(_SEG_STATUS[st], ts, xs, float(t_end), x_end,
                                      tuple(zip(rt.tolist(), rk.tolist(), rv.tolist())),
                                      "Required step size is less than spacing between numbers."
-                                     if st == 2 else "")
+                                     if st == HC.SEG_FAILED else "")
 
             def look_ahead(t, x, u, k, opts):
-                return float(K.look_ahead(pk, cid, face, spec, np.asarray(x, dtype=float),
-                                          np.asarray(u, dtype=float), int(k), float(opts.lookahead),
-                                          float(opts.ambiguity_tol)))
+                return HC.look_ahead(K.flow_adapter, K.guards_adapter, pk, p_i, ng, WS_SIZE, t, x, u, k,
+                                     lookahead=opts.lookahead, ambiguity_tol=opts.ambiguity_tol)
 
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _k=k: float(witness_vector(t, x, u)[_k])),
