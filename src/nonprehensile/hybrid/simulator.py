@@ -207,9 +207,10 @@ def simulate(
     --------
     >>> import numpy as np
     >>> from nonprehensile.hybrid import Guard, Mode, HybridSystem
-    >>> fall = Mode("flight", lambda t, x, u: np.array([x[1], -9.81]),
-    ...             guards=(Guard("ground", lambda t, x, u: x[0],
-    ...                           lambda t, x, u: ("flight", np.array([0.0, -0.5 * x[1]]))),))
+    >>> HEIGHT, SPEED = 0, 1  # the ball's state slots
+    >>> fall = Mode("flight", lambda t, x, u: np.array([x[SPEED], -9.81]),
+    ...             guards=(Guard("ground", lambda t, x, u: x[HEIGHT],
+    ...                           lambda t, x, u: ("flight", np.array([0.0, -0.5 * x[SPEED]]))),))
     >>> sol = simulate(HybridSystem.from_modes(fall), "flight", [1.0, 0.0], 1.0)
     >>> round(sol.jumps[0].t, 9)  # sqrt(2 / 9.81)
     0.451523641

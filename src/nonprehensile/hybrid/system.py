@@ -62,8 +62,9 @@ class Guard:
     The ground of a bouncing ball: height crossing zero downwards, velocity reversed.
 
     >>> import numpy as np
-    >>> impact = Guard("impact", lambda t, x, u: x[0],
-    ...                lambda t, x, u: ("flight", np.array([0.0, -0.8 * x[1]])))
+    >>> HEIGHT, SPEED = 0, 1  # the ball's state slots
+    >>> impact = Guard("impact", lambda t, x, u: x[HEIGHT],
+    ...                lambda t, x, u: ("flight", np.array([0.0, -0.8 * x[SPEED]])))
     >>> impact.in_jump_set(-1e-3), impact.in_jump_set(0.2)
     (True, False)
     """
@@ -101,8 +102,9 @@ class Mode:
     Examples
     --------
     >>> import numpy as np
-    >>> flight = Mode("flight", lambda t, x, u: np.array([x[1], -9.81]),
-    ...               flow_set=(lambda t, x, u: x[0],))
+    >>> HEIGHT, SPEED = 0, 1  # the ball's state slots
+    >>> flight = Mode("flight", lambda t, x, u: np.array([x[SPEED], -9.81]),
+    ...               flow_set=(lambda t, x, u: x[HEIGHT],))
     >>> flight.in_flow_set(0.0, np.array([0.3, 0.0]), np.zeros(0))
     True
     """

@@ -42,6 +42,12 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+# the array layouts by name: only the layout is shared with the model, not its physics
+from nonprehensile.model.layout import (
+    BODY_DIM, BW_POS, BW_POSE, BW_TH, BW_THD, BW_TWIST, BW_VEL, INPUT_DIM, PALM, Q_O, QD_O,
+    STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O,
+)
+
 try:  # MuJoCo is an optional dependency (extra "validation").
     import mujoco
 except ImportError:  # pragma: no cover - exercised only without mujoco
@@ -214,37 +220,52 @@ def _rot(th: float) -> np.ndarray:
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
+# parts of the state z: the object's position and velocity in M, the palm's in W
+_S, _SD = slice(X_O, Y_O + 1), slice(XD_O, YD_O + 1)
+_PM, _PMD = slice(X_M, Y_M + 1), slice(XD_M, YD_M + 1)
+#: the palm's translational acceleration (ẍ_m, ÿ_m) in an input u
+_U_LIN = slice(UX, UY + 1)
+#: components of a vector in the palm's axes M (a corner's position, velocity or force):
+#: along the palm (x_M, tangential) and normal to it (y_M)
+_ALONG, _NORMAL = 0, 1
+#: mj_contactForce's 6-vector: the force (normal, then the two tangential) then the torque
+_CONTACT_FORCE = slice(0, 3)
+
 
 def object_world_from_z(z: Sequence[float], params: Any = None) -> np.ndarray:
     """Block pose/velocity in W (x, y, θ, ẋ, ẏ, θ̇) from the 12-vector z."""
     z = np.asarray(z, dtype=float)
-    s, sd = z[0:2], z[3:5]
-    pm, pmd = z[6:8], z[9:11]
-    thm, thmd = z[8], z[11]
+    s, sd = z[_S], z[_SD]
+    pm, pmd = z[_PM], z[_PMD]
+    thm, thmd = z[TH_M], z[THD_M]
     R = _rot(thm)
-    p = pm + R @ s
-    pd = pmd + R @ sd + thmd * _J @ (R @ s)
-    return np.array([p[0], p[1], z[2] + thm, pd[0], pd[1], z[5] + thmd])
+    out = np.empty(BODY_DIM)
+    out[BW_POS] = pm + R @ s
+    out[BW_TH] = z[TH_O] + thm
+    out[BW_VEL] = pmd + R @ sd + thmd * _J @ (R @ s)
+    out[BW_THD] = z[THD_O] + thmd
+    return out
 
 
 def z_from_world(obj: np.ndarray, palm: np.ndarray) -> np.ndarray:
     """12-vector z from world-frame block and palm states (x, y, θ, ẋ, ẏ, θ̇)."""
-    R = _rot(palm[2])
-    d = obj[0:2] - palm[0:2]
-    s = R.T @ d
-    sd = R.T @ (obj[3:5] - palm[3:5]) - palm[5] * _J @ s
-    return np.array(
-        [s[0], s[1], obj[2] - palm[2], sd[0], sd[1], obj[5] - palm[5], *palm[0:6]], dtype=float
-    )
+    R = _rot(palm[BW_TH])
+    z = np.empty(STATE_DIM)
+    z[_S] = s = R.T @ (obj[BW_POS] - palm[BW_POS])
+    z[TH_O] = obj[BW_TH] - palm[BW_TH]
+    z[_SD] = R.T @ (obj[BW_VEL] - palm[BW_VEL]) - palm[BW_THD] * _J @ s
+    z[THD_O] = obj[BW_THD] - palm[BW_THD]
+    z[PALM] = palm[:BODY_DIM]
+    return z
 
 
 def flat_rest_z(params: Any = None, theta_m: float = 0.0, x_o: float = 0.0) -> np.ndarray:
     """z of the block lying flat on a palm at rest at the origin with orientation θ_m."""
     p = as_params(params)
-    z = np.zeros(12)
-    z[0] = x_o
-    z[1] = p.w_m + p.w_o
-    z[8] = theta_m
+    z = np.zeros(STATE_DIM)
+    z[X_O] = x_o
+    z[Y_O] = p.w_m + p.w_o
+    z[TH_M] = theta_m
     return z
 
 
@@ -278,7 +299,10 @@ def along_palm_profile(theta0: float, a_along: float, alpha: float, a_normal: fl
     def u(t: float) -> np.ndarray:
         th = theta0 + 0.5 * alpha * t * t
         a = _rot(th) @ np.array([a_along, a_normal])
-        return np.array([a[0], a[1], alpha])
+        u_t = np.empty(INPUT_DIM)
+        u_t[_U_LIN] = a
+        u_t[UTH] = alpha
+        return u_t
 
     return u
 
@@ -344,7 +368,7 @@ class PalmBlockSim:
         if not self.palm_frame:
             self._palm_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
             self._palm_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
-        self._palm_state = np.zeros(6)  # palm state in W (palm frame mode)
+        self._palm_state = np.zeros(BODY_DIM)  # palm state in W (palm frame mode)
         self._blk_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
         self._blk_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
         self._corner_geom = {k: m.geom(f"corner_{k}").id for k in CORNER_SIGNS}
@@ -360,13 +384,13 @@ class PalmBlockSim:
         if self.palm_frame:
             self._palm_state = np.array(palm_w, dtype=float).copy()
             z = z_from_world(obj_w, palm_w)
-            d.qpos[self._blk_q] = z[0:3]
-            d.qvel[self._blk_v] = z[3:6]
+            d.qpos[self._blk_q] = z[Q_O]
+            d.qvel[self._blk_v] = z[QD_O]
             return
-        d.qpos[self._palm_q] = palm_w[0:3]
-        d.qvel[self._palm_v] = palm_w[3:6]
-        d.qpos[self._blk_q] = obj_w[0:3]
-        d.qvel[self._blk_v] = obj_w[3:6]
+        d.qpos[self._palm_q] = palm_w[BW_POSE]
+        d.qvel[self._palm_v] = palm_w[BW_TWIST]
+        d.qpos[self._blk_q] = obj_w[BW_POSE]
+        d.qvel[self._blk_v] = obj_w[BW_TWIST]
 
     def _obj_world(self) -> np.ndarray:
         d = self.data
@@ -385,7 +409,7 @@ class PalmBlockSim:
         """Contact force on each corner sphere, in M (tangential x, normal y)."""
         d, m = self.data, self.model
         out = {k: np.zeros(2) for k in CORNER_SIGNS}
-        R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[2]])
+        R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[BW_TH]])
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = int(c.geom1), int(c.geom2)
@@ -397,7 +421,7 @@ class PalmBlockSim:
                 continue
             mujoco.mj_contactForce(m, d, i, self._force6)
             frame = np.asarray(c.frame).reshape(3, 3)
-            fw = frame.T @ self._force6[:3]  # force on geom2, world
+            fw = frame.T @ self._force6[_CONTACT_FORCE]  # force on geom2, world
             fM = R.T @ (sign * fw[:2])
             out[corner] += fM
         return out
@@ -406,17 +430,17 @@ class PalmBlockSim:
         """Per corner: (position in M of its lowest point, tangential slip velocity in M)."""
         p = self.params
         r = self.settings.corner_radius
-        Rm = _rot(palm[2])
-        Rb = _rot(obj[2])
+        Rm = _rot(palm[BW_TH])
+        Rb = _rot(obj[BW_TH])
         res = {}
         for k, (sx, sy) in CORNER_SIGNS.items():
             centre_b = np.array([sx * p.l_o, sy * (p.w_o - r)])
-            pw = obj[0:2] + Rb @ centre_b
-            vw = obj[3:5] + obj[5] * _J @ (Rb @ centre_b)
-            d = pw - palm[0:2]
+            pw = obj[BW_POS] + Rb @ centre_b
+            vw = obj[BW_VEL] + obj[BW_THD] * _J @ (Rb @ centre_b)
+            d = pw - palm[BW_POS]
             sM = Rm.T @ d
-            sdM = Rm.T @ (vw - palm[3:5]) - palm[5] * _J @ sM
-            res[k] = (np.array([sM[0], sM[1] - r - p.w_m]), sdM)
+            sdM = Rm.T @ (vw - palm[BW_VEL]) - palm[BW_THD] * _J @ sM
+            res[k] = (np.array([sM[_ALONG], sM[_NORMAL] - r - p.w_m]), sdM)
         return res
 
     # ---- run -------------------------------------------------------------------------------
@@ -438,22 +462,22 @@ class PalmBlockSim:
         h = m.opt.timestep
         z0 = np.asarray(z0, dtype=float)
         mujoco.mj_resetData(m, d)
-        palm = z0[6:12].copy()
+        palm = z0[PALM].copy()
         obj = object_world_from_z(z0, p)
         self._set_state(obj, palm)
-        if settle > 0 and not np.any(palm[3:6]):  # settling only from a palm at rest
+        if settle > 0 and not np.any(palm[BW_TWIST]):  # settling only from a palm at rest
             n_settle = int(round(settle / h))
             zero = np.zeros(3)
             for _ in range(n_settle):
                 self._apply_drive(palm, zero)
                 mujoco.mj_step(m, d)
                 if not self.palm_frame:
-                    d.qpos[self._palm_q] = palm[0:3]
-                    d.qvel[self._palm_v] = palm[3:6]
+                    d.qpos[self._palm_q] = palm[BW_POSE]
+                    d.qvel[self._palm_v] = palm[BW_TWIST]
             # keep the settled penetration in the normal direction only, zero velocities
             zs = z_from_world(self._obj_world(), palm)
             z_start = z0.copy()
-            z_start[1] = zs[1]
+            z_start[Y_O] = zs[Y_O]
             self._set_state(object_world_from_z(z_start, p), palm)
         d.time = 0.0
         n_steps = int(round(t_final / h))
@@ -461,8 +485,8 @@ class PalmBlockSim:
         ts, zs_, us, corners_log = [], [], [], []
         max_pos_err = 0.0
         max_vel_err = 0.0
-        pq = palm[0:3].copy()
-        pv = palm[3:6].copy()
+        pq = palm[BW_POSE].copy()
+        pv = palm[BW_TWIST].copy()
 
         acc = {k: np.zeros(2) for k in CORNER_SIGNS}
         nacc = [0]
@@ -529,25 +553,25 @@ class PalmBlockSim:
         if not self.palm_frame:
             d.qfrc_applied[self._palm_v] = self._Mdiag * (u + np.array([0.0, p.g, 0.0]))
             return
-        s = d.qpos[self._blk_q[0:2]]
-        sd = d.qvel[self._blk_v[0:2]]
-        R = _rot(palm[2])
-        w, al = palm[5], u[2]
-        F = p.m * (R.T @ (np.array([0.0, -p.g]) - u[0:2]) - al * (_J @ s) + w * w * s
+        s = d.qpos[self._blk_q[BW_POS]]
+        sd = d.qvel[self._blk_v[BW_POS]]
+        R = _rot(palm[BW_TH])
+        w, al = palm[BW_THD], u[UTH]
+        F = p.m * (R.T @ (np.array([0.0, -p.g]) - u[_U_LIN]) - al * (_J @ s) + w * w * s
                    - 2.0 * w * (_J @ sd))
-        d.qfrc_applied[self._blk_v] = (F[0], F[1], -p.I_o * al)
+        d.qfrc_applied[self._blk_v] = (F[_ALONG], F[_NORMAL], -p.I_o * al)
 
     def _corner_summary(self, forces, kin, mean=None) -> dict[str, dict[str, float]]:
         """Two lowest corners (in M), left one first, with their force and kinematics."""
-        lowest = sorted(kin, key=lambda k: kin[k][0][1])[:2]
-        lowest.sort(key=lambda k: kin[k][0][0])
+        lowest = sorted(kin, key=lambda k: kin[k][0][_NORMAL])[:2]
+        lowest.sort(key=lambda k: kin[k][0][_ALONG])
         out = {}
         for role, k in zip(("A", "B"), lowest):
             pos, vel = kin[k]
             mk = forces[k] if mean is None else mean[k]
-            out[role] = {"corner": k, "gap": float(pos[1]), "slip": float(vel[0]),
-                         "normal": float(forces[k][1]), "tangential": float(forces[k][0]),
-                         "normal_mean": float(mk[1]), "tangential_mean": float(mk[0])}
+            out[role] = {"corner": k, "gap": float(pos[_NORMAL]), "slip": float(vel[_ALONG]),
+                         "normal": float(forces[k][_NORMAL]), "tangential": float(forces[k][_ALONG]),
+                         "normal_mean": float(mk[_NORMAL]), "tangential_mean": float(mk[_ALONG])}
         return out
 
     def classify_corner(self, info: dict[str, float]) -> str:

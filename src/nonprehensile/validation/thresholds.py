@@ -37,7 +37,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from nonprehensile.model.layout import QD_O, TH_O, Y_O
+
 from .mujoco_model import (
+    _ALONG,
+    _NORMAL,
     ClassifyThresholds,
     MujocoResult,
     MujocoSettings,
@@ -383,32 +387,31 @@ def project_to_contacts(z: Sequence[float], combination: str, params: Any = None
     least-squares (minimum-norm) correction of (y_o, θ_o) and (ẋ_o, ẏ_o, θ̇_o).  The palm state
     is not touched.  Corners: A = (-l_o, -w_o), B = (l_o, -w_o) in the block frame.
     """
-    p = as_params(params)
+    from nonprehensile.model.geometry import corner_gaps, corner_offsets_palm, corner_velocities_palm
+
+    P = model_params(params)
     z = np.array(z, dtype=float)
-    corners = {"A": np.array([-p.l_o, -p.w_o]), "B": np.array([p.l_o, -p.w_o])}
-    c, s_ = np.cos(z[2]), np.sin(z[2])
-    R = np.array([[c, -s_], [s_, c]])
-    Jm = np.array([[0.0, -1.0], [1.0, 0.0]])
+    # the model's own corner kinematics (the compiled kernels), on face 0: A and B are the
+    # block-frame corners (-l_o, -w_o) and (l_o, -w_o) whatever the tilt
+    rho, gaps, vel = corner_offsets_palm(P, z, 0), corner_gaps(P, z, 0), corner_velocities_palm(P, z, 0)
     pos_rows, pos_rhs, vel_rows, vel_rhs = [], [], [], []
-    for role, lab in zip(("A", "B"), combination):
+    for i, lab in enumerate(combination):
         if lab == "N":
             continue
-        rc = R @ corners[role]
-        gap = z[1] + rc[1] - p.w_m
-        pos_rows.append([1.0, (Jm @ rc)[1]])  # d gap / d(y_o, θ_o)
-        pos_rhs.append(-gap)
-        v = z[3:5] + z[5] * (Jm @ rc)
-        vel_rows.append([0.0, 1.0, (Jm @ rc)[1]])
-        vel_rhs.append(-v[1])
+        # J rho = (-rho_y, rho_x): the corner's velocity per unit θ̇_o
+        jx, jy = -rho[i, _NORMAL], rho[i, _ALONG]
+        pos_rows.append([1.0, jy])  # d gap / d(y_o, θ_o)
+        pos_rhs.append(-gaps[i])
+        vel_rows.append([0.0, 1.0, jy])  # d normal velocity / d(ẋ_o, ẏ_o, θ̇_o)
+        vel_rhs.append(-vel[i, _NORMAL])
         if lab == "F":
-            vel_rows.append([1.0, 0.0, (Jm @ rc)[0]])
-            vel_rhs.append(-v[0])
+            vel_rows.append([1.0, 0.0, jx])  # d slip velocity / d(ẋ_o, ẏ_o, θ̇_o)
+            vel_rhs.append(-vel[i, _ALONG])
     if pos_rows:
-        dq = np.linalg.lstsq(np.array(pos_rows), np.array(pos_rhs), rcond=None)[0]
-        z[1] += dq[0]
-        z[2] += dq[1]
-        dv = np.linalg.lstsq(np.array(vel_rows), np.array(vel_rhs), rcond=None)[0]
-        z[3:6] += dv
+        dy, dth = np.linalg.lstsq(np.array(pos_rows), np.array(pos_rhs), rcond=None)[0]
+        z[Y_O] += dy
+        z[TH_O] += dth
+        z[QD_O] += np.linalg.lstsq(np.array(vel_rows), np.array(vel_rhs), rcond=None)[0]
     return z
 
 
