@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from nonprehensile.model.layout import OBJECT, PALM
 from nonprehensile.planning.interface import (
     MAX_ITERATIONS,
     MAX_SAMPLES,
@@ -174,8 +175,8 @@ class RRTPlanner:
         pb = self.problem
         idx = sr.path
         world, z = prop.path_states(sr.nodes[idx])
-        path = PlanPath(times=np.arange(len(idx)) * prop.dt, object_world=world, object_palm=z[:, :6],
-                        palm=z[:, 6:], palm_accel=sr.inputs[idx[1:]].copy(),
+        path = PlanPath(times=np.arange(len(idx)) * prop.dt, object_world=world, object_palm=z[:, OBJECT],
+                        palm=z[:, PALM], palm_accel=sr.inputs[idx[1:]].copy(),
                         contact_forces=sr.forces[idx[1:]].copy(),
                         combinations=tuple(prop.combination for _ in idx[1:]))
         tree = PlanTree(sr.nodes[:, : pb.space.dim].copy(), sr.parent.copy()) if self.keep_tree else None
