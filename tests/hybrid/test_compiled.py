@@ -136,7 +136,7 @@ def test_a_second_process_loads_the_integrator_from_the_cache(tmp_path):
 
         HC.segment(flow, guards, np.array([9.81]), np.zeros(0, np.int64), 1, 0, 0.0, [1.0, 0.0],
                    [0.0], 2.0, rtol=1e-10, atol=1e-12)
-        print(sum(HC._segment.stats.cache_hits.values()), sum(HC._segment.stats.cache_misses.values()))
+        print(sum(HC._segment_fc.stats.cache_hits.values()), sum(HC._segment_fc.stats.cache_misses.values()))
     """))
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=os.pathsep.join(
         [str(tmp_path)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))

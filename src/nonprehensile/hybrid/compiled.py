@@ -16,8 +16,15 @@ with ``p_f`` a float64 and ``p_i`` an int64 1-D array of the system's parameters
 physical constants, and a mode's ids and guard rows), ``t`` the time, ``x`` and ``u`` the
 state and the (constant) input, and ``ws`` a float64 scratch array of ``ws_size`` for the
 functions' own use.  All arrays are C-contiguous and writable (:func:`segment` copies the
-caller's ``x0`` and ``u``).  Because the signature is fixed, the compiled integrator is cached
-on disk once and loaded, not recompiled, by every later process whatever the system.
+caller's ``x0`` and ``u``).
+
+Two ways in.  From Python, :func:`segment` and :func:`look_ahead` take the functions as
+first-class function values of that one signature, so their compiled code is cached on disk
+once and loaded, not recompiled, by every later process whatever the system; each call then
+pays Numba's unboxing of the two functions (~50 µs).  Where that matters, a system calls
+:func:`segment_kernel` / :func:`look_ahead_kernel` from its own ``@njit(cache=True)`` function
+with its functions as globals there: they are then called directly (as fast as a hand-written
+integrator) and cached with that caller (as :mod:`nonprehensile.model.simulator` does).
 
 :func:`segment` follows the generic loop of :mod:`nonprehensile.hybrid.simulator` step for
 step (SciPy's ``DOP853`` step-size control, every accepted step checked, sign changes
@@ -44,7 +51,7 @@ __all__ = [
     "FLOW_TYPE", "GUARDS_TYPE", "SEG_END", "SEG_EVENT", "SEG_FAILED", "SEG_NAN",
     "N_STAGES", "N_STAGES_EXTENDED", "INTERPOLATOR_POWER",
     "DOP853_A", "DOP853_B", "DOP853_C", "DOP853_E3", "DOP853_E5", "DOP853_D",
-    "segment", "look_ahead",
+    "segment", "look_ahead", "segment_kernel", "look_ahead_kernel",
 ]
 
 #: segment statuses: reached ``t_stop``; an event; step size too small; non-finite state or
@@ -260,7 +267,7 @@ def _dense_eval(F, y_old, t_old, h, t, out):
         out[k] += y_old[k]
 
 
-@njit(cache=True)
+@njit
 def _g_at(guards, p_f, p_i, u, k, F, y_old, t_old, h, t, ybuf, gbuf, ws):
     """Guard ``k`` on the dense output at ``t``."""
     _dense_eval(F, y_old, t_old, h, t, ybuf)
@@ -268,7 +275,7 @@ def _g_at(guards, p_f, p_i, u, k, F, y_old, t_old, h, t, ybuf, gbuf, ws):
     return gbuf[k]
 
 
-@njit(cache=True)
+@njit
 def _brentq(guards, p_f, p_i, u, k, F, y_old, t_old, h, xa, xb, xtol, rtol, ybuf, gbuf, ws):
     """SciPy's ``brentq`` (scipy/optimize/Zeros/brentq.c) on guard ``k`` of the dense output."""
     xpre, xcur = xa, xb
@@ -321,7 +328,7 @@ def _brentq(guards, p_f, p_i, u, k, F, y_old, t_old, h, xa, xb, xtol, rtol, ybuf
     return xcur
 
 
-@njit(cache=True)
+@njit
 def _stage(flow, p_f, p_i, u, K, t, y, h, s, ytmp, ws):
     """Runge–Kutta stage ``s``: K[s] = f(t + C[s] h, y + h Σ_{r<s} A[s, r] K[r])."""
     for q in range(y.size):
@@ -332,7 +339,7 @@ def _stage(flow, p_f, p_i, u, K, t, y, h, s, ytmp, ws):
     flow(p_f, p_i, t + _C[s] * h, ytmp, u, K[s], ws)
 
 
-@njit(cache=True)
+@njit
 def _dense_prepare(flow, p_f, p_i, u, K, y_old, y_new, f_old, f_new, t_old, h, F, ytmp, ws):
     """DOP853's dense output: the three extra stages and the interpolant's coefficients."""
     n = y_old.size
@@ -350,10 +357,14 @@ def _dense_prepare(flow, p_f, p_i, u, K, y_old, y_new, f_old, f_new, t_old, h, F
             F[3 + p, q] = h * acc
 
 
-@njit(cache=True)
-def _segment(flow, guards, p_f, p_i, n_guards, ws_size, t0, x0, u, t_stop, rtol, atol, max_step,
+@njit
+def segment_kernel(flow, guards, p_f, p_i, n_guards, ws_size, t0, x0, u, t_stop, rtol, atol, max_step,
              first_step, event_tol, guard_tol):
-    """The kernel of :func:`segment` (same arguments; ``x0`` and ``u`` writable, contiguous)."""
+    """The compiled :func:`segment`, to be called from a system's own ``@njit(cache=True)``
+    function with its flow and guard functions (globals there): positional arguments as for
+    :func:`segment`, plus ``ws_size`` after ``n_guards``; ``x0`` and ``u`` writable and
+    contiguous.  Compiled so, the functions are called directly (and may be inlined) and the
+    whole is cached with the caller; see the module docstring."""
     n = x0.size
     ng = n_guards
     ws = np.empty(ws_size)
@@ -559,9 +570,9 @@ def _segment(flow, guards, p_f, p_i, n_guards, ws_size, t0, x0, u, t_stop, rtol,
             return SEG_END, ts[:nsteps], xs[:nsteps], t, y, roots_t[:0], roots_k[:0], roots_v[:0]
 
 
-@njit(cache=True)
-def _look_ahead(flow, guards, p_f, p_i, n_guards, ws_size, t, x, u, k, lookahead, ambiguity_tol):
-    """The kernel of :func:`look_ahead`."""
+@njit
+def look_ahead_kernel(flow, guards, p_f, p_i, n_guards, ws_size, t, x, u, k, lookahead, ambiguity_tol):
+    """The compiled :func:`look_ahead` (see :func:`segment_kernel`)."""
     n = x.size
     ws = np.empty(ws_size)
     k1 = np.empty(n)
@@ -592,10 +603,11 @@ def _look_ahead(flow, guards, p_f, p_i, n_guards, ws_size, t, x, u, k, lookahead
     return ahead
 
 
-# The kernels are compiled for the one signature of the interface (the functions as
-# FunctionType values, not as per-function Dispatcher types), which makes their disk cache
-# independent of the system: a Dispatcher type is keyed by the object and would recompile
-# in every process.  Compiled on first use, never at import.
+# Called from Python, the kernels take the functions as FunctionType values of the one
+# signature of the interface (not as per-function Dispatcher types, which are keyed by the
+# object and would recompile in every process), so that this disk cache is shared by every
+# process and every system.  Compiled (or loaded) on first use, never at import.  The
+# kernels above are not cached themselves: compiled into a caller, they are cached with it.
 _SIGS = {
     "segment": (FLOW_TYPE, GUARDS_TYPE, _F1, _I1, types.int64, types.int64, types.float64, _F1, _F1,
                 types.float64, types.float64, types.float64, types.float64, types.float64,
@@ -603,17 +615,18 @@ _SIGS = {
     "look_ahead": (FLOW_TYPE, GUARDS_TYPE, _F1, _I1, types.int64, types.int64, types.float64, _F1,
                    _F1, types.int64, types.float64, types.float64),
 }
-_ready = {}
+_segment_fc = njit(cache=True)(getattr(segment_kernel, "py_func", segment_kernel))
+_look_ahead_fc = njit(cache=True)(getattr(look_ahead_kernel, "py_func", look_ahead_kernel))
+_ready: dict = {}
 
 
 def _kernel(name: str, dispatcher):
     if name not in _ready:
-        if not hasattr(dispatcher, "compile"):  # NUMBA_DISABLE_JIT=1: plain Python
-            return dispatcher
-        dispatcher.compile(_SIGS[name])
-        dispatcher.disable_compile()  # no per-system specialisation (see above)
+        if hasattr(dispatcher, "compile"):  # not under NUMBA_DISABLE_JIT=1
+            dispatcher.compile(_SIGS[name])
+            dispatcher.disable_compile()  # no per-function specialisation (see above)
         _ready[name] = dispatcher
-    return dispatcher
+    return _ready[name]
 
 
 def _vector(v) -> np.ndarray:
@@ -670,7 +683,7 @@ def segment(flow, guards, p_f, p_i, n_guards: int, ws_size: int, t0: float, x0, 
     >>> st == SEG_EVENT, abs(t_end - 0.2 ** 0.5) < 1e-12
     (True, True)
     """
-    kern = _kernel("segment", _segment)
+    kern = _kernel("segment", _segment_fc)
     return kern(flow, guards, p_f, p_i, int(n_guards), int(ws_size), float(t0), _vector(x0),
                 _vector(u), float(t_stop), float(rtol), float(atol), float(max_step),
                 float(first_step), float(event_tol), float(guard_tol))
@@ -682,6 +695,6 @@ def look_ahead(flow, guards, p_f, p_i, n_guards: int, ws_size: int, t: float, x,
     growing length ``lookahead * 10**i`` (i < 4) from ``(t, x)`` until the guard's value
     exceeds ``ambiguity_tol`` in magnitude; returns that value (the last one otherwise).
     Arguments as for :func:`segment`."""
-    kern = _kernel("look_ahead", _look_ahead)
+    kern = _kernel("look_ahead", _look_ahead_fc)
     return float(kern(flow, guards, p_f, p_i, int(n_guards), int(ws_size), float(t), _vector(x),
                       _vector(u), int(k), float(lookahead), float(ambiguity_tol)))

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numba import njit as _njit
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.hybrid import (
@@ -39,12 +40,14 @@ from nonprehensile.hybrid import (
     Termination,
     simulate as simulate_hybrid,
 )
+from nonprehensile.hybrid import compiled as HC
 from nonprehensile.hybrid.simulator import SegmentResult
 from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF
 from nonprehensile.model.geometry import corner_gaps, corner_positions_palm, face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
+from nonprehensile.model import _kernels as K
 from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combination_id
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
@@ -308,8 +311,27 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
 # ------------------------------------------------------------------------ fast path
 #
 # The same automaton with compiled flow maps, guards, jump maps and flow segments
-# (:mod:`nonprehensile.model._kernels`), built once per parameter set.  Set the environment
-# variable ``NONPREHENSILE_REFERENCE=1`` (or pass ``fast=False``) for the pure-Python path.
+# (:mod:`nonprehensile.model._kernels` on the hybrid core's :mod:`nonprehensile.hybrid.compiled`),
+# built once per parameter set.  Set the environment variable ``NONPREHENSILE_REFERENCE=1``
+# (or pass ``fast=False``) for the pure-Python path.
+
+@_njit(cache=True, error_model="numpy")
+def _model_segment(pk, p_i, n_guards, t0, x0, u, t_stop, rtol, atol, max_step, first_step,
+                   event_tol, guard_tol):
+    """The core's segment integrator on the model's flow map and guards (mode ``p_i``).
+
+    Bound here, in compiled code, so that the two functions are called directly and the whole
+    is cached with this function (see :mod:`nonprehensile.hybrid.compiled`)."""
+    return HC.segment_kernel(K.flow_adapter, K.guards_adapter, pk, p_i, n_guards, WS_SIZE, t0, x0, u,
+                             t_stop, rtol, atol, max_step, first_step, event_tol, guard_tol)
+
+
+@_njit(cache=True, error_model="numpy")
+def _model_look_ahead(pk, p_i, n_guards, x, u, k, lookahead, ambiguity_tol):
+    """The core's look-ahead on the model (see :func:`_model_segment`)."""
+    return HC.look_ahead_kernel(K.flow_adapter, K.guards_adapter, pk, p_i, n_guards, WS_SIZE, 0.0, x,
+                                u, k, lookahead, ambiguity_tol)
+
 
 _ZERO3 = np.zeros(3)
 #: the core's segment statuses, by nonprehensile.hybrid.compiled's SEG_* codes
@@ -346,8 +368,6 @@ def _rank(cands: list[str], preferred: tuple[str, ...]) -> list[str]:
 def _select_fast(pk: NDArray[np.float64], z: NDArray[np.float64], u: NDArray[np.float64], face: int,
                  preferred: tuple[str, ...] = ()) -> tuple[str | None, NDArray[np.float64], str]:
     """:func:`select_combination` on the kernels (same choices, same notes)."""
-    from nonprehensile.model import _kernels as K
-
     mask = K.classify_mask(pk, z, u, face)
     act = [COMBINATIONS[c] for c in range(len(COMBINATIONS)) if mask[c] == 2]
     if len(act) == 1:
@@ -374,9 +394,6 @@ class _FastSystem:
     """The compiled automaton of one parameter set; runs record into :attr:`ctx`."""
 
     def __init__(self, params: Params) -> None:
-        from nonprehensile.hybrid import compiled as HC
-        from nonprehensile.model import _kernels as K
-
         self.pk = pk = _kernel_pk(params)
         pk_t = params.packed
         self.ctx = ctx = _RunContext()
@@ -434,18 +451,19 @@ class _FastSystem:
                 if opts.method != "DOP853":
                     return None
                 first = -1.0 if opts.first_step is None else min(opts.first_step, t_stop - t0)
-                st, ts, xs, t_end, x_end, rt, rk, rv = HC.segment(
-                    K.flow_adapter, K.guards_adapter, pk, p_i, ng, WS_SIZE, t0, x0, u, t_stop,
-                    rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step, first_step=first,
-                    event_tol=opts.event_tol, guard_tol=opts.guard_tol)
+                st, ts, xs, t_end, x_end, rt, rk, rv = _model_segment(
+                    pk, p_i, ng, float(t0), np.asarray(x0, dtype=float), np.asarray(u, dtype=float),
+                    float(t_stop), float(opts.rtol), float(opts.atol), float(opts.max_step), float(first),
+                    float(opts.event_tol), float(opts.guard_tol))
                 return SegmentResult(_SEG_STATUS[st], ts, xs, float(t_end), x_end,
                                      tuple(zip(rt.tolist(), rk.tolist(), rv.tolist())),
                                      "Required step size is less than spacing between numbers."
                                      if st == HC.SEG_FAILED else "")
 
             def look_ahead(t, x, u, k, opts):
-                return HC.look_ahead(K.flow_adapter, K.guards_adapter, pk, p_i, ng, WS_SIZE, t, x, u, k,
-                                     lookahead=opts.lookahead, ambiguity_tol=opts.ambiguity_tol)
+                return float(_model_look_ahead(pk, p_i, ng, np.asarray(x, dtype=float),
+                                               np.asarray(u, dtype=float), int(k), float(opts.lookahead),
+                                               float(opts.ambiguity_tol)))
 
             core_guards = tuple(
                 CoreGuard(g.name, (lambda t, x, u, _k=k: float(witness_vector(t, x, u)[_k])),
