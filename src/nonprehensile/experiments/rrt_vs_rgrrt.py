@@ -113,13 +113,12 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     _check_count("seed", seed, 0, 2**63 - 1 - runs)
     from nonprehensile.planning.tasks import Task
 
+    from nonprehensile.planning.interface import Termination
+
     t = task if isinstance(task, Task) else load_task(task)
     problem, prop = t.build()
-    if not stop_on_goal:  # run to the cap: a goal region nobody reaches, same goal state
-        from nonprehensile.planning.problem import GoalRegion, PlanningProblem
-
-        problem = PlanningProblem(problem.space, problem.start,
-                                  GoalRegion(problem.goal.goal, np.full(6, 1e-300)), problem.start_z)
+    # As in the thesis, the tree grows to its cap (the goal region does not stop it).
+    termination = Termination(stop_at_goal=stop_on_goal)
     records: list[RunRecord] = []
     total = 2 * runs
     interrupted = False
@@ -127,7 +126,7 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
         for i in range(runs):
             for name in PLANNERS:
                 r = RRTPlanner(problem, prop, rg=name == "rg-rrt", max_samples=max_samples, seed=seed + i,
-                               goal_bias=t.goal_bias, keep_tree=False, task=t.name).solve()
+                               goal_bias=t.goal_bias, keep_tree=False, task=t.name).solve(termination)
                 # the closest node in the frame the task's goal is given in (the planning state)
                 frame = r.path.object_world if t.mode == "grasp" else r.path.object_palm
                 last = frame[-1]

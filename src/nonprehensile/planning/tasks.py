@@ -36,7 +36,7 @@ from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STA
 from nonprehensile.planning.result import MODE_NAMES
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, StateSpace
+from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, mode_state_space
 
 __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task_data", "load_task",
            "task_from_mapping", "write_builtin_yaml", "MAX_SAMPLES"]
@@ -262,7 +262,7 @@ class Task(_Strict):
         """(PlanningProblem, propagator) for this task, both on :attr:`physical_params`."""
         p = self.physical_params
         lo, hi = self.workspace.bounds()
-        space = StateSpace(lo, hi, np.array(self.weights))
+        space = mode_state_space(self.mode, lo, hi, np.array(self.weights))  # declares its frame
         if self.mode == "grasp":
             prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
                                    x_on_palm=self.x_on_palm, n_check=self.n_check)
