@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -95,6 +96,22 @@ class SegmentResult:
     x_end: NDArray[np.float64]
     roots: tuple[tuple[float, int, float], ...] = ()
     message: str = ""
+
+
+class _Watched(NamedTuple):
+    """A function watched during a flow step: a guard or one flow-set constraint."""
+
+    kind: str  # "guard" or "flowset"
+    index: int  # its position in the mode's guards / flow set
+    obj: object  # the Guard, or the flow-set function
+
+
+class _Root(NamedTuple):
+    """A zero crossing located in a step: when, of what, and the function's value there."""
+
+    t: float
+    item: _Watched
+    value: float
 
 
 class _Recorder:
@@ -259,18 +276,18 @@ def simulate(
         return None
 
     def finish_event(t_ev: float, x_ev: NDArray[np.float64], u_ev: NDArray[np.float64],
-                     roots: list[tuple[float, tuple[str, int, object], float]],
+                     roots: list[_Root],
                      ) -> tuple[Termination | None, str]:
         """The jump at a located event of the current mode: (termination or None, message)."""
-        simultaneous = [r for r in roots if abs(r[0] - t_ev) <= opts.event_tol]
-        guard_hits = [r for r in simultaneous if r[1][0] == "guard"]
+        simultaneous = [r for r in roots if abs(r.t - t_ev) <= opts.event_tol]
+        guard_hits = [r for r in simultaneous if r.item.kind == "guard"]
         # Other guards located in the same step (a flow-set boundary reached together with
         # a guard is the expected case, not a competitor).
-        competing = tuple((r[1][2].name, r[0]) for r in roots  # type: ignore[union-attr]
-                          if r[1][0] == "guard" and r is not (guard_hits[0] if guard_hits else None))
+        competing = tuple((r.item.obj.name, r.t) for r in roots  # type: ignore[attr-defined]
+                          if r.item.kind == "guard" and r is not (guard_hits[0] if guard_hits else None))
         if guard_hits:
-            guard = guard_hits[0][1][2]
-            return do_jump(guard, t_ev, x_ev, u_ev, guard_hits[0][2], competing), ""  # type: ignore[arg-type]
+            first = guard_hits[0]
+            return do_jump(first.item.obj, t_ev, x_ev, u_ev, first.value, competing), ""  # type: ignore[arg-type]
         # Leaving C: jump through a guard whose jump set holds the state, if any.
         candidates = [g for g in mode.guards
                       if g.in_jump_set(float(g.function(t_ev, x_ev, u_ev)))
@@ -329,7 +346,8 @@ def simulate(
                     fired = (guard, value)
                     break
         if fired is not None:
-            cause = do_jump(fired[0], t, x, u_plus, fired[1])
+            guard, value = fired
+            cause = do_jump(guard, t, x, u_plus, value)
             if cause is not None:
                 return rec.finish(cause)
             at_breakpoint = False
@@ -369,7 +387,7 @@ def simulate(
                     at_breakpoint = t < t_final
                     continue
                 t_ev = float(res.t_end)
-                roots = [(float(rt), ("guard", int(k), flow_mode.guards[int(k)]), float(rv))
+                roots = [_Root(float(rt), _Watched("guard", int(k), flow_mode.guards[int(k)]), float(rv))
                          for rt, k, rv in res.roots]
                 x_ev = np.array(res.x_end, dtype=float)
                 rec.add(t_ev, j, x_ev, flow_q)
@@ -387,12 +405,11 @@ def simulate(
                 nonfinite[0] = True
             return dx
 
-        watched: list[tuple[str, int, object]] = [("guard", k, g) for k, g in enumerate(flow_mode.guards)]
-        watched += [("flowset", k, c) for k, c in enumerate(flow_mode.flow_set)]
+        watched = [_Watched("guard", k, g) for k, g in enumerate(flow_mode.guards)]
+        watched += [_Watched("flowset", k, c) for k, c in enumerate(flow_mode.flow_set)]
 
-        def w_value(item: tuple[str, int, object], tt: float, xx: NDArray[np.float64]) -> float:
-            kind, _, obj = item
-            fn = obj.function if kind == "guard" else obj  # type: ignore[union-attr]
+        def w_value(item: _Watched, tt: float, xx: NDArray[np.float64]) -> float:
+            fn = item.obj.function if item.kind == "guard" else item.obj  # type: ignore[attr-defined]
             return float(fn(tt, xx, u_flow(tt, xx)))
 
         prev = [w_value(w, t, x) for w in watched]
@@ -405,7 +422,7 @@ def simulate(
                               max_step=opts.max_step,
                               first_step=None if opts.first_step is None
                               else min(opts.first_step, t_stop - t))
-        event: tuple[float, list[tuple[float, tuple[str, int, object], float]]] | None = None
+        event: tuple[float, list[_Root]] | None = None
         next_sample = (t + opts.sample_dt) if opts.sample_dt else None
         while stepper.status == "running":
             message = stepper.step()
@@ -418,7 +435,7 @@ def simulate(
                 return rec.finish(Termination.NAN_STATE, f"flow of mode {flow_q!r} at t={t_new:.9g}")
             curr = [w_value(w, t_new, x_new) for w in watched]
             dense = None
-            roots: list[tuple[float, tuple[str, int, object], float]] = []
+            roots: list[_Root] = []
             for k, (item, before, after) in enumerate(zip(watched, prev, curr)):
                 kind, _, obj = item
                 t_lo, t_hi = stepper.t_old, t_new
@@ -436,7 +453,7 @@ def simulate(
                     outside = [i for i, v in enumerate(vals) if not obj.in_jump_set(v) and abs(v) > 0.0  # type: ignore[union-attr]
                                and v * obj.direction < 0]  # type: ignore[union-attr]
                     if not outside:
-                        roots.append((t_lo, item, vals[0]))
+                        roots.append(_Root(t_lo, item, vals[0]))
                         continue
                     i_last = outside[-1]
                     t_lo = float(grid[i_last])
@@ -453,18 +470,18 @@ def simulate(
                 else:
                     root = brentq(lambda s: w_value(item, s, dense(s)), t_lo, t_hi,
                                   xtol=opts.event_tol, rtol=4 * np.finfo(float).eps)
-                roots.append((root, item, w_value(item, root, dense(root))))
+                roots.append(_Root(root, item, w_value(item, root, dense(root))))
             if roots:
-                roots.sort(key=lambda r: (r[0], 0 if r[1][0] == "guard" else 1, r[1][1]))
+                roots.sort(key=lambda r: (r.t, 0 if r.item.kind == "guard" else 1, r.item.index))
                 if system.priority is Priority.FLOW:
                     # Flow priority: guards crossed while the state stays in C are passed
                     # (the state is then in C ∩ D); the event is the first exit from C.
-                    exits = [r for r in roots if r[1][0] == "flowset"]
+                    exits = [r for r in roots if r.item.kind == "flowset"]
                     if exits:
-                        event = (exits[0][0], roots)
+                        event = (exits[0].t, roots)
                         break
                 else:
-                    event = (roots[0][0], roots)
+                    event = (roots[0].t, roots)
                     break
             # Dense samples inside the step, for pictures.
             if next_sample is not None:
@@ -482,7 +499,7 @@ def simulate(
             continue
 
         t_ev, roots = event
-        roots = [r for r in roots if r[0] - t_ev <= opts.event_tol or r[1][0] == "guard"]
+        roots = [r for r in roots if r.t - t_ev <= opts.event_tol or r.item.kind == "guard"]
         dense = stepper.dense_output()
         x_ev = np.array(dense(t_ev))
         if next_sample is not None:
