@@ -109,3 +109,23 @@ def test_corner_kinematics_take_sequences_and_give_one_line_errors(p):
         assert str(exc) == "z: expected 12 values (x_o ... thd_m), got shape (6,)"
     else:
         raise AssertionError("a short state was accepted")
+
+
+def test_corner_kinematics_run_without_the_jit_and_agree():
+    # NUMBA_DISABLE_JIT=1 (for debugging) runs the same kernels as plain Python
+    import json
+    import os
+    import subprocess
+    import sys
+
+    probe = ("import json, numpy as np\nfrom nonprehensile.model import Params, make_state\n"
+             "from nonprehensile.model.geometry import corner_gaps, corner_velocities_palm\n"
+             "p = Params(); z = make_state((0.01, 0.04, 0.7), (0.3, -0.2, 1.5), (0.1, 0.2, 0.3))\n"
+             "print(json.dumps([corner_gaps(p, z, 1).tolist(), corner_velocities_palm(p, z, 1).tolist()]))")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=env)
+    gaps, vel = json.loads(out.stdout.strip().splitlines()[-1])
+    p = Params()
+    z = make_state((0.01, 0.04, 0.7), (0.3, -0.2, 1.5), (0.1, 0.2, 0.3))
+    assert np.allclose(gaps, corner_gaps(p, z, 1), rtol=0, atol=1e-15)
+    assert np.allclose(vel, corner_velocities_palm(p, z, 1), rtol=0, atol=1e-15)
