@@ -8,5 +8,7 @@ which the tests check it:
   Newton–Euler (full linear system in the accelerations and the forces) and by the
   thesis's palm-frame form with the fictitious forces, with the corner kinematics and the
   inequality margins written again;
-* :mod:`reference.impact` – the plastic frictional impact solved on Python lists.
+* :mod:`reference.impact` – the plastic frictional impact solved on Python lists;
+* :mod:`reference.geometry` – the role corners and their kinematics with complex numbers,
+  the role corners found by searching the four corners.
 """
