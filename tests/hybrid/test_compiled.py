@@ -144,3 +144,26 @@ def test_a_second_process_loads_the_integrator_from_the_cache(tmp_path):
                            capture_output=True, text=True, check=True).stdout.split() for _ in range(2)]
     assert runs[0] == ["0", "1"]  # compiled and written
     assert runs[1] == ["1", "0"]  # loaded, not compiled
+
+
+@njit(cache=True)
+def fast_oscillator(p_f, p_i, t, x, u, out, ws):
+    out[H] = p_f[PF_G] * x[V]
+    out[V] = -p_f[PF_G] * x[H]
+
+
+@njit(cache=True)
+def never_crossed(p_f, p_i, t, x, u, out, ws):
+    out[0] = 1.0
+
+
+def test_a_segment_that_needs_too_many_steps_ends_at_the_cap():
+    # omega = 1e5 rad/s for 100 s is ~1.6e6 periods: far more steps than a segment may take.
+    # The run must end (not creep for hours keeping every state), saying why.
+    pf = np.array([1e5, 0.0])
+    st, ts, xs, t_end, x_end, *_ = HC.segment(
+        fast_oscillator, never_crossed, pf, np.zeros(1, dtype=np.int64), 1, 1, 0.0,
+        np.array([1.0, 0.0]), np.zeros(1), 100.0, rtol=1e-9, atol=1e-11, event_tol=1e-13, guard_tol=1e-12)
+    assert st == HC.SEG_STEP_CAP
+    assert len(ts) == HC.MAX_SEGMENT_STEPS and 0.0 < t_end < 100.0
+    assert abs(np.hypot(*x_end) - 1.0) < 1e-3  # still on its circle when it stopped

@@ -48,15 +48,18 @@ from numba import njit as _njit
 from numba import types
 
 __all__ = [
-    "FLOW_TYPE", "GUARDS_TYPE", "SEG_END", "SEG_EVENT", "SEG_FAILED", "SEG_NAN",
+    "FLOW_TYPE", "GUARDS_TYPE", "SEG_END", "SEG_EVENT", "SEG_FAILED", "SEG_NAN", "SEG_STEP_CAP", "MAX_SEGMENT_STEPS",
     "N_STAGES", "N_STAGES_EXTENDED", "INTERPOLATOR_POWER",
     "DOP853_A", "DOP853_B", "DOP853_C", "DOP853_E3", "DOP853_E5", "DOP853_D",
     "segment", "look_ahead", "segment_kernel", "look_ahead_kernel",
 ]
 
 #: segment statuses: reached ``t_stop``; an event; step size too small; non-finite state or
-#: derivative (the step size collapsed on it)
-SEG_END, SEG_EVENT, SEG_FAILED, SEG_NAN = range(4)
+#: derivative (the step size collapsed on it); more than MAX_SEGMENT_STEPS steps
+SEG_END, SEG_EVENT, SEG_FAILED, SEG_NAN, SEG_STEP_CAP = range(5)
+#: Accepted steps one segment may take: a flow that creeps (a palm spun at hundreds of rad/s)
+#: ends as a failure instead of running for hours with every step kept (~100 MB at the cap).
+MAX_SEGMENT_STEPS = 1_000_000
 
 _F1 = types.float64[::1]
 _I1 = types.int64[::1]
@@ -551,6 +554,8 @@ def segment_kernel(flow, guards, p_f, p_i, n_guards, ws_size, t0, x0, u, t_stop,
             _dense_eval(F, y_old, t_old, h, roots_t[0], x_ev)
             return (SEG_EVENT, ts[:nsteps], xs[:nsteps], roots_t[0], x_ev,
                     roots_t[:nroots], roots_k[:nroots], roots_v[:nroots])
+        if nsteps == MAX_SEGMENT_STEPS:
+            return SEG_STEP_CAP, ts[:nsteps], xs[:nsteps], t, y, roots_t[:0], roots_k[:0], roots_v[:0]
         if nsteps == cap:
             cap *= 2
             ts2 = np.empty(cap)

@@ -335,7 +335,7 @@ def _model_look_ahead(pk, p_i, n_guards, x, u, k, lookahead, ambiguity_tol):
 
 _ZERO3 = np.zeros(3)
 #: the core's segment statuses, by nonprehensile.hybrid.compiled's SEG_* codes
-_SEG_STATUS = ("end", "event", "failed", "nan")
+_SEG_STATUS = ("end", "event", "failed", "nan", "failed")  # by HC.SEG_* (the step cap is a failure)
 
 
 def _guard_spec(comb: str, gs: tuple[ModelGuard, ...]) -> NDArray[np.int64]:
@@ -458,7 +458,9 @@ class _FastSystem:
                 return SegmentResult(_SEG_STATUS[st], ts, xs, float(t_end), x_end,
                                      tuple(zip(rt.tolist(), rk.tolist(), rv.tolist())),
                                      "Required step size is less than spacing between numbers."
-                                     if st == HC.SEG_FAILED else "")
+                                     if st == HC.SEG_FAILED else
+                                     f"more than {HC.MAX_SEGMENT_STEPS:,} integration steps in one segment"
+                                     if st == HC.SEG_STEP_CAP else "")
 
             def look_ahead(t, x, u, k, opts):
                 return float(_model_look_ahead(pk, p_i, ng, np.asarray(x, dtype=float),
