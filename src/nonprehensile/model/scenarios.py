@@ -43,7 +43,7 @@ from nonprehensile.files import bounded, format_validation_error, one_line_text,
 from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, corner_state
 from nonprehensile.model.geometry import corner_positions_palm, face_index, role_corners_body
 from nonprehensile.model.params import Params
-from nonprehensile.model.state import make_state
+from nonprehensile.model.state import TH_O, make_state
 
 if TYPE_CHECKING:  # the simulator's core (scipy) is imported only when an input is made
     from nonprehensile.hybrid import PiecewiseConstantInput
@@ -268,7 +268,7 @@ def contact_claim_problem(params: Params, z: np.ndarray, claim: str, who: str,
     >>> contact_claim_problem(p, z, "FN", "combination FN")[1]
     'corner A is 0.003 m above the palm surface, but combination FN has it in contact'
     """
-    face = face_index(float(z[2])) if face is None else face
+    face = face_index(float(z[TH_O])) if face is None else face
     cs = corner_state(params, z, face)
     along = corner_positions_palm(params, z, face)[:, 0]
     for i, c in enumerate(CORNERS):

@@ -11,6 +11,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from nonprehensile.model.dynamics import COMBINATIONS  # noqa: E402
 from nonprehensile.model.geometry import object_pose_world, rotation  # noqa: E402
+from nonprehensile.model.layout import TH_M, X_M, Y_M  # noqa: E402
 
 __all__ = ["plot_trajectory"]
 
@@ -30,7 +31,7 @@ def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure
     for n, k in enumerate(idx):
         z = traj.z[k]
         shade = 0.25 + 0.65 * (1 - n / max(len(idx) - 1, 1))
-        palm = _rect(z[6], z[7], z[8], params.l_m, params.w_m)
+        palm = _rect(z[X_M], z[Y_M], z[TH_M], params.l_m, params.w_m)
         ax0.plot(palm[:, 0], palm[:, 1], color=str(shade), lw=1)
         x, y, phi = object_pose_world(z)
         obj = _rect(x, y, phi, params.l_o, params.w_o)
