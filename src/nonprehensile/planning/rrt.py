@@ -184,13 +184,15 @@ class RRTPlanner:
         target = goal.target if goal.target is not None else np.full(6, np.nan)
         tol = np.asarray(getattr(goal, "tolerance", np.nan), dtype=float)
         tol = tol.copy() if tol.shape == (6,) else np.full(6, np.nan)
-        params = prop.params
-        pd = params.to_dict() if hasattr(params, "to_dict") else {}
+        from nonprehensile.model import Params
+
+        # the task's one Params travels on into the plan (a system that is not a palm has none)
+        params = prop.params if isinstance(prop.params, Params) else None
         return PlanResult(status=_STATUS[sr.status], planner=self.name, mode=prop.mode, seed=self.seed,
                           samples=sr.samples, iterations=sr.iterations, time_s=sr.time_s,
                           goal_distance=sr.goal_distance, dt=float(prop.dt), goal=np.array(target, dtype=float),
                           tolerance=tol, start_z=pb.start_z.copy(), path=path, task=self.task,
-                          params={k: float(v) for k, v in pd.items()},
+                          params=params,
                           stats={"rg_rejections": sr.rg_rejections, "inconsistent_inputs": sr.inconsistent},
                           tree=tree, compile_time_s=sr.compile_time_s)
 
