@@ -27,9 +27,9 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import BeforeValidator, ValidationError
+from pydantic import AfterValidator, BeforeValidator, ValidationError
 
-__all__ = ["read_yaml", "read_json", "read_text", "format_validation_error", "MAX_FILE_BYTES",
+__all__ = ["NameText", "DescriptionText", "read_yaml", "read_json", "read_text", "format_validation_error", "MAX_FILE_BYTES",
            "MAX_YAML_BYTES", "MAX_YAML_DEPTH", "MAX_YAML_NODES", "Number", "bounded", "as_number",
            "as_count", "counted",
            "refuse_nulls", "one_line_text"]
@@ -363,3 +363,22 @@ def one_line_text(value: Any, max_chars: int) -> str:
     if not value.isprintable():
         raise ValueError("must be one line of printable text")
     return value
+
+
+def _name_text(value: str) -> str:
+    value = one_line_text(value, 200)
+    if not value.strip():
+        raise ValueError("must not be empty")
+    return value
+
+
+def _description_text(value: str) -> str:
+    if len(value) > 10_000:
+        raise ValueError("must be text of at most 10000 characters")
+    return value
+
+
+#: A file's ``name`` field: one printable line, not empty, at most 200 characters.
+NameText = Annotated[str, AfterValidator(_name_text)]
+#: A file's ``description`` field: text of at most 10,000 characters.
+DescriptionText = Annotated[str, AfterValidator(_description_text)]

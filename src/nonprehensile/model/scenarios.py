@@ -39,7 +39,8 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from nonprehensile.files import bounded, format_validation_error, one_line_text, read_yaml, refuse_nulls
+from nonprehensile.files import (DescriptionText, NameText, bounded, format_validation_error, read_yaml,
+                               refuse_nulls)
 from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, corner_state
 from nonprehensile.model.geometry import corner_positions_palm, face_index, role_corners_body
 from nonprehensile.model.params import Params
@@ -185,28 +186,13 @@ class Scenario(_Strict):
     along its normal, and no corner is below the palm surface (see :func:`contact_claim_problem`).
     """
 
-    name: str
-    description: str = ""
+    name: NameText
+    description: DescriptionText = ""
     params: dict[str, Any] = Field(default_factory=dict)
     initial: Initial = Field(default_factory=Initial)
     inputs: Inputs
     duration: bounded(0.0, MAX_DURATION, low_open=True)
     expect: Expect = Field(default_factory=Expect)
-
-    @field_validator("name")
-    @classmethod
-    def _name(cls, v: Any) -> str:
-        v = one_line_text(v, 200)
-        if not v.strip():
-            raise ValueError("must not be empty")
-        return v
-
-    @field_validator("description")
-    @classmethod
-    def _description(cls, v: Any) -> str:
-        if not isinstance(v, str) or len(v) > 10_000:
-            raise ValueError("must be text of at most 10000 characters")
-        return v
 
     _physical: Any = PrivateAttr(default=None)  # the one Params (``model_params``)
     _input: Any = PrivateAttr(default=None)  # ``palm_input``, made on first use

@@ -30,7 +30,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from nonprehensile.files import bounded, counted, format_validation_error, one_line_text, read_yaml, refuse_nulls
+from nonprehensile.files import (DescriptionText, NameText, bounded, counted, format_validation_error, read_yaml,
+                               refuse_nulls)
 from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
                                            contact_claim_problem)
 from nonprehensile.planning.result import MODE_NAMES
@@ -100,8 +101,8 @@ class Task(_Strict):
     corners not slipping the other way, corners out of contact not below the surface.
     """
 
-    name: str = "task"
-    description: str = ""
+    name: NameText = "task"
+    description: DescriptionText = ""
     mode: Literal[MODE_NAMES] = "grasp"  # the model's modes (planning.result.MODE_NAMES)
     combination: str | None = None
     params: dict[str, float] = Field(default_factory=dict)
@@ -134,21 +135,6 @@ class Task(_Strict):
             if isinstance(mode, str) and mode in MODE_COMBINATIONS:
                 data = {**data, "combination": MODE_COMBINATIONS[mode]}
         return data
-
-    @field_validator("name")
-    @classmethod
-    def _name(cls, v: Any) -> str:
-        v = one_line_text(v, 200)
-        if not v.strip():
-            raise ValueError("must not be empty")
-        return v
-
-    @field_validator("description")
-    @classmethod
-    def _description(cls, v: Any) -> str:
-        if not isinstance(v, str) or len(v) > 10_000:
-            raise ValueError("must be text of at most 10000 characters")
-        return v
 
     @field_validator("goal_bias")
     @classmethod
