@@ -164,15 +164,26 @@ def _project(pk, z, combination, face=None):
     cm = _common(pk, zp, _ZERO3, face).tolist()
     zp[Y_O] -= cm[CM_GAP_A + i]  # translate along the palm normal: the corner's x is kept
     rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
-    qd = zp[XD_O:THD_O + 1]
-    # Rows of the constrained corner velocities (slip t: (1, 0, -ry), normal n: (0, 1, rx)).
-    rows = [(0.0, 1.0, rx)] if combination[i] != "F" else [(1.0, 0.0, -ry), (0.0, 1.0, rx)]
-    Jm = np.array(rows)
-    minv = np.array([1.0 / m, 1.0 / m, 1.0 / I])
+    vx, vy, w = float(zp[XD_O]), float(zp[YD_O]), float(zp[THD_O])
+    im, ii = 1.0 / m, 1.0 / I
     # Closest velocity in the kinetic-energy metric (the impulse that cancels the violation):
     # qd+ = qd - M^-1 J^T (J M^-1 J^T)^-1 J qd; it never raises the relative kinetic energy.
-    lam = np.linalg.solve((Jm * minv) @ Jm.T, Jm @ qd)
-    zp[XD_O:THD_O + 1] = qd - minv * (Jm.T @ lam)
+    # Rows of J: the corner's normal velocity n = (0, 1, rx) and, when fixed, its slip
+    # t = (1, 0, -ry); the 1x1 or 2x2 system is solved in closed form (it runs at every jump).
+    vn = vy + rx * w
+    ann = im + rx * rx * ii
+    if combination[i] != "F":
+        lam_n, lam_t = vn / ann, 0.0
+    else:
+        vt = vx - ry * w
+        att = im + ry * ry * ii
+        atn = -ry * rx * ii
+        det = att * ann - atn * atn
+        lam_t = (vt * ann - atn * vn) / det
+        lam_n = (att * vn - atn * vt) / det
+    zp[XD_O] = vx - im * lam_t
+    zp[YD_O] = vy - im * lam_n
+    zp[THD_O] = w - ii * (rx * lam_n - ry * lam_t)
     return zp
 
 
