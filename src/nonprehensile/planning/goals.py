@@ -87,20 +87,11 @@ def _read_only(a: NDArray[Any]) -> NDArray[Any]:
 
 def _vector(v: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.float64]:
     from nonprehensile.planning.state_space import COMPONENTS, as_state6
+    from nonprehensile.planning.state_space import _vector as finite_vector
 
     if dim == len(COMPONENTS) or (dim is None and np.size(v) == len(COMPONENTS)):
         return as_state6(v, name)  # the palm's messages name the component
-    if isinstance(v, (str, bytes)):
-        raise ValueError(f"{name}: expected numbers, got a string")
-    try:
-        a = np.array(v, dtype=float).reshape(-1)
-    except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name}: expected numbers") from None
-    if a.size == 0 or (dim is not None and a.size != dim):
-        raise ValueError(f"{name}: expected {dim or 'some'} values, got {a.size}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: must be finite")
-    return a
+    return finite_vector(v, name, dim)
 
 
 @dataclass(frozen=True)

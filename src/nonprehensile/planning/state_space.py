@@ -76,11 +76,11 @@ def _states(v: ArrayLike, name: str, dim: int = 6, min_dim: int | None = None) -
     return arr
 
 
-def _vector(v: ArrayLike, name: str, dim: int | None) -> NDArray[np.float64]:
-    # a finite (dim,) vector of a space that is not the palm's
+def _vector(v: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.float64]:
+    # a finite (dim,) vector of a space that is not the palm's (any size when dim is None)
     arr = _as_array(v, name, "numbers").reshape(-1)
     if arr.size == 0 or (dim is not None and arr.size != dim):
-        raise ValueError(f"{name}: expected {dim} values, got {arr.size}")
+        raise ValueError(f"{name}: expected {dim or 'some'} values, got {arr.size}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: must be finite")
     return arr
