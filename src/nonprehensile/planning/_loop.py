@@ -44,6 +44,7 @@ from nonprehensile.planning._tree_kernel import (
     kd_query,
     nearest_grid,
     nearest_scaled,
+    scan_scaled,
     weighted_l1,
 )
 
@@ -169,13 +170,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
                 near, dnear = kd_query(pts, perm, kd_lo, kd_hi, kd_axis,
                                        kd_split, kd_left, kd_right, qs, near, dnear,
                                        st_node, st_rd, st_off)
-            for i in range(n_indexed, n):
-                d = 0.0
-                for c in range(dim):
-                    d += abs(pts[i, c] - qs[c])
-                if d < dnear or (d == dnear and i < near):
-                    dnear = d
-                    near = i
+            near, dnear = scan_scaled(pts, n_indexed, n, qs, near, dnear)  # rows not yet in the tree
         elif nn == NN_GRID:
             near, dnear = nearest_grid(pts, qs, g_lo, g_span, head, nxt, bb_lo,
                                        bb_hi)

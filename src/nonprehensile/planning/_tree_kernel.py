@@ -13,7 +13,7 @@ from numba import njit
 
 from nonprehensile.model.layout import PLAN_DIM, PS_X, PS_Y
 
-__all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "nearest_weighted", "nearest_grid",
+__all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "scan_scaled", "nearest_weighted", "nearest_grid",
            "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR"]
 
 
@@ -69,30 +69,39 @@ def in_bounds(s, lo, hi):
 
 
 @njit(cache=True)
+def scan_scaled(pts, start, n, q, best, bd):
+    """Continue a nearest-neighbour search over ``pts[start:n]`` from ``(best, bd)``, in L1 with
+    coordinates already scaled by the weights; ties go to the lowest index.
+
+    Returns ``(index, distance)``.  The one scan of every method: the plain scan is it from
+    0, the k-d tree finishes with it over the rows not yet in the tree.
+    """
+    if pts.shape[1] != PLAN_DIM:
+        for i in range(start, n):
+            d = 0.0
+            for c in range(pts.shape[1]):
+                d += abs(pts[i, c] - q[c])
+            if d < bd or (d == bd and i < best):
+                bd = d
+                best = i
+        return best, bd
+    q0, q1, q2, q3, q4, q5 = q[0], q[1], q[2], q[3], q[4], q[5]  # the palm's 6-D state, unrolled
+    for i in range(start, n):
+        d = (abs(pts[i, 0] - q0) + abs(pts[i, 1] - q1) + abs(pts[i, 2] - q2)
+             + abs(pts[i, 3] - q3) + abs(pts[i, 4] - q4) + abs(pts[i, 5] - q5))
+        if d < bd or (d == bd and i < best):
+            bd = d
+            best = i
+    return best, bd
+
+
+@njit(cache=True)
 def nearest_scaled(pts, n, q):
     """Nearest of ``pts[:n]`` to ``q`` in L1, coordinates already scaled by the weights.
 
     Ties go to the lowest index. Returns ``(index, distance)``.
     """
-    best = 0
-    bd = np.inf
-    if pts.shape[1] != PLAN_DIM:
-        for i in range(n):
-            d = 0.0
-            for c in range(pts.shape[1]):
-                d += abs(pts[i, c] - q[c])
-            if d < bd:
-                bd = d
-                best = i
-        return best, bd
-    q0, q1, q2, q3, q4, q5 = q[0], q[1], q[2], q[3], q[4], q[5]
-    for i in range(n):
-        d = (abs(pts[i, 0] - q0) + abs(pts[i, 1] - q1) + abs(pts[i, 2] - q2)
-             + abs(pts[i, 3] - q3) + abs(pts[i, 4] - q4) + abs(pts[i, 5] - q5))
-        if d < bd:
-            bd = d
-            best = i
-    return best, bd
+    return scan_scaled(pts, 0, n, q, 0, np.inf)
 
 
 @njit(cache=True)
