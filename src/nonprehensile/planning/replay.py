@@ -9,6 +9,11 @@ planned combination over every step (checked at each step's midpoint, and no oth
 combination is entered in between), and the object stays within :data:`POSITION_TOL`
 (1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned object pose at every node.
 Otherwise ``reason`` says, in one line, what diverged first.
+
+A multi-mode plan (:class:`~nonprehensile.planning.hybrid.HybridPlanResult`) is replayed the
+same way, as one input profile through every segment; it matches when, besides the above,
+the simulator crosses the plan's jumps — the same ones, in the same order — each within
+:data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment.
 """
 
 from __future__ import annotations
@@ -21,12 +26,14 @@ import numpy as np
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanResult
 
-__all__ = ["POSITION_TOL", "ANGLE_TOL", "EMPTY_PLAN", "ReplayReport", "replay"]
+__all__ = ["POSITION_TOL", "ANGLE_TOL", "JUMP_TIME_TOL", "EMPTY_PLAN", "ReplayReport", "SegmentReplay", "replay"]
 
 #: Largest position deviation of the object's centre (m, in W) for a replay to match.
 POSITION_TOL = 1e-3
 #: Largest deviation of the object's angle (rad) for a replay to match.
 ANGLE_TOL = 1e-2
+#: Largest error of a jump's time (s) for a replay to match.
+JUMP_TIME_TOL = 1e-3
 #: ``termination`` of an empty plan's report in JSON (nothing was simulated).
 EMPTY_PLAN = "empty plan"
 
@@ -53,10 +60,18 @@ class ReplayReport:
     duration_s: float
     ok: bool = True
     reason: str | None = None
+    jumps_match: bool = True
+    max_jump_time_error_s: float | None = 0.0  # None: the jumps differ
+    planned_jumps: tuple[str, ...] = ()
+    simulated_jumps: tuple[str, ...] = ()
+    segments: tuple["SegmentReplay", ...] = ()
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
             "ok": self.ok, "reason": self.reason,
+            "jumps_match": self.jumps_match, "max_jump_time_error_s": self.max_jump_time_error_s,
+            "planned_jumps": list(self.planned_jumps), "simulated_jumps": list(self.simulated_jumps),
+            "segments": [s.to_json_dict() for s in self.segments],
             "max_object_deviation_m": self.max_object_deviation_m,
             "max_angle_deviation_rad": self.max_angle_deviation_rad,
             "max_velocity_deviation": self.max_velocity_deviation,
@@ -67,6 +82,27 @@ class ReplayReport:
             "termination": EMPTY_PLAN if self.termination is None else self.termination.value,
             "duration_s": self.duration_s,
         }
+
+
+@dataclass(frozen=True)
+class SegmentReplay:
+    """One segment of a replayed multi-mode plan: its combination, the object's largest
+    deviation (m) and angle deviation (rad) at its nodes, and whether the jump that ends it
+    came at the planned time (``jump_time_error_s``; None for the last segment)."""
+
+    combination: str
+    max_object_deviation_m: float
+    max_angle_deviation_rad: float
+    jump_time_error_s: float | None
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"combination": self.combination, "max_object_deviation_m": self.max_object_deviation_m,
+                "max_angle_deviation_rad": self.max_angle_deviation_rad,
+                "jump_time_error_s": self.jump_time_error_s}
+
+
+def _jump_label(source: str, target: str | None, t: float) -> str:
+    return f"{source}->{target} at {t:.4f} s"
 
 
 def _distinct(seq) -> tuple[str, ...]:
@@ -98,6 +134,10 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     from nonprehensile.model import Params
     from nonprehensile.model.simulator import simulate
 
+    from nonprehensile.planning.hybrid import HybridPlanResult
+
+    if isinstance(plan, HybridPlanResult):
+        return _replay_hybrid(plan, params)
     if not isinstance(plan, PlanResult):
         raise ValueError(f"plan: expected a PlanResult (got {type(plan).__name__}); "
                          "read plan files with planning.result.load_plan")
@@ -155,9 +195,83 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     reason = min(found)[2].splitlines()[0] if found else None
     if reason is None and not match:  # not expected: every mismatch above is named
         reason = "the simulated combinations differ from the plan's"
+    sim_jumps = tuple(_jump_label(e.source, e.target, e.t) for e in traj.events)
     return ReplayReport(max_object_deviation_m=float(dev.max()), max_angle_deviation_rad=float(ang.max()),
                         max_velocity_deviation=float(vel.max()), combinations_match=bool(match),
                         planned_combinations=_distinct(path.combinations),
                         simulated_combinations=_distinct(traj.combinations), n_events=len(traj.events),
                         termination=traj.termination,
-                        duration_s=t_end, ok=reason is None, reason=reason)
+                        duration_s=t_end, ok=reason is None, reason=reason,
+                        jumps_match=not traj.events, max_jump_time_error_s=0.0, planned_jumps=(),
+                        simulated_jumps=sim_jumps)
+
+
+def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
+    """:func:`replay` of a multi-mode plan (module docstring)."""
+    from nonprehensile.hybrid import PiecewiseConstantInput
+    from nonprehensile.model import Params
+    from nonprehensile.model.simulator import simulate
+
+    if params is None:
+        params = plan.params
+    elif not isinstance(params, Params):
+        raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
+    times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
+    planned_jumps = tuple(_jump_label(j.source, j.target, j.t) for j in plan.jumps)
+    if times.size == 0:
+        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, True, None, not plan.jumps, 0.0,
+                            planned_jumps, ())
+    # steps of zero length (a jump at a step boundary) hold no input
+    keep = np.append(np.diff(times) > 0, True)
+    u = PiecewiseConstantInput(times[keep], accel[keep])
+    t_final = plan.duration
+    first = plan.segments[0]
+    traj = simulate(params, plan.start_z, u, t_final, combination=first.combination, face=first.face,
+                    max_jumps=max(200, 4 * len(plan.jumps) + 10))
+    t_end = float(traj.t[-1])
+    ends = t_end >= t_final - 1e-9
+    events = [e for e in traj.events]
+    sim_jumps = tuple(_jump_label(e.source, e.target, e.t) for e in events)
+    same = [(e.source, e.target) for e in events] == [(j.source, j.target) for j in plan.jumps]
+    errors = [abs(e.t - j.t) for e, j in zip(events, plan.jumps)] if same else []
+    jt_err = float(max(errors)) if errors else (0.0 if same else None)
+    jumps_ok = same and jt_err is not None and jt_err <= JUMP_TIME_TOL
+    segs, devs, angs, vels = [], [], [], []
+    planned: list[str] = []
+    found: list[tuple[float, int, str]] = []
+    for n, seg in enumerate(plan.segments):
+        pt = np.asarray(seg.path.times)
+        ran = pt <= t_end + 1e-9
+        sim = object_world_state(traj.state_at(pt[ran])) if ran.any() else np.zeros((0, 6))
+        ref = np.asarray(seg.path.object_world)[ran]
+        dev = np.linalg.norm(sim[:, :2] - ref[:, :2], axis=1) if len(ref) else np.zeros(1)
+        ang = np.abs(sim[:, 2] - ref[:, 2]) if len(ref) else np.zeros(1)
+        devs.append(dev.max())
+        angs.append(ang.max())
+        vels.append(np.abs(sim[:, 3:] - ref[:, 3:]).max() if len(ref) else 0.0)
+        planned.extend(seg.path.combinations)
+        err = errors[n] if n < len(errors) else None
+        segs.append(SegmentReplay(seg.combination, float(dev.max()), float(ang.max()),
+                                  None if err is None else float(err)))
+        far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL))
+        if far.size:
+            jn = int(far[0])
+            found.append((float(pt[jn]), 2, f"segment {n} ({seg.combination}): the object deviates from the plan "
+                                            f"at t = {pt[jn]:.3f} s by {dev[jn] * 1e3:.3g} mm, {ang[jn]:.3g} rad"))
+    if not jumps_ok:
+        if same:
+            found.append((0.0, 1, f"a jump came {jt_err * 1e3:.3g} ms from its planned time "
+                                  f"(tolerance {JUMP_TIME_TOL * 1e3:g} ms)"))
+        else:
+            found.append((0.0, 1, f"the simulator's jumps ({', '.join(sim_jumps) or 'none'}) differ from the "
+                                  f"plan's ({', '.join(planned_jumps) or 'none'})"))
+    if not ends:
+        found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
+                                f"({traj.termination.value}" + (f": {traj.message}" if traj.message else "") + ")"))
+    reason = min(found)[2].splitlines()[0] if found else None
+    return ReplayReport(max_object_deviation_m=float(max(devs)), max_angle_deviation_rad=float(max(angs)),
+                        max_velocity_deviation=float(max(vels)), combinations_match=bool(same and ends),
+                        planned_combinations=_distinct(planned), simulated_combinations=_distinct(traj.combinations),
+                        n_events=len(events), termination=traj.termination, duration_s=t_end, ok=reason is None,
+                        reason=reason, jumps_match=bool(jumps_ok), max_jump_time_error_s=jt_err,
+                        planned_jumps=planned_jumps, simulated_jumps=sim_jumps, segments=tuple(segs))

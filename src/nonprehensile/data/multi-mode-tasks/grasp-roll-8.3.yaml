@@ -1,0 +1,33 @@
+# Thesis 8.3: from rest in a static grasp, carry the block to a transition state, let it roll
+# about corner A (separation of B, taken by the input) and balance it on A: the COM above the
+# pivot, at rest relative to the palm.  The transition region is the thesis's "desired
+# transition position" (the dashed outline of its figure 8.4).
+kind: multi-mode
+name: grasp-roll-8.3
+description: 'Thesis 8.3: grasp from rest, then roll about corner A up to the balance (COM above the pivot)'
+params: {}
+start:
+  combination: FF
+  state: {x: 0.0, y: 0.0, theta: 0.0, vx: 0.0, vy: 0.0, omega: 0.0}
+  x_on_palm: 0.0
+goal:
+  modes: [FN]
+  # corner A at x = -l_o on the palm, the COM above it: theta = atan2(l_o, w_o)
+  state: {x: -0.0255, y: 0.044007352146263896, theta: 0.8478169733934057, vx: 0.0, vy: 0.0, omega: 0.0}
+  tolerance: [0.01, 0.01, 0.05, 0.1, 0.1, 0.3]
+via:
+  - edge: FF->FN
+    state: {x: -0.1, y: 0.05, theta: 0.0, vx: 0.0, vy: 0.0, omega: 0.0}
+    tolerance: [0.05, 0.05, 0.17453292519943295, 0.1, 0.1, 0.17453292519943295]
+modes:
+  grasp:
+    workspace: {x: [-0.35, 0.15], y: [-0.15, 0.35], theta: [-3.141592653589793, 3.141592653589793], v_max: 0.3,
+                omega_max: 3.141592653589793}
+    max_samples: 50000
+    accel_bounds: [10.0, 10.0, 100.0]
+  roll:
+    workspace: {x: [-0.06, 0.02], y: [0.0, 0.06], theta: [-0.2, 1.4], v_max: 0.5, omega_max: 8.0}
+    max_samples: 20000
+    tolerance: [0.01, 0.01, 0.05, 0.1, 0.1, 0.3]
+    accel_bounds: [10.0, 10.0, 50.0]
+budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}

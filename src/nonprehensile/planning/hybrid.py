@@ -1,0 +1,517 @@
+"""The two-level hybrid planner (thesis chapter 7): mode sequences above, RG-RRT inside each mode.
+
+For each mode sequence (lazily, cheapest first, from the sequence planner) the planner runs
+the contact-mode planner (:class:`~nonprehensile.planning.rrt.RRTPlanner`, RG-RRT by default)
+segment after segment:
+
+* a segment that ends in a transition is planned to a *transition candidate*
+  (:mod:`~nonprehensile.planning.transitions`): for an edge taken by the input (separation,
+  slip) a box around a candidate state in the segment's frame; for an edge taken by the flow
+  (impact, stick) the edge's switching surface, the candidate only biasing the samples, and the
+  forward simulator then bridges the last stretch to the guard and applies the jump map;
+* the segment after starts where the jump left the state; the last segment is planned to
+  the task's goal box;
+* a segment that fails is retried from the next candidate (``budget.candidates`` per
+  transition, backtracking into the segment before), then the sequence is abandoned and the
+  failure fed back to the sequence planner (the edge, or the goal mode, costs more), whose next
+  sequences avoid it.
+
+Every plan the planner reports as solved has been replayed open loop in the forward simulator
+(:func:`~nonprehensile.planning.replay.replay`): same jumps, jump times within 1 ms, the object
+within 1 mm; a stitched plan that does not replay is a failed attempt, recorded as such.
+
+Seeds: every segment attempt draws its planner seed from ``SeedSequence([seed, sequence,
+segment, candidate])``, so the same task and seed give the same plan bit for bit (apart from
+the timings), whatever the budget's clock does short of ending the search.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+from itertools import islice
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nonprehensile.model.layout import OBJECT, PALM, TH_O, THD_M, X_O, XD_M, YD_M
+from nonprehensile.planning.goals import GoalRegion, SwitchingSurfaceGoal
+from nonprehensile.planning.hybrid_task import HybridTask
+from nonprehensile.planning.interface import Termination
+from nonprehensile.planning.result import PlanPath, frozen_array
+from nonprehensile.planning.transitions import EdgeKind, Transition, bridge, candidates, transition
+
+__all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HybridPlanner",
+           "plan_hybrid", "SURFACE_TOLERANCE", "HYBRID_SCHEMA_VERSION", "HYBRID_FORMAT"]
+
+HYBRID_FORMAT = "nonprehensile-hybrid-plan"
+HYBRID_SCHEMA_VERSION = 1
+
+#: tolerance of a switching-surface goal by guard kind (its unit), above the propagator's margin
+SURFACE_TOLERANCE = {"impact": 2e-3, "stick": 1e-2, "flip": 0.05, "separation": 2e-2, "slip": 2e-2}
+
+
+class HybridStatus(enum.Enum):
+    """Outcome of a hybrid planning query; truthy only when solved."""
+
+    SOLVED = "solved"
+    FAILED = "failed"  # every sequence within the budget was tried and failed
+    BUDGET = "budget"  # the budget (samples or seconds) ran out first
+    NO_SEQUENCE = "no-sequence"  # the mode graph has no sequence from the start to the goal
+
+    def __bool__(self) -> bool:
+        return self is HybridStatus.SOLVED
+
+
+@dataclass(frozen=True)
+class PlanSegment:
+    """One contact mode of a hybrid plan: its combination, face and planned path (times in
+    the plan's clock; the last step may be the simulator's bridge to the jump)."""
+
+    combination: str
+    mode: str
+    face: int
+    path: PlanPath
+    samples: int
+    seed: int
+    bridged: bool = False
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"combination": self.combination, "mode": self.mode, "face": self.face, "samples": self.samples,
+                "seed": self.seed, "bridged": self.bridged, "path": self.path.to_json_dict()}
+
+
+@dataclass(frozen=True)
+class PlanJump:
+    """A jump between two segments: when, through which guard, the state before and after,
+    and the impulse on the block (linear in W, N s; angular, N m s) where it is an impact."""
+
+    t: float
+    source: str
+    target: str
+    guard: str
+    kind: EdgeKind
+    impact: bool
+    z_before: NDArray[np.float64]
+    z_after: NDArray[np.float64]
+    impulse: NDArray[np.float64] | None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "z_before", frozen_array(self.z_before))
+        object.__setattr__(self, "z_after", frozen_array(self.z_after))
+        if self.impulse is not None:
+            object.__setattr__(self, "impulse", frozen_array(self.impulse))
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"t": self.t, "source": self.source, "target": self.target, "guard": self.guard,
+                "kind": self.kind.value, "impact": self.impact, "z_before": self.z_before.tolist(),
+                "z_after": self.z_after.tolist(),
+                "impulse": None if self.impulse is None else self.impulse.tolist()}
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One segment the planner tried: sequence index, segment index, candidate, outcome."""
+
+    sequence: int
+    segment: int
+    candidate: int
+    combination: str
+    solved: bool
+    samples: int
+    time_s: float
+    reason: str = ""
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"sequence": self.sequence, "segment": self.segment, "candidate": self.candidate,
+                "combination": self.combination, "solved": self.solved, "samples": self.samples,
+                "time_s": self.time_s, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class HybridPlanResult:
+    """A hybrid plan: segments and the jumps between them, what was tried, and why it ended.
+
+    ``sequence`` is the solved mode sequence (combinations), None unless solved;
+    ``sequences_tried`` every sequence taken up, in order; ``attempts`` every segment tried;
+    ``time_sequence_s`` and ``time_segments_s`` the time spent in each level.
+    """
+
+    status: HybridStatus
+    task: str
+    seed: int
+    planner: str
+    sequence: tuple[str, ...] | None
+    segments: tuple[PlanSegment, ...]
+    jumps: tuple[PlanJump, ...]
+    start_z: NDArray[np.float64]
+    params: Any
+    sequences_tried: tuple[tuple[str, ...], ...]
+    attempts: tuple[Attempt, ...]
+    time_s: float
+    time_sequence_s: float
+    time_segments_s: float
+    message: str = ""
+    replay: Any = None  # the open-loop replay report of the solved plan
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start_z", frozen_array(self.start_z))
+
+    # --- the plan as one input profile ----------------------------------------------------
+    @property
+    def step_times(self) -> NDArray[np.float64]:
+        """Start times of every step of every segment, in order (read-only)."""
+        return frozen_array(np.concatenate([s.path.times[:-1] for s in self.segments])
+                            if self.segments else np.zeros(0))
+
+    @property
+    def palm_accel(self) -> NDArray[np.float64]:
+        """The palm accelerations held over each step (read-only, (K, 3))."""
+        return frozen_array(np.vstack([s.path.palm_accel for s in self.segments])
+                            if self.segments else np.zeros((0, 3)))
+
+    @property
+    def duration(self) -> float:
+        return float(self.segments[-1].path.times[-1]) if self.segments else 0.0
+
+    @property
+    def samples(self) -> int:
+        """Tree nodes over every segment attempt (the budget's count)."""
+        return int(sum(a.samples for a in self.attempts))
+
+    def palm_motion(self) -> dict[str, float]:
+        """Peak palm speed (m/s), angular speed (rad/s), acceleration (m/s²) and angular
+        acceleration (rad/s²) over the plan: what an arm must be able to follow."""
+        if not self.segments:
+            return {"peak_speed_m_s": 0.0, "peak_angular_speed_rad_s": 0.0, "peak_accel_m_s2": 0.0,
+                    "peak_angular_accel_rad_s2": 0.0}
+        palm = np.vstack([s.path.palm for s in self.segments])
+        u = self.palm_accel
+        z = np.zeros((palm.shape[0], 12))
+        z[:, PALM] = palm
+        return {"peak_speed_m_s": float(np.hypot(z[:, XD_M], z[:, YD_M]).max()),
+                "peak_angular_speed_rad_s": float(np.abs(z[:, THD_M]).max()),
+                "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
+                "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
+
+    def to_json_dict(self) -> dict[str, Any]:
+        p = self.params
+        return {
+            "format": HYBRID_FORMAT, "version": HYBRID_SCHEMA_VERSION,
+            "status": self.status.value, "task": self.task, "seed": self.seed, "planner": self.planner,
+            "sequence": None if self.sequence is None else list(self.sequence),
+            "duration_s": self.duration, "start_z": self.start_z.tolist(),
+            "params": None if p is None else p.to_dict(),
+            "segments": [s.to_json_dict() for s in self.segments],
+            "jumps": [j.to_json_dict() for j in self.jumps],
+            "palm_motion": self.palm_motion(),
+            "sequences_tried": [list(s) for s in self.sequences_tried],
+            "attempts": [a.to_json_dict() for a in self.attempts],
+            "samples": self.samples,
+            "time_s": self.time_s, "time_sequence_s": self.time_sequence_s,
+            "time_segments_s": self.time_segments_s, "message": self.message,
+            "replay": None if self.replay is None else self.replay.to_json_dict(),
+        }
+
+
+def _seed(*keys: int) -> int:
+    # one planner seed per (task seed, sequence, segment, candidate): independent streams
+    return int(np.random.SeedSequence(list(keys)).generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+@dataclass
+class HybridPlanner:
+    """Plan a :class:`~nonprehensile.planning.hybrid_task.HybridTask` (module docstring).
+
+    Parameters
+    ----------
+    task : HybridTask
+    seed : int
+        The same seed gives the same plan.
+    sequences : iterable of tuples of combinations, optional
+        Plan these sequences, in this order, instead of asking the sequence planner.
+    """
+
+    task: HybridTask
+    seed: int = 0
+    sequences: Any = None
+    _deadline: float = field(default=0.0, init=False, repr=False)
+    _samples: int = field(default=0, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.task, HybridTask):
+            raise ValueError(f"task: expected a HybridTask (got {type(self.task).__name__})")
+        s = self.seed
+        if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)) or not 0 <= s < 2**63:
+            raise ValueError(f"seed: must be an integer in [0, 2**63) (got {s!r})")
+
+    # --- the two levels --------------------------------------------------------------------
+    def solve(self) -> HybridPlanResult:
+        from nonprehensile.planning.replay import replay
+
+        task = self.task
+        t0 = time.perf_counter()
+        self._deadline = t0 + float(task.budget.time_s)
+        self._samples = 0
+        attempts: list[Attempt] = []
+        tried: list[tuple[str, ...]] = []
+        t_seq = 0.0
+        source = self._sequence_source()
+        status, message = HybridStatus.FAILED, ""
+        k = 0
+        while True:
+            ts = time.perf_counter()
+            seq = next(source, None)
+            t_seq += time.perf_counter() - ts
+            if seq is None:
+                if not tried:
+                    status, message = HybridStatus.NO_SEQUENCE, (
+                        f"no mode sequence leads from {task.start.combination} to "
+                        f"{'/'.join(task.goal.modes)} in the mode graph")
+                else:
+                    message = f"every mode sequence tried failed ({len(tried)})"
+                break
+            if k >= task.budget.max_sequences:
+                message = f"budget: {k} sequences tried (budget.max_sequences)"
+                break
+            tried.append(tuple(seq))
+            found, failed_at = self._plan_sequence(tuple(seq), k, attempts)
+            if found is not None:
+                segs, jumps = found
+                result = self._result(HybridStatus.SOLVED, tuple(seq), segs, jumps, tried, attempts, t0, t_seq)
+                rep = replay(result)
+                if rep.ok:
+                    return _with(result, replay=rep)
+                attempts.append(Attempt(k, len(segs) - 1, -1, seq[-1], False, 0, 0.0,
+                                        f"the stitched plan does not replay: {rep.reason}"))
+                failed_at = ("node", seq[-1])
+            self._feedback(failed_at)
+            if self._out_of_budget():
+                status, message = HybridStatus.BUDGET, self._budget_message()
+                break
+            k += 1
+        return self._result(status, None, (), (), tried, attempts, t0, t_seq, message)
+
+    def _sequence_source(self):
+        if self.sequences is not None:
+            self._feedback_to = None
+            return iter([tuple(s) for s in self.sequences])
+        from nonprehensile.planning.sequences import SequencePlanner
+
+        task = self.task
+        sp = SequencePlanner(mode_weights=dict(task.mode_weights)) if task.mode_weights else SequencePlanner()
+        self._feedback_to = sp
+        return iter(sp.sequences(start=(task.start.combination,), goal=task.goal.modes))
+
+    def _feedback(self, failed_at: tuple[str, Any] | None) -> None:
+        sp = getattr(self, "_feedback_to", None)
+        if sp is None or failed_at is None:
+            return
+        what, where = failed_at
+        if what == "edge":
+            sp.report_failure(edge=where)
+        else:
+            sp.report_failure(node=where)
+
+    def _out_of_budget(self) -> bool:
+        return time.perf_counter() >= self._deadline or self._samples >= self.task.budget.max_samples
+
+    def _budget_message(self) -> str:
+        b = self.task.budget
+        if self._samples >= b.max_samples:
+            return f"budget: {self._samples:,} samples (budget.max_samples = {b.max_samples:,})"
+        return f"budget: {b.time_s:g} s (budget.time_s)"
+
+    # --- one sequence ------------------------------------------------------------------------
+    def _plan_sequence(self, seq: tuple[str, ...], k: int, attempts: list[Attempt]):
+        """``((segments, jumps), None)`` or ``(None, failure)`` with failure ``("edge", (a, b))``
+        or ``("node", c)``: where the sequence could not be continued."""
+        z0 = np.asarray(self.task.start_z(), dtype=float)
+        from nonprehensile.model import face_index
+
+        worst: list[Any] = [None, -1]  # the deepest failure: (what, index)
+
+        def go(i: int, z: NDArray[np.float64], t: float, entered: Transition | None):
+            comb = seq[i]
+            face = face_index(float(z[TH_O]))
+            last = i == len(seq) - 1
+            try:
+                edge = None if last else transition(self.task.physical_params, comb, seq[i + 1], face)
+                prop, space = self._mode(comb, z, face, entered)
+            except ValueError as exc:
+                attempts.append(Attempt(k, i, -1, comb, False, 0, 0.0, str(exc)))
+                _fail(i, comb, None if last else (comb, seq[i + 1]))
+                return None
+            for j, goal in enumerate(islice(self._goals(comb, prop, space, z, face, edge, (k, i)),
+                                            self.task.budget.candidates)):
+                if self._out_of_budget():
+                    return None
+                seg = self._segment(k, i, j, comb, face, prop, space, z, t, goal, attempts)
+                if seg is None:
+                    continue
+                if last:
+                    path, _, samples, seed, _, _ = seg
+                    return [PlanSegment(comb, prop.mode, face, path, samples, seed)], []
+                segment, jump = self._jump(seg, edge, face, attempts, k, i, j)
+                if jump is None:
+                    continue
+                rest = go(i + 1, jump.z_after, jump.t, edge)
+                if rest is not None:
+                    return [segment] + rest[0], [jump] + rest[1]
+                if self._out_of_budget():
+                    return None
+            _fail(i, comb, None if last else (comb, seq[i + 1]))
+            return None
+
+        def _fail(i, comb, edge):
+            if i > worst[1]:
+                worst[0], worst[1] = (("edge", edge) if edge is not None else ("node", comb)), i
+
+        found = go(0, z0, 0.0, None)
+        return (found, None) if found is not None else (None, worst[0])
+
+    def _mode(self, comb: str, z: NDArray[np.float64], face: int, entered: Transition | None):
+        """The propagator and planning space of ``comb`` from state ``z``."""
+        from nonprehensile.model import MODE_OF
+        from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator
+        from nonprehensile.planning.state_space import mode_state_space
+
+        task = self.task
+        mode = MODE_OF[comb]
+        s = task.settings(mode)
+        p = task.physical_params
+        lo, hi = s.workspace.bounds()
+        space = mode_state_space(mode, lo, hi, np.array(s.weights))
+        if mode == "grasp":
+            if face != 0:
+                raise ValueError(f"grasp on face {face}: the grasp planner holds the block on face 0")
+            prop = GraspPropagator(p, dt=s.dt, coef=s.coef, n_inputs=s.num_inputs, x_on_palm=float(z[X_O]),
+                                   n_check=s.n_check)
+        else:
+            # a corner that has just separated starts at zero gap: it may be near the palm
+            # while it moves away (the gap margin holds once it is reached)
+            lift = entered is not None and entered.kind is EdgeKind.INPUT
+            prop = ModelPropagator(p, comb, dt=s.dt, n_inputs=s.num_inputs, accel_bounds=s.accel_bounds,
+                                   accel_center=s.accel_center, n_sub=s.n_check, coef=s.coef, face=face,
+                                   **({"gap_min": 0.0} if lift else {}))
+        return prop, space
+
+    def _goals(self, comb, prop, space, z, face, edge: Transition | None, key):
+        """The segment's goals, candidate after candidate."""
+        task = self.task
+        if edge is None:
+            yield GoalRegion(task.goal.state.array(), np.array(task.goal.tolerance))
+            yield from ()  # one goal: the task's
+            return
+        s = task.settings(prop.mode)
+        lo, hi = s.workspace.bounds()
+        seed = np.random.SeedSequence([self.seed, *key, 7])
+        if edge.kind is EdgeKind.INPUT:
+            via = task.via_region(edge.source, edge.target)
+            if via is not None:
+                c0, tol = via.state.array(), np.array(via.tolerance)
+                lo, hi = np.maximum(lo, c0 - tol), np.minimum(hi, c0 + tol)
+                first, tol = c0, np.array(via.tolerance)
+            else:
+                # without a region: first where the segment starts (jump at once), then anywhere
+                first, tol = prop.planning_state(z), np.array(s.tolerance)
+            for c in candidates(lo, hi, seed, first=first):
+                yield GoalRegion(c, tol)
+        else:
+            tol = SURFACE_TOLERANCE[_guard_kind(task, comb, edge, face)]
+            for c in candidates(lo, hi, seed):
+                yield SwitchingSurfaceGoal(task.physical_params, comb, edge.guard, tol, face=face, target=c)
+
+    def _segment(self, k, i, j, comb, face, prop, space, z, t, goal, attempts) -> tuple | None:
+        from nonprehensile.model import MODE_OF
+        from nonprehensile.planning.problem import PlanningProblem
+        from nonprehensile.planning.rrt import RRTPlanner
+
+        task = self.task
+        s = task.settings(MODE_OF[comb])
+        seed = _seed(self.seed, k, i, j)
+        try:
+            problem = PlanningProblem(space, prop.planning_state(z), goal, z)
+        except ValueError as exc:
+            attempts.append(Attempt(k, i, j, comb, False, 0, 0.0, str(exc)))
+            return None
+        cap = int(min(s.max_samples, max(1, task.budget.max_samples - self._samples)))
+        left = max(1e-3, self._deadline - time.perf_counter())
+        r = RRTPlanner(problem, prop, rg=task.planner == "rg-rrt", max_samples=cap, seed=seed,
+                       goal_bias=s.goal_bias, keep_tree=False, task=task.name).solve(Termination(time_s=left))
+        self._samples += int(r.samples)
+        attempts.append(Attempt(k, i, j, comb, bool(r.status), int(r.samples), float(r.time_s),
+                                "" if r.status else f"{r.status.value} after {r.samples} samples"))
+        if not r.status:
+            return None
+        path = r.path
+        return (PlanPath(times=path.times + t, object_world=path.object_world, object_palm=path.object_palm,
+                         palm=path.palm, palm_accel=path.palm_accel, contact_forces=path.contact_forces,
+                         combinations=path.combinations), prop, int(r.samples), seed, comb, face)
+
+    def _jump(self, seg, edge: Transition, face: int, attempts, k, i, j):
+        """The segment (with its bridge, for a flow edge) and the jump at its end."""
+        path, prop, samples, seed, comb, _ = seg
+        z_end = np.asarray(path.z[-1], dtype=float)
+        t_end = float(path.times[-1])
+        if edge.kind is EdgeKind.INPUT:
+            # the next segment's first input sets the jump off; the state is unchanged
+            jump = PlanJump(t_end, edge.source, edge.target, edge.guard, edge.kind, False, z_end, z_end, None)
+            return PlanSegment(comb, prop.mode, face, path, samples, seed), jump
+        if path.n_steps == 0:
+            attempts.append(Attempt(k, i, j, comb, False, samples, 0.0, "no step to bridge from"))
+            return None, None
+        u = np.asarray(path.palm_accel[-1], dtype=float)
+        b = bridge(self.task.physical_params, z_end, u, edge, face)
+        if not b.ok:
+            attempts.append(Attempt(k, i, j, comb, False, samples, 0.0, f"bridge: {b.reason}"))
+            return None, None
+        from nonprehensile.planning.propagators import object_world_state
+
+        zb, za = np.asarray(b.z_before), np.asarray(b.z_after)
+        forces = np.asarray(path.contact_forces[-1], dtype=float)
+        bridged = PlanPath(times=np.append(path.times, t_end + b.duration),
+                           object_world=np.vstack([path.object_world, object_world_state(zb)]),
+                           object_palm=np.vstack([path.object_palm, zb[OBJECT]]),
+                           palm=np.vstack([path.palm, zb[PALM]]),
+                           palm_accel=np.vstack([path.palm_accel, u]),
+                           contact_forces=np.vstack([path.contact_forces, forces]),
+                           combinations=path.combinations + (comb,))
+        p = self.task.physical_params
+        dv = object_world_state(za)[3:] - object_world_state(zb)[3:]
+        impulse = np.array([p.m * dv[0], p.m * dv[1], p.I_o * dv[2]]) if b.impact else None
+        jump = PlanJump(t_end + b.duration, edge.source, edge.target, b.guard, edge.kind, b.impact, zb, za, impulse)
+        return PlanSegment(comb, prop.mode, face, bridged, samples, seed, bridged=True), jump
+
+    def _result(self, status, seq, segs, jumps, tried, attempts, t0, t_seq, message="") -> HybridPlanResult:
+        total = time.perf_counter() - t0
+        t_segments = float(sum(a.time_s for a in attempts))
+        return HybridPlanResult(status=status, task=self.task.name, seed=int(self.seed), planner=self.task.planner,
+                                sequence=seq, segments=tuple(segs), jumps=tuple(jumps),
+                                start_z=np.asarray(self.task.start_z(), dtype=float),
+                                params=self.task.physical_params, sequences_tried=tuple(tried),
+                                attempts=tuple(attempts), time_s=total, time_sequence_s=t_seq,
+                                time_segments_s=t_segments, message=message)
+
+
+def _guard_kind(task: HybridTask, comb: str, edge: Transition, face: int) -> str:
+    from nonprehensile.model import guards
+
+    return next(g.kind for g in guards(task.physical_params, comb, face=face) if g.name == edge.guard)
+
+
+def _with(result: HybridPlanResult, **changes: Any) -> HybridPlanResult:
+    from dataclasses import replace
+
+    return replace(result, **changes)
+
+
+def plan_hybrid(task: Any, *, seed: int = 0) -> HybridPlanResult:
+    """Plan a multi-mode task (a :class:`HybridTask`, a built-in name or a YAML path)."""
+    from nonprehensile.planning.hybrid_task import load_hybrid_task
+
+    if not isinstance(task, HybridTask):
+        task = load_hybrid_task(task)
+    return HybridPlanner(task, seed=seed).solve()
