@@ -41,6 +41,7 @@ from nonprehensile.planning.goals import GoalRegion, SwitchingSurfaceGoal
 from nonprehensile.planning.hybrid_task import HybridTask
 from nonprehensile.planning.interface import Termination
 from nonprehensile.planning.result import PlanPath, frozen_array
+from nonprehensile.planning.replay import JUMP_TIME_TOL
 from nonprehensile.planning.transitions import EdgeKind, Transition, bridge, candidates, transition
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HybridPlanner",
@@ -333,7 +334,8 @@ class HybridPlanner:
 
         worst: list[Any] = [None, -1]  # the deepest failure: (what, index)
 
-        def go(i: int, z: NDArray[np.float64], t: float, entered: Transition | None):
+        def go(i: int, z: NDArray[np.float64], t: float, entered: Transition | None, prefix: list, done_jumps: list,
+               lead: tuple | None = None):
             comb = seq[i]
             face = face_index(float(z[TH_O]))
             last = i == len(seq) - 1
@@ -351,15 +353,20 @@ class HybridPlanner:
                 seg = self._segment(k, i, j, comb, face, prop, space, z, t, goal, attempts)
                 if seg is None:
                     continue
+                if lead is not None:  # the dwell after the jump into this segment comes first
+                    seg = (_prepend(seg[0], lead, comb),) + seg[1:]
                 if last:
                     path, _, samples, seed, _, _ = seg
                     return [PlanSegment(comb, prop.mode, face, path, samples, seed)], []
-                segment, jump = self._jump(seg, edge, face, attempts, k, i, j)
-                if jump is None:
+                segment, out = self._jump(seg, edge, face, attempts, k, i, j, prefix, done_jumps)
+                if out is None:
                     continue
-                rest = go(i + 1, jump.z_after, jump.t, edge)
+                jumps, lead_next = out
+                z_next, t_next = ((lead_next[3], lead_next[2]) if lead_next is not None
+                                  else (jumps[-1].z_after, jumps[-1].t))
+                rest = go(i + 1, z_next, t_next, edge, prefix + [segment], done_jumps + jumps, lead_next)
                 if rest is not None:
-                    return [segment] + rest[0], [jump] + rest[1]
+                    return [segment] + rest[0], jumps + rest[1]
                 if self._out_of_budget():
                     return None
             _fail(i, comb, None if last else (comb, seq[i + 1]))
@@ -369,7 +376,7 @@ class HybridPlanner:
             if i > worst[1]:
                 worst[0], worst[1] = (("edge", edge) if edge is not None else ("node", comb)), i
 
-        found = go(0, z0, 0.0, None)
+        found = go(0, z0, 0.0, None, [], [], None)
         return (found, None) if found is not None else (None, worst[0])
 
     def _mode(self, comb: str, z: NDArray[np.float64], face: int, entered: Transition | None):
@@ -451,7 +458,7 @@ class HybridPlanner:
                          palm=path.palm, palm_accel=path.palm_accel, contact_forces=path.contact_forces,
                          combinations=path.combinations), prop, int(r.samples), seed, comb, face)
 
-    def _jump(self, seg, edge: Transition, face: int, attempts, k, i, j):
+    def _jump(self, seg, edge: Transition, face: int, attempts, k, i, j, prefix, done_jumps):
         """The segment (with its bridge, for a flow edge) and the jump at its end."""
         path, prop, samples, seed, comb, _ = seg
         z_end = np.asarray(path.z[-1], dtype=float)
@@ -459,31 +466,45 @@ class HybridPlanner:
         if edge.kind is EdgeKind.INPUT:
             # the next segment's first input sets the jump off; the state is unchanged
             jump = PlanJump(t_end, edge.source, edge.target, edge.guard, edge.kind, False, z_end, z_end, None)
-            return PlanSegment(comb, prop.mode, face, path, samples, seed), jump
-        if path.n_steps == 0:
-            attempts.append(Attempt(k, i, j, comb, False, samples, 0.0, "no step to bridge from"))
+            return PlanSegment(comb, prop.mode, face, path, samples, seed), ([jump], None)
+        times = np.concatenate([*(sg.path.times[:-1] for sg in prefix), path.times[:-1]])
+        values = np.vstack([*(sg.path.palm_accel for sg in prefix), path.palm_accel]).reshape(-1, 3)
+        first = prefix[0] if prefix else None
+        b = bridge(self.task.physical_params, self.task.start_z(), first.combination if first else comb,
+                   first.face if first else face, times, values, t_end, edge)
+        planned = [(jp.source, jp.target) for jp in done_jumps]
+        if [(jb.source, jb.target) for jb in b.prefix_jumps] != planned or any(
+                abs(jb.t - jp.t) > JUMP_TIME_TOL for jb, jp in zip(b.prefix_jumps, done_jumps)):
+            attempts.append(Attempt(k, i, j, comb, False, samples, 0.0,
+                                    "the plan so far does not replay through its jumps"))
             return None, None
-        u = np.asarray(path.palm_accel[-1], dtype=float)
-        b = bridge(self.task.physical_params, z_end, u, edge, face)
         if not b.ok:
             attempts.append(Attempt(k, i, j, comb, False, samples, 0.0, f"bridge: {b.reason}"))
             return None, None
         from nonprehensile.planning.propagators import object_world_state
 
-        zb, za = np.asarray(b.z_before), np.asarray(b.z_after)
-        forces = np.asarray(path.contact_forces[-1], dtype=float)
-        bridged = PlanPath(times=np.append(path.times, t_end + b.duration),
-                           object_world=np.vstack([path.object_world, object_world_state(zb)]),
-                           object_palm=np.vstack([path.object_palm, zb[OBJECT]]),
-                           palm=np.vstack([path.palm, zb[PALM]]),
-                           palm_accel=np.vstack([path.palm_accel, u]),
-                           contact_forces=np.vstack([path.contact_forces, forces]),
-                           combinations=path.combinations + (comb,))
         p = self.task.physical_params
-        dv = object_world_state(za)[3:] - object_world_state(zb)[3:]
-        impulse = np.array([p.m * dv[0], p.m * dv[1], p.I_o * dv[2]]) if b.impact else None
-        jump = PlanJump(t_end + b.duration, edge.source, edge.target, b.guard, edge.kind, b.impact, zb, za, impulse)
-        return PlanSegment(comb, prop.mode, face, bridged, samples, seed, bridged=True), jump
+        forces = np.asarray(path.contact_forces[-1], dtype=float)
+        # one step per stretch of constant input, each ending just before a jump
+        # the coasting step ends where the block settles in the target (its last jump)
+        ends = [b.jumps[-1]]
+        zs = [np.asarray(jb.z_before) for jb in ends]
+        combs = [comb]
+        bridged = PlanPath(times=np.append(path.times, [t_end + j.t for j in ends]),
+                           object_world=np.vstack([path.object_world, *[object_world_state(z) for z in zs]]),
+                           object_palm=np.vstack([path.object_palm, *[z[OBJECT] for z in zs]]),
+                           palm=np.vstack([path.palm, *[z[PALM] for z in zs]]),
+                           palm_accel=np.vstack([path.palm_accel, *[np.asarray(v) for _, v in b.inputs]]),
+                           contact_forces=np.vstack([path.contact_forces, *([forces] * len(zs))]),
+                           combinations=path.combinations + tuple(combs))
+        jumps = []
+        for bj in b.jumps:
+            zb, za = np.asarray(bj.z_before), np.asarray(bj.z_after)
+            dv = object_world_state(za)[3:] - object_world_state(zb)[3:]
+            impulse = np.array([p.m * dv[0], p.m * dv[1], p.I_o * dv[2]]) if bj.impact else None
+            jumps.append(PlanJump(t_end + bj.t, bj.source, bj.target, bj.guard, edge.kind, bj.impact, zb, za, impulse))
+        lead = (jumps[-1].t, np.asarray(b.jumps[-1].z_after), jumps[-1].t + b.dwell, np.asarray(b.z_dwell))
+        return PlanSegment(comb, prop.mode, face, bridged, samples, seed, bridged=True), (jumps, lead)
 
     def _result(self, status, seq, segs, jumps, tried, attempts, t0, t_seq, message="") -> HybridPlanResult:
         total = time.perf_counter() - t0
@@ -494,6 +515,21 @@ class HybridPlanner:
                                 params=self.task.physical_params, sequences_tried=tuple(tried),
                                 attempts=tuple(attempts), time_s=total, time_sequence_s=t_seq,
                                 time_segments_s=t_segments, message=message)
+
+
+def _prepend(path: PlanPath, lead: tuple, comb: str) -> PlanPath:
+    """``path`` with the coasting step of the dwell after a jump in front: from the state after
+    the jump at its time to the state where ``path`` starts."""
+    from nonprehensile.planning.propagators import object_world_state
+
+    t_jump, z_after = lead[0], np.asarray(lead[1])
+    return PlanPath(times=np.insert(path.times, 0, t_jump),
+                    object_world=np.vstack([object_world_state(z_after), path.object_world]),
+                    object_palm=np.vstack([z_after[OBJECT], path.object_palm]),
+                    palm=np.vstack([z_after[PALM], path.palm]),
+                    palm_accel=np.vstack([np.zeros(3), path.palm_accel]),
+                    contact_forces=np.vstack([np.full(4, np.nan), path.contact_forces]),
+                    combinations=(comb,) + path.combinations)
 
 
 def _guard_kind(task: HybridTask, comb: str, edge: Transition, face: int) -> str:

@@ -35,8 +35,8 @@ from numpy.typing import NDArray
 
 from nonprehensile.planning.result import frozen_array
 
-__all__ = ["EdgeKind", "Transition", "transition", "candidates", "Bridge", "bridge", "INPUT_KINDS",
-           "FLOW_KINDS", "BRIDGE_HORIZON_S"]
+__all__ = ["EdgeKind", "Transition", "transition", "candidates", "Bridge", "BridgeJump", "bridge", "INPUT_KINDS",
+           "FLOW_KINDS", "BRIDGE_HORIZON_S", "SETTLE_HORIZON_S", "DWELL_S"]
 
 #: guard kinds whose jump an input sets off at a step boundary
 INPUT_KINDS = ("separation", "slip")
@@ -44,6 +44,10 @@ INPUT_KINDS = ("separation", "slip")
 FLOW_KINDS = ("impact", "stick", "flip")
 #: longest bridge from a segment's last node to its guard (s)
 BRIDGE_HORIZON_S = 0.05
+#: coasting after a bridge's last jump before the next segment's first input (s)
+DWELL_S = 2e-3
+#: longest a block may rock after an impact before it settles in the planned combination (s)
+SETTLE_HORIZON_S = 0.5
 
 
 class EdgeKind(enum.Enum):
@@ -139,60 +143,119 @@ def candidates(low: NDArray[np.float64], high: NDArray[np.float64], seed: int | 
 
 
 @dataclass(frozen=True)
+class BridgeJump:
+    """One jump the simulator crossed on a bridge: time from the bridge's start (s), the
+    combinations, the guard, whether it was an impact, and the state before and after."""
+
+    t: float
+    source: str
+    target: str
+    guard: str
+    impact: bool
+    z_before: NDArray[np.float64]
+    z_after: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
 class Bridge:
-    """The forward simulator's last stretch of a segment up to its guard, and the jump there.
+    """The forward simulator's last stretch of a segment up to its guard, and the jumps there.
 
     Attributes
     ----------
     ok : bool
-        The jump was reached within the horizon and led to the planned combination.
+        The planned combination was reached within the horizon.
     reason : str
         Why not, in one line ('' when ``ok``).
     duration : float
-        Time from the segment's last node to the jump (s).
-    z_before, z_after : ndarray (12,)
-        The state at the jump, before and after the jump map (read-only).
-    guard : str
-        The guard the simulator crossed.
-    impact : bool
-    target : str or None
-        The combination after the jump.
+        Time from the segment's last node to the last jump (s).
+    inputs : tuple of (float, ndarray)
+        ``(start time, palm acceleration)`` of each stretch of constant input, times from the
+        bridge's start: zero, the palm coasting.
+    jumps : tuple of BridgeJump
+        One jump, or — when the impact leaves the block rocking (a plastic impact at one
+        corner makes it pivot on that corner) — the rocking impacts until it settles in the
+        planned combination.
     """
 
     ok: bool
     reason: str
     duration: float
-    z_before: NDArray[np.float64]
-    z_after: NDArray[np.float64]
-    guard: str
-    impact: bool
-    target: str | None
+    inputs: tuple[tuple[float, NDArray[np.float64]], ...]
+    jumps: tuple[BridgeJump, ...]
+    prefix_jumps: tuple[BridgeJump, ...] = ()
+    dwell: float = 0.0
+    z_dwell: NDArray[np.float64] | None = None
+
+    @property
+    def z_after(self) -> NDArray[np.float64]:
+        return self.jumps[-1].z_after
 
 
-def bridge(params: Any, z: NDArray[np.float64], u: NDArray[np.float64], edge: Transition, face: int,
-           horizon: float = BRIDGE_HORIZON_S) -> Bridge:
-    """Flow from ``z`` in ``edge.source`` under the constant input ``u`` to the first jump.
+def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, times: NDArray[np.float64],
+           values: NDArray[np.float64], t_end: float, edge: Transition,
+           horizon: float = SETTLE_HORIZON_S, dwell: float = DWELL_S) -> Bridge:
+    """Coast from the end of a planned input profile until the block settles in ``edge.target``.
 
-    The simulator (:func:`nonprehensile.model.simulator.simulate`, one jump at most) locates
-    the event and applies the jump map, exactly as an open-loop replay of the plan will.
-    The bridge is ``ok`` when the first jump is ``edge``'s (its target, within ``horizon``).
+    The whole profile so far (``times``, ``values``: the start time and palm acceleration of
+    every planned step, from ``z0`` in ``combination`` on ``face``) is run in the forward
+    simulator (:func:`nonprehensile.model.simulator.simulate`), then, from ``t_end``, the palm
+    coasts (zero acceleration) for up to ``horizon``: the simulator locates the guard and
+    applies the jump map — and, when an impact leaves the block rocking (a block landing on
+    its face pivots on the corner that hit unless it arrives at rest), the rocking impacts
+    until it settles.  The bridge ends at the first jump into ``edge.target``; the palm coasts on
+    for ``dwell`` seconds after it (``z_dwell``), so that the next segment's first input never
+    comes at the instant of a jump, where the order of the two would be a matter of round-off.  Because it is
+    the very computation an open-loop replay of the finished plan makes up to that jump, the
+    plan and its replay cross the same jumps at the same times.
+
+    ``prefix_jumps`` of the result are the jumps the simulator crossed before ``t_end``: the
+    caller checks them against the plan's.
     """
-    from nonprehensile.hybrid import PiecewiseConstantInput, Termination
+    from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model.simulator import simulate
 
-    u = np.asarray(u, dtype=float).reshape(1, 3)
-    traj = simulate(params, z, PiecewiseConstantInput([0.0], u), float(horizon), combination=edge.source,
-                    face=int(face), max_jumps=1)
-    zf = np.asarray(traj.z[-1], dtype=float)
-    if not traj.events:
-        why = (f"the simulation stopped ({traj.termination.value})" if traj.termination is not Termination.END_TIME
-               else f"no jump within {horizon:g} s")
-        return Bridge(False, why, float(traj.t[-1]), frozen_array(zf), frozen_array(zf), "", False, None)
-    e = traj.events[0]
-    # the sample before the jump and the one after it share the event's time
-    at = np.flatnonzero(np.asarray(traj.t) == e.t)
-    zb = np.asarray(traj.z[at[0]], dtype=float) if at.size else zf
-    za = np.asarray(traj.z[at[-1]], dtype=float) if at.size else zf
-    ok = e.target == edge.target
-    why = "" if ok else f"the simulator jumped to {e.target} through {e.guard}, not to {edge.target}"
-    return Bridge(ok, why, float(e.t), frozen_array(zb), frozen_array(za), e.guard, bool(e.impact), e.target)
+    times = np.append(np.asarray(times, dtype=float), float(t_end))
+    zero = np.zeros(3)
+    values = np.vstack([np.asarray(values, dtype=float).reshape(-1, 3), zero])
+    keep = np.append(np.diff(times) > 0, True)  # a zero-length step holds no input
+    traj = simulate(params, z0, PiecewiseConstantInput(times[keep], values[keep]), float(t_end) + float(horizon),
+                    combination=combination, face=int(face), max_jumps=1000)
+    jumps = _jumps(traj, 0.0)
+    eps = 1e-12
+    prefix = tuple(j for j in jumps if j.t < t_end - eps)
+    after = [BridgeJump(j.t - t_end, j.source, j.target, j.guard, j.impact, j.z_before, j.z_after)
+             for j in jumps if j.t >= t_end - eps]
+    inputs = ((0.0, frozen_array(zero)),)
+    into = [k for k, j in enumerate(after) if j.target == edge.target]
+    if into:
+        chain = tuple(after[: into[0] + 1])
+        t_jump = t_end + chain[-1].t
+        # dwell: the next segment's first input comes a little after the jump, never with it
+        if len(after) > into[0] + 1 and after[into[0] + 1].t + t_end <= t_jump + dwell:
+            return Bridge(False, f"the block left {edge.target} again within {dwell:g} s "
+                                 f"({after[into[0] + 1].guard})", chain[-1].t, inputs, chain, prefix)
+        if float(traj.t[-1]) < t_jump + dwell:
+            return Bridge(False, f"the simulation stopped at the jump ({traj.termination.value})", chain[-1].t,
+                          inputs, chain, prefix)
+        z_dwell = frozen_array(np.asarray(traj.state_at([t_jump + dwell])[0], dtype=float))
+        return Bridge(True, "", chain[-1].t, inputs, chain, prefix, dwell, z_dwell)
+    if not after:
+        why = f"no jump within {horizon:g} s of coasting ({traj.termination.value})"
+    else:
+        why = (f"coasting, the block went {after[0].source}->{after[0].target} ({after[0].guard}) and did not "
+               f"settle in {edge.target} within {horizon:g} s ({len(after)} jumps)")
+    return Bridge(False, why, float(traj.t[-1]) - t_end, inputs, tuple(after), prefix)
+
+
+def _jumps(traj: Any, t0: float) -> list[BridgeJump]:
+    out = []
+    t = np.asarray(traj.t)
+    for e in traj.events:
+        if e.target is None:
+            break
+        at = np.flatnonzero(t == e.t)
+        zb = np.asarray(traj.z[at[0]], dtype=float)
+        za = np.asarray(traj.z[at[-1]], dtype=float)
+        out.append(BridgeJump(t0 + float(e.t), e.source, e.target, e.guard, bool(e.impact), frozen_array(zb),
+                              frozen_array(za)))
+    return out
