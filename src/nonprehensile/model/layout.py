@@ -210,3 +210,16 @@ BODY_DIM = 6
 
 __all__ += ["BW_X", "BW_Y", "BW_TH", "BW_XD", "BW_YD", "BW_THD", "BW_POS", "BW_POSE", "BW_VEL",
             "BW_TWIST", "BODY_DIM"]
+
+# ====================================================================== rigid-grasp flow
+# Appended for the model's closed-form flow of the flat grasp (model.grasp_flow); the lines
+# above are others'.
+
+# ---------------------------------------------------------------------- grasp-flow parameters
+#: The packed vector of :mod:`nonprehensile.model.grasp_flow`: the block's mass, gravity,
+#: friction, semi-dimensions and inertia, then the COM's constant position (c_x, c_y) in M.
+#: The planner's grasp vector (``GP_*``) starts with these same slots, in this order.
+GF_M, GF_G, GF_MU, GF_LO, GF_WO, GF_I, GF_CX, GF_CY = range(8)
+GF_SIZE = 8
+
+__all__ += ["GF_M", "GF_G", "GF_MU", "GF_LO", "GF_WO", "GF_I", "GF_CX", "GF_CY", "GF_SIZE"]
