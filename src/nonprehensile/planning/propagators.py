@@ -11,7 +11,7 @@ ever changes mode silently.  Both classes implement the
 * :class:`GraspPropagator` (FF): samples contact wrenches ``w = Σ k_j C_j`` in the composite
   wrench cone (7.1), ``k_j ~ U(0, coef)`` (Appendix C ``RandomInput``), maps each to the palm
   acceleration that realises it by rigid-body kinematics and integrates the step exactly (the
-  derivation is in :mod:`nonprehensile.planning._grasp_kernel` and ``docs/planning.md``).
+  derivation is in :mod:`nonprehensile.model.grasp_flow` and ``docs/planning.md``).
   Python methods accept batches (…, 6) and loop over them in the compiled functions.
 * :class:`ModelPropagator` (slide, roll, slide-roll, free flight): samples the combination's
   contact forces in its admissible set (in the cone for a fixed corner, on its edge for a
@@ -32,6 +32,10 @@ from numpy.typing import NDArray
 
 from nonprehensile.model.layout import (
     FORCES_SIZE,
+    GF_SIZE,
+    GP_COEF,
+    GP_DT,
+    GP_MARGIN,
     GP_SIZE,
     INPUT_DIM,
     N_A,
@@ -64,6 +68,7 @@ from nonprehensile.model.layout import (
     F_A,
     F_B,
 )
+from nonprehensile.model.grasp_flow import grasp_flow_params
 from nonprehensile.planning import _grasp_kernel as _k
 from nonprehensile.planning import _mode_kernel as _mk
 from nonprehensile.planning.interface import CompiledPropagator
@@ -192,9 +197,10 @@ class GraspPropagator:
     @cached_property
     def phys(self) -> NDArray[np.float64]:
         """Packed parameter vector of the compiled kernel (layout ``GP_*``), built once."""
-        p = self.params
+        # the model's grasp-flow vector (GF_*), then the planner's margin, Δt and coef
         v = np.empty(GP_SIZE)
-        v[:] = (p.m, p.g, p.mu, p.l_o, p.w_o, p.I_o, self.x_on_palm, p.w_m + p.w_o, self.margin, self.dt, self.coef)
+        v[:GF_SIZE] = grasp_flow_params(self.params, self.x_on_palm)
+        v[GP_MARGIN], v[GP_DT], v[GP_COEF] = self.margin, self.dt, self.coef
         return _frozen(v)
 
     @cached_property
