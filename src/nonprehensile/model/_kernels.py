@@ -370,10 +370,15 @@ def solve(comb, ws):
     return True
 
 
-@njit(cache=True)
-def derivative_into(pk, z, u, comb, face, out, ws):
-    """``ż = (q̇_o, q̈_o, q̇_m, u)`` under combination ``comb`` into ``out`` (NaN object
-    accelerations when singular)."""
+# The flow map and the guard values are each written once, as a body that Numba inlines
+# (``inline="always"``) into both of its entry points: the typed one (derivative_into,
+# guard_values_into) and the hybrid core's (flow_adapter, guards_adapter).  An adapter that
+# *called* the typed function cost the core's integrator 20-35 % (one more call level per
+# stage, with its reference counting), against an integrator specialised to the model.
+
+@njit(inline="always")
+def _derivative_body(pk, z, u, comb, face, out, ws):
+    """The body of :func:`derivative_into` (inlined into it and into :func:`flow_adapter`)."""
     common_into(pk, z, u, face, ws)
     if solve(comb, ws):
         ax, ay, at = ws[WS_SOL + SOL_AX], ws[WS_SOL + SOL_AY], ws[WS_SOL + SOL_AT]
@@ -391,6 +396,13 @@ def derivative_into(pk, z, u, comb, face, out, ws):
     out[XD_M] = u[UX]
     out[YD_M] = u[UY]
     out[THD_M] = u[UTH]
+
+
+@njit(cache=True)
+def derivative_into(pk, z, u, comb, face, out, ws):
+    """``ż = (q̇_o, q̈_o, q̇_m, u)`` under combination ``comb`` into ``out`` (NaN object
+    accelerations when singular)."""
+    _derivative_body(pk, z, u, comb, face, out, ws)
 
 
 @njit(cache=True)
@@ -631,22 +643,18 @@ def impact(pk, z, face):
 
 # ----------------------------------------------------------------------------- guards
 
-@njit(cache=True)
-def guard_values_into(pk, z, u, comb, face, spec, out, ws):
-    """All guards of a combination (rows of ``spec``: ``GR_KIND, GR_CORNER, GR_SIGN``) at
-    ``(z, u)`` into ``out``; each is positive while the combination holds.
-
-    ``G_NORMAL`` a corner's normal force, ``G_TOTAL_NORMAL`` their sum, ``G_CONE`` the cone
-    edge ``mu N - sign f`` (corner -1: the totals), ``G_SLIPV`` ``sign`` × the slip
-    velocity, ``G_GAP`` a gap, ``G_BOTH`` the larger gap, ``G_PALM_END`` ``l_m - |s_x|``,
-    ``G_FLIP`` ``pi/2 - sign (θ_o - face pi/2)``.  Force witnesses are NaN when singular.
-    """
+@njit(inline="always")
+def _guard_rows_into(pk, z, u, comb, face, rows, r0, n_rows, out, ws):
+    """The body of :func:`guard_values_into` on ``n_rows`` guard rows stored flat in ``rows``
+    from ``r0`` (row ``k``'s fields at ``r0 + k GUARD_ROW_SIZE + GR_*``); inlined into it and
+    into :func:`guards_adapter`, which reads the rows in place from a mode's ``p_i``."""
     common_into(pk, z, u, face, ws)
     solved = False
     ok = False
     mu, l_m = pk[P_MU], pk[P_LM]
-    for k in range(spec.shape[0]):
-        kind, i, sign = spec[k, GR_KIND], spec[k, GR_CORNER], spec[k, GR_SIGN]
+    for k in range(n_rows):
+        r = r0 + GUARD_ROW_SIZE * k
+        kind, i, sign = rows[r + GR_KIND], rows[r + GR_CORNER], rows[r + GR_SIGN]
         if kind <= G_CONE:
             if not solved:
                 ok = solve(comb, ws)
@@ -676,6 +684,20 @@ def guard_values_into(pk, z, u, comb, face, spec, out, ws):
 
 
 @njit(cache=True)
+def guard_values_into(pk, z, u, comb, face, spec, out, ws):
+    """All guards of a combination (rows of ``spec``: ``GR_KIND, GR_CORNER, GR_SIGN``) at
+    ``(z, u)`` into ``out``; each is positive while the combination holds.
+
+    ``G_NORMAL`` a corner's normal force, ``G_TOTAL_NORMAL`` their sum, ``G_CONE`` the cone
+    edge ``mu N - sign f`` (corner -1: the totals), ``G_SLIPV`` ``sign`` × the slip
+    velocity, ``G_GAP`` a gap, ``G_BOTH`` the larger gap, ``G_PALM_END`` ``l_m - |s_x|``,
+    ``G_FLIP`` ``pi/2 - sign (θ_o - face pi/2)``.  Force witnesses are NaN when singular.
+    ``spec`` is C-contiguous (as :func:`~nonprehensile.model.guards.guard_spec` makes it).
+    """
+    _guard_rows_into(pk, z, u, comb, face, spec.reshape(spec.size), 0, spec.shape[0], out, ws)
+
+
+@njit(cache=True)
 def guard_values(pk, z, u, comb, face, spec):
     """:func:`guard_values_into` into a new array."""
     out = np.empty(spec.shape[0])
@@ -691,11 +713,11 @@ def guard_values(pk, z, u, comb, face, spec):
 @njit(cache=True)
 def flow_adapter(p_f, p_i, t, x, u, out, ws):
     """:func:`derivative_into` of the mode ``p_i`` for :mod:`nonprehensile.hybrid.compiled`."""
-    derivative_into(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], out, ws)
+    _derivative_body(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], out, ws)
 
 
 @njit(cache=True)
 def guards_adapter(p_f, p_i, t, x, u, out, ws):
-    """:func:`guard_values_into` of the mode ``p_i`` for :mod:`nonprehensile.hybrid.compiled`."""
-    spec = p_i[PI_SPEC:].reshape((-1, GUARD_ROW_SIZE))
-    guard_values_into(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], spec, out, ws)
+    """:func:`guard_values_into` of the mode ``p_i`` for :mod:`nonprehensile.hybrid.compiled`
+    (its ``out.size`` guard rows read in place from ``p_i[PI_SPEC:]``)."""
+    _guard_rows_into(p_f, x, u, p_i[PI_COMB], p_i[PI_FACE], p_i, PI_SPEC, out.size, out, ws)
