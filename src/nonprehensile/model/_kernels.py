@@ -52,6 +52,7 @@ __all__ = [
     "make_ws", "role_corners", "common", "common_into", "solve", "margins_into", "consistent",
     "geometric", "classify_mask", "derivative", "derivative_into", "impact", "impact_all",
     "guard_values", "guard_values_into", "flow_adapter", "guards_adapter",
+    "project_into", "project", "jump_map", "JM_CHOSEN", "JM_NONE", "JM_NO_IMPULSE",
     "G_NORMAL", "G_TOTAL_NORMAL", "G_CONE", "G_SLIPV", "G_GAP", "G_PALM_END", "G_FLIP", "G_BOTH",
 ]
 
@@ -703,6 +704,138 @@ def guard_values(pk, z, u, comb, face, spec):
     out = np.empty(spec.shape[0])
     guard_values_into(pk, z, u, comb, face, spec, out, make_ws())
     return out
+
+
+# ------------------------------------------------------ states that match their labels
+
+@njit(cache=True)
+def project_into(pk, z, comb, face, out):
+    """``z`` projected onto the constraints of combination ``comb`` on face ``face`` into
+    ``out`` (the one implementation of :func:`~nonprehensile.model.modes.project_state`).
+
+    Two contacts: the face lies flat (``θ_o = face π/2``, no normal or angular velocity, FF
+    also no slip); one contact: the block moved along the palm normal onto the surface (the
+    corner's x is kept) and the closest velocity in the kinetic-energy metric, ``q̇⁺ = q̇ -
+    M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹ J q̇`` (the impulse that cancels the violation; it never raises the
+    relative kinetic energy), rows of J the corner's normal velocity ``(0, 1, ρx)`` and,
+    when fixed, its slip ``(1, 0, -ρy)``, the 1×1 or 2×2 system solved in closed form.
+    """
+    for q in range(STATE_DIM):
+        out[q] = z[q]
+    if comb == NN_ID:
+        return
+    m, l_o, w_o, w_m, I = pk[P_M], pk[P_LO], pk[P_WO], pk[P_WM], pk[P_I]
+    a, b = LETTERS[comb, 0], LETTERS[comb, 1]
+    if a != L_N and b != L_N:  # FF, LL, RR
+        out[TH_O] = face * 0.5 * math.pi
+        out[Y_O] = w_m + (w_o if face % 2 == 0 else l_o)
+        out[YD_O] = 0.0
+        out[THD_O] = 0.0
+        if comb == FF_ID:
+            out[XD_O] = 0.0
+        return
+    i = 0 if a != L_N else 1
+    ws = make_ws()
+    common_into(pk, out, np.zeros(3), face, ws)
+    out[Y_O] -= ws[WS_CM + CM_GAP_A + i]
+    rx, ry = ws[WS_CM + CM_RAX + 2 * i], ws[WS_CM + CM_RAY + 2 * i]
+    vx, vy, w = out[XD_O], out[YD_O], out[THD_O]
+    im, ii = 1.0 / m, 1.0 / I
+    vn = vy + rx * w
+    ann = im + rx * rx * ii
+    if LETTERS[comb, i] != L_F:
+        lam_n, lam_t = vn / ann, 0.0
+    else:
+        vt = vx - ry * w
+        att = im + ry * ry * ii
+        atn = -ry * rx * ii
+        det = att * ann - atn * atn
+        lam_t = (vt * ann - atn * vn) / det
+        lam_n = (att * vn - atn * vt) / det
+    out[XD_O] = vx - im * lam_t
+    out[YD_O] = vy - im * lam_n
+    out[THD_O] = w - ii * (rx * lam_n - ry * lam_t)
+
+
+@njit(cache=True)
+def project(pk, z, comb, face):
+    """:func:`project_into` into a new array."""
+    out = np.empty(STATE_DIM)
+    project_into(pk, z, comb, face, out)
+    return out
+
+
+# ------------------------------------------------------------------------ the jump map
+
+#: jump_map's status codes: a combination was chosen; none resolves the state; an impact
+#: found no admissible impulse
+JM_CHOSEN, JM_NONE, JM_NO_IMPULSE = range(3)
+
+
+@njit(cache=True)
+def _contacts(comb):
+    return (LETTERS[comb, 0] != L_N) + (LETTERS[comb, 1] != L_N)
+
+
+@njit(cache=True)
+def _choose(mask, preferred):
+    """The consistent combination (``mask == 2``) ranked first by: among ``preferred``
+    (a guard's targets, 0/1 per combination), then most contacts, then index; -1 if none."""
+    best = -1
+    for c in range(N_COMBINATIONS):
+        if mask[c] != 2:
+            continue
+        if best < 0 or (preferred[c] > preferred[best]) or (
+                preferred[c] == preferred[best] and _contacts(c) > _contacts(best)):
+            best = c
+    return best
+
+
+@njit(cache=True)
+def jump_map(pk, x, u, face, with_impact, preferred, z_out):
+    """A jump of the palm-object system at ``x`` onto face ``face``: the plastic impact
+    (``with_impact``), mode selection at the new state, and projection onto the chosen
+    combination; the rules of :mod:`nonprehensile.model.simulator` (its module docstring).
+
+    Classifies (:func:`classify_mask`); exactly one consistent combination is taken,
+    several are ranked (:func:`_choose`); none (Painlevé) with a corner within
+    ``IMPACT_GAP_TOL`` gives a tangential impact (:func:`impact`) and selection again.
+    Writes the projected state (or, when none is chosen, the state after the impact) into
+    ``z_out`` and returns ``(status JM_*, chosen or -1, impact pattern or -1, mask (10,),
+    tangential impact pattern or -1, mask after it (10,), both corners of x touching)``.
+    """
+    z = x.copy()
+    c_imp = -1
+    mask2 = np.zeros(N_COMBINATIONS, dtype=np.int64)
+    if with_impact:
+        z, c_imp = impact(pk, x, face)
+    cm = common(pk, x, np.zeros(3), face)
+    both = cm[CM_GAP_A] <= IMPACT_GAP_TOL and cm[CM_GAP_B] <= IMPACT_GAP_TOL
+    if with_impact and c_imp < 0:
+        for q in range(STATE_DIM):
+            z_out[q] = z[q]
+        return JM_NO_IMPULSE, -1, c_imp, mask2, -1, mask2, both
+    mask = classify_mask(pk, z, u, face)
+    chosen = _choose(mask, preferred)
+    c_tan = -1
+    if chosen < 0:
+        cm = common(pk, z, np.zeros(3), face)
+        if cm[CM_GAP_A] <= IMPACT_GAP_TOL or cm[CM_GAP_B] <= IMPACT_GAP_TOL:
+            z2, c_tan = impact(pk, z, face)
+            if c_tan < 0:
+                for q in range(STATE_DIM):
+                    z_out[q] = z[q]
+                return JM_NO_IMPULSE, -1, c_imp, mask, c_tan, mask2, both
+            mask2 = classify_mask(pk, z2, u, face)
+            chosen = _choose(mask2, preferred)
+            if chosen >= 0:
+                z = z2
+    if chosen < 0:
+        for q in range(STATE_DIM):
+            z_out[q] = z[q]
+        return JM_NONE, -1, c_imp, mask, c_tan, mask2, both
+    project_into(pk, z, chosen, face, z_out)
+    return JM_CHOSEN, chosen, c_imp, mask, c_tan, mask2, both
 
 
 # ------------------------------------------------------- adapters for the hybrid core

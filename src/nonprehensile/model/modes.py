@@ -10,7 +10,6 @@ are (indeterminacy, e.g. slide-roll and flight together, or exact boundary cases
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,15 +18,11 @@ from .dynamics import (
     COMBINATIONS, GAP_TOL, MODE_OF, VEL_TOL, _check_combination, _common, _face, _kernels, _pk,
     _vec, combination_id,
 )
-from .layout import CM_GAP_A, CM_RAX, CM_RAY, CM_VAX, CM_VAY, P_I, P_LO, P_M, P_WM, P_WO
-from .geometry import face_index
-from .state import THD_O, TH_O, XD_O, Y_O, YD_O, as_input, as_state
+from .layout import CM_GAP_A, CM_VAX, CM_VAY
+from .state import THD_O, XD_O, as_input, as_state
 
 __all__ = ["active_combinations", "possible_combinations", "classify", "Classification",
            "project_state", "constraint_residuals"]
-
-_TWO = ("FF", "LL", "RR")
-
 
 _ZERO3 = np.zeros(3)
 
@@ -145,46 +140,10 @@ def classify(params, z, u, face=None) -> Classification:
 # ----------------------------------------------------------------- states that match labels
 
 def _project(pk, z, combination, face=None):
-    """:func:`project_state` without the checks (the simulator's jump maps call it)."""
-    zp = np.array(z, dtype=float)
-    if combination == "NN":
-        return zp
-    m, l_o, w_o, w_m, I = pk[P_M], pk[P_LO], pk[P_WO], pk[P_WM], pk[P_I]
-    k = face_index(float(zp[TH_O])) if face is None else int(face)
-    if combination in _TWO:
-        # Both bottom corners on the surface: the face lies flat, theta_o = k pi/2 exactly.
-        zp[TH_O] = k * 0.5 * math.pi
-        zp[Y_O] = w_m + (w_o if k % 2 == 0 else l_o)
-        zp[YD_O] = 0.0
-        zp[THD_O] = 0.0
-        if combination == "FF":
-            zp[XD_O] = 0.0
-        return zp
-    i = 0 if combination[0] != "N" else 1
-    cm = _common(pk, zp, _ZERO3, face).tolist()
-    zp[Y_O] -= cm[CM_GAP_A + i]  # translate along the palm normal: the corner's x is kept
-    rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
-    vx, vy, w = float(zp[XD_O]), float(zp[YD_O]), float(zp[THD_O])
-    im, ii = 1.0 / m, 1.0 / I
-    # Closest velocity in the kinetic-energy metric (the impulse that cancels the violation):
-    # qd+ = qd - M^-1 J^T (J M^-1 J^T)^-1 J qd; it never raises the relative kinetic energy.
-    # Rows of J: the corner's normal velocity n = (0, 1, rx) and, when fixed, its slip
-    # t = (1, 0, -ry); the 1x1 or 2x2 system is solved in closed form (it runs at every jump).
-    vn = vy + rx * w
-    ann = im + rx * rx * ii
-    if combination[i] != "F":
-        lam_n, lam_t = vn / ann, 0.0
-    else:
-        vt = vx - ry * w
-        att = im + ry * ry * ii
-        atn = -ry * rx * ii
-        det = att * ann - atn * atn
-        lam_t = (vt * ann - atn * vn) / det
-        lam_n = (att * vn - atn * vt) / det
-    zp[XD_O] = vx - im * lam_t
-    zp[YD_O] = vy - im * lam_n
-    zp[THD_O] = w - ii * (rx * lam_n - ry * lam_t)
-    return zp
+    """:func:`project_state` without the checks (the compiled ``_kernels.project``; the
+    simulator's jump maps call it inside ``_kernels.jump_map``)."""
+    z = _vec(z)
+    return _kernels().project(_pk(pk), z, combination_id(combination), _face(z, face))
 
 
 def _check_comb(combination) -> None:

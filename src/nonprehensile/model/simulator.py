@@ -334,6 +334,7 @@ def _model_look_ahead(pk, p_i, n_guards, x, u, k, lookahead, ambiguity_tol):
 
 
 _ZERO3 = np.zeros(3)
+_NO_PREFERENCE = np.zeros(len(COMBINATIONS), dtype=np.int64)
 #: the core's segment statuses, by nonprehensile.hybrid.compiled's SEG_* codes
 _SEG_STATUS = ("end", "event", "failed", "nan", "failed")  # by HC.SEG_* (the step cap is a failure)
 
@@ -361,33 +362,32 @@ class _RunContext(threading.local):
     events: list[ModelEvent]
 
 
-def _rank(cands: list[str], preferred: tuple[str, ...]) -> list[str]:
-    return sorted(cands, key=lambda c: (c not in preferred, -_contacts(c), COMBINATIONS.index(c)))
+def _jump_fast(pk: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.float64], face: int,
+               with_impact: bool, preferred: NDArray[np.int64] = _NO_PREFERENCE,
+               ) -> tuple[str | None, NDArray[np.float64], str, bool]:
+    """The compiled jump map (``_kernels.jump_map``: impact if asked, :func:`select_combination`'s
+    rules, projection onto the chosen combination) with the notes of the Python path:
+    ``(combination or None, z, note, both corners of x touching)``."""
+    z = np.empty(STATE_DIM)
+    st, chosen, c_imp, mask, c_tan, mask2, both = K.jump_map(pk, x, u, face, with_impact, preferred, z)
+    if st == K.JM_NO_IMPULSE:
+        raise RuntimeError("impact: no admissible impulse (please report this state)")
+    if st == K.JM_NONE:
+        return None, z, "no consistent combination and no tangential impact resolves it", bool(both)
+    comb = COMBINATIONS[chosen]
+    if c_tan >= 0:
+        note = (f"no consistent combination (Painlevé): tangential impact "
+                f"({COMBINATIONS[c_tan]}), then {comb}")
+    else:
+        act = [COMBINATIONS[c] for c in range(len(COMBINATIONS)) if mask[c] == 2]
+        note = "" if len(act) == 1 else (f"several consistent {act}: chose {comb} "
+                                         "(guard targets, then most contacts)")
+    return comb, z, note, bool(both)
 
 
-def _select_fast(pk: NDArray[np.float64], z: NDArray[np.float64], u: NDArray[np.float64], face: int,
-                 preferred: tuple[str, ...] = ()) -> tuple[str | None, NDArray[np.float64], str]:
-    """:func:`select_combination` on the kernels (same choices, same notes)."""
-    mask = K.classify_mask(pk, z, u, face)
-    act = [COMBINATIONS[c] for c in range(len(COMBINATIONS)) if mask[c] == 2]
-    if len(act) == 1:
-        return act[0], z, ""
-    if act:
-        ranked = _rank(act, preferred)
-        return ranked[0], z, (f"several consistent {act}: chose {ranked[0]} "
-                              "(guard targets, then most contacts)")
-    gaps = K.common(pk, z, _ZERO3, face)[CM_GAP_A:CM_GAP_B + 1]
-    if (gaps <= K.IMPACT_GAP_TOL).any():
-        z_plus, c = K.impact(pk, z, face)
-        if c < 0:
-            raise RuntimeError("impact: no admissible impulse (please report this state)")
-        mask2 = K.classify_mask(pk, z_plus, u, face)
-        act2 = [COMBINATIONS[c2] for c2 in range(len(COMBINATIONS)) if mask2[c2] == 2]
-        if act2:
-            ranked = _rank(act2, preferred)
-            return ranked[0], z_plus, (f"no consistent combination (Painlevé): tangential impact "
-                                       f"({COMBINATIONS[c]}), then {ranked[0]}")
-    return None, z, "no consistent combination and no tangential impact resolves it"
+def _preference(targets: tuple[str, ...]) -> NDArray[np.int64]:
+    """The jump map's ``preferred`` flags (1 per combination among ``targets``)."""
+    return np.array([c in targets for c in COMBINATIONS], dtype=np.int64)
 
 
 class _FastSystem:
@@ -395,32 +395,27 @@ class _FastSystem:
 
     def __init__(self, params: Params) -> None:
         self.pk = pk = _kernel_pk(params)
-        pk_t = params.packed
         self.ctx = ctx = _RunContext()
         modes: dict[tuple[str, int], Mode] = {}
 
         def make_jump(g: ModelGuard, comb: str, face: int, gs: tuple[ModelGuard, ...],
                       witness_vector: Callable) -> Callable:
             new_face = face + ((1 if comb[0] != "N" else -1) if g.kind == "flip" else 0)
+            preferred = _preference(g.targets)
+            with_impact = bool(g.impact)
 
             def jump(t: float, x: NDArray[np.float64], u: NDArray[np.float64]):
                 if g.kind == "palm-end":
                     ctx.events.append(ModelEvent(float(t), comb, None, g.name, g.kind, False,
                                                  "object reached the palm's end"))
                     return None
-                z = np.array(x, dtype=float)
-                uu = np.asarray(u, dtype=float)
-                if g.impact:
-                    z, c = K.impact(pk, z, new_face)
-                    if c < 0:
-                        raise RuntimeError("impact: no admissible impulse (please report this state)")
-                comb_next, z, note = _select_fast(pk, z, uu, new_face, g.targets)
-                if comb_next is not None:
-                    z = _project(pk_t, z, comb_next, new_face)  # the state matches its label
-                gaps = K.common(pk, np.asarray(x, dtype=float), _ZERO3, new_face)[CM_GAP_A:CM_GAP_B + 1]
+                xx = np.array(x, dtype=float)
+                uu = np.array(u, dtype=float)
+                # impact, selection and projection (the state matches its label) in one call
+                comb_next, z, note, both_touch = _jump_fast(pk, xx, uu, new_face, with_impact, preferred)
                 name, kind, why = _event_name(
-                    g, comb, comb_next, lambda: list(zip(gs, witness_vector(t, x, uu).tolist())),
-                    bool((gaps <= K.IMPACT_GAP_TOL).all()))
+                    g, comb, comb_next, lambda: list(zip(gs, witness_vector(t, xx, uu).tolist())),
+                    both_touch)
                 ctx.events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
                 if note:
                     ctx.notes.append(f"t={t:.6f}: {note}")
@@ -607,22 +602,24 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
     """
     z, uin, u0, k0 = _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps,
                                       rtol, atol, max_step, sample_dt, fast)
+    given = combination is not None
     t_final = float(t_final)
     notes: list[str] = []
     events: list[ModelEvent] = []
     use_fast = _use_fast(fast)
     entry = _fast_system(params) if use_fast else None
     if combination is None:
-        if entry is not None:
-            combination, z, note = _select_fast(entry.pk, z, u0, k0)
+        if entry is not None:  # selection and projection in one compiled call
+            combination, z, note, _ = _jump_fast(entry.pk, z, u0, k0, False)
         else:
             combination, z, note = select_combination(params, z, u0, k0)
         if note:
             notes.append(f"t=0: {note}")
         if combination is None:
             raise ValueError("z0: no consistent contact combination at the initial state")
-    # The start matches its label exactly, as every state after a jump does.
-    z = _project(params.packed, z, combination, k0)
+    if entry is None or given:
+        # The start matches its label exactly, as every state after a jump does.
+        z = _project(params.packed, z, combination, k0)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         # an extreme input ends the run as a solver failure or a NaN state (termination)
         if entry is not None:
