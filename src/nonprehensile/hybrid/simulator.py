@@ -131,8 +131,18 @@ class _Recorder:
         self.x.append(np.array(x, dtype=float))
         self.q.append(q)
 
+    def add_steps(self, t: NDArray[np.float64], j: int, x: NDArray[np.float64], q: Hashable) -> None:
+        """The rows of ``x`` at the times ``t``, all at jump count ``j`` in mode ``q`` (a
+        compiled segment's accepted steps: one block, not a copy per sample)."""
+        n = len(t)
+        if n:
+            self.t.extend(np.asarray(t, dtype=float).tolist())
+            self.j.extend([int(j)] * n)
+            self.x.append(np.array(x, dtype=float).reshape(n, -1))
+            self.q.extend([q] * n)
+
     def finish(self, termination: Termination, message: str = "") -> HybridSolution:
-        x = np.vstack(self.x) if self.x else np.zeros((0, 0))
+        x = np.vstack(self.x) if self.x else np.zeros((0, 0))  # single samples and blocks
         return HybridSolution(
             t=np.asarray(self.t, dtype=float),
             j=np.asarray(self.j, dtype=np.int64),
@@ -375,8 +385,7 @@ def simulate(
                 and isinstance(uin, (PiecewiseConstantInput, ZeroInput))):
             res = seg(t, x, u_flow(t, x), t_stop, opts)
             if res is not None:
-                for tt, xx in zip(res.t, res.x):
-                    rec.add(tt, j, xx, flow_q)
+                rec.add_steps(res.t, j, res.x, flow_q)
                 if res.status == "failed":
                     return rec.finish(Termination.SOLVER_FAILURE, res.message)
                 if res.status == "nan":

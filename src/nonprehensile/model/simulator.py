@@ -43,7 +43,7 @@ from nonprehensile.hybrid import (
 from nonprehensile.hybrid import compiled as HC
 from nonprehensile.hybrid.simulator import SegmentResult
 from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF
-from nonprehensile.model.geometry import corner_gaps, corner_positions_palm, face_index
+from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
@@ -52,9 +52,9 @@ from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combinat
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
 from nonprehensile.model.layout import (
-    CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC, WS_SIZE,
+    CM_GAP_A, CM_GAP_B, CM_RAX, CM_VAX, CM_VAY, CM_VBX, CM_VBY, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC, WS_SIZE,
 )
-from nonprehensile.model.state import STATE_DIM, TH_O, as_input as as_input_vector, as_state
+from nonprehensile.model.state import STATE_DIM, TH_O, X_O, as_input as as_input_vector, as_state
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
 
@@ -379,9 +379,9 @@ def _jump_fast(pk: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.fl
         note = (f"no consistent combination (Painlevé): tangential impact "
                 f"({COMBINATIONS[c_tan]}), then {comb}")
     else:
-        act = [COMBINATIONS[c] for c in range(len(COMBINATIONS)) if mask[c] == 2]
-        note = "" if len(act) == 1 else (f"several consistent {act}: chose {comb} "
-                                         "(guard targets, then most contacts)")
+        flags = mask.tolist()
+        act = [COMBINATIONS[c] for c, k in enumerate(flags) if k == 2] if flags.count(2) > 1 else ()
+        note = f"several consistent {act}: chose {comb} (guard targets, then most contacts)" if act else ""
     return comb, z, note, bool(both)
 
 
@@ -544,15 +544,16 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
                          f"(got {float(z[TH_O]):.6g})")
     # The palm's surface is a segment: a corner on its line beyond the palm's end would be
     # taken as touching it (and the palm-end guard fires only on a crossing).
-    gaps = corner_gaps(params, z, k0)
-    along = corner_positions_palm(params, z, k0)[:, 0]
+    # (one call of the corner kinematics: the gaps and the offsets of corner_gaps and
+    # corner_positions_palm, which would each compute them again)
+    cm = _common(params.packed_array, z, _ZERO3, k0)
     for i, c in enumerate(CORNERS):
-        if gaps[i] <= IMPACT_GAP_TOL and abs(along[i]) > params.l_m:
-            raise ValueError(f"z0: corner {c} lies on the palm surface's line at x = {along[i]:.4g} m, beyond "
+        along = float(z[X_O]) + float(cm[CM_RAX + 2 * i])  # the corner's x in M
+        if cm[CM_GAP_A + i] <= IMPACT_GAP_TOL and abs(along) > params.l_m:
+            raise ValueError(f"z0: corner {c} lies on the palm surface's line at x = {along:.4g} m, beyond "
                              f"the palm's end (|x| <= {params.l_m:g} m): the block overhangs the palm")
     if combination is not None:
         _check_comb(combination)
-        cm = _common(params.packed_array, z, _ZERO3, k0)
         if not _kernels().geometric(cm, combination_id(combination)):
             cm = cm.tolist()
             raise ValueError(
