@@ -272,6 +272,17 @@ def test_bad_config_is_one_line_naming_the_field(kwargs, message):
     assert str(exc.value).startswith(message)
 
 
+def test_settings_as_keywords_and_a_sequence_reads_as_its_combinations():
+    planner = SequencePlanner(mode_weights={"slide": 0}, max_visits=1)
+    assert planner.config == SequenceConfig(mode_weights={"slide": 0}, max_visits=1)
+    seq = next(planner.sequences("FF", "FN"))
+    assert tuple(seq) == seq.combinations == ("FF", "FN") and seq[-1] == "FN" and len(seq) == 2
+    with pytest.raises(ValueError, match=r"^config: give a SequenceConfig or its fields, not both"):
+        SequencePlanner(SequenceConfig(), max_visits=1)
+    with pytest.raises(ValueError, match=r"^weights: not a setting of the sequence planner \(choose from mode_weights"):
+        SequencePlanner(weights={})
+
+
 def test_a_graph_without_modes_is_refused():
     g = nx.DiGraph()
     g.add_node("FF", dim=10)

@@ -55,6 +55,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import math
 from collections import Counter
@@ -187,6 +188,16 @@ class ModeSequence:
         if n == 0 or len(self.modes) != n or self.jumps != n - 1 or len(self.edges) != n - 1:
             raise ValueError("combinations: a sequence needs one mode per combination and one edge per jump")
 
+    # A sequence reads as its combinations: ``tuple(seq)``, ``seq[-1]``, ``len(seq)``.
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.combinations)
+
+    def __len__(self) -> int:
+        return len(self.combinations)
+
+    def __getitem__(self, index: Any) -> Any:
+        return self.combinations[index]
+
     @property
     def edge_pairs(self) -> tuple[tuple[str, str], ...]:
         """The jumps as ``(source, target)`` pairs."""
@@ -209,6 +220,8 @@ class SequencePlanner:
     ----------
     config
         :class:`SequenceConfig` (weights, visit limit, penalties).
+    **settings
+        Instead of ``config``: its fields (``mode_weights=``, ``max_visits=``, ...).
     graph
         The mode graph (a ``networkx.DiGraph`` whose nodes carry ``mode`` and ``dim``, whose
         edges may carry ``ddim``, ``guards``, ``kinds`` and ``impact``); default
@@ -220,9 +233,21 @@ class SequencePlanner:
     --------
     >>> next(SequencePlanner().sequences("FF", "FF")).combinations   # no jump at all
     ('FF',)
+    >>> seq = next(SequencePlanner(mode_weights={"slide": 0}).sequences("FF", "NN"))
+    >>> tuple(seq), seq[-1], len(seq)
+    (('FF', 'NN'), 'NN', 2)
     """
 
-    def __init__(self, config: SequenceConfig | None = None, *, graph: Any = None, params: Any = None) -> None:
+    def __init__(self, config: SequenceConfig | None = None, *, graph: Any = None, params: Any = None,
+                 **settings: Any) -> None:
+        if settings:
+            if config is not None:
+                raise ValueError("config: give a SequenceConfig or its fields, not both")
+            unknown = sorted(set(settings) - {f.name for f in dataclasses.fields(SequenceConfig)})
+            if unknown:
+                raise ValueError(f"{unknown[0]}: not a setting of the sequence planner "
+                                 f"(choose from {', '.join(f.name for f in dataclasses.fields(SequenceConfig))})")
+            config = SequenceConfig(**settings)
         self.config = SequenceConfig() if config is None else config
         if not isinstance(self.config, SequenceConfig):
             raise ValueError(f"config: must be a SequenceConfig (got {type(self.config).__name__})")
