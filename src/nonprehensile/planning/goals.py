@@ -16,6 +16,7 @@ no goal samples.
   ``ModelPropagator``: 5e-3 N for a separation or a slip, 2e-3 m/s for a stick, 2e-4 m for an
   impact, 0.02 rad for a roll-over, 1e-3 m for a palm end).
 * :class:`GoalUnion` — any of several goals; its target is the first member's that has one.
+* :class:`GoalIntersection` — all of several goals (a surface and a box: a gentle landing).
 
 Examples
 --------
@@ -40,15 +41,22 @@ from nonprehensile.model import _kernels as K
 from nonprehensile.model.layout import GR_CORNER, GR_KIND, GR_SIGN, GUARD_ROW_SIZE, PACKED_SIZE, STATE_DIM
 
 __all__ = ["DEFAULT_TOLERANCE", "Goal", "CompiledGoal", "GoalRegion", "SwitchingSurfaceGoal", "GoalUnion",
+           "GoalIntersection",
            "goal_test", "GOAL_BOX", "GOAL_SURFACE"]
 
 DEFAULT_TOLERANCE: tuple[float, ...] = (0.05, 0.05, np.radians(10.0), 0.1, 0.1, np.radians(10.0))
 
 #: Codes of a compiled goal's rows.
 GOAL_BOX, GOAL_SURFACE = 0, 1
-# int row: code, dimension (box) or combination, face, then the guard row (kind, corner, sign)
+# int row: code, dimension (box) or combination, face, the guard row (kind, corner, sign), then
+# whether the flow must approach the surface (a surface)
 GI_CODE, GI_DIM, GI_COMB, GI_FACE, GI_GUARD = 0, 1, 1, 2, 3
-GI_SIZE = GI_GUARD + GUARD_ROW_SIZE
+GI_APPROACH = GI_GUARD + GUARD_ROW_SIZE
+# rows of one group must all hold (an intersection); any group holding makes a goal node
+GI_GROUP = GI_APPROACH + 1
+GI_SIZE = GI_GROUP + 1
+#: time step of the rate test of an approaching surface goal (s)
+APPROACH_DT = 1e-4
 # float row of a box: the goal state, then the tolerances (2 * dim); of a surface: the
 # tolerance, then the packed parameters
 GF_TOL, GF_PK = 0, 1
@@ -160,6 +168,12 @@ class SwitchingSurfaceGoal:
         The face index the propagator keeps (corner roles).
     target : array_like (6,), optional
         A planning state for goal-biased samples and the closest-node distance.
+    approach : bool
+        Also require the guard to be falling while the palm coasts (zero palm acceleration):
+        ``g`` one :data:`APPROACH_DT` later along that flow is below ``g`` now, so the node is
+        headed into the jump set (a corner coming down to the palm, a slip slowing), not
+        leaving it — e.g. a corner that has just lifted off is on an impact guard's zero level
+        but is not about to land.
 
     Examples
     --------
@@ -175,6 +189,7 @@ class SwitchingSurfaceGoal:
     tolerance: float
     face: int = 0
     target: NDArray[np.float64] | None = None
+    approach: bool = False
     targets: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -205,6 +220,9 @@ class SwitchingSurfaceGoal:
         object.__setattr__(self, "targets", g.targets)
         object.__setattr__(self, "tolerance", float(tol))
         object.__setattr__(self, "face", int(self.face))
+        if not isinstance(self.approach, (bool, np.bool_)):
+            raise ValueError(f"approach: must be True or False (got {self.approach!r})")
+        object.__setattr__(self, "approach", bool(self.approach))
         object.__setattr__(self, "_function", g.function)
         object.__setattr__(self, "_row", _guard_row(self.params, self.combination, int(self.face), g.name))
         if self.target is not None:
@@ -216,9 +234,11 @@ class SwitchingSurfaceGoal:
         return float(self._function(z, np.zeros(3) if u is None else np.asarray(u, dtype=float)))
 
     def contains(self, z: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
-        """Whether the full state ``z`` (12,) reached with input ``u`` lies on the surface."""
-        v = self.value(z, u)
-        return bool(abs(v) <= self.tolerance)
+        """Whether the full state ``z`` (12,) reached with input ``u`` lies on the surface (the
+        compiled test itself, :func:`goal_test`)."""
+        z = _vector(z, "z", STATE_DIM) if np.size(z) == STATE_DIM else np.asarray(z, dtype=float)
+        uu = np.zeros(3) if u is None else np.ascontiguousarray(u, dtype=float)
+        return bool(goal_test(self.compiled(), np.ascontiguousarray(z, dtype=float), uu))
 
     def compiled(self) -> CompiledGoal:
         from nonprehensile.model import COMBINATIONS
@@ -228,6 +248,7 @@ class SwitchingSurfaceGoal:
         ints[0, GI_COMB] = COMBINATIONS.index(self.combination)
         ints[0, GI_FACE] = self.face
         ints[0, GI_GUARD:GI_GUARD + GUARD_ROW_SIZE] = self._row
+        ints[0, GI_APPROACH] = int(self.approach)
         reals = np.concatenate([[self.tolerance], np.asarray(self.params.packed_array, dtype=float)])
         return CompiledGoal(ints, reals[None, :])
 
@@ -269,36 +290,114 @@ class GoalUnion:
         return any(bool(g.contains(s, u)) for g in self.goals)
 
     def compiled(self) -> CompiledGoal:
-        parts = [g.compiled() for g in self.goals]
-        width = max(p.reals.shape[1] for p in parts)
-        ints = np.concatenate([p.ints for p in parts])
-        reals = np.concatenate([np.pad(p.reals, ((0, 0), (0, width - p.reals.shape[1]))) for p in parts])
-        return CompiledGoal(ints, reals)
+        return _stack([g.compiled() for g in self.goals], same_group=False)
+
+
+def _stack(parts: list[CompiledGoal], same_group: bool) -> CompiledGoal:
+    """Rows of several compiled goals: one group (an intersection) or one group per member's
+    group (a union)."""
+    width = max(p.reals.shape[1] for p in parts)
+    rows = []
+    offset = 0
+    for p in parts:
+        ints = p.ints.copy()
+        ints[:, GI_GROUP] = 0 if same_group else ints[:, GI_GROUP] + offset
+        offset = int(ints[:, GI_GROUP].max()) + 1
+        rows.append(ints)
+    ints = np.concatenate(rows)
+    reals = np.concatenate([np.pad(p.reals, ((0, 0), (0, width - p.reals.shape[1]))) for p in parts])
+    return CompiledGoal(ints, reals)
+
+
+@dataclass(frozen=True)
+class GoalIntersection:
+    """All of ``goals`` (at least one): e.g. a switching surface and a box on the velocities,
+    a landing that is also gentle.  The target is the first member's that has one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> both = GoalIntersection((GoalRegion([0.0, 0.0], [1.0, 1.0]), GoalRegion([0.5, 0.0], [0.2, 5.0])))
+    >>> both.contains(np.array([0.6, 0.0])), both.contains(np.array([0.1, 0.0]))
+    (True, False)
+    """
+
+    goals: tuple[Any, ...]
+
+    def __post_init__(self) -> None:
+        gs = tuple(self.goals) if isinstance(self.goals, (list, tuple)) else None
+        if not gs:
+            raise ValueError("goals: expected a non-empty sequence of goals")
+        for i, g in enumerate(gs):
+            if not isinstance(g, Goal) or isinstance(g, GoalUnion):
+                raise ValueError(f"goals[{i}]: expected a GoalRegion or a SwitchingSurfaceGoal, "
+                                 f"got {type(g).__name__}")
+        object.__setattr__(self, "goals", gs)
+
+    @property
+    def target(self) -> NDArray[np.float64] | None:
+        for g in self.goals:
+            if g.target is not None:
+                return g.target
+        return None
+
+    def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
+        return all(bool(g.contains(s, u)) for g in self.goals)
+
+    def compiled(self) -> CompiledGoal:
+        return _stack([g.compiled() for g in self.goals], same_group=True)
+
+
+@njit(cache=True)
+def _row_holds(ints, reals, r, state, u):
+    code = ints[r, GI_CODE]
+    if code == GOAL_BOX:
+        d = ints[r, GI_DIM]
+        for i in range(d):
+            if abs(state[i] - reals[r, i]) > reals[r, d + i]:
+                return False
+        return True
+    if code == GOAL_SURFACE and state.shape[0] == STATE_DIM:
+        pk = reals[r, GF_PK:GF_PK + PACKED_SIZE]
+        spec = np.empty((1, GUARD_ROW_SIZE), np.int64)
+        spec[0, GR_KIND] = ints[r, GI_GUARD + GR_KIND]
+        spec[0, GR_CORNER] = ints[r, GI_GUARD + GR_CORNER]
+        spec[0, GR_SIGN] = ints[r, GI_GUARD + GR_SIGN]
+        out = np.empty(1)
+        ws = K.make_ws()
+        comb, face = ints[r, GI_COMB], ints[r, GI_FACE]
+        K.guard_values_into(pk, state, u, comb, face, spec, out, ws)
+        if abs(out[0]) > reals[r, GF_TOL]:
+            return False
+        if ints[r, GI_APPROACH] == 0:
+            return True
+        # one explicit Euler step of the coasting flow: is g falling?
+        coast = np.zeros(u.shape[0])
+        dz = np.empty(STATE_DIM)
+        K.derivative_into(pk, state, coast, comb, face, dz, ws)
+        ahead = state + APPROACH_DT * dz
+        later = np.empty(1)
+        K.guard_values_into(pk, ahead, coast, comb, face, spec, later, ws)
+        now = np.empty(1)
+        K.guard_values_into(pk, state, coast, comb, face, spec, now, ws)
+        return later[0] < now[0]
+    return False
 
 
 @njit(cache=True)
 def goal_test(goal, state, u):
-    """Whether ``state`` (a node, reached with input ``u``) meets any row of a compiled goal."""
+    """Whether ``state`` (a node, reached with input ``u``) meets a compiled goal: every row of
+    some group (rows of a group are consecutive)."""
     ints, reals = goal
-    for r in range(ints.shape[0]):
-        code = ints[r, GI_CODE]
-        if code == GOAL_BOX:
-            d = ints[r, GI_DIM]
-            inside = True
-            for i in range(d):
-                if abs(state[i] - reals[r, i]) > reals[r, d + i]:
-                    inside = False
-                    break
-            if inside:
-                return True
-        elif code == GOAL_SURFACE and state.shape[0] == STATE_DIM:
-            pk = reals[r, GF_PK:GF_PK + PACKED_SIZE]
-            spec = np.empty((1, GUARD_ROW_SIZE), np.int64)
-            spec[0, GR_KIND] = ints[r, GI_GUARD + GR_KIND]
-            spec[0, GR_CORNER] = ints[r, GI_GUARD + GR_CORNER]
-            spec[0, GR_SIGN] = ints[r, GI_GUARD + GR_SIGN]
-            out = np.empty(1)
-            K.guard_values_into(pk, state, u, ints[r, GI_COMB], ints[r, GI_FACE], spec, out, K.make_ws())
-            if abs(out[0]) <= reals[r, GF_TOL]:
-                return True
+    n = ints.shape[0]
+    r = 0
+    while r < n:
+        group = ints[r, GI_GROUP]
+        holds = True
+        while r < n and ints[r, GI_GROUP] == group:
+            if holds and not _row_holds(ints, reals, r, state, u):
+                holds = False
+            r += 1
+        if holds:
+            return True
     return False

@@ -36,8 +36,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.model.layout import OBJECT, PALM, TH_O, THD_M, X_O, XD_M, YD_M
-from nonprehensile.planning.goals import GoalRegion, SwitchingSurfaceGoal
+from nonprehensile.model.layout import OBJECT, PALM, STATE_DIM, TH_O, THD_M, THD_O, X_O, XD_M, XD_O, YD_M, YD_O
+from nonprehensile.planning.goals import GoalIntersection, GoalRegion, SwitchingSurfaceGoal
 from nonprehensile.planning.hybrid_task import HybridTask
 from nonprehensile.planning.interface import Termination
 from nonprehensile.planning.result import PlanPath, frozen_array
@@ -52,6 +52,11 @@ HYBRID_SCHEMA_VERSION = 1
 
 #: tolerance of a switching-surface goal by guard kind (its unit), above the propagator's margin
 SURFACE_TOLERANCE = {"impact": 2e-3, "stick": 1e-2, "flip": 0.05, "separation": 2e-2, "slip": 2e-2}
+
+
+#: largest velocity of the block relative to the palm (m/s, m/s, rad/s) and angular speed of the
+#: palm (rad/s) at a planned landing
+LANDING_SPEED = (0.1, 0.1, 1.0, 0.5)
 
 
 class HybridStatus(enum.Enum):
@@ -427,9 +432,23 @@ class HybridPlanner:
             for c in candidates(lo, hi, seed, first=first):
                 yield GoalRegion(c, tol)
         else:
-            tol = SURFACE_TOLERANCE[_guard_kind(task, comb, edge, face)]
+            kind = _guard_kind(task, comb, edge, face)
+            tol = SURFACE_TOLERANCE[kind]
             for c in candidates(lo, hi, seed):
-                yield SwitchingSurfaceGoal(task.physical_params, comb, edge.guard, tol, face=face, target=c)
+                surface = SwitchingSurfaceGoal(task.physical_params, comb, edge.guard, tol, face=face, target=c,
+                                               approach=True)
+                if kind != "impact" or comb != "NN":
+                    yield surface
+                    continue
+                # a catch is a gentle landing: the block slow relative to the palm, the palm
+                # hardly turning (it coasts through the landing; a spinning palm keeps the block
+                # rocking).  A roll lands from a pivot and needs no such box.
+                calm = np.zeros(STATE_DIM)
+                calm[:3] = c[:3]
+                box = np.full(STATE_DIM, 1e3)
+                box[[XD_O, YD_O, THD_O]] = LANDING_SPEED[:3]
+                box[THD_M] = LANDING_SPEED[3]
+                yield GoalIntersection((surface, GoalRegion(calm, box)))
 
     def _segment(self, k, i, j, comb, face, prop, space, z, t, goal, attempts) -> tuple | None:
         from nonprehensile.model import MODE_OF

@@ -243,7 +243,7 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
         why = f"no jump within {horizon:g} s of coasting ({traj.termination.value})"
     else:
         why = (f"coasting, the block went {after[0].source}->{after[0].target} ({after[0].guard}) and did not "
-               f"settle in {edge.target} within {horizon:g} s ({len(after)} jumps)")
+               f"settle in {edge.target} within {horizon:g} s ({len(after)} jumps; {traj.termination.value})")
     return Bridge(False, why, float(traj.t[-1]) - t_end, inputs, tuple(after), prefix)
 
 
