@@ -179,9 +179,10 @@ CONE_EDGES = 4
 
 # ---------------------------------------------------------------------- mode kernel
 #: Strict margins of a non-grasp step: normal force and cone margin, slip speed, free-corner
-#: gap, distance to the next face landing, distance to the palm's ends.
-PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM = range(5)
-PM_SIZE = 5
+#: gap, distance to the next face landing, distance to the palm's ends; then the lift-off flag
+#: (1: a free corner below the gap margin passes while it moves away from the palm).
+PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM, PM_LIFT = range(6)
+PM_SIZE = 6
 
 # ====================================================================== simulator
 # Appended for the forward simulator's compiled segments (model.simulator on

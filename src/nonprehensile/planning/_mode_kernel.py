@@ -20,7 +20,8 @@ the start of the step and at the end of every substep, else the extension is dro
 
 * normal force of every contact corner ``N ≥ n_min``; fixed corner ``μN − |f| ≥ n_min``;
 * sliding corner: slip speed in the friction's direction ``≥ v_min`` (no stick);
-* free corner: gap ``≥ gap_min`` (no impact);
+* free corner: gap ``≥ gap_min`` (no impact) — or, with the lift-off flag (a segment that starts
+  as a contact breaks), moving away from the palm (:func:`lifting`);
 * one-point contact: ``π/2 − |θ_o − kπ/2| ≥ flip_min`` (no flip);
 * contact corners ``≥ palm_min`` from the palm's ends.
 
@@ -41,12 +42,16 @@ import numpy as np
 from numba import njit
 
 from nonprehensile.model import _kernels as K
+from nonprehensile.model.constants import GAP_TOL, VEL_TOL
 from nonprehensile.model.layout import (
     CM_GAP_A,
     CM_GAP_B,
     CM_RAX,
+    CM_RAY,
     CM_RBX,
+    CM_THD,
     CM_VAX,
+    CM_VAY,
     CM_VBX,
     F_A,
     F_B,
@@ -58,9 +63,12 @@ from nonprehensile.model.layout import (
     P_LM,
     PM_FLIP,
     PM_GAP,
+    PM_LIFT,
     PM_NMIN,
     PM_PALM,
     PM_VMIN,
+    SOL_AT,
+    SOL_AY,
     SOL_FORCES,
     STATE_DIM,
     TH_O,
@@ -107,6 +115,27 @@ def cm_r(i):
 
 
 @njit(cache=True)
+def lifting(ws, i):
+    """Free corner i, below the gap margin, moves away from the palm: not below the surface,
+    and its normal velocity relative to the palm positive — or zero with a positive normal
+    acceleration (the instant it lifts off).  The lift-off rule of a segment that starts as a
+    contact breaks: its corner starts at zero gap, and the gap margin holds once reached."""
+    gap = ws[WS_CM + cm_gap(i)]
+    if gap < -GAP_TOL:
+        return False
+    vn = ws[WS_CM + CM_VAY + i * (CM_VBX - CM_VAX)]
+    if vn > VEL_TOL:
+        return True
+    if vn < -VEL_TOL:
+        return False
+    rx = ws[WS_CM + cm_r(i)]
+    ry = ws[WS_CM + CM_RAY + i * (CM_RBX - CM_RAX)]
+    thd = ws[WS_CM + CM_THD]
+    an = ws[WS_SOL + SOL_AY] + ws[WS_SOL + SOL_AT] * rx - thd * thd * ry
+    return an > 0.0
+
+
+@njit(cache=True)
 def n_params(comb):
     n = 0
     for i in range(2):
@@ -133,7 +162,7 @@ def check(pk, z, u, comb, face, mg, ws):
     for i in range(2):
         c = LETTERS[comb, i]
         if c == L_NONE:
-            if ws[WS_CM + cm_gap(i)] < mg[PM_GAP]:
+            if ws[WS_CM + cm_gap(i)] < mg[PM_GAP] and not (mg[PM_LIFT] != 0.0 and lifting(ws, i)):
                 return False
             continue
         ncontact += 1

@@ -309,7 +309,9 @@ class HybridPlanner:
         task = self.task
         sp = SequencePlanner(mode_weights=dict(task.mode_weights)) if task.mode_weights else SequencePlanner()
         self._feedback_to = sp
-        return iter(sp.sequences(start=(task.start.combination,), goal=task.goal.modes))
+        # a sequence that misses a mode the task must pass through is no candidate (the
+        # enumeration stays complete: it skips only those)
+        return (s for s in sp.sequences(start=(task.start.combination,), goal=task.goal.modes) if task.admits(tuple(s)))
 
     def _feedback(self, failed_at: tuple[str, Any] | None) -> None:
         sp = getattr(self, "_feedback_to", None)
@@ -407,7 +409,7 @@ class HybridPlanner:
             lift = entered is not None and entered.kind is EdgeKind.INPUT
             prop = ModelPropagator(p, comb, dt=s.dt, n_inputs=s.num_inputs, accel_bounds=s.accel_bounds,
                                    accel_center=s.accel_center, n_sub=s.n_check, coef=s.coef, face=face,
-                                   **({"gap_min": 0.0} if lift else {}))
+                                   lift_off=lift)
         return prop, space
 
     def _goals(self, comb, prop, space, z, face, edge: Transition | None, key):

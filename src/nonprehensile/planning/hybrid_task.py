@@ -4,8 +4,10 @@ A multi-mode task (``kind: multi-mode``) says where the block starts (a combinat
 and the palm's), where it must end (one or several combinations or mode names, a goal state and
 a tolerance box in the goal mode's planning frame), and how each mode is planned (the settings
 of a single-mode task: workspace, caps, input box...).  Optional ``via`` regions name where an
-input-taken transition should happen (the thesis's "desired transition position", §8.3), and a
-``budget`` caps the whole search.
+input-taken transition should happen (the thesis's "desired transition position", §8.3);
+``through`` names modes (or combinations) every planned sequence must pass through (a toss must
+fly: without it, a grasp-to-grasp task is planned in grasp alone); a ``budget`` caps the whole
+search.
 
 States are in each mode's planning frame (``docs/planning.md``): the object in W in grasp, the
 object relative to the palm otherwise; a grasp start also fixes the palm (the block lies flat at
@@ -174,6 +176,7 @@ class HybridTask(_Strict):
     start: HybridStart = HybridStart()
     goal: HybridGoal = HybridGoal()
     via: tuple[ViaRegion, ...] = ()
+    through: tuple[str, ...] = ()
     modes: dict[str, ModeSettings] = Field(default_factory=dict)
     mode_weights: dict[str, bounded(0.0, 1e6)] = Field(default_factory=dict)
     budget: Budget = Budget()
@@ -191,6 +194,13 @@ class HybridTask(_Strict):
             # a mode the file names starts from its defaults too
             return {k: {**DEFAULT_MODE_SETTINGS.get(k, {}), **(dict(s) if isinstance(s, Mapping) else {})}
                     if isinstance(s, Mapping) else s for k, s in v.items()}
+        return v
+
+    @field_validator("through")
+    @classmethod
+    def _through(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        for i, name in enumerate(v):
+            resolve_combinations(f"[{i}]", name)
         return v
 
     @field_validator("mode_weights")
@@ -235,6 +245,10 @@ class HybridTask(_Strict):
         if mode in self.modes:
             return self.modes[mode]
         return ModeSettings.model_validate(DEFAULT_MODE_SETTINGS.get(mode, {}))
+
+    def admits(self, sequence: tuple[str, ...]) -> bool:
+        """Whether a mode sequence passes through every entry of ``through``."""
+        return all(any(c in resolve_combinations("through", name) for c in sequence) for name in self.through)
 
     def via_region(self, source: str, target: str) -> ViaRegion | None:
         return next((v for v in self.via if v.edge == f"{source}->{target}"), None)

@@ -362,6 +362,9 @@ class ModelPropagator:
     n_min, v_min, gap_min, flip_min, palm_min : float
         Strict margins: normal force and cone margin (N), slip speed (m/s), free-corner gap
         (m), distance to the next face landing (rad), distance to the palm's ends (m).
+    lift_off : bool
+        A free corner below ``gap_min`` passes while it moves away from the palm (the start of
+        a segment entered as a contact breaks: its corner starts at zero gap).
     """
 
     params: Any
@@ -378,6 +381,7 @@ class ModelPropagator:
     gap_min: float = 2e-4
     flip_min: float = 0.02
     palm_min: float = 1e-3
+    lift_off: bool = False
 
     def __post_init__(self) -> None:
         from nonprehensile.model import COMBINATIONS
@@ -395,6 +399,8 @@ class ModelPropagator:
             raise ValueError(f"face: expected an integer face index, got {self.face!r}")
         for name in ("n_min", "v_min", "gap_min", "flip_min", "palm_min"):
             _number(name, getattr(self, name), 0.0, strict=False)
+        if not isinstance(self.lift_off, (bool, np.bool_)):
+            raise ValueError(f"lift_off: must be True or False (got {self.lift_off!r})")
 
     @property
     def mode(self) -> str:
@@ -417,7 +423,7 @@ class ModelPropagator:
     def margins(self) -> NDArray[np.float64]:
         """The strict margins (layout ``PM_*``), read-only."""
         v = np.empty(PM_SIZE)
-        v[:] = (self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min)
+        v[:] = (self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min, float(self.lift_off))
         return _frozen(v)
 
     @cached_property

@@ -13,6 +13,7 @@ goal:
   modes: [FF]
   state: {x: 0.0, y: 0.05, theta: 0.0, vx: 0.0, vy: 0.0, omega: 0.0}
   tolerance: [0.05, 0.05, 0.17453292519943295, 0.1, 0.1, 0.17453292519943295]
+through: [free-flight]
 via:
   # the release: the block 5 cm up the incline and rising at 0.3 m/s
   - edge: FF->NN
