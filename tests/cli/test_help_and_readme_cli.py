@@ -23,7 +23,8 @@ def subcommands() -> dict[str, argparse.ArgumentParser]:
 
 
 def test_every_command_is_registered():
-    assert set(subcommands()) == {"demo", "bouncing-ball", "modes", "simulate", "plan", "replay", "experiment"}
+    assert set(subcommands()) == {"demo", "bouncing-ball", "modes", "simulate", "plan", "replay", "experiment",
+                                "sequences"}
 
 
 @pytest.mark.parametrize("name", sorted(subcommands()))
@@ -62,6 +63,19 @@ def test_plan_help_lists_builtin_tasks(capsys):
     line = next(ln for ln in text.splitlines() if ln.startswith("built-in tasks:"))
     assert line == "built-in tasks: " + ", ".join(builtin_task_names())
     assert "(default: 0)" in text  # --seed
+
+
+def test_plan_help_lists_multi_mode_tasks_and_their_options(capsys):
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    text = capsys.readouterr().out
+    line = next(ln for ln in text.splitlines() if ln.startswith("built-in multi-mode tasks:"))
+    assert line == "built-in multi-mode tasks: " + ", ".join(builtin_hybrid_task_names())
+    flat = " ".join(text.split())
+    assert "(default: rg-rrt; a multi-mode task: its own `planner`)" in flat
+    assert "--max-samples caps every segment's tree" in flat and "--nearest is refused" in flat
 
 
 def test_ball_help_states_the_cap(capsys):
@@ -107,7 +121,8 @@ def test_readme_commands_run(tmp_path, monkeypatch, capsys):
         ran += 1
     capsys.readouterr()
     assert ran >= 10
-    for name in ("ball.png", "modes.png", "traj.json", "traj.png", "plan.json", "tree.png"):
+    for name in ("ball.png", "modes.png", "traj.json", "traj.png", "plan.json", "tree.png", "hybrid.json",
+                 "hybrid.png"):
         assert (tmp_path / name).stat().st_size > 0, name
 
 

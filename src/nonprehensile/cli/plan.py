@@ -1,4 +1,12 @@
-"""``nonprehensile plan | replay | experiment``: contact-mode planning from the command line."""
+"""``nonprehensile plan | replay | experiment``: planning from the command line.
+
+``plan TASK`` plans a single-mode task (RRT / RG-RRT inside one contact mode) or a multi-mode
+one (``kind: multi-mode``: the two-level hybrid planner, :mod:`nonprehensile.planning.hybrid`)
+with the same options and exit statuses; ``replay`` re-simulates a plan file of either kind.
+For a multi-mode task ``--planner`` replaces the task's ``planner`` and ``--max-samples`` caps
+every segment's tree (each mode's ``max_samples``; the task's ``budget.max_samples`` still caps
+their sum); ``--nearest`` is refused (one line): the hybrid planner keeps its own method.
+"""
 
 from __future__ import annotations
 
@@ -22,17 +30,25 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "MAX_RUNS", "unsolved_reason"]
+__all__ = ["register", "MAX_RUNS", "MAX_JUMPS_SHOWN", "unsolved_reason", "hybrid_unsolved_reason"]
 
 #: Cap on ``experiment --runs`` (the thesis ran 1000 pairs).
 MAX_RUNS = 10_000
+#: Jumps listed in ``plan``'s text summary of a multi-mode plan (``--json`` lists all).
+MAX_JUMPS_SHOWN = 10
+#: ``--planner``'s default for a single-mode task (a multi-mode task names its own).
+DEFAULT_PLANNER = "rg-rrt"
+#: ``--nearest``'s default (single-mode tasks only).
+DEFAULT_NEAREST = "grid"
 
 
 def _tasks_epilog() -> str:
     # Computed only when help is shown: importing the task module costs ~1 s.
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
     from nonprehensile.planning.tasks import builtin_task_names
 
     return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
+            f"built-in multi-mode tasks: {', '.join(builtin_hybrid_task_names())}\n"
             f"caps: --max-samples <= {MAX_SAMPLES:,} (as in task files), 0 <= --seed < 2**63\n"
             + EXIT_STATUS_EPILOG)
 
@@ -47,30 +63,45 @@ def _experiment_epilog() -> str:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "plan", help="plan within one contact mode (RG-RRT / RRT)",
+        "plan", help="plan within one contact mode (RG-RRT / RRT) or across modes",
         description="Plan palm accelerations that take the block from the task's start to its goal "
                     "region within one contact mode, with RRT or reachability-guided RRT (thesis "
-                    "§7.3). Exit status 1 when the goal is not reached within the sample budget.",
+                    "§7.3), or, for a multi-mode task (`kind: multi-mode`), through a sequence of "
+                    "contact modes and the jumps between them with the two-level hybrid planner "
+                    "(thesis ch. 7): sequences of the mode graph above, RG-RRT in each mode. Every "
+                    "solved multi-mode plan has been replayed in the simulator. Exit status 1 when "
+                    "the goal is not reached within the budget (the reason on one line).\n\n"
+                    "A multi-mode task: --json prints the whole plan, --planner replaces the task's "
+                    "planner in every segment, --nearest is refused, and --max-samples caps every "
+                    "segment's tree (the task's budget.max_samples caps their sum).",
         epilog=_tasks_epilog)
-    p.add_argument("task", help="a built-in task name (listed below) or a YAML task file")
-    p.add_argument("--planner", choices=("rg-rrt", "rrt"), default="rg-rrt", help="the planner")
+    p.add_argument("task", help="a built-in task name (listed below) or a YAML task file "
+                                "(single-mode, or with `kind: multi-mode`)")
+    p.add_argument("--planner", choices=("rg-rrt", "rrt"), default=None,
+                   help=f"the planner (default: {DEFAULT_PLANNER}; a multi-mode task: its own `planner`)")
     p.add_argument("--seed", type=seed_int, default=0, help="random seed, 0 <= seed < 2**63")
     p.add_argument("--max-samples", type=bounded_int(1, MAX_SAMPLES), default=None, metavar="N",
-                   help=f"tree size budget, 1 to {MAX_SAMPLES:,} (default: the task's max_samples)")
-    p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default="grid",
-                   help="exact nearest-neighbour method in grasp")
-    p.add_argument("--json", action="store_true", help="print a JSON summary")
+                   help=f"tree size budget, 1 to {MAX_SAMPLES:,} (default: the task's max_samples; "
+                        "a multi-mode task: the cap of every segment's tree)")
+    p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default=None,
+                   help=f"exact nearest-neighbour method in grasp, single-mode tasks only "
+                        f"(default: {DEFAULT_NEAREST})")
+    p.add_argument("--json", action="store_true",
+                   help="print a JSON summary (a multi-mode task: the whole plan, as --out writes it)")
     p.add_argument("--out", metavar="plan.json", help="write the plan as JSON ('-': stdout)")
     p.add_argument("--plot", metavar="FILE.png",
-                   help="save the tree/path figure; format from the suffix (PNG, SVG, PDF, ...), '-' for stdout")
+                   help="save the tree/path figure (a multi-mode plan: the object's and palm's paths by "
+                        "mode, the jumps marked); format from the suffix (PNG, SVG, PDF, ...), '-' for stdout")
     p.set_defaults(func=_cmd_plan)
 
     r = subparsers.add_parser(
         "replay", help="re-simulate a plan open loop",
         description="Feed a plan's palm accelerations to the forward simulator from the plan's start "
-                    "state and compare the simulated block with the planned one. Exit status 1 when "
+                    "state and compare the simulated block with the planned one; for a multi-mode "
+                    "plan, also whether the simulator crosses the plan's jumps, in the same order, "
+                    "each within 1 ms of its planned time (reported per segment). Exit status 1 when "
                     "the replay diverges (the reason on one line).")
-    r.add_argument("plan", help="plan JSON written by `plan --out`")
+    r.add_argument("plan", help="plan JSON written by `plan --out` (single- or multi-mode)")
     r.add_argument("--json", action="store_true", help="print the replay report as JSON")
     r.set_defaults(func=_cmd_replay)
 
@@ -108,14 +139,62 @@ def unsolved_reason(summary: dict[str, Any]) -> str:
             f"{summary['goal_distance']:.3g} (tolerance not met)")
 
 
+def hybrid_unsolved_reason(result: Any) -> str:
+    """One line saying why a multi-mode plan is not solved: the planner's message and the
+    last segment attempt that failed.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> unsolved = NS(status=NS(value="failed"), message="every mode sequence tried failed (2)",
+    ...               attempts=(NS(solved=False, segment=1, combination="FN", reason="approximate after 5 samples"),))
+    >>> hybrid_unsolved_reason(unsolved)
+    'not solved (failed): every mode sequence tried failed (2); last failure: segment 1 (FN): approximate after 5 samples'
+    """
+    text = f"not solved ({result.status.value}): {result.message or 'no plan found'}"
+    last = next((a for a in reversed(result.attempts) if not a.solved and a.reason), None)
+    if last is not None:
+        text += f"; last failure: segment {last.segment} ({last.combination}): {last.reason}"
+    return text.splitlines()[0]
+
+
+def _is_multi_mode(name: str) -> bool:
+    """Whether ``name`` is a multi-mode task: a built-in one, or a YAML file with
+    ``kind: multi-mode`` (anything else is left to the single-mode loader and its errors)."""
+    from pathlib import Path
+
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, is_hybrid_mapping
+    from nonprehensile.planning.tasks import builtin_task_names
+
+    if name in builtin_hybrid_task_names():
+        return True
+    if name in builtin_task_names():
+        return False
+    path = Path(name)
+    try:
+        is_file = path.is_file()
+    except (OSError, ValueError):  # a NUL byte or an over-long name
+        is_file = False
+    if not is_file:
+        if path.suffix not in (".yaml", ".yml"):  # a name that is no built-in of either kind
+            raise CLIError(f"unknown task {name!r} (built-in tasks: {', '.join(builtin_task_names())}; "
+                           f"multi-mode: {', '.join(builtin_hybrid_task_names())}; or a YAML file)")
+        return False
+    from nonprehensile.files import read_yaml
+
+    return is_hybrid_mapping(read_yaml(path))  # a malformed file: one line naming it
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
+    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
+    if _is_multi_mode(args.task):
+        return _plan_multi_mode(args, targets)
     from nonprehensile.planning.rrt import plan
     from nonprehensile.planning.tasks import load_task
 
-    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     task = load_task(args.task)
-    result = plan(task, planner=args.planner, seed=args.seed, max_samples=args.max_samples,
-                  nearest=args.nearest, keep_tree=args.plot is not None)
+    result = plan(task, planner=args.planner or DEFAULT_PLANNER, seed=args.seed, max_samples=args.max_samples,
+                  nearest=args.nearest or DEFAULT_NEAREST, keep_tree=args.plot is not None)
     figure = None
     if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
         from nonprehensile.viz.tree import plot_tree
@@ -140,13 +219,109 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_replay(args: argparse.Namespace) -> int:
-    from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.result import load_plan
+def _multi_mode_task(args: argparse.Namespace) -> Any:
+    """The multi-mode task with the command line's --planner and --max-samples applied."""
+    from nonprehensile.planning.hybrid_task import load_hybrid_task
+    from nonprehensile.planning.result import MODE_NAMES
 
-    report = replay(load_plan(args.plan))  # a bad plan file: one ValueError line naming it
+    if args.nearest is not None:
+        raise CLIError("--nearest: applies to single-mode tasks only (a multi-mode task keeps the "
+                       "hybrid planner's own method)")
+    task = load_hybrid_task(args.task)
+    changes: dict[str, Any] = {}
+    if args.planner is not None:
+        changes["planner"] = args.planner
+    if args.max_samples is not None:  # every mode, named in the task or not, gets the cap
+        changes["modes"] = {m: task.settings(m).model_copy(update={"max_samples": args.max_samples})
+                            for m in MODE_NAMES}
+    # both values were checked by argparse (choices, caps); the task keeps its one Params
+    return task.model_copy(update=changes) if changes else task
+
+
+def _plan_multi_mode(args: argparse.Namespace, targets: dict[str, Any]) -> int:
+    from nonprehensile.planning.hybrid import HybridPlanner
+
+    result = HybridPlanner(_multi_mode_task(args), seed=args.seed).solve()
+    figure = None
+    if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
+        from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
+
+        figure = plot_hybrid_plan(result)
+    data = result.to_json_dict()
+    if targets["--out"] is not None:
+        write_json_atomic(targets["--out"], data)
+    if figure is not None:
+        save_figure_atomic(figure, targets["--plot"])
+    if args.json:
+        print_json(data)
+    else:
+        out = report_stream(targets)
+        for line in _hybrid_summary(result):
+            print(line, file=out)
+    if not result.status:
+        sys.stderr.write(f"nonprehensile: {hybrid_unsolved_reason(result)}\n")
+        return EXIT_NOT_SOLVED
+    return 0
+
+
+def _hybrid_summary(r: Any) -> list[str]:
+    """The text summary of a multi-mode plan, one entry a line."""
+    seq = " -> ".join(r.sequence) if r.sequence else "no sequence solved"
+    lines = [f"{r.planner} {r.task}: {r.status.value} in {r.time_s:.3f} s (sequence planner "
+             f"{r.time_sequence_s:.3f} s, segments {r.time_segments_s:.3f} s); {r.samples} samples; {seq}"
+             + (f"; {r.duration:.2f} s" if r.segments else "")]
+    for n, seg in enumerate(r.segments):
+        t = seg.path.times
+        lines.append(f"  segment {n}: {seg.combination} ({seg.mode}), {seg.path.n_steps} steps, "
+                     f"{t[-1] - t[0]:.3f} s from t = {t[0]:.3f} s, {seg.samples} samples"
+                     + (", bridged to its jump by the simulator" if seg.bridged else ""))
+    for j in r.jumps[:MAX_JUMPS_SHOWN]:
+        impact = (f", impact: impulse ({j.impulse[0]:.3g}, {j.impulse[1]:.3g}) N s, {j.impulse[2]:.3g} N m s"
+                  if j.impact and j.impulse is not None else "")
+        lines.append(f"  jump at {j.t:.4f} s: {j.source} -> {j.target}, guard {j.guard} ({j.kind.value}){impact}")
+    if len(r.jumps) > MAX_JUMPS_SHOWN:
+        lines.append(f"  ... {len(r.jumps) - MAX_JUMPS_SHOWN} more jumps ({len(r.jumps)} in all; --json lists all)")
+    if r.segments:
+        m = r.palm_motion()
+        lines.append(f"  palm: peak speed {m['peak_speed_m_s']:.3g} m/s, angular speed "
+                     f"{m['peak_angular_speed_rad_s']:.3g} rad/s, acceleration {m['peak_accel_m_s2']:.3g} m/s^2, "
+                     f"angular acceleration {m['peak_angular_accel_rad_s2']:.3g} rad/s^2")
+    solved = sum(a.solved for a in r.attempts)
+    shown = "; ".join(" ".join(s) for s in r.sequences_tried[:5]) + ("; ..." if len(r.sequences_tried) > 5 else "")
+    lines.append(f"  tried: {len(r.sequences_tried)} sequence(s) ({shown or 'none'}); {len(r.attempts)} segment "
+                 f"attempt(s): {solved} solved, {len(r.attempts) - solved} failed")
+    if r.replay is not None:
+        lines.append("  replay: " + _replay_line(r.replay))
+    return lines
+
+
+def _replay_line(report: Any) -> str:
+    """One line of a multi-mode replay: matched or not, the largest deviation, the jumps."""
+    err = report.max_jump_time_error_s
+    jumps = (f"jumps match ({len(report.planned_jumps)}, largest time error {err:.3g} s)" if report.jumps_match
+             else "jumps DIFFER" + (f" (largest time error {err:.3g} s)" if err is not None else ""))
+    return (f"{'matched' if report.ok else 'DIVERGED'}; max object deviation {report.max_object_deviation_m:.3g} m, "
+            f"angle {report.max_angle_deviation_rad:.3g} rad; {jumps}")
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from nonprehensile.planning.hybrid import HybridPlanResult
+    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.replay import replay
+
+    plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
+    report = replay(plan)
     if args.json:
         print_json(report.to_json_dict())
+    elif isinstance(plan, HybridPlanResult) and not plan.segments:
+        print(f"empty plan (status {plan.status.value}): nothing to replay")
+    elif isinstance(plan, HybridPlanResult):
+        print(_replay_line(report))
+        for n, seg in enumerate(report.segments):
+            jump = ("" if seg.jump_time_error_s is None
+                    else f"; its jump {seg.jump_time_error_s:.3g} s from the planned time")
+            print(f"  segment {n}: {seg.combination}, object within {seg.max_object_deviation_m:.3g} m, "
+                  f"{seg.max_angle_deviation_rad:.3g} rad{jump}")
     else:
         print(f"max object deviation {report.max_object_deviation_m:.3g} m, angle "
               f"{report.max_angle_deviation_rad:.3g} rad, combinations "

@@ -1,0 +1,85 @@
+"""Picture of a multi-mode plan, drawn from :class:`~nonprehensile.planning.hybrid.HybridPlanResult` data only."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from nonprehensile.model.constants import MODES
+from nonprehensile.model.layout import PS_TH, PS_X, PS_Y, TH_M, X_M, Y_M
+
+__all__ = ["plot_hybrid_plan", "MODE_COLORS"]
+
+#: one colour per mode, in the model's order (its names)
+MODE_COLORS = dict(zip(MODES, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
+
+
+def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
+    from nonprehensile.model.geometry import rotation
+
+    pts = np.array([[-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
+    return pts @ rotation(phi).T + np.array([cx, cy])
+
+
+def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
+    """Left: the object's path (solid) and the palm's (dashed) in W, each segment coloured by
+    its mode, the block and palm drawn where each segment starts and where the plan ends, the
+    jumps marked (× an impact, ○ a jump without one). Right: the object's angle in W against
+    time, coloured the same way, with a vertical line at each jump (solid an impact, dotted
+    otherwise). Returns the matplotlib figure.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> fig = plot_hybrid_plan(plan_hybrid("grasp-roll-8.3", seed=0))
+    >>> [ax.get_xlabel() for ax in fig.axes]
+    ['x (m), W', 't (s)']
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from nonprehensile.model.geometry import object_pose_world
+
+    p = result.params
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
+    seen: set[str] = set()
+    for seg in result.segments:
+        path, color = seg.path, MODE_COLORS[seg.mode]
+        ow, z = np.asarray(path.object_world), np.asarray(path.z)
+        label = None if seg.mode in seen else seg.mode
+        seen.add(seg.mode)
+        ax0.plot(ow[:, PS_X], ow[:, PS_Y], "-", color=color, lw=1.5, label=label)
+        ax0.plot(z[:, X_M], z[:, Y_M], "--", color=color, lw=0.8)
+        ax1.plot(path.times, ow[:, PS_TH], "-", color=color, lw=1.5, label=label)
+    # the block and palm where each segment starts and where the plan ends (light = early)
+    shots = [(seg.path.z[0], seg.mode) for seg in result.segments]
+    if result.segments:
+        shots.append((result.segments[-1].path.z[-1], result.segments[-1].mode))
+    for n, (z, mode) in enumerate(shots):
+        shade = str(0.25 + 0.6 * (1 - n / max(len(shots) - 1, 1)))
+        palm = _rect(z[X_M], z[Y_M], z[TH_M], p.l_m, p.w_m)
+        ax0.plot(palm[:, 0], palm[:, 1], color=shade, lw=1)
+        x, y, phi = object_pose_world(z)
+        block = _rect(x, y, phi, p.l_o, p.w_o)
+        ax0.fill(block[:, 0], block[:, 1], color=MODE_COLORS[mode], alpha=0.25)
+    for j in result.jumps:
+        x, y, _ = object_pose_world(np.asarray(j.z_before))
+        ax0.plot(x, y, "kx" if j.impact else "ko", ms=6, mfc="none")
+        ax1.axvline(j.t, color="k", lw=0.6, ls="-" if j.impact else ":")
+    ax0.set_aspect("equal", adjustable="datalim")
+    ax0.set_xlabel("x (m), W")
+    ax0.set_ylabel("y (m), W (up the incline)")
+    ax0.set_title("object (solid) and palm (dashed); jumps: × impact, ○ other")
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("object angle in W (rad)")
+    ax1.set_title("jumps: solid = impact, dotted = other")
+    if seen:
+        ax0.legend(fontsize=8, loc="best", title="mode")
+    seq = " → ".join(result.sequence) if result.sequence else "no plan"
+    fig.suptitle(title if title is not None else
+                 f"{result.planner} {result.task} (seed {result.seed}): {result.status.value}, {seq}")
+    fig.tight_layout()
+    return fig
