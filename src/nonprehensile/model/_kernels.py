@@ -28,7 +28,11 @@ What other packages may call (stable names; the old private ones are kept as ali
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
+import types
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numba import njit as _njit
@@ -47,6 +51,7 @@ from .layout import (
 
 #: what other packages (the planner's kernels) may call; scratch offsets are layout.WS_*
 __all__ = [
+    "source_digest", "cached_njit", "COMPILED_SUBPACKAGES",
     "LETTERS", "FF_ID", "NN_ID", "IMPACT_GAP_TOL", "WS_SOL", "WS_CM", "WS_SIZE",
     "L_N", "L_F", "L_L", "L_R",
     "make_ws", "role_corners", "common", "common_into", "solve", "margins_into", "consistent",
@@ -65,10 +70,73 @@ FF_ID = COMBINATIONS.index("FF")
 NN_ID = COMBINATIONS.index("NN")
 N_COMBINATIONS = len(COMBINATIONS)
 
-# Float division by zero gives inf/nan as in NumPy and SciPy's C code (the reference path)
-# instead of raising ZeroDivisionError: an extreme input then ends the run as a solver
-# failure or a NaN state, as it does on the reference path.
-njit = functools.partial(_njit, error_model="numpy")
+
+# ------------------------------------------------------------------- Numba's disk cache
+#
+# Numba keys a cached function on its own bytecode and its own file's time stamp only: a
+# change in a function it calls from another file (or in a constant it froze at compile
+# time, such as a layout slot) does not invalidate it, and a stale copy would run the old
+# physics.  The rule here: every cached compiled entry point of the package is cached under
+# a name that carries :func:`source_digest`, a hash of every ``.py`` file under ``model/``,
+# ``hybrid/`` and ``planning/`` (all the code and constants compiled code can reach), so an
+# edit of any of them compiles fresh copies (~20 s once) and an installed package, whose
+# files never change, always loads its cache.
+
+_PACKAGE_DIR = Path(__file__).resolve().parent.parent
+#: the subpackages whose sources :func:`source_digest` covers
+COMPILED_SUBPACKAGES = ("hybrid", "model", "planning")
+
+
+@functools.cache
+def source_digest() -> str:
+    """A hash of the sources that the package's compiled code can reach (16 hex digits).
+
+    Every ``.py`` file under the :data:`COMPILED_SUBPACKAGES`, by relative path and content,
+    read once per process; an unreadable file counts by its name alone.
+    """
+    h = hashlib.sha1()
+    for sub in COMPILED_SUBPACKAGES:
+        for path in sorted((_PACKAGE_DIR / sub).rglob("*.py")):
+            h.update(path.relative_to(_PACKAGE_DIR).as_posix().encode() + b"\0")
+            try:
+                h.update(path.read_bytes())
+            except OSError:  # a file removed while listed: its name still counts
+                pass
+            h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def cached_njit(fn: Any = None, /, **options: Any) -> Any:
+    """``njit(cache=True, **options)`` whose disk cache follows :func:`source_digest`.
+
+    Used as ``@cached_njit`` or ``@cached_njit(error_model="numpy")``.  The compiled
+    function is a copy of ``fn`` (same code, globals, name and docstring) whose qualified
+    name ends in the digest, the name Numba files its cache under; calls from other
+    compiled functions go through the module's global, as before.
+    """
+
+    def wrap(f: Any) -> Any:
+        py = getattr(f, "py_func", f)
+        copy = types.FunctionType(py.__code__, py.__globals__, py.__name__, py.__defaults__, py.__closure__)
+        copy.__kwdefaults__ = py.__kwdefaults__
+        copy.__qualname__ = f"{py.__qualname__}_{source_digest()}"
+        copy.__module__ = py.__module__
+        copy.__doc__ = py.__doc__
+        copy.__dict__.update(py.__dict__)
+        return _njit(cache=True, **options)(copy)
+
+    return wrap if fn is None else wrap(fn)
+
+
+def njit(*, cache: bool = False, **options: Any) -> Any:
+    """This module's ``@njit``: NumPy's error model, and ``cache=True`` as :func:`cached_njit`.
+
+    Float division by zero gives inf/nan as in NumPy and SciPy's C code (the reference path)
+    instead of raising ZeroDivisionError: an extreme input then ends the run as a solver
+    failure or a NaN state, as it does on the reference path.
+    """
+    options.setdefault("error_model", "numpy")
+    return cached_njit(**options) if cache else _njit(**options)
 
 _HALF_PI = 0.5 * math.pi
 
@@ -439,13 +507,69 @@ def geometric(cm, comb):
 _geometric = geometric  # old private name
 
 
-@njit(cache=True)
-def _margin(ws, k, value, tol, kind, corner):
+@njit(inline="always")
+def _margin(ws, k, value, tol, kind, corner, early):
+    """Write margin ``k``; returns ``k + 1``, or ``-1`` when ``early`` and it fails."""
     ws[WS_MV + k] = value
     ws[WS_MT + k] = tol
     ws[WS_MK + k] = kind
     ws[WS_MC + k] = corner
+    if early and value < -tol:  # the test of consistent(): a NaN margin is not a failure
+        return -1
     return k + 1
+
+
+@njit(inline="always")
+def _margins(cm, comb, ws, early):
+    """The one body of :func:`margins_into` and :func:`consistent`: with ``early`` it stops
+    at the first failing margin and returns ``-1`` (a constant, folded where inlined)."""
+    mu = cm[CM_MU]
+    tol_f, tol_a = cm[CM_FTOL], cm[CM_ATOL]
+    ax, ay, at = ws[WS_SOL + SOL_AX], ws[WS_SOL + SOL_AY], ws[WS_SOL + SOL_AT]
+    w2 = cm[CM_THD] * cm[CM_THD]
+    fA, nA = ws[WS_SOL + SOL_FORCES + F_A], ws[WS_SOL + SOL_FORCES + N_A]
+    fB, nB = ws[WS_SOL + SOL_FORCES + F_B], ws[WS_SOL + SOL_FORCES + N_B]
+    k = 0
+    if comb == FF_ID:
+        f = fA + fB
+        k = _margin(ws, k, nA, tol_f, MG_N, 0, early)
+        if k < 0:
+            return k
+        k = _margin(ws, k, nB, tol_f, MG_N, 1, early)
+        if k < 0:
+            return k
+        return _margin(ws, k, mu * (nA + nB) - abs(f), tol_f, MG_CONE, -1, early)
+    for i in range(2):
+        letter = LETTERS[comb, i]
+        fi = fA if i == 0 else fB
+        Ni = nA if i == 0 else nB
+        rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
+        if letter == L_F:
+            k = _margin(ws, k, Ni, tol_f, MG_N, i, early)
+            if k < 0:
+                return k
+            k = _margin(ws, k, mu * Ni - abs(fi), tol_f, MG_CONE, i, early)
+        elif letter == L_L or letter == L_R:
+            sign = -1.0 if letter == L_L else 1.0  # L: the slip velocity must be <= 0
+            k = _margin(ws, k, Ni, tol_f, MG_N, i, early)
+            if k < 0:
+                return k
+            v = cm[CM_VAX + 2 * i]
+            if abs(v) > VEL_TOL:
+                k = _margin(ws, k, sign * v, 0.0, MG_SLIP, i, early)
+            else:
+                # at onset the slip must *start* in the direction the friction opposes:
+                # the corner's relative acceleration s̈ = q̈ + θ̈ J ρ - θ̇² ρ, along x
+                k = _margin(ws, k, sign * (ax - at * ry - w2 * rx), tol_a, MG_SLIP, i, early)
+        else:
+            gap = cm[CM_GAP_A + i]
+            k = _margin(ws, k, gap, GAP_TOL, MG_GAP, i, early)
+            if k >= 0 and abs(gap) <= GAP_TOL and abs(cm[CM_VAY + 2 * i]) <= VEL_TOL:
+                # at touch: the normal relative acceleration, s̈ along y
+                k = _margin(ws, k, ay + at * rx - w2 * ry, tol_a, MG_GAP_ACCEL, i, early)
+        if k < 0:
+            return k
+    return k
 
 
 @njit(cache=True)
@@ -459,60 +583,20 @@ def margins_into(cm, comb, ws):
     onset its relative acceleration ``s̈ = q̈ + θ̈ J ρ - θ̇² ρ``); a free corner's gap, and
     at touch its normal relative acceleration.
     """
-    mu = cm[CM_MU]
-    tol_f, tol_a = cm[CM_FTOL], cm[CM_ATOL]
-    ax, ay, at = ws[WS_SOL + SOL_AX], ws[WS_SOL + SOL_AY], ws[WS_SOL + SOL_AT]
-    w2 = cm[CM_THD] * cm[CM_THD]
-    fA, nA = ws[WS_SOL + SOL_FORCES + F_A], ws[WS_SOL + SOL_FORCES + N_A]
-    fB, nB = ws[WS_SOL + SOL_FORCES + F_B], ws[WS_SOL + SOL_FORCES + N_B]
-    k = 0
-    if comb == FF_ID:
-        f = fA + fB
-        k = _margin(ws, k, nA, tol_f, MG_N, 0)
-        k = _margin(ws, k, nB, tol_f, MG_N, 1)
-        k = _margin(ws, k, mu * (nA + nB) - abs(f), tol_f, MG_CONE, -1)
-        return k
-    for i in range(2):
-        letter = LETTERS[comb, i]
-        fi = fA if i == 0 else fB
-        Ni = nA if i == 0 else nB
-        rx, ry = cm[CM_RAX + 2 * i], cm[CM_RAY + 2 * i]
-        sax = ax - at * ry - w2 * rx
-        say = ay + at * rx - w2 * ry
-        if letter == L_F:
-            k = _margin(ws, k, Ni, tol_f, MG_N, i)
-            k = _margin(ws, k, mu * Ni - abs(fi), tol_f, MG_CONE, i)
-        elif letter == L_L or letter == L_R:
-            sign = -1.0 if letter == L_L else 1.0  # L: the slip velocity must be <= 0
-            k = _margin(ws, k, Ni, tol_f, MG_N, i)
-            v = cm[CM_VAX + 2 * i]
-            if abs(v) > VEL_TOL:
-                k = _margin(ws, k, sign * v, 0.0, MG_SLIP, i)
-            else:
-                # at onset the slip must *start* in the direction the friction opposes
-                k = _margin(ws, k, sign * sax, tol_a, MG_SLIP, i)
-        else:
-            gap = cm[CM_GAP_A + i]
-            k = _margin(ws, k, gap, GAP_TOL, MG_GAP, i)
-            if abs(gap) <= GAP_TOL and abs(cm[CM_VAY + 2 * i]) <= VEL_TOL:
-                k = _margin(ws, k, say, tol_a, MG_GAP_ACCEL, i)
-    return k
+    return _margins(cm, comb, ws, False)
 
 
 @njit(cache=True)
 def consistent(cm, comb, ws):
     """Whether combination ``comb`` is consistent at the common quantities ``cm`` (the
     ``CM_*`` layout; may be ``ws`` itself): :func:`geometric`, then :func:`solve` into
-    ``ws``, then every margin of :func:`margins_into` (``contact_dynamics(...).consistent``)."""
+    ``ws``, then the margins of :func:`margins_into` up to the first that fails
+    (``contact_dynamics(...).consistent``; the margins after it are not written)."""
     if not geometric(cm, comb):
         return False
     if not solve(comb, ws):
         return False
-    n = margins_into(cm, comb, ws)
-    for k in range(n):
-        if ws[WS_MV + k] < -ws[WS_MT + k]:
-            return False
-    return True
+    return _margins(cm, comb, ws, True) >= 0
 
 
 _consistent = consistent  # old private name, kept for callers outside the model

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit as _njit
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.hybrid import (
@@ -315,7 +314,9 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
 # built once per parameter set.  Set the environment variable ``NONPREHENSILE_REFERENCE=1``
 # (or pass ``fast=False``) for the pure-Python path.
 
-@_njit(cache=True, error_model="numpy")
+# Cached under the package's source digest (K.cached_njit), not by Numba's own key: these
+# compile the model's flow and guards and the core's integrator (other files) into themselves.
+@K.cached_njit(error_model="numpy")
 def _model_segment(pk, p_i, n_guards, t0, x0, u, t_stop, rtol, atol, max_step, first_step,
                    event_tol, guard_tol):
     """The core's segment integrator on the model's flow map and guards (mode ``p_i``).
@@ -326,7 +327,7 @@ def _model_segment(pk, p_i, n_guards, t0, x0, u, t_stop, rtol, atol, max_step, f
                              t_stop, rtol, atol, max_step, first_step, event_tol, guard_tol)
 
 
-@_njit(cache=True, error_model="numpy")
+@K.cached_njit(error_model="numpy")
 def _model_look_ahead(pk, p_i, n_guards, x, u, k, lookahead, ambiguity_tol):
     """The core's look-ahead on the model (see :func:`_model_segment`)."""
     return HC.look_ahead_kernel(K.flow_adapter, K.guards_adapter, pk, p_i, n_guards, WS_SIZE, 0.0, x,

@@ -11,9 +11,13 @@
 
 and of the goal test :func:`nonprehensile.planning.goals.goal_test`.  :func:`specialise` makes
 one compiled copy of the loop per propagator — the same code object with the five names bound
-to that propagator's functions — under a name derived from the functions and their source
-files, so Numba's disk cache keeps every copy apart (a dispatcher passed as an argument would
-be recompiled in every process; a closure is not cached at all).  The planner's own state
+to that propagator's functions — under a name derived from the functions, their source files
+and :func:`nonprehensile.model._kernels.source_digest` (every source file of ``model/``,
+``hybrid/`` and ``planning/``), so Numba's disk cache keeps every copy apart (a dispatcher
+passed as an argument would be recompiled in every process; a closure is not cached at all)
+and a change in any code the loop reaches (the model's kernels, the grasp flow, the goal test,
+the tree kernels) compiles a new copy instead of loading a stale one: Numba itself checks only
+this file.  The planner's own state
 (counters, the goal sample's nearest node, the nearest-neighbour index) lives in arrays the
 caller owns, so the loop runs in chunks of iterations and resumes exactly where it stopped:
 that is how a time budget or a caller's condition is checked between chunks without any
@@ -31,6 +35,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from nonprehensile.model._kernels import source_digest
 from nonprehensile.planning import goals as _goals
 from nonprehensile.planning._tree_kernel import (
     GRID_CELLS,
@@ -252,8 +257,8 @@ _COPIES: dict[tuple[Any, ...], Any] = {}
 
 
 def _source_digest(fn: Any) -> str:
-    # the loop's cache is invalidated by this file only: name each copy after its functions'
-    # source files too, so editing a propagator's module compiles a new copy
+    # Numba invalidates the loop's cache on this file only: name each copy after its functions'
+    # source files too (a propagator outside the package) and the package's digest (below)
     py = getattr(fn, "py_func", fn)
     try:
         path = inspect.getsourcefile(py)
@@ -274,7 +279,8 @@ def specialise(prepare: Any, sample: Any, step: Any, reach: Any, forces: Any, ca
     found = _COPIES.get(key)
     if found is not None:
         return found
-    digest = hashlib.sha1("|".join(_source_digest(f) for f in key[:5]).encode()).hexdigest()[:16]
+    parts = [_source_digest(f) for f in key[:5]] + [source_digest()]
+    digest = hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
     name = f"grow_{digest}"
     glb = dict(_grow.__globals__)
     glb.update(_prepare=prepare, _sample=sample, _step=step, _reach=reach, _forces=forces)
