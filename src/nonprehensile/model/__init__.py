@@ -7,7 +7,8 @@ corrected equations: ``docs/model.md``.
 
 The mode graph (:mod:`.graph`) needs networkx, which takes a few tenths of a second to
 import; it is loaded on first use of one of its names (``from nonprehensile.model import
-mode_graph`` works as before), so that commands that never draw the graph do not pay.
+mode_graph`` works as before), so that commands that never draw the graph do not pay; the
+same for the rigid grasp's :func:`~.grasp_flow.grasp_input` (Numba).
 """
 
 from __future__ import annotations
@@ -58,10 +59,13 @@ from .state import flat_rest_state, make_state, split_state
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time these load lazily
     from .graph import control_state_dimension, mode_graph, to_dot, to_json_dict
+    from .grasp_flow import grasp_input
 
-#: public names loaded on first access, by the submodule that defines them
+#: public names loaded on first access, by the submodule that defines them (the grasp flow's
+#: typed API loads Numba, which `import nonprehensile.model` does not)
 _LAZY = {name: ".graph" for name in ("control_state_dimension", "mode_graph", "to_dot",
                                      "to_json_dict")}
+_LAZY["grasp_input"] = ".grasp_flow"
 
 __all__ = [
     "Params",
@@ -73,6 +77,7 @@ __all__ = [
     "Guard", "guards", "GUARD_KINDS",
     "ImpactResult", "impact", "relative_kinetic_energy", "touching_corners",
     "mode_graph", "to_json_dict", "to_dot", "control_state_dimension",
+    "grasp_input",
     "J", "rotation", "face_index", "role_corners_body", "corner_positions_palm",
     "corner_velocities_palm", "corner_gaps", "corner_positions_world", "object_pose_world",
     "object_velocity_world", "adjoint_wrench_matrix", "transform_wrench", "friction_cone",

@@ -446,7 +446,9 @@ def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[floa
     """Corner normal forces of a flat grasp from the totals (erratum 1, corrected (5.18)).
 
     ``N_1 = (l_o N + w_o f - I_o θ̈_m) / (2 l_o)`` at corner A and
-    ``N_2 = (l_o N - w_o f + I_o θ̈_m) / (2 l_o)`` at corner B.
+    ``N_2 = (l_o N - w_o f + I_o θ̈_m) / (2 l_o)`` at corner B
+    (:func:`nonprehensile.model.grasp_flow.ff_normals`, the one implementation, with the
+    body torque ``I_o θ̈_m``).
 
     Examples
     --------
@@ -459,9 +461,12 @@ def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[floa
     """
     _check_params(params)
     f, N, thdd_m = _check_number("f", f), _check_number("N", N), _check_number("thdd_m", thdd_m)
-    l_o, w_o, I = params.l_o, params.w_o, params.I_o
-    return ((l_o * N + w_o * f - I * thdd_m) / (2 * l_o),
-            (l_o * N - w_o * f + I * thdd_m) / (2 * l_o))
+    # the one formula is the grasp flow's compiled one (imported on use: no Numba at import);
+    # the body torque that turns the flat block with the palm is I_o θ̈_m
+    from .grasp_flow import ff_normals
+
+    n_a, n_b = ff_normals(params.l_o, params.w_o, f, N, params.I_o * thdd_m)
+    return float(n_a), float(n_b)
 
 
 # ----------------------------------------------------------------------- flow map
