@@ -429,8 +429,11 @@ class HybridPlanner:
                 lo, hi = np.maximum(lo, c0 - tol), np.minimum(hi, c0 + tol)
                 first, tol = c0, np.array(via.tolerance)
             else:
-                # without a region: first where the segment starts (jump at once), then anywhere
+                # without a region: first where the segment starts (the jump at once), then at
+                # rest (relative to the frame) at poses spread over the workspace
                 first, tol = prop.planning_state(z), np.array(s.tolerance)
+                lo, hi = lo.copy(), hi.copy()
+                lo[3:] = hi[3:] = 0.0
             for c in candidates(lo, hi, seed, first=first):
                 yield GoalRegion(c, tol)
         else:

@@ -120,8 +120,8 @@ def candidates(low: NDArray[np.float64], high: NDArray[np.float64], seed: int | 
 
     A scrambled Halton sequence (``scipy.stats.qmc``), seeded: its first n points are spread
     evenly over the box for every n, and they become dense as n grows, so every open subset of
-    the box eventually holds a candidate.  ``first``, when given, comes first (e.g. the centre
-    of a region a task names).  Each candidate is a read-only array.
+    the box eventually holds a candidate.  ``first``, when given, comes first, as it is (e.g. the
+    centre of a region a task names, or where the segment starts).  Each candidate is a read-only array.
 
     Examples
     --------
@@ -134,7 +134,7 @@ def candidates(low: NDArray[np.float64], high: NDArray[np.float64], seed: int | 
     low = np.asarray(low, dtype=float)
     high = np.asarray(high, dtype=float)
     if first is not None:
-        yield frozen_array(np.clip(np.asarray(first, dtype=float), low, high))
+        yield frozen_array(np.asarray(first, dtype=float))
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
     halton = qmc.Halton(d=low.size, scramble=True, seed=np.random.default_rng(ss))
     while True:
