@@ -238,11 +238,15 @@ class HybridPlanner:
         The same seed gives the same plan.
     sequences : iterable of tuples of combinations, optional
         Plan these sequences, in this order, instead of asking the sequence planner.
+    feedback : bool
+        Report each failed sequence's failing edge (or its goal mode) to the sequence planner,
+        so that the next sequences avoid it (False: the plain cost order, for comparison).
     """
 
     task: HybridTask
     seed: int = 0
     sequences: Any = None
+    feedback: bool = True
     _deadline: float = field(default=0.0, init=False, repr=False)
     _samples: int = field(default=0, init=False, repr=False)
 
@@ -252,6 +256,8 @@ class HybridPlanner:
         s = self.seed
         if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)) or not 0 <= s < 2**63:
             raise ValueError(f"seed: must be an integer in [0, 2**63) (got {s!r})")
+        if not isinstance(self.feedback, (bool, np.bool_)):
+            raise ValueError(f"feedback: must be True or False (got {self.feedback!r})")
 
     # --- the two levels --------------------------------------------------------------------
     def solve(self) -> HybridPlanResult:
@@ -315,7 +321,7 @@ class HybridPlanner:
 
     def _feedback(self, failed_at: tuple[str, Any] | None) -> None:
         sp = getattr(self, "_feedback_to", None)
-        if sp is None or failed_at is None:
+        if sp is None or failed_at is None or not self.feedback:
             return
         what, where = failed_at
         if what == "edge":

@@ -86,9 +86,10 @@ def resolve_combinations(field: str, names: Any) -> tuple[str, ...]:
     """
     from nonprehensile.model import COMBINATIONS, MODE_OF
 
+    lead = f"{field}: " if field else ""  # a pydantic validator's message: the path names the field
     items = [names] if isinstance(names, str) else list(names) if isinstance(names, (list, tuple)) else None
     if not items:
-        raise ValueError(f"{field}: expected a mode name, a combination or a list of them (got {names!r})")
+        raise ValueError(f"{lead}expected a mode name, a combination or a list of them (got {names!r})")
     chosen: set[str] = set()
     for n in items:
         if n in COMBINATIONS:
@@ -96,7 +97,7 @@ def resolve_combinations(field: str, names: Any) -> tuple[str, ...]:
         elif n in MODE_NAMES:
             chosen.update(c for c in COMBINATIONS if MODE_OF[c] == n)
         else:
-            raise ValueError(f"{field}: unknown mode or combination {n!r} (modes: {', '.join(MODE_NAMES)}; "
+            raise ValueError(f"{lead}unknown mode or combination {n!r} (modes: {', '.join(MODE_NAMES)}; "
                              f"combinations: {', '.join(COMBINATIONS)})")
     return tuple(c for c in COMBINATIONS if c in chosen)
 
@@ -129,7 +130,7 @@ class HybridGoal(_Strict):
     @field_validator("modes")
     @classmethod
     def _known(cls, v: Any) -> tuple[str, ...]:
-        combs = resolve_combinations("modes", v)
+        combs = resolve_combinations("", v)
         from nonprehensile.model import MODE_OF
 
         if len({MODE_OF[c] for c in combs}) > 1:
@@ -152,7 +153,7 @@ class ViaRegion(_Strict):
         if len(parts) != 2:
             raise ValueError(f"expected 'SOURCE->TARGET' (got {v!r})")
         for p in parts:
-            resolve_combinations("edge", p)
+            resolve_combinations("", p)
         return "->".join(parts)
 
 
@@ -199,8 +200,8 @@ class HybridTask(_Strict):
     @field_validator("through")
     @classmethod
     def _through(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        for i, name in enumerate(v):
-            resolve_combinations(f"[{i}]", name)
+        for name in v:
+            resolve_combinations("", name)
         return v
 
     @field_validator("mode_weights")

@@ -1,0 +1,202 @@
+"""The two-level hybrid planner: transitions, candidates, plans that replay through their jumps.
+
+Statistical tests are seeded (the same seeds every run); the full 20-seed study of every
+built-in multi-mode task is ``benchmarks/bench_hybrid.py``.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from nonprehensile.model import Params
+from nonprehensile.model.layout import OBJECT, THD_O, XD_O, YD_O
+from nonprehensile.planning.hybrid import HybridPlanner, HybridStatus, plan_hybrid
+from nonprehensile.planning.hybrid_task import (
+    builtin_hybrid_task_names,
+    hybrid_task_from_mapping,
+    load_hybrid_task,
+)
+from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
+from nonprehensile.planning.transitions import EdgeKind, candidates, transition
+
+TIMINGS = ("time_s", "time_sequence_s", "time_segments_s")
+
+
+# ------------------------------------------------------------------------ transitions
+def test_edges_are_taken_by_the_input_or_by_the_flow():
+    p = Params()
+    assert transition(p, "FF", "FN").kind is EdgeKind.INPUT  # separation: a force
+    assert transition(p, "FF", "LL").kind is EdgeKind.INPUT  # slip onset: a force
+    t = transition(p, "FN", "FF")
+    assert (t.kind, t.guard, t.impact) == (EdgeKind.FLOW, "impact_B", True)
+    assert transition(p, "LL", "FF").kind is EdgeKind.FLOW  # stick: a velocity
+    with pytest.raises(ValueError, match="no edge FF -> LN"):
+        transition(p, "FF", "LN")
+
+
+def test_candidates_are_seeded_and_cover_the_box():
+    a = [c.copy() for c, _ in zip(candidates(np.zeros(2), np.ones(2), seed=3), range(256))]
+    b = [c.copy() for c, _ in zip(candidates(np.zeros(2), np.ones(2), seed=3), range(256))]
+    other = [c.copy() for c, _ in zip(candidates(np.zeros(2), np.ones(2), seed=4), range(256))]
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert not all(np.array_equal(x, y) for x, y in zip(a, other))
+    pts = np.array(a)
+    # every cell of an 8 x 8 grid holds a candidate (a random sample of 256 misses ~1.3 cells)
+    cells = {(int(x * 8), int(y * 8)) for x, y in pts}
+    assert len(cells) == 64
+    first = next(candidates(np.zeros(2), np.ones(2), seed=0, first=np.array([0.25, 0.75])))
+    assert first.tolist() == [0.25, 0.75] and not first.flags.writeable
+
+
+# ------------------------------------------------------------------------ plans
+def _check_replays(result):
+    rep = result.replay
+    assert rep is not None and rep.ok, rep and rep.reason
+    assert rep.jumps_match and rep.max_jump_time_error_s <= JUMP_TIME_TOL
+    assert rep.max_object_deviation_m <= POSITION_TOL
+    # the plan's jumps chain its segments
+    seq = result.sequence
+    assert result.segments[0].combination == seq[0] and result.segments[-1].combination == seq[-1]
+    assert [s.combination for s in result.segments] == list(seq)
+    # the jumps chain (a landing may rock through the other corner before it settles)
+    js = result.jumps
+    assert js[0].source == seq[0] and js[-1].target == seq[-1]
+    assert all(a.target == b.source and a.t <= b.t for a, b in zip(js[:-1], js[1:]))
+
+
+def _relative_energy(p, z):
+    v = z[OBJECT]
+    return 0.5 * p.m * (v[XD_O] ** 2 + v[YD_O] ** 2) + 0.5 * p.I_o * v[THD_O] ** 2
+
+
+@pytest.mark.parametrize("name, seeds, least", [
+    ("grasp-roll-8.3", range(10), 10),
+    ("roll-back", range(5), 4),
+    ("toss-catch", range(5), 4),
+    ("slide-grasp-roll", range(5), 4),
+])
+def test_builtin_tasks_are_planned_and_replay_through_their_jumps(name, seeds, least):
+    task = load_hybrid_task(name)
+    solved = 0
+    for seed in seeds:
+        r = HybridPlanner(task, seed=seed).solve()
+        if not r.status:
+            assert r.message  # an unsolved result says why
+            continue
+        solved += 1
+        _check_replays(r)
+        for j in r.jumps:
+            if j.impact:  # a plastic impact never adds kinetic energy (relative to the palm)
+                assert _relative_energy(task.physical_params, j.z_after) <= \
+                    _relative_energy(task.physical_params, j.z_before) + 1e-12
+                assert j.impulse is not None and np.all(np.isfinite(j.impulse))
+    assert solved >= least, f"{name}: {solved} of {len(seeds)} seeds solved"
+
+
+def test_grasp_roll_is_the_thesis_task():
+    r = plan_hybrid("grasp-roll-8.3", seed=0)
+    assert r.status is HybridStatus.SOLVED
+    assert r.sequence == ("FF", "FN")
+    (jump,) = r.jumps
+    assert (jump.guard, jump.kind, jump.impact) == ("separation_B", EdgeKind.INPUT, False)
+    end = r.segments[-1].path.object_palm[-1]
+    goal = load_hybrid_task("grasp-roll-8.3").goal
+    assert np.all(np.abs(end - goal.state.array()) <= np.array(goal.tolerance))
+    motion = r.palm_motion()
+    assert set(motion) == {"peak_speed_m_s", "peak_angular_speed_rad_s", "peak_accel_m_s2",
+                           "peak_angular_accel_rad_s2"}
+    assert 0 < motion["peak_accel_m_s2"] <= np.hypot(10.0, 10.0) + 1e-9  # the grasp's input box
+
+
+def test_toss_catch_flies():
+    r = plan_hybrid("toss-catch", seed=1)
+    assert r.status and "NN" in r.sequence
+    impacts = [j for j in r.jumps if j.impact]
+    assert impacts and impacts[0].source == "NN"
+
+
+def _strip(d):
+    d = dict(d)
+    for k in TIMINGS:
+        d.pop(k)
+    d["attempts"] = [{k: v for k, v in a.items() if k != "time_s"} for a in d["attempts"]]
+    return d
+
+
+@pytest.mark.parametrize("name, seed", [("grasp-roll-8.3", 3), ("roll-back", 1)])
+def test_same_seed_same_plan(name, seed):
+    a = plan_hybrid(name, seed=seed).to_json_dict()
+    b = plan_hybrid(name, seed=seed).to_json_dict()
+    assert json.dumps(_strip(a), sort_keys=True) == json.dumps(_strip(b), sort_keys=True)
+    c = plan_hybrid(name, seed=seed + 1).to_json_dict()
+    assert json.dumps(_strip(a)["segments"]) != json.dumps(_strip(c)["segments"])
+
+
+# ------------------------------------------------------------------------ feedback
+def _failing_grasp_roll():
+    """grasp-roll-8.3 whose grasp -> roll transition region is out of a small tree's reach."""
+    d = load_hybrid_task("grasp-roll-8.3").to_yaml_dict()
+    d["via"][0]["state"]["x"] = -0.3
+    d["via"][0]["tolerance"] = [0.01] * 6
+    d["modes"]["grasp"]["max_samples"] = 1000
+    d["modes"]["free-flight"] = {"max_samples": 500}
+    d["budget"].update(candidates=1, max_sequences=2, time_s=30.0)
+    return hybrid_task_from_mapping(d)
+
+
+def test_failure_feedback_steers_the_next_sequences_round_the_failed_edge():
+    task = _failing_grasp_roll()
+    with_fb = HybridPlanner(task, seed=0).solve()
+    without = HybridPlanner(task, seed=0, feedback=False).solve()
+    assert with_fb.sequences_tried[0] == without.sequences_tried[0] == ("FF", "FN")
+    first_attempt = next(a for a in with_fb.attempts if a.sequence == 0)
+    assert not first_attempt.solved
+    # with the feedback the next sequence avoids the edge that failed; without, it retries it
+    edges = lambda s: set(zip(s[:-1], s[1:]))  # noqa: E731
+    assert ("FF", "FN") not in edges(with_fb.sequences_tried[1])
+    assert ("FF", "FN") in edges(without.sequences_tried[1])
+
+
+# ------------------------------------------------------------------------ bad input
+@pytest.mark.parametrize("change, message", [
+    ({"goal": {"modes": "XX"}}, "goal.modes: unknown mode or combination 'XX'"),
+    ({"start": {"combination": "ZZ"}}, "start.combination: unknown combination 'ZZ'"),
+    ({"start": {"combination": "FN"}}, "start.state.y: corner A is"),  # not in its mode
+    ({"goal": {"modes": ["FN"], "state": {"x": 0.5}}}, "goal.state.x: outside the roll workspace"),
+    ({"through": ["QQ"]}, "through: unknown mode or combination 'QQ'"),
+    ({"via": [{"edge": "FF-FN"}]}, "via.0.edge: expected 'SOURCE->TARGET'"),
+    ({"modes": {"glide": {}}}, "modes: unknown mode 'glide'"),
+    ({"budget": {"max_samples": 0}}, "budget.max_samples"),
+    ({"params": {"m": -1}}, "params.m: must be > 0"),
+])
+def test_bad_tasks_get_one_line_naming_the_field(change, message):
+    d = {"kind": "multi-mode", **change}
+    with pytest.raises(ValueError) as exc:
+        hybrid_task_from_mapping(d)
+    assert message in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_an_unreachable_requirement_is_an_unsolved_result_that_says_why():
+    d = load_hybrid_task("grasp-roll-8.3").to_yaml_dict()
+    d["through"] = ["slide"]
+    d["budget"].update(max_sequences=1, max_samples=2000)
+    d["modes"]["slide"] = {"max_samples": 200}
+    r = HybridPlanner(hybrid_task_from_mapping(d), seed=0).solve()
+    assert not r.status and r.message
+    assert all(any(c in ("LL", "RR") for c in s) for s in r.sequences_tried)
+
+
+def test_planner_arguments_are_checked():
+    task = load_hybrid_task("grasp-roll-8.3")
+    for kw, msg in (({"seed": -1}, "seed:"), ({"seed": 1.5}, "seed:"), ({"feedback": "yes"}, "feedback:")):
+        with pytest.raises(ValueError, match=msg):
+            HybridPlanner(task, **kw)
+    with pytest.raises(ValueError, match="task:"):
+        HybridPlanner({"kind": "multi-mode"})
+
+
+def test_builtins_are_listed():
+    assert {"grasp-roll-8.3", "roll-back", "toss-catch", "slide-grasp-roll"} <= set(builtin_hybrid_task_names())
