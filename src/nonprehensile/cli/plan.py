@@ -267,8 +267,9 @@ def _plan_multi_mode(args: argparse.Namespace, targets: dict[str, Any]) -> int:
 def _hybrid_summary(r: Any) -> list[str]:
     """The text summary of a multi-mode plan, one entry a line."""
     seq = " -> ".join(r.sequence) if r.sequence else "no sequence solved"
+    compiled = f" + {r.compile_time_s:.1f} s compiling kernels" if r.compile_time_s >= 0.05 else ""
     lines = [f"{r.planner} {r.task}: {r.status.value} in {r.time_s:.3f} s (sequence planner "
-             f"{r.time_sequence_s:.3f} s, segments {r.time_segments_s:.3f} s); {r.samples} samples; {seq}"
+             f"{r.time_sequence_s:.3f} s, segments {r.time_segments_s:.3f} s{compiled}); {r.samples} samples; {seq}"
              + (f"; {r.duration:.2f} s" if r.segments else "")]
     for n, seg in enumerate(r.segments):
         t = seg.path.times

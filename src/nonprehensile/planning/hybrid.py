@@ -142,7 +142,8 @@ class HybridPlanResult:
 
     ``sequence`` is the solved mode sequence (combinations), None unless solved;
     ``sequences_tried`` every sequence taken up, in order; ``attempts`` every segment tried;
-    ``time_sequence_s`` and ``time_segments_s`` the time spent in each level.
+    ``time_sequence_s`` and ``time_segments_s`` the time spent in each level; ``time_s`` the
+    whole search, less ``compile_time_s`` (loading or compiling the kernels, reported apart).
     """
 
     status: HybridStatus
@@ -161,6 +162,7 @@ class HybridPlanResult:
     time_segments_s: float
     message: str = ""
     replay: Any = None  # the open-loop replay report of the solved plan
+    compile_time_s: float = 0.0  # loading or compiling the kernels, not in time_s
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_z", frozen_array(self.start_z))
@@ -217,7 +219,8 @@ class HybridPlanResult:
             "attempts": [a.to_json_dict() for a in self.attempts],
             "samples": self.samples,
             "time_s": self.time_s, "time_sequence_s": self.time_sequence_s,
-            "time_segments_s": self.time_segments_s, "message": self.message,
+            "time_segments_s": self.time_segments_s, "compile_time_s": self.compile_time_s,
+            "message": self.message,
             "replay": None if self.replay is None else self.replay.to_json_dict(),
         }
 
@@ -249,6 +252,7 @@ class HybridPlanner:
     feedback: bool = True
     _deadline: float = field(default=0.0, init=False, repr=False)
     _samples: int = field(default=0, init=False, repr=False)
+    _compile: float = field(default=0.0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.task, HybridTask):
@@ -267,6 +271,7 @@ class HybridPlanner:
         t0 = time.perf_counter()
         self._deadline = t0 + float(task.budget.time_s)
         self._samples = 0
+        self._compile = 0.0
         attempts: list[Attempt] = []
         tried: list[tuple[str, ...]] = []
         t_seq = 0.0
@@ -479,6 +484,9 @@ class HybridPlanner:
         r = RRTPlanner(problem, prop, rg=task.planner == "rg-rrt", max_samples=cap, seed=seed,
                        goal_bias=s.goal_bias, keep_tree=False, task=task.name).solve(Termination(time_s=left))
         self._samples += int(r.samples)
+        compiled = float(r.compile_time_s or 0.0)
+        self._compile += compiled
+        self._deadline += compiled  # the budget is for planning, not for compiling kernels
         attempts.append(Attempt(k, i, j, comb, bool(r.status), int(r.samples), float(r.time_s),
                                 "" if r.status else f"{r.status.value} after {r.samples} samples"))
         if not r.status:
@@ -537,14 +545,14 @@ class HybridPlanner:
         return PlanSegment(comb, prop.mode, face, bridged, samples, seed, bridged=True), (jumps, lead)
 
     def _result(self, status, seq, segs, jumps, tried, attempts, t0, t_seq, message="") -> HybridPlanResult:
-        total = time.perf_counter() - t0
+        total = time.perf_counter() - t0 - self._compile
         t_segments = float(sum(a.time_s for a in attempts))
         return HybridPlanResult(status=status, task=self.task.name, seed=int(self.seed), planner=self.task.planner,
                                 sequence=seq, segments=tuple(segs), jumps=tuple(jumps),
                                 start_z=np.asarray(self.task.start_z(), dtype=float),
                                 params=self.task.physical_params, sequences_tried=tuple(tried),
                                 attempts=tuple(attempts), time_s=total, time_sequence_s=t_seq,
-                                time_segments_s=t_segments, message=message)
+                                time_segments_s=t_segments, message=message, compile_time_s=self._compile)
 
 
 def _prepend(path: PlanPath, lead: tuple, comb: str) -> PlanPath:

@@ -250,6 +250,7 @@ class HybridPlanFile(_Strict):
     time_s: _Seconds
     time_sequence_s: _Seconds
     time_segments_s: _Seconds
+    compile_time_s: _Seconds = 0.0
     message: _Str
     replay: ReplayFile | None
 
@@ -325,7 +326,8 @@ class HybridPlanFile(_Strict):
             start_z=np.array(self.start_z, dtype=float), params=self.params,
             sequences_tried=tuple(tuple(s) for s in self.sequences_tried),
             attempts=tuple(a.to_attempt() for a in self.attempts), time_s=self.time_s,
-            time_sequence_s=self.time_sequence_s, time_segments_s=self.time_segments_s, message=self.message,
+            time_sequence_s=self.time_sequence_s, time_segments_s=self.time_segments_s, compile_time_s=self.compile_time_s,
+            message=self.message,
             replay=None if self.replay is None else self.replay.to_report())
         # palm_motion is derived from the segments: the file's must be theirs
         for key, value in result.palm_motion().items():
