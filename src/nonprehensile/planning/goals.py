@@ -264,20 +264,24 @@ def _guard_row(params: Any, combination: str, face: int, name: str) -> NDArray[n
 
 
 @dataclass(frozen=True)
-class GoalUnion:
-    """Any of ``goals`` (at least one); the target is the first member's that has one."""
+class _Combined:
+    """Several goals (at least one); the target is the first member's that has one."""
 
     goals: tuple[Any, ...]
+    _members = "a goal (GoalRegion, SwitchingSurfaceGoal, GoalUnion, GoalIntersection)"
 
     def __post_init__(self) -> None:
         gs = tuple(self.goals) if isinstance(self.goals, (list, tuple)) else None
         if not gs:
             raise ValueError("goals: expected a non-empty sequence of goals")
         for i, g in enumerate(gs):
-            if not isinstance(g, Goal):
-                raise ValueError(f"goals[{i}]: expected a goal (GoalRegion, SwitchingSurfaceGoal, GoalUnion), "
-                                 f"got {type(g).__name__}")
+            if not self._admits(g):
+                raise ValueError(f"goals[{i}]: expected {self._members}, got {type(g).__name__}")
         object.__setattr__(self, "goals", gs)
+
+    @staticmethod
+    def _admits(g: Any) -> bool:
+        return isinstance(g, Goal)
 
     @property
     def target(self) -> NDArray[np.float64] | None:
@@ -285,6 +289,11 @@ class GoalUnion:
             if g.target is not None:
                 return g.target
         return None
+
+
+@dataclass(frozen=True)
+class GoalUnion(_Combined):
+    """Any of ``goals`` (at least one); the target is the first member's that has one."""
 
     def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
         return any(bool(g.contains(s, u)) for g in self.goals)
@@ -310,7 +319,7 @@ def _stack(parts: list[CompiledGoal], same_group: bool) -> CompiledGoal:
 
 
 @dataclass(frozen=True)
-class GoalIntersection:
+class GoalIntersection(_Combined):
     """All of ``goals`` (at least one): e.g. a switching surface and a box on the velocities,
     a landing that is also gentle.  The target is the first member's that has one.
 
@@ -322,24 +331,11 @@ class GoalIntersection:
     (True, False)
     """
 
-    goals: tuple[Any, ...]
+    _members = "a GoalRegion or a SwitchingSurfaceGoal"
 
-    def __post_init__(self) -> None:
-        gs = tuple(self.goals) if isinstance(self.goals, (list, tuple)) else None
-        if not gs:
-            raise ValueError("goals: expected a non-empty sequence of goals")
-        for i, g in enumerate(gs):
-            if not isinstance(g, Goal) or isinstance(g, GoalUnion):
-                raise ValueError(f"goals[{i}]: expected a GoalRegion or a SwitchingSurfaceGoal, "
-                                 f"got {type(g).__name__}")
-        object.__setattr__(self, "goals", gs)
-
-    @property
-    def target(self) -> NDArray[np.float64] | None:
-        for g in self.goals:
-            if g.target is not None:
-                return g.target
-        return None
+    @staticmethod
+    def _admits(g: Any) -> bool:
+        return isinstance(g, (GoalRegion, SwitchingSurfaceGoal))
 
     def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool:
         return all(bool(g.contains(s, u)) for g in self.goals)

@@ -23,14 +23,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
 
-from nonprehensile.files import DescriptionText, NameText, bounded, counted, format_validation_error, read_yaml
+from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
 from nonprehensile.planning.goals import DEFAULT_TOLERANCE
 from nonprehensile.planning.result import MODE_NAMES
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
-from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict
+from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict, validated
 
 __all__ = ["ModeSettings", "HybridStart", "HybridGoal", "ViaRegion", "Budget", "HybridTask", "load_hybrid_task",
            "hybrid_task_from_mapping", "builtin_hybrid_task_names", "is_hybrid_mapping", "resolve_combinations",
@@ -302,14 +302,7 @@ def is_hybrid_mapping(data: Any) -> bool:
 
 def hybrid_task_from_mapping(data: Any, source: str = "task") -> HybridTask:
     """Validate a mapping as a :class:`HybridTask`; raise a one-line ``ValueError``."""
-    if not isinstance(data, Mapping):
-        raise ValueError(f"{source}: expected a mapping of task fields (got {type(data).__name__})")
-    try:
-        return HybridTask(**data)
-    except ValidationError as exc:
-        raise ValueError(format_validation_error(exc)) from None
-    except TypeError as exc:
-        raise ValueError(f"{source}: {str(exc).splitlines()[0]}") from None
+    return validated(HybridTask, dict(data) if isinstance(data, Mapping) else data, source)
 
 
 def _builtin_files() -> dict[str, Path]:

@@ -273,16 +273,22 @@ def _err(exc: ValidationError) -> str:
     return format_validation_error(exc)
 
 
-def task_from_mapping(data: Any, source: str = "task") -> Task:
-    """Validate a mapping as a :class:`Task`; raise a one-line ``ValueError``."""
+def validated(model: type[BaseModel], data: Any, source: str) -> Any:
+    """``model(**data)`` for a task file's mapping, or a one-line ``ValueError`` naming the field
+    (single-mode and multi-mode tasks alike)."""
     if not isinstance(data, dict):
         raise ValueError(f"{source}: a task file must be a YAML mapping")
     try:
-        return Task(**data)
+        return model(**data)
     except ValidationError as exc:
         raise ValueError(_err(exc)) from None
     except TypeError as exc:
         raise ValueError(f"{source}: {str(exc).splitlines()[0]}") from None
+
+
+def task_from_mapping(data: Any, source: str = "task") -> Task:
+    """Validate a mapping as a :class:`Task`; raise a one-line ``ValueError``."""
+    return validated(Task, data, source)
 
 
 def _builtin_dir() -> Path:
