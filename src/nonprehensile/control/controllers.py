@@ -1,0 +1,460 @@
+"""Controllers of the palm: one interface, ``controller(t, estimate) -> palm acceleration``.
+
+Every controller is an immutable object; ``estimate`` is the controller's view of the full
+model state z (12,), and the returned (3,) array is the palm acceleration (ẍ_m, ÿ_m, θ̈_m)
+in W, held by the executor over one control period.
+
+* :class:`FeedForward` — the plan's palm inputs, nothing else (open loop).
+* :class:`GraspTracking` — the plan's inputs plus PD on the object's world pose error; the
+  correction is scaled back (:func:`keep_consistent`) until the grasp FF stays consistent.
+* :class:`BalanceLQR` — LQR about the balance on corner A (:mod:`.linearize`, :mod:`.lqr`);
+  its input is scaled back until the roll FN stays consistent.
+* :class:`PlanController` — one controller per segment of a hybrid plan, switched at the
+  planned jump times, and a tail controller after the plan's end.
+
+The consistency test is the model's (:func:`~nonprehensile.model.dynamics.contact_dynamics`
+``.consistent``), run with a friction coefficient reduced by ``mu_margin`` so that feedback
+does not use the friction an error in μ may take away.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nonprehensile.model.dynamics import contact_dynamics, state_derivative
+from nonprehensile.model.geometry import J, object_pose_world, object_velocity_world, rotation
+from nonprehensile.model.layout import INPUT_DIM, QD_M, Q_M, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_O, Y_O
+from nonprehensile.model.params import Params
+
+from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE, linearize_roll, reduce
+from .lqr import lqr
+
+__all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
+           "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",
+           "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail"]
+
+#: LQR weights of the balance, Bryson's rule (1 / acceptable deviation²) on
+#: (θ_o, θ̇_o, x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) and on (ẍ_m, ÿ_m, θ̈_m)
+DEFAULT_BALANCE_Q = (1 / 0.02 ** 2, 1 / 0.5 ** 2, 1 / 0.1 ** 2, 1 / 0.1 ** 2, 1 / 0.3 ** 2,
+                     1 / 0.5 ** 2, 1 / 0.5 ** 2, 1 / 3.0 ** 2)
+DEFAULT_BALANCE_R = (1 / 5.0 ** 2, 1 / 5.0 ** 2, 1 / 50.0 ** 2)
+
+
+#: saturation of the palm's error (x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) the balance LQR acts on
+DEFAULT_PALM_ERROR_MAX = (0.05, 0.05, 0.2, 0.3, 0.3, 1.0)
+_PALM_ERR = slice(R_XM, REDUCED_DIM)
+
+
+def _to_world_tilt(dx: NDArray[np.float64]) -> NDArray[np.float64]:
+    w = dx.copy()
+    w[R_TH] += dx[R_THM]
+    w[R_THD] += dx[R_THDM]
+    return w
+
+
+def _from_world_tilt(w: NDArray[np.float64]) -> NDArray[np.float64]:
+    dx = w.copy()
+    dx[R_TH] -= w[R_THM]
+    dx[R_THD] -= w[R_THDM]
+    return dx
+
+
+class Controller(Protocol):
+    """``controller(t, estimate) -> (3,) palm acceleration``."""
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
+
+def _check_params(params: object, name: str = "params") -> None:
+    if not isinstance(params, Params):
+        raise ValueError(f"{name}: expected a Params, got {type(params).__name__}")
+
+
+def _frozen(a: ArrayLike, name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    try:
+        out = np.array(a, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected numbers of shape {shape}") from None
+    if out.shape != shape or not np.all(np.isfinite(out)):
+        raise ValueError(f"{name}: expected finite numbers of shape {shape}, got shape {out.shape}")
+    out.setflags(write=False)
+    return out
+
+
+def _margin_params(params: Params, mu_margin: float) -> Params:
+    return params if mu_margin == 0 else Params(**{**params.model_dump(), "mu": params.mu * (1.0 - mu_margin)})
+
+
+def _check_margin(mu_margin: float) -> float:
+    if not (isinstance(mu_margin, (int, float)) and 0.0 <= mu_margin < 1.0):
+        raise ValueError(f"mu_margin: must be in [0, 1) (got {mu_margin!r})")
+    return float(mu_margin)
+
+
+def keep_consistent(params: Params, z: ArrayLike, u_base: ArrayLike, u_wanted: ArrayLike, combination: str,
+                    face: int, iterations: int = 12) -> NDArray[np.float64]:
+    """The input on the segment from ``u_base`` to ``u_wanted`` nearest ``u_wanted`` that keeps
+    ``combination`` consistent at ``z`` (bisection on the segment's parameter).
+
+    When ``u_wanted`` is consistent it is returned; when ``u_base`` is not, ``u_base`` is
+    returned (feedback never makes a consistent input inconsistent, nor fixes an
+    inconsistent one).
+
+    Examples
+    --------
+    A flat block at rest: pushing at 8 m/s² would tip it, so the push is cut to the largest
+    that keeps the grasp (g l_o / w_o = 4.34 m/s², to the bisection's resolution).
+
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p)
+    >>> u = keep_consistent(p, z, (0, 0, 0), (8.0, 0, 0), "FF", 0)
+    >>> 4.3 < u[0] <= 4.344
+    True
+    """
+    u_base = np.asarray(u_base, dtype=float)
+    u_wanted = np.asarray(u_wanted, dtype=float)
+
+    def ok(u: NDArray[np.float64]) -> bool:
+        return contact_dynamics(params, z, u, combination, face).consistent
+
+    if ok(u_wanted):
+        return u_wanted
+    if not ok(u_base):
+        return u_base
+    lo, hi = 0.0, 1.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if ok(u_base + mid * (u_wanted - u_base)):
+            lo = mid
+        else:
+            hi = mid
+    return u_base + lo * (u_wanted - u_base)
+
+
+def _step_index(times: NDArray[np.float64], t: float) -> int:
+    return int(min(max(np.searchsorted(times, t, side="right") - 1, 0), times.size - 2))
+
+
+@dataclass(frozen=True)
+class FeedForward:
+    """The plan's palm input held over each planned step (zero outside ``times``).
+
+    Examples
+    --------
+    >>> ff = FeedForward([0.0, 0.1, 0.2], [[1, 0, 0], [2, 0, 0]])
+    >>> ff(0.15, np.zeros(12)).tolist(), ff(0.3, np.zeros(12)).tolist()
+    ([2.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    """
+
+    times: NDArray[np.float64]
+    u_ff: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=float).reshape(-1)
+        if t.size < 2 or np.any(np.diff(t) <= 0):
+            raise ValueError("times: need at least two strictly increasing times")
+        object.__setattr__(self, "times", _frozen(t, "times", t.shape))
+        object.__setattr__(self, "u_ff", _frozen(self.u_ff, "u_ff", (t.size - 1, INPUT_DIM)))
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        if not self.times[0] <= t < self.times[-1]:
+            return np.zeros(INPUT_DIM)
+        return self.u_ff[_step_index(self.times, t)].copy()
+
+
+@dataclass(frozen=True)
+class GraspTracking:
+    """Feedforward of the plan's inputs + PD on the object's world pose error, in the grasp.
+
+    ``times`` (K+1,), ``reference`` (K+1, 6) the planned object pose and velocity in W
+    (``PlanPath.object_world``), ``u_ff`` (K, 3) the planned inputs.  The PD asks for an
+    object acceleration ``kp e + kd ė``; in a rigid grasp the object's angular acceleration
+    is the palm's and its COM's acceleration is the palm's plus θ̈_m J R(θ_m) q_o, so that
+    lever term is taken off the translation.  The corrected input is scaled back towards
+    the feedforward until FF is consistent (with μ reduced by ``mu_margin``).
+    """
+
+    params: Params
+    times: NDArray[np.float64]
+    reference: NDArray[np.float64]
+    u_ff: NDArray[np.float64]
+    kp: NDArray[np.float64] = field(default_factory=lambda: np.array([100.0, 100.0, 100.0]))
+    kd: NDArray[np.float64] = field(default_factory=lambda: np.array([20.0, 20.0, 20.0]))
+    face: int = 0
+    mu_margin: float = 0.3
+
+    def __post_init__(self) -> None:
+        _check_params(self.params)
+        t = np.asarray(self.times, dtype=float).reshape(-1)
+        if t.size < 2 or np.any(np.diff(t) <= 0):
+            raise ValueError("times: need at least two strictly increasing times")
+        object.__setattr__(self, "times", _frozen(t, "times", t.shape))
+        object.__setattr__(self, "reference", _frozen(self.reference, "reference", (t.size, 6)))
+        object.__setattr__(self, "u_ff", _frozen(self.u_ff, "u_ff", (t.size - 1, INPUT_DIM)))
+        for name in ("kp", "kd"):
+            g = _frozen(np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,)), name, (3,))
+            if np.any(g < 0):
+                raise ValueError(f"{name}: gains must be >= 0")
+            object.__setattr__(self, name, g)
+        object.__setattr__(self, "mu_margin", _check_margin(self.mu_margin))
+        object.__setattr__(self, "_check", _margin_params(self.params, self.mu_margin))
+
+    def reference_at(self, t: float) -> NDArray[np.float64]:
+        """Planned object pose and velocity in W at ``t``: cubic Hermite positions (from the
+        nodes' poses and velocities), linear velocities."""
+        t = min(max(t, self.times[0]), self.times[-1])
+        k = _step_index(self.times, t)
+        h = self.times[k + 1] - self.times[k]
+        s = (t - self.times[k]) / h
+        p0, p1 = self.reference[k, :3], self.reference[k + 1, :3]
+        v0, v1 = self.reference[k, 3:], self.reference[k + 1, 3:]
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+        return np.concatenate([h00 * p0 + h10 * h * v0 + h01 * p1 + h11 * h * v1, (1 - s) * v0 + s * v1])
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        z = np.asarray(estimate, dtype=float)
+        u0 = self.u_ff[_step_index(self.times, t)] if self.times[0] <= t < self.times[-1] else np.zeros(INPUT_DIM)
+        ref = self.reference_at(t)
+        e = ref[:3] - object_pose_world(z)
+        ed = ref[3:] - object_velocity_world(z)
+        a = self.kp * e + self.kd * ed
+        corr = a.copy()
+        corr[:2] -= a[2] * (J @ rotation(z[TH_M]) @ np.array([z[X_O], z[Y_O]]))
+        return keep_consistent(self._check, z, u0, u0 + corr, "FF", self.face)  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True)
+class BalanceLQR:
+    """LQR about the balance on corner A: ``u = −K (x − x_eq)`` on the reduced roll state.
+
+    Build it with :meth:`design`.  The input is clipped to ``u_max`` per axis, then scaled
+    back towards zero until FN is consistent (with μ reduced by ``mu_margin``).
+
+    Examples
+    --------
+    >>> c = BalanceLQR.design(Params())
+    >>> c.K.shape, bool(np.all(c.closed_loop_eigenvalues.real < 0))
+    ((3, 8), True)
+    >>> bool(np.allclose(c(0.0, c.z_eq), 0.0))          # at the balance: no input
+    True
+    """
+
+    params: Params
+    K: NDArray[np.float64]
+    x_eq: NDArray[np.float64]
+    z_eq: NDArray[np.float64]
+    closed_loop_eigenvalues: NDArray[np.complex128]
+    u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([10.0, 10.0, 50.0]))
+    mu_margin: float = 0.3
+    palm_error_max: NDArray[np.float64] = field(default_factory=lambda: np.array(DEFAULT_PALM_ERROR_MAX))
+    tilt_error_max: float = math.inf
+
+    def __post_init__(self) -> None:
+        _check_params(self.params)
+        pe = _frozen(self.palm_error_max, "palm_error_max", (6,))
+        if np.any(pe <= 0):
+            raise ValueError("palm_error_max: must be > 0")
+        object.__setattr__(self, "palm_error_max", pe)
+        if isinstance(self.tilt_error_max, bool) or not isinstance(self.tilt_error_max, (int, float)) or not self.tilt_error_max > 0:
+            raise ValueError(f"tilt_error_max: must be > 0 (got {self.tilt_error_max!r})")
+        object.__setattr__(self, "K", _frozen(self.K, "K", (INPUT_DIM, REDUCED_DIM)))
+        object.__setattr__(self, "x_eq", _frozen(self.x_eq, "x_eq", (REDUCED_DIM,)))
+        object.__setattr__(self, "z_eq", _frozen(self.z_eq, "z_eq", (STATE_DIM,)))
+        e = np.array(self.closed_loop_eigenvalues, dtype=complex)
+        e.setflags(write=False)
+        object.__setattr__(self, "closed_loop_eigenvalues", e)
+        um = _frozen(np.broadcast_to(np.asarray(self.u_max, dtype=float), (3,)), "u_max", (3,))
+        if np.any(um <= 0):
+            raise ValueError("u_max: must be > 0")
+        object.__setattr__(self, "u_max", um)
+        object.__setattr__(self, "mu_margin", _check_margin(self.mu_margin))
+        object.__setattr__(self, "_check", _margin_params(self.params, self.mu_margin))
+
+    @classmethod
+    def design(cls, params: Params, *, Q: ArrayLike | None = None, R: ArrayLike | None = None,
+               palm_position: ArrayLike = (0.0, 0.0), x_pivot: float | None = None,
+               u_max: ArrayLike = (10.0, 10.0, 50.0), mu_margin: float = 0.3,
+               palm_error_max: ArrayLike = DEFAULT_PALM_ERROR_MAX, tilt_error_max: float = math.inf) -> BalanceLQR:
+        """Linearise at the balance (palm level at rest at ``palm_position``) and solve the LQR.
+
+        ``Q`` (8, 8) and ``R`` (3, 3) default to :data:`DEFAULT_BALANCE_Q` / ``_R`` on the diagonal.
+        """
+        _check_params(params)
+        lin = linearize_roll(params, x_pivot=x_pivot, palm_position=palm_position)
+        Qm = np.diag(DEFAULT_BALANCE_Q) if Q is None else Q
+        Rm = np.diag(DEFAULT_BALANCE_R) if R is None else R
+        g = lqr(lin.A, lin.B, Qm, Rm)
+        return cls(params, g.K, lin.x_eq, lin.z_eq, g.E, np.asarray(u_max, dtype=float), mu_margin,
+                   np.asarray(palm_error_max, dtype=float), tilt_error_max)
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        z = np.asarray(estimate, dtype=float)
+        dx = reduce(z) - self.x_eq
+        for k in (R_TH, R_THM):  # angles: the nearest turn
+            dx[k] = math.remainder(dx[k], 2 * math.pi)
+        # In world-tilt coordinates (φ = θ_o + θ_m, φ̇) the palm's error is saturated, so that
+        # a far-off palm (a plan ends with it tilted and turning) brings the palm back at a
+        # bounded pace while the block's own tilt, never clipped, is balanced first.
+        w = _to_world_tilt(dx)
+        w[_PALM_ERR] = np.clip(w[_PALM_ERR], -self.palm_error_max, self.palm_error_max)
+        w[R_TH] = min(max(w[R_TH], -self.tilt_error_max), self.tilt_error_max)
+        u = np.clip(-self.K @ _from_world_tilt(w), -self.u_max, self.u_max)
+        return keep_consistent(self._check, z, np.zeros(INPUT_DIM), u, "FN", ROLL_FACE)  # type: ignore[attr-defined]
+
+
+def _theta_accel_affine(params: Params, z: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+    """θ̈_o = a + b·u in FN at z, from the model's derivative (the FN solve is linear in u, so
+    unit differences are exact up to round-off)."""
+    a = float(state_derivative(params, z, np.zeros(INPUT_DIM), "FN", ROLL_FACE)[THD_O])
+    b = np.array([state_derivative(params, z, e, "FN", ROLL_FACE)[THD_O] - a for e in np.eye(INPUT_DIM)])
+    return a, b
+
+
+@dataclass(frozen=True)
+class LevelAndHold:
+    """Holds the block at the palm-frame balance θ_o* while bringing the palm to rest, level.
+
+    A plan may end with the block balanced *relative to the palm* on a palm that is tilted
+    and turning (``grasp-roll-8.3``'s plans end 0.4–1.6 rad from the world balance), far
+    outside the LQR's linear range.  This controller makes θ̈_o follow
+    ``−kp (θ_o − θ_o*) − kd θ̇_o`` exactly (θ̈_o is affine in u; :func:`_theta_accel_affine`)
+    and spends the input's other two directions on a PD that brings the palm to
+    ``palm_target`` (x, y, 0) at rest: the minimum-norm change of the palm's PD input that
+    meets the block's requirement.  Once the palm is level and at rest the palm-frame
+    balance is the world balance, and :class:`BalanceTail` hands over to the LQR.
+    """
+
+    params: Params
+    theta_target: float
+    palm_target: NDArray[np.float64]
+    kp: float = 400.0
+    kd: float = 40.0
+    palm_kp: NDArray[np.float64] = field(default_factory=lambda: np.array([4.0, 4.0, 200.0]))
+    palm_kd: NDArray[np.float64] = field(default_factory=lambda: np.array([4.0, 4.0, 30.0]))
+    u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([10.0, 10.0, 50.0]))
+    mu_margin: float = 0.3
+
+    def __post_init__(self) -> None:
+        _check_params(self.params)
+        object.__setattr__(self, "palm_target", _frozen(self.palm_target, "palm_target", (2,)))
+        for name in ("palm_kp", "palm_kd", "u_max"):
+            object.__setattr__(self, name, _frozen(np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,)), name, (3,)))
+        object.__setattr__(self, "mu_margin", _check_margin(self.mu_margin))
+        object.__setattr__(self, "_check", _margin_params(self.params, self.mu_margin))
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        z = np.asarray(estimate, dtype=float)
+        a, b = _theta_accel_affine(self.params, z)
+        target = np.array([self.palm_target[0], self.palm_target[1], 0.0])
+        u_palm = -self.palm_kp * (z[Q_M] - target) - self.palm_kd * z[QD_M]
+        want = -self.kp * math.remainder(z[TH_O] - self.theta_target, 2 * math.pi) - self.kd * z[THD_O]
+        bb = float(b @ b)
+        u_block = b * (want - a) / bb  # the block's requirement alone (minimum norm)
+        u = u_palm + b * (want - a - float(b @ u_palm)) / bb
+        u = np.clip(u, -self.u_max, self.u_max)
+        return keep_consistent(self._check, z, np.clip(u_block, -self.u_max, self.u_max), u, "FN", ROLL_FACE)  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True)
+class BalanceTail:
+    """After a roll plan: :class:`LevelAndHold` until the palm is level and at rest and the
+    block near the balance, then :class:`BalanceLQR` (chosen from the state alone)."""
+
+    level: LevelAndHold
+    lqr: BalanceLQR
+    switch: tuple[float, float, float] = (0.3, 0.3, 1.0)  # |φ − φ*|, |θ_m|, |θ̇_m| below which the LQR acts
+
+    def uses_lqr(self, estimate: NDArray[np.float64]) -> bool:
+        z = np.asarray(estimate, dtype=float)
+        tilt = math.remainder(z[TH_O] + z[TH_M] - self.lqr.x_eq[R_TH], 2 * math.pi)
+        return abs(tilt) < self.switch[0] and abs(z[TH_M]) < self.switch[1] and abs(z[THD_M]) < self.switch[2]
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.lqr(t, estimate) if self.uses_lqr(estimate) else self.level(t, estimate)
+
+
+@dataclass(frozen=True)
+class PlanController:
+    """One controller per segment, switched at the planned segment boundaries (the jumps).
+
+    ``starts`` (S,) the segments' start times, ``end`` the plan's end; ``controllers`` and
+    ``combinations`` / ``faces`` per segment; ``tail`` runs after ``end``.
+    """
+
+    starts: tuple[float, ...]
+    end: float
+    controllers: tuple[Controller, ...]
+    combinations: tuple[str, ...]
+    faces: tuple[int, ...]
+    tail: Controller
+    tail_combination: str
+
+    def __post_init__(self) -> None:
+        n = len(self.starts)
+        if n == 0 or not (len(self.controllers) == len(self.combinations) == len(self.faces) == n):
+            raise ValueError("controllers: one controller, combination and face per segment")
+        if any(b <= a for a, b in zip(self.starts, tuple(self.starts[1:]) + (self.end,))):
+            raise ValueError("starts: segment start times must increase and precede end")
+        for name in ("starts", "controllers", "combinations", "faces"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+
+    def segment_at(self, t: float) -> int:
+        """Index of the segment holding at ``t`` (``len(starts)`` after the end: the tail)."""
+        if t >= self.end:
+            return len(self.starts)
+        return max(int(np.searchsorted(np.asarray(self.starts), t, side="right")) - 1, 0)
+
+    def combination_at(self, t: float) -> tuple[str, int]:
+        """The planned combination and face at ``t`` (the tail's after the end)."""
+        k = self.segment_at(t)
+        if k == len(self.starts):
+            return self.tail_combination, self.faces[-1]
+        return self.combinations[k], self.faces[k]
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        k = self.segment_at(t)
+        c = self.tail if k == len(self.starts) else self.controllers[k]
+        return np.asarray(c(t, estimate), dtype=float)
+
+
+def _zero(t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.zeros(INPUT_DIM)
+
+
+def plan_controller(plan: object, params: Params | None = None, *, feedback: bool = True,
+                    grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
+                    balance: BalanceLQR | None = None, mu_margin: float = 0.3) -> PlanController:
+    """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult`.
+
+    With ``feedback``: grasp segments track with :class:`GraspTracking`, other segments play
+    their feedforward, and a plan ending in FN is followed by :class:`BalanceLQR` about the
+    balance with the palm level at rest where the plan leaves it.  Without: every segment
+    plays its feedforward and the palm coasts after the end (u = 0), as an open-loop replay.
+    """
+    segments = getattr(plan, "segments", None)
+    if not segments:
+        raise ValueError("plan: expected a HybridPlanResult with segments")
+    params = plan.params if params is None else params  # type: ignore[attr-defined]
+    _check_params(params)
+    ctrls: list[Controller] = []
+    for s in segments:
+        p = s.path
+        if feedback and s.combination == "FF":
+            ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,
+                                       s.face, mu_margin))
+        else:
+            ctrls.append(FeedForward(p.times, p.palm_accel))
+    last = segments[-1]
+    tail: Controller = _zero
+    if feedback and last.combination == "FN":
+        pos = last.path.palm[-1, :2]
+        b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
+        tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin), b)
+    return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),
+                          tuple(ctrls), tuple(s.combination for s in segments),
+                          tuple(int(s.face) for s in segments), tail, last.combination)

@@ -1,0 +1,339 @@
+"""Closed-loop execution of a hybrid plan in the forward simulator.
+
+A sampled controller: every control period (default 1 ms) the controller reads the state
+estimate and returns a palm acceleration, held (zero-order hold) while the forward
+simulator (:func:`~nonprehensile.model.simulator.simulate`, the compiled integrator with its
+guards and jump maps) runs the *world* over that period, starting each period in the
+combination and face the previous one ended in.  The world may differ from the nominal
+model the controller uses (μ, m: :func:`draw_world`); the camera (:mod:`.sensors`) is
+noisy and late, the encoders exact.  Everything random draws from one seeded generator, so
+the same arguments give the same run.
+
+:func:`execute` returns an immutable :class:`ExecutionResult`; a command line is a thin
+wrapper (``to_json_dict``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nonprehensile.hybrid import PiecewiseConstantInput
+from nonprehensile.model.dynamics import contact_dynamics
+from nonprehensile.model.geometry import object_pose_world
+from nonprehensile.model.layout import INPUT_DIM, PALM, TH_O, X_O, Y_O
+from nonprehensile.model.params import Params
+from nonprehensile.model.simulator import simulate
+
+from .controllers import PlanController, plan_controller
+from .sensors import Camera, ContactEstimator
+
+__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "MAX_HOLD_S"]
+
+#: cap on the time the controller runs after the plan's end
+MAX_HOLD_S = 60.0
+
+
+def _frozen(a: Any, dtype: Any = float) -> NDArray[Any]:
+    out = np.array(a, dtype=dtype)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class ExecutionResult:
+    """One closed-loop (or open-loop) execution of a plan.
+
+    Attributes
+    ----------
+    t, z, u : arrays (N,), (N, 12), (N, 3)
+        The simulated world at every control sample (the last is the end), and the input
+        held from each sample on.
+    combinations : tuple[str, ...]
+        The world's combination at each sample.
+    estimates : (N, 12)
+        The controller's estimate at each sample.
+    mode_sequence : tuple[str, ...]
+        The distinct consecutive combinations the world went through.
+    planned_sequence : tuple[str, ...]
+        The plan's (with the last one held to the end).
+    mode_sequence_held : bool
+        The world followed the planned sequence and stayed in its last combination to the end.
+    max_tracking_error_m : float
+        Largest distance between the object's COM and the plan's, over the plan's duration.
+    final_error_m, final_angle_error_rad : float
+        At the end, the object's palm-frame position and angle against the plan's final ones.
+    transition_time_s : float
+        When the world entered the plan's last combination (NaN if never).
+    balance_time_s : float
+        For a plan ending in FN: seconds in FN from the transition until the end or a fall.
+    fell : bool
+        The world left the plan's last combination after entering it.
+    world : Params
+        The simulated world's parameters; ``seed`` the run's seed; ``feedback`` closed loop.
+    notes : tuple[str, ...]
+        The simulator's notes (rules applied at ambiguous jumps) and the stop reason.
+    """
+
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+    estimates: NDArray[np.float64]
+    mode_sequence: tuple[str, ...]
+    planned_sequence: tuple[str, ...]
+    mode_sequence_held: bool
+    max_tracking_error_m: float
+    final_error_m: float
+    final_angle_error_rad: float
+    transition_time_s: float
+    balance_time_s: float
+    fell: bool
+    world: Params
+    seed: int
+    feedback: bool
+    notes: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        for name in ("t", "z", "u", "estimates"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        for name in ("combinations", "mode_sequence", "planned_sequence", "notes"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+
+    @property
+    def final_error(self) -> float:
+        """The final position error (m), as the command line reports it."""
+        return self.final_error_m
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar outcome (no arrays)."""
+        return {
+            "mode_sequence_held": self.mode_sequence_held,
+            "mode_sequence": list(self.mode_sequence),
+            "planned_sequence": list(self.planned_sequence),
+            "max_tracking_error_m": self.max_tracking_error_m,
+            "final_error": self.final_error_m,
+            "final_angle_error_rad": self.final_angle_error_rad,
+            "transition_time_s": None if math.isnan(self.transition_time_s) else self.transition_time_s,
+            "balance_time_s": self.balance_time_s,
+            "fell": self.fell,
+            "feedback": self.feedback,
+            "seed": self.seed,
+            "world": {"mu": self.world.mu, "m": self.world.m},
+            "notes": list(self.notes),
+        }
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The summary and the trajectory."""
+        d = self.summary()
+        d["trajectory"] = {"t": self.t.tolist(), "z": self.z.tolist(), "u": self.u.tolist(),
+                           "combinations": list(self.combinations)}
+        return d
+
+
+@dataclass(frozen=True)
+class ClosedLoopRun:
+    """A sampled closed loop from a state (no plan, no sensor): samples ``t`` (N,), ``z`` (N, 12),
+    the input ``u`` (N, 3) held from each sample on, the world's ``combinations``."""
+
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        for name in ("t", "z", "u"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        object.__setattr__(self, "combinations", tuple(self.combinations))
+
+
+def _period(world: Params, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, face: int, dt: float):
+    # a new held input may end the combination at once (a contact force past its limit, as
+    # at an input-taken jump): then the simulator selects afresh at (z, u)
+    start = comb if contact_dynamics(world, z, u, comb, face).consistent else None
+    return simulate(world, z, PiecewiseConstantInput([0.0], [u]), dt, combination=start, face=face)
+
+
+def closed_loop(world: Params, z0: Any, controller: Any, t_final: float, *, combination: str, face: int = 0,
+                control_rate_hz: float = 1000.0) -> ClosedLoopRun:
+    """Run ``controller(t, z)`` on the true state at ``control_rate_hz`` (zero-order hold).
+
+    Examples
+    --------
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params()
+    >>> run = closed_loop(p, flat_rest_state(p), lambda t, z: np.zeros(3), 0.01, combination="FF")
+    >>> run.t.size, set(run.combinations)
+    (11, {'FF'})
+    """
+    if not isinstance(world, Params):
+        raise ValueError(f"world: expected a Params, got {type(world).__name__}")
+    if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not 0 < t_final <= MAX_HOLD_S:
+        raise ValueError(f"t_final: must be in (0, {MAX_HOLD_S:g}] s (got {t_final!r})")
+    if isinstance(control_rate_hz, bool) or not isinstance(control_rate_hz, (int, float)) or not 0 < control_rate_hz <= 1e5:
+        raise ValueError(f"control_rate_hz: must be in (0, 1e5] (got {control_rate_hz!r})")
+    dt = 1.0 / float(control_rate_hz)
+    z = np.array(z0, dtype=float)
+    comb, face = combination, int(face)
+    ts, zs, us, cs = [], [], [], []
+    n = int(math.ceil(t_final / dt - 1e-9))
+    for k in range(n + 1):
+        t = k * dt
+        u = np.asarray(controller(t, z.copy()), dtype=float).reshape(INPUT_DIM) if k < n else np.zeros(INPUT_DIM)
+        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb)
+        if k == n:
+            break
+        tr = _period(world, z, u, comb, face, dt)
+        z = np.array(tr.final_state, dtype=float)
+        comb, face = tr.final_combination, int(tr.faces[-1])
+        if not np.all(np.isfinite(z)) or tr.t[-1] < dt * (1 - 1e-9):
+            break
+    return ClosedLoopRun(np.array(ts), np.array(zs), np.array(us), tuple(cs))
+
+
+def draw_world(params: Params, rng: np.random.Generator, *, mu_error: float = 0.2,
+               m_error: float = 0.1) -> Params:
+    """A simulated world: μ and m scaled by uniform draws in ``1 ± mu_error`` / ``1 ± m_error``
+    (the inertia with the mass: same shape).
+
+    Examples
+    --------
+    >>> w = draw_world(Params(), np.random.default_rng(0))
+    >>> 1.2 <= w.mu <= 1.8 and 0.0675 <= w.m <= 0.0825 and abs(w.I_o / w.m - Params().I_o / Params().m) < 1e-15
+    True
+    """
+    if not isinstance(params, Params):
+        raise ValueError(f"params: expected a Params, got {type(params).__name__}")
+    for name, v in (("mu_error", mu_error), ("m_error", m_error)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v < 1.0:
+            raise ValueError(f"{name}: must be in [0, 1) (got {v!r})")
+    smu, sm = 1.0 + mu_error * rng.uniform(-1, 1), 1.0 + m_error * rng.uniform(-1, 1)
+    return Params(**{**params.model_dump(), "mu": params.mu * smu, "m": params.m * sm, "I_o": params.I_o * sm})
+
+
+def _sequence(combos: Any) -> tuple[str, ...]:
+    out: list[str] = []
+    for c in combos:
+        if not out or out[-1] != c:
+            out.append(c)
+    return tuple(out)
+
+
+def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),
+            feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
+            hold_s: float = 2.0, seed: int = 0, stop_on_fall: bool = True) -> ExecutionResult:
+    """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` in the simulator.
+
+    Parameters
+    ----------
+    plan : HybridPlanResult
+    world : Params, optional
+        The simulated world (default the plan's own parameters: no model error).
+    camera : Camera or None
+        The object's pose sensor; ``None``: the controller sees the true state.
+    feedback : bool
+        Closed loop (:func:`~.controllers.plan_controller` with feedback) or the plan's
+        inputs alone (then the palm coasts after the plan).
+    controller : PlanController, optional
+        Replaces the default one.
+    control_rate_hz : float
+        Sampling rate of the controller (zero-order hold), in (0, 1e5].
+    hold_s : float
+        How long the run goes on after the plan's end, in [0, 60] s.
+    seed : int
+        Seeds the camera's noise.
+    stop_on_fall : bool
+        End the run when the world leaves the plan's last combination after entering it.
+    """
+    if not getattr(plan, "segments", None):
+        raise ValueError("plan: expected a HybridPlanResult with segments")
+    nominal = plan.params
+    if world is None:
+        world = nominal
+    if not isinstance(world, Params):
+        raise ValueError(f"world: expected a Params, got {type(world).__name__}")
+    if camera is not None and not isinstance(camera, Camera):
+        raise ValueError(f"camera: expected a Camera or None, got {type(camera).__name__}")
+    if isinstance(control_rate_hz, bool) or not isinstance(control_rate_hz, (int, float)) or not 0 < control_rate_hz <= 1e5:
+        raise ValueError(f"control_rate_hz: must be in (0, 1e5] (got {control_rate_hz!r})")
+    if isinstance(hold_s, bool) or not isinstance(hold_s, (int, float)) or not 0 <= hold_s <= MAX_HOLD_S:
+        raise ValueError(f"hold_s: must be in [0, {MAX_HOLD_S:g}] s (got {hold_s!r})")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
+    if controller is None:
+        controller = plan_controller(plan, nominal, feedback=feedback)
+    elif not isinstance(controller, PlanController):
+        raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
+    rng = np.random.default_rng(seed)
+    dt = 1.0 / float(control_rate_hz)
+    seg0 = plan.segments[0]
+    z = np.array(seg0.path.z[0], dtype=float)
+    comb, face = seg0.combination, int(seg0.face)
+    t_end = controller.end + float(hold_s)
+    n_steps = int(math.ceil(t_end / dt - 1e-9))
+    planned = _sequence(controller.combinations + (controller.tail_combination,))
+    last = planned[-1]
+    est = ContactEstimator(nominal, z, camera) if camera is not None else None
+    frame_every = 0 if camera is None else max(1, int(round(camera.period_s / dt)))
+    pending: list[tuple[int, float, NDArray[np.float64], NDArray[np.float64]]] = []  # (due, t, frame, palm)
+    ts, zs, us, cs, es = [], [], [], [], []
+    notes: list[str] = []
+    t_enter, t_fall = math.nan, math.nan
+    for k in range(n_steps + 1):
+        t = k * dt
+        if comb == last and math.isnan(t_enter) and (len(planned) == 1 or t > 0):
+            t_enter = t
+        if not math.isnan(t_enter) and comb != last:
+            t_fall = t
+        if est is not None:
+            est.set_palm(z[PALM])
+            est.switch(controller.combination_at(t)[0] if controller.combination_at(t)[0] in ("FF", "FN") else est.combination)
+            if frame_every and k % frame_every == 0:
+                pending.append((k + frame_every * camera.latency_frames, t, camera.measure(z, rng), z[PALM].copy()))
+            while pending and pending[0][0] <= k:
+                _, tk, frame, palm = pending.pop(0)
+                est.correct(tk, frame, palm)
+            zhat = est.estimate
+        else:
+            zhat = z.copy()
+        u = np.asarray(controller(t, zhat), dtype=float).reshape(INPUT_DIM) if k < n_steps else np.zeros(INPUT_DIM)
+        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat)
+        if k == n_steps or (stop_on_fall and not math.isnan(t_fall)):
+            break
+        if est is not None:
+            est.predict(t, u, dt)
+        tr = _period(world, z, u, comb, face, dt)
+        z = np.array(tr.final_state, dtype=float)
+        comb, face = tr.final_combination, int(tr.faces[-1])
+        notes.extend(f"t={t:.3f}: {n}" for n in tr.notes)
+        if not np.all(np.isfinite(z)) or tr.t[-1] < dt * (1 - 1e-9):  # a NaN state or a stop before the period's end
+            notes.append(f"t={t:.3f}: the simulation stopped ({tr.termination}: {tr.message})")
+            ts.append(t + tr.t[-1]); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat)
+            break
+    t_arr, z_arr = np.array(ts), np.array(zs)
+    if not math.isnan(t_fall):
+        notes.append(f"t={t_fall:.3f}: left {last} (now {cs[-1]})")
+    # tracking error over the plan's duration, against the planned COM in W
+    ref_t = np.concatenate([s.path.times if i == 0 else s.path.times[1:] for i, s in enumerate(plan.segments)])
+    ref_p = np.concatenate([s.path.object_world[:, :2] if i == 0 else s.path.object_world[1:, :2]
+                            for i, s in enumerate(plan.segments)])
+    inside = t_arr <= controller.end + 1e-12
+    pos = np.array([object_pose_world(zk)[:2] for zk in z_arr[inside]])
+    ref = np.column_stack([np.interp(t_arr[inside], ref_t, ref_p[:, j]) for j in range(2)])
+    max_err = float(np.max(np.linalg.norm(pos - ref, axis=1))) if pos.size else math.nan
+    goal = plan.segments[-1].path.object_palm[-1]
+    zf = z_arr[-1]
+    final_err = float(math.hypot(zf[X_O] - goal[0], zf[Y_O] - goal[1]))
+    final_ang = float(abs(math.remainder(zf[TH_O] - goal[2], 2 * math.pi)))
+    seq = _sequence(cs)
+    fell = not math.isnan(t_fall)
+    held = seq == planned and not fell and abs(t_arr[-1] - t_end) < 1e-9
+    t_stop = t_fall if fell else float(t_arr[-1])
+    balance = (t_stop - t_enter) if (last == "FN" and not math.isnan(t_enter)) else 0.0
+    return ExecutionResult(t_arr, z_arr, np.array(us), tuple(cs), np.array(es), seq, planned, bool(held), max_err,
+                           final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
+                           tuple(notes))

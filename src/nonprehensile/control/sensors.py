@@ -1,0 +1,158 @@
+"""Sensors and the state estimator of closed-loop execution.
+
+* :class:`Camera` — the object's world pose (x, y, φ) sampled at ``rate_hz`` with Gaussian
+  noise (``sigma_position_m``, ``sigma_angle_rad``), delivered ``latency_frames`` frames after
+  it was taken.  The palm's state comes from the encoders, exact.
+* :class:`ContactEstimator` — the object's state relative to the palm, from the camera and
+  the encoders, using the contact combination the plan expects: in the grasp FF the block is
+  fixed on the palm (only its place along the palm, x_o, is filtered: y_o, θ_o and the
+  relative velocity are the contact's); in the roll FN corner A is pinned at an estimated
+  place on the palm and (θ_o, θ̇_o) follow a steady-state Kalman filter whose prediction
+  is the model's FN dynamics under the applied input.  A delayed frame's innovation is
+  taken against the estimate at the time the frame was taken.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from nonprehensile.model.dynamics import state_derivative
+from nonprehensile.model.geometry import object_pose_world, rotation, world_to_palm
+from nonprehensile.model.layout import PALM, STATE_DIM, TH_M, TH_O, THD_O, X_O
+from nonprehensile.model.params import Params
+
+from .linearize import R_THD, R_TH, ROLL_FACE, _pivot_offset, embed, reduce
+
+__all__ = ["Camera", "ContactEstimator"]
+
+
+def _positive(name: str, v: object, allow_zero: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(f"{name}: must be a {'non-negative' if allow_zero else 'positive'} finite number (got {v!r})")
+    return float(v)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Object pose camera: 250 Hz, 1 mm / 1 degree Gaussian noise, one frame of latency.
+
+    Examples
+    --------
+    >>> cam = Camera()
+    >>> cam.period_s, round(math.degrees(cam.sigma_angle_rad), 6)
+    (0.004, 1.0)
+    """
+
+    rate_hz: float = 250.0
+    sigma_position_m: float = 1e-3
+    sigma_angle_rad: float = math.radians(1.0)
+    latency_frames: int = 1
+
+    def __post_init__(self) -> None:
+        _positive("rate_hz", self.rate_hz)
+        _positive("sigma_position_m", self.sigma_position_m, allow_zero=True)
+        _positive("sigma_angle_rad", self.sigma_angle_rad, allow_zero=True)
+        if isinstance(self.latency_frames, bool) or not isinstance(self.latency_frames, int) or self.latency_frames < 0:
+            raise ValueError(f"latency_frames: must be an integer >= 0 (got {self.latency_frames!r})")
+
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.rate_hz
+
+    def measure(self, z: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.float64]:
+        """One noisy frame (x, y, φ) of the object's world pose at the true state ``z``."""
+        noise = rng.normal(size=3) * np.array([self.sigma_position_m, self.sigma_position_m, self.sigma_angle_rad])
+        return object_pose_world(z) + noise
+
+
+class ContactEstimator:
+    """Estimate of z from camera frames and exact encoders (mutable: the executor's own).
+
+    Parameters
+    ----------
+    params : Params
+        The nominal model (the controller's).
+    z0 : (12,)
+        Start estimate (the plan's start state).
+    camera : Camera
+        Its noise sets the filter's measurement noise.
+    sigma_accel : float
+        The filter's process noise on θ̈_o (rad/s²): how far the model's prediction may be off.
+    """
+
+    def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 30.0) -> None:
+        self.params = params
+        self.z = np.array(z0, dtype=float)
+        self.combination = "FF"
+        self.x_pivot = math.nan
+        T = camera.period_s
+        F = np.array([[1.0, T], [0.0, 1.0]])
+        H = np.array([[1.0, 0.0]])
+        G = np.array([[T * T / 2], [T]])
+        Qn = sigma_accel ** 2 * (G @ G.T)
+        Rn = np.array([[max(camera.sigma_angle_rad, 1e-6) ** 2]])
+        P = scipy.linalg.solve_discrete_are(F.T, H.T, Qn, Rn)
+        self.gain = (P @ H.T / (H @ P @ H.T + Rn)[0, 0]).reshape(2)
+        # x_o in a grasp: a slow average (the true value only moves if the block slips)
+        self.alpha_x = min(1.0, (camera.sigma_position_m > 0) and 0.05 or 1.0)
+        self.history: list[tuple[float, NDArray[np.float64]]] = []
+
+    def set_palm(self, palm: NDArray[np.float64]) -> None:
+        """Encoders: the palm's pose and velocity, exact."""
+        self.z[PALM] = palm
+
+    def switch(self, combination: str) -> None:
+        """The plan's combination changes (a jump); FF -> FN pins corner A where it is."""
+        if combination == self.combination:
+            return
+        if combination == "FN":
+            r = rotation(self.z[TH_O]) @ _pivot_offset(self.params)
+            self.x_pivot = float(self.z[X_O] + r[0])
+            self.z = embed(self.params, reduce(self.z), self.x_pivot)
+        elif combination != "FF":
+            raise ValueError(f"combination: the estimator knows FF and FN only (got {combination!r})")
+        self.combination = combination
+
+    def predict(self, t: float, u: NDArray[np.float64], dt: float) -> None:
+        """Advance the estimate over one control period under the applied input (the palm's
+        part is overwritten by the encoders next period)."""
+        self.history.append((t, self.z.copy()))
+        if len(self.history) > 64:
+            del self.history[0]
+        if self.combination == "FN":
+            zd = state_derivative(self.params, self.z, u, "FN", ROLL_FACE)
+            x = reduce(self.z)
+            x[R_TH] += dt * x[R_THD] + 0.5 * dt * dt * zd[THD_O]
+            x[R_THD] += dt * zd[THD_O]
+            self.z = embed(self.params, x, self.x_pivot)
+
+    def _at(self, t: float) -> NDArray[np.float64]:
+        for tk, zk in reversed(self.history):
+            if tk <= t + 1e-12:
+                return zk
+        return self.history[0][1] if self.history else self.z
+
+    def correct(self, t_taken: float, frame: NDArray[np.float64], palm_taken: NDArray[np.float64]) -> None:
+        """Fold in a frame taken at ``t_taken`` (the palm's exact state then: ``palm_taken``)."""
+        zc = np.zeros(STATE_DIM)
+        zc[PALM] = palm_taken
+        q = world_to_palm(zc, [frame[:2]])[0]
+        th = frame[2] - palm_taken[TH_M - PALM.start]
+        past = self._at(t_taken)
+        if self.combination == "FF":
+            self.z[X_O] += self.alpha_x * (q[0] - past[X_O])
+            return
+        innov = math.remainder(th - past[TH_O], 2 * math.pi)
+        x = reduce(self.z)
+        x[R_TH] += self.gain[0] * innov
+        x[R_THD] += self.gain[1] * innov
+        self.z = embed(self.params, x, self.x_pivot)
+
+    @property
+    def estimate(self) -> NDArray[np.float64]:
+        return self.z.copy()

@@ -1,0 +1,113 @@
+"""Controllers and closed-loop execution: balance recovery, consistent grasp corrections,
+grasp-roll-8.3 balanced closed loop, seeded runs, one-line errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from nonprehensile.control.controllers import BalanceLQR, GraspTracking, keep_consistent, plan_controller
+from nonprehensile.control.execute import closed_loop, draw_world, execute
+from nonprehensile.control.linearize import R_TH, balance_angle, embed
+from nonprehensile.control.sensors import Camera
+from nonprehensile.model import Params, contact_dynamics
+from nonprehensile.planning.hybrid import plan_hybrid
+
+P = Params()
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_hybrid("grasp-roll-8.3", seed=0)
+
+
+@pytest.fixture(scope="module")
+def noisy_run(plan):
+    return execute(plan, camera=Camera(), seed=3)
+
+
+def test_balance_recovers_from_a_small_tilt():
+    ctrl = BalanceLQR.design(P)
+    x0 = np.array(ctrl.x_eq)
+    x0[R_TH] += 0.05  # 2.9 degrees off the balance, everything else at rest
+    run = closed_loop(P, embed(P, x0, -P.l_o), ctrl, 1.5, combination="FN")
+    tilt = np.abs(run.z[:, 2] + run.z[:, 8] - balance_angle(P))  # world tilt φ - φ*
+    assert set(run.combinations) == {"FN"}
+    assert tilt[run.t > 1.0].max() < 0.1 * tilt[0]          # the error decays ...
+    assert np.all(np.abs(run.z[-1, 9:]) < 0.05)              # ... and the palm comes to rest
+    for z, u in zip(run.z[::50], run.u[::50]):               # its input never leaves FN
+        assert contact_dynamics(P, z, u, "FN", 0).consistent
+
+
+def test_grasp_corrections_pass_the_model_ff_test(plan, noisy_run):
+    ctrl = plan_controller(plan, P)
+    grasp = ctrl.controllers[0]
+    assert isinstance(grasp, GraspTracking)
+    check = Params(**{**P.model_dump(), "mu": P.mu * (1 - grasp.mu_margin)})
+    t_jump = plan.jumps[0].t
+    n = 0
+    for t, zhat, u in zip(noisy_run.t, noisy_run.estimates, noisy_run.u):
+        if t >= t_jump - 0.01:
+            break
+        if contact_dynamics(check, zhat, plan.segments[0].path.palm_accel[min(int(t / 0.01), 83)], "FF", 0).consistent:
+            assert contact_dynamics(check, zhat, u, "FF", 0).consistent, t
+            n += 1
+    assert n > 500
+
+
+def test_keep_consistent_cuts_a_tipping_push():
+    from nonprehensile.model.state import flat_rest_state
+
+    z = flat_rest_state(P)
+    u = keep_consistent(P, z, (0, 0, 0), (9.0, 0, 0), "FF", 0)
+    assert contact_dynamics(P, z, u, "FF", 0).consistent
+    assert P.g * P.l_o / P.w_o * 0.99 < u[0] <= P.g * P.l_o / P.w_o
+
+
+def test_grasp_roll_balances_closed_loop(plan):
+    e = execute(plan, camera=None)
+    assert e.mode_sequence_held and e.mode_sequence == ("FF", "FN")
+    assert e.balance_time_s >= 2.0 and not e.fell
+    assert e.max_tracking_error_m < 1e-3
+
+
+def test_execution_is_seeded(plan, noisy_run):
+    again = execute(plan, camera=Camera(), seed=3)
+    assert np.array_equal(again.z, noisy_run.z) and np.array_equal(again.estimates, noisy_run.estimates)
+    other = execute(plan, camera=Camera(), seed=4, hold_s=0.0)
+    assert not np.array_equal(other.estimates[:200], noisy_run.estimates[:200])
+    w1, w2 = (draw_world(P, np.random.default_rng(7)) for _ in range(2))
+    assert w1 == w2 and w1 != P
+
+
+def test_result_is_immutable(noisy_run):
+    with pytest.raises(ValueError):
+        noisy_run.z[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        noisy_run.balance_time_s = 5.0
+    assert set(noisy_run.summary()) >= {"mode_sequence_held", "max_tracking_error_m", "final_error", "balance_time_s"}
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(hold_s=-1.0), "^hold_s:"), (dict(control_rate_hz=0), "^control_rate_hz:"),
+    (dict(seed=-2), "^seed:"), (dict(world="mu"), "^world:"), (dict(camera=3), "^camera:"),
+    (dict(controller=lambda t, z: z), "^controller:"),
+])
+def test_execute_bad_input_one_line(plan, kw, match):
+    with pytest.raises(ValueError, match=match) as e:
+        execute(plan, **kw)
+    assert "\n" not in str(e.value)
+
+
+def test_other_bad_input_one_line():
+    cases = [(lambda: execute(object()), "^plan:"), (lambda: Camera(rate_hz=0), "^rate_hz:"),
+             (lambda: Camera(latency_frames=-1), "^latency_frames:"),
+             (lambda: draw_world(P, np.random.default_rng(0), mu_error=1.5), "^mu_error:"),
+             (lambda: BalanceLQR.design(P, mu_margin=1.0), "^mu_margin:"),
+             (lambda: closed_loop(P, np.zeros(12), None, math.inf, combination="FF"), "^t_final:")]
+    for f, match in cases:
+        with pytest.raises(ValueError, match=match) as e:
+            f()
+        assert "\n" not in str(e.value)
