@@ -49,7 +49,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
+from ._kernels import cached_njit
 from numpy.typing import NDArray
 
 from .layout import (
@@ -71,7 +71,7 @@ _WF, _WN, _WT = range(3)
 
 # ------------------------------------------------------------------------ compiled functions
 
-@njit(cache=True)
+@cached_njit
 def cone_edges(gp):
     """Composite wrench cone (7.1) of the flat grasp, in B: rows ``(f, N, τ)`` of the four
     unit edge forces (corner A's edges with friction −x and +x, then corner B's)."""
@@ -92,7 +92,7 @@ def cone_edges(gp):
     return e
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def body_wrench(m, g, cx, cy, ct, st, om, ux, uy, alpha):
     """Contact force ``(f, N)`` in B holding a block of mass ``m`` with its COM at ``(cx, cy)``
     in M, the palm at angle Θ (``ct = cos Θ``, ``st = sin Θ``) turning at ``om``, under palm
@@ -108,14 +108,14 @@ def body_wrench(m, g, cx, cy, ct, st, om, ux, uy, alpha):
     return m * (ab_x - gx), m * (ab_y - gy)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def ff_normals(lo, wo, f, n, tau):
     """Corner normal forces ``(N_A, N_B)`` of the flat grasp (semi-dimensions ``lo``, ``wo``)
     carrying body wrench (f, N, τ)."""
     return (lo * n + wo * f - tau) / (2.0 * lo), (lo * n - wo * f + tau) / (2.0 * lo)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def ff_holds(mu, f, na, nb, floor):
     """The FF inequalities above ``floor``: ``N_A > floor``, ``N_B > floor`` and
     ``|f| < μ (N_A + N_B) − floor``.  Fails only on a value shown to be at or below its
@@ -123,7 +123,7 @@ def ff_holds(mu, f, na, nb, floor):
     return not (na <= floor or nb <= floor or abs(f) >= mu * (na + nb) - floor)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def wrench_to_input_into(gp, s, f, n, tau, out):
     """Palm acceleration ``out = (ẍ_m, ÿ_m, θ̈_m)`` that makes the grasp's contacts apply the
     body wrench (f, N, τ) to the block at world state ``s``::
@@ -148,7 +148,7 @@ def wrench_to_input_into(gp, s, f, n, tau, out):
     out[UTH] = alpha
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def flow_into(gp, s, u, h, n_check, floor, out):
     """The block's world state after ``h`` under palm acceleration ``u`` into ``out``, and
     whether the grasp holds (:func:`ff_holds` above ``floor``) at the ``n_check`` instants
@@ -197,7 +197,7 @@ def flow_into(gp, s, u, h, n_check, floor, out):
     return ok
 
 
-@njit(cache=True)
+@cached_njit
 def flow_forces_into(gp, s, u, h, n_check, wrenches, normals):
     """The holding wrench ``(f, N, τ)`` and corner normals ``(N_A, N_B)`` at the instants of
     :func:`flow_into` into rows of ``wrenches`` (n_check, 3) and ``normals`` (n_check, 2)."""
@@ -219,13 +219,13 @@ def flow_forces_into(gp, s, u, h, n_check, wrenches, normals):
         normals[j - 1, 1] = nb
 
 
-@njit(cache=True)
+@cached_njit
 def _flow(gp, s, u, h, n_check, floor, out):
     # a called (not inlined) entry point for the Python API
     return flow_into(gp, s, u, h, n_check, floor, out)
 
 
-@njit(cache=True)
+@cached_njit
 def _input(gp, s, f, n, tau, out):
     wrench_to_input_into(gp, s, f, n, tau, out)
 

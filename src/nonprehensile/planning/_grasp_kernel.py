@@ -22,9 +22,9 @@ order.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from nonprehensile.model._kernels import cached_njit
 
-from nonprehensile.model import grasp_flow as _gf
+import nonprehensile.model.grasp_flow as _gf
 from nonprehensile.model.layout import (
     BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, CONE_EDGES, F_A, F_B, GF_CX, GF_CY, GF_G, GF_I,
     GF_LO, GF_M, GF_MU, GF_SIZE, GF_WO, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_I, GP_LO, GP_M,
@@ -54,13 +54,13 @@ def cone_edges(phys):
     return _gf.cone_edges(phys)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def wrench_to_input(phys, state, f, n, tau, out):
     """Palm acceleration ``out = (ẍ_m, ÿ_m, θ̈_m)`` realising body wrench (f, N, τ) in grasp."""
     _gf.wrench_to_input_into(phys, state, f, n, tau, out)
 
 
-@njit(cache=True, inline="always")  # inlined into the loop: the node's invariants hoist
+@cached_njit(inline="always")  # inlined into the loop: the node's invariants hoist
 def step_exact(phys, state, u, dt, n_check, out):
     """The model's exact grasp flow over ``dt`` with palm input ``u``; return consistency.
 
@@ -72,7 +72,7 @@ def step_exact(phys, state, u, dt, n_check, out):
     return _gf.flow_into(phys, state, u, dt, n_check, floor, out)
 
 
-@njit(cache=True)
+@cached_njit
 def reachable_set(phys, edges, state, coef, dt, out):
     """Reachable-set approximation: the 4 extreme edge inputs at ``coef`` and zero force."""
     u = np.empty(INPUT_DIM)
@@ -99,13 +99,13 @@ def reachable_set(phys, edges, state, coef, dt, out):
 # then recomputed for every candidate instead of once per extension).  ``extra`` carries the sampled input's corner
 # forces (f_A, N_A, f_B, N_B) in M, read off its cone coefficients.
 
-@njit(cache=True)
+@cached_njit
 def prepare(params, scratch, state):
     """Nothing to prepare per extension in grasp."""
     return True
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def sample(params, scratch, state, rng, u, extra):
     """Cone coefficients ``k_j ~ U(0, coef)`` (four draws), their wrench ``Σ k_j C_j`` and
     the palm acceleration realising it; ``extra`` the corner forces."""
@@ -128,20 +128,20 @@ def sample(params, scratch, state, rng, u, extra):
     return True
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def step(params, scratch, state, u, out):
     """The exact step, FF consistency checked at ``n_check`` instants."""
     phys = params[0]
     return step_exact(phys, state, u, phys[GP_DT], params[2][GI_NCHECK], out)
 
 
-@njit(cache=True)
+@cached_njit
 def reach(params, scratch, state, rows):
     phys, edges, ints = params
     reachable_set(phys, edges, state, phys[GP_COEF], phys[GP_DT], rows)
 
 
-@njit(cache=True)
+@cached_njit
 def forces(params, scratch, state, u, extra, out):
     for k in range(out.shape[0]):
         out[k] = extra[k]

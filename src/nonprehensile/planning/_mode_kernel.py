@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from nonprehensile.model._kernels import cached_njit
 
 from nonprehensile.model import _kernels as K
 from nonprehensile.model.constants import GAP_TOL, VEL_TOL
@@ -89,32 +89,32 @@ BOX_CENTER, BOX_BOUNDS = range(2)
 
 
 # corner i's slots (layout.force_f / force_n / cm_gap / cm_v / cm_r, in compiled form)
-@njit(cache=True)
+@cached_njit
 def force_f(i):
     return F_A + i * (F_B - F_A)
 
 
-@njit(cache=True)
+@cached_njit
 def force_n(i):
     return N_A + i * (N_B - N_A)
 
 
-@njit(cache=True)
+@cached_njit
 def cm_gap(i):
     return CM_GAP_A + i * (CM_GAP_B - CM_GAP_A)
 
 
-@njit(cache=True)
+@cached_njit
 def cm_v(i):
     return CM_VAX + i * (CM_VBX - CM_VAX)
 
 
-@njit(cache=True)
+@cached_njit
 def cm_r(i):
     return CM_RAX + i * (CM_RBX - CM_RAX)
 
 
-@njit(cache=True)
+@cached_njit
 def lifting(ws, i):
     """Free corner i, below the gap margin, moves away from the palm: not below the surface,
     and its normal velocity relative to the palm positive — or zero with a positive normal
@@ -135,7 +135,7 @@ def lifting(ws, i):
     return an > 0.0
 
 
-@njit(cache=True)
+@cached_njit
 def n_params(comb):
     n = 0
     for i in range(2):
@@ -147,7 +147,7 @@ def n_params(comb):
     return n
 
 
-@njit(cache=True)
+@cached_njit
 def check(pk, z, u, comb, face, mg, ws):
     """The model's consistency test plus the strict margins (module docstring)."""
     for i in range(STATE_DIM):
@@ -187,7 +187,7 @@ def check(pk, z, u, comb, face, mg, ws):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def forces_at(pk, z, u, comb, face, ws, out):
     """Per-corner forces (f_A, N_A, f_B, N_B) of the combination at (z, u); False if singular."""
     K.common_into(pk, z, u, face, ws)
@@ -198,7 +198,7 @@ def forces_at(pk, z, u, comb, face, ws, out):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def force_map(pk, z, comb, face, ws, A, b):
     """F(u) = A u + b at state z (A (4, 3), b (4,)); False if singular."""
     u = np.zeros(INPUT_DIM)
@@ -215,7 +215,7 @@ def force_map(pk, z, comb, face, ws, A, b):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def param_targets(comb, mu, p, rows, tgt):
     """Force-parameter vector p (n,) -> constrained rows of F and their target values."""
     s = math.sin(math.atan(mu))
@@ -240,7 +240,7 @@ def param_targets(comb, mu, p, rows, tgt):
     return n
 
 
-@njit(cache=True)
+@cached_njit
 def input_for(A, b, ub, rows, tgt, n, u):
     """Smallest correction of ub giving F[rows] = tgt; False when degenerate."""
     for j in range(INPUT_DIM):
@@ -297,7 +297,7 @@ def input_for(A, b, ub, rows, tgt, n, u):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def step(pk, z, u, comb, face, dt, n_sub, mg, ws, out, do_check):
     """RK4 over dt in n_sub substeps; checked at the start and after every substep."""
     if do_check and not check(pk, z, u, comb, face, mg, ws):
@@ -333,7 +333,7 @@ def step(pk, z, u, comb, face, dt, n_sub, mg, ws, out, do_check):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def sample_input(pk, z, comb, face, A, b, center, bounds, coef, rng, p, rows, tgt, ub, u):
     """One input: u_box (three draws), then the force parameters (one draw each)."""
     for j in range(INPUT_DIM):
@@ -345,7 +345,7 @@ def sample_input(pk, z, comb, face, A, b, center, bounds, coef, rng, p, rows, tg
     return input_for(A, b, ub, rows, tgt, n, u)
 
 
-@njit(cache=True)
+@cached_njit
 def reach_inputs(comb, mu, A, b, center, bounds, coef, us):
     """Inputs of the reachable-set approximation R(z): force parameters at their extremes
     (each at 0 / coef, the others at coef/2) with u_box = centre, and the box's six axis
@@ -383,7 +383,7 @@ def reach_inputs(comb, mu, A, b, center, bounds, coef, us):
     return cnt
 
 
-@njit(cache=True)
+@cached_njit
 def _reach(pk, z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us, out):
     """R(z) states (planning part) into out (R, 6); rows beyond the count are NaN."""
     out[:] = np.nan
@@ -409,7 +409,7 @@ def make_scratch():
             np.empty(FORCES_SIZE), np.empty(INPUT_DIM))
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def prepare(params, scratch, z):
     """The force map F(u) = A u + b at the node (False: singular, every input fails)."""
     pk, mg, box, ints, reals = params
@@ -417,7 +417,7 @@ def prepare(params, scratch, z):
     return force_map(pk, z, ints[MI_COMB], ints[MI_FACE], ws, A, b)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def sample(params, scratch, z, rng, u, extra):
     """One input at the prepared node (docstring of the module); False when degenerate."""
     pk, mg, box, ints, reals = params
@@ -426,7 +426,7 @@ def sample(params, scratch, z, rng, u, extra):
                         reals[MR_COEF], rng, p, rows, tgt, ub, u)
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def step_checked(params, scratch, z, u, out):
     """RK4 step with the consistency test and margins at the start and every substep."""
     pk, mg, box, ints, reals = params
@@ -434,7 +434,7 @@ def step_checked(params, scratch, z, u, out):
     return step(pk, z, u, ints[MI_COMB], ints[MI_FACE], reals[MR_DT], ints[MI_NSUB], mg, ws, out, True)
 
 
-@njit(cache=True)
+@cached_njit
 def reach(params, scratch, z, rows_out):
     """R(z) in planning coordinates (rows beyond the count NaN)."""
     pk, mg, box, ints, reals = params
@@ -443,7 +443,7 @@ def reach(params, scratch, z, rows_out):
            box[BOX_BOUNDS], reals[MR_COEF], A, b, us, rows_out)
 
 
-@njit(cache=True)
+@cached_njit
 def forces(params, scratch, z, u, extra, out):
     """The model's contact forces (f_A, N_A, f_B, N_B) at the step's start (z, u)."""
     pk, mg, box, ints, reals = params

@@ -9,7 +9,7 @@ nearest-neighbour searches (scan, grid, k-d tree) of the one RRT / RG-RRT loop
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from nonprehensile.model._kernels import cached_njit
 
 from nonprehensile.model.layout import PLAN_DIM, PS_X, PS_Y
 
@@ -17,7 +17,7 @@ __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled
            "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR"]
 
 
-@njit(cache=True)
+@cached_njit
 def draw_sample(q, rng, bias, goal, lo, hi):
     """Fill ``q`` with the goal (probability ``bias``) or a uniform state in [lo, hi].
 
@@ -32,7 +32,7 @@ def draw_sample(q, rng, bias, goal, lo, hi):
     return False
 
 
-@njit(cache=True)
+@cached_njit
 def weighted_l1(a, b, wn):
     """Σ wnᵢ |aᵢ − bᵢ| over the planning coordinates (the first ``len(wn)`` of a and b)."""
     d = 0.0
@@ -45,7 +45,7 @@ def weighted_l1(a, b, wn):
     return d
 
 
-@njit(cache=True)
+@cached_njit
 def in_goal(s, goal, tol):
     """Whether |sᵢ − goalᵢ| ≤ tolᵢ for every coordinate (the goal box)."""
     for i in range(tol.shape[0]):
@@ -54,7 +54,7 @@ def in_goal(s, goal, tol):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def in_bounds(s, lo, hi):
     """Whether the planning coordinates of ``s`` lie in [lo, hi]."""
     if lo.shape[0] == PLAN_DIM:
@@ -68,7 +68,7 @@ def in_bounds(s, lo, hi):
     return True
 
 
-@njit(cache=True)
+@cached_njit
 def scan_scaled(pts, start, n, q, best, bd):
     """Continue a nearest-neighbour search over ``pts[start:n]`` from ``(best, bd)``, in L1 with
     coordinates already scaled by the weights; ties go to the lowest index.
@@ -95,7 +95,7 @@ def scan_scaled(pts, start, n, q, best, bd):
     return best, bd
 
 
-@njit(cache=True)
+@cached_njit
 def nearest_scaled(pts, n, q):
     """Nearest of ``pts[:n]`` to ``q`` in L1, coordinates already scaled by the weights.
 
@@ -104,7 +104,7 @@ def nearest_scaled(pts, n, q):
     return scan_scaled(pts, 0, n, q, 0, np.inf)
 
 
-@njit(cache=True)
+@cached_njit
 def nearest_weighted(nodes, n, q, wn):
     """Nearest of ``nodes[:n]`` to ``q`` in the weighted L1 metric; ties to the lowest index."""
     best = 0
@@ -137,7 +137,7 @@ def nearest_weighted(nodes, n, q, wn):
 GRID_CELLS = 32
 
 
-@njit(cache=True)
+@cached_njit
 def grid_cell(v, lo, span, cells):
     c = int((v - lo) / span * cells)
     if c < 0:
@@ -147,7 +147,7 @@ def grid_cell(v, lo, span, cells):
     return c
 
 
-@njit(cache=True)
+@cached_njit
 def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Add node ``i`` (scaled coordinates ``pts[i]``) to its cell and the cell's box."""
     cells = GRID_CELLS
@@ -162,7 +162,7 @@ def grid_insert(pts, i, g_lo, g_span, head, nxt, bb_lo, bb_hi):
             bb_hi[k, c] = pts[i, c]
 
 
-@njit(cache=True)
+@cached_njit
 def nearest_grid(pts, q, g_lo, g_span, head, nxt, bb_lo, bb_hi):
     """Exact L1 nearest neighbour of ``q`` (scaled coordinates) among the gridded nodes."""
     cells = GRID_CELLS
@@ -221,7 +221,7 @@ TAIL_MIN = 256
 TAIL_FACTOR = 25.0
 
 
-@njit(cache=True)
+@cached_njit
 def kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right):
     """Build the tree over points ``0..n-1``; return the number of tree nodes."""
     for i in range(n):
@@ -285,7 +285,7 @@ def kd_build(pts, n, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right):
     return n_nodes
 
 
-@njit(cache=True)
+@cached_njit
 def kd_query(pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, q, best, bd,
              st_node, st_rd, st_off):
     """Improve ``(best, bd)`` with the nearest indexed point to ``q``; return the pair."""

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
-from numba import njit
+from nonprehensile.model._kernels import cached_njit
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.model import _kernels as K
@@ -344,7 +344,7 @@ class GoalIntersection(_Combined):
         return _stack([g.compiled() for g in self.goals], same_group=True)
 
 
-@njit(cache=True)
+@cached_njit
 def _row_holds(ints, reals, r, state, u):
     code = ints[r, GI_CODE]
     if code == GOAL_BOX:
@@ -380,7 +380,7 @@ def _row_holds(ints, reals, r, state, u):
     return False
 
 
-@njit(cache=True)
+@cached_njit
 def goal_test(goal, state, u):
     """Whether ``state`` (a node, reached with input ``u``) meets a compiled goal: every row of
     some group (rows of a group are consecutive)."""
