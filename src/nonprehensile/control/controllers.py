@@ -113,7 +113,7 @@ def keep_consistent(params: Params, z: ArrayLike, u_base: ArrayLike, u_wanted: A
     >>> from nonprehensile.model.state import flat_rest_state
     >>> p = Params(); z = flat_rest_state(p)
     >>> u = keep_consistent(p, z, (0, 0, 0), (8.0, 0, 0), "FF", 0)
-    >>> 4.3 < u[0] <= 4.344
+    >>> bool(4.3 < u[0] <= 4.344)
     True
     """
     u_base = np.asarray(u_base, dtype=float)
