@@ -190,3 +190,20 @@ def test_bad_input_is_one_line_naming_the_field(call, message):
         call()
     assert str(exc.value).startswith(message)
     assert "\n" not in str(exc.value)
+
+
+def test_reach_margin_is_the_distance_to_the_reach_edge():
+    from nonprehensile.arm import reach_margin
+
+    rng = np.random.default_rng(5)
+    for arm in (ARM, ODD):
+        poses = np.column_stack([rng.uniform(-0.8, 0.6, 400), rng.uniform(-0.8, 0.6, 400), rng.uniform(-3, 3, 400)])
+        m = np.asarray(reach_margin(arm, poses))
+        ok = np.asarray(inverse_kinematics(arm, poses).reachable)
+        assert np.array_equal(m >= 0, ok)
+        # at a pose made with a known elbow angle, joint 3 is |l1 + l2 e^{i q2}| from joint 1
+        q2 = rng.uniform(-3, 3, 50)
+        q = np.column_stack([rng.uniform(-3, 3, 50), q2, rng.uniform(-3, 3, 50)])
+        d = np.abs(arm.l1 + arm.l2 * np.exp(1j * q2))
+        lo, hi = arm.reach
+        assert np.allclose(reach_margin(arm, forward_kinematics(arm, q)), np.minimum(d - lo, hi - d), atol=1e-12)

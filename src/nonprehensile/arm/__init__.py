@@ -23,6 +23,7 @@ from nonprehensile.arm.kinematics import (
     joint_accelerations,
     joint_velocities,
     palm_velocities,
+    reach_margin,
 )
 from nonprehensile.arm.params import ArmParams, default_arm_file, load_arm
 from nonprehensile.arm.trajectory import (
@@ -40,5 +41,5 @@ from nonprehensile.arm.trajectory import (
 
 __all__ = ["ArmParams", "default_arm_file", "load_arm", "IKSolution", "forward_kinematics",
            "inverse_kinematics", "jacobian", "jacobian_det", "jdot_qdot", "joint_accelerations",
-           "joint_velocities", "palm_velocities", "COLUMNS", "ArmReport", "JointTrajectory", "Violation",
+           "joint_velocities", "palm_velocities", "reach_margin", "COLUMNS", "ArmReport", "JointTrajectory", "Violation",
            "check", "follow", "joint_trajectory", "palm_samples", "write_csv", "write_json"]

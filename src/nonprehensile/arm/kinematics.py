@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from nonprehensile.arm.params import ArmParams
 
 __all__ = ["forward_kinematics", "inverse_kinematics", "jacobian", "jacobian_det", "jdot_qdot",
-           "joint_velocities", "joint_accelerations", "palm_velocities", "IKSolution"]
+           "joint_velocities", "joint_accelerations", "palm_velocities", "reach_margin", "IKSolution"]
 
 
 def _frozen(a: Any) -> NDArray[np.float64]:
@@ -192,6 +192,27 @@ def joint_accelerations(arm: ArmParams, q: Any, qd: Any, palm_accel: Any) -> NDA
     _finite(u, "palm_accel")
     rhs = u - np.asarray(jdot_qdot(arm, q2, qd)).reshape(-1, 3)
     return _out(_solve(np.asarray(jacobian(arm, q2)).reshape(-1, 3, 3), rhs), single)
+
+
+def reach_margin(arm: ArmParams, pose: Any) -> NDArray[np.float64] | float:
+    """How far inside the arm's reach palm poses are [m]: the distance from joint 3 (at the
+    pose) to the nearer edge of the annulus ``|l1 - l2| <= |joint 3 - joint 1| <= l1 + l2``;
+    negative outside.  For a planner's constraint (a float for one pose, (N,) for N).
+
+    Examples
+    --------
+    >>> from nonprehensile.arm import ArmParams
+    >>> round(float(reach_margin(ArmParams(), [-0.25, 0.13, 1.5707963267948966])), 6)
+    0.2
+    """
+    arm = _check_arm(arm)
+    p, single = _rows(pose, "pose")
+    _finite(p, "pose")
+    rx, ry = _wrist_offset(arm, p[:, 2])
+    d = np.hypot(p[:, 0] + rx - arm.base_xy[0], p[:, 1] + ry - arm.base_xy[1])
+    lo, hi = arm.reach
+    m = np.minimum(d - lo, hi - d)
+    return float(m[0]) if single else _frozen(m)
 
 
 @dataclass(frozen=True)

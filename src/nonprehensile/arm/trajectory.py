@@ -281,32 +281,28 @@ def check(arm: ArmParams, traj: JointTrajectory, note: str = "") -> ArmReport:
                              f"{d:.4g} m from joint 1 (reach {lo:.4g} to {hi:.4g} m)"))
     r = np.flatnonzero(reach)
     qmin, qmax = np.array(arm.q_min), np.array(arm.q_max)
-    for i in r:
-        for j in range(3):
-            v = q[i, j]
-            if v < qmin[j] or v > qmax[j]:
-                lim = qmin[j] if v < qmin[j] else qmax[j]
-                out.append(Violation("joint_limit", int(i), float(t[i]), j + 1, float(v), float(lim),
-                                     f"joint {j + 1} at {v:.4g} rad, beyond its limit {lim:.4g} rad"))
-    dets = np.abs(np.asarray(jacobian_det(arm, q[r]))).reshape(-1) if r.size else np.zeros(0)
-    for i, dv in zip(r, dets):
-        if dv < arm.min_abs_det:
-            out.append(Violation("singularity", int(i), float(t[i]), None, float(dv), arm.min_abs_det,
-                                 f"near a singularity: |det J| = {dv:.3g} m² < {arm.min_abs_det:.3g} m² "
-                                 f"(elbow q2 = {q[i, 1]:.4g} rad)"))
+    qr = q[r]
+    for i, j in zip(*np.nonzero((qr < qmin) | (qr > qmax))):   # only the violating entries
+        v = qr[i, j]
+        lim = qmin[j] if v < qmin[j] else qmax[j]
+        out.append(Violation("joint_limit", int(r[i]), float(t[r[i]]), int(j) + 1, float(v), float(lim),
+                             f"joint {j + 1} at {v:.4g} rad, beyond its limit {lim:.4g} rad"))
+    dets = np.abs(np.asarray(jacobian_det(arm, qr))).reshape(-1) if r.size else np.zeros(0)
+    for i in np.flatnonzero(dets < arm.min_abs_det):
+        out.append(Violation("singularity", int(r[i]), float(t[r[i]]), None, float(dets[i]), arm.min_abs_det,
+                             f"near a singularity: |det J| = {dets[i]:.3g} m² < {arm.min_abs_det:.3g} m² "
+                             f"(elbow q2 = {qr[i, 1]:.4g} rad)"))
     for kind, arrays, limits, unit, word in (
             ("joint_speed", (traj.qd,), arm.qd_max, "rad/s", "speed"),
             ("joint_accel", (traj.qdd, traj.qdd_before), arm.qdd_max, "rad/s²", "acceleration")):
-        for i in r:
-            for j in range(3):
-                vals = [a[i, j] for a in arrays if np.isfinite(a[i, j])]
-                if not vals:
-                    continue
-                v = max(vals, key=abs)
-                if abs(v) > limits[j]:
-                    out.append(Violation(kind, int(i), float(t[i]), j + 1, float(v), float(limits[j]),
-                                         f"joint {j + 1} {word} {abs(v):.4g} {unit} over its limit "
-                                         f"{limits[j]:.4g} {unit}"))
+        # the larger in size of the values either side of a node (NaN: none there)
+        vals = np.stack([np.where(np.isfinite(a[r]), a[r], 0.0) for a in arrays])
+        pick = np.take_along_axis(vals, np.abs(vals).argmax(axis=0)[None], axis=0)[0]
+        for i, j in zip(*np.nonzero(np.abs(pick) > np.array(limits))):
+            v = pick[i, j]
+            out.append(Violation(kind, int(r[i]), float(t[r[i]]), int(j) + 1, float(v), float(limits[j]),
+                                 f"joint {j + 1} {word} {abs(v):.4g} {unit} over its limit "
+                                 f"{limits[j]:.4g} {unit}"))
     order = {k: n for n, k in enumerate(VIOLATION_KINDS)}
     out.sort(key=lambda v: (v.index, order[v.kind], v.joint or 0))
 
