@@ -225,7 +225,17 @@ class GraspTracking:
         a = self.kp * e + self.kd * ed
         corr = a.copy()
         corr[:2] -= a[2] * (J @ rotation(z[TH_M]) @ np.array([z[X_O], z[Y_O]]))
-        return keep_consistent(self._check, z, u0, u0 + corr, "FF", self.face)  # type: ignore[attr-defined]
+        base = u0
+        if not contact_dynamics(self._check, z, u0, "FF", self.face).consistent:  # type: ignore[attr-defined]
+            # the plan's own input would not hold the grasp here (the world's μ may be lower
+            # than planned): start from the grasp's safest input instead, a purely normal
+            # contact wrench (the middle of the composite cone) of the block's weight
+            from nonprehensile.model.grasp_flow import grasp_input
+
+            body = np.concatenate([object_pose_world(z), object_velocity_world(z)])
+            base = np.array(grasp_input(self.params, body, [0.0, self.params.m * self.params.g, 0.0],
+                                        x_on_palm=float(z[X_O])))
+        return keep_consistent(self._check, z, base, u0 + corr, "FF", self.face)  # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)
