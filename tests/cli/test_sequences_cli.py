@@ -76,7 +76,7 @@ def test_no_sequence_is_exit_1(monkeypatch, capsys):
     assert main(["sequences", "--start", "FF", "--goal", "NN"]) == 1
     got = capsys.readouterr()
     assert got.out == ""
-    assert got.err == "nonprehensile: no mode sequence from FF to NN (each combination at most 2 times)\n"
+    assert got.err == "nonprehensile: no mode sequence from FF to NN (each mode at most 2 times)\n"
     assert main(["sequences", "--start", "FF", "--goal", "NN", "--json"]) == 1
     assert json.loads(capsys.readouterr().out)["sequences"] == []
 

@@ -30,7 +30,7 @@ def take(search, n):
 
 
 def brute_force(graph, starts, goals, weights, max_visits):
-    """Every walk start -> goal entering each node at most max_visits times, by depth-first
+    """Every walk start -> goal entering each mode at most max_visits times, by depth-first
     enumeration, sorted by (cost, jumps, names) with the cost written out independently."""
     found = []
 
@@ -42,7 +42,8 @@ def brute_force(graph, starts, goals, weights, max_visits):
         if seq[-1] in goals:
             found.append((cost(seq), len(seq) - 1, seq))
         for b in graph.successors(seq[-1]):
-            if seq.count(b) < max_visits:
+            mode = graph.nodes[b]["mode"]
+            if sum(graph.nodes[c]["mode"] == mode for c in seq) < max_visits:
                 walk(seq + (b,))
 
     for s in starts:
@@ -59,7 +60,7 @@ def test_grasp_to_roll_comes_first_and_costs_never_decrease():
     keys = [(s.cost, s.jumps, s.combinations) for s in got]
     assert keys == sorted(keys)
     for s in got:
-        assert max(Counter(s.combinations).values()) <= 2
+        assert max(Counter(s.modes).values()) <= 2
         assert s.combinations[0] == "FF" and s.combinations[-1] == "FN"
 
 
@@ -68,7 +69,7 @@ def test_fifty_to_free_flight_in_cost_order_without_duplicates():
     assert len(got) == 50
     assert len({s.combinations for s in got}) == 50
     assert [s.cost for s in got] == sorted(s.cost for s in got)
-    assert all(max(Counter(s.combinations).values()) <= 2 for s in got)
+    assert all(max(Counter(s.modes).values()) <= 2 for s in got)
     assert all(GRAPH.has_edge(a, b) for s in got for a, b in s.edge_pairs)
 
 
@@ -94,7 +95,7 @@ def test_start_and_goal_sets_and_mode_names():
 def test_max_visits_is_respected():
     for limit in (1, 3):
         got = take(SequencePlanner(SequenceConfig(max_visits=limit)).sequences("FF", "FF"), 200)
-        assert max(max(Counter(s.combinations).values()) for s in got) <= limit
+        assert max(max(Counter(s.modes).values()) for s in got) <= limit
     assert [s.combinations for s in SequencePlanner(SequenceConfig(max_visits=1)).sequences("FF", "FF")] \
         == [("FF",)]
 

@@ -42,7 +42,7 @@ def register(sub: Any) -> None:
                     "mode graph from --start to --goal, cheapest first. Cost: the sum over the jumps "
                     "of |Δdim| (constraints switched) plus a weight per visited combination's mode "
                     "(slide and slide-roll 2 by default, others 0); ties go to fewer jumps, then to "
-                    "the names in alphabetical order. Each combination appears at most --max-visits "
+                    "the names in alphabetical order. Each mode is entered at most --max-visits "
                     "times. --start and --goal take a mode or combination name, or several separated "
                     "by commas. In --json, \"modes\" lists the combinations of each sequence and "
                     "\"mode_names\" their modes. Exit status 1 when no sequence reaches the goal.",
@@ -54,7 +54,7 @@ def register(sub: Any) -> None:
     p.add_argument("--count", type=bounded_int(1, MAX_COUNT), default=10, metavar="K",
                    help=f"how many sequences to list, 1 to {MAX_COUNT:,}")
     p.add_argument("--max-visits", type=bounded_int(1, MAX_VISITS), default=2, metavar="N",
-                   help="how many times a combination may appear in one sequence")
+                   help="how many times a mode may be entered in one sequence")
     p.add_argument("--weight", type=_weight, action="append", default=None, metavar="MODE=W",
                    help="weight per visit of a mode, e.g. slide=5; repeatable (default: slide=2, "
                         "slide-roll=2, others 0)")
@@ -82,13 +82,13 @@ def _cmd_sequences(args: argparse.Namespace) -> int:
     elif found:
         weights = ", ".join(f"{m} {w:g}" for m, w in config.mode_weights.items() if w)
         print(f"mode sequences {start} -> {goal} (cost = sum |Δdim| + mode weights: {weights or 'none'}; "
-              f"each combination at most {config.max_visits} times)")
+              f"each mode at most {config.max_visits} times)")
         width = max(len(str(s)) for s in found)
         print(f"{'#':>4}  {'cost':>6}  {'jumps':>5}  {'combinations':<{width}}  modes")
         for i, s in enumerate(found, 1):
             print(f"{i:>4}  {s.cost:>6g}  {s.jumps:>5d}  {str(s):<{width}}  {' -> '.join(s.modes)}")
     if not found:
         sys.stderr.write(f"nonprehensile: no mode sequence from {start} to {goal} "
-                         f"(each combination at most {config.max_visits} times)\n")
+                         f"(each mode at most {config.max_visits} times)\n")
         return EXIT_NOT_SOLVED
     return 0

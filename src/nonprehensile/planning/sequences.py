@@ -18,8 +18,9 @@ the goal set, **lazily** and in order of cost:
 
 Ties in cost are broken by the number of jumps ``k`` (fewer first), then by the tuple of
 combination names (lexicographically), so that the order is total and deterministic. Each
-combination appears at most ``max_visits`` times in a sequence (2 by default, the thesis's
-rule; the start counts as a visit), which makes the set of sequences finite.
+mode is entered at most ``max_visits`` times in a sequence (2 by default, the thesis's rule;
+the start counts as a visit; the graph has no edge between two combinations of one mode, so
+every combination of a mode in the sequence is one entry), which makes the set finite.
 
 **Search.** Best-first over partial sequences (a priority queue keyed by cost so far plus an
 exact lower bound of the cost still to pay, ``(cost, jumps)`` lexicographic shortest
@@ -101,7 +102,7 @@ class SequenceConfig:
         Weight per visit of a combination of each mode (finite, >= 0). Modes not given keep
         their default (:data:`DEFAULT_MODE_WEIGHTS`: slide and slide-roll 2, others 0).
     max_visits
-        How many times a combination may appear in one sequence (>= 1; the thesis: 2).
+        How many times a mode may be entered in one sequence (>= 1; the thesis: 2).
     failure_penalty
         Added to an edge's or a combination's cost per reported failure (> 0).
     success_credit
@@ -444,21 +445,23 @@ class SequenceSearch(Iterator[ModeSequence]):
         heapq.heappush(self._heap, (g + hc, len(seq) - 1 + hj, seq, g))
 
     def _completable(self, seq: tuple[str, ...]) -> bool:
-        """Whether ``seq`` is complete or has a completion within the visit limit: a goal is
-        reachable from its end through combinations with a visit left (exact: a shortest
-        such path enters each at most once)."""
+        """Whether ``seq`` may be completed within the visit limit: a goal is reachable from its
+        end through combinations whose mode has a visit left (a path that needs two visits of
+        one mode may pass this test and then fail to complete; it is expanded and dropped,
+        never yielded)."""
         if seq[-1] not in self._h:
             return False
         if seq[-1] in self.goal:
             return True
         limit = self.planner.config.max_visits
-        used = Counter(seq)
+        mode = self.planner._mode
+        used = Counter(mode[c] for c in seq)
         succ = self.planner._succ
         seen: set[str] = set()
         todo = [seq[-1]]
         while todo:
             for b in succ[todo.pop()]:
-                if b not in seen and used[b] < limit:
+                if b not in seen and used[mode[b]] < limit:
                     if b in self.goal:
                         return True
                     seen.add(b)
@@ -478,9 +481,10 @@ class SequenceSearch(Iterator[ModeSequence]):
         while self._heap:
             _, _, seq, g = heapq.heappop(self._heap)
             self.expanded += 1
-            used = Counter(seq)
+            mode = self.planner._mode
+            used = Counter(mode[c] for c in seq)
             for b in self.planner._succ[seq[-1]]:
-                if used[b] < limit:
+                if used[mode[b]] < limit:
                     child = seq + (b,)
                     if self._completable(child):
                         self._push(child, g + self._step[seq[-1], b])
