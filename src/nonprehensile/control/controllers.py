@@ -348,6 +348,7 @@ class LevelAndHold:
     palm_kd: NDArray[np.float64] = field(default_factory=lambda: np.array([4.0, 4.0, 30.0]))
     u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([10.0, 10.0, 50.0]))
     mu_margin: float = 0.3
+    tilt_room: float = 0.3
 
     def __post_init__(self) -> None:
         _check_params(self.params)
@@ -362,7 +363,11 @@ class LevelAndHold:
         a, b = _theta_accel_affine(self.params, z)
         target = np.array([self.palm_target[0], self.palm_target[1], 0.0])
         u_palm = -self.palm_kp * (z[Q_M] - target) - self.palm_kd * z[QD_M]
-        want = -self.kp * math.remainder(z[TH_O] - self.theta_target, 2 * math.pi) - self.kd * z[THD_O]
+        # the block's target: the world balance (θ_o = θ_o* − θ_m) as far as ``tilt_room`` from
+        # the palm-frame balance allows (on a steep palm the world balance would need more
+        # friction than the pivot has), so that as the palm levels the two become one
+        target = self.theta_target + min(max(-z[TH_M], -self.tilt_room), self.tilt_room)
+        want = -self.kp * math.remainder(z[TH_O] - target, 2 * math.pi) - self.kd * (z[THD_O] + (z[THD_M] if abs(z[TH_M]) < self.tilt_room else 0.0))
         bb = float(b @ b)
         u_block = b * (want - a) / bb  # the block's requirement alone (minimum norm)
         u = u_palm + b * (want - a - float(b @ u_palm)) / bb
@@ -377,7 +382,7 @@ class BalanceTail:
 
     level: LevelAndHold
     lqr: BalanceLQR
-    switch: tuple[float, float, float] = (0.3, 0.3, 1.0)  # |φ − φ*|, |θ_m|, |θ̇_m| below which the LQR acts
+    switch: tuple[float, float, float] = (0.1, 0.1, 0.5)  # |φ − φ*|, |θ_m|, |θ̇_m| below which the LQR acts
 
     def uses_lqr(self, estimate: NDArray[np.float64]) -> bool:
         z = np.asarray(estimate, dtype=float)
