@@ -1,8 +1,10 @@
 """``nonprehensile demo``: the main job on embedded defaults.
 
-Three steps, each standing on the one before: the hybrid core on the chapter-2 bouncing ball,
-the palm–object model through a tip-over with impacts, and the contact-mode planner on the
-thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator. Pictures go
+Four steps, each standing on the one before: the hybrid core on the chapter-2 bouncing ball,
+the palm–object model through a tip-over with impacts, the contact-mode planner on the
+thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator, and the
+two-level hybrid planner on task 8.3 (grasp, then roll to the balance), replayed through its
+jump. Pictures go
 to ``--out-dir`` (default ``demo-output/``).
 
 Every compiled (Numba) kernel the demo uses — the simulator's, which the replay also runs, and
@@ -51,8 +53,14 @@ def _run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     replay(tiny)  # the replay's simulator path (piecewise-constant inputs, FF)
     replay_compile = time.perf_counter() - t0
+    from nonprehensile.planning.hybrid import plan_hybrid
+
+    t0 = time.perf_counter()
+    plan_hybrid("grasp-roll-8.3", seed=args.seed)  # the roll planner's kernels, the sequence planner's graph
+    hybrid_compile = time.perf_counter() - t0
     print(f"0. compiled kernels (or loaded them from Numba's cache), kept out of every timing below: "
-          f"simulator {sim_compile:.2f} s, planner {plan_compile:.2f} s, replay {replay_compile:.2f} s")
+          f"simulator {sim_compile:.2f} s, planner {plan_compile:.2f} s, replay {replay_compile:.2f} s, "
+          f"hybrid planner {hybrid_compile:.2f} s")
 
     # 1. The hybrid core on the bouncing ball (closed form known).
     h, lam, g, n = 0.5, 0.8, 9.81, 10
@@ -92,13 +100,39 @@ def _run(args: argparse.Namespace) -> int:
         print(f"   open-loop replay in the forward simulator: max object deviation "
               f"{rep.max_object_deviation_m:.1e} m, " + ("plan reproduced" if rep.ok else f"DIVERGED: {rep.reason}"))
     save_figure_atomic(plot_tree(result), out / "grasp-8.2-tree.png")
-    print(f"pictures: {out / 'tip-over.png'}, {out / 'grasp-8.2-tree.png'}")
+
+    # 4. The two-level hybrid planner on the thesis's task 8.3: grasp, then roll to the balance.
+    import json
+
+    from nonprehensile.output import to_jsonable, write_text
+    from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
+
+    hybrid = plan_hybrid("grasp-roll-8.3", seed=args.seed)
+    if hybrid.status:
+        jump = hybrid.jumps[0]
+        rep = hybrid.replay
+        peaks = hybrid.palm_motion()
+        print(f"4. two-level planner on grasp-roll-8.3 (seed {args.seed}): {' -> '.join(hybrid.sequence)} in "
+              f"{hybrid.time_s:.2f} s (planning only; compilation {hybrid.compile_time_s:.2f} s), {hybrid.samples} "
+              f"samples; {jump.source} -> {jump.target} at t = {jump.t:.2f} s ({jump.guard}), balanced at "
+              f"t = {hybrid.duration:.2f} s")
+        print(f"   open-loop replay: {'same jumps' if rep.jumps_match else 'OTHER JUMPS'}, max object deviation "
+              f"{rep.max_object_deviation_m:.1e} m; palm peaks {peaks['peak_speed_m_s']:.2f} m/s, "
+              f"{peaks['peak_accel_m_s2']:.1f} m/s^2, {peaks['peak_angular_accel_rad_s2']:.0f} rad/s^2")
+    else:
+        print(f"4. two-level planner on grasp-roll-8.3 (seed {args.seed}): {hybrid.status.value} ({hybrid.message})")
+    write_text(out / "grasp-roll-8.3-plan.json", json.dumps(to_jsonable(hybrid.to_json_dict()), indent=1) + "\n",
+               option="--out-dir")
+    save_figure_atomic(plot_hybrid_plan(hybrid), out / "grasp-roll-8.3.png")
+    print(f"pictures: {out / 'tip-over.png'}, {out / 'grasp-8.2-tree.png'}, {out / 'grasp-roll-8.3.png'}; "
+          f"plan: {out / 'grasp-roll-8.3-plan.json'}")
     return 0
 
 
 def register(sub: Any) -> None:
     p = sub.add_parser("demo", help="run the demonstration on embedded defaults",
-                       description="Bouncing ball, tip-over simulation and a grasp plan, with pictures.")
+                       description="Bouncing ball, tip-over simulation, a grasp plan and a grasp-then-roll plan, "
+                                   "with pictures.")
     p.add_argument("--out-dir", default="demo-output", help="folder for the pictures (default demo-output/)")
     p.add_argument("--seed", type=seed_int, default=0, help="planner seed, 0 <= seed < 2**63 (default 0)")
     p.set_defaults(func=_run)
