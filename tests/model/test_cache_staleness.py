@@ -82,3 +82,15 @@ def test_the_digest_covers_every_compiled_subpackage():
     assert K.solve.py_func.__qualname__ == f"solve_{K.source_digest()}"
     assert K.solve.__name__ == "solve"  # the name users see is unchanged
     json.dumps(K.source_digest())
+
+
+
+def test_the_digest_covers_the_compiled_planning_files_and_what_they_import():
+    from nonprehensile.model import _kernels as K
+
+    names = {p.stem for p in K.covered_files("planning")}
+    # compiled files, and state_space (imported by goals and interface)
+    assert {"_loop", "_mode_kernel", "_grasp_kernel", "_tree_kernel", "goals", "interface", "state_space"} <= names
+    # pure-Python planning (tasks, the hybrid planner, files, reports) is left out
+    assert not names & {"tasks", "hybrid", "hybrid_task", "hybrid_file", "sequences", "replay"}
+    assert len(K.covered_files("model")) == len(list((Path(K.__file__).parent).glob("*.py")))

@@ -30,6 +30,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import re
 import types
 from pathlib import Path
 from typing import Any
@@ -77,26 +78,62 @@ N_COMBINATIONS = len(COMBINATIONS)
 # change in a function it calls from another file (or in a constant it froze at compile
 # time, such as a layout slot) does not invalidate it, and a stale copy would run the old
 # physics.  The rule here: every cached compiled entry point of the package is cached under
-# a name that carries :func:`source_digest`, a hash of every ``.py`` file under ``model/``,
-# ``hybrid/`` and ``planning/`` (all the code and constants compiled code can reach), so an
-# edit of any of them compiles fresh copies (~20 s once) and an installed package, whose
-# files never change, always loads its cache.
+# a name that carries :func:`source_digest`, a hash of every ``.py`` file under ``model/`` and
+# ``hybrid/`` and of the files under ``planning/`` that hold compiled code (all the code and
+# constants compiled code can reach), so an edit of any of them compiles fresh copies (~20 s
+# once) and an installed package, whose files never change, always loads its cache.  The
+# planner's pure-Python modules (tasks, the hybrid planner, reports) are left out so that
+# editing them does not recompile every kernel; compiled planning code imports only from the
+# model and from other compiled planning files (tests/model/test_cache_staleness.py checks).
 
 _PACKAGE_DIR = Path(__file__).resolve().parent.parent
 #: the subpackages whose sources :func:`source_digest` covers
 COMPILED_SUBPACKAGES = ("hybrid", "model", "planning")
+#: of these, the ones where only the files that hold compiled code (mention ``njit``) count,
+#: with the files of the subpackage they import (whose constants compiled code may freeze)
+COMPILED_FILES_ONLY = ("planning",)
+_IMPORT = re.compile(rb"nonprehensile\.(\w+)(?:\.(\w+)| import \(?([\w, ]+))")
+
+
+def covered_files(sub: str) -> list[Path]:
+    """The ``.py`` files of subpackage ``sub`` that :func:`source_digest` covers, sorted."""
+    files = sorted((_PACKAGE_DIR / sub).rglob("*.py"))
+    if sub not in COMPILED_FILES_ONLY:
+        return files
+
+    def read(path: Path) -> bytes:
+        try:
+            return path.read_bytes()
+        except OSError:
+            return b"njit"  # an unreadable file counts (by its name)
+
+    by_stem = {f.stem: f for f in files}
+    todo = [f for f in files if b"njit" in read(f)]
+    keep: set[Path] = set()
+    while todo:
+        f = todo.pop()
+        if f in keep:
+            continue
+        keep.add(f)
+        for m in _IMPORT.finditer(read(f)):
+            if m.group(1).decode() != sub:
+                continue
+            names = [m.group(2)] if m.group(2) else m.group(3).replace(b" ", b"").split(b",")
+            todo.extend(by_stem[n.decode()] for n in names if n and n.decode() in by_stem)
+    return sorted(keep)
 
 
 @functools.cache
 def source_digest() -> str:
     """A hash of the sources that the package's compiled code can reach (16 hex digits).
 
-    Every ``.py`` file under the :data:`COMPILED_SUBPACKAGES`, by relative path and content,
-    read once per process; an unreadable file counts by its name alone.
+    Every ``.py`` file of :func:`covered_files` of the :data:`COMPILED_SUBPACKAGES`, by
+    relative path and content, read once per process; an unreadable file counts by its name
+    alone.
     """
     h = hashlib.sha1()
     for sub in COMPILED_SUBPACKAGES:
-        for path in sorted((_PACKAGE_DIR / sub).rglob("*.py")):
+        for path in covered_files(sub):
             h.update(path.relative_to(_PACKAGE_DIR).as_posix().encode() + b"\0")
             try:
                 h.update(path.read_bytes())
