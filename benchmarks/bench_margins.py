@@ -14,9 +14,11 @@ In grasp (FF) and roll (FN) the dynamics do not depend on μ while the fixed cor
 a plan holds at ``e`` exactly when its sticking contacts stay in the smaller cone: the margins
 predict it (``mu_needed <= μ (1 - e)``), up to the force peaks between the nodes the report
 samples.  The table gives both, and how often they agree.  Writes
-``benchmarks/results/margins.json`` (commit, date, per-seed rows).
+``benchmarks/results/margins.json`` (commit, date, per-seed rows).  A built-in multi-mode task
+(``--tasks grasp-roll-8.3``) is planned with the hybrid planner and holds when the replay goes
+through the planned jumps, in order, to the end.
 
-    python benchmarks/bench_margins.py [--seeds 20] [--tasks grasp-8.2,roll-balance] [--errors 0.05,0.1,0.2]
+    python benchmarks/bench_margins.py [--seeds 20] [--tasks grasp-8.2,roll-balance,grasp-roll-8.3] [--errors 0.05,0.1,0.2]
 """
 
 from __future__ import annotations
@@ -48,35 +50,51 @@ def _scaled_mu(params, factor: float):
     return Params.from_mapping(d)
 
 
+def _is_hybrid(task: str) -> bool:
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+
+    return task in builtin_hybrid_task_names()
+
+
 def _row(task: str, seed: int, errors: list[float]) -> dict:
     from nonprehensile.model.dynamics import contact_dynamics
     from nonprehensile.model.geometry import face_index
     from nonprehensile.model.layout import TH_O
+    from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.margins import plan_margins
     from nonprehensile.planning.replay import replay
     from nonprehensile.planning.rrt import plan
 
     t0 = time.perf_counter()
-    r = plan(task, seed=seed, keep_tree=False)
+    hybrid = _is_hybrid(task)
+    r = plan_hybrid(task, seed=seed) if hybrid else plan(task, seed=seed, keep_tree=False)
     plan_s = time.perf_counter() - t0
+    if hybrid:
+        first = r.segments[0].path if r.segments else None
+        steps, duration = int(sum(g.path.n_steps for g in r.segments)), r.duration
+    else:
+        first, steps, duration = r.path, r.path.n_steps, r.path.n_steps * r.dt
     row = {"seed": seed, "status": r.status.value, "plan_time_s": r.time_s, "wall_s": plan_s,
-           "samples": r.samples, "steps": r.path.n_steps, "duration_s": r.path.n_steps * r.dt,
-           "margins": None, "worlds": []}
-    if not r.solved:
+           "samples": r.samples, "steps": steps, "duration_s": duration,
+           "sequence": list(r.sequence) if hybrid and r.sequence else None, "margins": None, "worlds": []}
+    if not r.status:
         return row
     m = plan_margins(r)
     row["margins"] = m.to_json_dict()
-    face = face_index(float(r.start_z[TH_O]))  # a single-mode plan's face is its start's
+    # the face the plan starts on: a segment's own, or a single-mode plan's start's
+    face = r.segments[0].face if hybrid else face_index(float(r.start_z[TH_O]))
     for e in errors:
         world = _scaled_mu(r.params, 1.0 - e)
         rep = replay(r, params=world)
         # replay() starts the simulator in the plan's first combination as given, and the
         # simulator checks only that its corners touch: a first step already outside the
         # smaller cone would run unnoticed (no guard crossing), so it is checked here
-        start = contact_dynamics(world, r.start_z, r.path.palm_accel[0], r.path.combinations[0], face)
+        start = contact_dynamics(world, r.start_z, first.palm_accel[0], first.combinations[0], face)
         predicted = m.mu_needed is None or m.mu_needed <= world.mu
         row["worlds"].append({
+            # a multi-mode plan's combinations_match: the same jumps in the same order, to the end
             "error": e, "mu": world.mu, "held": bool(rep.combinations_match and start.consistent),
+            "jumps_match": bool(rep.jumps_match),
             "replay_combinations_match": bool(rep.combinations_match), "start_consistent": bool(start.consistent),
             "start_violations": list(start.violations), "replay_ok": bool(rep.ok),
             "predicted_held": bool(predicted), "simulated_s": rep.duration_s,
@@ -112,19 +130,23 @@ def _fmt(v, spec: str) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--tasks", default="grasp-8.2,roll-balance")
+    ap.add_argument("--tasks", default="grasp-8.2,roll-balance,grasp-roll-8.3")
     ap.add_argument("--errors", default="0.05,0.10,0.20", help="relative errors e of mu (the world has mu (1 - e))")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "margins.json"))
     args = ap.parse_args()
     tasks = [t for t in args.tasks.split(",") if t]
     errors = [0.0] + [float(e) for e in args.errors.split(",") if e]  # 0: the nominal world, a check
 
+    from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.replay import replay
     from nonprehensile.planning.rrt import plan
 
     t0 = time.perf_counter()
     for task in tasks:  # compile (or load) the planner's and the simulator's kernels first
-        replay(plan(task, seed=10_000, keep_tree=False, max_samples=200))
+        if _is_hybrid(task):
+            plan_hybrid(task, seed=10_000)  # replays itself when solved
+        else:
+            replay(plan(task, seed=10_000, keep_tree=False, max_samples=200))
     compile_s = time.perf_counter() - t0
     print(f"compilation and warm-up: {compile_s:.1f} s")
 
