@@ -36,7 +36,7 @@ import numpy as np
 from .execute import MAX_HOLD_S, draw_world, execute
 from .sensors import Camera
 
-__all__ = ["RunOutcome", "RobustnessResult", "robustness", "run_seeds", "MAX_RUNS", "MAX_WORKERS", "WORST"]
+__all__ = ["RunOutcome", "RobustnessResult", "robustness", "run_seeds", "run_world", "run_succeeded", "MAX_RUNS", "MAX_WORKERS", "WORST"]
 
 #: cap on the number of runs of one study (~1.5 s each)
 MAX_RUNS = 100_000
@@ -62,6 +62,21 @@ def run_seeds(seed: int, k: int) -> tuple[np.random.SeedSequence, int]:
     world_ss, camera_ss = np.random.SeedSequence([int(seed), int(k)]).spawn(2)
     camera_seed = int(camera_ss.generate_state(1, np.uint64)[0]) >> 1  # execute takes 0 <= seed < 2**63
     return world_ss, camera_seed
+
+
+def run_world(params: Any, seed: int, k: int, *, mu_error: float = 0.2, mass_error: float = 0.1) -> tuple[Any, int]:
+    """Run ``k``'s world (:func:`.execute.draw_world` from its seed) and camera seed: what
+    ``execute(plan, world=world, seed=camera_seed, ...)`` needs to repeat that run alone.
+
+    Examples
+    --------
+    >>> from nonprehensile.model import Params
+    >>> w, cam = run_world(Params(), 0, 3)
+    >>> (w, cam) == run_world(Params(), 0, 3) and 0.8 <= w.mu / Params().mu <= 1.2
+    True
+    """
+    world_ss, camera_seed = run_seeds(seed, k)
+    return draw_world(params, np.random.default_rng(world_ss), mu_error=mu_error, m_error=mass_error), camera_seed
 
 
 @dataclass(frozen=True)
@@ -235,20 +250,26 @@ class RobustnessResult:
 # ------------------------------------------------------------------------------ the runs
 def _one_run(plan: Any, k: int, cfg: dict[str, Any]) -> RunOutcome:
     params = plan.params
-    world_ss, camera_seed = run_seeds(cfg["seed"], k)
-    world = draw_world(params, np.random.default_rng(world_ss), mu_error=cfg["mu_error"], m_error=cfg["mass_error"])
+    world, camera_seed = run_world(params, cfg["seed"], k, mu_error=cfg["mu_error"], mass_error=cfg["mass_error"])
     r = execute(plan, world=world, camera=cfg["camera"], feedback=cfg["feedback"], seed=camera_seed,
                 hold_s=cfg["hold_s"])
-    ends_balanced = r.planned_sequence[-1] == "FN"
-    ok = bool(r.mode_sequence_held)
-    if ends_balanced:
-        ok = ok and r.balance_time_s >= cfg["min_balance_s"]
-    if cfg["max_final_error_m"] is not None:
-        ok = ok and r.final_error_m <= cfg["max_final_error_m"]
+    ok = run_succeeded(r, min_balance_s=cfg["min_balance_s"], max_final_error_m=cfg["max_final_error_m"])
     return RunOutcome(k, float(world.mu), float(world.m), float(world.mu / params.mu), float(world.m / params.m),
                       camera_seed, tuple(r.mode_sequence), bool(r.mode_sequence_held), float(r.transition_time_s),
                       float(r.balance_time_s), float(r.max_tracking_error_m), float(r.final_error_m),
                       float(r.final_angle_error_rad), bool(r.fell), ok)
+
+
+def run_succeeded(r: Any, *, min_balance_s: float = 2.0, max_final_error_m: float | None = None) -> bool:
+    """The study's success rule on one :class:`.execute.ExecutionResult`: the planned mode
+    sequence held to the end, and for a plan ending in FN ``balance_time_s >= min_balance_s``,
+    and with ``max_final_error_m`` given ``final_error_m <= max_final_error_m``."""
+    ok = bool(r.mode_sequence_held)
+    if r.planned_sequence[-1] == "FN":
+        ok = ok and r.balance_time_s >= min_balance_s
+    if max_final_error_m is not None:
+        ok = ok and r.final_error_m <= max_final_error_m
+    return ok
 
 
 # A worker process's plan and set-up, given once by the pool's initializer.
