@@ -1,37 +1,41 @@
-"""``nonprehensile demo``: the main job on embedded defaults.
+"""``nonprehensile demo``: the thesis's whole job on embedded defaults.
 
-Four steps, each standing on the one before: the hybrid core on the chapter-2 bouncing ball,
+Six steps, each standing on the one before: the hybrid core on the chapter-2 bouncing ball,
 the palm–object model through a tip-over with impacts, the contact-mode planner on the
-thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator, and the
-two-level hybrid planner on task 8.3 (grasp, then roll to the balance), replayed through its
-jump. Pictures go
-to ``--out-dir`` (default ``demo-output/``).
+thesis's grasp task 8.2 with its plan replayed open loop in the forward simulator, the
+two-level hybrid planner on task 8.3 (grasp, then roll to the balance) replayed through its
+jump, that plan executed closed loop with the default camera (250 Hz, 1 mm / 1°, one frame
+late) in a world whose μ and m are drawn (±20 %, ±10 %; the draw of ``execute PLAN --seed S
+--run 0``), and the 3R arm's joint trajectory for the plan. Pictures, the plan, the joint
+trajectory (CSV and JSON) and a summary (JSON) go to ``--out`` (default ``demo-output/``).
 
-Every compiled (Numba) kernel the demo uses — the simulator's, which the replay also runs, and
-the planner's — is compiled or loaded from the cache first and that time is printed on its
-own line, so that no timing below includes compilation.
+Every compiled (Numba) kernel the demo uses — the simulator's, which the replay and the
+closed loop also run, and the planner's — is compiled or loaded from the cache first and that
+time is printed on its own line, so that no timing below includes compilation; the last line
+gives the time of steps 1–6.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 from typing import Any
 
-from nonprehensile.cli.common import CLIError, save_figure_atomic, seed_int
+from nonprehensile.cli.common import EXIT_NOT_SOLVED, CLIError, save_figure_atomic, seed_int
 
 __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
     if not args.out_dir.strip():
-        raise CLIError("--out-dir: expected a folder, got an empty name")
+        raise CLIError("--out: expected a folder, got an empty name")
     out = Path(args.out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise CLIError(f"--out-dir: cannot create {out} ({exc.strerror})") from None
+        raise CLIError(f"--out: cannot create {out} ({exc.strerror})") from None
     print("nonprehensile demo")
 
     # 0. Compile (or load from Numba's on-disk cache) every kernel used below, timed apart.
@@ -58,9 +62,18 @@ def _run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     plan_hybrid("grasp-roll-8.3", seed=args.seed)  # the roll planner's kernels, the sequence planner's graph
     hybrid_compile = time.perf_counter() - t0
+    import numpy as np
+
+    from nonprehensile.control.execute import closed_loop
+    from nonprehensile.model.state import flat_rest_state
+
+    t0 = time.perf_counter()
+    closed_loop(p, flat_rest_state(p), lambda t, z: np.zeros(3), 0.003, combination="FF")  # the sampled loop's path
+    loop_compile = time.perf_counter() - t0
     print(f"0. compiled kernels (or loaded them from Numba's cache), kept out of every timing below: "
           f"simulator {sim_compile:.2f} s, planner {plan_compile:.2f} s, replay {replay_compile:.2f} s, "
-          f"hybrid planner {hybrid_compile:.2f} s")
+          f"hybrid planner {hybrid_compile:.2f} s, closed loop {loop_compile:.2f} s")
+    t_start = time.perf_counter()
 
     # 1. The hybrid core on the bouncing ball (closed form known).
     h, lam, g, n = 0.5, 0.8, 9.81, 10
@@ -122,17 +135,92 @@ def _run(args: argparse.Namespace) -> int:
     else:
         print(f"4. two-level planner on grasp-roll-8.3 (seed {args.seed}): {hybrid.status.value} ({hybrid.message})")
     write_text(out / "grasp-roll-8.3-plan.json", json.dumps(to_jsonable(hybrid.to_json_dict()), indent=1) + "\n",
-               option="--out-dir")
+               option="--out")
     save_figure_atomic(plot_hybrid_plan(hybrid), out / "grasp-roll-8.3.png")
-    print(f"pictures: {out / 'tip-over.png'}, {out / 'grasp-8.2-tree.png'}, {out / 'grasp-roll-8.3.png'}; "
-          f"plan: {out / 'grasp-roll-8.3-plan.json'}")
+    files = [out / "tip-over.png", out / "grasp-8.2-tree.png", out / "grasp-roll-8.3.png", out / "grasp-roll-8.3-plan.json"]
+    if not hybrid.status:
+        print("files: " + ", ".join(str(f) for f in files))
+        import sys
+
+        sys.stderr.write(f"nonprehensile: grasp-roll-8.3 not solved with seed {args.seed}: nothing to execute\n")
+        return EXIT_NOT_SOLVED
+
+    # 5. The plan executed closed loop: noisy late camera, a drawn world.
+    from nonprehensile.cli.execute import plot_execution
+    from nonprehensile.control.execute import execute
+    from nonprehensile.control.robustness import run_world
+    from nonprehensile.control.sensors import Camera
+    from nonprehensile.model.layout import Q_M, X_M, Y_M
+
+    camera = Camera()
+    world, camera_seed = run_world(hybrid.params, args.seed, 0)  # mu ±20 %, m ±10 %, uniform
+    t0 = time.perf_counter()
+    run = execute(hybrid, world=world, camera=camera, seed=camera_seed)
+    exec_wall = time.perf_counter() - t0
+    held = "held" if run.mode_sequence_held else ("NOT held: the block fell" if run.fell else "NOT held")
+    trans = "never" if math.isnan(run.transition_time_s) else f"{run.transition_time_s:.3f} s (planned {jump.t:.3f} s)"
+    drift = float(np.hypot(*(run.z[-1, [X_M, Y_M]] - run.z[0, [X_M, Y_M]])))
+    print(f"5. closed loop on that plan (1 kHz, camera {camera.rate_hz:g} Hz, {camera.sigma_position_m * 1e3:g} mm / "
+          f"{math.degrees(camera.sigma_angle_rad):g} deg, one frame late), world mu {world.mu:.3f} "
+          f"(x{world.mu / hybrid.params.mu:.3f}), m {world.m * 1e3:.1f} g (x{world.m / hybrid.params.m:.3f}) "
+          f"drawn with seed {args.seed} (as `execute PLAN --seed {args.seed} --run 0`): "
+          f"{' -> '.join(run.mode_sequence)} {held}")
+    print(f"   transition to FN at {trans}; balanced {run.balance_time_s:.2f} s after it"
+          f"{' (then fell)' if run.fell else ' (to the end)'}; tracking error max "
+          f"{run.max_tracking_error_m * 1e3:.2f} mm (grasp and roll), final {run.final_error_m * 1e3:.2f} mm / "
+          f"{math.degrees(run.final_angle_error_rad):.2f} deg; the palm ends {drift:.2f} m from its start; "
+          f"{run.t[-1]:.2f} s simulated in {exec_wall:.2f} s")
+    save_figure_atomic(plot_execution(hybrid, run, title=f"grasp-roll-8.3 (seed {args.seed}): planned vs closed loop"),
+                       out / "grasp-roll-8.3-execution.png")
+
+    # 6. The 3R arm: the plan's joint trajectory, and whether the arm can follow it.
+    from nonprehensile.arm import ArmParams, follow, reach_margin, write_csv
+    from nonprehensile.arm import write_json as write_arm_json
+
+    arm = ArmParams()
+    report = follow(hybrid, arm)
+    tr = report.trajectory
+    qd = ", ".join(f"{v:.2f}" for v in report.peak_qd)
+    qdd = ", ".join(f"{v:.0f}" for v in report.peak_qdd)
+    print(f"6. 3R arm (two {arm.l1 * 100:g} cm links, the palm as link 3): {report.message if not report.ok else 'follows the plan'}"
+          f" (elbow {tr.branch:+d}, {tr.n} samples); peak joint speeds {qd} rad/s, accelerations {qdd} rad/s^2")
+    margin = np.asarray(reach_margin(arm, run.z[:, Q_M]))  # the executed palm pose (x_m, y_m, th_m) in W
+    outside = np.flatnonzero(margin < 0)
+    print("   the executed palm path " + ("stays within the arm's reach" if outside.size == 0 else
+          f"leaves the arm's reach at t = {run.t[outside[0]]:.2f} s (the balance tail's palm drift)"))
+    write_csv(tr, out / "grasp-roll-8.3-joints.csv", "--out")
+    write_arm_json(report, out / "grasp-roll-8.3-joints.json", "--out", plan="grasp-roll-8.3", arm=arm.to_dict())
+
+    total = time.perf_counter() - t_start
+    summary = {
+        "seed": args.seed, "sequence": list(hybrid.sequence), "planned_transition_time_s": jump.t,
+        "planning_time_s": hybrid.time_s, **run.summary(),
+        "world": {"mu": world.mu, "m": world.m, "mu_scale": world.mu / hybrid.params.mu,
+                  "m_scale": world.m / hybrid.params.m, "camera_seed": camera_seed},
+        "camera": {"rate_hz": camera.rate_hz, "sigma_position_m": camera.sigma_position_m,
+                   "sigma_angle_rad": camera.sigma_angle_rad, "latency_frames": camera.latency_frames},
+        "palm_drift_m": drift, "execution_wall_s": exec_wall,
+        "arm": {"ok": report.ok, "message": report.message, "branch": tr.branch, "peak_qd": report.peak_qd.tolist(),
+                "peak_qdd": report.peak_qdd.tolist(),
+                "executed_palm_leaves_reach_at_s": float(run.t[outside[0]]) if outside.size else None},
+        "steps_wall_s": total,
+    }
+    write_text(out / "summary.json", json.dumps(to_jsonable(summary), indent=1) + "\n", option="--out")
+    files += [out / "grasp-roll-8.3-execution.png", out / "grasp-roll-8.3-joints.csv",
+              out / "grasp-roll-8.3-joints.json", out / "summary.json"]
+    print("files: " + ", ".join(str(f) for f in files))
+    print(f"steps 1-6 took {total:.1f} s (compilation apart)")
     return 0
 
 
 def register(sub: Any) -> None:
     p = sub.add_parser("demo", help="run the demonstration on embedded defaults",
-                       description="Bouncing ball, tip-over simulation, a grasp plan and a grasp-then-roll plan, "
-                                   "with pictures.")
-    p.add_argument("--out-dir", default="demo-output", help="folder for the pictures (default demo-output/)")
+                       description="Bouncing ball, tip-over simulation, a grasp plan, a grasp-then-roll plan "
+                                   "(grasp-roll-8.3) executed closed loop with camera noise in a drawn world, and "
+                                   "its joint trajectory on the 3R arm; pictures, the plan, the joint trajectory "
+                                   "(CSV, JSON) and summary.json in the output folder. Exit status 1 when "
+                                   "grasp-roll-8.3 is not solved with the seed.")
+    p.add_argument("--out", "--out-dir", dest="out_dir", default="demo-output",
+                   help="folder for the outputs, created if missing (default demo-output/)")
     p.add_argument("--seed", type=seed_int, default=0, help="planner seed, 0 <= seed < 2**63 (default 0)")
     p.set_defaults(func=_run)
