@@ -36,7 +36,7 @@ from .lqr import lqr
 
 __all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
            "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",
-           "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail"]
+           "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail", "Segment", "plan_segments", "TrackThenHold"]
 
 #: LQR weights of the balance, Bryson's rule (1 / acceptable deviation²) on
 #: (θ_o, θ̇_o, x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) and on (ẍ_m, ÿ_m, θ̈_m)
@@ -349,6 +349,11 @@ class LevelAndHold:
     u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([10.0, 10.0, 50.0]))
     mu_margin: float = 0.3
     tilt_room: float = 0.3
+    #: the outer loop that brings the palm's x to rest at its target: the block's world tilt
+    #: target is offset by ``lean_kv ẋ_m + lean_kx (x_m − x_target)``, at most ``lean_max`` (rad)
+    lean_kv: float = 0.0
+    lean_kx: float = 0.0
+    lean_max: float = 0.1
 
     def __post_init__(self) -> None:
         _check_params(self.params)
@@ -366,7 +371,10 @@ class LevelAndHold:
         # the block's target: the world balance (θ_o = θ_o* − θ_m) as far as ``tilt_room`` from
         # the palm-frame balance allows (on a steep palm the world balance would need more
         # friction than the pivot has), so that as the palm levels the two become one
-        target = self.theta_target + min(max(-z[TH_M], -self.tilt_room), self.tilt_room)
+        lean = self.lean_kv * z[QD_M][0] + self.lean_kx * (z[Q_M][0] - self.palm_target[0])
+        # only on a nearly level palm (before that, the levelling takes the block's room)
+        lean = min(max(lean, -self.lean_max), self.lean_max) if abs(z[TH_M]) < 0.5 * self.tilt_room else 0.0
+        target = self.theta_target + lean + min(max(-z[TH_M], -self.tilt_room), self.tilt_room)
         want = -self.kp * math.remainder(z[TH_O] - target, 2 * math.pi) - self.kd * (z[THD_O] + (z[THD_M] if abs(z[TH_M]) < self.tilt_room else 0.0))
         bb = float(b @ b)
         u_block = b * (want - a) / bb  # the block's requirement alone (minimum norm)
@@ -441,35 +449,117 @@ def _zero(t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.zeros(INPUT_DIM)
 
 
-def plan_controller(plan: object, params: Params | None = None, *, feedback: bool = True,
-                    grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
-                    balance: BalanceLQR | None = None, mu_margin: float = 0.3) -> PlanController:
-    """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult`.
+@dataclass(frozen=True)
+class Segment:
+    """One combination of a plan: its ``combination``, ``face`` and planned ``path`` (a PlanPath)."""
 
-    With ``feedback``: grasp segments track with :class:`GraspTracking`, other segments play
-    their feedforward, and a plan ending in FN is followed by :class:`BalanceLQR` about the
-    balance with the palm level at rest where the plan leaves it.  Without: every segment
-    plays its feedforward and the palm coasts after the end (u = 0), as an open-loop replay.
+    combination: str
+    face: int
+    path: object
+
+
+def plan_segments(plan: object) -> tuple[Segment, ...]:
+    """The segments of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult`, or of a
+    single-mode :class:`~nonprehensile.planning.result.PlanResult` (its path cut where the planned
+    combination changes; the face from the block's angle at each cut).
+
+    Examples
+    --------
+    >>> plan_segments(object())
+    Traceback (most recent call last):
+    ...
+    ValueError: plan: expected a HybridPlanResult (segments) or a PlanResult (path)
     """
     segments = getattr(plan, "segments", None)
-    if not segments:
-        raise ValueError("plan: expected a HybridPlanResult with segments")
+    if segments:
+        return tuple(Segment(str(s.combination), int(s.face), s.path) for s in segments)
+    path = getattr(plan, "path", None)
+    if path is None or getattr(path, "times", None) is None or len(path.times) < 2:
+        raise ValueError("plan: expected a HybridPlanResult (segments) or a PlanResult (path)")
+    from nonprehensile.model.geometry import face_index
+
+    combos = [str(c) for c in path.combinations]
+    cuts = [0] + [k for k in range(1, len(combos)) if combos[k] != combos[k - 1]] + [len(combos)]
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        # step k of the path holds over [times[k], times[k+1]) in combination combos[k]
+        sub = _SubPath(path, a, b)
+        out.append(Segment(combos[a], face_index(float(path.z[a][TH_O])), sub))
+    return tuple(out)
+
+
+class _SubPath:
+    """Steps ``a .. b-1`` of a PlanPath (nodes ``a .. b``), with the PlanPath's array names."""
+
+    def __init__(self, path: object, a: int, b: int) -> None:
+        nodes, steps = slice(a, b + 1), slice(a, b)
+        self.times = np.asarray(path.times)[nodes]  # type: ignore[attr-defined]
+        for name in ("z", "object_world", "object_palm", "palm"):
+            setattr(self, name, np.asarray(getattr(path, name))[nodes])
+        self.palm_accel = np.asarray(path.palm_accel)[steps]  # type: ignore[attr-defined]
+        self.combinations = tuple(path.combinations[a:b])  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True)
+class TrackThenHold:
+    """A time-varying controller until ``switch_time``, then a time-invariant one (the switch is
+    on time alone, so it cannot chatter)."""
+
+    track: Controller
+    hold: Controller
+    switch_time: float
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.track(t, estimate) if t < self.switch_time else self.hold(t, estimate)
+
+
+def plan_controller(plan: object, params: Params | None = None, *, feedback: bool = True,
+                    grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
+                    balance: BalanceLQR | None = None, mu_margin: float = 0.3,
+                    segment_feedback: bool = True, slide_normal_floor: float = 0.3,
+                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1)) -> PlanController:
+    """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
+    single-mode :class:`~nonprehensile.planning.result.PlanResult`.
+
+    With ``feedback``: grasp segments track with :class:`GraspTracking`; roll (FN, NF) and
+    slide (LL, RR) segments with a :class:`~.tvlqr.TVLQR` along the planned path (with
+    ``segment_feedback``; otherwise their feedforward), a roll that ends the plan from the
+    balance LQR's cost-to-go; other segments play their feedforward; a plan ending in FN is
+    followed by :class:`BalanceTail` about the balance with the palm level at rest where the
+    plan leaves it.  Without: every segment plays its feedforward and the palm coasts after
+    the end (u = 0), as an open-loop replay.
+    """
+    from .tvlqr import TVLQR, supported
+
+    segments = plan_segments(plan)
     params = plan.params if params is None else params  # type: ignore[attr-defined]
     _check_params(params)
+    last = segments[-1]
+    b: BalanceLQR | None = None
+    if feedback and last.combination == "FN":
+        pos = np.asarray(last.path.palm)[-1, :2]  # type: ignore[attr-defined]
+        b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
     ctrls: list[Controller] = []
-    for s in segments:
+    for i, s in enumerate(segments):
         p = s.path
         if feedback and s.combination == "FF":
-            ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,
+            ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,  # type: ignore[attr-defined]
                                        s.face, mu_margin))
+        elif feedback and segment_feedback and supported(s.combination) and len(p.times) >= 2:  # type: ignore[attr-defined]
+            S_final = None
+            if i == len(segments) - 1 and b is not None:
+                lin = linearize_roll(params, palm_position=b.x_eq[R_XM:R_XM + 2])
+                S_final = lqr(lin.A, lin.B, np.diag(DEFAULT_BALANCE_Q), np.diag(DEFAULT_BALANCE_R)).S
+            floor = 0.0 if s.combination == "FN" or s.combination == "NF" else slide_normal_floor
+            ctrls.append(TVLQR.design(params, s.combination, s.face, p.times, p.z, p.palm_accel,  # type: ignore[attr-defined]
+                                      S_final=S_final, mu_margin=mu_margin if floor == 0.0 else 0.0,
+                                      normal_floor=floor))
         else:
-            ctrls.append(FeedForward(p.times, p.palm_accel))
-    last = segments[-1]
+            ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]
     tail: Controller = _zero
-    if feedback and last.combination == "FN":
-        pos = last.path.palm[-1, :2]
-        b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
-        tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin), b)
-    return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),
+    if b is not None:
+        tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin,
+                                        lean_kv=lean[0], lean_kx=lean[1], lean_max=lean[2]), b)
+    return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),  # type: ignore[attr-defined]
                           tuple(ctrls), tuple(s.combination for s in segments),
                           tuple(int(s.face) for s in segments), tail, last.combination)

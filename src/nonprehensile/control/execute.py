@@ -29,8 +29,8 @@ from nonprehensile.model.layout import INPUT_DIM, PALM, TH_O, X_O, Y_O
 from nonprehensile.model.params import Params
 from nonprehensile.model.simulator import simulate
 
-from .controllers import PlanController, plan_controller
-from .sensors import Camera, ContactEstimator
+from .controllers import PlanController, plan_controller, plan_segments
+from .sensors import ESTIMATED_COMBINATIONS, Camera, ContactEstimator
 
 __all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "MAX_HOLD_S"]
 
@@ -226,11 +226,12 @@ def _sequence(combos: Any) -> tuple[str, ...]:
 def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
             hold_s: float = 2.0, seed: int = 0, stop_on_fall: bool = True) -> ExecutionResult:
-    """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` in the simulator.
+    """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` (or a single-mode
+    :class:`~nonprehensile.planning.result.PlanResult`: one segment) in the simulator.
 
     Parameters
     ----------
-    plan : HybridPlanResult
+    plan : HybridPlanResult or PlanResult
     world : Params, optional
         The simulated world (default the plan's own parameters: no model error).
     camera : Camera or None
@@ -249,8 +250,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     stop_on_fall : bool
         End the run when the world leaves the plan's last combination after entering it.
     """
-    if not getattr(plan, "segments", None):
-        raise ValueError("plan: expected a HybridPlanResult with segments")
+    segments = plan_segments(plan)
     nominal = plan.params
     if world is None:
         world = nominal
@@ -270,7 +270,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
     rng = np.random.default_rng(seed)
     dt = 1.0 / float(control_rate_hz)
-    seg0 = plan.segments[0]
+    seg0 = segments[0]
     z = np.array(seg0.path.z[0], dtype=float)
     comb, face = seg0.combination, int(seg0.face)
     t_end = controller.end + float(hold_s)
@@ -291,7 +291,9 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
             t_fall = t
         if est is not None:
             est.set_palm(z[PALM])
-            est.switch(controller.combination_at(t)[0] if controller.combination_at(t)[0] in ("FF", "FN") else est.combination)
+            c_now, f_now = controller.combination_at(t)
+            if c_now in ESTIMATED_COMBINATIONS:
+                est.switch(c_now, f_now)
             if frame_every and k % frame_every == 0:
                 pending.append((k + frame_every * camera.latency_frames, t, camera.measure(z, rng), z[PALM].copy()))
             while pending and pending[0][0] <= k:
@@ -318,14 +320,14 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     if not math.isnan(t_fall):
         notes.append(f"t={t_fall:.3f}: left {last} (now {cs[-1]})")
     # tracking error over the plan's duration, against the planned COM in W
-    ref_t = np.concatenate([s.path.times if i == 0 else s.path.times[1:] for i, s in enumerate(plan.segments)])
+    ref_t = np.concatenate([s.path.times if i == 0 else s.path.times[1:] for i, s in enumerate(segments)])
     ref_p = np.concatenate([s.path.object_world[:, :2] if i == 0 else s.path.object_world[1:, :2]
-                            for i, s in enumerate(plan.segments)])
+                            for i, s in enumerate(segments)])
     inside = t_arr <= controller.end + 1e-12
     pos = np.array([object_pose_world(zk)[:2] for zk in z_arr[inside]])
     ref = np.column_stack([np.interp(t_arr[inside], ref_t, ref_p[:, j]) for j in range(2)])
     max_err = float(np.max(np.linalg.norm(pos - ref, axis=1))) if pos.size else math.nan
-    goal = plan.segments[-1].path.object_palm[-1]
+    goal = segments[-1].path.object_palm[-1]
     zf = z_arr[-1]
     final_err = float(math.hypot(zf[X_O] - goal[0], zf[Y_O] - goal[1]))
     final_ang = float(abs(math.remainder(zf[TH_O] - goal[2], 2 * math.pi)))

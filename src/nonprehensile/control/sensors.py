@@ -23,12 +23,16 @@ from numpy.typing import NDArray
 
 from nonprehensile.model.dynamics import state_derivative
 from nonprehensile.model.geometry import object_pose_world, rotation, world_to_palm
-from nonprehensile.model.layout import PALM, STATE_DIM, TH_M, TH_O, THD_O, X_O
+from nonprehensile.model.layout import PALM, STATE_DIM, TH_M, TH_O, THD_O, X_O, XD_O, YD_O
 from nonprehensile.model.params import Params
 
 from .linearize import R_THD, R_TH, ROLL_FACE, _pivot_offset, embed, reduce
 
-__all__ = ["Camera", "ContactEstimator"]
+__all__ = ["Camera", "ContactEstimator", "ESTIMATED_COMBINATIONS"]
+
+#: the combinations the estimator has a model of (grasp, roll on corner A, flat slides)
+ESTIMATED_COMBINATIONS = ("FF", "FN", "LL", "RR")
+_SLIDES = ("LL", "RR")
 
 
 def _positive(name: str, v: object, allow_zero: bool = False) -> float:
@@ -83,9 +87,12 @@ class ContactEstimator:
         Its noise sets the filter's measurement noise.
     sigma_accel : float
         The filter's process noise on θ̈_o (rad/s²): how far the model's prediction may be off.
+    sigma_slide_accel : float
+        The same on ẍ_o in a slide (m/s²).
     """
 
-    def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 30.0) -> None:
+    def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 30.0,
+                 sigma_slide_accel: float = 2.0) -> None:
         self.params = params
         self.z = np.array(z0, dtype=float)
         self.combination = "FF"
@@ -98,6 +105,13 @@ class ContactEstimator:
         Rn = np.array([[max(camera.sigma_angle_rad, 1e-6) ** 2]])
         P = scipy.linalg.solve_discrete_are(F.T, H.T, Qn, Rn)
         self.gain = (P @ H.T / (H @ P @ H.T + Rn)[0, 0]).reshape(2)
+        # a slide: (x_o, ẋ_o) from the block's place along the palm, process noise on ẍ_o
+        # (μ off by 20 % changes the friction's acceleration by 0.2 μ g ≈ 1 m/s²)
+        Qs = sigma_slide_accel ** 2 * (G @ G.T)
+        Rs = np.array([[max(camera.sigma_position_m, 1e-7) ** 2]])
+        Ps = scipy.linalg.solve_discrete_are(F.T, H.T, Qs, Rs)
+        self.slide_gain = (Ps @ H.T / (H @ Ps @ H.T + Rs)[0, 0]).reshape(2)
+        self.face = 0
         # x_o in a grasp: a slow average (the true value only moves if the block slips)
         self.alpha_x = min(1.0, (camera.sigma_position_m > 0) and 0.05 or 1.0)
         self.history: list[tuple[float, NDArray[np.float64]]] = []
@@ -106,17 +120,22 @@ class ContactEstimator:
         """Encoders: the palm's pose and velocity, exact."""
         self.z[PALM] = palm
 
-    def switch(self, combination: str) -> None:
-        """The plan's combination changes (a jump); FF -> FN pins corner A where it is."""
+    def switch(self, combination: str, face: int = 0) -> None:
+        """The plan's combination changes (a jump); FF -> FN pins corner A where it is; a slide
+        keeps the block's height and angle and drops their rates."""
         if combination == self.combination:
             return
         if combination == "FN":
             r = rotation(self.z[TH_O]) @ _pivot_offset(self.params)
             self.x_pivot = float(self.z[X_O] + r[0])
             self.z = embed(self.params, reduce(self.z), self.x_pivot)
+        elif combination in _SLIDES:
+            self.z[YD_O] = self.z[THD_O] = 0.0
         elif combination != "FF":
-            raise ValueError(f"combination: the estimator knows FF and FN only (got {combination!r})")
+            raise ValueError(f"combination: the estimator knows {', '.join(ESTIMATED_COMBINATIONS)} only "
+                             f"(got {combination!r})")
         self.combination = combination
+        self.face = int(face)
 
     def predict(self, t: float, u: NDArray[np.float64], dt: float) -> None:
         """Advance the estimate over one control period under the applied input (the palm's
@@ -130,6 +149,10 @@ class ContactEstimator:
             x[R_TH] += dt * x[R_THD] + 0.5 * dt * dt * zd[THD_O]
             x[R_THD] += dt * zd[THD_O]
             self.z = embed(self.params, x, self.x_pivot)
+        elif self.combination in _SLIDES:
+            zd = state_derivative(self.params, self.z, u, self.combination, self.face)
+            self.z[X_O] += dt * self.z[XD_O] + 0.5 * dt * dt * zd[XD_O]
+            self.z[XD_O] += dt * zd[XD_O]
 
     def _at(self, t: float) -> NDArray[np.float64]:
         for tk, zk in reversed(self.history):
@@ -146,6 +169,11 @@ class ContactEstimator:
         past = self._at(t_taken)
         if self.combination == "FF":
             self.z[X_O] += self.alpha_x * (q[0] - past[X_O])
+            return
+        if self.combination in _SLIDES:
+            innov_x = q[0] - past[X_O]
+            self.z[X_O] += self.slide_gain[0] * innov_x
+            self.z[XD_O] += self.slide_gain[1] * innov_x
             return
         innov = math.remainder(th - past[TH_O], 2 * math.pi)
         x = reduce(self.z)

@@ -39,7 +39,7 @@ from nonprehensile.model.layout import (
 from nonprehensile.model.params import Params
 
 __all__ = ["PIVOT_COMBINATIONS", "SLIDE_COMBINATIONS", "SegmentCoordinates", "TVLQR", "riccati_backward",
-           "linearize_along", "DEFAULT_SEGMENT_Q", "DEFAULT_SEGMENT_R", "DEFAULT_SLIDE_Q", "supported"]
+           "linearize_along", "project_consistent", "DEFAULT_SEGMENT_Q", "DEFAULT_SEGMENT_R", "DEFAULT_SLIDE_Q", "supported"]
 
 #: combinations with one corner pinned and the other free: the pinned corner's index
 PIVOT_COMBINATIONS = {"FN": 0, "NF": 1}
@@ -264,14 +264,6 @@ def _hermite(times: NDArray[np.float64], X: NDArray[np.float64], t: float) -> ND
     return out
 
 
-def _check_ok(params: Params, z: NDArray[np.float64], u: NDArray[np.float64], combination: str, face: int,
-              n_floor: float) -> bool:
-    sol = contact_dynamics(params, z, u, combination, face)
-    if not sol.consistent:
-        return False
-    return n_floor <= 0 or all(v >= n_floor for k, v in sol.margins.items() if k.startswith("N_"))
-
-
 @dataclass(frozen=True)
 class TVLQR:
     """``u = u_ref(t) − K(t) (x − x_ref(t))`` along a reference of one combination.
@@ -322,8 +314,11 @@ class TVLQR:
         if not (isinstance(self.normal_floor, (int, float)) and 0.0 <= self.normal_floor < 1.0):
             raise ValueError(f"normal_floor: must be in [0, 1) (got {self.normal_floor!r})")
         p = self.coords.params
-        check = p if self.mu_margin == 0 else Params(**{**p.model_dump(), "mu": p.mu * (1.0 - self.mu_margin)})
-        object.__setattr__(self, "_check", check)
+        # the consistency tests, from the full friction margin down to none: the feedback is kept
+        # inside the strictest one the planned input itself passes
+        checks = tuple(p if f == 0 else Params(**{**p.model_dump(), "mu": p.mu * (1.0 - f)})
+                       for f in (self.mu_margin, 0.5 * self.mu_margin, 0.0))
+        object.__setattr__(self, "_checks", checks)
         object.__setattr__(self, "_n_floor", float(self.normal_floor) * p.m * p.g)
 
     @classmethod
@@ -400,22 +395,96 @@ class TVLQR:
         x_ref, u0 = self.reference(t)
         dx = self.coords.error(self.coords.reduce(z), x_ref)
         u = np.clip(u0 - self.gain(t) @ dx, -self.u_max, self.u_max)
-        return _keep(self._check, z, u0, u, self.coords.combination, self.coords.face,  # type: ignore[attr-defined]
-                     self._n_floor)  # type: ignore[attr-defined]
+        comb, face = self.coords.combination, self.coords.face
+        strict = self._checks[0]  # type: ignore[attr-defined]
+        if _check_ok(strict, z, u, comb, face, self._n_floor):  # type: ignore[attr-defined]
+            return u
+        # the nearest input (in the input weights' metric) that meets the margins: the
+        # combination's inequality margins are affine in u at a fixed state (the contact solve
+        # is linear in u), so this is a small quadratic programme
+        up = project_consistent(strict, z, u, comb, face, self._n_floor, self.u_max,  # type: ignore[attr-defined]
+                                scale=np.sqrt(DEFAULT_SEGMENT_R))
+        if up is not None:
+            return up
+        for check in self._checks:  # type: ignore[attr-defined]
+            sol = contact_dynamics(check, z, u0, comb, face)
+            if sol.consistent:
+                # never ask for more normal force than the planned input has here
+                floor = min(self._n_floor, _min_normal(sol))  # type: ignore[attr-defined]
+                return _keep(check, z, u0, u, comb, face, floor)
+        # the planned input itself fails at the estimate (e.g. the slip direction at a slide's
+        # onset, where the estimated sliding speed is noise): play it, without feedback
+        return u0
+
+
+def project_consistent(params: Params, z: ArrayLike, u_wanted: ArrayLike, combination: str, face: int,
+                       normal_floor: float = 0.0, u_max: ArrayLike = (20.0, 20.0, 200.0),
+                       scale: ArrayLike = (1.0, 1.0, 1.0)) -> NDArray[np.float64] | None:
+    """The input nearest ``u_wanted`` (distance weighted by ``scale``) whose combination margins
+    at ``z`` are all >= 0 and whose normal forces are >= ``normal_floor`` (N), within ``u_max``;
+    ``None`` if the model's test rejects the result.
+
+    The margins are taken affine in u (exact for the normal forces and the gap accelerations;
+    a friction cone's |f| is linear on either side of f = 0) from unit differences at
+    ``u_wanted``, and the quadratic programme is solved by SLSQP.
+
+    Examples
+    --------
+    A flat block at rest pushed at 8 m/s²: the nearest push that keeps the grasp is g l_o / w_o.
+
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params(); u = project_consistent(p, flat_rest_state(p), (8.0, 0.0, 0.0), "FF", 0)
+    >>> bool(abs(u[0] - 4.344) < 0.01)
+    True
+    """
+    import scipy.optimize
+
+    z = np.asarray(z, dtype=float)
+    uw = np.asarray(u_wanted, dtype=float)
+    um = np.asarray(u_max, dtype=float)
+    sc = np.asarray(scale, dtype=float)
+    sol = contact_dynamics(params, z, uw, combination, face)
+    if not sol.geometric or sol.singular:
+        return None
+    keys = list(sol.margins)
+    m0 = np.array([sol.margins[k] for k in keys])
+    G = np.empty((len(keys), INPUT_DIM))
+    for j in range(INPUT_DIM):
+        d = np.zeros(INPUT_DIM)
+        d[j] = 1.0
+        mj = contact_dynamics(params, z, uw + d, combination, face).margins
+        G[:, j] = [mj[k] - m0[i] for i, k in enumerate(keys)]
+    # a small surplus over each bound, so that the affine model's round-off stays inside
+    low = np.array([normal_floor if k.startswith("N_") else 0.0 for k in keys]) + 1e-6
+    cons = {"type": "ineq", "fun": lambda v: m0 + G @ (v * sc) - low, "jac": lambda v: G * sc}
+    res = scipy.optimize.minimize(lambda v: float(v @ v), np.zeros(INPUT_DIM), jac=lambda v: 2 * v,
+                                  constraints=[cons], method="SLSQP",
+                                  bounds=[((-um[j] - uw[j]) / sc[j], (um[j] - uw[j]) / sc[j]) for j in range(INPUT_DIM)],
+                                  options={"maxiter": 50, "ftol": 1e-12})
+    u = np.clip(uw + res.x * sc, -um, um)
+    return u if _check_ok(params, z, u, combination, face, 0.99 * normal_floor) else None
+
+
+def _min_normal(sol: object) -> float:
+    n = [v for k, v in sol.margins.items() if k.startswith("N_")]  # type: ignore[attr-defined]
+    return min(n) if n else math.inf
+
+
+def _check_ok(params: Params, z: NDArray[np.float64], u: NDArray[np.float64], combination: str, face: int,
+              n_floor: float) -> bool:
+    sol = contact_dynamics(params, z, u, combination, face)
+    return sol.consistent and (n_floor <= 0 or _min_normal(sol) >= n_floor)
 
 
 def _keep(params: Params, z: NDArray[np.float64], u_base: NDArray[np.float64], u_wanted: NDArray[np.float64],
           combination: str, face: int, n_floor: float, iterations: int = 10) -> NDArray[np.float64]:
     """:func:`~.controllers.keep_consistent` with a normal-force floor: the input on the segment
-    from ``u_base`` to ``u_wanted`` nearest ``u_wanted`` that keeps the combination consistent;
-    when the base itself is not, the wanted input is returned unchanged (the feedback is then
-    the better guess of an input that holds the contact)."""
+    from ``u_base`` (which passes) to ``u_wanted`` nearest ``u_wanted`` that keeps the
+    combination consistent with normal forces of at least ``n_floor``."""
     def ok(u: NDArray[np.float64]) -> bool:
         return _check_ok(params, z, u, combination, face, n_floor)
 
     if ok(u_wanted):
-        return u_wanted
-    if not ok(u_base):
         return u_wanted
     lo, hi = 0.0, 1.0
     for _ in range(iterations):
