@@ -430,12 +430,15 @@ def project_consistent(params: Params, z: ArrayLike, u_wanted: ArrayLike, combin
 
     Examples
     --------
-    A flat block at rest pushed at 8 m/s²: the nearest push that keeps the grasp is g l_o / w_o.
+    A flat block at rest pushed at 8 m/s² would tip; the nearest input that keeps the grasp also
+    lifts the palm (more normal force), so it is nearer the push than cutting the push alone
+    (to g l_o / w_o = 4.34 m/s²).
 
     >>> from nonprehensile.model.state import flat_rest_state
-    >>> p = Params(); u = project_consistent(p, flat_rest_state(p), (8.0, 0.0, 0.0), "FF", 0)
-    >>> bool(abs(u[0] - 4.344) < 0.01)
-    True
+    >>> p = Params(); z = flat_rest_state(p)
+    >>> u = project_consistent(p, z, (8.0, 0.0, 0.0), "FF", 0)
+    >>> contact_dynamics(p, z, u, "FF", 0).consistent, bool(np.linalg.norm(u - (8.0, 0.0, 0.0)) < 8.0 - 4.344)
+    (True, True)
     """
     import scipy.optimize
 
