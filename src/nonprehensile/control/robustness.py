@@ -435,19 +435,21 @@ def _run_pool(plan: Any, runs: int, cfg: dict[str, Any], workers: int, done: lis
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
                                initargs=(_portable(plan, method), cfg))
     try:
-        pending = {pool.submit(_worker_run, k) for k in range(runs)}
+        # one run a worker (and one queued) in flight: after Ctrl-C only those are left to end
+        queue = iter(range(runs))
+        pending = {pool.submit(_worker_run, k) for k, _ in zip(queue, range(workers + 1))}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for f in sorted(finished, key=lambda f: f.result().run if f.exception() is None else -1):
                 done.append(f.result())  # a worker's error is re-raised here
                 if progress is not None:
                     progress(len(done), runs)
+                k = next(queue, None)
+                if k is not None:
+                    pending.add(pool.submit(_worker_run, k))
     except KeyboardInterrupt:
-        for f in pending:
-            f.cancel()
-        # the runs under way are dropped: stop their processes rather than wait for them
-        for p in list(getattr(pool, "_processes", {}).values()):
-            p.terminate()
+        # the queued runs are cancelled; the ones under way (one a worker) end on their own
+        # and are dropped (terminating the workers breaks the pool's bookkeeping)
         pool.shutdown(wait=False, cancel_futures=True)
         return True
     except BaseException:
