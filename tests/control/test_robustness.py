@@ -120,3 +120,14 @@ def test_bad_arguments_are_one_line(plan, kwargs, field):
         robustness(plan, **kwargs)
     msg = str(exc.value)
     assert msg.startswith(field + ":") and "\n" not in msg
+
+
+def test_a_spawned_worker_gets_the_same_plan(plan, study):
+    # without fork the plan travels as its JSON dict: the rebuilt plan runs the same run
+    from nonprehensile.control.robustness import _one_run, _portable, _restore
+
+    rebuilt = _restore(_portable(plan, "spawn"))
+    assert rebuilt is not plan
+    cfg = {"seed": 7, "mu_error": 0.2, "mass_error": 0.1, "camera": Camera(), "feedback": True, "hold_s": 2.0,
+           "min_balance_s": 2.0, "max_final_error_m": None}
+    assert _one_run(rebuilt, 2, cfg) == study.outcomes[2]
