@@ -146,7 +146,7 @@ def _run(args: argparse.Namespace) -> int:
         return EXIT_NOT_SOLVED
 
     # 5. The plan executed closed loop: noisy late camera, a drawn world.
-    from nonprehensile.cli.execute import plot_execution
+    from nonprehensile.cli.execute import plot_execution, why_not_held
     from nonprehensile.control.execute import execute
     from nonprehensile.control.robustness import run_world
     from nonprehensile.control.sensors import Camera
@@ -157,14 +157,14 @@ def _run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     run = execute(hybrid, world=world, camera=camera, seed=camera_seed)
     exec_wall = time.perf_counter() - t0
-    held = "held" if run.mode_sequence_held else ("NOT held: the block fell" if run.fell else "NOT held")
+    held = "held" if run.mode_sequence_held else f"NOT held ({why_not_held(run)})"
     trans = "never" if math.isnan(run.transition_time_s) else f"{run.transition_time_s:.3f} s (planned {jump.t:.3f} s)"
     drift = float(np.hypot(*(run.z[-1, [X_M, Y_M]] - run.z[0, [X_M, Y_M]])))
     print(f"5. closed loop on that plan (1 kHz, camera {camera.rate_hz:g} Hz, {camera.sigma_position_m * 1e3:g} mm / "
           f"{math.degrees(camera.sigma_angle_rad):g} deg, one frame late), world mu {world.mu:.3f} "
           f"(x{world.mu / hybrid.params.mu:.3f}), m {world.m * 1e3:.1f} g (x{world.m / hybrid.params.m:.3f}) "
           f"drawn with seed {args.seed} (as `execute PLAN --seed {args.seed} --run 0`): "
-          f"{' -> '.join(run.mode_sequence)} {held}")
+          f"{' -> '.join(run.mode_sequence)}: {held}")
     print(f"   transition to FN at {trans}; balanced {run.balance_time_s:.2f} s after it"
           f"{' (then fell)' if run.fell else ' (to the end)'}; tracking error max "
           f"{run.max_tracking_error_m * 1e3:.2f} mm (grasp and roll), final {run.final_error_m * 1e3:.2f} mm / "

@@ -27,7 +27,7 @@ from nonprehensile.cli.common import (
     seed_int,
 )
 
-__all__ = ["register", "check_out_dir", "plot_execution"]
+__all__ = ["register", "check_out_dir", "plot_execution", "why_not_held"]
 
 _EPILOG_EXECUTE = EXIT_STATUS_EPILOG.replace(
     "  1    ran but did not succeed (plan not solved, replay diverged, output not written);",
@@ -149,7 +149,7 @@ def _world_text(plan: Any, world: Any) -> str:
     return (f"world mu {world.mu:.3f} (x{world.mu / p.mu:.3f}), m {world.m * 1e3:.1f} g (x{world.m / p.m:.3f})")
 
 
-def _left(run: Any) -> str:
+def why_not_held(run: Any) -> str:
     """Why a run did not hold its planned sequence, in words."""
     last = run.planned_sequence[-1]
     if run.fell:  # entered the plan's last combination, then left it (a fall, for FN)
@@ -192,7 +192,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         loop = "open loop (the plan's inputs alone)" if args.open_loop else "closed loop"
         print(f"{args.plan}: {loop}, {_camera_text(camera)}; {_world_text(plan, world)} "
               f"[seed {args.seed}, run {args.run}]")
-        held = "held" if run.mode_sequence_held else f"NOT held: {_left(run)}"
+        held = "held" if run.mode_sequence_held else f"NOT held: {why_not_held(run)}"
         print(f"  modes {' -> '.join(run.mode_sequence)} (planned {' -> '.join(run.planned_sequence)}): {held}")
         if run.planned_sequence[-1] == "FN":
             when = "never" if math.isnan(run.transition_time_s) else f"at t = {run.transition_time_s:.3f} s"
@@ -203,7 +203,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         if out is not None:
             print(f"  wrote {out / 'execution.json'}, {out / 'execution.png'}")
     if not run.mode_sequence_held:
-        sys.stderr.write(f"nonprehensile: the planned mode sequence was not held ({_left(run)})\n")
+        sys.stderr.write(f"nonprehensile: the planned mode sequence was not held ({why_not_held(run)})\n")
         return EXIT_NOT_SOLVED
     return 0
 
