@@ -45,6 +45,7 @@ def test_study_fields_and_rule(plan, study):
         assert o.mu == pytest.approx(plan.params.mu * o.mu_scale) and o.m == pytest.approx(plan.params.m * o.m_scale)
         assert o.success == (o.mode_sequence_held and o.balance_time_s >= 2.0)
     assert study.successes == sum(o.success for o in study.outcomes)
+    assert study.successes <= study.balanced == sum(o.balance_time_s >= 2.0 and not o.fell for o in study.outcomes)
     assert study.success_rate == study.successes / RUNS
     lo, hi = study.ci95
     assert (lo, hi) == pytest.approx(wilson(study.successes, RUNS), abs=1e-12)

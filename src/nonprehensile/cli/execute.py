@@ -259,6 +259,9 @@ def _print_study(args: argparse.Namespace, result: Any, camera: Any, out: Path |
     lo, hi = result.ci95
     print(f"  success {result.successes}/{result.runs_done} = {result.success_rate:.3f} "
           f"(95 % Wilson interval {lo:.3f}-{hi:.3f}); success: {result.success_rule()}")
+    if result.balanced is not None and result.balanced != result.successes:
+        print(f"  balanced >= {result.min_balance_s:g} s without a fall, whatever the modes before: "
+              f"{result.balanced}/{result.runs_done}")
     labels = {"lowest_balance": ("lowest balance", lambda o: f"{o.balance_time_s:.2f} s"),
               "largest_tracking_error": ("largest tracking error", lambda o: _mm(o.max_tracking_error_m)),
               "largest_final_error": ("largest final error", lambda o: _mm(o.final_error))}

@@ -194,6 +194,15 @@ class RobustnessResult:
         return (float(ci.low), float(ci.high))
 
     @property
+    def balanced(self) -> int | None:
+        """For a plan ending balanced: runs that stayed on the corner ``min_balance_s`` after
+        the transition and never fell, whatever detour they took before it (e.g. a slip at the
+        pivot, FF -> LN -> FN: not a success); None otherwise."""
+        if not self.ends_balanced:
+            return None
+        return sum(o.balance_time_s >= self.min_balance_s and not o.fell for o in self.outcomes)
+
+    @property
     def failures(self) -> tuple[RunOutcome, ...]:
         return tuple(o for o in self.outcomes if not o.success)
 
@@ -219,7 +228,7 @@ class RobustnessResult:
         cam = self.camera
         return {
             "runs": self.runs_done, "runs_requested": self.runs_requested, "interrupted": self.interrupted,
-            "successes": self.successes, "success_rate": _json_float(self.success_rate),
+            "successes": self.successes, "success_rate": _json_float(self.success_rate), "balanced": self.balanced,
             "ci95": None if ci is None else list(ci),
             "success_rule": self.success_rule(),
             "planned_sequence": list(self.planned_sequence), "ends_balanced": self.ends_balanced,
