@@ -30,12 +30,12 @@ __all__ = ["register"]
 
 def _run(args: argparse.Namespace) -> int:
     if not args.out_dir.strip():
-        raise CLIError("--out: expected a folder, got an empty name")
+        raise CLIError("--out/--out-dir: expected a folder, got an empty name")
     out = Path(args.out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise CLIError(f"--out: cannot create {out} ({exc.strerror})") from None
+        raise CLIError(f"--out/--out-dir: cannot create {out} ({exc.strerror})") from None
     print("nonprehensile demo")
 
     # 0. Compile (or load from Numba's on-disk cache) every kernel used below, timed apart.
