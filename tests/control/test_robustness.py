@@ -81,10 +81,12 @@ def test_a_run_is_its_seeds_alone(plan, study):
 
 def test_workers_give_the_same_study(plan, study):
     seen = []
-    par = robustness(plan, runs=RUNS, seed=7, workers=2, progress=lambda d, n: seen.append((d, n)))
-    assert par == study  # every run, bit for bit (time and worker count are not compared)
-    assert par.to_json_dict()["outcomes"] == study.to_json_dict()["outcomes"]
-    assert seen == [(k, RUNS) for k in range(1, RUNS + 1)]
+    # one run more than the workers keep in flight (workers + 1): the queue refills
+    par = robustness(plan, runs=RUNS + 1, seed=7, workers=2, progress=lambda d, n: seen.append((d, n)))
+    assert par.runs_done == RUNS + 1 and [o.run for o in par.outcomes] == list(range(RUNS + 1))
+    assert par.outcomes[:RUNS] == study.outcomes  # every run, bit for bit
+    assert [o.to_json_dict() for o in par.outcomes[:RUNS]] == study.to_json_dict()["outcomes"]
+    assert seen == [(k, RUNS + 1) for k in range(1, RUNS + 2)]
 
 
 def test_ctrl_c_keeps_the_finished_runs(plan, study):

@@ -22,6 +22,7 @@ so ``hold_s`` (the time after the plan's end) must leave room for ``min_balance_
 
 from __future__ import annotations
 
+import itertools
 import math
 import multiprocessing
 import signal
@@ -446,7 +447,7 @@ def _run_pool(plan: Any, runs: int, cfg: dict[str, Any], workers: int, done: lis
     try:
         # one run a worker (and one queued) in flight: after Ctrl-C only those are left to end
         queue = iter(range(runs))
-        pending = {pool.submit(_worker_run, k) for k, _ in zip(queue, range(workers + 1))}
+        pending = {pool.submit(_worker_run, k) for k in itertools.islice(queue, workers + 1)}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for f in sorted(finished, key=lambda f: f.result().run if f.exception() is None else -1):
@@ -465,4 +466,6 @@ def _run_pool(plan: Any, runs: int, cfg: dict[str, Any], workers: int, done: lis
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
+    if len(done) != runs:  # every run submitted once: anything else is a bug here
+        raise RuntimeError(f"robustness: {len(done)} of {runs} runs came back from the workers")
     return False
