@@ -516,8 +516,8 @@ class TrackThenHold:
 def plan_controller(plan: object, params: Params | None = None, *, feedback: bool = True,
                     grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
-                    segment_feedback: bool = True, slide_normal_floor: float = 0.3,
-                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1)) -> PlanController:
+                    segment_feedback: bool = True, slide_normal_floor: float = 0.1,
+                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1), project: bool = True) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -553,7 +553,7 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
             floor = 0.0 if s.combination == "FN" or s.combination == "NF" else slide_normal_floor
             ctrls.append(TVLQR.design(params, s.combination, s.face, p.times, p.z, p.palm_accel,  # type: ignore[attr-defined]
                                       S_final=S_final, mu_margin=mu_margin if floor == 0.0 else 0.0,
-                                      normal_floor=floor))
+                                      normal_floor=floor, project=project))
         else:
             ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]
     tail: Controller = _zero

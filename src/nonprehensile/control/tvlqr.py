@@ -272,7 +272,9 @@ class TVLQR:
     states, ``u_ref`` (N, 3) its inputs held over each step, ``K`` (N+1, 3, 8) the gains and
     ``S`` (N+1, 8, 8) the Riccati solution at the reference's times.  The input is clipped to
     ``u_max``, then kept consistent (μ reduced by ``mu_margin``, normal forces at least
-    ``normal_floor`` times the weight) on the segment from ``u_ref`` to it.
+    ``normal_floor`` times the weight): with ``project``, the nearest input that is
+    (:func:`project_consistent`), else (or where that fails) the nearest on the segment from
+    ``u_ref`` to it.
 
     Examples
     --------
@@ -294,6 +296,7 @@ class TVLQR:
     u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([20.0, 20.0, 200.0]))
     mu_margin: float = 0.3
     normal_floor: float = 0.0
+    project: bool = True
 
     def __post_init__(self) -> None:
         t = _frozen(self.times, "times")
@@ -325,7 +328,7 @@ class TVLQR:
     def design(cls, params: Params, combination: str, face: int, times: ArrayLike, z_ref: ArrayLike,
                u_ref: ArrayLike, *, Q: ArrayLike | None = None, R: ArrayLike | None = None,
                S_final: ArrayLike | None = None, stride: int = 1, u_max: ArrayLike = (20.0, 20.0, 200.0),
-               mu_margin: float = 0.3, normal_floor: float = 0.0) -> TVLQR:
+               mu_margin: float = 0.3, normal_floor: float = 0.0, project: bool = True) -> TVLQR:
         """Linearise along the reference (full states ``z_ref`` (N+1, 12) at ``times``, inputs
         ``u_ref`` (N, 3)) at every ``stride``-th node and the last, and integrate the Riccati
         equation backward from ``S_final`` (default: the algebraic Riccati solution at the
@@ -368,7 +371,7 @@ class TVLQR:
             S[i] = (1 - w) * Sn[k] + w * Sn[min(k + 1, tn.size - 1)]
             Bi = (1 - w) * B[k] + w * B[min(k + 1, tn.size - 1)]
             K[i] = Rinv @ Bi.T @ S[i]
-        return cls(coords, t, X, U, K, S, np.asarray(u_max, dtype=float), mu_margin, normal_floor)
+        return cls(coords, t, X, U, K, S, np.asarray(u_max, dtype=float), mu_margin, normal_floor, bool(project))
 
     @property
     def start(self) -> float:
@@ -397,21 +400,23 @@ class TVLQR:
         u = np.clip(u0 - self.gain(t) @ dx, -self.u_max, self.u_max)
         comb, face = self.coords.combination, self.coords.face
         strict = self._checks[0]  # type: ignore[attr-defined]
-        if _check_ok(strict, z, u, comb, face, self._n_floor):  # type: ignore[attr-defined]
+        # the normal-force floor, never above what the planned input itself gives here
+        floor = self._n_floor  # type: ignore[attr-defined]
+        if floor > 0:
+            floor = max(0.0, min(floor, _min_normal(contact_dynamics(strict, z, u0, comb, face))))
+        if _check_ok(strict, z, u, comb, face, floor):
             return u
         # the nearest input (in the input weights' metric) that meets the margins: the
         # combination's inequality margins are affine in u at a fixed state (the contact solve
         # is linear in u), so this is a small quadratic programme
-        up = project_consistent(strict, z, u, comb, face, self._n_floor, self.u_max,  # type: ignore[attr-defined]
-                                scale=np.sqrt(DEFAULT_SEGMENT_R))
+        up = None if not self.project else project_consistent(
+            strict, z, u, comb, face, floor, self.u_max, scale=1.0 / np.sqrt(DEFAULT_SEGMENT_R))
         if up is not None:
             return up
         for check in self._checks:  # type: ignore[attr-defined]
             sol = contact_dynamics(check, z, u0, comb, face)
             if sol.consistent:
-                # never ask for more normal force than the planned input has here
-                floor = min(self._n_floor, _min_normal(sol))  # type: ignore[attr-defined]
-                return _keep(check, z, u0, u, comb, face, floor)
+                return _keep(check, z, u0, u, comb, face, min(floor, _min_normal(sol)))
         # the planned input itself fails at the estimate (e.g. the slip direction at a slide's
         # onset, where the estimated sliding speed is noise): play it, without feedback
         return u0
@@ -422,7 +427,8 @@ def project_consistent(params: Params, z: ArrayLike, u_wanted: ArrayLike, combin
                        scale: ArrayLike = (1.0, 1.0, 1.0)) -> NDArray[np.float64] | None:
     """The input nearest ``u_wanted`` (distance weighted by ``scale``) whose combination margins
     at ``z`` are all >= 0 and whose normal forces are >= ``normal_floor`` (N), within ``u_max``;
-    ``None`` if the model's test rejects the result.
+    ``None`` if the model's margins at the result fail (those no input changes, a gap or a slip
+    speed, are not the input's to meet and are not tested).
 
     The margins are taken affine in u (exact for the normal forces and the gap accelerations;
     a friction cone's |f| is linear on either side of f = 0) from unit differences at
@@ -457,15 +463,23 @@ def project_consistent(params: Params, z: ArrayLike, u_wanted: ArrayLike, combin
         d[j] = 1.0
         mj = contact_dynamics(params, z, uw + d, combination, face).margins
         G[:, j] = [mj[k] - m0[i] for i, k in enumerate(keys)]
-    # a small surplus over each bound, so that the affine model's round-off stays inside
+    # a small surplus over each bound, so that the affine model's round-off stays inside; the
+    # margins no input changes (a gap, a slip speed) are left to the model's test at the end
     low = np.array([normal_floor if k.startswith("N_") else 0.0 for k in keys]) + 1e-6
+    moves = np.abs(G).max(axis=1) > 1e-12
+    keys = [k for k, mv in zip(keys, moves) if mv]
+    m0, G, low = m0[moves], G[moves], low[moves]
     cons = {"type": "ineq", "fun": lambda v: m0 + G @ (v * sc) - low, "jac": lambda v: G * sc}
     res = scipy.optimize.minimize(lambda v: float(v @ v), np.zeros(INPUT_DIM), jac=lambda v: 2 * v,
                                   constraints=[cons], method="SLSQP",
                                   bounds=[((-um[j] - uw[j]) / sc[j], (um[j] - uw[j]) / sc[j]) for j in range(INPUT_DIM)],
                                   options={"maxiter": 50, "ftol": 1e-12})
     u = np.clip(uw + res.x * sc, -um, um)
-    return u if _check_ok(params, z, u, combination, face, 0.99 * normal_floor) else None
+    # the model's margins at the result (the input-dependent ones: an estimate may put a
+    # touching corner a round-off inside the palm, which no input changes)
+    got = contact_dynamics(params, z, u, combination, face).margins
+    ok = all(got[k] >= lo - 1e-6 - 0.01 * normal_floor for k, lo in zip(keys, low))
+    return u if ok else None
 
 
 def _min_normal(sol: object) -> float:

@@ -1,0 +1,144 @@
+"""Closed-loop execution under noise and parameter error: issue 10's must-show figures.
+
+(a) ``grasp-roll-8.3`` (``plan_hybrid``, ``--plan-seed``) executed closed loop with the default
+    camera (1 mm / 1°, 250 Hz, one frame late) in worlds drawn by ``draw_world`` (μ ± 20 %,
+    m ± 10 %, uniform, generator ``default_rng([plan seed, run])``): balanced on the corner for
+    at least 2 s after the transition; the open loop (``feedback=False``) on the same draws.
+    The plans of ``--other-seeds`` are run the same way with ``--other-runs`` draws each.
+(b) a ``slide-5cm`` plan (``planning.rrt.plan``, ``--plan-seed``) held by its controller (the
+    TVLQR along the slide) under the same noise and draws: it ends within 5 mm of its planned
+    end (the block's place on the palm at the plan's end); open loop on the same draws.
+(c) the same slide plan with feedback under μ ± 5 % (m exact): it keeps its combination
+    throughout.
+
+Per run: the draws, the outcome (mode sequence, whether it was held, balance time, final
+error, the palm's drift and speed at the end).  Prints the rates and writes
+``benchmarks/results/closed_loop.json``.
+
+    python benchmarks/bench_closed_loop.py [--runs 100] [--plan-seed 0] [--other-seeds 1,2,3,4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _run_row(run, world, r: int, plan_end_palm) -> dict:
+    zf = run.z[-1]
+    return {
+        "run": r, "mu": world.mu, "m": world.m,
+        "mode_sequence": list(run.mode_sequence), "mode_sequence_held": run.mode_sequence_held,
+        "balance_time_s": run.balance_time_s, "transition_time_s": None if math.isnan(run.transition_time_s)
+        else run.transition_time_s, "fell": run.fell, "t_end_s": float(run.t[-1]),
+        "final_error_m": run.final_error_m, "max_tracking_error_m": run.max_tracking_error_m,
+        "palm_drift_m": float(np.hypot(*(zf[6:8] - plan_end_palm))), "palm_speed_end_m_s": float(np.hypot(*zf[9:11])),
+        "palm_rate_end_rad_s": float(zf[11]),
+    }
+
+
+def _roll_study(plan_seed: int, runs: int, open_loop: bool, log) -> dict:
+    from nonprehensile.control.controllers import plan_controller
+    from nonprehensile.control.execute import draw_world, execute
+    from nonprehensile.planning.hybrid import plan_hybrid
+
+    t0 = time.perf_counter()
+    plan = plan_hybrid("grasp-roll-8.3", seed=plan_seed)
+    t_plan = time.perf_counter() - t0
+    end_palm = np.asarray(plan.segments[-1].path.palm)[-1, :2]
+    ctrl = plan_controller(plan)
+    closed, opened = [], []
+    for r in range(runs):
+        world = draw_world(plan.params, np.random.default_rng([plan_seed, r]))
+        run = execute(plan, world=world, seed=r, controller=ctrl)
+        closed.append(_run_row(run, world, r, end_palm))
+        if open_loop:
+            run = execute(plan, world=world, seed=r, feedback=False)
+            opened.append(_run_row(run, world, r, end_palm))
+        log(f"roll seed {plan_seed} run {r}: mu {world.mu:.3f} balanced {closed[-1]['balance_time_s']:.2f} s"
+            + (f" (open loop {opened[-1]['balance_time_s']:.2f} s)" if open_loop else ""))
+    ok = sum(row["balance_time_s"] >= 2.0 for row in closed)
+    out = {"plan_seed": plan_seed, "plan_time_s": t_plan, "runs": runs, "closed_loop_balanced_2s": ok,
+           "closed_loop": closed}
+    if open_loop:
+        out["open_loop_balanced_2s"] = sum(row["balance_time_s"] >= 2.0 for row in opened)
+        out["open_loop"] = opened
+    return out
+
+
+def _slide_study(plan_seed: int, runs: int, log) -> dict:
+    from nonprehensile.control.controllers import plan_controller
+    from nonprehensile.control.execute import draw_world, execute
+    from nonprehensile.planning.rrt import plan as rrt_plan
+
+    plan = rrt_plan("slide-5cm", seed=plan_seed)
+    end_palm = np.asarray(plan.path.palm)[-1, :2]
+    ctrl = plan_controller(plan)
+    out: dict = {"plan_seed": plan_seed, "runs": runs, "combination": str(plan.path.combinations[0])}
+    for key, mu_error, m_error, open_loop in (("noise_mu20_m10", 0.2, 0.1, True), ("mu5", 0.05, 0.0, False)):
+        closed, opened = [], []
+        for r in range(runs):
+            world = draw_world(plan.params, np.random.default_rng([plan_seed, r]), mu_error=mu_error, m_error=m_error)
+            run = execute(plan, world=world, seed=r, controller=ctrl, hold_s=0.0)
+            closed.append(_run_row(run, world, r, end_palm))
+            if open_loop:
+                run = execute(plan, world=world, seed=r, feedback=False, hold_s=0.0)
+                opened.append(_run_row(run, world, r, end_palm))
+            log(f"slide {key} run {r}: mu {world.mu:.3f} final error {closed[-1]['final_error_m'] * 1e3:.1f} mm "
+                f"held {closed[-1]['mode_sequence_held']}")
+        study = {"mu_error": mu_error, "m_error": m_error,
+                 "closed_loop_within_5mm": sum(row["final_error_m"] < 5e-3 and row["t_end_s"] >= plan.path.times[-1] - 1e-9
+                                               for row in closed),
+                 "closed_loop_held": sum(row["mode_sequence_held"] for row in closed), "closed_loop": closed}
+        if open_loop:
+            study["open_loop_within_5mm"] = sum(row["final_error_m"] < 5e-3 and row["t_end_s"] >= plan.path.times[-1] - 1e-9
+                                                for row in opened)
+            study["open_loop_held"] = sum(row["mode_sequence_held"] for row in opened)
+            study["open_loop"] = opened
+        out[key] = study
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=100)
+    ap.add_argument("--plan-seed", type=int, default=0)
+    ap.add_argument("--other-seeds", default="1,2,3,4", help="grasp-roll-8.3 plan seeds also checked ('' for none)")
+    ap.add_argument("--other-runs", type=int, default=5)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "closed_loop.json"))
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args()
+    if a.runs < 1 or a.other_runs < 0:
+        raise SystemExit("--runs must be >= 1 and --other-runs >= 0")
+    log = (lambda s: None) if a.quiet else (lambda s: print(s, flush=True))
+    t0 = time.perf_counter()
+    roll = _roll_study(a.plan_seed, a.runs, True, log)
+    others = [_roll_study(int(s), a.other_runs, False, log) for s in a.other_seeds.split(",") if s.strip()] \
+        if a.other_runs else []
+    slide = _slide_study(a.plan_seed, a.runs, log)
+    res = {"machine": platform.platform(), "python": platform.python_version(), "wall_s": time.perf_counter() - t0,
+           "grasp_roll_8_3": roll, "grasp_roll_8_3_other_seeds": others, "slide_5cm": slide}
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.out).write_text(json.dumps(res, indent=1))
+    n = a.runs
+    print(f"(a) grasp-roll-8.3 seed {a.plan_seed}: balanced >= 2 s after the transition, closed loop "
+          f"{roll['closed_loop_balanced_2s']}/{n}, open loop {roll['open_loop_balanced_2s']}/{n} (target >= 95/100)")
+    for o in others:
+        print(f"    seed {o['plan_seed']}: closed loop {o['closed_loop_balanced_2s']}/{o['runs']}")
+    s20, s5 = slide["noise_mu20_m10"], slide["mu5"]
+    print(f"(b) slide-5cm seed {a.plan_seed}: within 5 mm of its planned end, closed loop {s20['closed_loop_within_5mm']}/{n}, "
+          f"open loop {s20['open_loop_within_5mm']}/{n} (target >= 90/100)")
+    print(f"(c) slide-5cm with feedback under mu +-5 %: kept {slide['combination']} throughout in {s5['closed_loop_held']}/{n}")
+    print(f"wrote {a.out} ({res['wall_s']:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
