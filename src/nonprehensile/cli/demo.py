@@ -143,6 +143,9 @@ def _run(args: argparse.Namespace) -> int:
         import sys
 
         sys.stderr.write(f"nonprehensile: grasp-roll-8.3 not solved with seed {args.seed}: nothing to execute\n")
+        import matplotlib.pyplot as plt
+
+        plt.close("all")
         return EXIT_NOT_SOLVED
 
     # 5. The plan executed closed loop: noisy late camera, a drawn world.
@@ -210,6 +213,9 @@ def _run(args: argparse.Namespace) -> int:
               out / "grasp-roll-8.3-joints.json", out / "summary.json"]
     print("files: " + ", ".join(str(f) for f in files))
     print(f"steps 1-6 took {total:.1f} s (compilation apart)")
+    import matplotlib.pyplot as plt
+
+    plt.close("all")  # pyplot keeps the demo's figures open otherwise (a process running it twice)
     return 0
 
 

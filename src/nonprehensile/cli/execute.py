@@ -140,6 +140,13 @@ def plot_execution(plan: Any, run: Any, title: str | None = None) -> Any:
     return fig
 
 
+def _close(figure: Any) -> None:
+    # pyplot keeps every figure open: a process running many commands (tests) would pile them up
+    import matplotlib.pyplot as plt
+
+    plt.close(figure)
+
+
 def _mm(v: float) -> str:
     return "n/a" if not math.isfinite(v) else f"{v * 1e3:.2f} mm"
 
@@ -186,6 +193,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         _make_dir(out)
         write_json(out / "execution.json", full, "--out")
         save_figure(figure, out / "execution.png", "--out")
+        _close(figure)
     if args.json:
         print_json(summary)
     else:
@@ -237,6 +245,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         _make_dir(out)
         write_json(out / "robustness.json", {"plan": args.plan, **result.to_json_dict()}, "--out")
         save_figure(figure, out / "robustness.png", "--out")
+        _close(figure)
     if args.json:
         print_json(summary)
     else:
