@@ -91,7 +91,7 @@ class ContactEstimator:
         The same on ẍ_o in a slide (m/s²).
     """
 
-    def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 30.0,
+    def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 8.0,
                  sigma_slide_accel: float = 2.0) -> None:
         self.params = params
         self.z = np.array(z0, dtype=float)
