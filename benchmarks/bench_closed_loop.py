@@ -9,7 +9,7 @@
     TVLQR along the slide) under the same noise and draws: it ends within 5 mm of its planned
     end (the block's place on the palm at the plan's end); open loop on the same draws.
 (c) the same slide plan with feedback under μ ± 5 % (m exact): it keeps its combination
-    throughout.
+    throughout (also open loop, and with the controller reading the true state).
 
 Per run: the draws, the outcome (mode sequence, whether it was held, balance time, final
 error, the palm's drift and speed at the end).  Prints the rates and writes
@@ -83,18 +83,24 @@ def _slide_study(plan_seed: int, runs: int, log) -> dict:
     end_palm = np.asarray(plan.path.palm)[-1, :2]
     ctrl = plan_controller(plan)
     out: dict = {"plan_seed": plan_seed, "runs": runs, "combination": str(plan.path.combinations[0])}
-    for key, mu_error, m_error, open_loop in (("noise_mu20_m10", 0.2, 0.1, True), ("mu5", 0.05, 0.0, False)):
+    from nonprehensile.control.sensors import Camera
+
+    # the last study: the same μ ± 5 % draws with the controller reading the true state (no
+    # camera), which tells the camera's part from the model error's
+    for key, mu_error, m_error, open_loop, camera in (("noise_mu20_m10", 0.2, 0.1, True, Camera()),
+                                                      ("mu5", 0.05, 0.0, True, Camera()),
+                                                      ("mu5_exact_state", 0.05, 0.0, False, None)):
         closed, opened = [], []
         for r in range(runs):
             world = draw_world(plan.params, np.random.default_rng([plan_seed, r]), mu_error=mu_error, m_error=m_error)
-            run = execute(plan, world=world, seed=r, controller=ctrl, hold_s=0.0)
+            run = execute(plan, world=world, seed=r, controller=ctrl, hold_s=0.0, camera=camera)
             closed.append(_run_row(run, world, r, end_palm))
             if open_loop:
                 run = execute(plan, world=world, seed=r, feedback=False, hold_s=0.0)
                 opened.append(_run_row(run, world, r, end_palm))
             log(f"slide {key} run {r}: mu {world.mu:.3f} final error {closed[-1]['final_error_m'] * 1e3:.1f} mm "
                 f"held {closed[-1]['mode_sequence_held']}")
-        study = {"mu_error": mu_error, "m_error": m_error,
+        study = {"mu_error": mu_error, "m_error": m_error, "camera": camera is not None,
                  "closed_loop_within_5mm": sum(row["final_error_m"] < 5e-3 and row["t_end_s"] >= plan.path.times[-1] - 1e-9
                                                for row in closed),
                  "closed_loop_held": sum(row["mode_sequence_held"] for row in closed), "closed_loop": closed}
@@ -127,7 +133,7 @@ def main() -> None:
     res = {"machine": platform.platform(), "python": platform.python_version(), "wall_s": time.perf_counter() - t0,
            "grasp_roll_8_3": roll, "grasp_roll_8_3_other_seeds": others, "slide_5cm": slide}
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.out).write_text(json.dumps(res, indent=1))
+    Path(a.out).write_text(json.dumps(res, indent=1, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
     n = a.runs
     print(f"(a) grasp-roll-8.3 seed {a.plan_seed}: balanced >= 2 s after the transition, closed loop "
           f"{roll['closed_loop_balanced_2s']}/{n}, open loop {roll['open_loop_balanced_2s']}/{n} (target >= 95/100)")
@@ -136,7 +142,9 @@ def main() -> None:
     s20, s5 = slide["noise_mu20_m10"], slide["mu5"]
     print(f"(b) slide-5cm seed {a.plan_seed}: within 5 mm of its planned end, closed loop {s20['closed_loop_within_5mm']}/{n}, "
           f"open loop {s20['open_loop_within_5mm']}/{n} (target >= 90/100)")
-    print(f"(c) slide-5cm with feedback under mu +-5 %: kept {slide['combination']} throughout in {s5['closed_loop_held']}/{n}")
+    print(f"(c) slide-5cm with feedback under mu +-5 %: kept {slide['combination']} throughout in {s5['closed_loop_held']}/{n} "
+          f"(open loop {s5['open_loop_held']}/{n}; with the true state instead of the camera "
+          f"{slide['mu5_exact_state']['closed_loop_held']}/{n})")
     print(f"wrote {a.out} ({res['wall_s']:.0f} s)")
 
 
