@@ -136,6 +136,24 @@ def keep_consistent(params: Params, z: ArrayLike, u_base: ArrayLike, u_wanted: A
     return u_base + lo * (u_wanted - u_base)
 
 
+def _nearest_consistent(params: Params, z: NDArray[np.float64], u_base: NDArray[np.float64],
+                        u_wanted: NDArray[np.float64], combination: str, face: int,
+                        u_max: NDArray[np.float64], normal_floor: float) -> NDArray[np.float64]:
+    """:func:`keep_consistent` from ``u_base`` to ``u_wanted``; where the base itself fails (a
+    world with less friction than planned), the nearest input that keeps the combination
+    consistent with normal forces of at least ``normal_floor`` (N)
+    (:func:`~.tvlqr.project_consistent`), or the base if there is none."""
+    from .tvlqr import DEFAULT_SEGMENT_R, project_consistent
+
+    if contact_dynamics(params, z, u_wanted, combination, face).consistent:
+        return u_wanted
+    if contact_dynamics(params, z, u_base, combination, face).consistent:
+        return keep_consistent(params, z, u_base, u_wanted, combination, face)
+    up = project_consistent(params, z, u_wanted, combination, face, normal_floor, u_max,
+                            scale=1.0 / np.sqrt(DEFAULT_SEGMENT_R))
+    return up if up is not None else np.asarray(u_base, dtype=float)
+
+
 def _step_index(times: NDArray[np.float64], t: float) -> int:
     return int(min(max(np.searchsorted(times, t, side="right") - 1, 0), times.size - 2))
 
@@ -354,6 +372,10 @@ class LevelAndHold:
     lean_kv: float = 0.0
     lean_kx: float = 0.0
     lean_max: float = 0.1
+    #: where even the block's own requirement would slip (less friction than planned), the
+    #: nearest input that holds the pivot with at least this normal force (fraction of the
+    #: weight) is used; 0: the block's requirement is played as it is
+    normal_floor: float = 0.0
 
     def __post_init__(self) -> None:
         _check_params(self.params)
@@ -380,7 +402,11 @@ class LevelAndHold:
         u_block = b * (want - a) / bb  # the block's requirement alone (minimum norm)
         u = u_palm + b * (want - a - float(b @ u_palm)) / bb
         u = np.clip(u, -self.u_max, self.u_max)
-        return keep_consistent(self._check, z, np.clip(u_block, -self.u_max, self.u_max), u, "FN", ROLL_FACE)  # type: ignore[attr-defined]
+        base = np.clip(u_block, -self.u_max, self.u_max)
+        if self.normal_floor <= 0:
+            return keep_consistent(self._check, z, base, u, "FN", ROLL_FACE)  # type: ignore[attr-defined]
+        return _nearest_consistent(self._check, z, base, u, "FN", ROLL_FACE, self.u_max,  # type: ignore[attr-defined]
+                                   self.normal_floor * self.params.m * self.params.g)
 
 
 @dataclass(frozen=True)
@@ -517,7 +543,8 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
-                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1), project: bool = True) -> PlanController:
+                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1), project: bool = True,
+                    tail_normal_floor: float = 0.2) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -559,7 +586,8 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     tail: Controller = _zero
     if b is not None:
         tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin,
-                                        lean_kv=lean[0], lean_kx=lean[1], lean_max=lean[2]), b)
+                                        lean_kv=lean[0], lean_kx=lean[1], lean_max=lean[2],
+                                        normal_floor=tail_normal_floor), b)
     return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),  # type: ignore[attr-defined]
                           tuple(ctrls), tuple(s.combination for s in segments),
                           tuple(int(s.face) for s in segments), tail, last.combination)
