@@ -544,7 +544,7 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
                     lean: tuple[float, float, float] = (0.1, 0.05, 0.1), project: bool = True,
-                    tail_normal_floor: float = 0.2) -> PlanController:
+                    tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -577,10 +577,14 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
             if i == len(segments) - 1 and b is not None:
                 lin = linearize_roll(params, palm_position=b.x_eq[R_XM:R_XM + 2])
                 S_final = lqr(lin.A, lin.B, np.diag(DEFAULT_BALANCE_Q), np.diag(DEFAULT_BALANCE_R)).S
-            floor = 0.0 if s.combination == "FN" or s.combination == "NF" else slide_normal_floor
+            # a pivot: the friction margin and a normal-force floor (a pivot pressed by a few
+            # millinewtons chatters between contact states); a slide: the floor only (its friction
+            # is on the cone's edge by definition, a reduced μ would change its dynamics)
+            pivot = s.combination in ("FN", "NF")
             ctrls.append(TVLQR.design(params, s.combination, s.face, p.times, p.z, p.palm_accel,  # type: ignore[attr-defined]
-                                      S_final=S_final, mu_margin=mu_margin if floor == 0.0 else 0.0,
-                                      normal_floor=floor, project=project))
+                                      S_final=S_final, mu_margin=mu_margin if pivot else 0.0,
+                                      normal_floor=pivot_normal_floor if pivot else slide_normal_floor,
+                                      project=project))
         else:
             ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]
     tail: Controller = _zero
