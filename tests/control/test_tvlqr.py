@@ -114,3 +114,33 @@ def test_bad_input_is_a_one_line_value_error():
         riccati_backward([0.0], np.zeros((1, 2, 2)), np.zeros((1, 2, 1)), np.eye(2), np.eye(1), np.eye(2))
     with pytest.raises(ValueError, match="z_ref"):
         TVLQR.design(P, "FN", 0, [0.0, 1.0], np.zeros((3, 12)), np.zeros((1, 3)))
+
+
+def test_projection_meets_the_margins_and_is_nearer_than_bisection():
+    from nonprehensile.control.controllers import keep_consistent
+    from nonprehensile.control.tvlqr import project_consistent
+    from nonprehensile.model import contact_dynamics
+
+    b = BalanceLQR.design(P)
+    low_mu = Params(**{**P.model_dump(), "mu": 0.8})
+    floor = 0.2 * P.m * P.g
+    rng = np.random.default_rng(11)
+    n = 0
+    for _ in range(20):
+        u_want = rng.normal(size=3) * np.array([6.0, 6.0, 40.0])
+        if contact_dynamics(low_mu, b.z_eq, u_want, "FN", 0).consistent:
+            continue
+        u = project_consistent(low_mu, b.z_eq, u_want, "FN", 0, floor)
+        assert u is not None
+        sol = contact_dynamics(low_mu, b.z_eq, u, "FN", 0)
+        assert sol.consistent and sol.margins["N_A"] >= 0.99 * floor
+        # without the floor, the projection is about as near as bisection from zero input or nearer
+        # (its margins are affine in u from the wanted input: a friction cone's kink between the
+        # two may cost it a few per cent)
+        u0 = project_consistent(low_mu, b.z_eq, u_want, "FN", 0)
+        u_bis = keep_consistent(low_mu, b.z_eq, np.zeros(3), u_want, "FN", 0)
+        assert contact_dynamics(low_mu, b.z_eq, u0, "FN", 0).consistent
+        w = 1.0 / np.array([5.0, 5.0, 50.0])
+        assert np.linalg.norm(w * (u0 - u_want)) <= 1.05 * np.linalg.norm(w * (u_bis - u_want)) + 1e-6
+        n += 1
+    assert n >= 5

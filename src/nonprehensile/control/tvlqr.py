@@ -432,7 +432,9 @@ def project_consistent(params: Params, z: ArrayLike, u_wanted: ArrayLike, combin
 
     The margins are taken affine in u (exact for the normal forces and the gap accelerations;
     a friction cone's |f| is linear on either side of f = 0) from unit differences at
-    ``u_wanted``, and the quadratic programme is solved by SLSQP.
+    ``u_wanted``, and the quadratic programme is solved by SLSQP: the nearest input of that
+    affine model, which a cone's kink between ``u_wanted`` and the result may make a few per
+    cent farther than the true nearest.
 
     Examples
     --------
