@@ -543,7 +543,7 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
-                    lean: tuple[float, float, float] = (0.1, 0.05, 0.1), project: bool = True,
+                    lean: tuple[float, float, float] = (0.5, 0.3, 0.4), project: bool = True,
                     tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
