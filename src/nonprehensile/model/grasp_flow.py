@@ -59,7 +59,7 @@ from .layout import (
 
 __all__ = [
     "GRASP_CONE_EDGES", "grasp_flow_params", "cone_edges", "body_wrench", "ff_normals",
-    "ff_holds", "wrench_to_input_into", "flow_into", "flow_forces_into", "GraspFlow",
+    "ff_holds", "wrench_to_input_into", "palm_of_block", "palm_states_into", "flow_into", "flow_forces_into", "GraspFlow",
     "grasp_flow", "grasp_input",
 ]
 
@@ -149,6 +149,35 @@ def wrench_to_input_into(gp, s, f, n, tau, out):
 
 
 @cached_njit(inline="always")
+def palm_of_block(gp, s):
+    """The palm's origin and its velocity ``(x_m, y_m, ẋ_m, ẏ_m)`` in W under the grasped
+    block at world state ``s`` (the palm's angle and angular velocity are the block's)::
+
+        p_m = p_o − R(Θ) c,   ṗ_m = ṗ_o + Θ̇ J' R(Θ) c,   J' (x, y) = (y, −x)
+    """
+    ct = np.cos(s[BW_TH])
+    st = np.sin(s[BW_TH])
+    rcx = ct * gp[GF_CX] - st * gp[GF_CY]
+    rcy = st * gp[GF_CX] + ct * gp[GF_CY]
+    om = s[BW_THD]
+    return s[BW_X] - rcx, s[BW_Y] - rcy, s[BW_XD] + om * rcy, s[BW_YD] - om * rcx
+
+
+@cached_njit
+def palm_states_into(gp, S, out):
+    """Rows ``(x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m)`` of the palm under block world states ``S``
+    (K, 6) into ``out`` (K, 6)."""
+    for k in range(S.shape[0]):
+        x, y, vx, vy = palm_of_block(gp, S[k])
+        out[k, 0] = x
+        out[k, 1] = y
+        out[k, 2] = S[k, BW_TH]
+        out[k, 3] = vx
+        out[k, 4] = vy
+        out[k, 5] = S[k, BW_THD]
+
+
+@cached_njit(inline="always")
 def flow_into(gp, s, u, h, n_check, floor, out):
     """The block's world state after ``h`` under palm acceleration ``u`` into ``out``, and
     whether the grasp holds (:func:`ff_holds` above ``floor``) at the ``n_check`` instants
@@ -163,15 +192,8 @@ def flow_into(gp, s, u, h, n_check, floor, out):
     cy = gp[GF_CY]
     th0 = s[BW_TH]
     om0 = s[BW_THD]
-    c0 = np.cos(th0)
-    s0 = np.sin(th0)
-    rcx0 = c0 * cx - s0 * cy
-    rcy0 = s0 * cx + c0 * cy
     # the palm's origin and its velocity at the start
-    pmx = s[BW_X] - rcx0
-    pmy = s[BW_Y] - rcy0
-    vmx = s[BW_XD] + om0 * rcy0
-    vmy = s[BW_YD] - om0 * rcx0
+    pmx, pmy, vmx, vmy = palm_of_block(gp, s)
     alpha = u[UTH]
     tau = io * alpha
     ok = True

@@ -169,8 +169,11 @@ PLAN_DIM = 6
 #: The grasp propagator's packed vector ``phys``: the block's mass, gravity, friction,
 #: semi-dimensions and inertia, the COM's constant position (c_x, c_y) in M, the relative
 #: consistency margin, then the holding time Δt and the cone-coefficient bound.
+#: ``GP_MU`` is the friction coefficient the planner plans with (μ less its friction margin;
+#: in a rigid grasp μ enters only the cone).  The palm's limits (``PL_*``) follow from
+#: ``GP_LIMITS``.
 GP_M, GP_G, GP_MU, GP_LO, GP_WO, GP_I, GP_CX, GP_CY, GP_MARGIN, GP_DT, GP_COEF = range(11)
-GP_SIZE = 11
+GP_LIMITS = 11
 #: Components of a body wrench (f, N, τ) in B, e.g. a row of the composite wrench cone.
 W_F, W_N, W_TAU = range(3)
 WRENCH_DIM = 3
@@ -181,8 +184,19 @@ CONE_EDGES = 4
 #: Strict margins of a non-grasp step: normal force and cone margin, slip speed, free-corner
 #: gap, distance to the next face landing, distance to the palm's ends; then the lift-off flag
 #: (1: a free corner below the gap margin passes while it moves away from the palm).
-PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM, PM_LIFT = range(6)
-PM_SIZE = 6
+#: ``PM_MUF``: the fraction of μ a fixed corner may use (1 − the friction margin); the palm's
+#: limits (``PL_*``) follow from ``PM_LIMITS``.
+PM_NMIN, PM_VMIN, PM_GAP, PM_FLIP, PM_PALM, PM_LIFT, PM_MUF = range(7)
+PM_LIMITS = 7
+
+# ---------------------------------------------------------------------- palm limits
+#: What the arm lets the palm do, checked at every planned step (``inf``: no limit): its
+#: speed (m/s), angular speed (rad/s), acceleration (m/s²), angular acceleration (rad/s²),
+#: and its reach, a disc of radius ``PL_REACH_R`` about (``PL_REACH_X``, ``PL_REACH_Y``) in W.
+PL_SPEED, PL_OMEGA, PL_ACCEL, PL_ALPHA, PL_REACH_X, PL_REACH_Y, PL_REACH_R = range(7)
+PL_SIZE = 7
+GP_SIZE = GP_LIMITS + PL_SIZE
+PM_SIZE = PM_LIMITS + PL_SIZE
 
 # ====================================================================== simulator
 # Appended for the forward simulator's compiled segments (model.simulator on

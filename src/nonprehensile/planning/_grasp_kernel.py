@@ -28,9 +28,10 @@ import nonprehensile.model.grasp_flow as _gf
 from nonprehensile.model.layout import (
     BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, CONE_EDGES, F_A, F_B, GF_CX, GF_CY, GF_G, GF_I,
     GF_LO, GF_M, GF_MU, GF_SIZE, GF_WO, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_I, GP_LO, GP_M,
-    GP_MARGIN, GP_MU, GP_WO, INPUT_DIM, N_A, N_B, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD, W_F,
-    W_N, W_TAU,
+    GP_LIMITS, GP_MARGIN, GP_MU, GP_WO, INPUT_DIM, N_A, N_B, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD, W_F,
+    UTH, UX, UY, W_N, W_TAU,
 )
+from nonprehensile.planning._palm_limits import palm_within
 
 # the model's functions read ``phys`` and the planning state in their own layouts
 if ((GP_M, GP_G, GP_MU, GP_LO, GP_WO, GP_I, GP_CX, GP_CY) != (GF_M, GF_G, GF_MU, GF_LO, GF_WO, GF_I, GF_CX, GF_CY)
@@ -66,10 +67,15 @@ def step_exact(phys, state, u, dt, n_check, out):
 
     ``out`` receives the object's world state at ``t = dt``.  Returns True when the FF
     inequalities hold with the safety margin ``phys[GP_MARGIN]`` (relative to m g) at
-    ``n_check`` instants in (0, dt].
+    ``n_check`` instants in (0, dt] and the palm stays within its limits (``GP_LIMITS``).
     """
     floor = phys[GP_MARGIN] * (phys[GP_M] * phys[GP_G])
-    return _gf.flow_into(phys, state, u, dt, n_check, floor, out)
+    if not _gf.flow_into(phys, state, u, dt, n_check, floor, out):
+        return False
+    # the palm's limits at the step's end (its start was the previous step's end): under a
+    # constant acceleration the palm's velocity is affine in t, so its norm peaks at an end
+    x, y, vx, vy = _gf.palm_of_block(phys, out)
+    return palm_within(phys, GP_LIMITS, x, y, vx, vy, out[BW_THD], u[UX], u[UY], u[UTH])
 
 
 @cached_njit

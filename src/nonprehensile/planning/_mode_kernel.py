@@ -64,6 +64,8 @@ from nonprehensile.model.layout import (
     PM_FLIP,
     PM_GAP,
     PM_LIFT,
+    PM_LIMITS,
+    PM_MUF,
     PM_NMIN,
     PM_PALM,
     PM_VMIN,
@@ -72,10 +74,19 @@ from nonprehensile.model.layout import (
     SOL_FORCES,
     STATE_DIM,
     TH_O,
+    THD_M,
+    UTH,
+    UX,
+    UY,
     WS_CM,
     WS_SOL,
+    X_M,
     X_O,
+    XD_M,
+    Y_M,
+    YD_M,
 )
+from nonprehensile.planning._palm_limits import palm_within
 
 LETTERS = K.LETTERS
 NN_ID = K.NN_ID
@@ -156,7 +167,7 @@ def check(pk, z, u, comb, face, mg, ws):
     K.common_into(pk, z, u, face, ws)
     if not K.consistent(ws, comb, ws):
         return False
-    mu = pk[P_MU]
+    mu = pk[P_MU] * mg[PM_MUF]  # a fixed corner plans with μ less the friction margin
     l_m = pk[P_LM]
     ncontact = 0
     for i in range(2):
@@ -184,7 +195,7 @@ def check(pk, z, u, comb, face, mg, ws):
     if ncontact == 1:
         if 0.5 * math.pi - abs(z[TH_O] - face * 0.5 * math.pi) < mg[PM_FLIP]:
             return False
-    return True
+    return palm_within(mg, PM_LIMITS, z[X_M], z[Y_M], z[XD_M], z[YD_M], z[THD_M], u[UX], u[UY], u[UTH])
 
 
 @cached_njit
@@ -334,14 +345,14 @@ def step(pk, z, u, comb, face, dt, n_sub, mg, ws, out, do_check):
 
 
 @cached_njit
-def sample_input(pk, z, comb, face, A, b, center, bounds, coef, rng, p, rows, tgt, ub, u):
+def sample_input(pk, z, comb, face, mg, A, b, center, bounds, coef, rng, p, rows, tgt, ub, u):
     """One input: u_box (three draws), then the force parameters (one draw each)."""
     for j in range(INPUT_DIM):
         ub[j] = center[j] + bounds[j] * (2.0 * rng.random() - 1.0)
     npar = n_params(comb)
     for k in range(npar):
         p[k] = coef * rng.random()
-    n = param_targets(comb, pk[P_MU], p, rows, tgt)
+    n = param_targets(comb, pk[P_MU] * mg[PM_MUF], p, rows, tgt)
     return input_for(A, b, ub, rows, tgt, n, u)
 
 
@@ -389,7 +400,7 @@ def _reach(pk, z, comb, face, dt, n_sub, mg, ws, center, bounds, coef, A, b, us,
     out[:] = np.nan
     if not force_map(pk, z, comb, face, ws, A, b):
         return
-    cnt = reach_inputs(comb, pk[P_MU], A, b, center, bounds, coef, us)
+    cnt = reach_inputs(comb, pk[P_MU] * mg[PM_MUF], A, b, center, bounds, coef, us)
     zn = np.empty(STATE_DIM)
     for r in range(cnt):
         if step(pk, z, us[r], comb, face, dt, n_sub, mg, ws, zn, False):
@@ -422,7 +433,7 @@ def sample(params, scratch, z, rng, u, extra):
     """One input at the prepared node (docstring of the module); False when degenerate."""
     pk, mg, box, ints, reals = params
     ws, A, b, us, p, rows, tgt, ub = scratch
-    return sample_input(pk, z, ints[MI_COMB], ints[MI_FACE], A, b, box[BOX_CENTER], box[BOX_BOUNDS],
+    return sample_input(pk, z, ints[MI_COMB], ints[MI_FACE], mg, A, b, box[BOX_CENTER], box[BOX_BOUNDS],
                         reals[MR_COEF], rng, p, rows, tgt, ub, u)
 
 

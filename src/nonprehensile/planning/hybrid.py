@@ -400,7 +400,7 @@ class HybridPlanner:
     def _mode(self, comb: str, z: NDArray[np.float64], face: int, entered: Transition | None):
         """The propagator and planning space of ``comb`` from state ``z``."""
         from nonprehensile.model import MODE_OF
-        from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator
+        from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator, margin_arguments
         from nonprehensile.planning.state_space import mode_state_space
 
         task = self.task
@@ -413,14 +413,14 @@ class HybridPlanner:
             if face != 0:
                 raise ValueError(f"grasp on face {face}: the grasp planner holds the block on face 0")
             prop = GraspPropagator(p, dt=s.dt, coef=s.coef, n_inputs=s.num_inputs, x_on_palm=float(z[X_O]),
-                                   n_check=s.n_check)
+                                   n_check=s.n_check, **margin_arguments(mode, p, task.margins, task.palm_limits))
         else:
             # a corner that has just separated starts at zero gap: it may be near the palm
             # while it moves away (the gap margin holds once it is reached)
             lift = entered is not None and entered.kind is EdgeKind.INPUT
             prop = ModelPropagator(p, comb, dt=s.dt, n_inputs=s.num_inputs, accel_bounds=s.accel_bounds,
                                    accel_center=s.accel_center, n_sub=s.n_check, coef=s.coef, face=face,
-                                   lift_off=lift)
+                                   lift_off=lift, **margin_arguments(mode, p, task.margins, task.palm_limits))
         return prop, space
 
     def _goals(self, comb, prop, space, z, face, edge: Transition | None, key):

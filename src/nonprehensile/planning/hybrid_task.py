@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
+from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
 from nonprehensile.planning.goals import DEFAULT_TOLERANCE
 from nonprehensile.planning.result import MODE_NAMES
@@ -182,6 +183,8 @@ class HybridTask(_Strict):
     mode_weights: dict[str, bounded(0.0, 1e6)] = Field(default_factory=dict)
     budget: Budget = Budget()
     planner: Literal["rg-rrt", "rrt"] = "rg-rrt"
+    margins: Margins = DEFAULT_MARGINS
+    palm_limits: PalmLimits = DEFAULT_PALM_LIMITS
 
     _physical: Any = PrivateAttr(default=None)
 

@@ -35,13 +35,17 @@ from nonprehensile.model.layout import (
     GF_SIZE,
     GP_COEF,
     GP_DT,
+    GP_LIMITS,
     GP_MARGIN,
+    GP_MU,
     GP_SIZE,
     INPUT_DIM,
     N_A,
     N_B,
     OBJECT,
+    PL_SIZE,
     PLAN_DIM,
+    PM_LIMITS,
     PM_SIZE,
     PS_THD,
     PS_TH,
@@ -72,8 +76,10 @@ from nonprehensile.model.grasp_flow import grasp_flow_params
 from nonprehensile.planning import _grasp_kernel as _k
 from nonprehensile.planning import _mode_kernel as _mk
 from nonprehensile.planning.interface import CompiledPropagator
+from nonprehensile.planning.limits import PalmLimits
 
-__all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator"]
+__all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator",
+           "margin_arguments"]
 
 #: contact mode -> combination planned in it
 MODE_COMBINATIONS: dict[str, str] = {
@@ -120,6 +126,20 @@ def _number(name: str, v: Any, low: float | None = None, strict: bool = True) ->
         raise ValueError(f"{name}: must be finite (got {v})")
     if low is not None and (v <= low if strict else v < low):
         raise ValueError(f"{name}: must be {'>' if strict else '>='} {low:g} (got {v})")
+
+
+def _fraction(name: str, v: Any) -> None:
+    _number(name, v, 0.0, strict=False)
+    if not v < 1.0:
+        raise ValueError(f"{name}: must be < 1 (got {v!r})")
+
+
+def _limits(prop: Any) -> None:
+    # None: no limits; stored as the object so that ``packed()`` has one source
+    if prop.limits is None:
+        object.__setattr__(prop, "limits", PalmLimits.none())
+    elif not isinstance(prop.limits, PalmLimits):
+        raise ValueError(f"limits: expected a PalmLimits or None, got {type(prop.limits).__name__}")
 
 
 def _count(name: str, v: Any, low: int = 1, high: int = 10**6) -> None:
@@ -169,7 +189,13 @@ class GraspPropagator:
     n_check : int
         Instants per step at which the FF inequalities are re-checked, default 4.
     margin : float
-        Safety margin on the inequalities, relative to m g, default 1e-6.
+        Safety margin on the inequalities, relative to m g, default 1e-6 (a task's
+        ``margins.normal_floor``).
+    friction_margin : float
+        Fraction of μ kept in reserve, in [0, 1): the grasp's cone is planned with
+        μ (1 − friction_margin), default 0 (a task's ``margins.friction``).
+    limits : PalmLimits, optional
+        The palm's limits every step keeps (default none).
     """
 
     params: Any
@@ -179,6 +205,8 @@ class GraspPropagator:
     x_on_palm: float = 0.0
     n_check: int = 4
     margin: float = 1e-6
+    friction_margin: float = 0.0
+    limits: Any = None
     combination: str = field(default="FF", init=False)
     mode: str = field(default="grasp", init=False)
 
@@ -193,6 +221,8 @@ class GraspPropagator:
                              f"{self.params.l_m:g}, got {self.x_on_palm:g})")
         _count("n_check", self.n_check)
         _number("margin", self.margin, 0.0, strict=False)
+        _fraction("friction_margin", self.friction_margin)
+        _limits(self)
 
     @cached_property
     def phys(self) -> NDArray[np.float64]:
@@ -200,7 +230,9 @@ class GraspPropagator:
         # the model's grasp-flow vector (GF_*), then the planner's margin, Δt and coef
         v = np.empty(GP_SIZE)
         v[:GF_SIZE] = grasp_flow_params(self.params, self.x_on_palm)
+        v[GP_MU] *= 1.0 - self.friction_margin  # μ enters a rigid grasp only through its cone
         v[GP_MARGIN], v[GP_DT], v[GP_COEF] = self.margin, self.dt, self.coef
+        v[GP_LIMITS:GP_LIMITS + PL_SIZE] = self.limits.packed()
         return _frozen(v)
 
     @cached_property
@@ -365,6 +397,12 @@ class ModelPropagator:
     lift_off : bool
         A free corner below ``gap_min`` passes while it moves away from the palm (the start of
         a segment entered as a contact breaks: its corner starts at zero gap).
+    friction_margin : float
+        Fraction of μ a fixed corner keeps in reserve, in [0, 1): its forces are sampled in,
+        and checked against, the cone of μ (1 − friction_margin); sliding corners slide with
+        μ.  Default 0 (a task's ``margins.friction``).
+    limits : PalmLimits, optional
+        The palm's limits every checked instant keeps (default none).
     """
 
     params: Any
@@ -382,6 +420,8 @@ class ModelPropagator:
     flip_min: float = 0.02
     palm_min: float = 1e-3
     lift_off: bool = False
+    friction_margin: float = 0.0
+    limits: Any = None
 
     def __post_init__(self) -> None:
         from nonprehensile.model import COMBINATIONS
@@ -401,6 +441,8 @@ class ModelPropagator:
             _number(name, getattr(self, name), 0.0, strict=False)
         if not isinstance(self.lift_off, (bool, np.bool_)):
             raise ValueError(f"lift_off: must be True or False (got {self.lift_off!r})")
+        _fraction("friction_margin", self.friction_margin)
+        _limits(self)
 
     @property
     def mode(self) -> str:
@@ -423,7 +465,9 @@ class ModelPropagator:
     def margins(self) -> NDArray[np.float64]:
         """The strict margins (layout ``PM_*``), read-only."""
         v = np.empty(PM_SIZE)
-        v[:] = (self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min, float(self.lift_off))
+        v[:PM_LIMITS] = (self.n_min, self.v_min, self.gap_min, self.flip_min, self.palm_min, float(self.lift_off),
+                         1.0 - self.friction_margin)
+        v[PM_LIMITS:PM_LIMITS + PL_SIZE] = self.limits.packed()
         return _frozen(v)
 
     @cached_property
@@ -507,6 +551,19 @@ class ModelPropagator:
         fa = sol.forces.get("A", (0.0, 0.0))
         fb = sol.forces.get("B", (0.0, 0.0))
         return np.array([fa[0], fa[1], fb[0], fb[1]], dtype=float)
+
+
+def margin_arguments(mode: str, params: Any, margins: Any, limits: Any) -> dict[str, Any]:
+    """The propagator arguments of a task's ``margins`` and ``palm_limits`` for ``mode``.
+
+    The normal-force floor never goes below the propagators' own strict margins (``margin``
+    1e-6 m g in grasp, ``n_min`` 5 mN otherwise), which :meth:`Margins.none` keeps.
+    """
+    if mode == "grasp":
+        floor = max(margins.normal_floor, GraspPropagator.margin)
+        return {"margin": floor, "friction_margin": margins.friction, "limits": limits}
+    floor = max(margins.floor_newtons(params), ModelPropagator.n_min)
+    return {"n_min": floor, "friction_margin": margins.friction, "limits": limits}
 
 
 def make_propagator(mode: str, params: Any, **kwargs: Any):

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from nonprehensile.model.layout import TH_O
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanResult
 
@@ -149,6 +150,13 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     k = path.n_steps
     if k == 0:
         return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, True, None)
+    from nonprehensile.model import face_index
+
+    first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0],
+                                face_index(float(plan.start_z[TH_O])))
+    if first is not None:  # the simulator takes the start's combination as given
+        return ReplayReport(0.0, 0.0, 0.0, False, _distinct(path.combinations), (), 0, None, 0.0, False, first,
+                            jumps_match=True, max_jump_time_error_s=0.0, planned_jumps=(), simulated_jumps=())
     u = PiecewiseConstantInput(path.times[:-1], path.palm_accel)
     t_final = float(path.times[-1])
     traj = simulate(params, plan.start_z, u, t_final, combination=path.combinations[0])
@@ -204,6 +212,17 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
                         duration_s=t_end, ok=reason is None, reason=reason,
                         jumps_match=not traj.events, max_jump_time_error_s=0.0, planned_jumps=(),
                         simulated_jumps=sim_jumps)
+
+
+def _first_step_problem(params: Any, z0: Any, u0: Any, combination: str, face: int) -> str | None:
+    """Why the plan's first input is not consistent with its first combination in ``params``
+    (the simulator starts in the combination it is given and checks it only at events)."""
+    from nonprehensile.model.dynamics import contact_dynamics
+
+    sol = contact_dynamics(params, np.asarray(z0, dtype=float), np.asarray(u0, dtype=float), combination, face)
+    if sol.consistent:
+        return None
+    return f"the first input is not consistent with {combination} in these parameters (t = 0 s)"
 
 
 def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:

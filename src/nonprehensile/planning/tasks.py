@@ -36,7 +36,8 @@ from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STA
                                            contact_claim_problem)
 from nonprehensile.planning.result import MODE_NAMES
 from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
-from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator
+from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
+from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator, margin_arguments
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, mode_state_space
 
 __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task_data", "load_task",
@@ -121,6 +122,8 @@ class Task(_Strict):
     accel_bounds: tuple[_AccelBound, _AccelBound, _AccelBound] = (10.0, 10.0, 100.0)
     accel_center: tuple[_Accel, _Accel, _Accel] = (0.0, 0.0, 0.0)
     n_check: counted(1, 100) = 4
+    margins: Margins = DEFAULT_MARGINS
+    palm_limits: PalmLimits = DEFAULT_PALM_LIMITS
 
     _physical: Any = PrivateAttr(default=None)  # the one Params (``physical_params``)
 
@@ -251,7 +254,8 @@ class Task(_Strict):
         space = mode_state_space(self.mode, lo, hi, np.array(self.weights))  # declares its frame
         if self.mode == "grasp":
             prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
-                                   x_on_palm=self.x_on_palm, n_check=self.n_check)
+                                   x_on_palm=self.x_on_palm, n_check=self.n_check,
+                                   **margin_arguments("grasp", p, self.margins, self.palm_limits))
             start_z = prop.full_state(self.start.array())  # the palm under the grasped block
         else:
             from nonprehensile.model import face_index
@@ -259,7 +263,8 @@ class Task(_Strict):
             prop = make_propagator(self.mode, p, combination=self.combination, dt=self.dt,
                                    n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
                                    accel_center=self.accel_center, n_sub=self.n_check, coef=self.coef,
-                                   face=face_index(self.start.theta))
+                                   face=face_index(self.start.theta),
+                                   **margin_arguments(self.mode, p, self.margins, self.palm_limits))
             start_z = self.start_z()
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
                                   start_z)

@@ -1,0 +1,30 @@
+"""Compiled test of the palm's limits (layout ``PL_*``), shared by the planners' kernels.
+
+Both the grasp kernel and the mode kernel call :func:`palm_within` at every checked instant
+of a step, with the palm's position, velocity and the step's (constant) acceleration.  The
+public side is :class:`nonprehensile.planning.palm_limits.PalmLimits`, which packs the
+limits; ``inf`` switches one off.
+"""
+
+from __future__ import annotations
+
+import math
+
+from nonprehensile.model._kernels import cached_njit
+from nonprehensile.model.layout import PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_REACH_R, PL_REACH_X, PL_REACH_Y, PL_SPEED
+
+__all__: list[str] = []
+
+
+@cached_njit(inline="always")
+def palm_within(lim, k, x, y, vx, vy, w, ax, ay, alpha):
+    """Whether the palm at position (x, y), velocity (vx, vy, w) and acceleration
+    (ax, ay, alpha) is inside the limits packed in ``lim[k:k + PL_SIZE]``."""
+    if math.hypot(vx, vy) > lim[k + PL_SPEED] or abs(w) > lim[k + PL_OMEGA]:
+        return False
+    if math.hypot(ax, ay) > lim[k + PL_ACCEL] or abs(alpha) > lim[k + PL_ALPHA]:
+        return False
+    r = lim[k + PL_REACH_R]
+    if r < math.inf and math.hypot(x - lim[k + PL_REACH_X], y - lim[k + PL_REACH_Y]) > r:
+        return False
+    return True
