@@ -66,3 +66,14 @@ accel_center:
 - 0.0
 - 0.0
 n_check: 4
+# The thesis's planner, as in Appendix C: no contact margins and no palm limits (its 10 000
+# samples solve 6 seeds in 10 so; with the default margins and limits, 3).  Its plans are not
+# meant for a robot: grasp-8.2 is planned with the defaults.
+margins:
+  friction: 0.0
+  normal_floor: 0.0
+palm_limits:
+  speed: .inf
+  angular_speed: .inf
+  accel: .inf
+  angular_accel: .inf

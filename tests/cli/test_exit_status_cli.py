@@ -33,7 +33,7 @@ def test_solved_plan_exits_0_and_replay_matches(tmp_path, capsys):
     plan_file = tmp_path / "plan.json"
     assert main(["plan", "grasp-8.2", "--seed", "0", "--out", str(plan_file)]) == 0
     out = capsys.readouterr()
-    assert "solved after 3341 samples" in out.out and out.err == ""
+    assert "solved after 2129 samples" in out.out and out.err == ""
     assert main(["replay", str(plan_file)]) == 0
     assert "combinations match" in capsys.readouterr().out
 

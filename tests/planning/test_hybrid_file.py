@@ -108,7 +108,7 @@ def _pop(*keys):
      "segments.0.path.combinations.0: FN is not a combination of mode grasp"),
     (_set("segments", 0, "path", "contact_forces", 0, [None, 1.0, 0.0, 0.0]),
      "segments.0.path.contact_forces.0: four numbers"),
-    (_set("segments", 1, "path", "times", 0, 0.5), "segments.1.path.times.0: 0.5 is not where segment 0 ends"),
+    (_set("segments", 1, "path", "times", 0, 0.001), "segments.1.path.times.0: 0.001 is not where segment 0 ends"),
     (_set("segments", 1, "mode", "grasp"), "segments.1.mode: FN is a combination of mode roll, not grasp"),
     (_set("jumps", 0, "source", "QQ"), "jumps.0.source: unknown combination 'QQ'"),
     (_set("jumps", 0, "target", "NN"), "jumps.0.target: NN is not the last segment's combination (FN)"),

@@ -48,11 +48,11 @@ def test_builtins_and_examples_validate(name):
 
 
 def test_builtin_plan_unchanged():
-    # README: RG-RRT on grasp-8.2 with seed 0 solves with 3341 nodes.
+    # README: RG-RRT on grasp-8.2 with seed 0 solves with 2129 nodes.
     from nonprehensile.planning.rrt import plan
 
     r = plan("grasp-8.2", planner="rg-rrt", seed=0)
-    assert bool(r.status) and r.samples == 3341
+    assert bool(r.status) and r.samples == 2129
 
 
 # ------------------------------------------------------------ the combination and the mode

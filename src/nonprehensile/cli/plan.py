@@ -205,14 +205,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if figure is not None:
         save_figure_atomic(figure, targets["--plot"])
     summary = result.summary()
+    margins = _margins(result)
     if args.json:
-        print_json(summary)
+        print_json({**summary, "margins": margins.to_json_dict() if margins is not None else None})
     else:
         compile_s = summary.get("compile_time_s")
         compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s else ""
+        out = report_stream(targets)
         print(f"{summary['planner']} {summary['task']}: {summary['status']} after {summary['samples']} samples "
               f"in {summary['time_s']:.3f} s{compiled}; goal distance {summary['goal_distance']:.4f}; "
-              f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)", file=report_stream(targets))
+              f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)", file=out)
+        if margins is not None:
+            print("  " + _margins_line(margins, task.margins), file=out)
     if not summary["solved"]:
         sys.stderr.write(f"nonprehensile: {unsolved_reason(summary)}\n")
         return EXIT_NOT_SOLVED
@@ -241,7 +245,8 @@ def _multi_mode_task(args: argparse.Namespace) -> Any:
 def _plan_multi_mode(args: argparse.Namespace, targets: dict[str, Any]) -> int:
     from nonprehensile.planning.hybrid import HybridPlanner
 
-    result = HybridPlanner(_multi_mode_task(args), seed=args.seed).solve()
+    task = _multi_mode_task(args)
+    result = HybridPlanner(task, seed=args.seed).solve()
     figure = None
     if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
         from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
@@ -252,16 +257,42 @@ def _plan_multi_mode(args: argparse.Namespace, targets: dict[str, Any]) -> int:
         write_json_atomic(targets["--out"], data)
     if figure is not None:
         save_figure_atomic(figure, targets["--plot"])
-    if args.json:
-        print_json(data)
+    margins = _margins(result) if result.segments else None
+    if args.json:  # the plan file holds the plan; its margins are measured from it
+        print_json({**data, "margins": margins.to_json_dict() if margins is not None else None})
     else:
         out = report_stream(targets)
         for line in _hybrid_summary(result):
             print(line, file=out)
+        if margins is not None:
+            print("  " + _margins_line(margins, task.margins), file=out)
     if not result.status:
         sys.stderr.write(f"nonprehensile: {hybrid_unsolved_reason(result)}\n")
         return EXIT_NOT_SOLVED
     return 0
+
+
+def _margins(result: Any) -> Any:
+    """The plan's contact margins (:func:`nonprehensile.planning.margins.plan_margins`), or
+    None for a plan without a path."""
+    from nonprehensile.planning.margins import plan_margins
+
+    paths = [s.path for s in result.segments] if hasattr(result, "segments") else [result.path]
+    if not paths or any(p is None or p.n_steps == 0 for p in paths):
+        return None
+    return plan_margins(result)
+
+
+def _margins_line(m: Any, asked: Any) -> str:
+    """One line: what the plan keeps from its contact edges, and what it was planned with."""
+    parts = []
+    if m.min_normal_N is not None:
+        parts.append(f"smallest normal force {m.min_normal_N:.3g} N ({100 * m.min_normal_fraction:.1f} % of m g)")
+    if m.max_friction_ratio is not None:
+        parts.append(f"largest |f|/muN {m.max_friction_ratio:.3f} (needs mu >= {m.mu_needed:.3f} of {m.mu:g})")
+    planned = (f"planned with friction margin {100 * asked.friction:g} %, normal floor "
+               f"{100 * asked.normal_floor:g} % of m g" if asked is not None else "")
+    return "margins: " + ("; ".join(parts) if parts else "no contact") + (f" ({planned})" if planned else "")
 
 
 def _hybrid_summary(r: Any) -> list[str]:

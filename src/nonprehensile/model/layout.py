@@ -192,9 +192,10 @@ PM_LIMITS = 7
 # ---------------------------------------------------------------------- palm limits
 #: What the arm lets the palm do, checked at every planned step (``inf``: no limit): its
 #: speed (m/s), angular speed (rad/s), acceleration (m/s²), angular acceleration (rad/s²),
-#: and its reach, a disc of radius ``PL_REACH_R`` about (``PL_REACH_X``, ``PL_REACH_Y``) in W.
-PL_SPEED, PL_OMEGA, PL_ACCEL, PL_ALPHA, PL_REACH_X, PL_REACH_Y, PL_REACH_R = range(7)
-PL_SIZE = 7
+#: and its reach: the palm's point (``PL_POINT_X``, ``PL_POINT_Y``) in M (an arm's wrist) within
+#: ``PL_REACH_R`` of (``PL_REACH_X``, ``PL_REACH_Y``) in W.
+PL_SPEED, PL_OMEGA, PL_ACCEL, PL_ALPHA, PL_REACH_X, PL_REACH_Y, PL_REACH_R, PL_POINT_X, PL_POINT_Y = range(9)
+PL_SIZE = 9
 GP_SIZE = GP_LIMITS + PL_SIZE
 PM_SIZE = PM_LIMITS + PL_SIZE
 

@@ -75,7 +75,7 @@ def step_exact(phys, state, u, dt, n_check, out):
     # the palm's limits at the step's end (its start was the previous step's end): under a
     # constant acceleration the palm's velocity is affine in t, so its norm peaks at an end
     x, y, vx, vy = _gf.palm_of_block(phys, out)
-    return palm_within(phys, GP_LIMITS, x, y, vx, vy, out[BW_THD], u[UX], u[UY], u[UTH])
+    return palm_within(phys, GP_LIMITS, x, y, out[BW_TH], vx, vy, out[BW_THD], u[UX], u[UY], u[UTH])
 
 
 @cached_njit

@@ -73,6 +73,7 @@ from nonprehensile.model.layout import (
     SOL_AY,
     SOL_FORCES,
     STATE_DIM,
+    TH_M,
     TH_O,
     THD_M,
     UTH,
@@ -195,7 +196,7 @@ def check(pk, z, u, comb, face, mg, ws):
     if ncontact == 1:
         if 0.5 * math.pi - abs(z[TH_O] - face * 0.5 * math.pi) < mg[PM_FLIP]:
             return False
-    return palm_within(mg, PM_LIMITS, z[X_M], z[Y_M], z[XD_M], z[YD_M], z[THD_M], u[UX], u[UY], u[UTH])
+    return palm_within(mg, PM_LIMITS, z[X_M], z[Y_M], z[TH_M], z[XD_M], z[YD_M], z[THD_M], u[UX], u[UY], u[UTH])
 
 
 @cached_njit

@@ -295,7 +295,8 @@ class HybridTask(_Strict):
         return ""
 
     def to_yaml_dict(self) -> dict[str, Any]:
-        return self.model_dump(mode="json")
+        # the palm limits' own dump keeps an inf ("no limit"), which the task's writes as null
+        return {**self.model_dump(mode="json"), "palm_limits": self.palm_limits.model_dump(mode="json")}
 
 
 def is_hybrid_mapping(data: Any) -> bool:

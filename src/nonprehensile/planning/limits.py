@@ -40,16 +40,17 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_serializer
 
-from nonprehensile.model.layout import (PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_REACH_R, PL_REACH_X, PL_REACH_Y, PL_SIZE,
-                                        PL_SPEED)
+from nonprehensile.model.layout import (PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X,
+                                        PL_REACH_Y, PL_SIZE, PL_SPEED)
 
 __all__ = ["Margins", "PalmLimits", "Reach", "DEFAULT_MARGINS", "DEFAULT_PALM_LIMITS"]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=True)
+    # inf is "no limit": it is written to YAML as .inf (JSON: Infinity), never as null
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=True, ser_json_inf_nan="constants")
 
 
 def _positive_or_inf(v: Any) -> float:
@@ -80,12 +81,14 @@ class Margins(_Strict):
 
 
 class Reach(_Strict):
-    """The palm origin's reach: within ``radius`` (m) of ``center`` (m, in W)."""
+    """The palm's reach: its ``point`` (m, in the palm frame M; for a 3R arm the wrist, e.g.
+    the default arm's (−0.1, 0)) within ``radius`` (m) of ``center`` (m, in W; the arm's base)."""
 
     center: tuple[float, float] = (0.0, 0.0)
     radius: float = Field(gt=0.0, allow_inf_nan=False)
+    point: tuple[float, float] = (0.0, 0.0)
 
-    @field_validator("center")
+    @field_validator("center", "point")
     @classmethod
     def _finite(cls, v: tuple[float, float]) -> tuple[float, float]:
         if not all(math.isfinite(c) for c in v):
@@ -107,6 +110,14 @@ class PalmLimits(_Strict):
     def _positive(cls, v: Any) -> float:
         return _positive_or_inf(v)
 
+    @model_serializer(mode="wrap")
+    def _drop_no_reach(self, handler: Any) -> dict[str, Any]:
+        # task files refuse nulls: no reach is written as no ``reach`` key
+        d = handler(self)
+        if d.get("reach") is None:
+            d.pop("reach", None)
+        return d
+
     @classmethod
     def none(cls) -> PalmLimits:
         """No limits."""
@@ -118,11 +129,12 @@ class PalmLimits(_Strict):
         v[PL_SPEED], v[PL_OMEGA] = self.speed, self.angular_speed
         v[PL_ACCEL], v[PL_ALPHA] = self.accel, self.angular_accel
         if self.reach is None:
-            v[PL_REACH_X] = v[PL_REACH_Y] = 0.0
+            v[PL_REACH_X] = v[PL_REACH_Y] = v[PL_POINT_X] = v[PL_POINT_Y] = 0.0
             v[PL_REACH_R] = math.inf
         else:
             v[PL_REACH_X], v[PL_REACH_Y] = self.reach.center
             v[PL_REACH_R] = self.reach.radius
+            v[PL_POINT_X], v[PL_POINT_Y] = self.reach.point
         v.flags.writeable = False
         return v
 
@@ -138,7 +150,10 @@ class PalmLimits(_Strict):
                   ("angular_accel", np.abs(U[:, 2]), self.angular_accel, "rad/s²")]
         if self.reach is not None:
             cx, cy = self.reach.center
-            checks.append(("reach", np.hypot(P[:, 0] - cx, P[:, 1] - cy), self.reach.radius, "m"))
+            px, py = self.reach.point
+            c, s = np.cos(P[:, 2]), np.sin(P[:, 2])
+            d = np.hypot(P[:, 0] + c * px - s * py - cx, P[:, 1] + s * px + c * py - cy)
+            checks.append(("reach", d, self.reach.radius, "m"))
         for name, values, limit, unit in checks:
             if values.size and float(np.max(values)) > limit:
                 out.append(f"palm_limits.{name}: the plan reaches {float(np.max(values)):.4g} {unit} "

@@ -271,7 +271,8 @@ class Task(_Strict):
         return problem, prop
 
     def to_yaml_dict(self) -> dict[str, Any]:
-        return self.model_dump(mode="json")
+        # the palm limits' own dump keeps an inf ("no limit"), which the task's writes as null
+        return {**self.model_dump(mode="json"), "palm_limits": self.palm_limits.model_dump(mode="json")}
 
 
 def _err(exc: ValidationError) -> str:

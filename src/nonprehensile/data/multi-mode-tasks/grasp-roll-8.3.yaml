@@ -31,3 +31,9 @@ modes:
     tolerance: [0.01, 0.01, 0.05, 0.1, 0.1, 0.3]
     accel_bounds: [10.0, 10.0, 50.0]
 budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
+# The palm stays where the default 3R arm (data/arm/3r.yaml) can follow it: its wrist, the palm's
+# left end (-0.1, 0) in M, within 0.37 m of the arm's base (two 0.2 m links, 3 cm short of
+# stretched), at most 1.5 m/s.
+palm_limits:
+  speed: 1.5
+  reach: {center: [-0.25, -0.17], radius: 0.37, point: [-0.1, 0.0]}

@@ -23,3 +23,7 @@ modes:
                 omega_max: 6.283185307179586}
     max_samples: 50000
 budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
+# No friction margin: the roll down ends in a landing that rocks before it settles, and with
+# the default margin (0.2) one seed in four was planned within 15 s (the bridge's settling and
+# the replay part ways); the palm limits stay on.
+margins: {friction: 0.0, normal_floor: 0.05}

@@ -27,7 +27,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 20000
+max_samples: 40000
 dt: 0.01
 weights:
 - 1.0

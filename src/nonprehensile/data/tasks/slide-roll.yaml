@@ -30,7 +30,7 @@ palm_start:
   vy: 0.0
   omega: 0.0
 x_on_palm: 0.0
-max_samples: 12000
+max_samples: 30000
 dt: 0.01
 weights:
 - 1.0
@@ -70,3 +70,9 @@ accel_center:
 - 0.0
 - 0.0
 n_check: 4
+# A slide-roll's sliding corner keeps its normal force above 2 % of the weight, not the default
+# 5 %: at 5 % (and at 3 %) one seed in four solved within 40 000 samples; with the palm
+# limits it needs up to ~26 000 samples (30 000 here, 12 000 before).
+margins:
+  friction: 0.2
+  normal_floor: 0.02
