@@ -53,6 +53,9 @@ def _roll_study(plan_seed: int, runs: int, open_loop: bool, log) -> dict:
     t0 = time.perf_counter()
     plan = plan_hybrid("grasp-roll-8.3", seed=plan_seed)
     t_plan = time.perf_counter() - t0
+    if not getattr(plan, "segments", None):
+        # the planner's wall-clock budget: under load a plan may come back without segments
+        raise SystemExit(f"grasp-roll-8.3 seed {plan_seed}: no plan ({getattr(plan, 'status', plan)!r}); rerun on a quieter machine")
     end_palm = np.asarray(plan.segments[-1].path.palm)[-1, :2]
     ctrl = plan_controller(plan)
     closed, opened = [], []
@@ -66,8 +69,14 @@ def _roll_study(plan_seed: int, runs: int, open_loop: bool, log) -> dict:
         log(f"roll seed {plan_seed} run {r}: mu {world.mu:.3f} balanced {closed[-1]['balance_time_s']:.2f} s"
             + (f" (open loop {opened[-1]['balance_time_s']:.2f} s)" if open_loop else ""))
     ok = sum(row["balance_time_s"] >= 2.0 for row in closed)
-    out = {"plan_seed": plan_seed, "plan_time_s": t_plan, "runs": runs, "closed_loop_balanced_2s": ok,
-           "closed_loop": closed}
+    from nonprehensile.model.layout import TH_M, THD_M, XD_M, YD_M
+
+    zf = np.asarray(plan.segments[-1].path.z)[-1]
+    # where the plan leaves the palm (the balance tail starts from there)
+    plan_end = {"t_s": float(plan.segments[-1].path.times[-1]), "theta_m_rad": float(zf[TH_M]),
+                "thetad_m_rad_s": float(zf[THD_M]), "palm_speed_m_s": float(np.hypot(zf[XD_M], zf[YD_M]))}
+    out = {"plan_seed": plan_seed, "plan_time_s": t_plan, "plan_end": plan_end, "runs": runs,
+           "closed_loop_balanced_2s": ok, "closed_loop": closed}
     if open_loop:
         out["open_loop_balanced_2s"] = sum(row["balance_time_s"] >= 2.0 for row in opened)
         out["open_loop"] = opened
@@ -82,14 +91,16 @@ def _slide_study(plan_seed: int, runs: int, log) -> dict:
     plan = rrt_plan("slide-5cm", seed=plan_seed)
     end_palm = np.asarray(plan.path.palm)[-1, :2]
     ctrl = plan_controller(plan)
-    out: dict = {"plan_seed": plan_seed, "runs": runs, "combination": str(plan.path.combinations[0])}
+    out: dict = {"plan_seed": plan_seed, "runs": runs, "combination": str(plan.path.combinations[0]),
+                 "plan_samples": int(plan.samples), "plan_duration_s": float(plan.path.times[-1])}
     from nonprehensile.control.sensors import Camera
 
-    # the last study: the same μ ± 5 % draws with the controller reading the true state (no
+    # the "exact_state" studies: the same draws with the controller reading the true state (no
     # camera), which tells the camera's part from the model error's
     for key, mu_error, m_error, open_loop, camera in (("noise_mu20_m10", 0.2, 0.1, True, Camera()),
                                                       ("mu5", 0.05, 0.0, True, Camera()),
-                                                      ("mu5_exact_state", 0.05, 0.0, False, None)):
+                                                      ("mu5_exact_state", 0.05, 0.0, False, None),
+                                                      ("noise_mu20_m10_exact_state", 0.2, 0.1, False, None)):
         closed, opened = [], []
         for r in range(runs):
             world = draw_world(plan.params, np.random.default_rng([plan_seed, r]), mu_error=mu_error, m_error=m_error)
@@ -136,12 +147,14 @@ def main() -> None:
     Path(a.out).write_text(json.dumps(res, indent=1, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
     n = a.runs
     print(f"(a) grasp-roll-8.3 seed {a.plan_seed}: balanced >= 2 s after the transition, closed loop "
-          f"{roll['closed_loop_balanced_2s']}/{n}, open loop {roll['open_loop_balanced_2s']}/{n} (target >= 95/100)")
+          f"{roll['closed_loop_balanced_2s']}/{n}, open loop {roll['open_loop_balanced_2s']}/{n} (target >= 95/100); "
+          f"the plan leaves the palm at {roll['plan_end']['theta_m_rad']:.2f} rad, {roll['plan_end']['thetad_m_rad_s']:.2f} rad/s")
     for o in others:
         print(f"    seed {o['plan_seed']}: closed loop {o['closed_loop_balanced_2s']}/{o['runs']}")
     s20, s5 = slide["noise_mu20_m10"], slide["mu5"]
     print(f"(b) slide-5cm seed {a.plan_seed}: within 5 mm of its planned end, closed loop {s20['closed_loop_within_5mm']}/{n}, "
-          f"open loop {s20['open_loop_within_5mm']}/{n} (target >= 90/100)")
+          f"open loop {s20['open_loop_within_5mm']}/{n}; with the true state "
+          f"{slide['noise_mu20_m10_exact_state']['closed_loop_within_5mm']}/{n} (target >= 90/100)")
     print(f"(c) slide-5cm with feedback under mu +-5 %: kept {slide['combination']} throughout in {s5['closed_loop_held']}/{n} "
           f"(open loop {s5['open_loop_held']}/{n}; with the true state instead of the camera "
           f"{slide['mu5_exact_state']['closed_loop_held']}/{n})")
