@@ -37,3 +37,8 @@ budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
 palm_limits:
   speed: 1.5
   reach: {center: [-0.25, -0.17], radius: 0.37, point: [-0.1, 0.0]}
+# Friction margin 10 %, not the default 20 %: with 20 % three seeds in ten took 40-50 s (the roll's
+# tree hardly grows from the transition: most inputs leave the reduced cone); with 10 % every
+# seed of 0-9 is planned within 1.6 s and followed by the arm.  The closed-loop controller keeps
+# the pivot under mu - 20 % (docs/control.md).
+margins: {friction: 0.1, normal_floor: 0.05}
