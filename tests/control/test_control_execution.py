@@ -13,6 +13,7 @@ from nonprehensile.control.execute import closed_loop, draw_world, execute
 from nonprehensile.control.linearize import R_TH, balance_angle, embed
 from nonprehensile.control.sensors import Camera
 from nonprehensile.model import Params, contact_dynamics
+from nonprehensile.model.layout import X_O, XD_O
 from nonprehensile.planning.hybrid import plan_hybrid
 
 P = Params()
@@ -99,12 +100,30 @@ def test_grasp_roll_balances_closed_loop(nominal_run):
     assert e.balance_time_s >= 2.0 and not e.fell
 
 
-def test_single_mode_slide_plan_executes_as_one_segment():
-    from nonprehensile.control.controllers import plan_segments
-    from nonprehensile.control.tvlqr import TVLQR
+@pytest.fixture(scope="module")
+def slide():
     from nonprehensile.planning.rrt import plan as rrt_plan
 
-    slide = rrt_plan("slide-5cm", seed=0)
+    return rrt_plan("slide-5cm", seed=0)
+
+
+def test_slide_estimator_replays_a_late_frame(slide):
+    # a precise camera one frame late: the slide's filter corrects the estimate at the frame's
+    # time and replays the inputs since, so the estimate stays on the truth and the TVLQR holds
+    # the slide in a world with the wrong friction (correcting the present with the past's
+    # innovation made the filter's high gain ring and lost the contact)
+    cam = Camera(sigma_position_m=0.0, sigma_angle_rad=0.0, latency_frames=1)
+    world = draw_world(slide.params, np.random.default_rng(0), mu_error=0.05, m_error=0.0)
+    e = execute(slide, world=world, camera=cam, seed=0, hold_s=0.0)
+    assert e.mode_sequence_held and e.final_error_m < 5e-3
+    assert np.max(np.abs(e.estimates[:-1, XD_O] - e.z[:-1, XD_O])) < 5e-3
+    assert np.max(np.abs(e.estimates[:-1, X_O] - e.z[:-1, X_O])) < 5e-4
+
+
+def test_single_mode_slide_plan_executes_as_one_segment(slide):
+    from nonprehensile.control.controllers import plan_segments
+    from nonprehensile.control.tvlqr import TVLQR
+
     segs = plan_segments(slide)
     assert len(segs) == 1 and segs[0].combination == slide.path.combinations[0]
     ctrl = plan_controller(slide)

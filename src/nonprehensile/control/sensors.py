@@ -115,6 +115,8 @@ class ContactEstimator:
         # x_o in a grasp: a slow average (the true value only moves if the block slips)
         self.alpha_x = min(1.0, (camera.sigma_position_m > 0) and 0.05 or 1.0)
         self.history: list[tuple[float, NDArray[np.float64]]] = []
+        # the input, period and combination of each history entry: a slide replays them after a late frame
+        self._applied: list[tuple[NDArray[np.float64], float, str]] = []
 
     def set_palm(self, palm: NDArray[np.float64]) -> None:
         """Encoders: the palm's pose and velocity, exact."""
@@ -141,8 +143,10 @@ class ContactEstimator:
         """Advance the estimate over one control period under the applied input (the palm's
         part is overwritten by the encoders next period)."""
         self.history.append((t, self.z.copy()))
+        self._applied.append((np.array(u, dtype=float), float(dt), self.combination))
         if len(self.history) > 64:
             del self.history[0]
+            del self._applied[0]
         if self.combination == "FN":
             zd = state_derivative(self.params, self.z, u, "FN", ROLL_FACE)
             x = reduce(self.z)
@@ -150,9 +154,43 @@ class ContactEstimator:
             x[R_THD] += dt * zd[THD_O]
             self.z = embed(self.params, x, self.x_pivot)
         elif self.combination in _SLIDES:
-            zd = state_derivative(self.params, self.z, u, self.combination, self.face)
-            self.z[X_O] += dt * self.z[XD_O] + 0.5 * dt * dt * zd[XD_O]
-            self.z[XD_O] += dt * zd[XD_O]
+            self._slide_step(self.z, u, dt)
+
+    def _slide_step(self, z: NDArray[np.float64], u: NDArray[np.float64], dt: float) -> None:
+        """(x_o, ẋ_o) of ``z`` advanced over ``dt`` by the model's slide dynamics (in place)."""
+        zd = state_derivative(self.params, z, u, self.combination, self.face)
+        z[X_O] += dt * z[XD_O] + 0.5 * dt * dt * zd[XD_O]
+        z[XD_O] += dt * zd[XD_O]
+
+    def _slide_correct(self, t_taken: float, x_seen: float) -> None:
+        """A slide's frame: corrected at the time it was taken, then the inputs applied since are
+        replayed to now (a frame one camera period late would otherwise correct the present with an
+        innovation of the past: with a precise camera the filter's high gain then rings)."""
+        j = None
+        for i in range(len(self.history) - 1, -1, -1):
+            if self.history[i][0] <= t_taken + 1e-12:
+                j = i
+                break
+        if j is None or self.history[j][0] < t_taken - 1e-12 or any(
+                c != self.combination for _, _, c in self._applied[j:]):
+            # a frame of this very period (no record yet: the present estimate is the one at
+            # t_taken), or one from before the slide or the records: correct the present
+            fresh = j is not None and self.history[j][0] < t_taken - 1e-12
+            innov = x_seen - (self.z if fresh else self._at(t_taken))[X_O]
+            self.z[X_O] += self.slide_gain[0] * innov
+            self.z[XD_O] += self.slide_gain[1] * innov
+            return
+        x = self.history[j][1].copy()
+        innov = x_seen - x[X_O]
+        x[X_O] += self.slide_gain[0] * innov
+        x[XD_O] += self.slide_gain[1] * innov
+        for i in range(j, len(self.history)):
+            zi = self.history[i][1]
+            zi[X_O], zi[XD_O] = x[X_O], x[XD_O]  # the corrected past, for frames still to come
+            x = zi.copy()
+            u, dt, _ = self._applied[i]
+            self._slide_step(x, u, dt)
+        self.z[X_O], self.z[XD_O] = x[X_O], x[XD_O]
 
     def _at(self, t: float) -> NDArray[np.float64]:
         for tk, zk in reversed(self.history):
@@ -171,9 +209,7 @@ class ContactEstimator:
             self.z[X_O] += self.alpha_x * (q[0] - past[X_O])
             return
         if self.combination in _SLIDES:
-            innov_x = q[0] - past[X_O]
-            self.z[X_O] += self.slide_gain[0] * innov_x
-            self.z[XD_O] += self.slide_gain[1] * innov_x
+            self._slide_correct(t_taken, float(q[0]))
             return
         innov = math.remainder(th - past[TH_O], 2 * math.pi)
         x = reduce(self.z)
