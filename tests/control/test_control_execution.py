@@ -89,11 +89,8 @@ def test_grasp_roll_tracks_to_the_transition_closed_loop(plan, nominal_run):
     assert e.max_tracking_error_m < 1e-2
 
 
-# the plans of the planners with margins leave the palm at -1.4 to -2.1 rad, turning at -3.5 to
-# -6.9 rad/s, where the balance tail loses the block ~0.1 s after the plan (docs/control.md,
-# "Measured"); it balanced the earlier plans. Not strict: a plan that ends nearer level passes.
-@pytest.mark.xfail(reason="grasp-roll-8.3's plans now end with the palm far from level and turning fast; "
-                          "the balance tail does not catch the block (needs a palm goal in the task)", strict=False)
+# the plans leave the palm at -1.1 to -1.6 rad turning at -3.5 to -5.4 rad/s: the tail levels it
+# within the planners' palm acceleration limits (within (10, 10, 50) it lost the block)
 def test_grasp_roll_balances_closed_loop(nominal_run):
     e = nominal_run
     assert e.mode_sequence_held and e.mode_sequence == ("FF", "FN")

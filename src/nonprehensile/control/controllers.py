@@ -544,7 +544,8 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
                     lean: tuple[float, float, float] = (0.5, 0.3, 0.4), project: bool = True,
-                    tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2) -> PlanController:
+                    tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2,
+                    tail_u_max: ArrayLike = (25.0, 25.0, 250.0)) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -555,6 +556,10 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     followed by :class:`BalanceTail` about the balance with the palm level at rest where the
     plan leaves it.  Without: every segment plays its feedforward and the palm coasts after
     the end (u = 0), as an open-loop replay.
+
+    ``tail_u_max`` bounds the levelling tail's input: by default the planners' palm acceleration
+    limits (25 m/s², 250 rad/s²); the roll plans leave the palm at −1.1 to −1.6 rad turning at
+    −3.5 to −5.4 rad/s, and levelling it within (10, 10, 50) lost the block ~0.1 s into the tail.
     """
     from .tvlqr import TVLQR, supported
 
@@ -591,7 +596,7 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     if b is not None:
         tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin,
                                         lean_kv=lean[0], lean_kx=lean[1], lean_max=lean[2],
-                                        normal_floor=tail_normal_floor), b)
+                                        normal_floor=tail_normal_floor, u_max=np.asarray(tail_u_max, dtype=float)), b)
     return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),  # type: ignore[attr-defined]
                           tuple(ctrls), tuple(s.combination for s in segments),
                           tuple(int(s.face) for s in segments), tail, last.combination)
