@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from nonprehensile.cli import main
@@ -262,8 +262,10 @@ def _write_yaml(path: Path, data: Any) -> None:
 @_SETTINGS
 @given(leaf=st.sampled_from(TASK_LEAVES), value=BAD_FILE_NUMBERS)
 def test_fuzz_task_files(leaf: tuple[str, tuple], value: Any, tmp_path: Path) -> None:
-    FUZZ_COUNTS["task files"] += 1
     name, path = leaf
+    # a palm limit of +inf is a valid value: no limit
+    assume(not (path[0] == "palm_limits" and isinstance(value, float) and value == float("inf")))
+    FUZZ_COUNTS["task files"] += 1
     f = tmp_path / "task.yaml"
     _write_yaml(f, _set(TASKS[name], path, value))
     out = tmp_path / "out"

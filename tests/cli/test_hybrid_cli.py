@@ -20,7 +20,10 @@ def test_plan_json_then_out_and_replay(tmp_path, capsys):
     assert printed["format"] == "nonprehensile-hybrid-plan" and printed["version"] == 1
     assert printed["status"] == "solved" and printed["sequence"][0] == "FF" and printed["sequence"][-1] == "FN"
     assert set(printed["palm_motion"]) >= {"peak_speed_m_s", "peak_accel_m_s2"}
-    # --out writes what --json prints
+    # the plan's contact margins are measured from it and printed beside it (the task's 5 % floor)
+    margins = printed.pop("margins")
+    assert margins["min_normal_fraction"] >= 0.05 - 1e-6 and margins["mu_needed"] <= margins["mu"]
+    # --out writes the plan --json prints
     assert json.loads(out.read_text()) == printed
     assert (tmp_path / "plan.png").stat().st_size > 0
     assert main(["replay", str(out), "--json"]) == 0

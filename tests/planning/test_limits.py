@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M, X_M, Y_M
+from nonprehensile.model.layout import TH_M, THD_M, XD_M, YD_M, X_M, Y_M
 from nonprehensile.planning.hybrid import plan_hybrid
 from nonprehensile.planning.hybrid_task import load_hybrid_task
 from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits, Reach
@@ -92,6 +92,15 @@ def test_the_limits_bind_a_plan_that_would_exceed_them():
             assert _within(r, tight.palm_limits)[0]
 
 
+def test_a_tilt_limit_keeps_the_palm_near_level():
+    lim = PalmLimits(tilt=0.15)
+    t = load_task("grasp-8.2").model_copy(update={"palm_limits": lim})
+    free = plan(load_task("grasp-8.2").model_copy(update={"palm_limits": PalmLimits.none()}), seed=0, keep_tree=False)
+    assert np.max(np.abs(np.asarray(free.path.z)[:, TH_M])) > 0.15  # θ_m: the limit binds
+    r = plan(t, seed=0, keep_tree=False)
+    assert r.path is not None and np.max(np.abs(np.asarray(r.path.z)[:, TH_M])) <= 0.15 + TOL
+
+
 def test_a_reach_disc_keeps_the_palm_inside():
     lim = PalmLimits(reach=Reach(center=(0.0, -0.3), radius=0.45))
     t = load_task("grasp-8.2").model_copy(update={"palm_limits": lim})
@@ -137,6 +146,8 @@ def test_without_margins_some_plan_breaks_under_mu_less_10_percent():
 
 @pytest.mark.parametrize("field, value, message", [
     ("margins", {"friction": 1.0}, "margins.friction"),
+    ("margins", {"normal_floor": True}, "margins.normal_floor"),
+    ("palm_limits", {"tilt": 0.0}, "palm_limits.tilt"),
     ("margins", {"normal_floor": -0.1}, "margins.normal_floor"),
     ("margins", {"frction": 0.1}, "margins.frction"),
     ("palm_limits", {"speed": -1.0}, "palm_limits.speed"),

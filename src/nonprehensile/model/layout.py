@@ -194,8 +194,9 @@ PM_LIMITS = 7
 #: speed (m/s), angular speed (rad/s), acceleration (m/s²), angular acceleration (rad/s²),
 #: and its reach: the palm's point (``PL_POINT_X``, ``PL_POINT_Y``) in M (an arm's wrist) within
 #: ``PL_REACH_R`` of (``PL_REACH_X``, ``PL_REACH_Y``) in W.
-PL_SPEED, PL_OMEGA, PL_ACCEL, PL_ALPHA, PL_REACH_X, PL_REACH_Y, PL_REACH_R, PL_POINT_X, PL_POINT_Y = range(9)
-PL_SIZE = 9
+#: ``PL_TILT``: the largest |θ_m| (rad), the palm's tilt from level.
+PL_SPEED, PL_OMEGA, PL_ACCEL, PL_ALPHA, PL_REACH_X, PL_REACH_Y, PL_REACH_R, PL_POINT_X, PL_POINT_Y, PL_TILT = range(10)
+PL_SIZE = 10
 GP_SIZE = GP_LIMITS + PL_SIZE
 PM_SIZE = PM_LIMITS + PL_SIZE
 

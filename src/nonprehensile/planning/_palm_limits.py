@@ -12,7 +12,7 @@ import math
 
 from nonprehensile.model._kernels import cached_njit
 from nonprehensile.model.layout import (PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X,
-                                        PL_REACH_Y, PL_SPEED)
+                                        PL_REACH_Y, PL_SPEED, PL_TILT)
 
 __all__: list[str] = []
 
@@ -24,6 +24,8 @@ def palm_within(lim, k, x, y, th, vx, vy, w, ax, ay, alpha):
     if math.hypot(vx, vy) > lim[k + PL_SPEED] or abs(w) > lim[k + PL_OMEGA]:
         return False
     if math.hypot(ax, ay) > lim[k + PL_ACCEL] or abs(alpha) > lim[k + PL_ALPHA]:
+        return False
+    if abs(th) > lim[k + PL_TILT]:
         return False
     r = lim[k + PL_REACH_R]
     if r < math.inf:

@@ -13,8 +13,8 @@ Two task fields (single-mode and multi-mode tasks alike), each a small validated
     distance to its cone's edge.
 
 ``palm_limits`` (:class:`PalmLimits`)
-    The palm's speed, angular speed, acceleration and angular acceleration, and optionally
-    its reach: a disc in W about the arm's base.  Every planned step keeps them (the
+    The palm's speed, angular speed, acceleration and angular acceleration, its tilt |θ_m|
+    (default none), and optionally its reach: a disc in W about the arm's base.  Every planned step keeps them (the
     planners' kernels check them at every checked instant, ``_palm_limits``).
 
 The defaults (:data:`DEFAULT_MARGINS`, :data:`DEFAULT_PALM_LIMITS`) are the product's,
@@ -40,10 +40,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_serializer
+from pydantic import BaseModel, ConfigDict, field_validator, model_serializer
+
+from nonprehensile.files import Number, bounded
 
 from nonprehensile.model.layout import (PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X,
-                                        PL_REACH_Y, PL_SIZE, PL_SPEED)
+                                        PL_REACH_Y, PL_SIZE, PL_SPEED, PL_TILT)
 
 __all__ = ["Margins", "PalmLimits", "Reach", "DEFAULT_MARGINS", "DEFAULT_PALM_LIMITS"]
 
@@ -56,14 +58,16 @@ class _Strict(BaseModel):
 def _positive_or_inf(v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v) or v <= 0:
         raise ValueError(f"must be a number > 0, or .inf for no limit (got {v!r})")
+    if v > 1e6 and v != math.inf:
+        raise ValueError(f"must be at most 1e6, or .inf for no limit (got {v!r})")
     return float(v)
 
 
 class Margins(_Strict):
     """Contact margins of the planners (module docstring)."""
 
-    friction: float = Field(default=0.2, ge=0.0, lt=1.0, allow_inf_nan=False)
-    normal_floor: float = Field(default=0.05, ge=0.0, le=1.0, allow_inf_nan=False)
+    friction: bounded(0.0, 0.99) = 0.2
+    normal_floor: bounded(0.0, 1.0) = 0.05
 
     @classmethod
     def none(cls) -> Margins:
@@ -84,16 +88,9 @@ class Reach(_Strict):
     """The palm's reach: its ``point`` (m, in the palm frame M; for a 3R arm the wrist, e.g.
     the default arm's (−0.1, 0)) within ``radius`` (m) of ``center`` (m, in W; the arm's base)."""
 
-    center: tuple[float, float] = (0.0, 0.0)
-    radius: float = Field(gt=0.0, allow_inf_nan=False)
-    point: tuple[float, float] = (0.0, 0.0)
-
-    @field_validator("center", "point")
-    @classmethod
-    def _finite(cls, v: tuple[float, float]) -> tuple[float, float]:
-        if not all(math.isfinite(c) for c in v):
-            raise ValueError("must be finite")
-        return v
+    center: tuple[Number, Number] = (0.0, 0.0)
+    radius: bounded(0.0, 100.0, low_open=True)
+    point: tuple[Number, Number] = (0.0, 0.0)
 
 
 class PalmLimits(_Strict):
@@ -103,9 +100,10 @@ class PalmLimits(_Strict):
     angular_speed: float = 15.0
     accel: float = 25.0
     angular_accel: float = 250.0
+    tilt: float = math.inf
     reach: Reach | None = None
 
-    @field_validator("speed", "angular_speed", "accel", "angular_accel")
+    @field_validator("speed", "angular_speed", "accel", "angular_accel", "tilt", mode="before")
     @classmethod
     def _positive(cls, v: Any) -> float:
         return _positive_or_inf(v)
@@ -121,13 +119,14 @@ class PalmLimits(_Strict):
     @classmethod
     def none(cls) -> PalmLimits:
         """No limits."""
-        return cls(speed=math.inf, angular_speed=math.inf, accel=math.inf, angular_accel=math.inf)
+        return cls(speed=math.inf, angular_speed=math.inf, accel=math.inf, angular_accel=math.inf, tilt=math.inf)
 
     def packed(self) -> NDArray[np.float64]:
         """The limits in the kernels' layout (``PL_*``), read-only."""
         v = np.empty(PL_SIZE)
         v[PL_SPEED], v[PL_OMEGA] = self.speed, self.angular_speed
         v[PL_ACCEL], v[PL_ALPHA] = self.accel, self.angular_accel
+        v[PL_TILT] = self.tilt
         if self.reach is None:
             v[PL_REACH_X] = v[PL_REACH_Y] = v[PL_POINT_X] = v[PL_POINT_Y] = 0.0
             v[PL_REACH_R] = math.inf
@@ -147,7 +146,8 @@ class PalmLimits(_Strict):
         checks = [("speed", np.hypot(P[:, 3], P[:, 4]), self.speed, "m/s"),
                   ("angular_speed", np.abs(P[:, 5]), self.angular_speed, "rad/s"),
                   ("accel", np.hypot(U[:, 0], U[:, 1]), self.accel, "m/s²"),
-                  ("angular_accel", np.abs(U[:, 2]), self.angular_accel, "rad/s²")]
+                  ("angular_accel", np.abs(U[:, 2]), self.angular_accel, "rad/s²"),
+                  ("tilt", np.abs(P[:, 2]), self.tilt, "rad")]
         if self.reach is not None:
             cx, cy = self.reach.center
             px, py = self.reach.point
