@@ -33,9 +33,12 @@ modes:
 budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
 # The palm stays where the default 3R arm (data/arm/3r.yaml) can follow it: its wrist, the palm's
 # left end (-0.1, 0) in M, within 0.37 m of the arm's base (two 0.2 m links, 3 cm short of
-# stretched), at most 1.5 m/s.
+# stretched), at most 1.5 m/s; turning at most 2 rad/s, so that the roll ends near the world's
+# balance (palm -0.4 to -0.7 rad, |theta_m'| < 1.5 rad/s for seeds 0-5; at 15 rad/s the plans
+# ended at -1.1 to -1.6 rad turning 3.7-5.4 rad/s, which the balance tail could not catch).
 palm_limits:
   speed: 1.5
+  angular_speed: 2.0
   reach: {center: [-0.25, -0.17], radius: 0.37, point: [-0.1, 0.0]}
 # Friction margin 10 %, not the default 20 %: with 20 % three seeds in ten took 40-50 s (the roll's
 # tree hardly grows from the transition: most inputs leave the reduced cone); with 10 % every
