@@ -59,7 +59,7 @@ from .layout import (
 
 __all__ = [
     "GRASP_CONE_EDGES", "grasp_flow_params", "cone_edges", "body_wrench", "ff_normals",
-    "ff_holds", "wrench_to_input_into", "palm_of_block", "palm_states_into", "flow_into", "flow_forces_into", "GraspFlow",
+    "ff_holds", "wrench_to_input_into", "palm_of_block", "flow_into", "flow_forces_into", "GraspFlow",
     "grasp_flow", "grasp_input",
 ]
 
@@ -161,20 +161,6 @@ def palm_of_block(gp, s):
     rcy = st * gp[GF_CX] + ct * gp[GF_CY]
     om = s[BW_THD]
     return s[BW_X] - rcx, s[BW_Y] - rcy, s[BW_XD] + om * rcy, s[BW_YD] - om * rcx
-
-
-@cached_njit
-def palm_states_into(gp, S, out):
-    """Rows ``(x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m)`` of the palm under block world states ``S``
-    (K, 6) into ``out`` (K, 6)."""
-    for k in range(S.shape[0]):
-        x, y, vx, vy = palm_of_block(gp, S[k])
-        out[k, 0] = x
-        out[k, 1] = y
-        out[k, 2] = S[k, BW_TH]
-        out[k, 3] = vx
-        out[k, 4] = vy
-        out[k, 5] = S[k, BW_THD]
 
 
 @cached_njit(inline="always")
