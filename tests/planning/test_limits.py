@@ -171,3 +171,13 @@ def test_limits_round_trip_through_a_task_file():
     assert again.palm_limits == t.palm_limits
     none = task_from_mapping({**builtin_task_data("grasp-8.2"), "palm_limits": PalmLimits().model_dump(mode="json")})
     assert task_from_mapping(none.to_yaml_dict()).palm_limits.reach is None
+
+
+def test_replay_refuses_a_first_input_that_the_world_cannot_hold():
+    # the simulator starts in the plan's first combination as given: replay checks that the
+    # first input is consistent with it in the world's parameters, for both kinds of plan
+    for r in (plan("roll-balance", seed=0, keep_tree=False), plan_hybrid("grasp-roll-8.3", seed=0)):
+        slippery = r.params.from_mapping({**r.params.to_dict(), "mu": 0.05})
+        rep = replay(r, params=slippery)
+        assert not rep.ok and "first input is not consistent" in rep.reason
+        assert replay(r).ok

@@ -137,29 +137,6 @@ class PalmLimits(_Strict):
         v.flags.writeable = False
         return v
 
-    def exceeded_by(self, palm: Any, palm_accel: Any) -> list[str]:
-        """What palm states ``palm`` (K, 6: x, y, θ, ẋ, ẏ, θ̇ in W) and accelerations
-        ``palm_accel`` (K', 3) exceed, one line per limit (empty: none)."""
-        P = np.asarray(palm, dtype=float).reshape(-1, 6)
-        U = np.asarray(palm_accel, dtype=float).reshape(-1, 3)
-        out = []
-        checks = [("speed", np.hypot(P[:, 3], P[:, 4]), self.speed, "m/s"),
-                  ("angular_speed", np.abs(P[:, 5]), self.angular_speed, "rad/s"),
-                  ("accel", np.hypot(U[:, 0], U[:, 1]), self.accel, "m/s²"),
-                  ("angular_accel", np.abs(U[:, 2]), self.angular_accel, "rad/s²"),
-                  ("tilt", np.abs(P[:, 2]), self.tilt, "rad")]
-        if self.reach is not None:
-            cx, cy = self.reach.center
-            px, py = self.reach.point
-            c, s = np.cos(P[:, 2]), np.sin(P[:, 2])
-            d = np.hypot(P[:, 0] + c * px - s * py - cx, P[:, 1] + s * px + c * py - cy)
-            checks.append(("reach", d, self.reach.radius, "m"))
-        for name, values, limit, unit in checks:
-            if values.size and float(np.max(values)) > limit:
-                out.append(f"palm_limits.{name}: the plan reaches {float(np.max(values)):.4g} {unit} "
-                           f"> {limit:g} {unit}")
-        return out
-
 
 #: the product's defaults (module docstring)
 DEFAULT_MARGINS = Margins()

@@ -245,6 +245,10 @@ def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
     u = PiecewiseConstantInput(times[keep], accel[keep])
     t_final = plan.duration
     first = plan.segments[0]
+    problem = _first_step_problem(params, plan.start_z, accel[keep][0], first.combination, first.face)
+    if problem is not None:  # as for a single-mode plan: the simulator would start in it regardless
+        return ReplayReport(0.0, 0.0, 0.0, False, _distinct(s.combination for s in plan.segments), (), 0, None, 0.0,
+                            False, problem, False, None, planned_jumps, ())
     traj = simulate(params, plan.start_z, u, t_final, combination=first.combination, face=first.face,
                     max_jumps=max(200, 4 * len(plan.jumps) + 10))
     t_end = float(traj.t[-1])
