@@ -1,0 +1,775 @@
+"""Time plots of a plan or an execution: its states, its palm inputs, and its contact forces
+against the friction-cone limits, drawn from result data only.
+
+Every function takes a *source*: a :class:`~nonprehensile.planning.result.PlanResult`, a
+:class:`~nonprehensile.planning.hybrid.HybridPlanResult`, a
+:class:`~nonprehensile.control.execute.ExecutionResult`, or the path of a plan file
+(``nonprehensile plan --out``) or an execution file (``nonprehensile execute --out``,
+``execution.json``).  :func:`time_series` turns it into one :class:`TimeSeries` (nodes, the
+inputs held over each step, the combination of each step, the jumps, and what the task asks
+of the plan: its margins, palm limits and sampled input box, where the task is known);
+:func:`contact_forces` evaluates the model's contact solve
+(:func:`nonprehensile.model.dynamics.contact_dynamics`, the one physics source) on the
+series's own states and inputs, at the same points and with the same sticking contacts as
+:func:`nonprehensile.planning.margins.plan_margins`; :func:`plot_states`,
+:func:`plot_inputs` and :func:`plot_forces` draw them and return a matplotlib
+:class:`~matplotlib.figure.Figure` (not registered with pyplot: nothing to close).
+
+Conventions of the pictures: the steps of each combination are shaded in the colour of its
+mode (:data:`nonprehensile.viz.hybrid_plan.MODE_COLORS`) and labelled with the combination;
+a jump is a vertical line (solid: an impact, dashed: a jump without one).  A panel whose values
+are constant up to rounding (a grasp's θ at 1e-14) is drawn over a fixed minimum span
+(:data:`MIN_SPAN`) about its value, never over autoscaled noise.
+
+Examples
+--------
+>>> from nonprehensile.planning.rrt import plan
+>>> result = plan("grasp-8.2", seed=0, keep_tree=False)
+>>> series = time_series(result)
+>>> series.frame, series.z.shape[0] == series.u.shape[0] + 1, series.margins.friction
+('W', True, 0.2)
+>>> forces = contact_forces(series)
+>>> bool(np.all(forces.stick_f <= forces.mu_plan * forces.stick_n + 1e-9))
+True
+>>> [ax.get_ylabel() for ax in plot_forces(forces).axes]
+['normal force N (N)', 'friction |f| (N)']
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nonprehensile.model.layout import (PALM, TH_M, TH_O, THD_M, UTH, UX, UY, X_M, X_O, XD_M, Y_M, Y_O, YD_M)
+
+__all__ = ["TimeSeries", "ForceSeries", "JumpMark", "MIN_SPAN", "time_series", "contact_forces",
+           "plot_states", "plot_inputs", "plot_forces"]
+
+#: The smallest y-span of a panel, by unit: a constant series is drawn over this span about
+#: its value (so 1e-14 of rounding reads as a flat line, not as a signal).
+MIN_SPAN = {"m": 0.01, "rad": 0.05, "m/s": 0.02, "rad/s": 0.1, "m/s²": 0.5, "rad/s²": 5.0, "N": 0.05}
+
+
+def _frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
+    arr = np.array(a, dtype=dtype)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class JumpMark:
+    """A jump of the series: its time, the combinations before and after, and whether it was an
+    impact (``None`` where the data does not say: an execution records combinations only)."""
+
+    t: float
+    source: str
+    target: str
+    impact: bool | None
+
+
+@dataclass(frozen=True)
+class TimeSeries:
+    """A plan or an execution as time series (read-only arrays).
+
+    Attributes
+    ----------
+    kind : str
+        ``"plan"``, ``"multi-mode plan"`` or ``"execution"``.
+    title : str
+        What the series is, in words (task, planner, seed).
+    t, z : (N,), (N, 12)
+        The nodes (a multi-mode plan's segments one after the other: a jump repeats its time).
+    t0, t1, u : (K,), (K,), (K, 3)
+        Each step's start and end time and the palm acceleration held over it (in W).
+    combinations : tuple of str, (K,)
+        The combination held over each step.
+    faces, segment : (K,) int
+        Each step's face index (the model's corner roles) and segment (0 for a single-mode plan).
+    node_segment : (N,) int
+        Each node's segment (a jump: the last node of one, the first of the next).
+    jumps : tuple of JumpMark
+    frame : str
+        The frame of the object's planning state: ``"W"`` (a grasp's) or ``"M"`` (relative to
+        the palm, every other mode's); a multi-mode plan and an execution say ``"W"``.
+    params : Params or None
+        The physical parameters of the plan (of the simulated world for an execution);
+        ``None`` where the data does not hold them.
+    margins, palm_limits : Margins or PalmLimits or None
+        The task's, where the task is known.
+    input_lo, input_hi : (K, 3)
+        The box the planner samples its inputs from over each step (NaN where unknown).
+    """
+
+    kind: str
+    title: str
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    t0: NDArray[np.float64]
+    t1: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+    faces: NDArray[np.int64]
+    segment: NDArray[np.int64]
+    node_segment: NDArray[np.int64]
+    jumps: tuple[JumpMark, ...]
+    frame: str
+    params: Any
+    margins: Any
+    palm_limits: Any
+    input_lo: NDArray[np.float64]
+    input_hi: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        for name in ("t", "z", "t0", "t1", "u", "input_lo", "input_hi"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        for name in ("faces", "segment", "node_segment"):
+            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
+        object.__setattr__(self, "combinations", tuple(self.combinations))
+        object.__setattr__(self, "jumps", tuple(self.jumps))
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+
+@dataclass(frozen=True)
+class ForceSeries:
+    """The contact forces of a series, from the model's contact solve (read-only arrays).
+
+    Points are the two ends of every step of positive length, ``(z_k, u_k, c_k)`` and
+    ``(z_{k+1}, u_k, c_k)``, as :func:`~nonprehensile.planning.margins.plan_margins` takes them
+    (an execution: each sample with the input held from it).
+
+    Attributes
+    ----------
+    t : (n,)
+        The time of each point.
+    step, segment : (n,) int
+    combinations : tuple of str, (n,)
+    normal, tangential : (n, 2)
+        ``N`` and ``f`` of corners A and B in M (NaN for a corner out of contact).
+    stick_corner : tuple of str, (n,)
+        The contact that must not slip at each point: ``"AB"`` the grasp's total cone (the model
+        states the FF cone on the totals), ``"A"`` / ``"B"`` a roll's pivot, ``""`` none.
+    stick_f, stick_n : (n,)
+        ``|f|`` and ``N`` of that contact (NaN where there is none).
+    consistent : (n,) bool
+        The model's consistency test at the point.
+    mu : float
+        The friction coefficient of the parameters the forces were computed in.
+    mu_plan : float or None
+        The μ the planner kept its sticking contacts within, μ (1 − ``margins.friction``).
+    floor_N : float or None
+        The planner's normal-force floor, ``margins.normal_floor`` m g (N).
+    weight_N : float
+        ``m g`` (in-plane gravity), N.
+    jumps : tuple of JumpMark
+    shading : tuple of (t0, t1, combination)
+        The runs of one combination (what the plot shades).
+    """
+
+    t: NDArray[np.float64]
+    step: NDArray[np.int64]
+    segment: NDArray[np.int64]
+    combinations: tuple[str, ...]
+    normal: NDArray[np.float64]
+    tangential: NDArray[np.float64]
+    stick_corner: tuple[str, ...]
+    stick_f: NDArray[np.float64]
+    stick_n: NDArray[np.float64]
+    consistent: NDArray[np.bool_]
+    mu: float
+    mu_plan: float | None
+    floor_N: float | None
+    weight_N: float
+    jumps: tuple[JumpMark, ...] = ()
+    shading: tuple[tuple[float, float, str], ...] = ()
+    title: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("t", "normal", "tangential", "stick_f", "stick_n"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        for name in ("step", "segment"):
+            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
+        object.__setattr__(self, "consistent", _frozen(self.consistent, np.bool_))
+        for name in ("combinations", "stick_corner", "jumps", "shading"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+
+
+# ------------------------------------------------------------------------------ sources
+def _builtin_task(name: str | None, hybrid: bool) -> Any:
+    """The built-in task of that name (``None`` if there is none: a user's task file)."""
+    if not name:
+        return None
+    if hybrid:
+        from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, load_hybrid_task
+
+        return load_hybrid_task(name) if name in builtin_hybrid_task_names() else None
+    from nonprehensile.planning.tasks import builtin_task_names, load_task
+
+    return load_task(name) if name in builtin_task_names() else None
+
+
+def _input_box(task: Any, modes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-step (lo, hi) of the sampled input box, for steps of the given modes."""
+    lo = np.full((len(modes), 3), np.nan)
+    hi = np.full((len(modes), 3), np.nan)
+    if task is None:
+        return lo, hi
+    for k, mode in enumerate(modes):
+        s = task.settings(mode) if hasattr(task, "settings") else task
+        c, b = np.asarray(s.accel_center, float), np.asarray(s.accel_bounds, float)
+        lo[k], hi[k] = c - b, c + b
+    return lo, hi
+
+
+def _from_plan(result: Any, task: Any) -> TimeSeries:
+    from nonprehensile.model.constants import MODE_OF
+    from nonprehensile.model.geometry import face_index
+
+    path = result.path
+    task = task if task is not None else _builtin_task(result.task, hybrid=False)
+    k = path.n_steps
+    times = np.asarray(path.times, float)
+    modes = [MODE_OF[c] for c in path.combinations]
+    lo, hi = _input_box(task, modes)
+    return TimeSeries(
+        kind="plan", title=f"{result.planner} {result.task or ''} (seed {result.seed}): {result.status.value}",
+        t=times, z=np.asarray(path.z), t0=times[:-1], t1=times[1:], u=np.asarray(path.palm_accel).reshape(k, 3),
+        combinations=path.combinations, faces=np.full(k, face_index(float(result.start_z[TH_O]))),
+        segment=np.zeros(k), node_segment=np.zeros(k + 1), jumps=(),
+        frame="W" if result.mode == "grasp" else "M", params=result.params,
+        margins=None if task is None else task.margins, palm_limits=None if task is None else task.palm_limits,
+        input_lo=lo, input_hi=hi)
+
+
+def _from_hybrid(result: Any, task: Any) -> TimeSeries:
+    task = task if task is not None else _builtin_task(result.task, hybrid=True)
+    if not result.segments:
+        raise ValueError(f"plan: the multi-mode plan has no segments (status {result.status.value}): nothing to draw")
+    t, z, t0, t1, u, combs, faces, seg, nseg, modes = [], [], [], [], [], [], [], [], [], []
+    for i, s in enumerate(result.segments):
+        times = np.asarray(s.path.times, float)
+        n = s.path.n_steps
+        t.append(times)
+        z.append(np.asarray(s.path.z))
+        t0.append(times[:-1])
+        t1.append(times[1:])
+        u.append(np.asarray(s.path.palm_accel).reshape(n, 3))
+        combs += list(s.path.combinations)
+        faces += [int(s.face)] * n
+        seg += [i] * n
+        nseg += [i] * (n + 1)
+        modes += [s.mode] * n
+    lo, hi = _input_box(task, modes)
+    jumps = tuple(JumpMark(float(j.t), j.source, j.target, bool(j.impact)) for j in result.jumps)
+    seq = " → ".join(result.sequence) if result.sequence else ""
+    return TimeSeries(
+        kind="multi-mode plan", title=f"{result.planner} {result.task} (seed {result.seed}): {result.status.value}, {seq}",
+        t=np.concatenate(t), z=np.vstack(z), t0=np.concatenate(t0), t1=np.concatenate(t1), u=np.vstack(u),
+        combinations=combs, faces=faces, segment=seg, node_segment=nseg, jumps=jumps, frame="W",
+        params=result.params, margins=None if task is None else task.margins,
+        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi)
+
+
+def _run_faces(z: np.ndarray, combinations: list[str]) -> list[int]:
+    """Each step's face: the face nearest the palm where its run of one combination begins
+    (the model keeps a contact's face until the contact changes; a roll past 45° keeps it)."""
+    from nonprehensile.model.geometry import face_index
+
+    faces: list[int] = []
+    for k, c in enumerate(combinations):
+        faces.append(faces[-1] if k and combinations[k - 1] == c else face_index(float(z[k, TH_O])))
+    return faces
+
+
+def _execution_arrays(t: Any, z: Any, u: Any, combinations: Any, source: str) -> tuple:
+    from nonprehensile.model.constants import COMBINATIONS
+
+    try:
+        t = np.asarray(t, dtype=float)
+        z = np.asarray(z, dtype=float)
+        u = np.asarray(u, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{source}trajectory: t, z and u must be arrays of numbers") from None
+    n = t.shape[0] if t.ndim == 1 else -1
+    if n < 2:
+        raise ValueError(f"{source}trajectory.t: expected at least two sample times")
+    for name, a, cols in (("z", z, 12), ("u", u, 3)):
+        if a.shape != (n, cols):
+            raise ValueError(f"{source}trajectory.{name}: expected {n} rows of {cols} numbers, got shape {a.shape}")
+    for name, a in (("t", t), ("z", z), ("u", u)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{source}trajectory.{name}: every value must be finite")
+    if not np.all(np.diff(t) >= 0):
+        raise ValueError(f"{source}trajectory.t: the sample times must not decrease")
+    combinations = list(combinations)
+    if len(combinations) != n or not all(isinstance(c, str) and c in COMBINATIONS for c in combinations):
+        raise ValueError(f"{source}trajectory.combinations: expected {n} combination names ({', '.join(COMBINATIONS)})")
+    return t, z, u, combinations
+
+
+def _from_execution_arrays(t: Any, z: Any, u: Any, combinations: Any, params: Any, title: str,
+                           plan: Any, task: Any, source: str = "") -> TimeSeries:
+    from nonprehensile.model.constants import MODE_OF
+
+    t, z, u, combinations = _execution_arrays(t, z, u, combinations, source)
+    n = t.shape[0]
+    if task is None and plan is not None:
+        task = _builtin_task(plan.task, hybrid=hasattr(plan, "segments"))
+    steps = combinations[:-1]
+    lo, hi = _input_box(task, [MODE_OF[c] for c in steps])
+    jumps = tuple(JumpMark(float(t[k + 1]), combinations[k], combinations[k + 1], None)
+                  for k in range(n - 1) if combinations[k + 1] != combinations[k])
+    return TimeSeries(
+        kind="execution", title=title, t=t, z=z, t0=t[:-1], t1=t[1:], u=u[:-1], combinations=steps,
+        faces=_run_faces(z, steps), segment=np.zeros(n - 1), node_segment=np.zeros(n),
+        jumps=jumps, frame="W", params=params, margins=None if task is None else task.margins,
+        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi)
+
+
+def _world_params(plan: Any, world: Any) -> Any:
+    """The execution's world: the plan's parameters with the world's μ and m (I_o scaled with m,
+    as ``control.execute.draw_world`` draws it)."""
+    from nonprehensile.model import Params
+
+    if plan is None or not isinstance(world, dict):
+        return None
+    p = plan.params
+    try:
+        mu, m = float(world["mu"]), float(world["m"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return Params(**{**p.model_dump(), "mu": mu, "m": m, "I_o": p.I_o * m / p.m})
+
+
+def _from_execution_file(data: dict, path: str, task: Any) -> TimeSeries:
+    from nonprehensile.planning.hybrid_file import load_any_plan
+
+    source = f"{path}: "
+    traj = data["trajectory"]
+    if not isinstance(traj, dict):
+        raise ValueError(f"{source}trajectory: must be an object with t, z, u and combinations")
+    missing = [k for k in ("t", "z", "u", "combinations") if k not in traj]
+    if missing:
+        raise ValueError(f"{source}trajectory.{missing[0]}: missing")
+    plan = None
+    plan_name = data.get("plan")
+    if isinstance(plan_name, str):
+        # the plan the execution ran (its path as given to `execute`, or beside this file)
+        for candidate in (Path(plan_name), Path(path).parent / Path(plan_name).name):
+            if candidate.is_file():
+                try:
+                    plan = load_any_plan(candidate)
+                except ValueError:
+                    continue
+                break
+    params = _world_params(plan, data.get("world"))
+    held = "held" if data.get("mode_sequence_held") else "not held"
+    seq = " → ".join(data.get("mode_sequence") or [])
+    loop = "closed loop" if data.get("feedback", True) else "open loop"
+    title = f"execution of {Path(plan_name).name if isinstance(plan_name, str) else 'a plan'} ({loop}): {seq}, {held}"
+    return _from_execution_arrays(traj["t"], traj["z"], traj["u"], traj["combinations"], params, title, plan, task,
+                                  source)
+
+
+def time_series(source: Any, *, task: Any = None) -> TimeSeries:
+    """The time series of a plan, a multi-mode plan, an execution, or a file of one.
+
+    Parameters
+    ----------
+    source : PlanResult, HybridPlanResult, ExecutionResult, TimeSeries, str or Path
+        A file is a plan file or an execution file (``execution.json``: its ``plan`` entry is
+        read, where the file is there, for the block's parameters and the task).
+    task : Task or HybridTask, optional
+        The task the plan was made for (margins, palm limits, input box); default the built-in
+        task the plan names, or none (a user's task file: the limits are not drawn).
+
+    Returns
+    -------
+    TimeSeries
+
+    Raises
+    ------
+    ValueError
+        One line naming the file or the field when the source is not one of these.
+
+    Examples
+    --------
+    >>> try:
+    ...     time_series(42)
+    ... except ValueError as exc:
+    ...     print(exc)
+    source: expected a plan, a multi-mode plan, an execution or a file of one (got int)
+    """
+    from nonprehensile.control.execute import ExecutionResult
+    from nonprehensile.planning.hybrid import HybridPlanResult
+    from nonprehensile.planning.result import PlanResult
+
+    if isinstance(source, TimeSeries):
+        return source
+    if isinstance(source, PlanResult):
+        return _from_plan(source, task)
+    if isinstance(source, HybridPlanResult):
+        return _from_hybrid(source, task)
+    if isinstance(source, ExecutionResult):
+        seq = " → ".join(source.mode_sequence)
+        return _from_execution_arrays(source.t, source.z, source.u, source.combinations, source.world,
+                                      f"execution (seed {source.seed}): {seq}", None, task)
+    if isinstance(source, (str, Path)):
+        from nonprehensile.files import read_json
+        from nonprehensile.planning.hybrid_file import load_any_plan
+
+        data = read_json(source)  # one ValueError line naming the file
+        if isinstance(data, dict) and "trajectory" in data:
+            return _from_execution_file(data, str(source), task)
+        return time_series(load_any_plan(source), task=task)
+    raise ValueError("source: expected a plan, a multi-mode plan, an execution or a file of one "
+                     f"(got {type(source).__name__})")
+
+
+# ------------------------------------------------------------------------------ forces
+def contact_forces(source: Any, *, params: Any = None, task: Any = None) -> ForceSeries:
+    """The contact forces along ``source`` from the model's contact solve (:class:`ForceSeries`).
+
+    Parameters
+    ----------
+    source : anything :func:`time_series` takes, or a TimeSeries
+    params : Params, optional
+        The parameters to compute the forces in; default the series's own.
+    task : Task or HybridTask, optional
+        As in :func:`time_series` (the margins' μ (1 − e) and normal floor).
+
+    Raises
+    ------
+    ValueError
+        ``params`` when the source holds none and none is given (an execution file whose plan
+        file cannot be read).
+    """
+    from nonprehensile.model import Params
+    from nonprehensile.model.dynamics import contact_dynamics
+
+    s = time_series(source, task=task)
+    p = params if params is not None else s.params
+    if not isinstance(p, Params):
+        raise ValueError("params: the forces need the block's parameters, and the source holds none "
+                         "(an execution file whose plan file cannot be read): give params")
+    z, u = s.z, s.u
+    # node index of each step's start and end: steps of one segment follow their nodes
+    starts = np.empty(len(s.combinations), dtype=np.int64)
+    node = 0
+    for k in range(len(s.combinations)):
+        if k > 0 and s.segment[k] != s.segment[k - 1]:
+            node += 1  # a segment's last node, then the next segment's first
+        starts[k] = node
+        node += 1
+    rows: dict[str, list] = {name: [] for name in ("t", "step", "seg", "comb", "N", "f", "corner", "sf", "sn", "ok")}
+    for k, comb in enumerate(s.combinations):
+        if not s.t1[k] > s.t0[k]:
+            continue  # a zero-length step holds no input
+        ends = (starts[k], starts[k] + 1) if s.kind != "execution" else (starts[k],)
+        for i in ends:
+            sol = contact_dynamics(p, z[i], u[k], comb, int(s.faces[k]))
+            normal, tang = np.full(2, np.nan), np.full(2, np.nan)
+            if not sol.singular:
+                for j, (corner, letter) in enumerate(zip("AB", comb)):
+                    if letter != "N":
+                        tang[j], normal[j] = sol.forces[corner]
+            corner, sf, sn = "", math.nan, math.nan
+            if not sol.singular:
+                if comb == "FF":  # the grasp's cone is on the totals (planning.margins)
+                    corner, (f, n) = "AB", sol.total_force
+                    sf, sn = abs(float(f)), float(n)
+                elif "F" in comb:
+                    j = comb.index("F")
+                    corner = "AB"[j]
+                    sf, sn = abs(float(tang[j])), float(normal[j])
+            rows["t"].append(float(s.t[i]))
+            rows["step"].append(k)
+            rows["seg"].append(int(s.segment[k]))
+            rows["comb"].append(comb)
+            rows["N"].append(normal)
+            rows["f"].append(tang)
+            rows["corner"].append(corner)
+            rows["sf"].append(sf)
+            rows["sn"].append(sn)
+            rows["ok"].append(bool(sol.consistent))
+    margins = s.margins
+    return ForceSeries(
+        t=np.array(rows["t"]), step=np.array(rows["step"]), segment=np.array(rows["seg"]),
+        combinations=rows["comb"], normal=np.array(rows["N"]).reshape(-1, 2),
+        tangential=np.array(rows["f"]).reshape(-1, 2), stick_corner=rows["corner"],
+        stick_f=np.array(rows["sf"]), stick_n=np.array(rows["sn"]), consistent=np.array(rows["ok"], dtype=bool),
+        mu=float(p.mu), mu_plan=None if margins is None else float(p.mu * margins.mu_fraction),
+        floor_N=None if margins is None else margins.floor_newtons(p), weight_N=float(p.m * p.g),
+        jumps=s.jumps, shading=_runs(s), title=s.title)
+
+
+# ------------------------------------------------------------------------------ drawing
+def _runs(s: TimeSeries) -> tuple[tuple[float, float, str], ...]:
+    """Runs of one combination over consecutive steps: (t0, t1, combination)."""
+    out: list[tuple[float, float, str]] = []
+    for k, c in enumerate(s.combinations):
+        if out and out[-1][2] == c and s.segment[k] == s.segment[k - 1]:
+            out[-1] = (out[-1][0], float(s.t1[k]), c)
+        else:
+            out.append((float(s.t0[k]), float(s.t1[k]), c))
+    return tuple(out)
+
+
+def _figure(rows: int, cols: int, height: float) -> tuple[Any, Any]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.0 * cols if cols > 1 else 9.0, height), layout="constrained")
+    axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
+    return fig, axes
+
+
+def _decorate(axes: Any, shading: tuple, jumps: tuple, t_end: float) -> list:
+    """Shade the combination runs and mark the jumps on every axis; label the runs on the top
+    row; return the legend handles for the modes and the jump kinds drawn."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    from nonprehensile.model.constants import MODE_OF
+    from nonprehensile.viz.hybrid_plan import MODE_COLORS
+
+    t_start = shading[0][0] if shading else 0.0
+    width = max(t_end - t_start, 1e-12)
+    flat = list(np.ravel(axes))
+    for ax in flat:
+        for t0, t1, c in shading:
+            ax.axvspan(t0, t1, color=MODE_COLORS[MODE_OF[c]], alpha=0.10, lw=0, zorder=0)
+        for j in jumps:
+            ax.axvline(j.t, color="k", lw=0.9, ls="-" if j.impact else "--", zorder=1)
+        ax.grid(alpha=0.3, lw=0.5)
+        ax.set_xlim(t_start, t_end)
+        fmt = ax.yaxis.get_major_formatter()
+        if hasattr(fmt, "set_useOffset"):
+            fmt.set_useOffset(False)  # an offset hides a flat line's value in "+1e-14"
+    for ax in axes[0]:
+        for t0, t1, c in shading:
+            if (t1 - t0) / width > 0.04:  # name a run where there is room for its name
+                ax.text(0.5 * (t0 + t1), 1.0, c, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                        fontsize=8, color=MODE_COLORS[MODE_OF[c]], fontweight="bold")
+    handles = [Patch(color=MODE_COLORS[m], alpha=0.3, label=m)
+               for m in dict.fromkeys(MODE_OF[c] for _, _, c in shading)]
+    kinds = {j.impact for j in jumps}
+    if True in kinds:
+        handles.append(Line2D([], [], color="k", lw=0.9, ls="-", label="jump (impact)"))
+    if kinds & {False, None}:
+        handles.append(Line2D([], [], color="k", lw=0.9, ls="--", label="jump" if None not in kinds else "mode change"))
+    return handles
+
+
+def _min_span(ax: Any, values: Any, unit: str) -> None:
+    """Keep the axis at least :data:`MIN_SPAN` [unit] tall about its data (constant series)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return
+    lo, hi = float(v.min()), float(v.max())
+    span = MIN_SPAN[unit]
+    if hi - lo < span:
+        mid, half = 0.5 * (lo + hi), 0.5 * span * (1.0 + 1e-9)  # at least the span, after rounding
+        ax.set_ylim(mid - half, mid + half)
+
+
+def _finish(fig: Any, title: str, handles: list) -> Any:
+    if handles:
+        fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def _object_pose(s: TimeSeries, frame: str) -> np.ndarray:
+    if frame == "M":
+        return np.asarray(s.z[:, [X_O, Y_O, TH_O]])
+    from nonprehensile.model.geometry import object_pose_world
+
+    return np.array([object_pose_world(z) for z in s.z]).reshape(-1, 3)
+
+
+def _segments_of_nodes(s: TimeSeries) -> list[np.ndarray]:
+    """Node indices of each segment (lines are drawn per segment: a jump is not a ramp)."""
+    return [np.flatnonzero(s.node_segment == i) for i in np.unique(s.node_segment)]
+
+
+def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> Any:
+    """The object's pose (left: x, y, θ in ``frame``) and the palm's pose (right: x_m, y_m, θ_m
+    in W) against time; combinations shaded, jumps marked.  Returns the figure.
+
+    Parameters
+    ----------
+    source : anything :func:`time_series` takes
+    frame : {"W", "M"}, optional
+        The object's frame: ``"W"`` the world, ``"M"`` relative to the palm; default the plan's
+        planning frame (:attr:`TimeSeries.frame`).
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.rrt import plan
+    >>> fig = plot_states(plan("grasp-8.2", seed=0, keep_tree=False), frame="M")
+    >>> theta = fig.axes[4]                        # θ_o on the palm: constant in a grasp
+    >>> bool(theta.get_ylim()[1] - theta.get_ylim()[0] >= MIN_SPAN["rad"])
+    True
+    """
+    s = time_series(source, task=task)
+    frame = s.frame if frame is None else frame
+    if frame not in ("W", "M"):
+        raise ValueError(f"frame: expected 'W' or 'M' (got {frame!r})")
+    fig, axes = _figure(3, 2, 7.5)
+    obj = _object_pose(s, frame)
+    palm = np.asarray(s.z[:, PALM][:, [X_M - X_M, Y_M - X_M, TH_M - X_M]])
+    where = "in W" if frame == "W" else "relative to the palm (M)"
+    # the model's names relative to the palm; in W the object's angle is φ = θ_m + θ_o
+    obj_names = ("x_o", "y_o", "θ_o") if frame == "M" else ("x", "y", "φ = θ_m + θ_o")
+    for r, unit in enumerate(("m", "m", "rad")):
+        for col, data, name in ((0, obj, obj_names[r]), (1, palm, ("x_m", "y_m", "θ_m")[r])):
+            ax = axes[r, col]
+            for idx in _segments_of_nodes(s):
+                ax.plot(s.t[idx], data[idx, r], color="tab:blue" if col == 0 else "0.25", lw=1.4)
+            ax.set_ylabel(f"{name} ({unit})")
+            _min_span(ax, data[:, r], unit)
+    axes[0, 0].set_title(f"object pose {where}", fontsize=9, pad=14)
+    axes[0, 1].set_title("palm pose in W", fontsize=9, pad=14)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    handles = _decorate(axes, _runs(s), s.jumps, float(s.t[-1]))
+    return _finish(fig, f"states: {s.title}", handles)
+
+
+def _limit_lines(ax: Any, value: float | None, label: str, both: bool) -> list:
+    from matplotlib.lines import Line2D
+
+    if value is None or not math.isfinite(value):
+        return []
+    for v in ((value, -value) if both else (value,)):
+        ax.axhline(v, color="tab:red", lw=1.0, ls="--", zorder=2)
+    return [Line2D([], [], color="tab:red", lw=1.0, ls="--", label=label)]
+
+
+def plot_inputs(source: Any, *, task: Any = None) -> Any:
+    """The palm's inputs and motion against the task's limits.  Left: the accelerations ẍ_m,
+    ÿ_m, θ̈_m held over each step (steps), with the box the planner samples them from (grey,
+    dotted).  Right: the palm's |acceleration|, speed and angular speed, with the task's palm
+    limits (red, dashed; θ̈_m's limit on the left) where it has them.  Returns the figure.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> fig = plot_inputs(plan_hybrid("grasp-roll-8.3", seed=0))
+    >>> [ax.get_ylabel() for ax in fig.axes[0::2]]       # the left column
+    ['ẍ_m (m/s²)', 'ÿ_m (m/s²)', 'θ̈_m (rad/s²)']
+    """
+    from matplotlib.lines import Line2D
+
+    s = time_series(source, task=task)
+    fig, axes = _figure(3, 2, 7.5)
+    lim = s.palm_limits
+    handles: list = []
+    for r, (slot, name, unit) in enumerate(((UX, "ẍ_m", "m/s²"), (UY, "ÿ_m", "m/s²"), (UTH, "θ̈_m", "rad/s²"))):
+        ax = axes[r, 0]
+        for i in np.unique(s.segment):
+            sel = np.flatnonzero(s.segment == i)
+            tt = np.append(s.t0[sel], s.t1[sel][-1])
+            ax.step(tt, np.append(s.u[sel, slot], s.u[sel, slot][-1]), where="post", color="tab:blue", lw=1.2)
+            for box in (s.input_lo, s.input_hi):
+                ax.step(tt, np.append(box[sel, slot], box[sel, slot][-1]), where="post", color="0.45", lw=0.9, ls=":")
+        ax.set_ylabel(f"{name} ({unit})")
+        _min_span(ax, s.u[:, slot], unit)
+    if np.isfinite(s.input_lo).any():
+        handles.append(Line2D([], [], color="0.45", lw=0.9, ls=":", label="sampled input box"))
+    drawn = _limit_lines(axes[2, 0], None if lim is None else lim.angular_accel, "palm limit", both=True)
+    speed = np.hypot(s.z[:, XD_M], s.z[:, YD_M])
+    accel = np.hypot(s.u[:, UX], s.u[:, UY])
+    ax = axes[0, 1]
+    for i in np.unique(s.segment):
+        sel = np.flatnonzero(s.segment == i)
+        ax.step(np.append(s.t0[sel], s.t1[sel][-1]), np.append(accel[sel], accel[sel][-1]), where="post",
+                color="tab:blue", lw=1.2)
+    ax.set_ylabel("|(ẍ_m, ÿ_m)| (m/s²)")
+    drawn += _limit_lines(ax, None if lim is None else lim.accel, "palm limit", both=False)
+    for r, (data, name, unit, value) in enumerate(((speed, "|(ẋ_m, ẏ_m)|", "m/s", None if lim is None else lim.speed),
+                                                   (np.abs(s.z[:, THD_M]), "|θ̇_m|", "rad/s",
+                                                    None if lim is None else lim.angular_speed)), start=1):
+        ax = axes[r, 1]
+        for idx in _segments_of_nodes(s):
+            ax.plot(s.t[idx], data[idx], color="0.25", lw=1.4)
+        ax.set_ylabel(f"{name} ({unit})")
+        drawn += _limit_lines(ax, value, "palm limit", both=False)
+        _min_span(ax, data, unit)
+    for ax in axes[:, 1]:
+        ax.set_ylim(bottom=0.0)
+    if drawn:
+        handles.append(drawn[0])
+    axes[0, 0].set_title("palm acceleration (the plan's input), W", fontsize=9, pad=14)
+    axes[0, 1].set_title("palm motion against its limits", fontsize=9, pad=14)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    note = "" if lim is not None else " (task unknown: no limits drawn)"
+    handles = _decorate(axes, _runs(s), s.jumps, float(s.t[-1])) + handles
+    return _finish(fig, f"palm inputs: {s.title}{note}", handles)
+
+
+def plot_forces(source: Any, *, params: Any = None, task: Any = None) -> Any:
+    """The contact forces against their limits.  Top: the normal force of each corner in
+    contact, with the planner's floor.  Bottom: ``|f|`` of the contact that must not slip (the
+    grasp's totals, a roll's pivot) against the cone limit μ N and the planner's μ (1 − e) N.
+    Combinations shaded, jumps marked.  Returns the figure.
+
+    Parameters
+    ----------
+    source : a ForceSeries, or anything :func:`contact_forces` takes
+    """
+    from matplotlib.lines import Line2D
+
+    fs = source if isinstance(source, ForceSeries) else contact_forces(source, params=params, task=task)
+    fig, axes = _figure(2, 1, 6.0)
+    ax_n, ax_f = axes[0, 0], axes[1, 0]
+    # lines per segment and per contact run: a gap where a corner is out of contact
+    colours = {"A": "tab:blue", "B": "tab:orange"}
+    for j, corner in enumerate("AB"):
+        ax_n.plot(fs.t, fs.normal[:, j], color=colours[corner], lw=1.3, label=f"N_{corner}")
+    handles = [Line2D([], [], color=colours[c], lw=1.3, label=f"N_{c}") for c in "AB"
+               if np.isfinite(fs.normal[:, "AB".index(c)]).any()]
+    ax_n.axhline(0.0, color="k", lw=0.6)
+    if fs.floor_N is not None:
+        ax_n.axhline(fs.floor_N, color="tab:red", lw=1.0, ls="--")
+        handles.append(Line2D([], [], color="tab:red", lw=1.0, ls="--", label="normal floor (margins)"))
+    ax_n.set_ylabel("normal force N (N)")
+    _min_span(ax_n, np.concatenate([fs.normal.ravel(), [0.0]]), "N")
+    has_stick = np.isfinite(fs.stick_f).any()
+    ax_f.plot(fs.t, fs.stick_f, color="k", lw=1.3)
+    ax_f.plot(fs.t, fs.mu * fs.stick_n, color="tab:red", lw=1.0, ls="-")
+    handles += [Line2D([], [], color="k", lw=1.3, label="|f| of the sticking contact"),
+                Line2D([], [], color="tab:red", lw=1.0, ls="-", label=f"cone limit μN (μ = {fs.mu:.3g})")]
+    if fs.mu_plan is not None:
+        ax_f.plot(fs.t, fs.mu_plan * fs.stick_n, color="tab:red", lw=1.0, ls="--")
+        handles.append(Line2D([], [], color="tab:red", lw=1.0, ls="--",
+                              label=f"planned limit μ(1−e)N (μ(1−e) = {fs.mu_plan:.3g})"))
+    if not has_stick:
+        ax_f.text(0.5, 0.5, "no sticking contact (sliding or in flight)", transform=ax_f.transAxes, ha="center",
+                  va="center", color="0.4")
+    ax_f.set_ylabel("friction |f| (N)")
+    ax_f.set_ylim(bottom=0.0)
+    _min_span(ax_f, np.concatenate([fs.stick_f, fs.mu * fs.stick_n, [0.0]]), "N")
+    ax_f.set_ylim(bottom=0.0)
+    ax_f.set_xlabel("t (s)")
+    corners = sorted({c for c in fs.stick_corner if c}, key=len, reverse=True)
+    which = ", ".join("FF totals" if c == "AB" else f"pivot {c}" for c in corners)
+    ax_n.set_title("normal force of each corner in contact", fontsize=9, pad=14)
+    ax_f.set_title(f"friction of the contact that must not slip ({which or 'none'})", fontsize=9)
+    t_end = float(fs.shading[-1][1]) if fs.shading else float(fs.t[-1]) if fs.t.size else 1.0
+    handles = _decorate(axes, fs.shading, fs.jumps, t_end) + handles
+    bad = int((~fs.consistent).sum())
+    note = f"; {bad} of {fs.consistent.size} points inconsistent" if bad else ""
+    return _finish(fig, f"contact forces: {fs.title}{note}", handles)
