@@ -1,4 +1,4 @@
-"""``nonprehensile plan | replay | experiment``: planning from the command line.
+"""``nonprehensile plan | replay``: planning from the command line (``experiment``: cli/experiment.py).
 
 ``plan TASK`` plans a single-mode task (RRT / RG-RRT inside one contact mode) or a multi-mode
 one (``kind: multi-mode``: the two-level hybrid planner, :mod:`nonprehensile.planning.hybrid`)
@@ -15,11 +15,9 @@ import sys
 from typing import Any
 
 from nonprehensile.cli.common import (
-    EXIT_INTERRUPTED,
     EXIT_NOT_SOLVED,
     EXIT_STATUS_EPILOG,
     MAX_SAMPLES,
-    MAX_SEED,
     CLIError,
     bounded_int,
     check_outputs,
@@ -30,10 +28,8 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "MAX_RUNS", "MAX_JUMPS_SHOWN", "unsolved_reason", "hybrid_unsolved_reason"]
+__all__ = ["register", "MAX_JUMPS_SHOWN", "unsolved_reason", "hybrid_unsolved_reason"]
 
-#: Cap on ``experiment --runs`` (the thesis ran 1000 pairs).
-MAX_RUNS = 10_000
 #: Jumps listed in ``plan``'s text summary of a multi-mode plan (``--json`` lists all).
 MAX_JUMPS_SHOWN = 10
 #: ``--planner``'s default for a single-mode task (a multi-mode task names its own).
@@ -51,14 +47,6 @@ def _tasks_epilog() -> str:
             f"built-in multi-mode tasks: {', '.join(builtin_hybrid_task_names())}\n"
             f"caps: --max-samples <= {MAX_SAMPLES:,} (as in task files), 0 <= --seed < 2**63\n"
             + EXIT_STATUS_EPILOG)
-
-
-def _experiment_epilog() -> str:
-    from nonprehensile.planning.tasks import builtin_task_names
-
-    return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
-            f"caps: --runs <= {MAX_RUNS:,}, --samples <= {MAX_SAMPLES:,}, seeds --seed ... "
-            "--seed + --runs - 1 below 2**63\n" + EXIT_STATUS_EPILOG)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -104,24 +92,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     r.add_argument("plan", help="plan JSON written by `plan --out` (single- or multi-mode)")
     r.add_argument("--json", action="store_true", help="print the replay report as JSON")
     r.set_defaults(func=_cmd_replay)
-
-    e = subparsers.add_parser(
-        "experiment", help="chapter-8 experiments",
-        description="rrt-vs-rgrrt: grow RRT and RG-RRT trees to --samples nodes for --runs seeds each "
-                    "and compare the distances of their closest nodes to the goal (thesis fig. 8.2).",
-        epilog=_experiment_epilog)
-    e.add_argument("name", choices=("rrt-vs-rgrrt",), help="the experiment")
-    e.add_argument("--runs", type=bounded_int(1, MAX_RUNS), default=100,
-                   help=f"seeds per planner, 1 to {MAX_RUNS:,}")
-    e.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=10_000,
-                   help=f"tree size of each run, 1 to {MAX_SAMPLES:,}")
-    e.add_argument("--seed", type=seed_int, default=0, help="first seed")
-    e.add_argument("--task", default="grasp-8.1", help="built-in task name or YAML task file")
-    e.add_argument("--json", action="store_true", help="print a JSON summary")
-    e.add_argument("--out", metavar="runs.json", help="write all runs as JSON ('-': stdout)")
-    e.add_argument("--plot", metavar="FILE.png",
-                   help="save the histogram figure; format from the suffix, '-' for stdout (PNG)")
-    e.set_defaults(func=_cmd_experiment)
 
 
 def unsolved_reason(summary: dict[str, Any]) -> str:
@@ -362,48 +332,3 @@ def _cmd_replay(args: argparse.Namespace) -> int:
         sys.stderr.write(f"nonprehensile: replay diverged: {report.reason or 'see the report'}\n")
         return EXIT_NOT_SOLVED
     return 0
-
-
-def _cmd_experiment(args: argparse.Namespace) -> int:
-    from nonprehensile.experiments.rrt_vs_rgrrt import run_comparison
-
-    if args.seed + args.runs - 1 > MAX_SEED:
-        raise CLIError(f"--seed: the last seed {args.seed} + {args.runs} - 1 must be below 2**63")
-    targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
-    from nonprehensile.planning.tasks import load_task
-
-    task = load_task(args.task)  # a bad task is one line before the progress bar starts
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    console = Console(file=sys.stderr)
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), console=console, transient=True,
-                  disable=not console.is_terminal) as bar:  # a log file gets no bar (and no stray newline)
-        tid = bar.add_task("rrt vs rg-rrt", total=2 * args.runs)
-        result = run_comparison(args.runs, args.samples, args.seed, task,
-                                progress=lambda done, total: bar.update(tid, completed=done))
-    if result.interrupted:
-        sys.stderr.write(f"nonprehensile: interrupted; keeping {len(result.runs)} finished runs\n")
-    figure = None
-    if targets["--plot"] is not None:
-        from nonprehensile.viz.histogram import plot_comparison
-
-        figure = plot_comparison(result)
-    if targets["--out"] is not None:
-        write_json_atomic(targets["--out"], result.to_json_dict())
-    if figure is not None:
-        save_figure_atomic(figure, targets["--plot"])
-    s = result.summary()
-    if args.json:
-        print_json(s)
-    else:
-        out = report_stream(targets)
-        unpaired = s.get("unpaired_runs", 0)
-        print(f"{s['paired_runs']} paired runs (the same seed for both planners)"
-              + (f"; {unpaired} unpaired run(s) left out" if unpaired else ""), file=out)
-        for p, st in s["planners"].items():
-            print(f"{p:7s} runs {st['runs']:4d}  mean distance {st['mean_distance']}  "
-                  f"median {st['median_distance']}", file=out)
-        print(f"relative improvement (mean) {s['relative_improvement_mean']}", file=out)
-    return EXIT_INTERRUPTED if result.interrupted else 0

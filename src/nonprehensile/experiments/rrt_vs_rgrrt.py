@@ -5,6 +5,12 @@ finished (an interrupted study can end between the two runs of a seed) — and e
 is taken in the task's own planning frame: the object in W for grasp tasks, the object
 relative to the palm (z[:6], ``path.object_palm``) for the other modes, whose goals are given
 in that frame.
+
+The study (issue 11): :func:`comparison_study` describes the same runs for
+:func:`nonprehensile.studies.run_study` (one run description per planner and seed, run by
+:func:`study_run` on any worker), and :func:`summary_from_rows` computes the same paired
+summary from the results store's rows alone.  The serial :func:`run_comparison` and the study
+call the one :func:`planner_run`, so their records are equal.
 """
 
 from __future__ import annotations
@@ -15,7 +21,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PLANNERS", "RunRecord", "ComparisonResult", "run_comparison"]
+__all__ = ["PLANNERS", "STUDY_NAME", "RunRecord", "ComparisonResult", "run_comparison", "planner_run",
+           "task_context", "task_from_context", "comparison_study", "study_run", "comparison_from_rows",
+           "summary_from_rows", "summary_text", "plot_from_rows"]
+
+#: The study's default name in a results store.
+STUDY_NAME = "rrt-vs-rgrrt"
 
 #: The two planners compared, in the order each seed runs them.
 PLANNERS = ("rrt", "rg-rrt")
@@ -96,6 +107,26 @@ class ComparisonResult:
         return d
 
 
+def planner_run(task: Any, planner: str, seed: int, max_samples: int, termination: Any,
+                built: tuple[Any, Any] | None = None) -> tuple[RunRecord, Any]:
+    """One planner run of the comparison: (its record, the PlanResult).
+
+    The closest node is taken in the frame the task's goal is given in (the planning state);
+    ``solved`` is that node inside the goal box.  ``built`` is ``task.build()`` when the
+    caller has it already (the propagator is stateless between runs).
+    """
+    from nonprehensile.planning.rrt import RRTPlanner
+
+    problem, prop = task.build() if built is None else built
+    r = RRTPlanner(problem, prop, rg=planner == "rg-rrt", max_samples=max_samples, seed=seed,
+                   goal_bias=task.goal_bias, keep_tree=False, task=task.name).solve(termination)
+    frame = r.path.object_world if task.mode == "grasp" else r.path.object_palm
+    last = frame[-1]
+    solved = bool(np.all(np.abs(last - task.goal.array()) <= np.array(task.tolerance)))
+    return RunRecord(planner, seed, solved, r.samples, r.time_s, r.goal_distance,
+                     (float(last[0]), float(last[1]))), r
+
+
 def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, task: Any = "grasp-8.1",
                    progress: Callable[[int, int], None] | None = None,
                    stop_on_goal: bool = False) -> ComparisonResult:
@@ -105,7 +136,7 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     records the distance from the closest node to the goal, in the task's planning frame.
     A ``KeyboardInterrupt`` keeps the finished runs (``interrupted=True``).
     """
-    from nonprehensile.planning.rrt import MAX_SAMPLES, RRTPlanner, _check_count
+    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
     from nonprehensile.planning.tasks import load_task
 
     _check_count("runs", runs, 1, 10**7)
@@ -125,17 +156,150 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     try:
         for i in range(runs):
             for name in PLANNERS:
-                r = RRTPlanner(problem, prop, rg=name == "rg-rrt", max_samples=max_samples, seed=seed + i,
-                               goal_bias=t.goal_bias, keep_tree=False, task=t.name).solve(termination)
-                # the closest node in the frame the task's goal is given in (the planning state)
-                frame = r.path.object_world if t.mode == "grasp" else r.path.object_palm
-                last = frame[-1]
-                solved = bool(np.all(np.abs(last - t.goal.array()) <= np.array(t.tolerance)))
-                records.append(RunRecord(name, seed + i, solved, r.samples, r.time_s, r.goal_distance,
-                                         (float(last[0]), float(last[1]))))
+                records.append(planner_run(t, name, seed + i, max_samples, termination, (problem, prop))[0])
                 if progress is not None:
                     progress(len(records), total)
     except KeyboardInterrupt:
         interrupted = True
     return ComparisonResult(t.name, max_samples, tuple(records), interrupted,
                             (float(t.goal.x), float(t.goal.y)))
+
+
+# ------------------------------------------------------------------------------ the study
+# A worker rebuilds each task once from its JSON (the context), then reuses it.
+_TASKS: dict[str, tuple[Any, tuple[Any, Any]]] = {}
+
+
+def task_context(task: Any) -> str:
+    """A task as the JSON text a worker rebuilds it from (:func:`task_from_context`): a
+    remote worker needs no task file.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.tasks import load_task
+    >>> t = load_task("grasp-8.1")
+    >>> task_from_context(task_context(t)) == t
+    True
+    """
+    import json
+
+    return json.dumps(task.to_yaml_dict(), sort_keys=True)
+
+
+def task_from_context(text: str) -> Any:
+    """The task of :func:`task_context`'s text (built once per process)."""
+    cached = _TASKS.get(text)
+    if cached is None:
+        import json
+
+        from nonprehensile.planning.tasks import task_from_mapping
+
+        task = task_from_mapping(json.loads(text), "task")
+        cached = _TASKS[text] = (task, task.build())
+    return cached[0]
+
+
+def _task_digest(text: str) -> str:
+    import hashlib
+
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def comparison_study(runs: int, max_samples: int = 10_000, seed: int = 0, task: Any = "grasp-8.1", *,
+                     name: str = STUDY_NAME, stop_on_goal: bool = False) -> Any:
+    """The comparison as a :class:`~nonprehensile.studies.Study`: seeds ``seed ...
+    seed + runs - 1``, both planners each (RRT then RG-RRT, seed by seed).
+
+    The definition the store checks is the task (its name and a digest of its content),
+    ``max_samples`` and ``stop_on_goal``; ``runs`` and ``seed`` are not part of it (a study
+    may be extended with more seeds).
+
+    Examples
+    --------
+    >>> s = comparison_study(2, 300)
+    >>> [r.key for r in s.runs]
+    ['rrt-vs-rgrrt:grasp-8.1:rrt:0', 'rrt-vs-rgrrt:grasp-8.1:rg-rrt:0', 'rrt-vs-rgrrt:grasp-8.1:rrt:1', 'rrt-vs-rgrrt:grasp-8.1:rg-rrt:1']
+    >>> s.definition["max_samples"], s.kind
+    (300, 'rrt-vs-rgrrt')
+    """
+    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
+    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.studies.study import RunSpec, Study
+
+    _check_count("runs", runs, 1, 10**7)
+    _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
+    _check_count("seed", seed, 0, 2**63 - 1 - runs)
+    t = task if isinstance(task, Task) else load_task(task)
+    text = task_context(t)
+    specs = tuple(RunSpec(name, t.name, p, seed + i) for i in range(runs) for p in PLANNERS)
+    definition = {"task": t.name, "task_digest": _task_digest(text), "max_samples": int(max_samples),
+                  "stop_on_goal": bool(stop_on_goal), "goal_xy": [float(t.goal.x), float(t.goal.y)]}
+    return Study(name, "rrt-vs-rgrrt", definition, specs, study_run,
+                 context={"task": text, "max_samples": int(max_samples), "stop_on_goal": bool(stop_on_goal)})
+
+
+def study_run(context: dict[str, Any], spec: Any) -> dict[str, Any]:
+    """The study's run function: one planner run (:func:`planner_run`) as a result row."""
+    from nonprehensile.planning.interface import Termination
+
+    task = task_from_context(context["task"])
+    rec, r = planner_run(task, spec.planner, spec.seed, context["max_samples"],
+                         Termination(stop_at_goal=context["stop_on_goal"]), _TASKS[context["task"]][1])
+    return {"status": r.status.value, "time_s": rec.time_s, "compile_s": r.compile_time_s,
+            "metrics": {"solved": rec.solved, "samples": rec.samples, "goal_distance": rec.goal_distance,
+                        "final_xy": list(rec.final_xy), "iterations": r.iterations}}
+
+
+def comparison_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> ComparisonResult:
+    """The :class:`ComparisonResult` of a stored study (its rows, by seed then planner)."""
+    d = entry["definition"]
+    order = {p: i for i, p in enumerate(PLANNERS)}
+    records = tuple(RunRecord(r["planner"], int(r["seed"]), bool(r["metrics"]["solved"]), int(r["metrics"]["samples"]),
+                              float(r["time_s"]), float(r["metrics"]["goal_distance"]),
+                              (float(r["metrics"]["final_xy"][0]), float(r["metrics"]["final_xy"][1])))
+                    for r in sorted(rows, key=lambda r: (r["seed"], order.get(r["planner"], 9))))
+    return ComparisonResult(d["task"], int(d["max_samples"]), records, False, tuple(d["goal_xy"]))
+
+
+def summary_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """The paired summary (:meth:`ComparisonResult.summary`) of a stored study, and its
+    timings: planning time per run, compile time and run wall time summed over the rows."""
+    s = comparison_from_rows(entry, rows).summary()
+    s.pop("interrupted", None)
+    times = [r["time_s"] for r in rows if r["time_s"] is not None]
+    s["timings"] = {"runs": len(rows), "planning_s": float(sum(times)),
+                    "mean_planning_s": float(np.mean(times)) if times else None,
+                    "compile_s": float(sum(r["compile_s"] or 0.0 for r in rows)),
+                    "run_wall_s": float(sum(r["wall_s"] or 0.0 for r in rows)),
+                    "workers": len({r["worker"] for r in rows})}
+    s["versions"] = sorted({r["version"] for r in rows})
+    return s
+
+
+def summary_text(entry: dict[str, Any], s: dict[str, Any]) -> list[str]:
+    """The summary as the text ``experiment rrt-vs-rgrrt`` prints."""
+    unpaired = s.get("unpaired_runs", 0)
+    lines = [f"{s['task']}, {s['max_samples']} samples: {s['paired_runs']} paired runs (the same seed for both "
+             "planners)" + (f"; {unpaired} unpaired run(s) left out" if unpaired else "")]
+    for p, st in s["planners"].items():
+        mean, med = st["mean_distance"], st["median_distance"]
+        err = st["mean_position_error_m"]
+        lines.append(f"{p:7s} runs {st['runs']:4d}  solved {st['solved']:4d}  mean distance "
+                     f"{'-' if mean is None else f'{mean:.4f}'}  median {'-' if med is None else f'{med:.4f}'}  "
+                     f"mean (x, y) error {'-' if err is None else f'{100 * err:.2f} cm'}")
+    imp, imp_xy = s["relative_improvement_mean"], s["relative_improvement_position_mean"]
+    lines.append(f"relative improvement (mean) {'-' if imp is None else f'{imp:.3f}'}; "
+                 f"(x, y) error {'-' if imp_xy is None else f'{imp_xy:.3f}'}")
+    t = s.get("timings")
+    if t and t["runs"]:
+        lines.append(f"planning {t['planning_s']:.1f} s over {t['runs']} runs ({t['mean_planning_s']:.3f} s a run), "
+                     f"compiling {t['compile_s']:.1f} s, on {t['workers']} worker process(es)")
+    return lines
+
+
+def plot_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> Any:
+    """The thesis's figure 8.2 (:func:`nonprehensile.viz.histogram.plot_comparison`) of a
+    stored study."""
+    from nonprehensile.viz.histogram import plot_comparison
+
+    return plot_comparison(comparison_from_rows(entry, rows))

@@ -1,0 +1,287 @@
+"""The results store of studies: one SQLite file (stdlib :mod:`sqlite3`, WAL mode).
+
+Schema (``SCHEMA_VERSION`` 1)::
+
+    meta(key TEXT PRIMARY KEY, value TEXT)          -- 'schema' -> '1', 'product' -> 'nonprehensile'
+    studies(name TEXT PRIMARY KEY, kind TEXT, definition TEXT,   -- definition: canonical JSON
+            version TEXT, created TEXT)
+    runs(key TEXT PRIMARY KEY, study TEXT, planner TEXT, seed INTEGER, params TEXT,
+         status TEXT, metrics TEXT, time_s REAL, compile_s REAL, wall_s REAL,
+         worker TEXT, version TEXT, finished TEXT)
+
+``runs.key`` is the run description's stable key (:attr:`.study.RunSpec.key`, which names the
+study); ``params`` and ``metrics`` are JSON.  Every finished run is one ``INSERT`` in its own
+transaction, written by the client process only; a key already stored is kept (never a
+duplicate), so a study killed at any moment resumes from what the file holds.  A store whose
+study of the same name was made with another definition is refused (one line).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sqlite3
+from collections.abc import Iterable, Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ResultsStore", "SCHEMA_VERSION", "canonical_json"]
+
+SCHEMA_VERSION = "1"
+_PRODUCT = "nonprehensile"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS studies (
+    name TEXT PRIMARY KEY, kind TEXT NOT NULL, definition TEXT NOT NULL,
+    version TEXT NOT NULL, created TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS runs (
+    key TEXT PRIMARY KEY, study TEXT NOT NULL REFERENCES studies(name), planner TEXT, seed INTEGER NOT NULL,
+    params TEXT NOT NULL, status TEXT NOT NULL, metrics TEXT NOT NULL,
+    time_s REAL, compile_s REAL, wall_s REAL, worker TEXT, version TEXT NOT NULL, finished TEXT NOT NULL);
+CREATE INDEX IF NOT EXISTS runs_by_study ON runs(study);
+"""
+_RUN_COLUMNS = ("key", "study", "planner", "seed", "params", "status", "metrics", "time_s", "compile_s",
+                "wall_s", "worker", "version", "finished")
+
+
+def _finite_or_none(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, Mapping):
+        return {k: _finite_or_none(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite_or_none(x) for x in v]
+    return v
+
+
+def canonical_json(obj: Any) -> str:
+    """The one JSON text of ``obj``: sorted keys, no spaces, NaN/inf as null (what the store
+    compares and keeps).
+
+    Examples
+    --------
+    >>> canonical_json({"b": 1.5, "a": [1, float("nan")]})
+    '{"a":[1,null],"b":1.5}'
+    """
+    return json.dumps(_finite_or_none(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+class ResultsStore:
+    """A study's results in one SQLite file.
+
+    Opening checks the file (one-line ``ValueError`` naming it when it is not a results store
+    or cannot be written) and creates it with its schema when missing.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.sqlite`` file; its folder must exist.
+    readonly : bool
+        Open an existing store for reading only (``summary``): nothing is created.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> d = tempfile.mkdtemp()
+    >>> store = ResultsStore(os.path.join(d, "s.sqlite"))
+    >>> store.studies()
+    []
+    >>> store.close()
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, readonly: bool = False) -> None:
+        self.path = Path(path)
+        self._con: sqlite3.Connection | None = None
+        where = f"--results: {self.path}"
+        if str(path) in ("", "-") or "\0" in str(path):
+            raise ValueError(f"--results: expected a .sqlite file path (got {str(path)!r})")
+        exists = self.path.exists()
+        if exists and not self.path.is_file():
+            raise ValueError(f"{where}: not a file")
+        if readonly and not exists:
+            raise ValueError(f"{where}: no such file")
+        if not exists:
+            parent = self.path.parent
+            if not parent.is_dir():
+                raise ValueError(f"{where}: its folder {parent} does not exist")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise ValueError(f"{where}: its folder {parent} is not writable")
+        elif not readonly and not os.access(self.path, os.W_OK):
+            raise ValueError(f"{where}: not writable")
+        try:
+            if readonly:
+                con = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+            else:
+                con = sqlite3.connect(self.path, timeout=30.0)
+            self._con = con
+            con.execute("PRAGMA foreign_keys=ON")
+            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+            if tables and not {"meta", "studies", "runs"} <= tables:
+                raise ValueError(f"{where}: not a nonprehensile results store (tables: {', '.join(sorted(tables))})")
+            if tables:
+                meta = dict(con.execute("SELECT key, value FROM meta"))
+                if meta.get("product") != _PRODUCT or meta.get("schema") != SCHEMA_VERSION:
+                    raise ValueError(f"{where}: not a nonprehensile results store of schema {SCHEMA_VERSION} "
+                                     f"(meta {meta})")
+                cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
+                if tuple(cols) != _RUN_COLUMNS:
+                    raise ValueError(f"{where}: malformed runs table (columns {', '.join(cols)})")
+            elif readonly:
+                raise ValueError(f"{where}: an empty database, not a results store")
+            if not readonly:
+                # WAL: a reader (summary, a test) never blocks the writer; NORMAL sync is
+                # durable against a killed process (a power cut may lose the last commits)
+                con.execute("PRAGMA journal_mode=WAL")
+                con.execute("PRAGMA synchronous=NORMAL")
+                if not tables:
+                    with con:
+                        con.executescript(_SCHEMA)
+                        con.executemany("INSERT INTO meta VALUES (?, ?)",
+                                        [("schema", SCHEMA_VERSION), ("product", _PRODUCT)])
+        except sqlite3.DatabaseError as exc:  # not a database at all, or a damaged one
+            self.close()
+            raise ValueError(f"{where}: not a results store ({exc})") from None
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------------------ life
+    @property
+    def connection(self) -> sqlite3.Connection:
+        if self._con is None:
+            raise ValueError(f"--results: {self.path}: the store is closed")
+        return self._con
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self._con is not None:
+            self._con.close()
+            self._con = None
+
+    def __enter__(self) -> ResultsStore:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------------------ studies
+    def studies(self) -> list[dict[str, Any]]:
+        """Every study in the store: ``name``, ``kind``, ``definition`` (a dict), ``version``,
+        ``created``, ``runs`` (rows stored), by name."""
+        out = []
+        for name, kind, definition, version, created in self.connection.execute(
+                "SELECT name, kind, definition, version, created FROM studies ORDER BY name"):
+            n = self.connection.execute("SELECT COUNT(*) FROM runs WHERE study = ?", (name,)).fetchone()[0]
+            out.append({"name": name, "kind": kind, "definition": json.loads(definition), "version": version,
+                        "created": created, "runs": int(n)})
+        return out
+
+    def study(self, name: str | None = None) -> dict[str, Any]:
+        """One study's entry (:meth:`studies`); ``name`` may be left out when the store holds
+        exactly one. One-line ``ValueError`` otherwise."""
+        found = self.studies()
+        if name is None:
+            if len(found) != 1:
+                names = ", ".join(s["name"] for s in found) or "none"
+                raise ValueError(f"--study: {self.path} holds {len(found)} studies ({names}); name one")
+            return found[0]
+        for s in found:
+            if s["name"] == name:
+                return s
+        raise ValueError(f"--study: no study {name!r} in {self.path} (it holds: "
+                         f"{', '.join(s['name'] for s in found) or 'none'})")
+
+    def open_study(self, name: str, kind: str, definition: Mapping[str, Any], version: str) -> None:
+        """Register a study, or check that the stored one of that name has the same kind and
+        definition (one-line ``ValueError`` naming the first differing field)."""
+        text = canonical_json(definition)
+        row = self.connection.execute("SELECT kind, definition FROM studies WHERE name = ?", (name,)).fetchone()
+        if row is None:
+            with self.connection:
+                self.connection.execute("INSERT INTO studies VALUES (?, ?, ?, ?, ?)",
+                                        (name, kind, text, version, _now()))
+            return
+        old_kind, old_text = row
+        if old_kind != kind:
+            raise ValueError(f"--results: {self.path} holds study {name!r} of kind {old_kind}, not {kind} "
+                             "(use another file or study name)")
+        if old_text != text:
+            old, new = json.loads(old_text), json.loads(text)
+            diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+            first = diff[0] if diff else "definition"
+            raise ValueError(f"--results: {self.path} holds study {name!r} with another definition ({first}: "
+                             f"stored {_short(old.get(first))}, asked {_short(new.get(first))}); use another file "
+                             "or study name")
+
+    # ------------------------------------------------------------------------------ runs
+    def keys(self, study: str) -> set[str]:
+        """The keys of the runs stored for ``study``."""
+        return {r[0] for r in self.connection.execute("SELECT key FROM runs WHERE study = ?", (study,))}
+
+    def put(self, row: Mapping[str, Any]) -> bool:
+        """Write one finished run in its own transaction; False when its key was already
+        stored (the stored row is kept)."""
+        values = (row["key"], row["study"], row.get("planner"), int(row["seed"]), canonical_json(row["params"]),
+                  str(row["status"]), canonical_json(row["metrics"]), _real(row.get("time_s")),
+                  _real(row.get("compile_s")), _real(row.get("wall_s")), row.get("worker"), str(row["version"]),
+                  row.get("finished") or _now())
+        with self.connection:
+            cur = self.connection.execute(f"INSERT OR IGNORE INTO runs VALUES ({', '.join('?' * len(values))})",
+                                          values)
+        return cur.rowcount == 1
+
+    def put_many(self, rows: Iterable[Mapping[str, Any]]) -> int:
+        """:meth:`put` each row (each its own transaction); how many were new."""
+        return sum(self.put(r) for r in rows)
+
+    def rows(self, study: str | None = None) -> list[dict[str, Any]]:
+        """A study's runs as dicts (``params`` and ``metrics`` decoded), ordered by key; ``study``
+        may be left out when the store holds one study.
+
+        Examples
+        --------
+        >>> import tempfile, os
+        >>> store = ResultsStore(os.path.join(tempfile.mkdtemp(), "s.sqlite"))
+        >>> store.open_study("demo", "sweep", {"task": "grasp-8.2"}, "0.1.0")
+        >>> store.put({"key": "demo:rrt:0", "study": "demo", "planner": "rrt", "seed": 0, "params": {},
+        ...            "status": "solved", "metrics": {"samples": 12}, "version": "0.1.0"})
+        True
+        >>> [(r["key"], r["metrics"]["samples"]) for r in store.rows()]
+        [('demo:rrt:0', 12)]
+        """
+        name = self.study(study)["name"]
+        cur = self.connection.execute(f"SELECT {', '.join(_RUN_COLUMNS)} FROM runs WHERE study = ? ORDER BY key",
+                                      (name,))
+        out = []
+        for values in cur:
+            row = dict(zip(_RUN_COLUMNS, values))
+            row["params"], row["metrics"] = json.loads(row["params"]), json.loads(row["metrics"])
+            out.append(row)
+        return out
+
+    def summary(self, study: str | None = None) -> dict[str, Any]:
+        """The study's summary computed from the stored rows alone (by its kind:
+        :func:`nonprehensile.studies.study.summarize`)."""
+        from nonprehensile.studies.study import summarize
+
+        entry = self.study(study)
+        return summarize(entry, self.rows(entry["name"]))
+
+
+def _real(v: Any) -> float | None:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _short(v: Any) -> str:
+    text = json.dumps(v)
+    return text if len(text) <= 60 else text[:57] + "..."
