@@ -1,0 +1,784 @@
+"""Animation of a plan or a closed-loop execution, drawn from result data only.
+
+A :class:`Motion` is what an animation shows, taken from a result: the samples' times, the
+model states ``z`` (N, 12), the palm acceleration held from each sample on, the combination
+and face held there, and the segment each sample belongs to.  It is made from a single-mode
+:class:`~nonprehensile.planning.result.PlanResult`, a multi-mode
+:class:`~nonprehensile.planning.hybrid.HybridPlanResult`, a closed-loop
+:class:`~nonprehensile.control.execute.ExecutionResult` (:func:`motion_of`), or from the files
+the command line writes (:func:`load_motion`: ``plan --out``, ``execute --out``).
+
+A frame is a pure function of the motion and the frame's time (:func:`frame_at`): the state
+is interpolated linearly between the two samples of one segment around ``t`` (a jump is never
+interpolated across: at a jump's time the later segment shows), the step's input and
+combination are those of the sample before ``t``, and the contact forces are the model's own
+contact solve (:func:`nonprehensile.model.dynamics.contact_dynamics`, whose FF normals are the
+grasp's, :func:`~nonprehensile.model.dynamics.grasp_normal_forces`) at the step's two ends
+under its input, the points :func:`~nonprehensile.planning.margins.plan_margins` checks,
+interpolated the same way.  Each corner in contact
+gets the two edges of its friction cone (``atan μ`` either side of the palm's normal, from
+:func:`~nonprehensile.model.geometry.friction_cone`) and the force on the block there, both drawn
+from the corner, one length scale for the whole animation (the largest force of the motion, or
+the block's in-plane weight if larger, is drawn as long as the cone edges).
+
+:class:`Animator` draws the frames (palm, block, cones, forces, the combination, the mode, the
+time, a mode timeline with a cursor) and :func:`save_animation` writes a GIF (Pillow) or an MP4
+(ffmpeg from ``imageio-ffmpeg``) atomically, resampled at ``fps`` frames per second of motion
+time (:func:`frame_times`, at most ``max_frames`` frames).
+
+Examples
+--------
+>>> from nonprehensile.planning.rrt import plan
+>>> motion = motion_of(plan("grasp-8.2", seed=0, keep_tree=False))
+>>> motion.kind, motion.combinations[0], round(motion.duration, 2)
+('plan', 'FF', 1.32)
+>>> len(frame_times(motion, fps=30))           # 0, 1/30, ..., 1.3 s, and the end
+41
+>>> fr = frame_at(motion, 0.5)
+>>> fr.combination, [c.corner for c in fr.contacts], all(c.inside_cone for c in fr.contacts)
+('FF', ['A', 'B'], True)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "Motion",
+    "Contact",
+    "Frame",
+    "Animator",
+    "motion_of",
+    "motion_from_execution_json",
+    "load_motion",
+    "frame_times",
+    "frame_rate",
+    "frame_at",
+    "peak_force",
+    "save_animation",
+    "ANIMATION_FORMATS",
+    "DEFAULT_FPS",
+    "MAX_FRAMES",
+]
+
+#: frames per second of motion time, by default
+DEFAULT_FPS = 30.0
+#: the most frames an animation holds (longer motions are sampled more sparsely)
+MAX_FRAMES = 600
+#: the file suffixes :func:`save_animation` writes
+ANIMATION_FORMATS = ("gif", "mp4")
+
+
+def _frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
+    out = np.array(a, dtype=dtype)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class Motion:
+    """What an animation shows, from a result (module docstring).
+
+    Attributes
+    ----------
+    kind : str
+        ``"plan"``, ``"hybrid plan"`` or ``"execution"``.
+    title : str
+        A one-line name of the result (task, planner, seed).
+    params : nonprehensile.model.Params
+        The parameters the forces are computed in (an execution's: its world's).
+    t : (N,) array
+        Sample times, non-decreasing (equal at a jump).
+    z : (N, 12) array
+        The model state at each sample.
+    u : (N, 3) array
+        The palm acceleration held from each sample to the next one of its segment.
+    combinations : tuple of str
+        The combination held from each sample on.
+    faces : (N,) int array
+        The face the block rests on (which corners play A and B) from each sample on.
+    segment : (N,) int array
+        The segment of each sample; states are interpolated only within one segment.
+    jumps : tuple of (float, bool)
+        The jumps' times and whether each was an impact.
+    """
+
+    kind: str
+    title: str
+    params: Any
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+    faces: NDArray[np.int64]
+    segment: NDArray[np.int64]
+    jumps: tuple[tuple[float, bool], ...] = ()
+    _starts: Any = field(init=False, default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in ("t", "z", "u"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        for name in ("faces", "segment"):
+            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
+        object.__setattr__(self, "combinations", tuple(self.combinations))
+        object.__setattr__(self, "jumps", tuple((float(a), bool(b)) for a, b in self.jumps))
+        n = self.t.shape[0]
+        if n < 1:
+            raise ValueError("motion: no samples")
+        if self.z.shape != (n, 12) or self.u.shape != (n, 3) or len(self.combinations) != n \
+                or self.faces.shape != (n,) or self.segment.shape != (n,):
+            raise ValueError("motion: t, z, u, combinations, faces and segment must have one row per sample")
+        if not (np.all(np.isfinite(self.t)) and np.all(np.isfinite(self.z)) and np.all(np.isfinite(self.u))):
+            raise ValueError("motion: t, z and u must be finite")
+        if np.any(np.diff(self.t) < 0) or np.any(np.diff(self.segment) < 0):
+            raise ValueError("motion: t and segment must be non-decreasing")
+        # the first sample of each segment, for the lookup of a time
+        starts = np.flatnonzero(np.r_[True, np.diff(self.segment) != 0])
+        object.__setattr__(self, "_starts", _frozen(starts, np.int64))
+
+    @property
+    def start(self) -> float:
+        return float(self.t[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.t[-1])
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    def runs(self) -> list[tuple[float, float, str]]:
+        """The combinations in order as ``(t_from, t_to, combination)``, consecutive equal
+        ones merged (the mode timeline)."""
+        out: list[tuple[float, float, str]] = []
+        for k, c in enumerate(self.combinations):
+            t_to = float(self.t[k + 1]) if k + 1 < len(self.combinations) else self.end
+            if out and out[-1][2] == c:
+                out[-1] = (out[-1][0], t_to, c)
+            else:
+                out.append((float(self.t[k]), t_to, c))
+        return [r for r in out if r[1] > r[0]] or out[-1:]
+
+    def sample_interval(self, t: float) -> tuple[int, float]:
+        """``(k, a)``: time ``t`` lies between samples ``k`` and ``k + 1`` of one segment, a
+        fraction ``a`` in [0, 1] of the way (``a = 0`` and ``k`` the last sample at or past the
+        end). At a jump's time the later segment's first sample is taken."""
+        t = float(t)
+        if not math.isfinite(t):
+            raise ValueError(f"t: must be finite (got {t!r})")
+        if t >= self.end:
+            return self.t.shape[0] - 1, 0.0
+        if t <= self.start:
+            return 0, 0.0
+        # the last segment starting at or before t, then the step within it
+        s = int(np.searchsorted(self.t[self._starts], t, side="right")) - 1
+        lo = int(self._starts[s])
+        hi = int(self._starts[s + 1]) - 1 if s + 1 < len(self._starts) else self.t.shape[0] - 1
+        k = min(int(np.searchsorted(self.t[lo:hi + 1], t, side="right")) - 1 + lo, hi)
+        if k >= hi:
+            return hi, 0.0
+        span = float(self.t[k + 1] - self.t[k])
+        return k, (0.0 if span <= 0.0 else min(max((t - float(self.t[k])) / span, 0.0), 1.0))
+
+    def state_at(self, t: float) -> NDArray[np.float64]:
+        """The state at ``t``: linear between the samples around it in its segment."""
+        k, a = self.sample_interval(t)
+        if a == 0.0:
+            return np.array(self.z[k])
+        return (1.0 - a) * self.z[k] + a * self.z[k + 1]
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One corner in contact in a frame: its role (``"A"``/``"B"``), its letter in the
+    combination (F fixed, L/R sliding), its position in W, the force on the block there in
+    M axes ``(f, N)`` and in W, the unit edges of its friction cone in W (rows: the cone's left
+    and right edge), and whether the force lies in the cone (tolerance 1e-9 N)."""
+
+    corner: str
+    letter: str
+    position: NDArray[np.float64]
+    force_palm: tuple[float, float]
+    force_world: NDArray[np.float64]
+    cone_world: NDArray[np.float64]
+    inside_cone: bool
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What one frame shows at time ``t`` (:func:`frame_at`): the state, input, combination,
+    mode, face and segment there, the palm's and the block's outlines in W (4 corners each,
+    counterclockwise), the corners in contact, and whether the model finds the combination
+    consistent there."""
+
+    t: float
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combination: str
+    mode: str
+    face: int
+    segment: int
+    palm: NDArray[np.float64]
+    block: NDArray[np.float64]
+    contacts: tuple[Contact, ...]
+    consistent: bool
+
+
+def _palm_outline(params: Any, z: NDArray[np.float64]) -> NDArray[np.float64]:
+    from nonprehensile.model.geometry import palm_to_world
+
+    lm, wm = float(params.l_m), float(params.w_m)
+    return palm_to_world(z, np.array([[-lm, -wm], [lm, -wm], [lm, wm], [-lm, wm]]))
+
+
+def frame_at(motion: Motion, t: float) -> Frame:
+    """The frame at time ``t`` (clipped to the motion's span): a pure function of the motion.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> m = motion_of(plan_hybrid("grasp-roll-8.3", seed=0))
+    >>> f = frame_at(m, 0.9)
+    >>> f.combination, f.mode, [c.corner for c in f.contacts]      # rolling about corner A
+    ('FN', 'roll', ['A'])
+    >>> bool(f.contacts[0].force_palm[1] > 0)                        # the palm pushes the block
+    True
+    """
+    from nonprehensile.model.constants import MODE_OF
+    from nonprehensile.model.dynamics import contact_dynamics
+    from nonprehensile.model.geometry import (
+        corner_positions_palm, corner_positions_world, friction_cone, palm_to_world, rotation,
+    )
+    from nonprehensile.model.layout import TH_M
+
+    p = motion.params
+    t = min(max(float(t), motion.start), motion.end)
+    k, a = motion.sample_interval(t)
+    z = motion.state_at(t)
+    u = np.array(motion.u[k])
+    comb, face = motion.combinations[k], int(motion.faces[k])
+    # the model's contact solve at the step's two ends under its input (the points
+    # plan_margins checks), interpolated: a convex combination of two forces in a cone stays
+    # in it, where a solve at the interpolated state need not be consistent
+    ends = [contact_dynamics(p, motion.z[k], u, comb, face)]
+    if a > 0.0:
+        ends.append(contact_dynamics(p, motion.z[k + 1], u, comb, face))
+    corners = palm_to_world(z, corner_positions_palm(p, z, face))
+    rot = rotation(float(z[TH_M]))
+    cone = friction_cone(float(p.mu)) @ rot.T  # the cone's edges turned from M into W
+    contacts = []
+    if not any(sol.singular for sol in ends):
+        for i, corner in enumerate("AB"):
+            letter = comb[i]
+            if letter == "N":
+                continue
+            fn = np.array(ends[0].forces[corner], dtype=float)
+            if a > 0.0:
+                fn = (1.0 - a) * fn + a * np.array(ends[1].forces[corner], dtype=float)
+            f, n = float(fn[0]), float(fn[1])
+            inside = n >= -1e-9 and abs(f) <= float(p.mu) * n + 1e-9
+            contacts.append(Contact(corner, letter, _frozen(corners[i]), (f, n), _frozen(rot @ fn),
+                                    _frozen(cone), bool(inside)))
+    consistent = all(sol.consistent for sol in ends)
+    return Frame(t=t, z=_frozen(z), u=_frozen(u), combination=comb, mode=MODE_OF[comb], face=face,
+                 segment=int(motion.segment[k]), palm=_frozen(_palm_outline(p, z)),
+                 block=_frozen(corner_positions_world(p, z)), contacts=tuple(contacts),
+                 consistent=bool(consistent))
+
+
+def peak_force(motion: Motion) -> float:
+    """The largest contact force (N) of the motion: the model's solve at both ends of every
+    step, as :func:`frame_at` interpolates between them (0 without contact)."""
+    from nonprehensile.model.dynamics import contact_dynamics
+
+    p, peak, n = motion.params, 0.0, len(motion.t)
+    for k, comb in enumerate(motion.combinations):
+        if comb == "NN":
+            continue
+        ends = [k] + ([k + 1] if k + 1 < n and motion.segment[k + 1] == motion.segment[k] else [])
+        for j in ends:
+            sol = contact_dynamics(p, motion.z[j], motion.u[k], comb, int(motion.faces[k]))
+            if not sol.singular:
+                peak = max(peak, *(math.hypot(*map(float, sol.forces[c])) for c in "AB"))
+    return peak
+
+
+def frame_times(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_FRAMES) -> NDArray[np.float64]:
+    """The frames' times: every ``1 / fps`` seconds of motion time from its start, and its end;
+    when that is more than ``max_frames``, ``max_frames`` times evenly from start to end.
+
+    Examples
+    --------
+    >>> m = Motion("plan", "", None, [0.0, 0.1], np.zeros((2, 12)), np.zeros((2, 3)), ("FF", "FF"), [0, 0], [0, 0])
+    >>> frame_times(m, fps=20).tolist()
+    [0.0, 0.05, 0.1]
+    >>> frame_times(m, fps=1000, max_frames=3).tolist()
+    [0.0, 0.05, 0.1]
+    """
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps: must be a positive number (got {fps!r})")
+    if isinstance(max_frames, bool) or not isinstance(max_frames, (int, np.integer)) or max_frames < 2:
+        raise ValueError(f"max_frames: must be an integer >= 2 (got {max_frames!r})")
+    t0, t1 = motion.start, motion.end
+    if t1 <= t0:
+        return _frozen([t0])
+    n = int(math.floor((t1 - t0) * fps * (1 + 1e-12))) + 1
+    times = t0 + np.arange(n) / float(fps)
+    if t1 - times[-1] > 1e-9 / fps:
+        times = np.r_[times, t1]  # the end state is always shown
+    if times.shape[0] > max_frames:
+        times = np.linspace(t0, t1, int(max_frames))
+    return _frozen(times)
+
+
+def frame_rate(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_FRAMES) -> float:
+    """Frames per second of motion time of :func:`frame_times`: ``fps``, or fewer where
+    ``max_frames`` caps them (then the frames are evenly spread over the motion)."""
+    times = frame_times(motion, fps, max_frames)
+    capped = len(times) < len(frame_times(motion, fps, 2 + int(motion.duration * fps) + 2))
+    return (len(times) - 1) / motion.duration if capped else float(fps)
+
+
+# ------------------------------------------------------------------------ from results
+
+def _face_of(theta_o: float) -> int:
+    from nonprehensile.model.geometry import face_index
+
+    return int(face_index(float(theta_o)))
+
+
+def _plan_motion(plan: Any) -> Motion:
+    from nonprehensile.model.layout import TH_O
+
+    segs = getattr(plan, "segments", None)
+    if segs is not None:
+        pieces = [(s.path, int(s.face)) for s in segs]
+        kind = "hybrid plan"
+        jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
+    else:
+        # a single-mode plan keeps the face of its start throughout (its propagator's)
+        pieces = [(plan.path, _face_of(plan.start_z[TH_O]))]
+        kind = "plan"
+        jumps = ()
+    t, z, u, c, f, s = [], [], [], [], [], []
+    for i, (path, face) in enumerate(pieces):
+        k_steps = path.n_steps
+        if k_steps < 1:
+            continue
+        acc = np.asarray(path.palm_accel)
+        for k in range(k_steps + 1):
+            step = min(k, k_steps - 1)  # the end node shows the last step's input
+            t.append(float(path.times[k])); z.append(np.asarray(path.z[k])); u.append(acc[step])
+            c.append(str(path.combinations[step])); f.append(face); s.append(i)
+    if not t:
+        raise ValueError("plan: its path has no steps (nothing to animate)")
+    status = getattr(plan.status, "value", plan.status)
+    title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {status}"
+    return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps)
+
+
+def _execution_faces(z: NDArray[np.float64], combinations: tuple[str, ...], face0: int) -> list[int]:
+    # An execution does not record its faces: the roles keep their corners while the block is
+    # on one corner or none (geometry's rule for a roll past pi/4) and are taken afresh from
+    # the block's angle whenever both corners touch (it then lies on one face).
+    from nonprehensile.model.layout import TH_O
+
+    faces, face = [], int(face0)
+    for zk, comb in zip(z, combinations):
+        if "N" not in comb:
+            face = _face_of(zk[TH_O])
+        faces.append(face)
+    return faces
+
+
+def _execution_motion(t: Any, z: Any, u: Any, combinations: Any, world: Any, title: str,
+                      face0: int | None = None) -> Motion:
+    from nonprehensile.model.layout import TH_O
+
+    z = np.asarray(z, dtype=float)
+    combinations = tuple(str(c) for c in combinations)
+    faces = _execution_faces(z, combinations, _face_of(z[0, TH_O]) if face0 is None else face0)
+    return Motion("execution", title, world, t, z, u, combinations, faces, np.zeros(len(combinations), int))
+
+
+def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Motion:
+    """The :class:`Motion` of a plan (single- or multi-mode) or of an execution.
+
+    Parameters
+    ----------
+    result : PlanResult, HybridPlanResult or ExecutionResult
+    plan : PlanResult or HybridPlanResult, optional
+        For an execution, the plan it executed (its first face); without it the face is
+        taken from the block's first angle.
+    title : str, optional
+        Replaces the result's own one-line title.
+    """
+    if hasattr(result, "estimates") and hasattr(result, "world"):  # an ExecutionResult
+        face0 = None
+        if plan is not None:
+            segs = getattr(plan, "segments", None)
+            face0 = int(segs[0].face) if segs else None
+        loop = "closed loop" if result.feedback else "open loop"
+        held = "held" if result.mode_sequence_held else "not held"
+        task = getattr(plan, "task", None) or "plan"
+        name = title or f"{task}: execution ({loop}, seed {result.seed}): {' -> '.join(result.mode_sequence)}, {held}"
+        return _execution_motion(result.t, result.z, result.u, result.combinations, result.world, name, face0)
+    if hasattr(result, "segments") or hasattr(result, "path"):
+        m = _plan_motion(result)
+        if title:
+            object.__setattr__(m, "title", title)
+        return m
+    raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
+                     f"(got {type(result).__name__})")
+
+
+def _rows(value: Any, width: int | None, name: str) -> NDArray[np.float64]:
+    try:
+        arr = np.array([np.nan if v is None else v for v in value] if width is None else
+                       [[np.nan if v is None else v for v in row] for row in value], dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected {'numbers' if width is None else f'rows of {width} numbers'}") from None
+    if (width is None and arr.ndim != 1) or (width is not None and (arr.ndim != 2 or arr.shape[1] != width)):
+        raise ValueError(f"{name}: expected {'a list of numbers' if width is None else f'rows of {width} numbers'}")
+    return arr
+
+
+def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
+    """The motion of an execution file (``execute --out DIR``'s ``execution.json``), with the
+    plan it executed (its parameters, less the world's drawn μ and m, and its first face).
+
+    An execution that ended on a non-finite state (a simulation stopped) is shown up to its
+    last finite sample. Errors are one-line ``ValueError`` s naming the field, after ``where``.
+    """
+    from nonprehensile.model import Params
+    from nonprehensile.model.constants import COMBINATIONS
+
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}expected a JSON object")
+    tr = data.get("trajectory")
+    if not isinstance(tr, dict):
+        raise ValueError(f"{where}trajectory: missing (not an execution file: `execute --out DIR` writes one)")
+    for key in ("t", "z", "u", "combinations"):
+        if not isinstance(tr.get(key), list):
+            raise ValueError(f"{where}trajectory.{key}: expected a list")
+    t = _rows(tr["t"], None, f"{where}trajectory.t")
+    z = _rows(tr["z"], 12, f"{where}trajectory.z")
+    u = _rows(tr["u"], 3, f"{where}trajectory.u")
+    combos = tr["combinations"]
+    if not (len(t) == len(z) == len(u) == len(combos)) or len(t) == 0:
+        raise ValueError(f"{where}trajectory: t, z, u and combinations must have one entry per sample (and one at least)")
+    for i, c in enumerate(combos):
+        if c not in COMBINATIONS:
+            raise ValueError(f"{where}trajectory.combinations.{i}: unknown combination {c!r}")
+    ok = np.isfinite(t) & np.all(np.isfinite(z), axis=1) & np.all(np.isfinite(u), axis=1)
+    n = int(np.argmin(ok)) if not ok.all() else len(t)
+    if n == 0:
+        raise ValueError(f"{where}trajectory: the first sample is not finite")
+    if np.any(np.diff(t[:n]) < 0):
+        raise ValueError(f"{where}trajectory.t: must be non-decreasing")
+    world = data.get("world")
+    if not isinstance(world, dict):
+        raise ValueError(f"{where}world: missing")
+    base = plan.params
+    try:
+        mu = float(world["mu"])
+        m_scale = float(world.get("m_scale", float(world["m"]) / base.m))
+        params = Params(**{**base.model_dump(), "mu": mu, "m": base.m * m_scale, "I_o": base.I_o * m_scale})
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"{where}world: expected mu, m (and m_scale) numbers ({exc})") from None
+    seq = data.get("mode_sequence")
+    held = data.get("mode_sequence_held")
+    loop = {True: "closed loop", False: "open loop"}.get(data.get("feedback"), "")
+    draw = data.get("draw") if isinstance(data.get("draw"), dict) else {}
+    how = ", ".join(x for x in (loop, f"seed {draw['seed']} run {draw['run']}" if {"seed", "run"} <= set(draw) else "")
+                    if x)
+    title = f"{getattr(plan, 'task', None) or 'plan'}: execution" + (f" ({how})" if how else "")
+    if isinstance(seq, list):
+        title += ": " + " -> ".join(map(str, seq))
+    if isinstance(held, bool):
+        title += ", held" if held else ", not held"
+    segs = getattr(plan, "segments", None)
+    face0 = int(segs[0].face) if segs else None
+    return _execution_motion(t[:n], z[:n], u[:n], combos[:n], params, title, face0)
+
+
+def _find_plan(given: str, execution_path: Path) -> Path | None:
+    p = Path(given)
+    for cand in (p, execution_path.parent / p, execution_path.parent.parent / p,
+                 execution_path.parent / p.name, execution_path.parent.parent / p.name):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None) -> tuple[Motion, Any]:
+    """Read a plan file (either kind) or an execution file; ``(motion, result)`` where
+    ``result`` is the plan (a plan file) or the execution's JSON object (with its plan under
+    ``"_plan"``).
+
+    For an execution file the plan it executed is ``plan_path`` or, without it, the file its
+    ``plan`` field names (as given, or beside the execution's folder). Errors are one-line
+    ``ValueError`` s naming the file.
+    """
+    from nonprehensile.files import read_json
+    from nonprehensile.planning.hybrid_file import load_any_plan
+
+    path = Path(path)
+    data = read_json(path)
+    if isinstance(data, dict) and "trajectory" in data and "format" not in data:
+        if plan_path is None:
+            given = data.get("plan")
+            if not isinstance(given, str) or not given:
+                raise ValueError(f"{path}: plan: the execution names no plan file (give its plan with --plan)")
+            found = _find_plan(given, path)
+            if found is None:
+                raise ValueError(f"{path}: plan: its plan file {given!r} was not found (give it with --plan)")
+            plan_path = found
+        plan = load_any_plan(plan_path)
+        motion = motion_from_execution_json(data, plan, f"{path}: ")
+        return motion, {**data, "_plan": plan, "_plan_path": str(plan_path)}
+    if plan_path is not None:
+        raise ValueError(f"{path}: --plan is only for an execution file (this is a plan)")
+    plan = load_any_plan(path)
+    return _plan_motion(plan), plan
+
+
+# ------------------------------------------------------------------------------ drawing
+
+def _mode_colors() -> dict[str, str]:
+    from nonprehensile.viz.hybrid_plan import MODE_COLORS
+
+    return dict(MODE_COLORS)
+
+
+class Animator:
+    """Draws the frames of a motion on one matplotlib figure (:meth:`draw` for a time).
+
+    The view is fixed for the whole motion (every sample's palm and block, with room for
+    the cones), with equal axes in metres (W, y up the incline); under it a mode timeline
+    with a cursor at the frame's time. The artists are attributes (``palm``, ``block``:
+    polygons; ``forces`` (arrows), ``cones`` (two lines each), by corner; ``arrow_ends``: each
+    drawn arrow's tail and tip in W) so that a test can read a frame back.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.rrt import plan
+    >>> anim = Animator(motion_of(plan("grasp-8.2", seed=0, keep_tree=False)))
+    >>> fr = anim.draw(0.5)
+    >>> np.allclose(anim.block.get_xy()[:4], fr.block)
+    True
+    >>> anim.close()
+    """
+
+    #: the layout, in inches: the frame's width, the band above the view (title, status,
+    #: legend), below it (its axis labels), the timeline and under it (its labels, the note)
+    _WIDTH, _TOP, _BELOW, _TIMELINE, _BOTTOM, _LEFT, _RIGHT = 6.4, 1.05, 0.55, 0.32, 0.5, 0.75, 0.15
+
+    def __init__(self, motion: Motion, *, dpi: float = 100) -> None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        from matplotlib.figure import Figure
+        from matplotlib.lines import Line2D
+        from matplotlib.patches import FancyArrowPatch, Polygon
+
+        from nonprehensile.model.constants import MODE_OF
+        from nonprehensile.model.geometry import corner_positions_world
+
+        self.motion = motion
+        p = motion.params
+        colors = _mode_colors()
+
+        # one force scale for the whole motion: the largest force (or the weight) = cone length
+        self.cone_length = 1.6 * max(float(p.l_o), float(p.w_o))
+        f_max = max(float(p.m * p.g), peak_force(motion))
+        blocks = [corner_positions_world(p, zk) for zk in motion.z]
+        self.force_ref_N = f_max
+        self.metres_per_newton = self.cone_length / f_max
+
+        # the fixed view: every sample's palm and block, and the cones' reach, widened to the
+        # view's aspect so that the axes are equal (metres) and the limits hold
+        pts = np.vstack([np.vstack([_palm_outline(p, zk) for zk in motion.z]), np.vstack(blocks)])
+        lo, hi = pts.min(axis=0) - self.cone_length, pts.max(axis=0) + self.cone_length
+        w_in = self._WIDTH - self._LEFT - self._RIGHT
+        h_in = float(np.clip(w_in * (hi[1] - lo[1]) / (hi[0] - lo[0]), 2.4, 6.0))
+        want = h_in / w_in  # height over width of the view, in metres too
+        span = hi - lo
+        if span[1] < want * span[0]:
+            grow = 0.5 * (want * span[0] - span[1])
+            lo[1], hi[1] = lo[1] - grow, hi[1] + grow
+        else:
+            grow = 0.5 * (span[1] / want - span[0])
+            lo[0], hi[0] = lo[0] - grow, hi[0] + grow
+        height = self._TOP + h_in + self._BELOW + self._TIMELINE + self._BOTTOM
+        self.fig = Figure(figsize=(self._WIDTH, height), dpi=dpi)
+        fx, fy = 1.0 / self._WIDTH, 1.0 / height
+        ax = self.ax = self.fig.add_axes((self._LEFT * fx, (self._BOTTOM + self._TIMELINE + self._BELOW) * fy,
+                                          w_in * fx, h_in * fy))
+        tl = self.timeline = self.fig.add_axes((self._LEFT * fx, self._BOTTOM * fy, w_in * fx, self._TIMELINE * fy))
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x (m), W", fontsize=8, labelpad=2)
+        ax.set_ylabel("y (m), W: up the incline", fontsize=8, labelpad=2)
+        ax.grid(alpha=0.25)
+        ax.tick_params(labelsize=7)
+
+        self.palm = Polygon(np.zeros((4, 2)), closed=True, fc="0.55", ec="0.2", lw=1.0, zorder=2)
+        self.block = Polygon(np.zeros((4, 2)), closed=True, fc="tab:blue", ec="k", lw=1.0, alpha=0.45, zorder=3)
+        ax.add_patch(self.palm)
+        ax.add_patch(self.block)
+        (self.path_line,) = ax.plot([], [], "-", color="0.4", lw=0.8, zorder=1, label="block's COM so far")
+        self.cones: dict[str, list[Any]] = {}
+        self.forces: dict[str, Any] = {}
+        for corner in "AB":
+            self.cones[corner] = [ax.plot([], [], "-", color="tab:green", lw=1.2, zorder=4)[0] for _ in range(2)]
+            arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=8, color="tab:red",
+                                    lw=1.6, zorder=5, shrinkA=0, shrinkB=0)
+            ax.add_patch(arrow)
+            self.forces[corner] = arrow
+        # the top band: the title, the time / combination / forces (left), the legend (right)
+        top = 1.0 - 0.12 * fy
+        self.fig.text(0.5, top, motion.title, fontsize=9, ha="center", va="top")
+        self.status = self.fig.text(self._LEFT * fx, top - 0.3 * fy, "", fontsize=8, family="monospace", va="top")
+        self.fig.legend(handles=[Line2D([], [], color="tab:green", lw=1.2, label=f"friction cone (mu = {p.mu:.3g})"),
+                                 Line2D([], [], color="tab:red", lw=1.6, marker=">", markersize=4,
+                                        label=f"contact force ({self.force_ref_N:.2g} N = cone edge)"),
+                                 Line2D([], [], color="0.4", lw=0.8, label="block's centre of mass, so far")],
+                        loc="upper right", bbox_to_anchor=(1.0 - 0.05 * fx, top - 0.22 * fy), fontsize=7,
+                        frameon=False, borderaxespad=0.0, handlelength=1.6)
+        self.fig.text(1.0 - 0.05 * fx, 0.04 * fy, f"air table tilted {p.incline_deg:.3g} deg: in-plane gravity "
+                                  f"g = {p.g:.3g} m/s^2 along -y", fontsize=7, ha="right", va="bottom",
+                      color="0.3")
+
+        # the mode timeline: one bar per run of a combination, jumps marked, a cursor
+        for t0, t1, comb in motion.runs():
+            tl.axvspan(t0, t1, color=colors[MODE_OF[comb]], alpha=0.55, lw=0)
+            if t1 - t0 > 0.06 * max(motion.duration, 1e-9):
+                tl.text(0.5 * (t0 + t1), 0.5, comb, ha="center", va="center", fontsize=7)
+        for tj, impact in motion.jumps:
+            tl.axvline(tj, color="k", lw=0.8, ls="-" if impact else ":")
+        tl.set_xlim(motion.start, max(motion.end, motion.start + 1e-9))
+        tl.set_ylim(0, 1)
+        tl.set_yticks([])
+        tl.tick_params(labelsize=7)
+        tl.set_xlabel("t (s); mode timeline", fontsize=7, labelpad=1)
+        self.cursor = tl.axvline(motion.start, color="k", lw=1.5)
+        self._com = None
+        self.arrow_ends: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+
+    def draw(self, t: float) -> Frame:
+        """Put the frame at time ``t`` on the figure; returns what it shows."""
+        from nonprehensile.model.geometry import object_pose_world
+
+        fr = frame_at(self.motion, t)
+        self.palm.set_xy(fr.palm)
+        self.block.set_xy(fr.block)
+        self.block.set_facecolor(_mode_colors()[fr.mode])
+        if self._com is None:  # the COM of every sample, once
+            self._com = np.array([object_pose_world(zk)[:2] for zk in self.motion.z])
+        shown = self.motion.t <= fr.t + 1e-12
+        com = np.vstack([self._com[shown], object_pose_world(fr.z)[:2]])
+        self.path_line.set_data(com[:, 0], com[:, 1])
+        touching = {c.corner: c for c in fr.contacts}
+        self.arrow_ends = {}
+        for corner in "AB":
+            c = touching.get(corner)
+            lines, arrow = self.cones[corner], self.forces[corner]
+            if c is None:
+                for ln in lines:
+                    ln.set_data([], [])
+                arrow.set_visible(False)
+                continue
+            for ln, edge in zip(lines, c.cone_world):
+                end = c.position + self.cone_length * edge
+                ln.set_data([c.position[0], end[0]], [c.position[1], end[1]])
+            tip = c.position + self.metres_per_newton * c.force_world
+            arrow.set_positions(tuple(c.position), tuple(tip))
+            arrow.set_visible(True)
+            self.arrow_ends[corner] = (np.array(c.position), tip)
+        forces = "\n".join(f"{c.corner}: f {c.force_palm[0]:+.3f} N, N {c.force_palm[1]:.3f} N" for c in fr.contacts)
+        self.status.set_text(f"t = {fr.t:6.3f} s   {fr.combination} ({fr.mode})"
+                             + (f"   segment {fr.segment + 1}" if len(self.motion._starts) > 1 else "")
+                             + (f"\n{forces}" if forces else "\nno contact")
+                             + ("" if fr.consistent else "  (model: not consistent here)"))
+        self.cursor.set_xdata([fr.t, fr.t])
+        return fr
+
+    def png(self, t: float) -> bytes:
+        """The frame at ``t`` as PNG bytes."""
+        import io
+
+        self.draw(t)
+        buf = io.BytesIO()
+        self.fig.savefig(buf, format="png", dpi=self.fig.dpi)
+        return buf.getvalue()
+
+    def close(self) -> None:
+        """Free the figure (it is not registered with pyplot: nothing else to do)."""
+        self.fig.clear()
+
+
+def save_animation(motion: Motion, path: str | os.PathLike[str], *, fps: float = DEFAULT_FPS,
+                   speed: float = 1.0, max_frames: int = MAX_FRAMES, dpi: float = 80,
+                   option: str = "--out") -> int:
+    """Write the animation of ``motion`` to ``path`` (``.gif`` or ``.mp4``), atomically: a
+    temporary file in the target's folder, renamed over it when complete. Returns the number
+    of frames.
+
+    ``fps`` frames per second of motion time (:func:`frame_times`), played ``speed`` times
+    real time (0.25: four times slower).
+    """
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+
+    from nonprehensile.output import OutputError, OutputWriteError, check_output, new_file_mode
+
+    target = check_output(path, option, allow_stdout=False)
+    suffix = Path(target.given).suffix.lower().lstrip(".")
+    if suffix not in ANIMATION_FORMATS:
+        raise OutputError(f"{option}: unsupported animation format '.{suffix}' (supported: .gif, .mp4)")
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
+        raise ValueError(f"speed: must be a positive number (got {speed!r})")
+    times = frame_times(motion, fps, max_frames)
+    play_fps = max(frame_rate(motion, fps, max_frames) * float(speed), 1e-3)
+    anim = Animator(motion, dpi=dpi)
+    if suffix == "gif":
+        writer: Any = PillowWriter(fps=play_fps)
+    else:
+        import imageio_ffmpeg
+        import matplotlib
+
+        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        # players expect yuv420p, which needs even sizes: pad by a pixel where needed
+        writer = FFMpegWriter(fps=play_fps, codec="libx264",
+                              extra_args=["-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+    dest = target.path
+    assert dest is not None
+    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=f".{suffix}")
+    os.close(fd)
+    try:
+        ani = FuncAnimation(anim.fig, lambda t: [anim.draw(t)] and [], frames=list(times), blit=False,
+                            repeat=False, cache_frame_data=False)
+        ani.save(tmp, writer=writer, dpi=dpi)
+        try:
+            mode = os.stat(dest).st_mode & 0o7777
+        except OSError:
+            mode = new_file_mode()
+        os.chmod(tmp, mode)
+        os.replace(tmp, dest)
+    except OSError as exc:
+        raise OutputWriteError(exc.errno, f"{option}: cannot write {target.given} ({exc.strerror or exc})") from None
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        anim.close()
+    return int(len(times))
