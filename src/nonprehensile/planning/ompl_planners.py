@@ -216,6 +216,14 @@ class _Model:
         self.space, self.cs, self.si, self.pdef, self.start, self.goal, self.planner, self.proj = (
             space, cs, si, pdef, start, goal, pl, proj)
 
+    def close(self) -> None:
+        """Break the cycles through C++ (OMPL holds our callbacks, which hold this model), so
+        that OMPL's objects are freed with the model instead of leaking to the exit."""
+        self.si.setStatePropagator(_inert_propagator)
+        self.si.setStateValidityChecker(_inert_validity)
+        self.pdef.clearGoal()
+        self.planner.clear()
+
     # --- state <-> node ----------------------------------------------------------------------
     def read(self, st: Any, out: NDArray[np.float64]) -> NDArray[np.float64]:
         d = self.dim
@@ -262,6 +270,14 @@ class _Model:
     def valid(st: Any) -> bool:
         """OMPL's validity checker: the propagator marked a refused step with NaN."""
         return not math.isnan(st[0][0])
+
+
+def _inert_propagator(start: Any, control: Any, duration: float, result: Any) -> None:
+    """What a closed model leaves OMPL (never called: the solve is over)."""
+
+
+def _inert_validity(st: Any) -> bool:
+    return False
 
 
 def _projection(ob: Any, space: Any, sp: Any) -> Any:
@@ -440,31 +456,36 @@ class OMPLPlanner:
         try:
             ou.RNG.setSeed(_ompl_seed(self.seed))
             model = _Model(ob, oc, pb, prop, kind, float(self.goal_bias), bounds)
-            counts = model.counts
-            cond = term.condition
-            t0 = time.perf_counter()
-            deadline = t0 + time_s if time_s is not None else math.inf
-            asked = [0]
-
-            def stop() -> bool:
-                if counts.valid + 1 >= cap or counts.calls >= max_it or time.perf_counter() >= deadline:
-                    return True
-                if cond is not None and counts.calls >= asked[0] + _CONDITION_EVERY:
-                    asked[0] = counts.calls
-                    return bool(cond())
-                return False
-
-            status = model.planner.solve(ob.PlannerTerminationCondition(stop))
-            elapsed = time.perf_counter() - t0
-            result = self._result(ob, model, status, elapsed, compile_s, bounds)
+            try:
+                result = self._run(ob, model, term.condition, cap, max_it, time_s, compile_s)
+            finally:
+                model.close()  # also when a callback raised (a KeyboardInterrupt included)
         finally:
             ou.setLogLevel(level)
         del model
-        gc.collect()  # the callbacks close over the model: free OMPL's objects now, not at exit
+        gc.collect()  # free OMPL's objects now, not at the exit
         return result
 
-    def _result(self, ob: Any, model: _Model, status: Any, elapsed: float, compile_s: float,
-                bounds: tuple[NDArray[np.float64], NDArray[np.float64]]) -> PlanResult:
+    def _run(self, ob: Any, model: _Model, cond: Any, cap: int, max_it: int, time_s: float | None,
+             compile_s: float) -> PlanResult:
+        counts = model.counts
+        t0 = time.perf_counter()
+        deadline = t0 + time_s if time_s is not None else math.inf
+        asked = [0]
+
+        def stop() -> bool:  # OMPL asks once per iteration
+            if counts.valid + 1 >= cap or counts.calls >= max_it or time.perf_counter() >= deadline:
+                return True
+            if cond is not None and counts.calls >= asked[0] + _CONDITION_EVERY:
+                asked[0] = counts.calls
+                return bool(cond())
+            return False
+
+        model.planner.solve(ob.PlannerTerminationCondition(stop))
+        elapsed = time.perf_counter() - t0
+        return self._result(ob, model, elapsed, compile_s)
+
+    def _result(self, ob: Any, model: _Model, elapsed: float, compile_s: float) -> PlanResult:
         prop, pb = self.propagator, self.problem
         pdef = model.pdef
         exact = bool(pdef.hasExactSolution())
@@ -637,6 +658,7 @@ def propagation_cost_s(propagator: Any, problem: PlanningProblem, n: int = 2000)
         si.propagate(start, ctrl, 1, res)
         si.isValid(res)
     through = (time.perf_counter() - t0) / n
+    model.close()
     del model, start, res, ctrl  # the bindings own what allocState gives: never freeState it
     gc.collect()
     return {"direct_s": direct, "ompl_callback_s": through}
