@@ -1,4 +1,18 @@
-"""Plot of a planning tree and its path in the (x, y) plane (thesis fig. 8.3)."""
+"""The planning tree and its solution path, like the thesis's figure 8.3, from result data only.
+
+:func:`plot_tree` draws a single-mode :class:`~nonprehensile.planning.result.PlanResult`'s
+tree (``keep_tree``, or a plan file holding one) in the task's planning frame (W for a grasp,
+relative to the palm M for every other mode), side by side: the configuration tree (x, y),
+the velocity tree (ẋ, ẏ) and, where asked, the angle (θ, θ̇).  Each panel has the goal box
+(the goal ± the task's tolerance), the state-space bounds of the task's workspace, the start,
+the goal and the node the path ends at, and the solution path on top of the tree.  The tree's
+edges are one :class:`~matplotlib.collections.LineCollection` per panel (thin, translucent and
+rasterized), so tens of thousands of edges stay readable and a vector file stays small.
+
+The workspace is not part of a plan file: it is taken from ``task`` when given, else from the
+built-in task the plan names; a plan of a user's task file without ``task`` has none drawn
+(the figure says so).
+"""
 
 from __future__ import annotations
 
@@ -6,35 +20,175 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_tree"]
+from nonprehensile.model.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
+
+__all__ = ["plot_tree", "TREE_PANELS"]
+
+#: the panels :func:`plot_tree` can draw: name -> (the two planning-state slots, axis labels)
+TREE_PANELS = {
+    "configuration": ((PS_X, PS_Y), ("x", "m"), ("y", "m")),
+    "velocity": ((PS_XD, PS_YD), ("ẋ", "m/s"), ("ẏ", "m/s")),
+    "angle": ((PS_TH, PS_THD), ("θ", "rad"), ("θ̇", "rad/s")),
+}
+
+_TREE, _PATH, _GOAL, _BOUNDS = "0.55", "tab:red", "tab:green", "0.15"
 
 
-def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000) -> Any:
-    """Draw ``result.tree`` (edges, grey) and ``result.path`` (red); return the figure."""
+def _workspace(result: Any, task: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """(lo, hi) of the planning state (6,), from ``task`` or the built-in task the plan names."""
+    if task is None and result.task:
+        from nonprehensile.planning.tasks import builtin_task_names, load_task
+
+        if result.task in builtin_task_names():
+            task = load_task(result.task)
+    if task is None:
+        return None
+    ws = task.workspace if hasattr(task, "workspace") else task.settings(result.mode).workspace
+    lo, hi = ws.bounds()
+    return np.asarray(lo, float), np.asarray(hi, float)
+
+
+def _box(ax: Any, lo: tuple[float, float], hi: tuple[float, float], gid: str, **style: Any) -> Any:
+    from matplotlib.patches import Rectangle
+
+    rect = Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], **style)
+    rect.set_gid(gid)  # tests and readers find the boxes by name
+    ax.add_patch(rect)
+    return rect
+
+
+def _panel(ax: Any, name: str, result: Any, states: np.ndarray | None, parent: np.ndarray | None,
+           path: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None, frame: str) -> None:
+    from matplotlib.collections import LineCollection
+
+    (i, j), (xn, xu), (yn, yu) = TREE_PANELS[name]
+    if states is not None and states.shape[0] > 1:
+        child = np.arange(1, states.shape[0])
+        seg = np.stack([states[parent[child]][:, [i, j]], states[child][:, [i, j]]], axis=1)
+        # thinner and lighter as the tree grows: 50k edges read as a density, not a blot
+        alpha = float(np.clip(30.0 / np.sqrt(child.size), 0.06, 0.6))
+        lc = LineCollection(seg, colors=_TREE, linewidths=0.35, alpha=alpha, rasterized=True, zorder=1)
+        lc.set_gid("tree")
+        ax.add_collection(lc)
+    goal, tol = np.asarray(result.goal, float), np.asarray(result.tolerance, float)
+    _box(ax, (goal[i] - tol[i], goal[j] - tol[j]), (goal[i] + tol[i], goal[j] + tol[j]), "goal-box",
+         facecolor=_GOAL, alpha=0.25, edgecolor=_GOAL, lw=1.2, zorder=2)
+    if bounds is not None:
+        lo, hi = bounds
+        _box(ax, (lo[i], lo[j]), (hi[i], hi[j]), "workspace", fill=False, edgecolor=_BOUNDS, lw=1.0, ls="-",
+             zorder=2)
+    ax.plot(path[:, i], path[:, j], "-", color=_PATH, lw=1.8, zorder=4, gid="path")
+    ax.plot(path[0, i], path[0, j], "o", color="k", ms=6, zorder=5, gid="start")
+    ax.plot(path[-1, i], path[-1, j], "X", color=_PATH, mec="k", mew=0.6, ms=7, zorder=5, gid="end")
+    ax.plot(goal[i], goal[j], "*", color=_GOAL, mec="k", mew=0.6, ms=13, zorder=5, gid="goal")
+    ax.set_xlabel(f"{xn} ({xu}), {frame}")
+    ax.set_ylabel(f"{yn} ({yu}), {frame}")
+    ax.grid(alpha=0.25, lw=0.5)
+    _limits(ax, (i, j), states, path, goal, tol, bounds)
+    if xu == yu:
+        ax.set_aspect("equal", adjustable="box")
+
+
+def _limits(ax: Any, slots: tuple[int, int], states: np.ndarray | None, path: np.ndarray, goal: np.ndarray,
+            tol: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None) -> None:
+    """Everything drawn in view: the tree, the path, the goal box and the bounds (finite ones)."""
+    pts = [path[:, slots], (goal - tol)[None, list(slots)], (goal + tol)[None, list(slots)]]
+    if states is not None:
+        pts.append(states[:, slots])
+    if bounds is not None:
+        for b in bounds:
+            pts.append(b[None, list(slots)])
+    allp = np.vstack(pts)
+    allp = allp[np.all(np.isfinite(allp), axis=1)]
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.04 * np.maximum(hi - lo, 1e-6)
+    ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+
+
+def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: Any = None,
+              panels: tuple[str, ...] = ("configuration", "velocity", "angle")) -> Any:
+    """Draw a single-mode plan's tree and path (thesis figure 8.3); return the figure.
+
+    Parameters
+    ----------
+    result : PlanResult
+        With its ``tree`` (``plan(..., keep_tree=True)``, or a plan file holding one); without
+        one, the path, the boxes and the marks are drawn and the title says so.
+    ax : matplotlib Axes, optional
+        Draw only the configuration panel into this axes (of the caller's figure).
+    max_edges : int
+        Draw at most this many edges (the first ones, the tree's oldest: the root's side).
+    task : Task, optional
+        The plan's task, for its workspace (default the built-in task the plan names).
+    panels : tuple of str
+        Which of :data:`TREE_PANELS` to draw, left to right.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.rrt import plan
+    >>> result = plan("grasp-8.2", seed=0)
+    >>> fig = plot_tree(result)
+    >>> [ax.get_xlabel() for ax in fig.axes]
+    ['x (m), W', 'ẋ (m/s), W', 'θ (rad), W']
+    >>> box = [p for p in fig.axes[0].patches if p.get_gid() == "goal-box"][0]
+    >>> bool(np.allclose(box.get_xy(), result.goal[:2] - result.tolerance[:2]))
+    True
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6, 5))
-    else:
-        fig = ax.figure
+    for name in panels:
+        if name not in TREE_PANELS:
+            raise ValueError(f"panels: unknown panel {name!r} (known: {', '.join(TREE_PANELS)})")
+    if isinstance(max_edges, bool) or not isinstance(max_edges, int) or max_edges < 0:
+        raise ValueError(f"max_edges: must be an integer >= 0 (got {max_edges!r})")
     tree = result.tree
-    if tree is not None and tree.states.shape[0] > 1:
-        child = np.arange(1, min(tree.states.shape[0], max_edges + 1))
-        seg = np.stack([tree.states[tree.parent[child], :2], tree.states[child, :2]], axis=1)
-        ax.add_collection(LineCollection(seg, colors="0.6", linewidths=0.4))
-    p = result.path.object_world if result.mode == "grasp" else result.path.object_palm
-    ax.plot(p[:, 0], p[:, 1], "r-", lw=1.5, label="path")
-    ax.plot(p[0, 0], p[0, 1], "ko", label="start")
-    ax.plot(result.goal[0], result.goal[1], "g*", ms=12, label="goal")
-    frame = "W" if result.mode == "grasp" else "M"
-    ax.set_xlabel(f"x [m] ({frame})")
-    ax.set_ylabel(f"y [m] ({frame})")
-    ax.set_title(f"{result.planner} {result.task or ''}: {result.samples} nodes, {result.status.value}")
-    ax.autoscale()
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(loc="best", fontsize=8)
+    states = parent = None
+    if tree is not None:
+        n = min(tree.states.shape[0], max_edges + 1)
+        states, parent = np.asarray(tree.states[:n], float), np.asarray(tree.parent[:n])
+    grasp = result.mode == "grasp"
+    path = np.asarray(result.path.object_world if grasp else result.path.object_palm, float)
+    frame = "W" if grasp else "M"
+    bounds = _workspace(result, task)
+    if ax is not None:
+        fig, axes = ax.figure, [ax]
+        panels = ("configuration",)
+    else:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(5.2 * len(panels), 5.4), layout="constrained")
+        axes = list(np.ravel(fig.subplots(1, len(panels), squeeze=False)))
+    for a, name in zip(axes, panels):
+        _panel(a, name, result, states, parent, path, bounds, frame)
+        a.set_title(f"{name} tree" if name != "angle" else "angle tree", fontsize=10)
+    edges = 0 if states is None else states.shape[0] - 1
+    handles = [Line2D([], [], color=_TREE, lw=0.8, label=f"tree ({edges:,} edges)" if edges else "tree (not kept)"),
+               Line2D([], [], color=_PATH, lw=1.8, label=f"solution path ({result.path.n_steps} steps)"),
+               Line2D([], [], ls="", marker="o", color="k", label="start"),
+               Line2D([], [], ls="", marker="*", color=_GOAL, mec="k", ms=11, label="goal"),
+               Line2D([], [], ls="", marker="X", color=_PATH, mec="k", label="path's end"),
+               Patch(facecolor=_GOAL, alpha=0.25, edgecolor=_GOAL, label="goal ± tolerance")]
+    if bounds is not None:
+        handles.append(Patch(fill=False, edgecolor=_BOUNDS, label="workspace bounds"))
+    where = "in W" if grasp else "relative to the palm (M)"
+    notes = []
+    if bounds is None:
+        notes.append("workspace unknown (a user's task: give task=)")
+    if tree is None:
+        notes.append("no tree in the result")
+    elif tree.states.shape[0] - 1 > edges:
+        notes.append(f"first {edges:,} of {tree.states.shape[0] - 1:,} edges")
+    title = (f"{result.planner} {result.task or ''} (seed {result.seed}): {result.status.value}, "
+             f"{result.samples:,} nodes, goal distance {result.goal_distance:.3f}; object {where}")
+    if ax is None:
+        fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+        fig.suptitle(title + ("\n" + "; ".join(notes) if notes else ""), fontsize=10)
+    else:
+        ax.legend(handles=handles, fontsize=7, loc="best")
+        ax.set_title(title, fontsize=8)
     return fig

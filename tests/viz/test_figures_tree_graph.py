@@ -1,0 +1,176 @@
+"""viz.tree (thesis figure 8.3) and viz.mode_graph (figure 6.1): properties of what is drawn."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from matplotlib.collections import LineCollection
+from matplotlib.patches import FancyArrowPatch
+
+from nonprehensile.model import mode_graph
+from nonprehensile.model.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
+from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.tasks import load_task
+from nonprehensile.viz.mode_graph import MODE_GRAPH_LAYOUT, plot_mode_graph
+from nonprehensile.viz.tree import plot_tree
+
+
+@pytest.fixture(scope="module")
+def grasp_plan():
+    return plan("grasp-8.2", seed=0)
+
+
+def _patch(ax, gid):
+    found = [p for p in ax.patches if p.get_gid() == gid]
+    assert len(found) == 1, gid
+    return found[0]
+
+
+def _corners(rect):
+    x, y = rect.get_xy()
+    return np.array([[x, y], [x + rect.get_width(), y + rect.get_height()]])
+
+
+def test_goal_boxes_are_the_goal_plus_minus_the_tolerance_in_every_panel(grasp_plan):
+    fig = plot_tree(grasp_plan)
+    goal, tol = grasp_plan.goal, grasp_plan.tolerance
+    for ax, (i, j) in zip(fig.axes, ((PS_X, PS_Y), (PS_XD, PS_YD), (PS_TH, PS_THD))):
+        want = np.array([[goal[i] - tol[i], goal[j] - tol[j]], [goal[i] + tol[i], goal[j] + tol[j]]])
+        np.testing.assert_allclose(_corners(_patch(ax, "goal-box")), want, rtol=0, atol=1e-15)
+    # the grasp-8.2 goal (-0.3, 0.1) +- 0.05 m, at rest +- 0.1 m/s
+    np.testing.assert_allclose(_corners(_patch(fig.axes[0], "goal-box")), [[-0.35, 0.05], [-0.25, 0.15]])
+    np.testing.assert_allclose(_corners(_patch(fig.axes[1], "goal-box")), [[-0.1, -0.1], [0.1, 0.1]])
+
+
+def test_workspace_rectangles_are_the_tasks_state_bounds_and_in_view(grasp_plan):
+    fig = plot_tree(grasp_plan)
+    lo, hi = load_task("grasp-8.2").workspace.bounds()
+    for ax, (i, j) in zip(fig.axes, ((PS_X, PS_Y), (PS_XD, PS_YD), (PS_TH, PS_THD))):
+        c = _corners(_patch(ax, "workspace"))
+        np.testing.assert_allclose(c, [[lo[i], lo[j]], [hi[i], hi[j]]])
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert x0 < c[0, 0] and c[1, 0] < x1 and y0 < c[0, 1] and c[1, 1] < y1
+    np.testing.assert_allclose(_corners(_patch(fig.axes[0], "workspace")), [[-0.35, -0.15], [0.15, 0.35]])
+
+
+def test_tree_edges_path_start_and_goal_are_the_results(grasp_plan):
+    fig = plot_tree(grasp_plan)
+    ax = fig.axes[0]
+    (tree,) = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_gid() == "tree"]
+    segs = tree.get_segments()
+    states, parent = grasp_plan.tree.states, grasp_plan.tree.parent
+    assert len(segs) == states.shape[0] - 1
+    k = 17  # edge k is node k + 1 from its parent
+    np.testing.assert_array_equal(segs[k], [states[parent[k + 1], :2], states[k + 1, :2]])
+    (path,) = [line for line in ax.get_lines() if line.get_gid() == "path"]
+    np.testing.assert_array_equal(path.get_xdata(), grasp_plan.path.object_world[:, PS_X])
+    (start,) = [line for line in ax.get_lines() if line.get_gid() == "start"]
+    (goal,) = [line for line in ax.get_lines() if line.get_gid() == "goal"]
+    assert (start.get_xdata()[0], start.get_ydata()[0]) == (0.0, 0.0)
+    assert (goal.get_xdata()[0], goal.get_ydata()[0]) == (-0.3, 0.1)
+    assert [a.get_xlabel() for a in fig.axes] == ["x (m), W", "ẋ (m/s), W", "θ (rad), W"]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "goal ± tolerance" in labels and "workspace bounds" in labels
+    # a cap on the edges is honoured and said
+    capped = plot_tree(grasp_plan, max_edges=100, panels=("configuration",))
+    (tree,) = [c for c in capped.axes[0].collections if c.get_gid() == "tree"]
+    assert len(tree.get_segments()) == 100 and "first 100 of" in capped.get_suptitle()
+
+
+def test_tree_plot_keeps_the_old_calls_and_refuses_bad_arguments(grasp_plan):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    try:
+        assert plot_tree(grasp_plan, ax=ax) is fig and len(fig.axes) == 1
+    finally:
+        plt.close(fig)
+    with pytest.raises(ValueError, match="^panels: unknown panel 'phase'"):
+        plot_tree(grasp_plan, panels=("phase",))
+    with pytest.raises(ValueError, match="^max_edges: "):
+        plot_tree(grasp_plan, max_edges=-1)
+
+
+def test_user_task_without_a_name_we_know_draws_no_workspace_and_says_so(grasp_plan):
+    import dataclasses
+
+    mine = dataclasses.replace(grasp_plan, task="my-own-task")
+    fig = plot_tree(mine)
+    assert not [p for p in fig.axes[0].patches if p.get_gid() == "workspace"]
+    assert "workspace unknown" in fig.get_suptitle()
+    fig = plot_tree(mine, task=load_task("grasp-8.2"))
+    assert [p for p in fig.axes[0].patches if p.get_gid() == "workspace"]
+
+
+# ------------------------------------------------------------------------------ mode graph
+@pytest.fixture(scope="module")
+def graph_figure():
+    g = mode_graph()
+    return g, plot_mode_graph(g)
+
+
+def test_one_arrowhead_per_edge(graph_figure):
+    g, fig = graph_figure
+    ax = fig.axes[0]
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    assert len(arrows) == g.number_of_edges() == 54
+    assert {p.get_gid() for p in arrows} == {f"edge:{s}->{t}" for s, t in g.edges}
+    for p in arrows:  # every arrow has a head: the style '-|>'
+        assert type(p.get_arrowstyle()).__name__ == "CurveFilledB"
+        assert p.get_connectionstyle().rad != 0.0  # bowed: a pair's two arrows do not overlap
+
+
+def test_every_edge_label_is_that_edges_ddim(graph_figure):
+    g, fig = graph_figure
+    texts = {t.get_gid(): t.get_text() for t in fig.axes[0].texts if str(t.get_gid()).startswith("ddim:")}
+    assert len(texts) == g.number_of_edges()
+    for s, t, a in g.edges(data=True):
+        assert texts[f"ddim:{s}->{t}"].replace("−", "-") == f"{a['ddim']:+d}"
+    assert texts["ddim:NN->FF"] == "−5" and texts["ddim:FF->NN"] == "+5"
+
+
+def test_node_labels_do_not_overlap_and_show_mode_and_dimension(graph_figure):
+    g, fig = graph_figure
+    renderer = fig.canvas.get_renderer()
+    labels = {t.get_gid()[len("label:"):]: t for t in fig.axes[0].texts if str(t.get_gid()).startswith("label:")}
+    assert set(labels) == set(g.nodes) == set(MODE_GRAPH_LAYOUT)
+    for n, t in labels.items():
+        assert t.get_text().split("\n") == [n, g.nodes[n]["mode"], str(g.nodes[n]["dim"])]
+    boxes = {n: t.get_window_extent(renderer) for n, t in labels.items()}
+    for a, b in itertools.combinations(boxes, 2):
+        assert not boxes[a].overlaps(boxes[b]), (a, b)
+
+
+def test_edge_labels_sit_on_their_edges_outside_the_nodes(graph_figure):
+    g, fig = graph_figure
+    ax = fig.axes[0]
+    centres = {n: ax.transData.transform(MODE_GRAPH_LAYOUT[n]) for n in g.nodes}
+    radius = abs(ax.transData.transform((0.62, 0))[0] - ax.transData.transform((0, 0))[0])
+    for t in ax.texts:
+        if not str(t.get_gid()).startswith("ddim:"):
+            continue
+        c = ax.transData.transform(t.get_position())
+        assert min(np.hypot(*(c - p)) for p in centres.values()) > radius, t.get_gid()
+        # on its own arrow: on matplotlib's arc3 curve between its nodes, with the arrow's bow
+        s, e = t.get_gid()[5:].split("->")
+        arrow = [p for p in ax.patches if p.get_gid() == f"edge:{s}->{e}"][0]
+        p0, p2 = np.array(MODE_GRAPH_LAYOUT[s]), np.array(MODE_GRAPH_LAYOUT[e])
+        d = p2 - p0
+        ctrl = 0.5 * (p0 + p2) + arrow.get_connectionstyle().rad * np.array([d[1], -d[0]])
+        u = np.linspace(0, 1, 2001)[:, None]
+        curve = (1 - u) ** 2 * p0 + 2 * (1 - u) * u * ctrl + u ** 2 * p2
+        assert np.min(np.hypot(*(curve - np.array(t.get_position())).T)) < 1e-2, t.get_gid()
+
+
+def test_highlighted_sequence_is_bold_and_unknown_edges_are_refused():
+    g = mode_graph()
+    fig = plot_mode_graph(g, highlight=("FF", "FN"))
+    ax = fig.axes[0]
+    widths = {p.get_gid(): p.get_linewidth() for p in ax.patches if str(p.get_gid()).startswith("edge:")}
+    assert widths["edge:FF->FN"] > 2 * max(w for e, w in widths.items() if e != "edge:FF->FN")
+    with pytest.raises(ValueError, match="^highlight: the graph has no edge FF -> LN"):
+        plot_mode_graph(g, highlight=("FF", "LN"))
+    with pytest.raises(ValueError, match="^highlight: unknown combination 'XY'"):
+        plot_mode_graph(g, highlight=("FF", "XY"))
