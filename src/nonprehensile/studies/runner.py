@@ -235,6 +235,7 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
+        _probe(scheduler)
         try:
             return Client(scheduler, timeout="20s"), None
         except (OSError, TimeoutError, ValueError) as exc:
@@ -243,6 +244,29 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=logging.ERROR)
     return Client(cluster), cluster
+
+
+def _probe(address: str) -> None:
+    """A refused or unresolvable ``tcp://`` address fails at once (the client would retry
+    until its timeout)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str) or "://" not in address:
+        raise ValueError(f"--scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
+    parts = urlsplit(address)
+    if parts.scheme != "tcp":
+        return  # tls://, ucx://, ...: left to the client
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    if not parts.hostname or port is None:
+        raise ValueError(f"--scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
+    try:
+        socket.create_connection((parts.hostname, port), timeout=10).close()
+    except OSError as exc:
+        raise ValueError(f"--scheduler: cannot reach {address} ({exc.strerror or exc})") from None
 
 
 def _run_distributed(study: Study, store: Any, pending: list[RunSpec], version: str, scheduler: str | None,

@@ -1,0 +1,134 @@
+"""The results store: schema, one row per key, refusals (malformed file, another study
+definition), read-only opening, and the runner's resume in process."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import pytest
+
+from nonprehensile.studies import ResultsStore, RunSpec, Study, run_study
+from nonprehensile.studies.store import SCHEMA_VERSION, canonical_json
+from nonprehensile.studies.sweep import _demo_run, demo_study
+
+
+def _row(key="demo:t:-:0", seed=0, **metrics):
+    return {"key": key, "study": "demo", "planner": None, "seed": seed, "params": {}, "status": "ok",
+            "metrics": metrics or {"square": seed * seed}, "time_s": 0.5, "compile_s": None, "wall_s": 0.6,
+            "worker": "w:1", "version": "9.9.9"}
+
+
+def test_schema_wal_and_one_row_per_key(tmp_path):
+    path = tmp_path / "s.sqlite"
+    with ResultsStore(path) as store:
+        store.open_study("demo", "sweep", {"task": "t"}, "9.9.9")
+        assert store.put(_row()) is True
+        assert store.put(_row(square=99)) is False  # the stored row is kept
+        assert store.put_many([_row("demo:t:-:1", 1), _row("demo:t:-:1", 1)]) == 1
+    con = sqlite3.connect(path)
+    assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    assert dict(con.execute("SELECT key, value FROM meta")) == {"schema": SCHEMA_VERSION, "product": "nonprehensile"}
+    rows = con.execute("SELECT key, metrics, version, wall_s FROM runs ORDER BY key").fetchall()
+    assert rows == [("demo:t:-:0", '{"square":0}', "9.9.9", 0.6), ("demo:t:-:1", '{"square":1}', "9.9.9", 0.6)]
+    pk = [r[1] for r in con.execute("PRAGMA table_info(runs)") if r[5]]
+    assert pk == ["key"]
+
+
+def test_rows_decode_and_non_finite_metrics_are_null(tmp_path):
+    with ResultsStore(tmp_path / "s.sqlite") as store:
+        store.open_study("demo", "sweep", {"task": "t"}, "9.9.9")
+        store.put(_row(err=float("nan"), xs=[1.0, float("inf")]))
+        (row,) = store.rows()
+        assert row["metrics"] == {"err": None, "xs": [1.0, None]} and row["params"] == {}
+        assert store.study()["runs"] == 1 and store.study("demo")["definition"] == {"task": "t"}
+
+
+def test_another_definition_under_the_same_name_is_refused(tmp_path):
+    path = tmp_path / "s.sqlite"
+    with ResultsStore(path) as store:
+        store.open_study("demo", "sweep", {"task": "t", "max_samples": 100}, "1")
+        store.open_study("demo", "sweep", {"max_samples": 100, "task": "t"}, "2")  # the same: accepted
+        with pytest.raises(ValueError, match=r"^--results: .*'demo' with another definition \(max_samples: "
+                                             r"stored 100, asked 200\)"):
+            store.open_study("demo", "sweep", {"task": "t", "max_samples": 200}, "1")
+        with pytest.raises(ValueError, match="of kind sweep, not robustness"):
+            store.open_study("demo", "robustness", {"task": "t", "max_samples": 100}, "1")
+        store.open_study("other", "sweep", {"task": "u"}, "1")  # another name: another study
+        with pytest.raises(ValueError, match="holds 2 studies"):
+            store.rows()
+        with pytest.raises(ValueError, match="no study 'x'"):
+            store.rows("x")
+
+
+@pytest.mark.parametrize("content", [b"not a database at all" * 10, None])
+def test_a_malformed_store_is_one_line(tmp_path, content):
+    path = tmp_path / "bad.sqlite"
+    if content is None:  # a real SQLite file of someone else's
+        con = sqlite3.connect(path)
+        con.execute("CREATE TABLE runs (x INTEGER)")
+        con.commit()
+        con.close()
+    else:
+        path.write_bytes(content)
+    before = path.read_bytes()
+    with pytest.raises(ValueError) as exc:
+        ResultsStore(path)
+    assert str(exc.value).startswith(f"--results: {path}: not a") and "\n" not in str(exc.value)
+    assert path.read_bytes() == before  # left as it was
+
+
+def test_paths_that_cannot_hold_a_store(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        ResultsStore(tmp_path / "no" / "s.sqlite")
+    with pytest.raises(ValueError, match="not a file"):
+        ResultsStore(tmp_path)
+    with pytest.raises(ValueError, match="no such file"):
+        ResultsStore(tmp_path / "missing.sqlite", readonly=True)
+    with pytest.raises(ValueError, match="expected a .sqlite file path"):
+        ResultsStore("-")
+
+
+def test_canonical_json_is_order_free():
+    assert canonical_json({"b": 1, "a": {"d": 2, "c": 3}}) == '{"a":{"c":3,"d":2},"b":1}'
+
+
+def test_run_specs_and_studies_check_their_fields():
+    with pytest.raises(ValueError, match="^seed:"):
+        RunSpec("demo", "t", None, -1)
+    with pytest.raises(ValueError, match="^study:"):
+        RunSpec("a:b", "t", None, 0)
+    s = RunSpec("demo", "t", "rrt", 1, (("b", 2), ("a", 1.5)))
+    assert s.params == (("a", 1.5), ("b", 2)) and s.key == "demo:t:rrt:1:a=1.5:b=2" and hash(s) == hash(
+        RunSpec("demo", "t", "rrt", 1, (("a", 1.5), ("b", 2))))
+    with pytest.raises(ValueError, match="^runs: two runs share a key"):
+        Study("demo", "sweep", {}, (s, s), _demo_run)
+    with pytest.raises(ValueError, match="^kind:"):
+        Study("demo", "nosuch", {}, (), _demo_run)
+
+    def local(context, spec):
+        return {}
+
+    with pytest.raises(ValueError, match="^run: expected a module-level function"):
+        Study("demo", "sweep", {}, (), local)
+
+
+def test_resume_in_process_skips_what_is_stored(tmp_path):
+    path = tmp_path / "s.sqlite"
+    with ResultsStore(path) as store:
+        first = run_study(demo_study(3), store, workers=0, progress=False)
+        assert (first.done, first.skipped, first.complete) == (3, 0, True)
+        again = run_study(demo_study(3), store, workers=0, progress=False)
+        assert (again.done, again.skipped, again.workers) == (0, 3, 0)
+        more = run_study(demo_study(6), store, workers=0, progress=False, chunk=2)
+        assert (more.done, more.skipped) == (3, 3)
+        assert [r["seed"] for r in store.rows("demo")] == list(range(6))
+
+
+def test_bad_runner_arguments(tmp_path):
+    with ResultsStore(tmp_path / "s.sqlite") as store:
+        with pytest.raises(ValueError, match="^--workers:"):
+            run_study(demo_study(1), store, workers=-1)
+        with pytest.raises(ValueError, match="^--chunk:"):
+            run_study(demo_study(1), store, chunk=0)
+        with pytest.raises(ValueError, match="^study:"):
+            run_study("demo", store)
