@@ -26,6 +26,7 @@ from nonprehensile.model.geometry import object_pose_world, rotation, world_to_p
 from nonprehensile.model.layout import PALM, STATE_DIM, TH_M, TH_O, THD_O, X_O, XD_O, YD_O
 from nonprehensile.model.params import Params
 
+from .estimators import SlideEKF
 from .linearize import R_THD, R_TH, ROLL_FACE, _pivot_offset, embed, reduce
 
 __all__ = ["Camera", "ContactEstimator", "ESTIMATED_COMBINATIONS"]
@@ -88,12 +89,23 @@ class ContactEstimator:
     sigma_accel : float
         The filter's process noise on θ̈_o (rad/s²): how far the model's prediction may be off.
     sigma_slide_accel : float
-        The same on ẍ_o in a slide (m/s²).
+        The same on ẍ_o in a slide (m/s²), for the steady-state filter (``slide_ekf=False``).
+    slide_ekf : bool
+        A slide's (x_o, ẋ_o) from :class:`~.estimators.SlideEKF` (the model's slide dynamics
+        under the applied input, with μ estimated, late frames replayed); otherwise from a
+        steady-state filter with ``sigma_slide_accel`` of process noise.
+    slide_options : dict, optional
+        Keyword arguments of :class:`~.estimators.SlideEKF` (its priors and noises).
     """
 
     def __init__(self, params: Params, z0: NDArray[np.float64], camera: Camera, sigma_accel: float = 8.0,
-                 sigma_slide_accel: float = 2.0) -> None:
+                 sigma_slide_accel: float = 2.0, *, slide_ekf: bool = True,
+                 slide_options: dict | None = None) -> None:
         self.params = params
+        self.camera = camera
+        self.slide_ekf = bool(slide_ekf)
+        self.slide_options = dict(slide_options or {})
+        self.slide: SlideEKF | None = None
         self.z = np.array(z0, dtype=float)
         self.combination = "FF"
         self.x_pivot = math.nan
@@ -133,6 +145,9 @@ class ContactEstimator:
             self.z = embed(self.params, reduce(self.z), self.x_pivot)
         elif combination in _SLIDES:
             self.z[YD_O] = self.z[THD_O] = 0.0
+            if self.slide_ekf:
+                self.slide = SlideEKF(self.params, combination, int(face), self.z,
+                                      sigma_position_m=self.camera.sigma_position_m, **self.slide_options)
         elif combination != "FF":
             raise ValueError(f"combination: the estimator knows {', '.join(ESTIMATED_COMBINATIONS)} only "
                              f"(got {combination!r})")
@@ -153,6 +168,9 @@ class ContactEstimator:
             x[R_TH] += dt * x[R_THD] + 0.5 * dt * dt * zd[THD_O]
             x[R_THD] += dt * zd[THD_O]
             self.z = embed(self.params, x, self.x_pivot)
+        elif self.combination in _SLIDES and self.slide is not None:
+            zs = self.slide.predict(t, self.z, u, dt)
+            self.z[X_O], self.z[XD_O] = zs[X_O], zs[XD_O]
         elif self.combination in _SLIDES:
             self._slide_step(self.z, u, dt)
 
@@ -208,6 +226,10 @@ class ContactEstimator:
         if self.combination == "FF":
             self.z[X_O] += self.alpha_x * (q[0] - past[X_O])
             return
+        if self.combination in _SLIDES and self.slide is not None:
+            self.slide.correct(t_taken, float(q[0]))
+            self.z[X_O], self.z[XD_O] = self.slide.z[X_O], self.slide.z[XD_O]
+            return
         if self.combination in _SLIDES:
             self._slide_correct(t_taken, float(q[0]))
             return
@@ -220,3 +242,8 @@ class ContactEstimator:
     @property
     def estimate(self) -> NDArray[np.float64]:
         return self.z.copy()
+
+    @property
+    def friction_estimate(self) -> float:
+        """μ as the slide's filter has it (the nominal outside a slide)."""
+        return self.slide.mu if (self.slide is not None and self.combination in _SLIDES) else float(self.params.mu)
