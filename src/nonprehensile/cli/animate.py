@@ -1,0 +1,73 @@
+"""``nonprehensile animate``: a plan or an execution as a GIF or an MP4 (issue 11 item 3).
+
+The frames are drawn from the file's data only (:mod:`nonprehensile.viz.animation`): palm,
+block, the friction cones at the corners in contact, the model's contact forces, the
+combination, the mode and the time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from nonprehensile.cli.common import CLIError, bounded_float, bounded_int
+
+__all__ = ["register", "ANIMATION_SUFFIXES", "check_animation_output"]
+
+#: the formats written (viz.animation.ANIMATION_FORMATS, restated: the parser imports no library)
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+#: viz.animation's defaults, restated for the same reason (a test holds them equal)
+DEFAULT_FPS = 30.0
+MAX_FRAMES = 600
+
+
+def check_animation_output(given: str, option: str = "--out") -> Any:
+    """The checked target of an animation (``.gif`` / ``.mp4``, a writable file path)."""
+    from nonprehensile.output import check_output
+
+    if given == "-":
+        raise CLIError(f"{option}: '-' (standard output) is not accepted here: give a .gif or .mp4 file")
+    suffix = Path(given).suffix.lower()
+    if suffix not in ANIMATION_SUFFIXES:
+        raise CLIError(f"{option}: unsupported animation format {suffix or '(none)'!r} in {given} "
+                       f"(supported: {', '.join(ANIMATION_SUFFIXES)})")
+    return check_output(given, option, allow_stdout=False)
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    target = check_animation_output(args.out)
+    from nonprehensile.viz.animation import load_motion, save_animation
+
+    motion, _ = load_motion(args.plan, plan_path=args.with_plan)
+    n = save_animation(motion, target, fps=args.fps, speed=args.speed, max_frames=args.max_frames, dpi=args.dpi)
+    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames to {args.out}\n")
+    return 0
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "animate", help="animate a plan or an execution (GIF or MP4)",
+        description="Animate a plan file (`plan --out`, single- or multi-mode) or an execution file "
+                    "(`execute --out DIR` writes DIR/execution.json): the palm, the block, the friction "
+                    "cone's edges at each corner in contact, the contact forces from the model's contact "
+                    "solve, the combination, the mode and the time, with a mode timeline. The frames are "
+                    "drawn from the file's data only, resampled every 1/--fps seconds of the motion's "
+                    "time (at most --max-frames frames) and played --speed times real time. The format "
+                    "comes from the suffix of --out: .gif (Pillow) or .mp4 (H.264, imageio-ffmpeg's "
+                    "ffmpeg). The file is written whole or not at all.")
+    p.add_argument("plan", metavar="FILE.json", help="a plan file or an execution file (execution.json)")
+    p.add_argument("--out", required=True, metavar="FILE.gif|FILE.mp4", help="the animation to write")
+    p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=DEFAULT_FPS, metavar="N",
+                   help="frames per second of the motion's time, in (0, 1000]")
+    p.add_argument("--speed", type=bounded_float(0.0, 100.0), default=1.0, metavar="F",
+                   help="playback speed: 1 real time, 0.25 four times slower, in (0, 100]")
+    p.add_argument("--max-frames", type=bounded_int(2, 5000), default=MAX_FRAMES, metavar="N",
+                   help="at most this many frames (a longer motion is sampled more sparsely), in [2, 5000]")
+    p.add_argument("--dpi", type=bounded_int(30, 300), default=80, metavar="N",
+                   help="resolution: the frame is 6.4 in wide, in [30, 300]")
+    p.add_argument("--plan", dest="with_plan", metavar="PLAN.json", default=None,
+                   help="for an execution file: the plan it executed (default: the file its `plan` field "
+                        "names, as given or beside the execution's folder)")
+    p.set_defaults(func=_cmd_animate)

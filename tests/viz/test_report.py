@@ -1,0 +1,110 @@
+"""The HTML report (viz/report.py): one self-contained page with the summary, the frames under
+a slider, the mode timeline and the plots; small; nothing fetched."""
+
+from __future__ import annotations
+
+import base64
+import html.parser
+import io
+import json
+
+import pytest
+
+from nonprehensile.viz.report import build_report, png_data_uri
+
+
+@pytest.fixture(scope="module")
+def plan_files(tmp_path_factory):
+    from nonprehensile.output import write_json
+    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.rrt import plan
+
+    d = tmp_path_factory.mktemp("plans")
+    write_json(d / "grasp.json", plan("grasp-8.2", seed=0, keep_tree=True).to_json_dict(include_tree=True))
+    write_json(d / "hybrid.json", plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())
+    return d
+
+
+class _Page(html.parser.HTMLParser):
+    """Every tag's attributes, and the scripts' text."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tags: list[tuple[str, dict]] = []
+        self.scripts: list[tuple[dict, str]] = []
+        self._in_script: dict | None = None
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append((tag, dict(attrs)))
+        if tag == "script":
+            self._in_script = dict(attrs)
+
+    def handle_data(self, data):
+        if self._in_script is not None:
+            self.scripts.append((self._in_script, data))
+
+    def handle_endtag(self, tag):
+        if tag == "script":
+            self._in_script = None
+
+
+def _parse(text: str) -> _Page:
+    page = _Page()
+    page.feed(text)
+    return page
+
+
+def test_the_page_is_self_contained_and_holds_every_part(plan_files):
+    rep = build_report(plan_files / "hybrid.json", max_frames=12, dpi=40)
+    page = _parse(rep.html)
+    tags = [t for t, _ in page.tags]
+    # nothing to fetch: no link, no external script or frame, every picture a data URI
+    assert "link" not in tags and "iframe" not in tags
+    assert all("src" not in a for t, a in page.tags if t == "script")
+    srcs = [a["src"] for t, a in page.tags if t == "img"]
+    assert srcs and all(s.startswith("data:image/png;base64,") for s in srcs)
+    assert "http://" not in rep.html and "https://" not in rep.html.replace("http://www.w3.org", "")
+    # the slider, the play button, the frame, the timeline with its cursor
+    attrs = {a.get("id"): (t, a) for t, a in page.tags if a.get("id")}
+    assert attrs["slider"][0] == "input" and attrs["slider"][1]["type"] == "range"
+    assert attrs["slider"][1]["max"] == str(rep.n_frames - 1)
+    assert attrs["play"][0] == "button" and attrs["frame"][0] == "img" and "cursor" in attrs
+    data = json.loads(next(text for a, text in page.scripts if a.get("id") == "frames-data"))
+    assert len(data["frames"]) == len(data["times"]) == rep.n_frames == 12
+    assert len(set(data["frames"])) == 12  # every frame differs: the block moves
+    assert data["times"] == list(rep.frame_times)
+    # the summary
+    for text in ("grasp-roll-8.3", "FF -&gt; FN", "separation_B", "smallest normal force", "open-loop replay",
+                 "success"):
+        assert text in rep.html, text
+    # the hybrid plan's figure among the plots
+    assert sum(1 for t, a in page.tags if t == "img" and "plot" in a.get("class", "")) == 1
+
+
+def test_a_plan_with_a_tree_gets_its_tree(plan_files):
+    rep = build_report(plan_files / "grasp.json", max_frames=3, dpi=40)
+    assert rep.kind == "plan" and "The planning tree and the path." in rep.html
+    assert "grasp (FF)" in rep.html and "largest |f| / (mu N)" in rep.html
+
+
+def test_the_default_page_stays_small(plan_files):
+    rep = build_report(plan_files / "hybrid.json")
+    assert rep.n_frames == 35  # 1.12 s at 30 frames per second, and the end
+    assert len(rep.html.encode()) < 3_000_000
+
+
+def test_frames_are_palette_pngs():
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.new("RGB", (8, 8), (10, 200, 30)).save(buf, format="PNG")
+    uri = png_data_uri(buf.getvalue())
+    img = Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1])))
+    assert img.mode == "P" and img.convert("RGB").getpixel((3, 3)) == (10, 200, 30)
+
+
+def test_a_file_that_is_neither_is_refused_in_one_line(tmp_path):
+    f = tmp_path / "x.json"
+    f.write_text('{"format": "gcode"}')
+    with pytest.raises(ValueError, match=r"x.json: format: unknown plan format 'gcode'"):
+        build_report(f)
