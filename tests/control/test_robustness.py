@@ -134,3 +134,23 @@ def test_a_spawned_worker_gets_the_same_plan(plan, study):
     cfg = {"seed": 7, "mu_error": 0.2, "mass_error": 0.1, "camera": Camera(), "feedback": True, "hold_s": 2.0,
            "min_balance_s": 2.0, "max_final_error_m": None}
     assert _one_run(rebuilt, 2, cfg) == study.outcomes[2]
+
+
+def test_the_study_runner_gives_the_same_study(plan, study, tmp_path):
+    # issue 11: the same runs on the study runner, stored one by one, read back from the store
+    from nonprehensile.control.robustness import robustness_from_rows, robustness_study
+    from nonprehensile.studies import ResultsStore, run_study
+
+    s = robustness_study(plan, runs=RUNS, seed=7)
+    assert [r.seed for r in s.runs] == list(range(RUNS)) and s.definition["planned_sequence"] == ["FF", "FN"]
+    with ResultsStore(tmp_path / "r.sqlite") as store:
+        # two runs first (a study stopped part-way), then the rest: the stored ones are skipped
+        first = run_study(robustness_study(plan, runs=2, seed=7), store, workers=0, progress=False)
+        rest = run_study(s, store, workers=0, progress=False)
+        assert (first.done, rest.skipped, rest.done) == (2, 2, RUNS - 2)
+        back = robustness_from_rows(store.study("robustness"), store.rows("robustness"), runs_requested=RUNS)
+        assert store.summary()["successes"] == study.successes
+        with pytest.raises(ValueError, match=r"another definition \(seed: stored 7, asked 8\)"):
+            run_study(robustness_study(plan, runs=RUNS, seed=8), store, workers=0)
+    assert back == study  # every outcome and the set-up, bit for bit (NaNs compare as stored: none here)
+    assert back.to_json_dict()["outcomes"] == study.to_json_dict()["outcomes"]

@@ -227,16 +227,19 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    console = Console(file=sys.stderr)
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), console=console, transient=True,
-                  disable=not console.is_terminal) as bar:  # a log file gets no bar
-        tid = bar.add_task("robustness", total=args.runs)
-        result = robustness(plan, runs=args.runs, seed=args.seed, mu_error=args.mu_error, mass_error=args.mass_error,
-                            camera=camera, feedback=not args.open_loop, hold_s=args.hold,
-                            min_balance_s=args.min_balance,
-                            max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3,
-                            progress=lambda done, total: bar.update(tid, completed=done), workers=args.workers)
+    settings = dict(runs=args.runs, seed=args.seed, mu_error=args.mu_error, mass_error=args.mass_error,
+                    camera=camera, feedback=not args.open_loop, hold_s=args.hold, min_balance_s=args.min_balance,
+                    max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3)
+    if args.results is not None or args.scheduler is not None:
+        result = _robustness_on_runner(args, plan, settings)
+    else:
+        console = Console(file=sys.stderr)
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TimeRemainingColumn(), console=console, transient=True,
+                      disable=not console.is_terminal) as bar:  # a log file gets no bar
+            tid = bar.add_task("robustness", total=args.runs)
+            result = robustness(plan, **settings, workers=args.workers,
+                                progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {result.runs_done} finished runs\n")
     summary = {"plan": args.plan, **result.summary()}
@@ -257,6 +260,32 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                          f"{args.min_rate:g}\n")
         return EXIT_NOT_SOLVED
     return 0
+
+
+def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[str, Any]) -> Any:
+    """The study on the study runner (``--results`` / ``--scheduler``): every run stored as it
+    finishes, the stored runs skipped; the result is rebuilt from the store's rows."""
+    import contextlib
+    import tempfile
+
+    from nonprehensile.control.robustness import STUDY_NAME, robustness_from_rows, robustness_study
+    from nonprehensile.studies import ResultsStore, run_study
+
+    study = robustness_study(plan, **settings, name=args.study or STUDY_NAME)
+    with contextlib.ExitStack() as stack:
+        path = args.results
+        if path is None:  # --scheduler alone: a temporary store
+            path = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="nonprehensile-study-"))) / "s.sqlite"
+        store = stack.enter_context(ResultsStore(path))
+        run = run_study(study, store, scheduler=args.scheduler,
+                        workers=None if args.scheduler is not None else args.workers, chunk=args.chunk)
+        wanted = {s.key for s in study.runs}
+        rows = [r for r in store.rows(study.name) if r["key"] in wanted]
+        result = robustness_from_rows(store.study(study.name), rows, runs_requested=args.runs,
+                                      interrupted=run.interrupted, workers=run.workers, time_s=run.wall_s)
+    if run.skipped:
+        sys.stderr.write(f"nonprehensile: {run.skipped} of {args.runs} runs were already in {args.results}\n")
+    return result
 
 
 def _print_study(args: argparse.Namespace, result: Any, camera: Any, out: Path | None) -> None:
@@ -380,7 +409,10 @@ def register(sub: Any) -> None:
                     "worst runs. A run succeeds when the planned mode sequence held to the end and, for a "
                     "plan ending balanced on a corner, the block stayed balanced at least --min-balance "
                     "seconds after the transition (and, with --max-final-error-mm, ended that close to "
-                    "the plan's end). --workers splits the runs across processes (the same result). "
+                    "the plan's end). --workers splits the runs across processes (the same result); "
+                    "--results FILE.sqlite runs them on the study runner (dask.distributed, or a running "
+                    "cluster's --scheduler) and stores each finished run at once, so that a killed study "
+                    "resumes where it stopped (docs/studies.md). "
                     "Exit status 1 when the success rate is below --min-rate (default 0: never); Ctrl-C "
                     "stops and reports the finished runs (status 130).\n\n"
                     "--json prints runs, runs_requested, successes, success_rate, ci95, the success rule, "
@@ -391,7 +423,17 @@ def register(sub: Any) -> None:
     q.add_argument("--runs", type=bounded_int(1, MAX_RUNS), required=True, metavar="N",
                    help=f"number of runs, in [1, {MAX_RUNS:,}] (about 1.5 s each)")
     q.add_argument("--workers", type=bounded_int(1, MAX_WORKERS), default=1, metavar="K",
-                   help=f"processes to run them on, in [1, {MAX_WORKERS}] (the result does not depend on it)")
+                   help=f"processes to run them on, in [1, {MAX_WORKERS}] (the result does not depend on it; "
+                        "with --results: the local cluster's workers)")
+    q.add_argument("--results", metavar="FILE.sqlite", default=None,
+                   help="run on the study runner (dask.distributed) and write every finished run to this results "
+                        "store at once; run again, the study skips the runs it holds (docs/studies.md)")
+    q.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on this running dask scheduler (with --results: resumable)")
+    q.add_argument("--study", metavar="NAME", default=None,
+                   help="the study's name in the --results store (default: robustness)")
+    q.add_argument("--chunk", type=bounded_int(1, 1000), default=None, metavar="N",
+                   help="runs per task on the study runner (default: about 16 tasks a worker, at most 10 runs)")
     q.add_argument("--min-balance", type=bounded_float(0.0, 60.0, low_open=False), default=2.0, metavar="S",
                    help="seconds balanced after the transition a success needs (a plan ending balanced)")
     q.add_argument("--max-final-error-mm", type=bounded_float(0.0, 1e6), default=None, metavar="F",

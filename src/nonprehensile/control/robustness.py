@@ -37,7 +37,9 @@ import numpy as np
 from .execute import MAX_HOLD_S, draw_world, execute
 from .sensors import Camera
 
-__all__ = ["RunOutcome", "RobustnessResult", "robustness", "run_seeds", "run_world", "run_succeeded", "MAX_RUNS", "MAX_WORKERS", "WORST"]
+__all__ = ["RunOutcome", "RobustnessResult", "robustness", "run_seeds", "run_world", "run_succeeded",
+           "robustness_study", "robustness_run", "robustness_from_rows", "summary_from_rows", "summary_text",
+           "plot_from_rows", "STUDY_NAME", "MAX_RUNS", "MAX_WORKERS", "WORST"]
 
 #: cap on the number of runs of one study (~1.5 s each)
 MAX_RUNS = 100_000
@@ -46,6 +48,8 @@ MAX_WORKERS = 64
 #: how many runs each worst-case list keeps
 WORST = 3
 _MAX_SEED = 2**63 - 1
+#: the study's default name in a results store
+STUDY_NAME = "robustness"
 
 
 def run_seeds(seed: int, k: int) -> tuple[np.random.SeedSequence, int]:
@@ -469,3 +473,142 @@ def _run_pool(plan: Any, runs: int, cfg: dict[str, Any], workers: int, done: lis
     if len(done) != runs:  # every run submitted once: anything else is a bug here
         raise RuntimeError(f"robustness: {len(done)} of {runs} runs came back from the workers")
     return False
+
+
+# ------------------------------------------------------------------------------ the study runner
+def _checked_cfg(*, seed: Any, mu_error: Any, mass_error: Any, camera: Any, feedback: Any, hold_s: Any,
+                 min_balance_s: Any, max_final_error_m: Any) -> dict[str, Any]:
+    seed = _check_int("seed", seed, 0, _MAX_SEED)
+    mu_error = _check_number("mu_error", mu_error, 0.0, 1.0, high_open=True)
+    mass_error = _check_number("mass_error", mass_error, 0.0, 1.0, high_open=True)
+    hold_s = _check_number("hold_s", hold_s, 0.0, MAX_HOLD_S)
+    min_balance_s = _check_number("min_balance_s", min_balance_s, 0.0, MAX_HOLD_S)
+    if max_final_error_m is not None:
+        max_final_error_m = _check_number("max_final_error_m", max_final_error_m, 0.0, math.inf, low_open=True)
+    if camera is not None and not isinstance(camera, Camera):
+        raise ValueError(f"camera: expected a Camera or None, got {type(camera).__name__}")
+    if not isinstance(feedback, bool):
+        raise ValueError(f"feedback: expected a bool (got {feedback!r})")
+    return {"seed": seed, "mu_error": mu_error, "mass_error": mass_error, "camera": camera, "feedback": feedback,
+            "hold_s": hold_s, "min_balance_s": min_balance_s, "max_final_error_m": max_final_error_m}
+
+
+def _camera_dict(cam: Camera | None) -> dict[str, Any] | None:
+    return None if cam is None else {"rate_hz": cam.rate_hz, "sigma_position_m": cam.sigma_position_m,
+                                     "sigma_angle_rad": cam.sigma_angle_rad, "latency_frames": cam.latency_frames}
+
+
+def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, mass_error: float = 0.1,
+                     camera: Camera | None = Camera(), feedback: bool = True, hold_s: float = 2.0,
+                     min_balance_s: float = 2.0, max_final_error_m: float | None = None,
+                     name: str = STUDY_NAME) -> Any:
+    """The study of :func:`robustness` as a :class:`~nonprehensile.studies.Study`: runs
+    ``0 ... runs - 1``, each a :class:`~nonprehensile.studies.RunSpec` whose seed is the run
+    index k.
+
+    The store checks the plan (a digest of its JSON), the seed and every setting; the number
+    of runs may grow.  The plan travels to the workers once, as its JSON dict.
+
+    Examples
+    --------
+    >>> robustness_study(None, runs=3)
+    Traceback (most recent call last):
+    ...
+    ValueError: plan: expected a plan result with params (a HybridPlanResult or a PlanResult)
+    """
+    import hashlib
+    import json
+
+    from nonprehensile.studies.study import RunSpec, Study
+
+    runs = _check_int("runs", runs, 1, MAX_RUNS)
+    cfg = _checked_cfg(seed=seed, mu_error=mu_error, mass_error=mass_error, camera=camera, feedback=feedback,
+                       hold_s=hold_s, min_balance_s=min_balance_s, max_final_error_m=max_final_error_m)
+    if getattr(plan, "params", None) is None:
+        raise ValueError("plan: expected a plan result with params (a HybridPlanResult or a PlanResult)")
+    portable = _portable(plan, "spawn")
+    text = json.dumps(portable[1], sort_keys=True, default=float)
+    task = str(getattr(plan, "task", None) or "plan")
+    planned = _planned(plan, [])
+    definition = {"plan_kind": portable[0], "plan_digest": hashlib.sha256(text.encode()).hexdigest()[:16],
+                  "task": task, "planned_sequence": list(planned),
+                  **{k: v for k, v in cfg.items() if k != "camera"}, "camera": _camera_dict(camera)}
+    specs = tuple(RunSpec(name, task.replace(":", "_"), None, k) for k in range(runs))
+    return Study(name, "robustness", definition, specs, robustness_run,
+                 context={"plan": portable, "digest": definition["plan_digest"], "cfg": cfg})
+
+
+# a worker's plans, restored once from their JSON (by digest)
+_PLANS: dict[str, Any] = {}
+
+
+def robustness_run(context: dict[str, Any], spec: Any) -> dict[str, Any]:
+    """The study's run function: run ``spec.seed`` (the index k) of the study, as a row."""
+    plan = _PLANS.get(context["digest"])
+    if plan is None:
+        plan = _PLANS[context["digest"]] = _restore(context["plan"])
+    t0 = time.perf_counter()
+    o = _one_run(plan, spec.seed, context["cfg"])
+    metrics = {f.name: getattr(o, f.name) for f in _fields(RunOutcome)}
+    metrics["mode_sequence"] = list(o.mode_sequence)
+    return {"status": "success" if o.success else "failure", "time_s": time.perf_counter() - t0, "compile_s": None,
+            "metrics": metrics}
+
+
+def _fields(cls: Any) -> Any:
+    import dataclasses
+
+    return dataclasses.fields(cls)
+
+
+def _outcome(m: dict[str, Any]) -> RunOutcome:
+    values = {}
+    for f in _fields(RunOutcome):
+        v = m[f.name]
+        if f.name == "mode_sequence":
+            v = tuple(v)
+        elif v is None:  # a NaN or inf was stored as null
+            v = math.nan
+        values[f.name] = v
+    return RunOutcome(**values)
+
+
+def robustness_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]], *, runs_requested: int | None = None,
+                         interrupted: bool = False, workers: int = 1, time_s: float = math.nan) -> RobustnessResult:
+    """The :class:`RobustnessResult` of a stored robustness study (its rows alone)."""
+    d = entry["definition"]
+    cam = d["camera"]
+    planned = tuple(d["planned_sequence"])
+    outcomes = tuple(_outcome(r["metrics"]) for r in rows)
+    return RobustnessResult(outcomes, len(outcomes) if runs_requested is None else runs_requested, interrupted,
+                            planned, bool(planned) and planned[-1] == "FN", d["seed"], d["mu_error"],
+                            d["mass_error"], 0.0, d["feedback"], None if cam is None else Camera(**cam),
+                            d["hold_s"], d["min_balance_s"], d["max_final_error_m"], workers, time_s)
+
+
+def summary_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """:meth:`RobustnessResult.summary` of a stored study (``time_s`` the runs' summed time)."""
+    r = robustness_from_rows(entry, rows, workers=len({row["worker"] for row in rows}),
+                             time_s=float(sum(row["time_s"] or 0.0 for row in rows)))
+    return {"task": entry["definition"]["task"], **r.summary()}
+
+
+def summary_text(entry: dict[str, Any], s: dict[str, Any]) -> list[str]:
+    lines = [f"{s['task']}: {s['runs']} runs ({'closed' if s['feedback'] else 'open'} loop; mu ±{100 * s['mu_error']:g} %, "
+             f"m ±{100 * s['mass_error']:g} %, seed {s['seed']})"]
+    if s["runs"]:
+        lo, hi = s["ci95"]
+        lines.append(f"  success {s['successes']}/{s['runs']} = {s['success_rate']:.3f} (95 % Wilson interval "
+                     f"{lo:.3f}-{hi:.3f}); success: {s['success_rule']}")
+        if s["failures"]:
+            lines.append("  failed runs: " + ", ".join(str(k) for k in s["failures"][:20])
+                         + (f" and {len(s['failures']) - 20} more" if len(s["failures"]) > 20 else ""))
+    return lines
+
+
+def plot_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> Any:
+    """The draws marked by outcome and the balance times (or final errors) of a stored study."""
+    from nonprehensile.cli.execute import _plot_study
+
+    r = robustness_from_rows(entry, rows)
+    return _plot_study(r, title=f"{entry['definition']['task']}: {r.successes}/{r.runs_done} succeeded")

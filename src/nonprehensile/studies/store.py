@@ -145,6 +145,9 @@ class ResultsStore:
                         con.executescript(_SCHEMA)
                         con.executemany("INSERT INTO meta VALUES (?, ?)",
                                         [("schema", SCHEMA_VERSION), ("product", _PRODUCT)])
+        except sqlite3.OperationalError as exc:  # cannot be opened or created (a read-only file system, ...)
+            self.close()
+            raise ValueError(f"{where}: cannot be opened as a results store ({exc})") from None
         except sqlite3.DatabaseError as exc:  # not a database at all, or a damaged one
             self.close()
             raise ValueError(f"{where}: not a results store ({exc})") from None

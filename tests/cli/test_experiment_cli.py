@@ -1,0 +1,122 @@
+"""`nonprehensile experiment rrt-vs-rgrrt | sweep | summary` and `robustness --results`: the
+store written, read back by `summary` alone, and one-line errors (exit 2) for a store that
+cannot be written, a malformed one, a mismatched study."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+
+import pytest
+
+from nonprehensile.cli import main
+
+SMALL = ["--runs", "3", "--samples", "300", "--workers", "0"]
+
+
+def run(argv, capsys):
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    """A store with a small comparison and a small sweep (in process: --workers 0)."""
+    path = tmp_path_factory.mktemp("store") / "study.sqlite"
+    assert main(["experiment", "rrt-vs-rgrrt", *SMALL, "--results", str(path)]) == 0
+    assert main(["experiment", "sweep", "--param", "mu", "--values", "1.0,1.5", "--task", "grasp-8.2", "--seeds",
+                 "2", "--samples", "400", "--workers", "0", "--results", str(path)]) == 0
+    return path
+
+
+def test_comparison_keeps_its_options_and_reads_the_store(store, tmp_path, capsys):
+    code, out, err = run(["experiment", "rrt-vs-rgrrt", *SMALL, "--results", store, "--json",
+                          "--out", tmp_path / "runs.json", "--plot", tmp_path / "h.png"], capsys)
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["paired_runs"] == 3 and s["run"]["skipped"] == 6 and s["run"]["done"] == 0
+    assert s["planners"]["rrt"]["runs"] == 3 and s["versions"]
+    runs = json.loads((tmp_path / "runs.json").read_text())["runs"]
+    assert [(r["planner"], r["seed"]) for r in runs] == [(p, k) for k in range(3) for p in ("rrt", "rg-rrt")]
+    assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_without_results_a_temporary_store(capsys):
+    code, out, err = run(["experiment", "rrt-vs-rgrrt", "--runs", "1", "--samples", "50", "--workers", "0"], capsys)
+    assert code == 0, err
+    assert "1 paired runs" in out and "2 runs: 2 run now" in out
+
+
+def test_summary_from_the_store_alone(store, tmp_path, capsys):
+    code, out, err = run(["experiment", "summary", store], capsys)
+    assert code == 0, err
+    assert "study rrt-vs-rgrrt (rrt-vs-rgrrt, 6 runs stored" in out and "study sweep-mu (sweep, 4 runs stored" in out
+    assert "relative improvement (mean)" in out and "success (95 % CI)" in out
+    code, out, _ = run(["experiment", "summary", store, "--study", "sweep-mu", "--json", "--plot",
+                        tmp_path / "sweep.png", "--out", tmp_path / "rows.json"], capsys)
+    assert code == 0
+    s = json.loads(out)
+    assert s["kind"] == "sweep" and s["param"] == "mu" and [v["value"] for v in s["values"]] == [1.0, 1.5]
+    assert all(v["runs"] == 2 and 0 <= v["success_rate"] <= 1 for v in s["values"])
+    assert (tmp_path / "sweep.png").stat().st_size > 0
+    rows = json.loads((tmp_path / "rows.json").read_text())["rows"]
+    assert len(rows) == 4 and {r["params"]["mu"] for r in rows} == {1.0, 1.5}
+    code, _, err = run(["experiment", "summary", store, "--plot", tmp_path / "x.png"], capsys)
+    assert code == 2 and "holds 2 studies" in err and not (tmp_path / "x.png").exists()
+
+
+def test_a_mismatched_study_is_refused(store, capsys):
+    before = sqlite3.connect(store).execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    code, _, err = run(["experiment", "rrt-vs-rgrrt", "--runs", "3", "--samples", "301", "--workers", "0",
+                        "--results", store], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert "another definition (max_samples: stored 300, asked 301)" in err
+    code, _, err = run(["experiment", "rrt-vs-rgrrt", *SMALL, "--task", "grasp-8.2", "--results", store], capsys)
+    assert code == 2 and "another definition (goal_xy:" in err
+    assert sqlite3.connect(store).execute("SELECT COUNT(*) FROM runs").fetchone()[0] == before
+
+
+@pytest.mark.parametrize("make, expected", [
+    (lambda d: d / "no" / "s.sqlite", "does not exist"),
+    (lambda d: d, "not a file"),
+    (lambda d: "/proc/nonprehensile-test.sqlite", "cannot be opened as a results store"),
+])
+def test_a_results_path_that_cannot_be_written(tmp_path, capsys, make, expected):
+    code, out, err = run(["experiment", "rrt-vs-rgrrt", *SMALL, "--results", make(tmp_path)], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and expected in err
+
+
+def test_a_malformed_store(tmp_path, capsys):
+    bad = tmp_path / "bad.sqlite"
+    bad.write_bytes(b"garbage" * 100)
+    for argv in (["experiment", "rrt-vs-rgrrt", *SMALL, "--results", bad], ["experiment", "summary", bad]):
+        code, _, err = run(argv, capsys)
+        assert code == 2 and err.count("\n") == 1 and "not a results store" in err
+    assert bad.read_bytes() == b"garbage" * 100
+    code, _, err = run(["experiment", "summary", tmp_path / "missing.sqlite"], capsys)
+    assert code == 2 and "no such file" in err
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["experiment", "sweep", "--param", "mu", "--values", "1,x"], "--values"),
+    (["experiment", "sweep", "--param", "nosuch", "--values", "1"], "--param"),
+    (["experiment", "sweep", "--param", "mu", "--values", "1,1", "--workers", "0"], "--values"),
+    (["experiment", "sweep", "--param", "mu", "--values", "-1", "--workers", "0", "--seeds", "1"], "--values"),
+    (["experiment", "rrt-vs-rgrrt", "--workers", "-1"], "--workers"),
+    (["experiment", "rrt-vs-rgrrt", "--runs", "1", "--scheduler", "nowhere"], "--scheduler"),
+])
+def test_bad_options_are_one_line(argv, option, capsys):
+    code, _, err = run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1 and option in err, err
+
+
+def test_the_parser_restates_the_library_caps():
+    from nonprehensile.cli import experiment as cli_experiment
+    from nonprehensile.studies import runner, sweep
+
+    assert cli_experiment.MAX_WORKERS == runner.MAX_WORKERS
+    assert set(cli_experiment.SWEEP_PARAMS) == set(sweep.SWEEP_PARAMS) | {"mass"}
