@@ -232,7 +232,7 @@ def _cmd_comparison(args: argparse.Namespace) -> int:
 
 def _run_dict(run: Any) -> dict[str, Any]:
     return {"requested": run.requested, "skipped": run.skipped, "done": run.done, "interrupted": run.interrupted,
-            "workers": run.workers, "chunk": run.chunk, "wall_s": run.wall_s}
+            "workers": run.workers, "chunk": run.chunk, "wall_s": run.wall_s, "startup_s": run.startup_s}
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:

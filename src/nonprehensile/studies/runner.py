@@ -60,6 +60,8 @@ class StudyRun:
         Runs per task.
     wall_s : float
         Seconds this call took, cluster start-up included.
+    startup_s : float
+        Of which: starting the local cluster (or connecting to the scheduler).
     """
 
     study: str
@@ -70,6 +72,7 @@ class StudyRun:
     workers: int
     chunk: int
     wall_s: float
+    startup_s: float = 0.0
 
     @property
     def complete(self) -> bool:
@@ -207,7 +210,7 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
 
         previous = signal.signal(signal.SIGTERM, _on_term)
     interrupted = False
-    n_workers, size = 1, chunk or 1
+    n_workers, size, startup = 1, chunk or 1, [0.0]
     try:
         with bar:
             if workers == 0 and scheduler is None:  # in this process: tests, doctests, debugging
@@ -217,7 +220,7 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
                     update(done)
             else:
                 n_workers, size, done = _run_distributed(study, store, pending, version, scheduler, workers,
-                                                         chunk, update)
+                                                         chunk, update, startup)
     except (KeyboardInterrupt, _Stop) as exc:
         interrupted = True
         done = getattr(exc, "done", done)
@@ -225,7 +228,7 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
     return StudyRun(study.name, len(study.runs), skipped, done, interrupted, n_workers, size,
-                    time.perf_counter() - t0)
+                    time.perf_counter() - t0, startup[0])
 
 
 def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
@@ -271,10 +274,12 @@ def _probe(address: str) -> None:
 
 def _run_distributed(study: Study, store: Any, pending: list[RunSpec], version: str, scheduler: str | None,
                      workers: int | None, chunk: int | None,
-                     update: Callable[[int], None]) -> tuple[int, int, int]:
+                     update: Callable[[int], None], startup: list[float]) -> tuple[int, int, int]:
     from distributed import as_completed
 
+    t0 = time.perf_counter()
     client, cluster = _cluster(scheduler, workers)
+    startup[0] = time.perf_counter() - t0
     done = 0
     try:
         n_workers = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
