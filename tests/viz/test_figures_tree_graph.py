@@ -105,6 +105,11 @@ def test_user_task_without_a_name_we_know_draws_no_workspace_and_says_so(grasp_p
 
 
 # ------------------------------------------------------------------------------ mode graph
+def _tip(vertices, centre):
+    """The arrowhead's tip: the arrow's vertex nearest the head's node."""
+    return vertices[np.argmin(np.hypot(*(vertices - np.asarray(centre)).T))]
+
+
 @pytest.fixture(scope="module")
 def graph_figure():
     g = mode_graph()
@@ -117,9 +122,25 @@ def test_one_arrowhead_per_edge(graph_figure):
     arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
     assert len(arrows) == g.number_of_edges() == 54
     assert {p.get_gid() for p in arrows} == {f"edge:{s}->{t}" for s, t in g.edges}
+    ax_to_px = ax.transData.transform
     for p in arrows:  # every arrow has a head: the style '-|>'
         assert type(p.get_arrowstyle()).__name__ == "CurveFilledB"
-        assert p.get_connectionstyle().rad != 0.0  # bowed: a pair's two arrows do not overlap
+        _, gid = p.get_gid().split(":")
+        s, t = gid.split("->")
+        # from circle to circle: the ends on the two nodes' circles, and bowed (its middle control
+        # point off the straight line), so that a pair's two arrows do not overlap
+        v = p.get_path().vertices  # tail, control point, then the shaft's end and the head
+        np.testing.assert_allclose(np.hypot(*(v[0] - MODE_GRAPH_LAYOUT[s])), 0.62, atol=0.01)
+        tip = _tip(v, MODE_GRAPH_LAYOUT[t])
+        # (the head's tip stands back from the path's end by a line width: matplotlib's -|>)
+        np.testing.assert_allclose(np.hypot(*(tip - MODE_GRAPH_LAYOUT[t])), 0.62, atol=0.03)
+        chord = tip - v[0]
+        w = v[1] - v[0]
+        off = abs(chord[0] * w[1] - chord[1] * w[0]) / np.hypot(*chord)
+        assert off > 0.05 * np.hypot(*chord)
+    # the two arrows of a pair bow to opposite sides: their middles are apart
+    mid = {p.get_gid(): p.get_path().vertices[1] for p in arrows}
+    assert np.hypot(*(ax_to_px(mid["edge:FF->NN"]) - ax_to_px(mid["edge:NN->FF"]))) > 20
 
 
 def test_every_edge_label_is_that_edges_ddim(graph_figure):
@@ -153,15 +174,14 @@ def test_edge_labels_sit_on_their_edges_outside_the_nodes(graph_figure):
             continue
         c = ax.transData.transform(t.get_position())
         assert min(np.hypot(*(c - p)) for p in centres.values()) > radius, t.get_gid()
-        # on its own arrow: on matplotlib's arc3 curve between its nodes, with the arrow's bow
+        # on its own arrow: on the arrow's quadratic Bézier
         s, e = t.get_gid()[5:].split("->")
         arrow = [p for p in ax.patches if p.get_gid() == f"edge:{s}->{e}"][0]
-        p0, p2 = np.array(MODE_GRAPH_LAYOUT[s]), np.array(MODE_GRAPH_LAYOUT[e])
-        d = p2 - p0
-        ctrl = 0.5 * (p0 + p2) + arrow.get_connectionstyle().rad * np.array([d[1], -d[0]])
+        v = arrow.get_path().vertices
+        p0, ctrl, p2 = v[0], v[1], _tip(v, MODE_GRAPH_LAYOUT[e])
         u = np.linspace(0, 1, 2001)[:, None]
         curve = (1 - u) ** 2 * p0 + 2 * (1 - u) * u * ctrl + u ** 2 * p2
-        assert np.min(np.hypot(*(curve - np.array(t.get_position())).T)) < 1e-2, t.get_gid()
+        assert np.min(np.hypot(*(curve - np.array(t.get_position())).T)) < 2e-2, t.get_gid()
 
 
 def test_highlighted_sequence_is_bold_and_unknown_edges_are_refused():

@@ -4,8 +4,8 @@ The ten combinations are nodes at fixed, hand-chosen places: one row per mode, f
 constrained (grasp, dimension 10) at the top to free flight (15) at the bottom, the combinations
 with corner A in contact on the left and those with corner B on the right.  Each node shows
 its combination, its mode and the dimension of its control-state set; each edge is an arrow
-(a :class:`~matplotlib.patches.FancyArrowPatch` clipped at the node circles, bowed so that the
-two directions of a pair do not overlap) labelled near its head with the edge's own ``ddim``
+(a :class:`~matplotlib.patches.FancyArrowPatch` along a bowed quadratic Bézier from circle to
+circle, matplotlib's ``arc3`` curve, so that the two directions of a pair do not overlap) labelled near its head with the edge's own ``ddim``
 (the change of dimension); impact edges are red.  A plan's mode sequence can be highlighted.
 """
 
@@ -40,13 +40,32 @@ def _bezier(p0: np.ndarray, p2: np.ndarray, rad: float, t: np.ndarray) -> np.nda
     return (1 - t) ** 2 * p0 + 2 * (1 - t) * t * c + t ** 2 * p2
 
 
+def _sub_curve(p0: np.ndarray, p2: np.ndarray, ta: float, tb: float) -> np.ndarray:
+    """The three control points of the arc3 curve's piece between ``ta`` and ``tb`` (blossoming)."""
+    mid = 0.5 * (p0 + p2)
+    d = p2 - p0
+    c = mid + _RAD * np.array([d[1], -d[0]])
+
+    def blossom(a: float, b: float) -> np.ndarray:
+        return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * c + a * b * p2
+
+    return np.array([blossom(ta, ta), blossom(ta, tb), blossom(tb, tb)])
+
+
 def _visible(p0: np.ndarray, p2: np.ndarray) -> tuple[float, float]:
-    """The curve's parameters where it leaves the tail's circle and enters the head's."""
-    t = np.linspace(0.0, 1.0, 401)
-    pts = _bezier(p0, p2, _RAD, t)
-    out = (np.hypot(*(pts - p0).T) > _RADIUS) & (np.hypot(*(pts - p2).T) > _RADIUS)
-    idx = np.flatnonzero(out)
-    return (float(t[idx[0]]), float(t[idx[-1]])) if idx.size else (0.5, 0.5)
+    """The curve's parameters where it leaves the tail's circle and enters the head's (bisection:
+    the distance from an end grows along the curve near that end)."""
+
+    def crossing(centre: np.ndarray, inside: float, outside: float) -> float:
+        for _ in range(50):
+            mid = 0.5 * (inside + outside)
+            if np.hypot(*(_bezier(p0, p2, _RAD, [mid])[0] - centre)) < _RADIUS:
+                inside = mid
+            else:
+                outside = mid
+        return 0.5 * (inside + outside)
+
+    return crossing(p0, 0.0, 0.5), crossing(p2, 1.0, 0.5)
 
 
 def _place_labels(fig: Any, ax: Any, labels: list, pos: dict) -> None:
@@ -138,6 +157,7 @@ def plot_mode_graph(graph: Any, path: Any = None, ax: Any = None, *, highlight: 
     matplotlib.use("Agg", force=False)
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, FancyArrowPatch, Patch
+    from matplotlib.path import Path
 
     from nonprehensile.viz.hybrid_plan import MODE_COLORS
 
@@ -154,22 +174,22 @@ def plot_mode_graph(graph: Any, path: Any = None, ax: Any = None, *, highlight: 
     else:
         fig = ax.figure
     pos = {n: np.array(MODE_GRAPH_LAYOUT[n], float) for n in graph.nodes}
-    circles = {}
     for n, a in graph.nodes(data=True):
         c = Circle(tuple(pos[n]), _RADIUS, facecolor=MODE_COLORS.get(a["mode"], "white"), alpha=None,
                    edgecolor="k", lw=2.6 if n in on_path else 1.0, zorder=3)
         c.set_facecolor(matplotlib.colors.to_rgba(MODE_COLORS.get(a["mode"], "white"), 0.28))
         c.set_gid(f"node:{n}")
         ax.add_patch(c)
-        circles[n] = c
     labels: list = []
     for s, t, a in graph.edges(data=True):
         on = (s, t) in bold
         colour = "tab:blue" if on else ("tab:red" if a.get("impact") else "0.35")
-        arrow = FancyArrowPatch(tuple(pos[s]), tuple(pos[t]), patchA=circles[s], patchB=circles[t],
-                                connectionstyle=f"arc3,rad={_RAD}", arrowstyle="-|>", mutation_scale=11,
-                                color=colour, lw=2.4 if on else 0.8, alpha=1.0 if on or not bold else 0.75,
-                                zorder=4 if on else 2, shrinkA=1, shrinkB=1)
+        # the visible part of the bowed curve, from circle to circle, as its own quadratic Bézier
+        # (clipped here once rather than by matplotlib at every draw)
+        ta, tb = _visible(pos[s], pos[t])
+        arrow = FancyArrowPatch(path=Path(_sub_curve(pos[s], pos[t], ta, tb), [Path.MOVETO, Path.CURVE3, Path.CURVE3]),
+                                arrowstyle="-|>", mutation_scale=11, color=colour, lw=2.4 if on else 0.8,
+                                alpha=1.0 if on or not bold else 0.75, zorder=4 if on else 2, shrinkA=0, shrinkB=0)
         arrow.set_gid(f"edge:{s}->{t}")
         ax.add_patch(arrow)
         ddim = int(a["ddim"])

@@ -106,6 +106,11 @@ def _limits(ax: Any, slots: tuple[int, int], states: np.ndarray | None, path: np
     ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
 
 
+def _edges_drawn(states: np.ndarray | None) -> int:
+    """How many tree edges a panel draws for these states (0 without a tree)."""
+    return 0 if states is None else max(states.shape[0] - 1, 0)
+
+
 def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: Any = None,
               panels: tuple[str, ...] = ("configuration", "velocity", "angle")) -> Any:
     """Draw a single-mode plan's tree and path (thesis figure 8.3); return the figure.
@@ -118,7 +123,8 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
     ax : matplotlib Axes, optional
         Draw only the configuration panel into this axes (of the caller's figure).
     max_edges : int
-        Draw at most this many edges (the first ones, the tree's oldest: the root's side).
+        Draw at most this many edges (the first ones, the tree's oldest: the root's side); 0
+        draws the path, the boxes and the marks alone.
     task : Task, optional
         The plan's task, for its workspace (default the built-in task the plan names).
     panels : tuple of str
@@ -148,7 +154,7 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
         raise ValueError(f"max_edges: must be an integer >= 0 (got {max_edges!r})")
     tree = result.tree
     states = parent = None
-    if tree is not None:
+    if tree is not None and max_edges > 0:
         n = min(tree.states.shape[0], max_edges + 1)
         states, parent = np.asarray(tree.states[:n], float), np.asarray(tree.parent[:n])
     grasp = result.mode == "grasp"
@@ -165,10 +171,10 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
         axes = list(np.ravel(fig.subplots(1, len(panels), squeeze=False)))
     for a, name in zip(axes, panels):
         _panel(a, name, result, states, parent, path, bounds, frame)
-        a.set_title(f"{name} tree" if name != "angle" else "angle tree", fontsize=10)
-    edges = 0 if states is None else states.shape[0] - 1
-    handles = [Line2D([], [], color=_TREE, lw=0.8, label=f"tree ({edges:,} edges)" if edges else "tree (not kept)"),
-               Line2D([], [], color=_PATH, lw=1.8, label=f"solution path ({result.path.n_steps} steps)"),
+        a.set_title(f"{name} tree" if _edges_drawn(states) else f"{name}", fontsize=10)
+    edges = _edges_drawn(states)
+    handles = [Line2D([], [], color=_TREE, lw=0.8, label=f"tree ({edges:,} edges)")] if edges else []
+    handles += [Line2D([], [], color=_PATH, lw=1.8, label=f"solution path ({result.path.n_steps} steps)"),
                Line2D([], [], ls="", marker="o", color="k", label="start"),
                Line2D([], [], ls="", marker="*", color=_GOAL, mec="k", ms=11, label="goal"),
                Line2D([], [], ls="", marker="X", color=_PATH, mec="k", label="path's end"),
@@ -179,7 +185,9 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
     notes = []
     if bounds is None:
         notes.append("workspace unknown (a user's task: give task=)")
-    if tree is None:
+    if max_edges == 0:
+        pass  # the path alone was asked for
+    elif tree is None:
         notes.append("no tree in the result")
     elif tree.states.shape[0] - 1 > edges:
         notes.append(f"first {edges:,} of {tree.states.shape[0] - 1:,} edges")
