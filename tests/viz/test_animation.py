@@ -84,6 +84,22 @@ def test_a_frame_is_a_pure_function_of_the_result_and_the_time(grasp):
     assert anim.png(1.1) != first
 
 
+def test_a_fast_frame_has_the_pixels_of_a_full_draw(roll):
+    import io
+
+    from PIL import Image
+
+    anim = Animator(motion_of(roll), dpi=50)
+    for t in (0.2, 0.9):
+        fast = anim.rgba(t)[..., :3].astype(int)
+        anim.draw(t)
+        buf = io.BytesIO()
+        anim.fig.savefig(buf, format="png", dpi=50)
+        full = np.asarray(Image.open(buf).convert("RGB")).astype(int)
+        assert fast.shape == full.shape
+        assert np.count_nonzero(np.abs(fast - full).max(axis=2) > 40) < 20  # anti-aliasing apart
+
+
 def test_the_forces_are_the_planners_own_record_at_the_nodes(grasp, roll):
     # path.contact_forces is the planner's record (its kernels); frames use the model's solve
     for result, paths in ((grasp, [grasp.path]), (roll, [s.path for s in roll.segments])):

@@ -77,13 +77,14 @@ def test_the_page_is_self_contained_and_holds_every_part(plan_files):
     for text in ("grasp-roll-8.3", "FF -&gt; FN", "separation_B", "smallest normal force", "open-loop replay",
                  "success"):
         assert text in rep.html, text
-    # the hybrid plan's figure among the plots
-    assert sum(1 for t, a in page.tags if t == "img" and "plot" in a.get("class", "")) == 1
+    # the plots: states, inputs, forces (viz.time_plots) and the paths by mode
+    captions = [a["alt"] for t, a in page.tags if t == "img" and "plot" in a.get("class", "")]
+    assert [c.split(":")[0] for c in captions] == ["States", "Palm inputs", "Contact forces", "Paths"]
 
 
 def test_a_plan_with_a_tree_gets_its_tree(plan_files):
     rep = build_report(plan_files / "grasp.json", max_frames=3, dpi=40)
-    assert rep.kind == "plan" and "The planning tree and the path." in rep.html
+    assert rep.kind == "plan" and "The planning tree and the path" in rep.html
     assert "grasp (FF)" in rep.html and "largest |f| / (mu N)" in rep.html
 
 

@@ -15,7 +15,7 @@ __all__ = ["register"]
 
 #: viz.report's defaults, restated so that building the parser imports no library
 REPORT_MAX_FRAMES = 90
-REPORT_DPI = 72
+REPORT_DPI = 80
 
 
 def _cmd_report(args: argparse.Namespace) -> int:

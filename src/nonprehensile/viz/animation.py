@@ -387,16 +387,18 @@ def _plan_motion(plan: Any) -> Motion:
 
 
 def _execution_faces(z: NDArray[np.float64], combinations: tuple[str, ...], face0: int) -> list[int]:
-    # An execution does not record its faces: the roles keep their corners while the block is
-    # on one corner or none (geometry's rule for a roll past pi/4) and are taken afresh from
-    # the block's angle whenever both corners touch (it then lies on one face).
+    # An execution does not record its faces: each run of one combination keeps the face
+    # nearest the palm where it begins (the model keeps a contact's face until the contact
+    # changes: a roll past pi/4 keeps its pivot), as viz.time_plots reads them; the first
+    # run takes the plan's first face.
     from nonprehensile.model.layout import TH_O
 
-    faces, face = [], int(face0)
-    for zk, comb in zip(z, combinations):
-        if "N" not in comb:
-            face = _face_of(zk[TH_O])
-        faces.append(face)
+    faces: list[int] = []
+    for k, comb in enumerate(combinations):
+        if k == 0:
+            faces.append(int(face0))
+        else:
+            faces.append(faces[-1] if combinations[k - 1] == comb else _face_of(z[k, TH_O]))
     return faces
 
 
@@ -714,13 +716,45 @@ class Animator:
         self.cursor.set_xdata([fr.t, fr.t])
         return fr
 
+    def _dynamic(self) -> list[Any]:
+        """The artists a frame changes (everything else is the fixed background)."""
+        return [self.palm, self.block, self.path_line, *self.cones["A"], *self.cones["B"], self.forces["A"],
+                self.forces["B"], self.status, self.cursor]
+
+    def rgba(self, t: float) -> NDArray[np.uint8]:
+        """The frame at ``t`` as an RGBA image (H, W, 4): the fixed background is rendered once
+        and the frame's artists drawn over a copy of it (as matplotlib's blitting does), about
+        ten times faster than drawing the whole figure; the pixels are those of a full draw up
+        to anti-aliasing."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        canvas = self.fig.canvas if isinstance(self.fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(self.fig)
+        size = tuple(int(round(v)) for v in self.fig.bbox.size)
+        if getattr(self, "_background", None) is None or self._background[0] != size:
+            dynamic = self._dynamic()
+            for a in dynamic:
+                a.set_animated(True)  # left out of the background
+            try:
+                canvas.draw()
+                self._background = (size, canvas.copy_from_bbox(self.fig.bbox))
+            finally:
+                for a in dynamic:
+                    a.set_animated(False)  # a full draw (savefig, the writers) shows them
+        self.draw(t)
+        canvas.restore_region(self._background[1])
+        for a in self._dynamic():
+            if a.get_visible():
+                self.fig.draw_artist(a)
+        return np.array(canvas.buffer_rgba(), dtype=np.uint8)
+
     def png(self, t: float) -> bytes:
-        """The frame at ``t`` as PNG bytes."""
+        """The frame at ``t`` as PNG bytes (:meth:`rgba`)."""
         import io
 
-        self.draw(t)
+        from PIL import Image
+
         buf = io.BytesIO()
-        self.fig.savefig(buf, format="png", dpi=self.fig.dpi)
+        Image.fromarray(self.rgba(t), "RGBA").convert("RGB").save(buf, format="PNG")
         return buf.getvalue()
 
     def close(self) -> None:

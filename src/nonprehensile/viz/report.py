@@ -12,8 +12,9 @@ inline, nothing is fetched.  The page holds
   time slider (``<input type="range" id="slider">``) with a play/pause button (``#play``);
   the image ``#frame`` carries the frame's index in ``data-index``;
 * the mode timeline, an inline SVG whose cursor follows the slider;
-* the plots: the plan's paths by mode (a multi-mode plan), its tree (a plan file that holds
-  one).
+* the plots: the states, the palm inputs and the contact forces against the cone limits
+  (:mod:`nonprehensile.viz.time_plots`), the paths by mode (a multi-mode plan), the tree (a
+  plan file that holds one).
 
 The page stays a few MB: at most ``max_frames`` frames, drawn at ``dpi`` and stored with a
 64-colour palette.
@@ -48,7 +49,7 @@ __all__ = ["Report", "build_report", "figure_png", "png_data_uri", "REPORT_MAX_F
 #: frames in a report's animation, at most (each ~15-30 kB)
 REPORT_MAX_FRAMES = 90
 #: resolution of the report's pictures
-REPORT_DPI = 72
+REPORT_DPI = 80
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ def png_data_uri(png: bytes, *, colors: int | None = 64) -> str:
 
         img = Image.open(io.BytesIO(png)).convert("RGB").quantize(colors=colors, dither=Image.Dither.NONE)
         buf = io.BytesIO()
-        img.save(buf, format="PNG", optimize=True)
+        img.save(buf, format="PNG", compress_level=9)
         png = buf.getvalue()
     return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
 
@@ -88,7 +89,7 @@ def png_data_uri(png: bytes, *, colors: int | None = 64) -> str:
 def figure_png(fig: Any, dpi: float = REPORT_DPI) -> bytes:
     """A matplotlib figure as PNG bytes (then closed, if pyplot holds it)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=dpi)
     try:
         import matplotlib.pyplot as plt
 
@@ -166,8 +167,13 @@ def _execution_rows(data: dict) -> list[tuple[str, str]]:
     if isinstance(draw, dict):
         rows.append(("draw", ", ".join(f"{k} {v}" for k, v in draw.items())))
     cam = data.get("camera")
-    rows.append(("camera", "none (the controller sees the true state)" if not isinstance(cam, dict) else
-                 ", ".join(f"{k} {v}" for k, v in cam.items())))
+    try:
+        camera = (f"{float(cam['rate_hz']):g} Hz, {1e3 * float(cam['sigma_position_m']):g} mm / "
+                  f"{math.degrees(float(cam['sigma_angle_rad'])):g} deg noise, {int(cam['latency_frames'])} "
+                  f"frame(s) late")
+    except (KeyError, TypeError, ValueError):
+        camera = ", ".join(f"{k} {v}" for k, v in cam.items()) if isinstance(cam, dict) else str(cam)
+    rows.append(("camera", "none (the controller sees the true state)" if cam is None else camera))
     seq, planned = data.get("mode_sequence") or [], data.get("planned_sequence") or []
     rows.append(("modes", f"{' -> '.join(map(str, seq))} (planned {' -> '.join(map(str, planned))})"))
     for key, label, scale, unit in (("transition_time_s", "transition", 1.0, "s"),
@@ -192,19 +198,40 @@ def _execution_rows(data: dict) -> list[tuple[str, str]]:
 
 # ------------------------------------------------------------------------------- plots
 
-def _plots(result: Any, kind: str, dpi: float) -> list[tuple[str, str]]:
-    """(caption, data URI) of every plot the result has."""
+def _plots(source: Any, kind: str, dpi: float, params: Any = None) -> tuple[list[tuple[str, str]], list[str]]:
+    """(caption, data URI) of every plot the source has, and the plots that could not be drawn
+    (one line each, said on the page). ``source``: the plan, or an execution file's path."""
+    from nonprehensile.viz.time_plots import plot_forces, plot_inputs, plot_states
+
     out: list[tuple[str, str]] = []
+    missing: list[str] = []
+
+    def add(caption: str, draw: Any) -> None:
+        try:
+            fig = draw()
+        except ValueError as exc:  # data the plot cannot show (e.g. an execution ending on NaN)
+            missing.append(f"{caption.split(':')[0]}: {str(exc).splitlines()[0]}")
+            return
+        out.append((caption, png_data_uri(figure_png(fig, dpi))))
+
+    add("States: the object's pose and the palm's against time, combinations shaded, jumps marked.",
+        lambda: plot_states(source))
+    add("Palm inputs: the accelerations held over each step against the sampled box, and the palm's "
+        "speeds against the task's limits.", lambda: plot_inputs(source))
+    add("Contact forces: the normal forces with the planner's floor, and |f| of the contacts that must "
+        "not slip against the cone limit mu N and the planner's mu (1 - e) N.",
+        lambda: plot_forces(source, params=params))
     if kind == "hybrid plan":
         from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
 
-        out.append(("The object's path (solid) and the palm's (dashed) by mode, and the object's angle "
-                    "against time; the jumps marked.", png_data_uri(figure_png(plot_hybrid_plan(result), dpi))))
-    if kind == "plan" and getattr(result, "tree", None) is not None:
+        add("Paths: the object's (solid) and the palm's (dashed) by mode, and the object's angle against "
+            "time; the jumps marked.", lambda: plot_hybrid_plan(source))
+    if kind == "plan" and getattr(source, "tree", None) is not None:
         from nonprehensile.viz.tree import plot_tree
 
-        out.append(("The planning tree and the path.", png_data_uri(figure_png(plot_tree(result), dpi))))
-    return out
+        add("The planning tree and the path (configuration, velocity and angle), with the goal box and "
+            "the workspace.", lambda: plot_tree(source))
+    return out, missing
 
 
 # ------------------------------------------------------------------------------- page
@@ -248,7 +275,7 @@ table.summary { border-collapse: collapse; font-size: 0.92em; }
 table.summary th { text-align: left; padding: 2px 14px 2px 0; vertical-align: top; font-weight: 600; }
 table.summary td { padding: 2px 0; }
 #player { display: inline-block; }
-#frame { display: block; border: 1px solid #ccc; max-width: 100%; }
+#frame { display: block; border: 1px solid #ccc; width: 640px; max-width: 100%; }
 .controls { display: flex; align-items: center; gap: 0.8em; margin: 0.5em 0; }
 #slider { flex: 1; } #time { font-family: monospace; min-width: 10em; }
 #timeline { width: 100%; height: 50px; display: block; }
@@ -294,10 +321,11 @@ _JS = """
 
 
 def _page(title: str, subtitle: str, rows: list[tuple[str, str]], anim_html: str, plots: list[tuple[str, str]],
-          version: str) -> str:
+          missing: list[str], version: str) -> str:
     summary = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
     figs = "".join(f'<figure><img class="plot" alt="{_e(c)}" src="{uri}"><figcaption>{_e(c)}</figcaption></figure>'
                    for c, uri in plots) or '<p class="muted">No plots for this file.</p>'
+    figs += "".join(f'<p class="muted">Not drawn: {_e(m)}</p>' for m in missing)
     return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>{_e(title)}</title><style>{_CSS}</style></head>\n<body>\n"
@@ -357,10 +385,10 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
     motion, result = load_motion(path, plan_path=plan_path)
     if motion.kind == "execution":
         rows = _execution_rows(result)
-        plots: list[tuple[str, str]] = []
+        plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params)
     else:
         rows = _plan_rows(result)
-        plots = _plots(result, motion.kind, dpi)
+        plots, missing = _plots(result, motion.kind, dpi)
     anim_html, times = _animation_html(motion, max_frames=max_frames, dpi=dpi, fps=fps)
     try:
         from importlib.metadata import version
@@ -369,5 +397,5 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
     except Exception:  # pragma: no cover - run from a source tree without metadata
         ver = "(unknown version)"
     subtitle = f"{motion.kind} from {os.fspath(path)}, {motion.duration:.3f} s"
-    page = _page(motion.title, subtitle, rows, anim_html, plots, ver)
+    page = _page(motion.title, subtitle, rows, anim_html, plots, missing, ver)
     return Report(page, motion.kind, motion.title, len(times), times)
