@@ -293,7 +293,7 @@ def summary_text(entry: dict[str, Any], s: dict[str, Any]) -> list[str]:
     t = s.get("timings")
     if t and t["runs"]:
         lines.append(f"planning {t['planning_s']:.1f} s over {t['runs']} runs ({t['mean_planning_s']:.3f} s a run), "
-                     f"compiling {t['compile_s']:.1f} s, on {t['workers']} worker process(es)")
+                     f"compiling {t['compile_s']:.1f} s, by {t['workers']} worker process(es)")
     return lines
 
 
