@@ -92,3 +92,17 @@ def test_report_writes_one_page(files, tmp_path, capsys):
     code, out, err = run(["report", files / "run" / "execution.json", "--out", "-", "--max-frames", 3,
                           "--dpi", 40], capsys)
     assert code == 0 and out.startswith("<!DOCTYPE html>") and "execution report, 3 frames" in err
+
+
+def test_report_of_a_results_store(files, tmp_path, capsys):
+    from nonprehensile.experiments.rrt_vs_rgrrt import comparison_study
+    from nonprehensile.studies import ResultsStore, run_study
+
+    with ResultsStore(tmp_path / "study.sqlite") as store:
+        run_study(comparison_study(2, 100), store, workers=0, progress=False)
+    code, out, err = run(["report", tmp_path / "study.sqlite", "--out", tmp_path / "s.html"], capsys)
+    assert code == 0 and "study report" in out, err
+    assert "Study rrt-vs-rgrrt" in (tmp_path / "s.html").read_text()
+    code, out, err = run(["report", tmp_path / "study.sqlite", "--out", tmp_path / "t.html", "--plan",
+                          files / "hybrid.json"], capsys)
+    assert code == 2 and "--plan is only for an execution file" in err and not (tmp_path / "t.html").exists()

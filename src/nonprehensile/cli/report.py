@@ -1,6 +1,6 @@
 """``nonprehensile report``: one self-contained HTML page of a plan or an execution (issue 11
-item 3): the summary, the animation under a time slider, the mode timeline and the plots
-(:mod:`nonprehensile.viz.report`)."""
+item 3): the summary, the animation under a time slider, the mode timeline and the plots; or
+of a study's results store: its summary, plots and runs (:mod:`nonprehensile.viz.report`)."""
 
 from __future__ import annotations
 
@@ -36,14 +36,16 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
-        "report", help="one self-contained HTML page of a plan or an execution",
+        "report", help="one self-contained HTML page of a plan, an execution or a study",
         description="Write one HTML page that needs nothing but a browser (pictures inline as data URIs, "
                     "no network): the summary (task, planner, modes, times, the contact margins, the "
                     "outcome), the animation (as `animate` draws it) under a time slider with play/pause, "
                     "the mode timeline, and the plots the file has (a multi-mode plan's paths by mode, a "
                     "plan's tree). The input is a plan file (`plan --out`) or an execution file "
-                    "(`execute --out DIR` writes DIR/execution.json).")
-    p.add_argument("source", metavar="FILE.json", help="a plan file or an execution file")
+                    "(`execute --out DIR` writes DIR/execution.json); or a results store (`experiment ... "
+                    "--results FILE.sqlite`): then each study's definition, summary, plots and runs, from "
+                    "the store alone.")
+    p.add_argument("source", metavar="FILE.json|FILE.sqlite", help="a plan file, an execution file or a results store")
     p.add_argument("--out", required=True, metavar="report.html", help="the page to write ('-': stdout)")
     p.add_argument("--max-frames", type=bounded_int(2, 1000), default=REPORT_MAX_FRAMES, metavar="N",
                    help="the animation's frames, at most (30 per second of the motion up to this), in [2, 1000]")

@@ -1,4 +1,5 @@
-"""One self-contained HTML page of a plan or an execution: summary, animation, timeline, plots.
+"""One self-contained HTML page of a plan or an execution (summary, animation, timeline, plots)
+or of a study's results store (its summary, plots and runs).
 
 :func:`build_report` reads a plan file (``plan --out``, single- or multi-mode) or an execution
 file (``execute --out DIR``'s ``execution.json``) and returns a :class:`Report` whose ``html``
@@ -15,6 +16,10 @@ inline, nothing is fetched.  The page holds
 * the plots: the states, the palm inputs and the contact forces against the cone limits
   (:mod:`nonprehensile.viz.time_plots`), the paths by mode (a multi-mode plan), the tree (a
   plan file that holds one).
+
+A results store (``experiment ... --results FILE.sqlite``) gets, for each of its studies,
+the definition, the summary and the plots (:mod:`nonprehensile.studies`, from the stored rows
+alone) and the table of its runs (:func:`build_study_report`).
 
 The page stays a few MB: at most ``max_frames`` frames, drawn at ``dpi`` and stored with a
 64-colour palette.
@@ -44,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Report", "build_report", "figure_png", "png_data_uri", "REPORT_MAX_FRAMES", "REPORT_DPI"]
+__all__ = ["Report", "build_report", "build_study_report", "figure_png", "png_data_uri", "REPORT_MAX_FRAMES", "REPORT_DPI"]
 
 #: frames in a report's animation, at most (each ~15-30 kB)
 REPORT_MAX_FRAMES = 90
@@ -361,13 +366,106 @@ def _animation_html(motion: Any, *, max_frames: int, dpi: float, fps: float) -> 
     return body, tuple(float(t) for t in times)
 
 
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+#: runs listed in a study's table, at most (the summary and the plots use them all)
+STUDY_MAX_ROWS = 5000
+
+
+def _is_sqlite(path: str | os.PathLike[str]) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(len(_SQLITE_MAGIC)) == _SQLITE_MAGIC
+    except OSError:
+        return False  # the plan reader says why, in one line
+
+
+def _compact(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_compact(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_compact(x) for x in v) + "]"
+    return "" if v is None else str(v)
+
+
+def _study_section(entry: dict, rows: list[dict], dpi: float) -> str:
+    from nonprehensile.studies import plot_study, summary_lines
+
+    head = "".join(f"<tr><th>{_e(k)}</th><td>{_e(_compact(v))}</td></tr>"
+                   for k, v in (("kind", entry["kind"]), ("runs stored", entry["runs"]),
+                                ("made by", f"nonprehensile {entry['version']}, {entry['created']}"),
+                                *sorted(entry["definition"].items())))
+    if rows:
+        lines = "\n".join(summary_lines(entry, rows))
+        fig = f'<figure><img class="plot" alt="the study\'s plots" src="{png_data_uri(figure_png(plot_study(entry, rows), dpi))}">' \
+              f"<figcaption>{_e(entry['name'])}: the study's plots, from the stored rows.</figcaption></figure>"
+    else:
+        lines, fig = "no run stored yet", ""
+    cols = ("key", "planner", "seed", "params", "status", "metrics", "time_s", "wall_s", "worker", "version")
+    shown = rows[:STUDY_MAX_ROWS]
+    body = "".join("<tr>" + "".join(f"<td>{_e(_compact(r.get(c)))}</td>" for c in cols) + "</tr>" for r in shown)
+    more = (f'<p class="muted">The first {len(shown)} of {len(rows)} runs are listed.</p>'
+            if len(rows) > len(shown) else "")
+    return (f"<h2>Study {_e(entry['name'])}</h2><table class=\"summary\">{head}</table>"
+            f"<h3>Summary</h3><pre class=\"lines\">{_e(lines)}</pre>{fig}"
+            f"<details><summary>The {len(rows)} stored runs</summary>{more}<table class=\"runs\"><thead><tr>"
+            + "".join(f"<th>{_e(c)}</th>" for c in cols) + f"</tr></thead><tbody>{body}</tbody></table></details>")
+
+
+def build_study_report(path: str | os.PathLike[str], *, dpi: float = REPORT_DPI) -> Report:
+    """The report page of a results store (``experiment ... --results FILE.sqlite``): for each
+    study in it, its definition, its summary and its plots (:mod:`nonprehensile.studies`, from
+    the stored rows alone) and the table of its runs.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, for a file that is not a results store.
+    """
+    from nonprehensile.studies import ResultsStore
+
+    with ResultsStore(path, readonly=True) as store:
+        studies = store.studies()
+        sections = [_study_section(e, store.rows(e["name"]), dpi) for e in studies]
+    title = f"Studies in {os.path.basename(os.fspath(path))}"
+    names = ", ".join(f"{e['name']} ({e['runs']} runs)" for e in studies) or "none"
+    page = _study_page(title, f"results store {os.fspath(path)}: {names}", sections or
+                       ['<p class="muted">The store holds no study.</p>'])
+    return Report(page, "study", title, 0, ())
+
+
+def _study_page(title: str, subtitle: str, sections: list[str]) -> str:
+    css = _CSS + """
+pre.lines { background: #f6f6f6; padding: 0.6em; font-size: 0.85em; overflow-x: auto; }
+table.runs { border-collapse: collapse; font-size: 0.78em; margin-top: 0.5em; }
+table.runs th, table.runs td { border-bottom: 1px solid #eee; padding: 1px 8px 1px 0; text-align: left; }
+"""
+    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+            f"<title>{_e(title)}</title><style>{css}</style></head>\n<body>\n"
+            f"<h1>{_e(title)}</h1><p class=\"muted\">{_e(subtitle)}</p>\n" + "\n".join(sections)
+            + f"\n<p class=\"muted\">Made by nonprehensile {_e(_version())} from the store alone; this page "
+              "fetches nothing.</p>\n</body></html>\n")
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("nonprehensile")
+    except Exception:  # pragma: no cover - run from a source tree without metadata
+        return "(unknown version)"
+
+
 def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None,
                  max_frames: int = REPORT_MAX_FRAMES, dpi: float = REPORT_DPI, fps: float = 30.0) -> Report:
-    """The report page of a plan file or an execution file (module docstring).
+    """The report page of a plan file, an execution file (module docstring) or a results
+    store (:func:`build_study_report`).
 
     Parameters
     ----------
-    path : path of a plan file or an execution file
+    path : path of a plan file, an execution file or a results store (SQLite)
     plan_path : path, optional
         For an execution file: the plan it executed (default: the file its ``plan`` names).
     max_frames : int
@@ -382,6 +480,10 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
     """
     from nonprehensile.viz.animation import load_motion
 
+    if _is_sqlite(path):
+        if plan_path is not None:
+            raise ValueError(f"{os.fspath(path)}: --plan is only for an execution file (this is a results store)")
+        return build_study_report(path, dpi=dpi)
     motion, result = load_motion(path, plan_path=plan_path)
     if motion.kind == "execution":
         rows = _execution_rows(result)
@@ -390,12 +492,7 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         rows = _plan_rows(result)
         plots, missing = _plots(result, motion.kind, dpi)
     anim_html, times = _animation_html(motion, max_frames=max_frames, dpi=dpi, fps=fps)
-    try:
-        from importlib.metadata import version
-
-        ver = version("nonprehensile")
-    except Exception:  # pragma: no cover - run from a source tree without metadata
-        ver = "(unknown version)"
+    ver = _version()
     subtitle = f"{motion.kind} from {os.fspath(path)}, {motion.duration:.3f} s"
     page = _page(motion.title, subtitle, rows, anim_html, plots, missing, ver)
     return Report(page, motion.kind, motion.title, len(times), times)
