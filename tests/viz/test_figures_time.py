@@ -210,3 +210,29 @@ def test_series_arrays_are_read_only(grasp_plan):
             a.flat[0] = 0
     with pytest.raises(ValueError, match="^frame: "):
         plot_states(grasp_plan, frame="B")
+
+
+def test_an_execution_result_is_a_source_too():
+    from nonprehensile.control.execute import ExecutionResult
+
+    p = Params()
+    z = flat_rest_state(p, q_m=(0.0, 0.0, 0.25))
+    n = 6
+    run = ExecutionResult(t=np.arange(n) * 0.001, z=np.tile(z, (n, 1)), u=np.zeros((n, 3)), combinations=("FF",) * n,
+                          estimates=np.tile(z, (n, 1)), mode_sequence=("FF",), planned_sequence=("FF",),
+                          mode_sequence_held=True, max_tracking_error_m=0.0, final_error_m=0.0,
+                          final_angle_error_rad=0.0, transition_time_s=0.0, balance_time_s=0.0, fell=False,
+                          world=p, seed=0, feedback=True)
+    fs = contact_forces(run)
+    assert fs.t.size == n - 1 and fs.mu_plan is None  # no plan given: no task, no margins
+    np.testing.assert_allclose(fs.stick_f, p.m * p.g * math.sin(0.25), rtol=1e-9)
+
+
+def test_multi_mode_plan_picture_keeps_a_flat_angle_readable():
+    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
+
+    fig = plot_hybrid_plan(plan_hybrid("grasp-roll-8.3", seed=0))
+    ax = fig.axes[1]
+    lo, hi = ax.get_ylim()
+    assert hi - lo >= MIN_SPAN["rad"] and [t.get_text() for t in ax.texts] == ["FF", "FN"]

@@ -194,3 +194,17 @@ def test_highlighted_sequence_is_bold_and_unknown_edges_are_refused():
         plot_mode_graph(g, highlight=("FF", "LN"))
     with pytest.raises(ValueError, match="^highlight: unknown combination 'XY'"):
         plot_mode_graph(g, highlight=("FF", "XY"))
+
+
+def test_modes_command_highlights_a_sequence_and_names_the_option(tmp_path, capsys):
+    from nonprehensile.cli import main
+
+    out = tmp_path / "modes.png"
+    assert main(["modes", "--plot", str(out), "--highlight", "FF,FN,NN"]) == 0
+    assert out.read_bytes().startswith(b"\x89PNG")
+    capsys.readouterr()
+    assert main(["modes", "--plot", str(tmp_path / "x.png"), "--highlight", "FF,LN"]) == 2
+    assert capsys.readouterr().err.strip() == "nonprehensile: error: --highlight: the graph has no edge FF -> LN"
+    assert main(["modes", "--highlight", "FF,FN"]) == 2
+    assert "--highlight: applies to the picture" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()

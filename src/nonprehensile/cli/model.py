@@ -10,6 +10,7 @@ from typing import Any
 from nonprehensile.cli.common import (
     EXIT_NOT_SOLVED,
     EXIT_STATUS_EPILOG,
+    CLIError,
     bounded_float,
     check_outputs,
     print_json,
@@ -36,11 +37,17 @@ def _modes(args: argparse.Namespace) -> int:
     from nonprehensile.model import mode_graph, to_dot, to_json_dict
 
     targets = check_outputs(json_stdout=args.json or args.dot, plot=args.plot)
+    if args.highlight is not None and targets["--plot"] is None:
+        raise CLIError("--highlight: applies to the picture (give --plot FILE.png)")
     graph = mode_graph()
     if targets["--plot"] is not None:
         from nonprehensile.viz.mode_graph import plot_mode_graph
 
-        save_figure_atomic(plot_mode_graph(graph), targets["--plot"])
+        try:
+            figure = plot_mode_graph(graph, highlight=args.highlight)
+        except ValueError as exc:  # an unknown name or a missing edge: name the option
+            raise CLIError(str(exc).replace("highlight:", "--highlight:", 1)) from None
+        save_figure_atomic(figure, targets["--plot"])
     if args.json:
         data = to_json_dict(graph)
         modes: dict[str, dict[str, Any]] = {}
@@ -124,6 +131,13 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sequence(text: str) -> tuple[str, ...]:
+    names = tuple(part.strip() for part in text.split(","))
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"expected combinations separated by commas, e.g. FF,FN (got {text!r})")
+    return names
+
+
 def register(sub: Any) -> None:
     p = sub.add_parser("modes", help="the mode graph: modes, combinations, dimensions, adjacency",
                        description="The palm-object mode graph: five modes, ten contact combinations, "
@@ -135,6 +149,9 @@ def register(sub: Any) -> None:
     g.add_argument("--dot", action="store_true", help="print the graph in Graphviz DOT")
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the graph (thesis fig. 6.1); format from the suffix, '-' for stdout (PNG)")
+    p.add_argument("--highlight", type=_sequence, default=None, metavar="C1,C2,...",
+                   help="with --plot: draw this sequence of combinations bold, e.g. FF,FN (each step an "
+                        "edge of the graph)")
     p.set_defaults(func=_modes)
 
     s = sub.add_parser("simulate", help="forward hybrid simulation of a scenario",

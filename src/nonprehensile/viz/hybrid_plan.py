@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from nonprehensile.model.constants import MODES
-from nonprehensile.model.layout import PS_TH, PS_X, PS_Y, TH_M, X_M, Y_M
+from nonprehensile.model.layout import PS_TH, PS_X, PS_Y, TH_M, TH_O, X_M, Y_M
 
 __all__ = ["plot_hybrid_plan", "MODE_COLORS"]
 
@@ -26,8 +26,9 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     """Left: the object's path (solid) and the palm's (dashed) in W, each segment coloured by
     its mode, the block and palm drawn where each segment starts and where the plan ends, the
     jumps marked (× an impact, ○ a jump without one). Right: the object's angle in W against
-    time, coloured the same way, with a vertical line at each jump (solid an impact, dotted
-    otherwise). Returns the matplotlib figure.
+    time (solid) and its angle on the palm θ_o (dashed), coloured the same way, the combinations
+    shaded and each jump a vertical line (solid an impact, dashed otherwise), as in
+    :mod:`nonprehensile.viz.time_plots`. Returns the matplotlib figure.
 
     Examples
     --------
@@ -53,7 +54,8 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
         seen.add(seg.mode)
         ax0.plot(ow[:, PS_X], ow[:, PS_Y], "-", color=color, lw=1.5, label=label)
         ax0.plot(z[:, X_M], z[:, Y_M], "--", color=color, lw=0.8)
-        ax1.plot(path.times, ow[:, PS_TH], "-", color=color, lw=1.5, label=label)
+        ax1.plot(path.times, ow[:, PS_TH], "-", color=color, lw=1.5)
+        ax1.plot(path.times, z[:, TH_O], "--", color=color, lw=1.0)
     # the block and palm where each segment starts and where the plan ends (light = early)
     shots = [(seg.path.z[0], seg.mode) for seg in result.segments]
     if result.segments:
@@ -68,14 +70,23 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     for j in result.jumps:
         x, y, _ = object_pose_world(np.asarray(j.z_before))
         ax0.plot(x, y, "kx" if j.impact else "ko", ms=6, mfc="none")
-        ax1.axvline(j.t, color="k", lw=0.6, ls="-" if j.impact else ":")
     ax0.set_aspect("equal", adjustable="datalim")
     ax0.set_xlabel("x (m), W")
     ax0.set_ylabel("y (m), W (up the incline)")
-    ax0.set_title("object (solid) and palm (dashed); jumps: × impact, ○ other")
+    ax0.set_title("object (solid) and palm (dashed); jumps: × impact, ○ other", fontsize=10)
     ax1.set_xlabel("t (s)")
-    ax1.set_ylabel("object angle in W (rad)")
-    ax1.set_title("jumps: solid = impact, dotted = other")
+    ax1.set_ylabel("object angle (rad)")
+    ax1.set_title("object angle: in W (solid), on the palm θ_o (dashed)", fontsize=10, pad=14)
+    if result.segments:
+        # the time plots' conventions: combinations shaded and named, jumps as vertical lines
+        from nonprehensile.viz.time_plots import _decorate, _min_span, _runs, time_series
+
+        series = time_series(result)
+        handles = _decorate(np.array([[ax1]]), _runs(series), series.jumps, float(series.t[-1]))
+        angles = np.concatenate([np.concatenate([np.asarray(seg.path.object_world)[:, PS_TH],
+                                                 np.asarray(seg.path.z)[:, TH_O]]) for seg in result.segments])
+        _min_span(ax1, angles, "rad")
+        ax1.legend(handles=handles, fontsize=8, loc="best")
     if seen:
         ax0.legend(fontsize=8, loc="best", title="mode")
     seq = " → ".join(result.sequence) if result.sequence else "no plan"

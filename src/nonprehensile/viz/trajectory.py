@@ -11,7 +11,8 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from nonprehensile.model.dynamics import COMBINATIONS  # noqa: E402
 from nonprehensile.model.geometry import object_pose_world, rotation  # noqa: E402
-from nonprehensile.model.layout import TH_M, X_M, Y_M  # noqa: E402
+from nonprehensile.model.layout import TH_M, TH_O, X_M, Y_M, Y_O  # noqa: E402
+from nonprehensile.viz.time_plots import _min_span  # noqa: E402
 
 __all__ = ["plot_trajectory"]
 
@@ -44,12 +45,17 @@ def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure
     t = traj.t
     for c in dict.fromkeys(traj.combinations):
         sel = np.array([cc == c for cc in traj.combinations])
-        ax1.plot(t[sel], traj.z[sel, 2], ".", ms=3, color=_COLORS[c], label=f"{c}")
+        ax1.plot(t[sel], traj.z[sel, TH_O], ".", ms=3, color=_COLORS[c], label=f"{c}")
     ax1.set_xlabel("t (s)")
     ax1.set_ylabel("θ_o (rad)")
     ax2 = ax1.twinx()
-    ax2.plot(t, traj.z[:, 1] - params.w_m, color="0.5", lw=0.8)
+    ax2.plot(t, traj.z[:, Y_O] - params.w_m, color="0.5", lw=0.8)
     ax2.set_ylabel("COM height above the palm (m)", color="0.5")
+    # a constant series (a block at rest: θ_o at 1e-14) gets a fixed span, not autoscaled noise
+    _min_span(ax1, traj.z[:, TH_O], "rad")
+    _min_span(ax2, traj.z[:, Y_O] - params.w_m, "m")
+    for ax in (ax1, ax2):
+        ax.yaxis.get_major_formatter().set_useOffset(False)
     for e in traj.events:
         ax1.axvline(e.t, color="k", lw=0.5, ls=":" if not e.impact else "-")
     ax1.legend(fontsize=8, loc="best", title="combination")
