@@ -54,8 +54,13 @@ def _parse(text: str) -> _Page:
     return page
 
 
-def test_the_page_is_self_contained_and_holds_every_part(plan_files):
-    rep = build_report(plan_files / "hybrid.json", max_frames=12, dpi=40)
+@pytest.fixture(scope="module")
+def hybrid_report(plan_files):
+    return build_report(plan_files / "hybrid.json")  # the defaults
+
+
+def test_the_page_is_self_contained_and_holds_every_part(hybrid_report):
+    rep = hybrid_report
     page = _parse(rep.html)
     tags = [t for t, _ in page.tags]
     # nothing to fetch: no link, no external script or frame, every picture a data URI
@@ -70,8 +75,8 @@ def test_the_page_is_self_contained_and_holds_every_part(plan_files):
     assert attrs["slider"][1]["max"] == str(rep.n_frames - 1)
     assert attrs["play"][0] == "button" and attrs["frame"][0] == "img" and "cursor" in attrs
     data = json.loads(next(text for a, text in page.scripts if a.get("id") == "frames-data"))
-    assert len(data["frames"]) == len(data["times"]) == rep.n_frames == 12
-    assert len(set(data["frames"])) == 12  # every frame differs: the block moves
+    assert len(data["frames"]) == len(data["times"]) == rep.n_frames == 90
+    assert len(set(data["frames"])) == 90  # every frame differs: the block moves
     assert data["times"] == list(rep.frame_times)
     # the summary
     for text in ("grasp-roll-8.3", "FF -&gt; FN", "separation_B", "smallest normal force", "open-loop replay",
@@ -88,9 +93,11 @@ def test_a_plan_with_a_tree_gets_its_tree(plan_files):
     assert "grasp (FF)" in rep.html and "largest |f| / (mu N)" in rep.html
 
 
-def test_the_default_page_stays_small(plan_files):
-    rep = build_report(plan_files / "hybrid.json")
-    assert rep.n_frames == 35  # 1.12 s at 30 frames per second, and the end
+def test_the_default_page_stays_small_and_plays_a_short_plan_slowly(hybrid_report):
+    rep = hybrid_report
+    # 90 frames over the plan's 1.12 s (89 / 1.12 s per second of plan time), played 30 a second
+    assert rep.n_frames == 90 and rep.frame_times[-1] == pytest.approx(1.12)
+    assert "79.5 per second of the motion; play shows 30 a second (0.378 x real time)" in rep.html
     assert len(rep.html.encode()) < 3_000_000
 
 

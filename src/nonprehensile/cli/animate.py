@@ -62,7 +62,8 @@ def register(sub: Any) -> None:
     p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=DEFAULT_FPS, metavar="N",
                    help="frames per second of the motion's time, in (0, 1000]")
     p.add_argument("--speed", type=bounded_float(0.0, 100.0), default=1.0, metavar="F",
-                   help="playback speed: 1 real time, 0.25 four times slower, in (0, 100]")
+                   help="playback speed: 1 real time, 0.25 four times slower (a 0.4 s toss: --fps 240 "
+                        "--speed 0.125), in (0, 100]")
     p.add_argument("--max-frames", type=bounded_int(2, 5000), default=MAX_FRAMES, metavar="N",
                    help="at most this many frames (a longer motion is sampled more sparsely), in [2, 5000]")
     p.add_argument("--dpi", type=bounded_int(30, 300), default=80, metavar="N",

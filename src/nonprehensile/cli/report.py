@@ -48,7 +48,8 @@ def register(sub: Any) -> None:
     p.add_argument("source", metavar="FILE.json|FILE.sqlite", help="a plan file, an execution file or a results store")
     p.add_argument("--out", required=True, metavar="report.html", help="the page to write ('-': stdout)")
     p.add_argument("--max-frames", type=bounded_int(2, 1000), default=REPORT_MAX_FRAMES, metavar="N",
-                   help="the animation's frames, at most (30 per second of the motion up to this), in [2, 1000]")
+                   help="the animation's frames: as many as this over the motion, 30 to 240 per second of "
+                        "its time (played at most 30 a second: a short plan in slow motion), in [2, 1000]")
     p.add_argument("--dpi", type=bounded_int(30, 200), default=REPORT_DPI, metavar="N",
                    help="resolution of the frames and plots, in [30, 200]")
     p.add_argument("--plan", dest="with_plan", metavar="PLAN.json", default=None,

@@ -53,6 +53,10 @@ __all__ = ["Report", "build_report", "build_study_report", "figure_png", "png_da
 
 #: frames in a report's animation, at most (each ~15-30 kB)
 REPORT_MAX_FRAMES = 90
+#: frames per second of motion time in a report, by default: as many as the frames allow, within these
+MIN_FPS, MAX_FPS = 30.0, 240.0
+#: the page plays at most this many frames per second of wall time (slow motion beyond)
+PLAY_FPS = 30.0
 #: resolution of the report's pictures
 REPORT_DPI = 80
 
@@ -351,7 +355,8 @@ def _animation_html(motion: Any, *, max_frames: int, dpi: float, fps: float) -> 
     finally:
         anim.close()
     rate = frame_rate(motion, fps, max_frames)
-    payload = json.dumps({"frames": frames, "times": [float(t) for t in times], "rate": rate}).replace("</", "<\\/")
+    play = min(rate, PLAY_FPS)
+    payload = json.dumps({"frames": frames, "times": [float(t) for t in times], "rate": play}).replace("</", "<\\/")
     n = len(frames)
     body = (f"<h2>Animation</h2><div id=\"player\">"
             f"<img id=\"frame\" alt=\"animation frame\" data-index=\"0\" src=\"{frames[0]}\">"
@@ -360,7 +365,8 @@ def _animation_html(motion: Any, *, max_frames: int, dpi: float, fps: float) -> 
             f"aria-label=\"time\"><span id=\"time\"></span></div></div>"
             f"<h2>Mode timeline</h2>{_timeline_svg(motion)}"
             f"<p class=\"muted\">Colours by mode; a solid line is a jump with an impact, a dashed one a jump "
-            f"without; the thick line is the slider's time. {n} frames, {rate:.3g} per second of the motion.</p>"
+            f"without; the thick line is the slider's time. {n} frames, {rate:.3g} per second of the motion; "
+            f"play shows {play:.3g} a second ({play / rate:.3g} x real time).</p>"
             f"<script type=\"application/json\" id=\"frames-data\">{payload}</script>"
             f"<script>{_JS}</script>")
     return body, tuple(float(t) for t in times)
@@ -459,7 +465,7 @@ def _version() -> str:
 
 
 def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None,
-                 max_frames: int = REPORT_MAX_FRAMES, dpi: float = REPORT_DPI, fps: float = 30.0) -> Report:
+                 max_frames: int = REPORT_MAX_FRAMES, dpi: float = REPORT_DPI, fps: float | None = None) -> Report:
     """The report page of a plan file, an execution file (module docstring) or a results
     store (:func:`build_study_report`).
 
@@ -470,6 +476,9 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         For an execution file: the plan it executed (default: the file its ``plan`` names).
     max_frames : int
         The animation's frames, at most (sampled every ``1 / fps`` s of the motion's time).
+    fps : float, optional
+        Frames per second of the motion's time; default as many as ``max_frames`` allows,
+        between 30 and 240 (a short toss gets slow motion, a long execution 30 per second).
     dpi : float
         Resolution of the frames and plots.
 
@@ -491,6 +500,8 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
     else:
         rows = _plan_rows(result)
         plots, missing = _plots(result, motion.kind, dpi)
+    if fps is None:
+        fps = float(np.clip((max_frames - 1) / max(motion.duration, 1e-9), MIN_FPS, MAX_FPS))
     anim_html, times = _animation_html(motion, max_frames=max_frames, dpi=dpi, fps=fps)
     ver = _version()
     subtitle = f"{motion.kind} from {os.fspath(path)}, {motion.duration:.3f} s"
