@@ -106,3 +106,14 @@ def test_report_of_a_results_store(files, tmp_path, capsys):
     code, out, err = run(["report", tmp_path / "study.sqlite", "--out", tmp_path / "t.html", "--plan",
                           files / "hybrid.json"], capsys)
     assert code == 2 and "--plan is only for an execution file" in err and not (tmp_path / "t.html").exists()
+
+
+def test_the_commands_restate_the_librarys_defaults():
+    # the parser imports no library, so the defaults it shows are restated: held equal here
+    from nonprehensile.cli import animate, report
+    from nonprehensile.viz import animation
+    from nonprehensile.viz import report as viz_report
+
+    assert animate.DEFAULT_FPS == animation.DEFAULT_FPS and animate.MAX_FRAMES == animation.MAX_FRAMES
+    assert animate.ANIMATION_SUFFIXES == tuple(f".{f}" for f in animation.ANIMATION_FORMATS)
+    assert report.REPORT_MAX_FRAMES == viz_report.REPORT_MAX_FRAMES and report.REPORT_DPI == viz_report.REPORT_DPI
