@@ -14,7 +14,7 @@ from nonprehensile.studies.sweep import _demo_run, demo_study
 
 def _row(key="demo:t:-:0", seed=0, **metrics):
     return {"key": key, "study": "demo", "planner": None, "seed": seed, "params": {}, "status": "ok",
-            "metrics": metrics or {"square": seed * seed}, "time_s": 0.5, "compile_s": None, "wall_s": 0.6,
+            "metrics": metrics or {"square": seed * seed}, "time_s": 0.5, "compile_s": None, "wall_s": 0.6, "cpu_s": 0.55,
             "worker": "w:1", "version": "9.9.9"}
 
 

@@ -271,6 +271,7 @@ def summary_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> dict
                     "mean_planning_s": float(np.mean(times)) if times else None,
                     "compile_s": float(sum(r["compile_s"] or 0.0 for r in rows)),
                     "run_wall_s": float(sum(r["wall_s"] or 0.0 for r in rows)),
+                    "run_cpu_s": float(sum(r.get("cpu_s") or 0.0 for r in rows)),
                     "workers": len({r["worker"] for r in rows})}
     s["versions"] = sorted({r["version"] for r in rows})
     return s

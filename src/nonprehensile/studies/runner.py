@@ -110,12 +110,12 @@ def run_chunk(run: Callable[[Any, RunSpec], dict[str, Any]], context: Any, specs
     worker = f"{socket.gethostname()}:{os.getpid()}"
     rows = []
     for spec in specs:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = run(context, spec)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0  # cpu: what a busy machine does not inflate
         rows.append({"key": spec.key, "study": spec.study, "planner": spec.planner, "seed": spec.seed,
                      "params": dict(spec.params), "status": str(out["status"]), "metrics": out["metrics"],
-                     "time_s": out.get("time_s"), "compile_s": out.get("compile_s"), "wall_s": wall,
+                     "time_s": out.get("time_s"), "compile_s": out.get("compile_s"), "wall_s": wall, "cpu_s": cpu,
                      "worker": worker, "version": version})
     return rows
 

@@ -6,7 +6,7 @@ Schema (``SCHEMA_VERSION`` 1)::
     studies(name TEXT PRIMARY KEY, kind TEXT, definition TEXT,   -- definition: canonical JSON
             version TEXT, created TEXT)
     runs(key TEXT PRIMARY KEY, study TEXT, planner TEXT, seed INTEGER, params TEXT,
-         status TEXT, metrics TEXT, time_s REAL, compile_s REAL, wall_s REAL,
+         status TEXT, metrics TEXT, time_s REAL, compile_s REAL, wall_s REAL, cpu_s REAL,
          worker TEXT, version TEXT, finished TEXT)
 
 ``runs.key`` is the run description's stable key (:attr:`.study.RunSpec.key`, which names the
@@ -40,11 +40,12 @@ CREATE TABLE IF NOT EXISTS studies (
 CREATE TABLE IF NOT EXISTS runs (
     key TEXT PRIMARY KEY, study TEXT NOT NULL REFERENCES studies(name), planner TEXT, seed INTEGER NOT NULL,
     params TEXT NOT NULL, status TEXT NOT NULL, metrics TEXT NOT NULL,
-    time_s REAL, compile_s REAL, wall_s REAL, worker TEXT, version TEXT NOT NULL, finished TEXT NOT NULL);
+    time_s REAL, compile_s REAL, wall_s REAL, cpu_s REAL, worker TEXT, version TEXT NOT NULL,
+    finished TEXT NOT NULL);
 CREATE INDEX IF NOT EXISTS runs_by_study ON runs(study);
 """
 _RUN_COLUMNS = ("key", "study", "planner", "seed", "params", "status", "metrics", "time_s", "compile_s",
-                "wall_s", "worker", "version", "finished")
+                "wall_s", "cpu_s", "worker", "version", "finished")
 
 
 def _finite_or_none(v: Any) -> Any:
@@ -233,7 +234,8 @@ class ResultsStore:
         stored (the stored row is kept)."""
         values = (row["key"], row["study"], row.get("planner"), int(row["seed"]), canonical_json(row["params"]),
                   str(row["status"]), canonical_json(row["metrics"]), _real(row.get("time_s")),
-                  _real(row.get("compile_s")), _real(row.get("wall_s")), row.get("worker"), str(row["version"]),
+                  _real(row.get("compile_s")), _real(row.get("wall_s")), _real(row.get("cpu_s")), row.get("worker"),
+                  str(row["version"]),
                   row.get("finished") or _now())
         with self.connection:
             cur = self.connection.execute(f"INSERT OR IGNORE INTO runs VALUES ({', '.join('?' * len(values))})",
