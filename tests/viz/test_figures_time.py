@@ -236,3 +236,24 @@ def test_multi_mode_plan_picture_keeps_a_flat_angle_readable():
     ax = fig.axes[1]
     lo, hi = ax.get_ylim()
     assert hi - lo >= MIN_SPAN["rad"] and [t.get_text() for t in ax.texts] == ["FF", "FN"]
+
+
+def test_a_plan_with_no_steps_is_refused_in_one_line():
+    failed = plan("grasp-8.2", seed=0, max_samples=1, keep_tree=False)
+    assert failed.path.n_steps == 0
+    for draw in (plot_states, plot_inputs, plot_forces):
+        with pytest.raises(ValueError, match="^source: ") as exc:
+            draw(failed)
+        assert "\n" not in str(exc.value)
+
+
+def test_sliding_corners_carry_mu_n_and_no_cone_is_drawn():
+    slide = plan("slide-5cm", seed=0, keep_tree=False)
+    assert set(slide.path.combinations) <= {"LL", "RR"}
+    fs = contact_forces(slide)
+    assert np.isnan(fs.stick_f).all() and set(fs.stick_corner) == {""}
+    # a sliding corner's friction is μN (the model's sliding law), both corners in contact
+    np.testing.assert_allclose(np.abs(fs.tangential), fs.mu * fs.normal, rtol=1e-9)
+    assert np.all(fs.normal >= fs.floor_N * (1 - 1e-9))
+    labels = [t.get_text() for t in plot_forces(fs).legends[0].get_texts()]
+    assert "|f_A| sliding (= μN)" in labels and not any(s.startswith("cone limit") for s in labels)

@@ -522,6 +522,13 @@ def _runs(s: TimeSeries) -> tuple[tuple[float, float, str], ...]:
     return tuple(out)
 
 
+def _drawable(s: TimeSeries) -> TimeSeries:
+    if not s.combinations or not s.duration > 0:
+        raise ValueError(f"source: the {s.kind} has no steps of positive length ({s.title}): nothing to draw "
+                         "against time")
+    return s
+
+
 def _figure(rows: int, cols: int, height: float) -> tuple[Any, Any]:
     import matplotlib
 
@@ -622,7 +629,7 @@ def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> A
     >>> bool(theta.get_ylim()[1] - theta.get_ylim()[0] >= MIN_SPAN["rad"])
     True
     """
-    s = time_series(source, task=task)
+    s = _drawable(time_series(source, task=task))
     frame = s.frame if frame is None else frame
     if frame not in ("W", "M"):
         raise ValueError(f"frame: expected 'W' or 'M' (got {frame!r})")
@@ -672,7 +679,7 @@ def plot_inputs(source: Any, *, task: Any = None) -> Any:
     """
     from matplotlib.lines import Line2D
 
-    s = time_series(source, task=task)
+    s = _drawable(time_series(source, task=task))
     fig, axes = _figure(3, 2, 7.5)
     lim = s.palm_limits
     handles: list = []
@@ -687,7 +694,7 @@ def plot_inputs(source: Any, *, task: Any = None) -> Any:
         ax.set_ylabel(f"{name} ({unit})")
         _min_span(ax, s.u[:, slot], unit)
     if np.isfinite(s.input_lo).any():
-        handles.append(Line2D([], [], color="0.45", lw=0.9, ls=":", label="sampled input box"))
+        handles.append(Line2D([], [], color="0.45", lw=0.9, ls=":", label="the planner's sampled input box"))
     drawn = _limit_lines(axes[2, 0], None if lim is None else lim.angular_accel, "palm limit", both=True)
     speed = np.hypot(s.z[:, XD_M], s.z[:, YD_M])
     accel = np.hypot(s.u[:, UX], s.u[:, UY])
@@ -711,7 +718,8 @@ def plot_inputs(source: Any, *, task: Any = None) -> Any:
         ax.set_ylim(bottom=0.0)
     if drawn:
         handles.append(drawn[0])
-    axes[0, 0].set_title("palm acceleration (the plan's input), W", fontsize=9, pad=14)
+    who = "the controller's input" if s.kind == "execution" else "the plan's input"
+    axes[0, 0].set_title(f"palm acceleration ({who}), W", fontsize=9, pad=14)
     axes[0, 1].set_title("palm motion against its limits", fontsize=9, pad=14)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
@@ -723,8 +731,9 @@ def plot_inputs(source: Any, *, task: Any = None) -> Any:
 def plot_forces(source: Any, *, params: Any = None, task: Any = None) -> Any:
     """The contact forces against their limits.  Top: the normal force of each corner in
     contact, with the planner's floor.  Bottom: ``|f|`` of the contact that must not slip (the
-    grasp's totals, a roll's pivot) against the cone limit μ N and the planner's μ (1 − e) N.
-    Combinations shaded, jumps marked.  Returns the figure.
+    grasp's totals, a roll's pivot) against the cone limit μ N and the planner's μ (1 − e) N, and
+    (dotted) a sliding corner's |f|, which is μ N by the model.  Combinations shaded, jumps
+    marked.  Returns the figure.
 
     Parameters
     ----------
@@ -733,6 +742,8 @@ def plot_forces(source: Any, *, params: Any = None, task: Any = None) -> Any:
     from matplotlib.lines import Line2D
 
     fs = source if isinstance(source, ForceSeries) else contact_forces(source, params=params, task=task)
+    if fs.t.size == 0:
+        raise ValueError("source: no step of positive length: no contact forces to draw")
     fig, axes = _figure(2, 1, 6.0)
     ax_n, ax_f = axes[0, 0], axes[1, 0]
     # lines per segment and per contact run: a gap where a corner is out of contact
@@ -747,27 +758,39 @@ def plot_forces(source: Any, *, params: Any = None, task: Any = None) -> Any:
         handles.append(Line2D([], [], color="tab:red", lw=1.0, ls="--", label="normal floor (margins)"))
     ax_n.set_ylabel("normal force N (N)")
     _min_span(ax_n, np.concatenate([fs.normal.ravel(), [0.0]]), "N")
-    has_stick = np.isfinite(fs.stick_f).any()
-    ax_f.plot(fs.t, fs.stick_f, color="k", lw=1.3)
-    ax_f.plot(fs.t, fs.mu * fs.stick_n, color="tab:red", lw=1.0, ls="-")
-    handles += [Line2D([], [], color="k", lw=1.3, label="|f| of the sticking contact"),
-                Line2D([], [], color="tab:red", lw=1.0, ls="-", label=f"cone limit μN (μ = {fs.mu:.3g})")]
-    if fs.mu_plan is not None:
-        ax_f.plot(fs.t, fs.mu_plan * fs.stick_n, color="tab:red", lw=1.0, ls="--")
-        handles.append(Line2D([], [], color="tab:red", lw=1.0, ls="--",
-                              label=f"planned limit μ(1−e)N (μ(1−e) = {fs.mu_plan:.3g})"))
-    if not has_stick:
-        ax_f.text(0.5, 0.5, "no sticking contact (sliding or in flight)", transform=ax_f.transAxes, ha="center",
+    if not (fs.normal < 0).any():  # compressive throughout: zero at the bottom, as for |f|
+        top = max(ax_n.get_ylim()[1], MIN_SPAN["N"])
+        ax_n.set_ylim(-0.04 * top, top)
+    has_stick = bool(np.isfinite(fs.stick_f).any())
+    if has_stick:
+        ax_f.plot(fs.t, fs.stick_f, color="k", lw=1.3)
+        ax_f.plot(fs.t, fs.mu * fs.stick_n, color="tab:red", lw=1.0, ls="-")
+        handles += [Line2D([], [], color="k", lw=1.3, label="|f| of the sticking contact"),
+                    Line2D([], [], color="tab:red", lw=1.0, ls="-", label=f"cone limit μN (μ = {fs.mu:.3g})")]
+        if fs.mu_plan is not None:
+            ax_f.plot(fs.t, fs.mu_plan * fs.stick_n, color="tab:red", lw=1.0, ls="--")
+            handles.append(Line2D([], [], color="tab:red", lw=1.0, ls="--",
+                                  label=f"planned limit μ(1−e)N (μ(1−e) = {fs.mu_plan:.3g})"))
+    # a sliding corner's friction is its dynamics, |f| = μN (on the cone's edge by construction)
+    for j, corner in enumerate("AB"):
+        sliding = np.array([c[j] in "LR" for c in fs.combinations], dtype=bool)
+        if sliding.any():
+            ax_f.plot(fs.t, np.where(sliding, np.abs(fs.tangential[:, j]), np.nan), color=colours[corner], lw=1.0,
+                      ls=":")
+            handles.append(Line2D([], [], color=colours[corner], lw=1.0, ls=":", label=f"|f_{corner}| sliding (= μN)"))
+    if not has_stick and not np.isfinite(fs.tangential).any():
+        ax_f.text(0.5, 0.5, "no contact (in flight)", transform=ax_f.transAxes, ha="center",
                   va="center", color="0.4")
     ax_f.set_ylabel("friction |f| (N)")
     ax_f.set_ylim(bottom=0.0)
-    _min_span(ax_f, np.concatenate([fs.stick_f, fs.mu * fs.stick_n, [0.0]]), "N")
+    _min_span(ax_f, np.concatenate([fs.stick_f, fs.mu * fs.stick_n, np.abs(fs.tangential.ravel()), [0.0]]), "N")
     ax_f.set_ylim(bottom=0.0)
     ax_f.set_xlabel("t (s)")
     corners = sorted({c for c in fs.stick_corner if c}, key=len, reverse=True)
     which = ", ".join("FF totals" if c == "AB" else f"pivot {c}" for c in corners)
     ax_n.set_title("normal force of each corner in contact", fontsize=9, pad=14)
-    ax_f.set_title(f"friction of the contact that must not slip ({which or 'none'})", fontsize=9)
+    ax_f.set_title(f"friction of the contact that must not slip ({which})" if which else
+                   "friction (no contact that must not slip: sliding or in flight)", fontsize=9)
     t_end = float(fs.shading[-1][1]) if fs.shading else float(fs.t[-1]) if fs.t.size else 1.0
     handles = _decorate(axes, fs.shading, fs.jumps, t_end) + handles
     bad = int((~fs.consistent).sum())
