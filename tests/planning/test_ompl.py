@@ -73,7 +73,8 @@ def test_missing_ompl_is_one_line_naming_the_extra(monkeypatch):
     ({"seed": -1}, "seed: must be an integer in [0, 2**63)"),
     ({"seed": True}, "seed: must be an integer"),
     ({"goal_bias": 1.0}, "goal_bias: must be a number in [0, 1)"),
-    ({"time_limit_s": 0.0}, "time_s: must be a finite number"),
+    ({"time_limit_s": 0.0}, "time_limit_s: must be a finite number"),
+    ({"time_limit_s": True}, "time_limit_s: must be a finite number"),
     ({"keep_tree": 1}, "keep_tree: must be True or False"),
     ({"control_bounds": ([1, 1, 1], [0, 0, 0])}, "control_bounds: expected finite bounds with high > low"),
     ({"control_bounds": "box"}, "control_bounds: expected (low, high)"),
@@ -84,6 +85,7 @@ def test_bad_arguments_are_one_line(kwargs, fragment):
         OMPLPlanner(problem, prop, **kwargs)
     msg = str(exc.value)
     assert "\n" not in msg and fragment in msg, msg
+    assert msg.split(":")[0] == next(iter(kwargs))
 
 
 def test_a_goal_that_needs_the_input_is_refused():

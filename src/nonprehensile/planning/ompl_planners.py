@@ -404,7 +404,10 @@ class OMPLPlanner:
         if isinstance(gb, (bool, np.bool_)) or not isinstance(gb, (int, float, np.integer, np.floating)) \
                 or not 0.0 <= gb < 1.0:
             raise ValueError(f"goal_bias: must be a number in [0, 1) (got {gb!r})")
-        Termination(time_s=self.time_limit_s)  # the same check of a time budget
+        t = self.time_limit_s
+        if t is not None and (isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, float, np.integer, np.floating))
+                              or not (math.isfinite(t) and t > 0)):
+            raise ValueError(f"time_limit_s: must be a finite number of seconds > 0 or None (got {t!r})")
         if self.max_iterations is not None:
             check_count("max_iterations", self.max_iterations, 1, MAX_ITERATIONS)
         if not isinstance(self.keep_tree, (bool, np.bool_)):
