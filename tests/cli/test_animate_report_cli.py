@@ -19,6 +19,7 @@ def files(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("plans")
     write_json(d / "grasp.json", plan("grasp-8.2", seed=0, keep_tree=False).to_json_dict())
+    write_json(d / "empty.json", plan("grasp-8.2", seed=0, max_samples=5, keep_tree=False).to_json_dict())
     hybrid = plan_hybrid("grasp-roll-8.3", seed=0)
     write_json(d / "hybrid.json", hybrid.to_json_dict())
     run = execute(hybrid, camera=None, hold_s=0.2, seed=0)
@@ -66,6 +67,7 @@ def test_animate_writes_a_gif_and_an_mp4(files, tmp_path, capsys):
      "--plan is only for an execution file"),
     (["animate", "{t}/bad.json", "--out", "{t}/a.gif"], "bad.json: schema_version: Field required"),
     (["animate", "{t}/orphan.json", "--out", "{t}/a.gif"], "its plan file 'gone.json' was not found"),
+    (["animate", "{d}/empty.json", "--out", "{t}/a.gif"], "empty.json: path: the plan has no steps"),
     (["report", "{d}/grasp.json", "--out", "{t}/r.txt"], "--out: expected an .html file"),
     (["report", "{d}/nope.json", "--out", "{t}/r.html"], "nope.json: no such file"),
     (["report", "{t}/bad.json", "--out", "{t}/r.html"], "bad.json: schema_version: Field required"),

@@ -116,3 +116,17 @@ def test_a_file_that_is_neither_is_refused_in_one_line(tmp_path):
     f.write_text('{"format": "gcode"}')
     with pytest.raises(ValueError, match=r"x.json: format: unknown plan format 'gcode'"):
         build_report(f)
+
+
+def test_a_plan_without_steps_gets_its_summary_and_no_animation(tmp_path):
+    from nonprehensile.output import write_json
+    from nonprehensile.planning.rrt import plan
+    from nonprehensile.viz.animation import NothingToAnimate, load_motion
+
+    f = tmp_path / "empty.json"
+    write_json(f, plan("grasp-8.2", seed=0, max_samples=5, keep_tree=False).to_json_dict())
+    with pytest.raises(NothingToAnimate, match=r"empty.json: path: the plan has no steps \(nothing to animate\)"):
+        load_motion(f)
+    rep = build_report(f)
+    assert rep.n_frames == 0 and "The plan has no steps" in rep.html and 'type="range"' not in rep.html
+    assert "<th>success</th><td>no</td>" in rep.html and "<th>status</th><td>approximate</td>" in rep.html

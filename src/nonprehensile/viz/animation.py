@@ -53,6 +53,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "Motion",
+    "NothingToAnimate",
     "Contact",
     "Frame",
     "Animator",
@@ -81,6 +82,14 @@ def _frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
     out = np.array(a, dtype=dtype)
     out.setflags(write=False)
     return out
+
+
+class NothingToAnimate(ValueError):
+    """A plan without a step (one not solved may have none): ``result`` is the plan."""
+
+    def __init__(self, message: str, result: Any) -> None:
+        super().__init__(message)
+        self.result = result
 
 
 @dataclass(frozen=True)
@@ -380,7 +389,7 @@ def _plan_motion(plan: Any) -> Motion:
             t.append(float(path.times[k])); z.append(np.asarray(path.z[k])); u.append(acc[step])
             c.append(str(path.combinations[step])); f.append(face); s.append(i)
     if not t:
-        raise ValueError("plan: its path has no steps (nothing to animate)")
+        raise NothingToAnimate("path: the plan has no steps (nothing to animate)", plan)
     status = getattr(plan.status, "value", plan.status)
     title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {status}"
     return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps)
@@ -551,7 +560,10 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
     if plan_path is not None:
         raise ValueError(f"{path}: --plan is only for an execution file (this is a plan)")
     plan = load_any_plan(path)
-    return _plan_motion(plan), plan
+    try:
+        return _plan_motion(plan), plan
+    except NothingToAnimate as exc:
+        raise NothingToAnimate(f"{path}: {exc}", plan) from None
 
 
 # ------------------------------------------------------------------------------ drawing

@@ -487,13 +487,21 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
     ValueError
         One line naming the file and the field of a file that cannot be shown.
     """
-    from nonprehensile.viz.animation import load_motion
+    from nonprehensile.viz.animation import NothingToAnimate, load_motion
 
     if _is_sqlite(path):
         if plan_path is not None:
             raise ValueError(f"{os.fspath(path)}: --plan is only for an execution file (this is a results store)")
         return build_study_report(path, dpi=dpi)
-    motion, result = load_motion(path, plan_path=plan_path)
+    try:
+        motion, result = load_motion(path, plan_path=plan_path)
+    except NothingToAnimate as exc:  # a plan without a step: its summary alone
+        plan = exc.result
+        kind = "hybrid plan" if getattr(plan, "segments", None) is not None else "plan"
+        title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {getattr(plan.status, 'value', plan.status)}"
+        body = '<h2>Animation</h2><p class="muted">The plan has no steps: nothing to animate or plot.</p>'
+        page = _page(title, f"{kind} from {os.fspath(path)}", _plan_rows(plan), body, [], [], _version())
+        return Report(page, kind, title, 0, ())
     if motion.kind == "execution":
         rows = _execution_rows(result)
         plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params)
