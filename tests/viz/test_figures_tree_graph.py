@@ -164,6 +164,19 @@ def test_node_labels_do_not_overlap_and_show_mode_and_dimension(graph_figure):
         assert not boxes[a].overlaps(boxes[b]), (a, b)
 
 
+@pytest.mark.parametrize("highlight", [None, ("NN", "FF", "LL", "LN")])
+def test_no_two_labels_overlap_at_all(highlight):
+    # node labels and Δdim labels together, as drawn (the label boxes with their padding)
+    fig = plot_mode_graph(mode_graph(), highlight=highlight)
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in fig.axes[0].texts
+             if str(t.get_gid()).startswith(("ddim:", "label:"))]
+    assert len(boxes) == 54 + 10
+    overlapping = [(i, j) for i, j in itertools.combinations(range(len(boxes)), 2) if boxes[i].overlaps(boxes[j])]
+    assert overlapping == []
+
+
 def test_edge_labels_sit_on_their_edges_outside_the_nodes(graph_figure):
     g, fig = graph_figure
     ax = fig.axes[0]
