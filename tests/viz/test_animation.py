@@ -100,6 +100,35 @@ def test_a_fast_frame_has_the_pixels_of_a_full_draw(roll):
         assert np.count_nonzero(np.abs(fast - full).max(axis=2) > 40) < 20  # anti-aliasing apart
 
 
+@pytest.mark.parametrize("which", ["grasp", "execution"])
+def test_no_text_overlaps_another_or_the_view(which, request, roll):
+    result = request.getfixturevalue(which)
+    anim = Animator(motion_of(result, plan=roll) if which == "execution" else motion_of(result), dpi=80)
+    anim.draw(0.3)  # two contacts (grasp): the status's three lines
+    anim.fig.canvas.draw()
+    r = anim.fig.canvas.get_renderer()
+    boxes = {"title": anim.title.get_window_extent(r), "status": anim.status.get_window_extent(r),
+             "legend": anim.legend.get_window_extent(r), "note": anim.note.get_window_extent(r),
+             "view": anim.ax.get_tightbbox(r), "timeline": anim.timeline.get_tightbbox(r)}
+    fig_box = anim.fig.bbox
+    names = sorted(boxes)
+    for i, a in enumerate(names):
+        assert fig_box.x0 - 1 <= boxes[a].x0 and boxes[a].x1 <= fig_box.x1 + 1, a  # nothing cut at the sides
+        for b in names[i + 1:]:
+            assert not boxes[a].overlaps(boxes[b]), (a, b)
+    assert "deg" in anim.note.get_text() and "23" in anim.note.get_text()  # the table's tilt
+    assert anim.ax.get_aspect() == 1.0  # equal axes: metres both ways
+    anim.close()
+
+
+def test_a_grasp_plan_shows_its_goal_box(grasp):
+    anim = Animator(motion_of(grasp), dpi=40)
+    g, tol = grasp.goal, grasp.tolerance
+    assert anim.goal.get_xy() == pytest.approx((g[0] - tol[0], g[1] - tol[1]))
+    assert (anim.goal.get_width(), anim.goal.get_height()) == pytest.approx((2 * tol[0], 2 * tol[1]))
+    anim.close()
+
+
 def test_the_forces_are_the_planners_own_record_at_the_nodes(grasp, roll):
     # path.contact_forces is the planner's record (its kernels); frames use the model's solve
     for result, paths in ((grasp, [grasp.path]), (roll, [s.path for s in roll.segments])):
@@ -180,18 +209,18 @@ def test_gif_and_mp4_are_written_whole_with_the_expected_frames(grasp, tmp_path)
 
     motion = motion_of(grasp)
     gif = tmp_path / "a.gif"
-    n = save_animation(motion, gif, fps=10, dpi=40)
-    assert n == len(frame_times(motion, fps=10)) == 15
+    n = save_animation(motion, gif, fps=5, dpi=30)
+    assert n == len(frame_times(motion, fps=5)) == 8  # 0, 0.2, ..., 1.2 s and the end, 1.32 s
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames == n
-        assert im.info["duration"] == pytest.approx(100, abs=10)  # 10 fps of plan time, real time
+        assert im.info["duration"] == pytest.approx(200, abs=10)  # 5 fps of plan time, real time
     mp4 = tmp_path / "a.mp4"
-    assert save_animation(motion, mp4, fps=10, speed=0.5, dpi=40) == n
+    assert save_animation(motion, mp4, fps=5, speed=0.5, dpi=30) == n
     import imageio_ffmpeg
 
     reader = imageio_ffmpeg.read_frames(str(mp4))
     meta = next(reader)
-    assert sum(1 for _ in reader) == n and meta["fps"] == pytest.approx(5.0)
+    assert sum(1 for _ in reader) == n and meta["fps"] == pytest.approx(2.5)
     assert sorted(os.listdir(tmp_path)) == ["a.gif", "a.mp4"]  # no temporary file left
 
 

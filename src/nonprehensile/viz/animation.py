@@ -118,6 +118,9 @@ class Motion:
         The segment of each sample; states are interpolated only within one segment.
     jumps : tuple of (float, bool)
         The jumps' times and whether each was an impact.
+    goal_box : ((x_lo, y_lo), (x_hi, y_hi)) or None
+        The goal region of the block's centre in W, where the result states one there (a
+        grasp plan: its goal and tolerance).
     """
 
     kind: str
@@ -130,6 +133,7 @@ class Motion:
     faces: NDArray[np.int64]
     segment: NDArray[np.int64]
     jumps: tuple[tuple[float, bool], ...] = ()
+    goal_box: tuple[tuple[float, float], tuple[float, float]] | None = None
     _starts: Any = field(init=False, default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -392,7 +396,14 @@ def _plan_motion(plan: Any) -> Motion:
         raise NothingToAnimate("path: the plan has no steps (nothing to animate)", plan)
     status = getattr(plan.status, "value", plan.status)
     title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {status}"
-    return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps)
+    box = None
+    if segs is None and plan.mode == "grasp":  # a grasp plans the block's pose in W (others: in M)
+        from nonprehensile.model.layout import PS_X, PS_Y
+
+        g, tol = np.asarray(plan.goal), np.asarray(plan.tolerance)
+        box = ((float(g[PS_X] - tol[PS_X]), float(g[PS_Y] - tol[PS_Y])),
+               (float(g[PS_X] + tol[PS_X]), float(g[PS_Y] + tol[PS_Y])))
+    return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps, box)
 
 
 def _execution_faces(z: NDArray[np.float64], combinations: tuple[str, ...], face0: int) -> list[int]:
@@ -601,6 +612,7 @@ class Animator:
         import matplotlib
 
         matplotlib.use("Agg", force=False)
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
         from matplotlib.lines import Line2D
         from matplotlib.patches import FancyArrowPatch, Polygon
@@ -621,7 +633,8 @@ class Animator:
 
         # the fixed view: every sample's palm and block, and the cones' reach, widened to the
         # view's aspect so that the axes are equal (metres) and the limits hold
-        pts = np.vstack([np.vstack([_palm_outline(p, zk) for zk in motion.z]), np.vstack(blocks)])
+        pts = np.vstack([np.vstack([_palm_outline(p, zk) for zk in motion.z]), np.vstack(blocks),
+                         np.zeros((0, 2)) if motion.goal_box is None else np.array(motion.goal_box)])
         lo, hi = pts.min(axis=0) - self.cone_length, pts.max(axis=0) + self.cone_length
         w_in = self._WIDTH - self._LEFT - self._RIGHT
         h_in = float(np.clip(w_in * (hi[1] - lo[1]) / (hi[0] - lo[0]), 2.4, 6.0))
@@ -635,6 +648,7 @@ class Animator:
             lo[0], hi[0] = lo[0] - grow, hi[0] + grow
         height = self._TOP + h_in + self._BELOW + self._TIMELINE + self._BOTTOM
         self.fig = Figure(figsize=(self._WIDTH, height), dpi=dpi)
+        FigureCanvasAgg(self.fig)  # its canvas: the Agg renderer (pixels, blitting), no pyplot
         fx, fy = 1.0 / self._WIDTH, 1.0 / height
         ax = self.ax = self.fig.add_axes((self._LEFT * fx, (self._BOTTOM + self._TIMELINE + self._BELOW) * fy,
                                           w_in * fx, h_in * fy))
@@ -651,6 +665,14 @@ class Animator:
         self.block = Polygon(np.zeros((4, 2)), closed=True, fc="tab:blue", ec="k", lw=1.0, alpha=0.45, zorder=3)
         ax.add_patch(self.palm)
         ax.add_patch(self.block)
+        handles = []
+        if motion.goal_box is not None:
+            from matplotlib.patches import Rectangle
+
+            (x0, y0), (x1, y1) = motion.goal_box
+            self.goal = Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="tab:purple", ls="--", lw=1.0, zorder=1)
+            ax.add_patch(self.goal)
+            handles.append(Line2D([], [], color="tab:purple", ls="--", lw=1.0, label="goal box of the centre"))
         (self.path_line,) = ax.plot([], [], "-", color="0.4", lw=0.8, zorder=1, label="block's COM so far")
         self.cones: dict[str, list[Any]] = {}
         self.forces: dict[str, Any] = {}
@@ -662,17 +684,17 @@ class Animator:
             self.forces[corner] = arrow
         # the top band: the title, the time / combination / forces (left), the legend (right)
         top = 1.0 - 0.12 * fy
-        self.fig.text(0.5, top, motion.title, fontsize=9, ha="center", va="top")
+        self.title = self.fig.text(0.5, top, motion.title, fontsize=9, ha="center", va="top")
         self.status = self.fig.text(self._LEFT * fx, top - 0.3 * fy, "", fontsize=8, family="monospace", va="top")
-        self.fig.legend(handles=[Line2D([], [], color="tab:green", lw=1.2, label=f"friction cone (mu = {p.mu:.3g})"),
-                                 Line2D([], [], color="tab:red", lw=1.6, marker=">", markersize=4,
-                                        label=f"contact force ({self.force_ref_N:.2g} N = cone edge)"),
-                                 Line2D([], [], color="0.4", lw=0.8, label="block's centre of mass, so far")],
-                        loc="upper right", bbox_to_anchor=(1.0 - 0.05 * fx, top - 0.22 * fy), fontsize=7,
-                        frameon=False, borderaxespad=0.0, handlelength=1.6)
-        self.fig.text(1.0 - 0.05 * fx, 0.04 * fy, f"air table tilted {p.incline_deg:.3g} deg: in-plane gravity "
-                                  f"g = {p.g:.3g} m/s^2 along -y", fontsize=7, ha="right", va="bottom",
-                      color="0.3")
+        handles = [Line2D([], [], color="tab:green", lw=1.2, label=f"friction cone (mu = {p.mu:.3g})"),
+                   Line2D([], [], color="tab:red", lw=1.6, marker=">", markersize=4,
+                          label=f"contact force ({self.force_ref_N:.2g} N = cone edge)"),
+                   Line2D([], [], color="0.4", lw=0.8, label="block's centre of mass, so far"), *handles]
+        self.legend = self.fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(1.0 - 0.05 * fx, top - 0.22 * fy),
+                                      fontsize=7, frameon=False, borderaxespad=0.0, handlelength=1.6)
+        self.note = self.fig.text(1.0 - 0.05 * fx, 0.04 * fy, f"air table tilted {p.incline_deg:.3g} deg: in-plane "
+                                  f"gravity g = {p.g:.3g} m/s^2 along -y", fontsize=7, ha="right", va="bottom",
+                                  color="0.3")
 
         # the mode timeline: one bar per run of a combination, jumps marked, a cursor
         for t0, t1, comb in motion.runs():
@@ -738,9 +760,7 @@ class Animator:
         and the frame's artists drawn over a copy of it (as matplotlib's blitting does), about
         ten times faster than drawing the whole figure; the pixels are those of a full draw up
         to anti-aliasing."""
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-        canvas = self.fig.canvas if isinstance(self.fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(self.fig)
+        canvas = self.fig.canvas
         size = tuple(int(round(v)) for v in self.fig.bbox.size)
         if getattr(self, "_background", None) is None or self._background[0] != size:
             dynamic = self._dynamic()
