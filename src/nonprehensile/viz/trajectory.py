@@ -5,7 +5,6 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
@@ -16,7 +15,7 @@ from nonprehensile.viz.time_plots import _min_span  # noqa: E402
 
 __all__ = ["plot_trajectory"]
 
-_COLORS = dict(zip(COMBINATIONS, plt.get_cmap("tab10").colors))
+_COLORS = dict(zip(COMBINATIONS, matplotlib.colormaps["tab10"].colors))
 
 
 def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
@@ -25,9 +24,22 @@ def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
 
 
 def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure:
-    """Left: snapshots of palm and block in W. Right: θ_o and the object's height in M
-    against time, coloured by contact combination, with the events marked."""
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
+    """Top: snapshots of palm and block in W (to scale, as wide as the figure). Bottom: θ_o and
+    the object's height in M against time, coloured by contact combination, with the events
+    marked."""
+    # the snapshots' panel takes the height its scene needs at the figure's width (equal axes)
+    x_all, y_all = [], []
+    for z in traj.z:
+        x_all += [z[X_M] - params.l_m, z[X_M] + params.l_m]
+        y_all += [z[Y_M] - params.l_m, z[Y_M] + params.l_m]
+        px, py, _ = object_pose_world(z)
+        x_all.append(px)
+        y_all.append(py)
+    span_x = max(np.ptp(x_all), 1e-3)
+    span_y = max(np.ptp(y_all), 1e-3)
+    top = float(np.clip(10.0 * span_y / span_x, 1.4, 5.0))
+    fig = Figure(figsize=(11, top + 3.8), layout="constrained")
+    ax0, ax1 = fig.subplots(2, 1, height_ratios=[top, 3.8])
     idx = np.unique(np.linspace(0, len(traj.t) - 1, snapshots).astype(int))
     for n, k in enumerate(idx):
         z = traj.z[k]
@@ -38,7 +50,7 @@ def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure
         obj = _rect(x, y, phi, params.l_o, params.w_o)
         ax0.fill(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], alpha=0.35)
         ax0.plot(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], lw=1)
-    ax0.set_aspect("equal")
+    ax0.set_aspect("equal", adjustable="datalim")
     ax0.set_xlabel("x (m), W")
     ax0.set_ylabel("y (m), W (up the incline)")
     ax0.set_title("snapshots (light = early)")
@@ -62,5 +74,4 @@ def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure
     ax1.set_title("events: dotted = mode change, solid = impact")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     return fig
