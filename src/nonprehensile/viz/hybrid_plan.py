@@ -40,12 +40,13 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     import matplotlib
 
     matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from nonprehensile.model.geometry import object_pose_world
 
     p = result.params
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig = Figure(figsize=(11, 4.8), layout="constrained")  # not pyplot's: nothing to close
+    ax0, ax1 = fig.subplots(1, 2)
     seen: set[str] = set()
     for seg in result.segments:
         path, color = seg.path, MODE_COLORS[seg.mode]
@@ -92,5 +93,4 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     seq = " → ".join(result.sequence) if result.sequence else "no plan"
     fig.suptitle(title if title is not None else
                  f"{result.planner} {result.task} (seed {result.seed}): {result.status.value}, {seq}")
-    fig.tight_layout()
     return fig
