@@ -1,7 +1,16 @@
 # The start and the goal states: the flat block on the palm surface, y = w_m + w_o = 0.01 + 0.0225.
+# The palm starts turning clockwise at 8 rad/s.  Why:
+# a flat slide with mu w_o / l_o = 1.32 > 1 needs the palm's angular acceleration to balance the
+# friction's moment (docs/model.md, two-point sliding), so over the 0.2 s slide the palm's rate
+# rises by ~8-15 rad/s whatever the plan.  From rest it ends at ~13 rad/s, where the normal force's
+# Coriolis part (2 m thd_m xd_o) moves ~8 % of the weight per 10 mm/s of sliding-speed error, more
+# than the 1 mm camera can resolve (its speed is uncertain by ~20 mm/s there): closed loop with
+# the camera held 0 / 100 such slides.  Starting at -8 rad/s centres the rise on zero (the rate
+# ends near 0 where the speed's uncertainty is largest), and the slide holds (docs/control.md).
 name: slide-5cm
 description: Slide (LL) the flat block 5 cm to the left along the palm, sliding at
-  0.2 m/s; the palm (tilted -0.3 rad) must spin up (docs/model.md, two-point sliding)
+  0.2 m/s; the palm (tilted -0.3 rad, turning at -8 rad/s) must spin up (docs/model.md,
+  two-point sliding)
 mode: slide
 combination: LL
 params: {}
@@ -25,7 +34,7 @@ palm_start:
   theta: -0.3
   vx: 0.0
   vy: 0.0
-  omega: 0.0
+  omega: -8.0
 x_on_palm: 0.0
 max_samples: 40000
 dt: 0.01

@@ -118,16 +118,52 @@ def test_slide_estimator_replays_a_late_frame(slide):
 
 
 def test_single_mode_slide_plan_executes_as_one_segment(slide):
-    from nonprehensile.control.controllers import plan_segments
+    from nonprehensile.control.controllers import SlideTracking, plan_segments
     from nonprehensile.control.tvlqr import TVLQR
 
     segs = plan_segments(slide)
     assert len(segs) == 1 and segs[0].combination == slide.path.combinations[0]
+    assert isinstance(plan_controller(slide).controllers[0], SlideTracking)
+    assert isinstance(plan_controller(slide, slide_control="tvlqr").controllers[0], TVLQR)
+    for kind in ("forces", "tvlqr"):
+        e = execute(slide, camera=None, hold_s=0.0, controller=plan_controller(slide, slide_control=kind))
+        assert e.mode_sequence == (segs[0].combination,) and e.mode_sequence_held
+        assert e.final_error_m < 5e-3
+
+
+def test_slide_tracking_sets_its_normal_forces(slide):
+    # at the estimate the slide's outputs are what it asked for: the unloaded corner at its
+    # floor, the other with its room, the acceleration along the palm the plan's plus the PD's
+    from nonprehensile.control.controllers import SlideTracking
+
+    c = SlideTracking.design(slide.path, slide.params)
+    z = np.array(slide.path.z[3], dtype=float)
+    z[XD_O] += 0.01
+    u = c(float(slide.path.times[3]) + 1e-3, z)
+    sol = contact_dynamics(slide.params, z, u, "LL", 0)
+    w = slide.params.m * slide.params.g
+    hi = "A" if c.low_corner == "B" else "B"
+    assert sol.consistent
+    assert sol.margins[f"N_{c.low_corner}"] == pytest.approx(c.forces[0] * w, rel=1e-6)
+    assert sol.margins[f"N_{hi}"] == pytest.approx(c.forces[1] * w, rel=1e-6)
+    with pytest.raises(ValueError, match="^forces:"):
+        SlideTracking.design(slide.path, slide.params, forces=(0.05, 1.5))
+    with pytest.raises(ValueError, match="^slide_control:"):
+        plan_controller(slide, slide_control="pid")
+
+
+def test_slide_held_within_5mm_under_the_camera(slide):
+    # issue 10: a slide held by its controller under the camera (1 mm / 1 deg, 250 Hz, one frame
+    # late) ends within 5 mm of its planned end: mu +-20 %, m +-10 %, >= 9 of 10 seeded draws;
+    # mu +-5 % keeps its combination in all of 5 (the 100-run figures: benchmarks/bench_closed_loop.py)
     ctrl = plan_controller(slide)
-    assert isinstance(ctrl.controllers[0], TVLQR)
-    e = execute(slide, camera=None, hold_s=0.0)
-    assert e.mode_sequence == (segs[0].combination,) and e.mode_sequence_held
-    assert e.final_error_m < 5e-3
+    for mu_error, m_error, runs, need in ((0.2, 0.1, 10, 9), (0.05, 0.0, 5, 5)):
+        ok = 0
+        for r in range(runs):
+            world = draw_world(slide.params, np.random.default_rng([0, r]), mu_error=mu_error, m_error=m_error)
+            e = execute(slide, world=world, seed=r, controller=ctrl, hold_s=0.0)
+            ok += e.mode_sequence_held and e.final_error_m < 5e-3
+        assert ok >= need, (mu_error, ok)
 
 
 def test_execution_is_seeded(plan, noisy_run):

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.model.dynamics import contact_dynamics, state_derivative
 from nonprehensile.model.geometry import J, object_pose_world, object_velocity_world, rotation
-from nonprehensile.model.layout import INPUT_DIM, QD_M, Q_M, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_O, Y_O
+from nonprehensile.model.layout import INPUT_DIM, QD_M, Q_M, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_O, XD_O, Y_O
 from nonprehensile.model.params import Params
 
 from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE, linearize_roll, reduce
@@ -36,7 +36,8 @@ from .lqr import lqr
 
 __all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
            "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",
-           "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail", "Segment", "plan_segments", "TrackThenHold"]
+           "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail", "Segment", "plan_segments", "TrackThenHold",
+           "SlideTracking", "DEFAULT_SLIDE_FORCES"]
 
 #: LQR weights of the balance, Bryson's rule (1 / acceptable deviation²) on
 #: (θ_o, θ̇_o, x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) and on (ẍ_m, ÿ_m, θ̈_m)
@@ -526,6 +527,141 @@ class _SubPath:
         self.combinations = tuple(path.combinations[a:b])  # type: ignore[attr-defined]
 
 
+#: a slide's contact-force targets (fractions of the weight): the corner the friction's moment
+#: unloads at the planners' floor, the other with room for the sliding speed's uncertainty
+DEFAULT_SLIDE_FORCES = (0.05, 0.15)
+
+
+@dataclass(frozen=True)
+class SlideTracking:
+    """A slide (LL, RR) held by its contact forces: the block's planned motion along the palm
+    is tracked, and the two normal forces are set, with the palm's three inputs.
+
+    At a fixed state the slide's outputs — the block's acceleration along the palm ``ẍ_o``
+    and the corners' normal forces — are affine in the palm's input (the contact solve is
+    linear in u), so three targets give one input: ``ẍ_o`` = the plan's (the model's at the
+    reference state under the planned input) ``− kp e − kd ė`` on the estimated place and
+    speed along the palm (``kp = ω²``, ``kd = 2ω``), and the normal forces held at
+    ``forces`` × m g: the corner the friction's moment unloads (the one with the smaller
+    planned normal force) at the first, the other at the second.  The solve is the model's
+    (:func:`~nonprehensile.model.dynamics.contact_dynamics` at the estimate, unit
+    differences in u), the input clipped to ``u_max``.
+
+    Why not the plan's palm inputs plus feedback: a flat slide with μ w_o / l_o > 1 needs
+    the palm to turn ever faster (its angular acceleration balances the friction's moment),
+    and on a turning palm the normal force carries a Coriolis part, 2 m θ̇_m ẋ_o: at 8 rad/s
+    each 10 mm/s of error in the sliding speed moves it by about 3 % of the weight, and the
+    1 mm camera leaves the speed uncertain by ~10 mm/s.  Plans keep a corner at the planners'
+    5 % floor, and feedback on the palm's normal and angular inputs moves the normal forces
+    by several times that; here they are targets, so feedback on the slide's speed goes
+    through the input direction that does not load the corners, and the loaded corner keeps
+    room for the speed's error.  The palm's normal and angular motion then follow from the
+    targets, not from the plan.
+
+    Build it with :meth:`design`.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.rrt import plan as rrt_plan
+    >>> plan = rrt_plan("slide-5cm", seed=0)
+    >>> c = SlideTracking.design(plan.path, plan.params)
+    >>> c.low_corner, c.combination
+    ('B', 'LL')
+    """
+
+    params: Params
+    combination: str
+    face: int
+    times: NDArray[np.float64]
+    x_ref: NDArray[np.float64]
+    u_ref: NDArray[np.float64]
+    anchor: NDArray[np.float64]
+    low_corner: str
+    forces: tuple[float, float] = DEFAULT_SLIDE_FORCES
+    omega: float = 20.0
+    u_max: NDArray[np.float64] = field(default_factory=lambda: np.array([25.0, 25.0, 250.0]))
+
+    def __post_init__(self) -> None:
+        from .tvlqr import SLIDE_COMBINATIONS, SegmentCoordinates
+
+        _check_params(self.params)
+        if self.combination not in SLIDE_COMBINATIONS:
+            raise ValueError(f"combination: a slide is one of {', '.join(SLIDE_COMBINATIONS)} (got {self.combination!r})")
+        t = np.asarray(self.times, dtype=float).reshape(-1)
+        if t.size < 2 or np.any(np.diff(t) <= 0):
+            raise ValueError("times: need at least two strictly increasing times")
+        object.__setattr__(self, "times", _frozen(t, "times", t.shape))
+        object.__setattr__(self, "x_ref", _frozen(self.x_ref, "x_ref", (t.size, 8)))
+        object.__setattr__(self, "u_ref", _frozen(self.u_ref, "u_ref", (t.size - 1, INPUT_DIM)))
+        object.__setattr__(self, "anchor", _frozen(self.anchor, "anchor", (STATE_DIM,)))
+        object.__setattr__(self, "u_max", _frozen(np.broadcast_to(np.asarray(self.u_max, float), (3,)), "u_max", (3,)))
+        if self.low_corner not in ("A", "B"):
+            raise ValueError(f"low_corner: 'A' or 'B' (got {self.low_corner!r})")
+        f = tuple(float(v) for v in self.forces)
+        if len(f) != 2 or not all(0.0 < v < 1.0 for v in f):
+            raise ValueError(f"forces: two fractions of the weight in (0, 1) (got {self.forces!r})")
+        object.__setattr__(self, "forces", f)
+        if isinstance(self.omega, bool) or not isinstance(self.omega, (int, float)) or not 0 < self.omega < 1e3:
+            raise ValueError(f"omega: must be in (0, 1000) rad/s (got {self.omega!r})")
+        object.__setattr__(self, "_coords", SegmentCoordinates(self.params, self.combination, int(self.face), self.anchor))
+        w = self.params.m * self.params.g
+        hi = "B" if self.low_corner == "A" else "A"
+        object.__setattr__(self, "_targets", {f"N_{self.low_corner}": f[0] * w, f"N_{hi}": f[1] * w})
+
+    @classmethod
+    def design(cls, path: object, params: Params | None = None, *, combination: str | None = None,
+               face: int | None = None, **kwargs: object) -> SlideTracking:
+        """From a planned slide (a PlanPath or a segment's path: ``times``, ``z``, ``palm_accel``)."""
+        from nonprehensile.model.geometry import face_index
+
+        from .tvlqr import SegmentCoordinates
+
+        z = np.asarray(path.z, dtype=float)  # type: ignore[attr-defined]
+        u = np.asarray(path.palm_accel, dtype=float)  # type: ignore[attr-defined]
+        p = params if params is not None else getattr(path, "params", None) or Params()
+        comb = combination if combination is not None else str(path.combinations[0])  # type: ignore[attr-defined]
+        fc = int(face) if face is not None else face_index(float(z[0][TH_O]))
+        coords = SegmentCoordinates(p, comb, fc, z[0])
+        # the corner the friction's moment unloads: the smaller planned normal force
+        sols = [contact_dynamics(p, zk, uk, comb, fc).margins for zk, uk in zip(z[:-1], u)]
+        low = "A" if np.median([m["N_A"] for m in sols]) < np.median([m["N_B"] for m in sols]) else "B"
+        return cls(p, comb, fc, np.asarray(path.times, dtype=float), np.array([coords.reduce(zk) for zk in z]), u,  # type: ignore[attr-defined]
+                   z[0], low, **kwargs)  # type: ignore[arg-type]
+
+    @property
+    def start(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.times[-1])
+
+    def _outputs(self, z: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+        sol = contact_dynamics(self.params, z, u, self.combination, self.face)
+        t = self._targets  # type: ignore[attr-defined]
+        return np.array([sol.qdd_o[0]] + [sol.margins[k] for k in t])
+
+    def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
+        from .tvlqr import _hermite
+
+        z = np.asarray(estimate, dtype=float)
+        k = _step_index(self.times, t)
+        x_ref, u0 = _hermite(self.times, self.x_ref, t), self.u_ref[k]
+        a_plan = contact_dynamics(self.params, self._coords.embed(x_ref), u0, self.combination, self.face).qdd_o[0]  # type: ignore[attr-defined]
+        kp, kd = self.omega ** 2, 2.0 * self.omega
+        a_want = a_plan - kp * (z[X_O] - x_ref[0]) - kd * (z[XD_O] - x_ref[1])
+        target = np.array([a_want, *self._targets.values()])  # type: ignore[attr-defined]
+        y0 = self._outputs(z, u0)
+        G = np.column_stack([self._outputs(z, u0 + e) - y0 for e in np.eye(INPUT_DIM)])
+        if not (np.all(np.isfinite(G)) and np.all(np.isfinite(y0))):
+            return u0.copy()
+        try:
+            du = np.linalg.solve(G, target - y0)
+        except np.linalg.LinAlgError:
+            return u0.copy()
+        return np.clip(u0 + du, -self.u_max, self.u_max)
+
+
 @dataclass(frozen=True)
 class TrackThenHold:
     """A time-varying controller until ``switch_time``, then a time-invariant one (the switch is
@@ -545,7 +681,8 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
                     lean: tuple[float, float, float] = (0.5, 0.3, 0.4), project: bool = True,
                     tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2,
-                    tail_u_max: ArrayLike = (25.0, 25.0, 250.0)) -> PlanController:
+                    tail_u_max: ArrayLike = (25.0, 25.0, 250.0), slide_control: str = "forces",
+                    slide_forces: tuple[float, float] = DEFAULT_SLIDE_FORCES, slide_omega: float = 20.0) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -557,12 +694,18 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     plan leaves it.  Without: every segment plays its feedforward and the palm coasts after
     the end (u = 0), as an open-loop replay.
 
+    ``slide_control``: ``"forces"`` holds slide segments with :class:`SlideTracking` (their
+    normal forces at ``slide_forces`` of the weight, the place along the palm tracked at
+    ``slide_omega``), ``"tvlqr"`` with the TVLQR along the planned palm motion.
+
     ``tail_u_max`` bounds the levelling tail's input: by default the planners' palm acceleration
     limits (25 m/s², 250 rad/s²); the roll plans leave the palm at −1.1 to −1.6 rad turning at
     −3.5 to −5.4 rad/s, and levelling it within (10, 10, 50) lost the block ~0.1 s into the tail.
     """
     from .tvlqr import TVLQR, supported
 
+    if slide_control not in ("forces", "tvlqr"):
+        raise ValueError(f"slide_control: 'forces' or 'tvlqr' (got {slide_control!r})")
     segments = plan_segments(plan)
     params = plan.params if params is None else params  # type: ignore[attr-defined]
     _check_params(params)
@@ -577,6 +720,10 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
         if feedback and s.combination == "FF":
             ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,  # type: ignore[attr-defined]
                                        s.face, mu_margin))
+        elif feedback and segment_feedback and slide_control == "forces" and s.combination in ("LL", "RR") \
+                and len(p.times) >= 2:  # type: ignore[attr-defined]
+            ctrls.append(SlideTracking.design(p, params, combination=s.combination, face=s.face,
+                                              forces=slide_forces, omega=slide_omega))
         elif feedback and segment_feedback and supported(s.combination) and len(p.times) >= 2:  # type: ignore[attr-defined]
             S_final = None
             if i == len(segments) - 1 and b is not None:
