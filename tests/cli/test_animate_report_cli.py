@@ -47,7 +47,8 @@ def test_animate_writes_a_gif_and_an_mp4(files, tmp_path, capsys):
     code, out, err = run(["animate", files / "grasp.json", "--out", tmp_path / "a.gif", "--fps", 5, "--dpi", 40],
                          capsys)
     assert code == 0 and err == ""
-    assert out.strip().endswith(f"wrote 8 frames to {tmp_path / 'a.gif'}")
+    assert out.strip().endswith(f"wrote 8 frames (5 per second of the motion, played at 0.66 x real time) to "
+                                f"{tmp_path / 'a.gif'}")
     with Image.open(tmp_path / "a.gif") as im:
         assert im.n_frames == 8
     code, out, err = run(["animate", files / "run" / "execution.json", "--out", tmp_path / "b.MP4",
@@ -116,6 +117,6 @@ def test_the_commands_restate_the_librarys_defaults():
     from nonprehensile.viz import animation
     from nonprehensile.viz import report as viz_report
 
-    assert animate.DEFAULT_FPS == animation.DEFAULT_FPS and animate.MAX_FRAMES == animation.MAX_FRAMES
+    assert animate.MAX_FRAMES == animation.MAX_FRAMES
     assert animate.ANIMATION_SUFFIXES == tuple(f".{f}" for f in animation.ANIMATION_FORMATS)
     assert report.REPORT_MAX_FRAMES == viz_report.REPORT_MAX_FRAMES and report.REPORT_DPI == viz_report.REPORT_DPI

@@ -18,8 +18,7 @@ __all__ = ["register", "ANIMATION_SUFFIXES", "check_animation_output"]
 
 #: the formats written (viz.animation.ANIMATION_FORMATS, restated: the parser imports no library)
 ANIMATION_SUFFIXES = (".gif", ".mp4")
-#: viz.animation's defaults, restated for the same reason (a test holds them equal)
-DEFAULT_FPS = 30.0
+#: viz.animation's cap, restated for the same reason (a test holds them equal)
 MAX_FRAMES = 600
 
 
@@ -38,11 +37,15 @@ def check_animation_output(given: str, option: str = "--out") -> Any:
 
 def _cmd_animate(args: argparse.Namespace) -> int:
     target = check_animation_output(args.out)
-    from nonprehensile.viz.animation import load_motion, save_animation
+    from nonprehensile.viz.animation import auto_timing, load_motion, save_animation
 
     motion, _ = load_motion(args.plan, plan_path=args.with_plan)
-    n = save_animation(motion, target, fps=args.fps, speed=args.speed, max_frames=args.max_frames, dpi=args.dpi)
-    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames to {args.out}\n")
+    fps, speed = auto_timing(motion.duration)
+    fps = fps if args.fps is None else args.fps
+    speed = speed if args.speed is None else args.speed
+    n = save_animation(motion, target, fps=fps, speed=speed, max_frames=args.max_frames, dpi=args.dpi)
+    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames ({fps:.3g} per second "
+                     f"of the motion, played at {speed:.3g} x real time) to {args.out}\n")
     return 0
 
 
@@ -54,16 +57,18 @@ def register(sub: Any) -> None:
                     "cone's edges at each corner in contact, the contact forces from the model's contact "
                     "solve, the combination, the mode and the time, with a mode timeline. The frames are "
                     "drawn from the file's data only, resampled every 1/--fps seconds of the motion's "
-                    "time (at most --max-frames frames) and played --speed times real time. The format "
+                    "time (at most --max-frames frames) and played --speed times real time (by default "
+                    "30 frames a second, a motion under 2 s slowed down to last 2 s). The format "
                     "comes from the suffix of --out: .gif (Pillow) or .mp4 (H.264, imageio-ffmpeg's "
                     "ffmpeg). The file is written whole or not at all.")
     p.add_argument("plan", metavar="FILE.json", help="a plan file or an execution file (execution.json)")
     p.add_argument("--out", required=True, metavar="FILE.gif|FILE.mp4", help="the animation to write")
-    p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=DEFAULT_FPS, metavar="N",
-                   help="frames per second of the motion's time, in (0, 1000]")
-    p.add_argument("--speed", type=bounded_float(0.0, 100.0), default=1.0, metavar="F",
-                   help="playback speed: 1 real time, 0.25 four times slower (a 0.4 s toss: --fps 240 "
-                        "--speed 0.125), in (0, 100]")
+    p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=None, metavar="N",
+                   help="frames per second of the motion's time, in (0, 1000] (default: 30 / --speed: "
+                        "played at 30 frames a second)")
+    p.add_argument("--speed", type=bounded_float(0.0, 100.0), default=None, metavar="F",
+                   help="playback speed, in (0, 100]: 1 real time, 0.25 four times slower (default: 1, "
+                        "or slower for a motion under 2 s, so that it plays for 2 s)")
     p.add_argument("--max-frames", type=bounded_int(2, 5000), default=MAX_FRAMES, metavar="N",
                    help="at most this many frames (a longer motion is sampled more sparsely), in [2, 5000]")
     p.add_argument("--dpi", type=bounded_int(30, 300), default=80, metavar="N",

@@ -62,6 +62,7 @@ __all__ = [
     "load_motion",
     "frame_times",
     "frame_rate",
+    "auto_timing",
     "frame_at",
     "peak_force",
     "save_animation",
@@ -351,6 +352,26 @@ def frame_times(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_
     if times.shape[0] > max_frames:
         times = np.linspace(t0, t1, int(max_frames))
     return _frozen(times)
+
+
+#: an animation made with :func:`auto_timing` lasts at least this long (s) and plays this many frames a second
+MIN_PLAY_S, PLAY_FPS = 2.0, 30.0
+
+
+def auto_timing(duration: float) -> tuple[float, float]:
+    """``(fps, speed)`` for a motion of ``duration`` seconds: played at :data:`PLAY_FPS`
+    frames a second, in real time when it lasts :data:`MIN_PLAY_S` or more, slowed down to
+    last that long otherwise (a 0.4 s toss plays in 2 s).
+
+    Examples
+    --------
+    >>> auto_timing(3.12), auto_timing(0.5)
+    ((30.0, 1.0), (120.0, 0.25))
+    """
+    if not math.isfinite(duration) or duration < 0:
+        raise ValueError(f"duration: must be a finite number >= 0 (got {duration!r})")
+    speed = 1.0 if duration >= MIN_PLAY_S else max(duration / MIN_PLAY_S, 1e-3)
+    return PLAY_FPS / speed, speed
 
 
 def frame_rate(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_FRAMES) -> float:
@@ -699,8 +720,8 @@ class Animator:
         # the mode timeline: one bar per run of a combination, jumps marked, a cursor
         for t0, t1, comb in motion.runs():
             tl.axvspan(t0, t1, color=colors[MODE_OF[comb]], alpha=0.55, lw=0)
-            if t1 - t0 > 0.06 * max(motion.duration, 1e-9):
-                tl.text(0.5 * (t0 + t1), 0.5, comb, ha="center", va="center", fontsize=7)
+            if t1 - t0 > 0.06 * max(motion.duration, 1e-9):  # at the run's start: clear of a centred cursor
+                tl.text(t0 + 0.01 * motion.duration, 0.5, comb, ha="left", va="center", fontsize=7)
         for tj, impact in motion.jumps:
             tl.axvline(tj, color="k", lw=0.8, ls="-" if impact else ":")
         tl.set_xlim(motion.start, max(motion.end, motion.start + 1e-9))
