@@ -257,3 +257,23 @@ def test_sliding_corners_carry_mu_n_and_no_cone_is_drawn():
     assert np.all(fs.normal >= fs.floor_N * (1 - 1e-9))
     labels = [t.get_text() for t in plot_forces(fs).legends[0].get_texts()]
     assert "|f_A| sliding (= μN)" in labels and not any(s.startswith("cone limit") for s in labels)
+
+
+def test_an_execution_file_draws_its_plan_dashed_beside_it(tmp_path):
+    p = Params()
+    still = _still_plan(p, flat_rest_state(p, q_m=(0.0, 0.0, 0.2)), "FF", task="grasp-8.2")
+    (tmp_path / "plan.json").write_text(json.dumps(still.to_json_dict()))
+    zs = np.asarray(still.path.z).copy()
+    zs[:, 6] += 0.004  # the palm executed 4 mm to the right of the plan
+    run = {"plan": "plan.json", "world": {"mu": 1.5, "m": 0.075},  # found beside the execution file
+           "trajectory": {"t": still.path.times.tolist(), "z": zs.tolist(), "u": np.zeros((5, 3)).tolist(),
+                          "combinations": ["FF"] * 5}}
+    f = tmp_path / "execution.json"
+    f.write_text(json.dumps(run))
+    s = time_series(f)
+    assert s.planned is not None and s.planned.kind == "plan"
+    fig = plot_states(f)
+    ax = fig.axes[1]  # the palm's x
+    ys = [line.get_ydata() for line in ax.get_lines() if line.get_linestyle() == "--" and len(line.get_ydata()) == 5]
+    np.testing.assert_allclose(ys[0], still.path.palm[:, 0])
+    assert "planned" in [t.get_text() for t in fig.legends[0].get_texts()]

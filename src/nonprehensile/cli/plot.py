@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from nonprehensile.cli.common import EXIT_STATUS_EPILOG, CLIError, bounded_int, check_outputs, report_stream

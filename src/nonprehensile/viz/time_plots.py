@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.model.layout import (PALM, TH_M, TH_O, THD_M, UTH, UX, UY, X_M, X_O, XD_M, Y_M, Y_O, YD_M)
+from nonprehensile.model.layout import Q_M, TH_O, THD_M, UTH, UX, UY, X_O, XD_M, Y_O, YD_M
 
 __all__ = ["TimeSeries", "ForceSeries", "JumpMark", "MIN_SPAN", "time_series", "contact_forces",
            "plot_states", "plot_inputs", "plot_forces"]
@@ -103,6 +103,8 @@ class TimeSeries:
         The task's, where the task is known.
     input_lo, input_hi : (K, 3)
         The box the planner samples its inputs from over each step (NaN where unknown).
+    planned : TimeSeries or None
+        For an execution, the plan it ran (where known): :func:`plot_states` draws it dashed.
     """
 
     kind: str
@@ -123,6 +125,7 @@ class TimeSeries:
     palm_limits: Any
     input_lo: NDArray[np.float64]
     input_hi: NDArray[np.float64]
+    planned: TimeSeries | None = None
 
     def __post_init__(self) -> None:
         for name in ("t", "z", "t0", "t1", "u", "input_lo", "input_hi"):
@@ -326,11 +329,14 @@ def _from_execution_arrays(t: Any, z: Any, u: Any, combinations: Any, params: An
     lo, hi = _input_box(task, [MODE_OF[c] for c in steps])
     jumps = tuple(JumpMark(float(t[k + 1]), combinations[k], combinations[k + 1], None)
                   for k in range(n - 1) if combinations[k + 1] != combinations[k])
+    planned = None
+    if plan is not None and (getattr(plan, "segments", None) or hasattr(plan, "path")):
+        planned = time_series(plan, task=task)
     return TimeSeries(
         kind="execution", title=title, t=t, z=z, t0=t[:-1], t1=t[1:], u=u[:-1], combinations=steps,
         faces=_run_faces(z, steps), segment=np.zeros(n - 1), node_segment=np.zeros(n),
         jumps=jumps, frame="W", params=params, margins=None if task is None else task.margins,
-        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi)
+        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi, planned=planned)
 
 
 def _world_params(plan: Any, world: Any) -> Any:
@@ -378,7 +384,7 @@ def _from_execution_file(data: dict, path: str, task: Any) -> TimeSeries:
                                   source)
 
 
-def time_series(source: Any, *, task: Any = None) -> TimeSeries:
+def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSeries:
     """The time series of a plan, a multi-mode plan, an execution, or a file of one.
 
     Parameters
@@ -389,6 +395,9 @@ def time_series(source: Any, *, task: Any = None) -> TimeSeries:
     task : Task or HybridTask, optional
         The task the plan was made for (margins, palm limits, input box); default the built-in
         task the plan names, or none (a user's task file: the limits are not drawn).
+    plan : PlanResult or HybridPlanResult, optional
+        For an :class:`ExecutionResult`: the plan it ran (its task's limits; drawn dashed by
+        :func:`plot_states`).  An execution file names its own.
 
     Returns
     -------
@@ -420,7 +429,7 @@ def time_series(source: Any, *, task: Any = None) -> TimeSeries:
     if isinstance(source, ExecutionResult):
         seq = " → ".join(source.mode_sequence)
         return _from_execution_arrays(source.t, source.z, source.u, source.combinations, source.world,
-                                      f"execution (seed {source.seed}): {seq}", None, task)
+                                      f"execution (seed {source.seed}): {seq}", plan, task)
     if isinstance(source, (str, Path)):
         from nonprehensile.files import read_json
         from nonprehensile.planning.hybrid_file import load_any_plan
@@ -635,7 +644,7 @@ def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> A
         raise ValueError(f"frame: expected 'W' or 'M' (got {frame!r})")
     fig, axes = _figure(3, 2, 7.5)
     obj = _object_pose(s, frame)
-    palm = np.asarray(s.z[:, PALM][:, [X_M - X_M, Y_M - X_M, TH_M - X_M]])
+    palm = np.asarray(s.z[:, Q_M])  # x_m, y_m, θ_m
     where = "in W" if frame == "W" else "relative to the palm (M)"
     # the model's names relative to the palm; in W the object's angle is φ = θ_m + θ_o
     obj_names = ("x_o", "y_o", "θ_o") if frame == "M" else ("x", "y", "φ = θ_m + θ_o")
@@ -644,13 +653,25 @@ def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> A
             ax = axes[r, col]
             for idx in _segments_of_nodes(s):
                 ax.plot(s.t[idx], data[idx, r], color="tab:blue" if col == 0 else "0.25", lw=1.4)
+            shown = data[:, r]
+            if s.planned is not None:
+                ref = _object_pose(s.planned, frame) if col == 0 else np.asarray(s.planned.z[:, Q_M])
+                for idx in _segments_of_nodes(s.planned):
+                    ax.plot(s.planned.t[idx], ref[idx, r], color="tab:orange", lw=1.3, ls="--", zorder=3)
+                shown = np.concatenate([shown, ref[:, r]])
             ax.set_ylabel(f"{name} ({unit})")
-            _min_span(ax, data[:, r], unit)
+            _min_span(ax, shown, unit)
     axes[0, 0].set_title(f"object pose {where}", fontsize=9, pad=14)
     axes[0, 1].set_title("palm pose in W", fontsize=9, pad=14)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     handles = _decorate(axes, _runs(s), s.jumps, float(s.t[-1]))
+    if s.planned is not None:
+        from matplotlib.lines import Line2D
+
+        handles += [Line2D([], [], color="tab:blue", lw=1.4, label="executed (object)"),
+                    Line2D([], [], color="0.25", lw=1.4, label="executed (palm)"),
+                    Line2D([], [], color="tab:orange", lw=1.3, ls="--", label="planned")]
     return _finish(fig, f"states: {s.title}", handles)
 
 
