@@ -25,7 +25,10 @@ MAX_EDGES = 5_000_000
 
 
 def register(sub: Any) -> None:
-    lines = "\n".join(f"  {k:<7} {v}" for k, v in WHAT.items())
+    import textwrap
+
+    lines = "\n".join(textwrap.fill(v, 88, initial_indent=f"  {k:<8}", subsequent_indent=" " * 10)
+                      for k, v in WHAT.items())
     p = sub.add_parser(
         "plot", help="draw a plan or an execution: states, inputs, contact forces, tree, paths, mode graph",
         description="Draw a picture of a plan file (`nonprehensile plan --out`, single- or multi-mode) "
