@@ -221,3 +221,27 @@ def test_modes_command_highlights_a_sequence_and_names_the_option(tmp_path, caps
     assert main(["modes", "--highlight", "FF,FN"]) == 2
     assert "--highlight: applies to the picture" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_a_tree_of_20k_edges_is_thin_translucent_and_rasterized(grasp_plan):
+    import dataclasses
+    import io
+
+    from nonprehensile.planning.result import PlanTree
+
+    n = 20_001
+    rng = np.random.default_rng(0)
+    parent = np.concatenate([[-1], rng.integers(0, np.arange(1, n))])  # each node's parent is older
+    states = np.zeros((n, 6))
+    step = rng.normal(scale=[0.004, 0.004, 0.01, 0.01, 0.01, 0.05], size=(n, 6))
+    for k in range(1, n):  # short edges, as a planner's are
+        states[k] = states[parent[k]] + step[k]
+    big = dataclasses.replace(grasp_plan, tree=PlanTree(states, parent), samples=n)
+    fig = plot_tree(big)
+    for ax in fig.axes:
+        (tree,) = [c for c in ax.collections if c.get_gid() == "tree"]
+        assert len(tree.get_segments()) == n - 1
+        assert tree.get_rasterized() and tree.get_alpha() <= 0.25 and tree.get_linewidth()[0] <= 0.5
+    buf = io.BytesIO()
+    fig.savefig(buf, format="svg")
+    assert buf.tell() < 3_000_000  # the edges are one embedded image, not 60k vector paths
