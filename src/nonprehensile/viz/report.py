@@ -408,7 +408,7 @@ def _study_section(entry: dict, rows: list[dict], dpi: float) -> str:
               f"<figcaption>{_e(entry['name'])}: the study's plots, from the stored rows.</figcaption></figure>"
     else:
         lines, fig = "no run stored yet", ""
-    cols = ("key", "planner", "seed", "params", "status", "metrics", "time_s", "wall_s", "worker", "version")
+    cols = ("key", "planner", "seed", "params", "status", "metrics", "time_s", "wall_s", "cpu_s", "worker", "version")
     shown = rows[:STUDY_MAX_ROWS]
     body = "".join("<tr>" + "".join(f"<td>{_e(_compact(r.get(c)))}</td>" for c in cols) + "</tr>" for r in shown)
     more = (f'<p class="muted">The first {len(shown)} of {len(rows)} runs are listed.</p>'
