@@ -211,9 +211,16 @@ def test_gif_and_mp4_are_written_whole_with_the_expected_frames(grasp, tmp_path)
     gif = tmp_path / "a.gif"
     n = save_animation(motion, gif, fps=5, dpi=30)
     assert n == len(frame_times(motion, fps=5)) == 8  # 0, 0.2, ..., 1.2 s and the end, 1.32 s
+    times = frame_times(motion, fps=5)
+    anim = Animator(motion, dpi=30)
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames == n
         assert im.info["duration"] == pytest.approx(200, abs=10)  # 5 fps of plan time, real time
+        for k in (0, 4, n - 1):  # each frame is the animator's frame at its time (a palette apart)
+            im.seek(k)
+            got = np.asarray(im.convert("RGB")).astype(int)
+            want = anim.rgba(float(times[k]))[..., :3].astype(int)
+            assert got.shape == want.shape and np.abs(got - want).mean() < 2.0
     mp4 = tmp_path / "a.mp4"
     assert save_animation(motion, mp4, fps=5, speed=0.5, dpi=30) == n
     import imageio_ffmpeg

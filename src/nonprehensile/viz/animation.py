@@ -825,7 +825,9 @@ def save_animation(motion: Motion, path: str | os.PathLike[str], *, fps: float =
     ``fps`` frames per second of motion time (:func:`frame_times`), played ``speed`` times
     real time (0.25: four times slower).
     """
-    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+    from matplotlib.animation import FFMpegWriter, PillowWriter
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     from nonprehensile.output import OutputError, OutputWriteError, check_output, new_file_mode
 
@@ -853,9 +855,19 @@ def save_animation(motion: Motion, path: str | os.PathLike[str], *, fps: float =
     fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=f".{suffix}")
     os.close(fd)
     try:
-        ani = FuncAnimation(anim.fig, lambda t: [anim.draw(t)] and [], frames=list(times), blit=False,
-                            repeat=False, cache_frame_data=False)
-        ani.save(tmp, writer=writer, dpi=dpi)
+        # The writer grabs each frame from a figure holding only the frame's pixels, drawn by
+        # Animator.rgba over its cached background: a full redraw of the frame's figure for
+        # every frame (what FuncAnimation.save does) costs six times as much.
+        first = anim.rgba(float(times[0]))
+        h, w = first.shape[:2]
+        screen = Figure(figsize=(w / dpi, h / dpi), dpi=dpi)
+        FigureCanvasAgg(screen)
+        image = screen.figimage(first, xo=0, yo=0, origin="upper")
+        with writer.saving(screen, tmp, dpi):
+            for k, t in enumerate(times):
+                if k:
+                    image.set_data(anim.rgba(float(t)))
+                writer.grab_frame()
         try:
             mode = os.stat(dest).st_mode & 0o7777
         except OSError:
