@@ -44,7 +44,7 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -377,9 +377,9 @@ def auto_timing(duration: float) -> tuple[float, float]:
 def frame_rate(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_FRAMES) -> float:
     """Frames per second of motion time of :func:`frame_times`: ``fps``, or fewer where
     ``max_frames`` caps them (then the frames are evenly spread over the motion)."""
-    times = frame_times(motion, fps, max_frames)
-    capped = len(times) < len(frame_times(motion, fps, 2 + int(motion.duration * fps) + 2))
-    return (len(times) - 1) / motion.duration if capped else float(fps)
+    n = len(frame_times(motion, fps, max_frames))
+    uncapped = len(frame_times(motion, fps, max_frames=int(motion.duration * fps) + 3))
+    return (n - 1) / motion.duration if n < uncapped else float(fps)
 
 
 # ------------------------------------------------------------------------ from results
@@ -465,23 +465,26 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
     title : str, optional
         Replaces the result's own one-line title.
     """
-    if hasattr(result, "estimates") and hasattr(result, "world"):  # an ExecutionResult
-        face0 = None
-        if plan is not None:
-            segs = getattr(plan, "segments", None)
-            face0 = int(segs[0].face) if segs else None
-        loop = "closed loop" if result.feedback else "open loop"
-        held = "held" if result.mode_sequence_held else "not held"
-        task = getattr(plan, "task", None) or "plan"
-        name = title or f"{task}: execution ({loop}, seed {result.seed}): {' -> '.join(result.mode_sequence)}, {held}"
-        return _execution_motion(result.t, result.z, result.u, result.combinations, result.world, name, face0)
-    if hasattr(result, "segments") or hasattr(result, "path"):
+    from nonprehensile.planning.hybrid import HybridPlanResult
+    from nonprehensile.planning.result import PlanResult
+
+    if isinstance(result, (PlanResult, HybridPlanResult)):
         m = _plan_motion(result)
-        if title:
-            object.__setattr__(m, "title", title)
-        return m
-    raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
-                     f"(got {type(result).__name__})")
+        return m if title is None else replace(m, title=str(title))
+    from nonprehensile.control.execute import ExecutionResult
+
+    if not isinstance(result, ExecutionResult):
+        raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
+                         f"(got {type(result).__name__})")
+    face0 = None
+    if plan is not None:
+        segs = getattr(plan, "segments", None)
+        face0 = int(segs[0].face) if segs else None
+    loop = "closed loop" if result.feedback else "open loop"
+    held = "held" if result.mode_sequence_held else "not held"
+    task = getattr(plan, "task", None) or "plan"
+    name = title or f"{task}: execution ({loop}, seed {result.seed}): {' -> '.join(result.mode_sequence)}, {held}"
+    return _execution_motion(result.t, result.z, result.u, result.combinations, result.world, name, face0)
 
 
 def _rows(value: Any, width: int | None, name: str) -> NDArray[np.float64]:
