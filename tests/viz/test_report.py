@@ -130,3 +130,27 @@ def test_a_plan_without_steps_gets_its_summary_and_no_animation(tmp_path):
     rep = build_report(f)
     assert rep.n_frames == 0 and "The plan has no steps" in rep.html and 'type="range"' not in rep.html
     assert "<th>success</th><td>no</td>" in rep.html and "<th>status</th><td>approximate</td>" in rep.html
+
+
+def test_an_execution_gets_its_outcome_and_its_plans_margins_in_its_world(plan_files, tmp_path):
+    from nonprehensile.control.execute import execute
+    from nonprehensile.model import Params
+    from nonprehensile.output import write_json
+    from nonprehensile.planning.hybrid_file import load_any_plan
+
+    plan = load_any_plan(plan_files / "hybrid.json")
+    world = Params(**{**plan.params.model_dump(), "mu": 1.2})
+    run = execute(plan, world=world, camera=None, hold_s=0.2, seed=0)
+    (tmp_path / "run").mkdir()
+    write_json(tmp_path / "run" / "execution.json",
+               {"plan": str(plan_files / "hybrid.json"), **run.summary(), "camera": None,
+                "world": {"mu": 1.2, "m": world.m, "mu_scale": 0.8, "m_scale": 1.0},
+                "trajectory": run.to_json_dict()["trajectory"]})
+    rep = build_report(tmp_path / "run" / "execution.json", max_frames=3, dpi=30)
+    assert rep.kind == "execution" and rep.n_frames == 3
+    assert "<th>camera</th><td>none (the controller sees the true state)</td>" in rep.html
+    assert "FF -&gt; FN (planned FF -&gt; FN)" in rep.html
+    assert "<th>world</th><td>mu 1.200 (x0.800)" in rep.html
+    assert "largest |f| / (mu N) (in the execution&#x27;s world)</th>" in rep.html and "of 1.2)" in rep.html
+    held = "yes" if run.mode_sequence_held else "no"
+    assert f"<th>success (the planned mode sequence held)</th><td>{held}</td>" in rep.html

@@ -125,11 +125,11 @@ def _margin_rows(plan: Any, params: Any = None) -> list[tuple[str, str]]:
 
     m = plan_margins(plan, params)
     where = "" if params is None else " (in the execution's world)"
+    share = None if m.min_normal_fraction is None else 100 * m.min_normal_fraction
     return [
-        (f"smallest normal force{where}", f"{_num(m.min_normal_N, '.3g', 'N')} "
-                                           f"({_num(None if m.min_normal_fraction is None else 100 * m.min_normal_fraction, '.1f')} % of m g)"),
-        (f"largest |f| / (mu N){where}", f"{_num(m.max_friction_ratio, '.3f')} (needs mu >= {_num(m.mu_needed, '.3f')} "
-                                          f"of {m.mu:.3g})"),
+        (f"smallest normal force{where}", f"{_num(m.min_normal_N, '.3g', 'N')} ({_num(share, '.1f')} % of m g)"),
+        (f"largest |f| / (mu N){where}",
+         f"{_num(m.max_friction_ratio, '.3f')} (needs mu >= {_num(m.mu_needed, '.3f')} of {m.mu:.3g})"),
         ("points where the model is not consistent", str(m.n_inconsistent)),
     ]
 
@@ -150,7 +150,6 @@ def _plan_rows(plan: Any) -> list[tuple[str, str]]:
         rows.append(("planning", f"{plan.time_s:.3f} s (+ {plan.compile_time_s:.1f} s compiling kernels)"))
         if plan.replay is not None:
             rows.append(("open-loop replay", "matched" if plan.replay.ok else f"diverged: {plan.replay.reason}"))
-        success = bool(plan.status.value == "solved") if hasattr(plan.status, "value") else bool(plan.status)
     else:
         combos = " -> ".join(dict.fromkeys(plan.path.combinations))
         rows.append(("mode", f"{plan.mode} ({combos})"))
@@ -158,13 +157,12 @@ def _plan_rows(plan: Any) -> list[tuple[str, str]]:
                                  f"{plan.dt:g} s"))
         rows.append(("planning", f"{plan.samples} samples in {plan.time_s:.3f} s (+ {plan.compile_time_s:.1f} s "
                                  f"compiling kernels); goal distance {plan.goal_distance:.4f}"))
-        success = bool(plan.status)
     rows.extend(_margin_rows(plan))
-    rows.append(("success", "yes" if success else "no"))
+    rows.append(("success", "yes" if plan.status else "no"))  # both statuses are truthy only when solved
     return rows
 
 
-def _execution_rows(data: dict) -> list[tuple[str, str]]:
+def _execution_rows(data: dict, world_params: Any) -> list[tuple[str, str]]:
     plan = data["_plan"]
     world = data.get("world") or {}
     rows = [("plan", f"{data.get('_plan_path')} (task {plan.task or '(none)'})"),
@@ -191,15 +189,7 @@ def _execution_rows(data: dict) -> list[tuple[str, str]]:
                                     ("final_error", "final error", 1e3, "mm")):
         v = data.get(key)
         rows.append((label, _num(None if not isinstance(v, (int, float)) else v * scale, ".3f", unit)))
-    try:
-        from nonprehensile.model import Params
-
-        base = plan.params
-        ms = float(world.get("m_scale", 1.0))
-        wp = Params(**{**base.model_dump(), "mu": float(world["mu"]), "m": base.m * ms, "I_o": base.I_o * ms})
-        rows.extend(_margin_rows(plan, wp))
-    except (KeyError, TypeError, ValueError):
-        pass  # an execution without its world: its plan's margins alone
+    rows.extend(_margin_rows(plan, world_params))
     held = data.get("mode_sequence_held")
     rows.append(("success (the planned mode sequence held)", "yes" if held is True else "no"))
     return rows
@@ -503,7 +493,7 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         page = _page(title, f"{kind} from {os.fspath(path)}", _plan_rows(plan), body, [], [], _version())
         return Report(page, kind, title, 0, ())
     if motion.kind == "execution":
-        rows = _execution_rows(result)
+        rows = _execution_rows(result, motion.params)
         plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params)
     else:
         rows = _plan_rows(result)
