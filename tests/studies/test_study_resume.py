@@ -90,7 +90,7 @@ def test_sigterm_stops_cleanly_keeping_what_finished(tmp_path, uninterrupted):
     proc = _kill_part_way(path, signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert "interrupted; keeping" in err and "Traceback" not in err
+    assert "interrupted; keeping" in err and "Traceback" not in err, err
     kept = _count(path)
     assert 4 <= kept <= 2 * RUNS
     done = subprocess.run(_cli(*ARGS, *RESUMED, "--results", str(path)), capture_output=True, text=True, timeout=180)

@@ -221,9 +221,10 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
             else:
                 n_workers, size, done = _run_distributed(study, store, pending, version, scheduler, workers,
                                                          chunk, update, startup)
-    except (KeyboardInterrupt, _Stop) as exc:
+    except (KeyboardInterrupt, _Stop):
         interrupted = True
-        done = getattr(exc, "done", done)
+        # what the file holds now (a stop between two rows of a chunk leaves the count behind)
+        done = len(store.keys(study.name) & {s.key for s in pending})
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
@@ -245,7 +246,7 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
             raise ValueError(f"--scheduler: cannot reach {scheduler} ({str(exc).splitlines()[0]})") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+                           silence_logs=logging.CRITICAL)  # a failed run reaches the client as its error
     return Client(cluster), cluster
 
 
@@ -295,8 +296,13 @@ def _run_distributed(study: Study, store: Any, pending: list[RunSpec], version: 
                 update(done)
                 future.release()
         except BaseException as exc:
+            if isinstance(exc, (KeyboardInterrupt, _Stop)):
+                # stopping on purpose: the workers' and the client's complaints about tasks
+                # cut short are noise (a run's own error still comes through future.result())
+                import logging
+
+                logging.getLogger("distributed").setLevel(logging.CRITICAL)
             client.cancel(futures)
-            exc.done = done  # type: ignore[attr-defined]
             raise
         return n_workers, size, done
     finally:
