@@ -120,3 +120,30 @@ def test_the_parser_restates_the_library_caps():
 
     assert cli_experiment.MAX_WORKERS == runner.MAX_WORKERS
     assert set(cli_experiment.SWEEP_PARAMS) == set(sweep.SWEEP_PARAMS) | {"mass"}
+
+
+def test_robustness_on_the_study_runner(tmp_path, capsys):
+    from nonprehensile.output import write_json
+    from nonprehensile.planning.hybrid import plan_hybrid
+
+    plan_file = tmp_path / "hybrid.json"
+    write_json(plan_file, plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())
+    store = tmp_path / "r.sqlite"
+    argv = ["robustness", plan_file, "--runs", 2, "--seed", 11, "--no-camera", "--hold", 0.5, "--min-balance", 0.1,
+            "--json", "--results", store]
+    code, out, err = run([*argv, "--workers", 1], capsys)  # a local cluster of one worker process
+    assert code == 0, err
+    first = json.loads(out)
+    assert first["runs"] == 2 and first["workers"] == 1
+    code, out, err = run([*argv, "--runs", 3, "--workers", 1], capsys)  # one run more: the two are kept
+    assert code == 0 and "2 of 3 runs were already in" in err
+    more = json.loads(out)
+    assert more["runs"] == 3 and [w["run"] for w in more["worst"]["largest_final_error"]] != []
+    # the same runs as the plain command (run k from (seed, k) alone)
+    code, out, _ = run([a for a in argv if a not in ("--results", store)] + ["--runs", 3], capsys)
+    plain = json.loads(out)
+    for k in ("successes", "failures", "worst", "balanced", "ci95"):
+        assert more[k] == plain[k], k
+    code, out, _ = run(["experiment", "summary", store, "--json"], capsys)
+    (s,) = json.loads(out)
+    assert s["kind"] == "robustness" and s["successes"] == plain["successes"] and s["runs"] == 3

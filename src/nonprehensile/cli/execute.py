@@ -238,7 +238,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                       TimeRemainingColumn(), console=console, transient=True,
                       disable=not console.is_terminal) as bar:  # a log file gets no bar
             tid = bar.add_task("robustness", total=args.runs)
-            result = robustness(plan, **settings, workers=args.workers,
+            result = robustness(plan, **settings, workers=args.workers or 1,
                                 progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {result.runs_done} finished runs\n")
@@ -422,9 +422,9 @@ def register(sub: Any) -> None:
     _common(q)
     q.add_argument("--runs", type=bounded_int(1, MAX_RUNS), required=True, metavar="N",
                    help=f"number of runs, in [1, {MAX_RUNS:,}] (about 1.5 s each)")
-    q.add_argument("--workers", type=bounded_int(1, MAX_WORKERS), default=1, metavar="K",
-                   help=f"processes to run them on, in [1, {MAX_WORKERS}] (the result does not depend on it; "
-                        "with --results: the local cluster's workers)")
+    q.add_argument("--workers", type=bounded_int(1, MAX_WORKERS), default=None, metavar="K",
+                   help=f"processes to run them on, in [1, {MAX_WORKERS}]; the result does not depend on it "
+                        "(default: 1; with --results: a local cluster of this machine's cores)")
     q.add_argument("--results", metavar="FILE.sqlite", default=None,
                    help="run on the study runner (dask.distributed) and write every finished run to this results "
                         "store at once; run again, the study skips the runs it holds (docs/studies.md)")
