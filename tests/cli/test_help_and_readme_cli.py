@@ -24,7 +24,7 @@ def subcommands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_is_registered():
     assert set(subcommands()) == {"demo", "bouncing-ball", "modes", "simulate", "plan", "replay", "experiment",
-                                "sequences", "joints", "execute", "robustness"}
+                                "sequences", "joints", "execute", "robustness", "plot", "animate", "report"}
 
 
 @pytest.mark.parametrize("name", sorted(subcommands()))
