@@ -107,6 +107,8 @@ def test_a_malformed_store(tmp_path, capsys):
     (["experiment", "sweep", "--param", "mu", "--values", "1,1", "--workers", "0"], "--values"),
     (["experiment", "sweep", "--param", "mu", "--values", "-1", "--workers", "0", "--seeds", "1"], "--values"),
     (["experiment", "rrt-vs-rgrrt", "--workers", "-1"], "--workers"),
+    (["experiment", "rrt-vs-rgrrt", "--study", "a:b"], "--study"),
+    (["experiment", "summary", "x.sqlite", "--study", ""], "--study"),
     (["experiment", "rrt-vs-rgrrt", "--runs", "1", "--scheduler", "nowhere"], "--scheduler"),
 ])
 def test_bad_options_are_one_line(argv, option, capsys):

@@ -26,6 +26,7 @@ from nonprehensile.cli.common import (
     print_json,
     seed_int,
 )
+from nonprehensile.cli.experiment import study_name
 
 __all__ = ["register", "check_out_dir", "plot_execution", "why_not_held"]
 
@@ -430,7 +431,7 @@ def register(sub: Any) -> None:
                         "store at once; run again, the study skips the runs it holds (docs/studies.md)")
     q.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                    help="run on this running dask scheduler (with --results: resumable)")
-    q.add_argument("--study", metavar="NAME", default=None,
+    q.add_argument("--study", metavar="NAME", default=None, type=study_name,
                    help="the study's name in the --results store (default: robustness)")
     q.add_argument("--chunk", type=bounded_int(1, 1000), default=None, metavar="N",
                    help="runs per task on the study runner (default: about 16 tasks a worker, at most 10 runs)")

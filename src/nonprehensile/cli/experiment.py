@@ -32,7 +32,7 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "MAX_RUNS", "MAX_WORKERS", "MAX_VALUES"]
+__all__ = ["register", "study_name", "MAX_RUNS", "MAX_WORKERS", "MAX_VALUES"]
 
 #: Cap on ``experiment rrt-vs-rgrrt --runs`` (the thesis ran 1000 pairs) and ``sweep --seeds``.
 MAX_RUNS = 10_000
@@ -71,11 +71,18 @@ def _values(text: str) -> list[float]:
     return out
 
 
+def study_name(text: str) -> str:
+    """A ``--study`` option: the study's name in a results store (its runs' keys begin with it)."""
+    if not text or len(text) > 100 or ":" in text or not text.isprintable():
+        raise argparse.ArgumentTypeError(f"a printable name of 1 to 100 characters without ':' (got {text!r})")
+    return text
+
+
 def _runner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--results", metavar="FILE.sqlite", default=None,
                    help="the results store (SQLite): every finished run is written at once; run again, the study "
                         "skips the runs it holds (default: a temporary file, deleted at the end)")
-    p.add_argument("--study", metavar="NAME", default=None,
+    p.add_argument("--study", metavar="NAME", type=study_name, default=None,
                    help="the study's name in the store (default: the experiment's name, sweep-PARAM for a sweep)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                    help="run on this running dask scheduler (an HPC cluster's) instead of a local cluster")
@@ -139,7 +146,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Print the summary of the studies in a results store and draw their figure, from the "
                     "stored rows alone.")
     m.add_argument("results", metavar="FILE.sqlite", help="a results store written by a study")
-    m.add_argument("--study", metavar="NAME", default=None, help="one study of the store (default: all)")
+    m.add_argument("--study", metavar="NAME", type=study_name, default=None, help="one study of the store (default: all)")
     m.add_argument("--json", action="store_true", help="print the summaries as JSON")
     m.add_argument("--out", metavar="rows.json", help="write the study's stored rows as JSON ('-': stdout)")
     m.add_argument("--plot", metavar="FILE.png", help="save the study's figure (one study)")
