@@ -317,38 +317,9 @@ def _print_study(args: argparse.Namespace, result: Any, camera: Any, out: Path |
 
 
 def _plot_study(result: Any, title: str | None = None) -> Any:
-    """Each run's draw (μ and m scales), marked by its outcome; right: balance times or final errors."""
-    import matplotlib
+    from nonprehensile.control.robustness import plot_robustness
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(10, 4))
-    ok = np.array([o.success for o in result.outcomes])
-    mu = np.array([o.mu_scale for o in result.outcomes])
-    m = np.array([o.m_scale for o in result.outcomes])
-    ax0.scatter(mu[ok], m[ok], marker="o", color="tab:green", label="success")
-    ax0.scatter(mu[~ok], m[~ok], marker="x", color="tab:red", label="failure")
-    ax0.set_xlabel("mu / nominal")
-    ax0.set_ylabel("m / nominal")
-    ax0.legend(fontsize=8)
-    if result.ends_balanced:
-        vals = [o.balance_time_s for o in result.outcomes]
-        ax1.hist(vals, bins=min(30, max(5, len(vals) // 3)), color="tab:blue")
-        ax1.axvline(result.min_balance_s, color="k", ls="--", lw=1)
-        ax1.set_xlabel("balance time after the transition (s)")
-    else:
-        vals = [o.final_error * 1e3 for o in result.outcomes if math.isfinite(o.final_error)]
-        ax1.hist(vals, bins=min(30, max(5, len(vals) // 3)), color="tab:blue")
-        ax1.set_xlabel("final error (mm)")
-    ax1.set_ylabel("runs")
-    for ax in (ax0, ax1):
-        ax.grid(alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return plot_robustness(result, title)
 
 
 # ---------------------------------------------------------------------------- register
