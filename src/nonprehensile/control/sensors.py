@@ -9,7 +9,10 @@
   relative velocity are the contact's); in the roll FN corner A is pinned at an estimated
   place on the palm and (θ_o, θ̇_o) follow a steady-state Kalman filter whose prediction
   is the model's FN dynamics under the applied input.  A delayed frame's innovation is
-  taken against the estimate at the time the frame was taken.
+  taken against the estimate at the time the frame was taken.  In a slide (LL, RR) the
+  block's place and speed along the palm (and μ) come from
+  :class:`~.estimators.SlideEKF` (the model's slide dynamics under the applied input; late
+  frames replayed from their time).
 """
 
 from __future__ import annotations
