@@ -15,7 +15,7 @@ after: the figures hold only on a quiet machine) and, with ``--figure``, the his
 from the store by ``experiment summary FILE --plot``.
 
     python benchmarks/bench_study.py [--runs 1000] [--samples 10000] [--serial-runs 40]
-        [--results /tmp/study.sqlite] [--figure docs/fig82-rrt-vs-rgrrt.png]
+        [--results study.sqlite (default: in the temporary folder)] [--figure docs/fig82-rrt-vs-rgrrt.png]
 """
 
 from __future__ import annotations
