@@ -326,7 +326,7 @@ class PlanFile(_Strict):
 
     schema_version: Annotated[int, Strict()]
     status: PlanStatus
-    planner: Literal["rg-rrt", "rrt"]
+    planner: Literal["rg-rrt", "rrt", "ompl-rrt", "ompl-kpiece1", "ompl-est"]
     mode: Literal[MODE_NAMES]
     task: Annotated[str, Strict()] | None = None
     seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] | None = None
