@@ -31,8 +31,9 @@ browser:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null 2>&1; } || \
 	  echo "chromium could not be installed: the report's browser test will skip"
 
+# Test artefacts (the browser test's screenshots) are kept in test-artifacts/.
 test: $(STAMP_TEST) browser
-	$(BIN)/python -m pytest
+	NONPREHENSILE_TEST_ARTIFACTS=$(CURDIR)/test-artifacts $(BIN)/python -m pytest
 
 bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/run_all.py
