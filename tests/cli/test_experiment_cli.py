@@ -48,7 +48,7 @@ def test_comparison_keeps_its_options_and_reads_the_store(store, tmp_path, capsy
 def test_without_results_a_temporary_store(capsys):
     code, out, err = run(["experiment", "rrt-vs-rgrrt", "--runs", "1", "--samples", "50", "--workers", "0"], capsys)
     assert code == 0, err
-    assert "1 paired runs" in out and "2 runs: 2 run now" in out
+    assert "1 paired runs" in out and "2 runs: 2 ran now, 0 already stored, in " in out
 
 
 def test_summary_from_the_store_alone(store, tmp_path, capsys):
@@ -149,3 +149,65 @@ def test_robustness_on_the_study_runner(tmp_path, capsys):
     code, out, _ = run(["experiment", "summary", store, "--json"], capsys)
     (s,) = json.loads(out)
     assert s["kind"] == "robustness" and s["successes"] == plain["successes"] and s["runs"] == 3
+
+
+PLANNERS_SMALL = ["--task", "roll-balance", "--seeds", "2", "--max-samples", "400", "--time-limit", "120",
+                  "--workers", "0"]
+
+
+def test_planners_study_runs_resumes_and_summarises_from_the_store(tmp_path, capsys):
+    pytest.importorskip("ompl", reason="OMPL's Python bindings (pip install 'nonprehensile[compare]')")
+    path = tmp_path / "p.sqlite"
+    argv = ["experiment", "planners", *PLANNERS_SMALL, "--planners", "rg-rrt,ompl-rrt", "--results", path]
+    code, out, err = run([*argv, "--plot", tmp_path / "p.png"], capsys)
+    assert code == 0, err
+    assert "roll-balance: 2 planners, the task's goal region, cap 400 samples and 120 s a run: 4 runs" in out
+    assert "4 runs: 4 ran now, 0 already stored, in " in out and "fair by samples: within" in out
+    assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
+    table = [line for line in out.splitlines() if line.startswith(("rg-rrt ", "ompl-rrt "))]
+    assert len(table) == 2
+    code, out, err = run([*argv, "--json"], capsys)  # resumed: nothing left to run
+    assert code == 0, err
+    s = json.loads(out)
+    assert (s["run"]["done"], s["run"]["skipped"]) == (0, 4) and list(s["planners"]) == ["rg-rrt", "ompl-rrt"]
+    assert all(p["runs"] == 2 and len(p["ci95"]) == 2 for p in s["planners"].values())
+    code, out, err = run(["experiment", "summary", path], capsys)
+    assert code == 0, err
+    assert "study planners (planners, 4 runs stored" in out
+    assert [line for line in out.splitlines() if line.startswith(("rg-rrt ", "ompl-rrt "))] == table
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--planners", "rrt,nosuch"], "--planners: distinct names of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est"),
+    (["--planners", "rrt,rrt"], "a planner named twice"),
+    (["--time-limit", "0"], "--time-limit"),
+    (["--max-samples", "1"], "--max-samples"),
+    (["--task", "grasp-roll-8.3"], "multi-mode task"),
+])
+def test_planners_bad_options_are_one_line(argv, fragment, capsys):
+    code, _, err = run(["experiment", "planners", "--planners", "rrt", "--seeds", "1", "--workers", "0", *argv],
+                       capsys)
+    assert code == 2 and err.count("\n") == 1 and fragment in err, err
+
+
+@pytest.mark.parametrize("argv", [
+    ["experiment", "planners", *PLANNERS_SMALL, "--planners", "rrt,ompl-kpiece1"],
+    ["experiment", "sweep", "--param", "mu", "--values", "1.5", "--task", "roll-balance", "--planner", "ompl-est",
+     "--seeds", "1", "--workers", "0"],
+])
+def test_ompl_missing_is_one_line_naming_the_extra(argv, capsys, monkeypatch):
+    import sys
+
+    for name in ("ompl", "ompl.base", "ompl.control", "ompl.util"):
+        monkeypatch.setitem(sys.modules, name, None)  # import then raises ImportError
+    code, out, err = run(argv, capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "pip install 'nonprehensile[compare]'" in err
+
+
+def test_sweep_takes_an_ompl_planner(tmp_path, capsys):
+    pytest.importorskip("ompl", reason="OMPL's Python bindings (pip install 'nonprehensile[compare]')")
+    code, out, err = run(["experiment", "sweep", "--param", "samples", "--values", "200,400", "--task", "roll-balance",
+                          "--planner", "ompl-rrt", "--seeds", "1", "--workers", "0", "--json"], capsys)
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["planner"] == "ompl-rrt" and [v["value"] for v in s["values"]] == [200, 400]

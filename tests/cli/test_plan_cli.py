@@ -49,3 +49,108 @@ def test_replay_bad_file(tmp_path, capsys):
     f.write_text("{not json")
     assert main(["replay", str(f)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------- OMPL's planners, --tree
+
+def _have_ompl() -> bool:
+    from nonprehensile.planning.ompl_planners import OMPLUnavailable, import_ompl
+
+    try:
+        import_ompl()
+    except OMPLUnavailable:
+        return False
+    return True
+
+
+needs_ompl = pytest.mark.skipif(not _have_ompl(), reason="OMPL's Python bindings cannot be imported "
+                                                         "(pip install 'nonprehensile[compare]')")
+
+
+def _run(argv, capsys):
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def test_the_parser_restates_the_planner_names():
+    from nonprehensile.cli import experiment as cli_experiment
+    from nonprehensile.cli import plan as cli_plan
+    from nonprehensile.experiments.planners import ALL_PLANNERS
+    from nonprehensile.planning.ompl_planners import OMPL_PLANNERS
+    from nonprehensile.planning.rrt import PLANNERS
+
+    assert cli_plan.OMPL_PLANNERS == OMPL_PLANNERS
+    assert cli_plan.PLANNERS == PLANNERS + OMPL_PLANNERS == ALL_PLANNERS == cli_experiment.PLANNERS
+
+
+@needs_ompl
+def test_plan_with_ompl_rrt_writes_a_plan_file_replay_accepts(tmp_path, capsys):
+    out, png = tmp_path / "plan.json", tmp_path / "t.png"
+    code, text, err = _run(["plan", "roll-balance", "--planner", "ompl-rrt", "--seed", 1, "--json", "--out", out,
+                            "--plot", png], capsys)
+    assert code == 0, err
+    s = json.loads(text)
+    assert s["solved"] is True and s["planner"] == "ompl-rrt" and s["task"] == "roll-balance"
+    assert s["margins"] is not None and png.read_bytes()[:4] == b"\x89PNG"
+    plan = json.loads(out.read_text())
+    assert plan["planner"] == "ompl-rrt" and "tree" not in plan and plan["samples"] == s["samples"]
+    code, text, err = _run(["replay", out, "--json"], capsys)
+    assert code == 0, err
+    rep = json.loads(text)
+    assert rep["combinations_match"] and rep["max_object_deviation_m"] <= 1e-3
+    # the same seed, the same plan file (bit for bit, but for the timings)
+    again = tmp_path / "again.json"
+    assert _run(["plan", "roll-balance", "--planner", "ompl-rrt", "--seed", 1, "--out", again], capsys)[0] == 0
+    a, b = json.loads(out.read_text()), json.loads(again.read_text())
+    for d in (a, b):
+        d.pop("time_s"), d.pop("compile_time_s")
+    assert a == b
+
+
+@pytest.mark.parametrize("planner, extra", [("rg-rrt", []), pytest.param("ompl-kpiece1", [], marks=needs_ompl)])
+def test_plan_tree_out_then_plot_the_tree_from_the_file(tmp_path, capsys, planner, extra):
+    out = tmp_path / "plan.json"
+    code, _, err = _run(["plan", "roll-balance", "--planner", planner, "--tree", "--out", out, *extra], capsys)
+    assert code == 0, err
+    plan = json.loads(out.read_text())
+    assert len(plan["tree"]["states"]) == len(plan["tree"]["parent"]) == plan["samples"] > 1
+    assert plan["tree"]["parent"][0] == -1
+    code, text, err = _run(["plot", out, "--what", "tree", "--out", tmp_path / "tree.png"], capsys)
+    assert code == 0, err
+    assert f"the tree ({plan['samples']:,} nodes)" in text and (tmp_path / "tree.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_plan_file_without_tree_has_none_to_draw(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    assert _run(["plan", "roll-balance", "--out", out], capsys)[0] == 0
+    code, _, err = _run(["plot", out, "--what", "tree", "--out", tmp_path / "tree.png"], capsys)
+    assert code == 2 and "holds no tree" in err
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["plan", "roll-balance", "--planner", "ompl-est", "--nearest", "grid"], "--nearest: applies to our planners"),
+    (["plan", "grasp-roll-8.3", "--planner", "ompl-rrt"], "plans single-mode tasks only"),
+    (["plan", "roll-balance", "--tree"], "--tree: writes the tree into the plan file; give --out"),
+    (["plan", "grasp-roll-8.3", "--tree", "--out", "x.json"], "--tree: a multi-mode plan file keeps no trees"),
+    (["plan", "roll-balance", "--planner", "ompl-sst"], "--planner: invalid choice"),
+])
+def test_refused_combinations_are_one_line(argv, fragment, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1 and fragment in err, err
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_ompl_missing_is_one_line_naming_the_extra(tmp_path, capsys, monkeypatch):
+    import sys
+
+    for name in ("ompl", "ompl.base", "ompl.control", "ompl.util"):
+        monkeypatch.setitem(sys.modules, name, None)  # import then raises ImportError
+    out = tmp_path / "plan.json"
+    code, text, err = _run(["plan", "roll-balance", "--planner", "ompl-rrt", "--out", out], capsys)
+    assert code == 2 and text == "" and err.count("\n") == 1
+    assert "pip install 'nonprehensile[compare]'" in err and not out.exists()

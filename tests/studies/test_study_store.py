@@ -9,7 +9,7 @@ import pytest
 
 from nonprehensile.studies import ResultsStore, RunSpec, Study, run_study
 from nonprehensile.studies.store import SCHEMA_VERSION, canonical_json
-from nonprehensile.studies.sweep import _demo_run, demo_study
+from nonprehensile.studies.demo import demo_run, demo_study
 
 
 def _row(key="demo:t:-:0", seed=0, **metrics):
@@ -101,9 +101,9 @@ def test_run_specs_and_studies_check_their_fields():
     assert s.params == (("a", 1.5), ("b", 2)) and s.key == "demo:t:rrt:1:a=1.5:b=2" and hash(s) == hash(
         RunSpec("demo", "t", "rrt", 1, (("a", 1.5), ("b", 2))))
     with pytest.raises(ValueError, match="^runs: two runs share a key"):
-        Study("demo", "sweep", {}, (s, s), _demo_run)
+        Study("demo", "sweep", {}, (s, s), demo_run)
     with pytest.raises(ValueError, match="^kind:"):
-        Study("demo", "nosuch", {}, (), _demo_run)
+        Study("demo", "nosuch", {}, (), demo_run)
 
     def local(context, spec):
         return {}
@@ -132,3 +132,94 @@ def test_bad_runner_arguments(tmp_path):
             run_study(demo_study(1), store, chunk=0)
         with pytest.raises(ValueError, match="^study:"):
             run_study("demo", store)
+
+
+_SCHEMA_1 = """
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE studies (name TEXT PRIMARY KEY, kind TEXT NOT NULL, definition TEXT NOT NULL,
+                      version TEXT NOT NULL, created TEXT NOT NULL);
+CREATE TABLE runs (key TEXT PRIMARY KEY, study TEXT NOT NULL REFERENCES studies(name), planner TEXT,
+                   seed INTEGER NOT NULL, params TEXT NOT NULL, status TEXT NOT NULL, metrics TEXT NOT NULL,
+                   time_s REAL, compile_s REAL, wall_s REAL, worker TEXT, version TEXT NOT NULL, finished TEXT NOT NULL);
+INSERT INTO meta VALUES ('schema', '1'), ('product', 'nonprehensile');
+INSERT INTO studies VALUES ('demo', 'demo', '{"param":"seed","task":"demo"}', '0.0.9', '2026-01-01T00:00:00+00:00');
+INSERT INTO runs VALUES ('demo:t:-:0', 'demo', NULL, 0, '{}', 'ok', '{"square":0}', 0.0, 0.0, 0.1, 'w:1', '0.0.9',
+                         '2026-01-01T00:00:00+00:00');
+"""
+
+
+def _old_store(path, with_cpu=False):
+    con = sqlite3.connect(path)
+    ddl = _SCHEMA_1.replace("wall_s REAL, worker", "wall_s REAL, cpu_s REAL, worker") if with_cpu else _SCHEMA_1
+    if with_cpu:
+        ddl = ddl.replace("0.1, 'w:1'", "0.1, 0.05, 'w:1'")
+    con.executescript(ddl)
+    con.close()
+
+
+def test_a_schema_1_store_reads_read_only_as_it_is(tmp_path):
+    path = tmp_path / "old.sqlite"
+    _old_store(path)
+    before = path.read_bytes()
+    with ResultsStore(path, readonly=True) as store:
+        (row,) = store.rows()
+        assert row["cpu_s"] is None and row["metrics"] == {"square": 0} and row["wall_s"] == 0.1
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("with_cpu", [False, True])
+def test_a_schema_1_store_is_migrated_and_resumes(tmp_path, with_cpu):
+    path = tmp_path / "old.sqlite"
+    _old_store(path, with_cpu)
+    with ResultsStore(path) as store:
+        run = run_study(demo_study(3), store, workers=0, progress=False)
+        assert (run.skipped, run.done) == (1, 2)
+        rows = store.rows("demo")
+        assert [r["metrics"]["square"] for r in rows] == [0, 1, 4]
+        assert rows[0]["cpu_s"] == (0.05 if with_cpu else None) and all(r["cpu_s"] is not None for r in rows[1:])
+    con = sqlite3.connect(path)
+    assert dict(con.execute("SELECT key, value FROM meta"))["schema"] == SCHEMA_VERSION == "2"
+    con.close()
+    with ResultsStore(path) as store:  # migrated once: opens as a current store
+        assert len(store.rows("demo")) == 3
+
+
+def test_a_newer_store_is_refused_in_one_line(tmp_path):
+    path = tmp_path / "new.sqlite"
+    ResultsStore(path).close()
+    con = sqlite3.connect(path)
+    con.execute("UPDATE meta SET value = '7' WHERE key = 'schema'")
+    con.commit()
+    con.close()
+    for readonly in (False, True):
+        with pytest.raises(ValueError) as exc:
+            ResultsStore(path, readonly=readonly)
+        assert "made by a newer version of nonprehensile (store schema 7" in str(exc.value)
+        assert "\n" not in str(exc.value)
+
+
+def test_a_schema_1_runs_table_of_other_columns_is_malformed(tmp_path):
+    path = tmp_path / "odd.sqlite"
+    con = sqlite3.connect(path)
+    con.executescript(_SCHEMA_1.replace("wall_s REAL, worker", "wall_s REAL, extra REAL, worker").replace(
+        "0.1, 'w:1'", "0.1, 1.0, 'w:1'"))
+    con.close()
+    with pytest.raises(ValueError, match="malformed runs table for schema 1"):
+        ResultsStore(path)
+
+
+def test_the_demo_study_summarises_from_its_rows(tmp_path, capsys):
+    # once raised KeyError: 'seed' (it was summarised as a sweep of a parameter it has not)
+    from nonprehensile.cli import main
+    from nonprehensile.studies import plot_study, summary_lines
+
+    path = tmp_path / "demo.sqlite"
+    with ResultsStore(path) as store:
+        run_study(demo_study(4), store, workers=0, progress=False)
+        s = store.summary("demo")
+        assert (s["kind"], s["runs"], s["seeds"], s["sum_of_squares"]) == ("demo", 4, [0, 1, 2, 3], 14)
+        entry, rows = store.study("demo"), store.rows("demo")
+        assert summary_lines(entry, rows) == ["demo: 4 runs (seeds 0-3), sum of the squares 14"]
+        assert plot_study(entry, rows).axes[0].lines[0].get_ydata().tolist() == [0, 1, 4, 9]
+    assert main(["experiment", "summary", str(path), "--plot", str(tmp_path / "d.png")]) == 0
+    assert "sum of the squares 14" in capsys.readouterr().out and (tmp_path / "d.png").stat().st_size > 0

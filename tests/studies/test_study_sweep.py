@@ -72,3 +72,21 @@ def test_summary_rates_and_intervals():
     half = z / (1 + z * z / 2) * math.sqrt(0.25 / 2 + z * z / 16)
     assert a["ci95"] == pytest.approx([centre - half, centre + half])
     assert (b["success_rate"], b["ci95"][1]) == (1.0, pytest.approx(1.0))
+
+
+def test_a_sweep_of_an_ompl_planner_runs_its_plans(tmp_path):
+    pytest.importorskip("ompl", reason="OMPL's Python bindings (pip install 'nonprehensile[compare]')")
+    from nonprehensile.planning.ompl_planners import plan_ompl
+
+    study = sweep_study("roll-balance", "samples", [200, 400], 1, planner="ompl-rrt")
+    with ResultsStore(tmp_path / "s.sqlite") as store:
+        run_study(study, store, workers=0, progress=False)
+        rows = store.rows("sweep-samples")
+    assert [r["planner"] for r in rows] == ["ompl-rrt"] * 2
+    for r in rows:  # the same plan as `plan --planner ompl-rrt` with that cap and seed
+        ref = plan_ompl("roll-balance", planner="ompl-rrt", seed=r["seed"], max_samples=r["params"]["samples"],
+                        keep_tree=False)
+        assert (r["metrics"]["samples"], r["metrics"]["goal_distance"], r["status"]) == (
+            ref.samples, ref.goal_distance, ref.status.value)
+    with pytest.raises(ValueError, match="^--planner: one of rg-rrt, rrt, ompl-rrt"):
+        sweep_study("roll-balance", "mu", [1.0], 1, planner="ompl-sst")

@@ -1,6 +1,6 @@
-"""``nonprehensile experiment rrt-vs-rgrrt | sweep | summary``: studies on the study runner.
+"""``nonprehensile experiment rrt-vs-rgrrt | planners | sweep | summary``: studies on the study runner.
 
-``rrt-vs-rgrrt`` and ``sweep`` run their runs on ``dask.distributed`` (a local cluster of
+``rrt-vs-rgrrt``, ``planners`` (ours against OMPL's planners) and ``sweep`` run their runs on ``dask.distributed`` (a local cluster of
 this machine's cores, or ``--scheduler tcp://HOST:PORT``) and write every finished run to the
 results store ``--results FILE.sqlite`` at once; run again, a study skips what the file
 holds, so a killed study resumes.  Without ``--results`` the store is a temporary file.
@@ -23,6 +23,7 @@ from nonprehensile.cli.common import (
     MAX_SAMPLES,
     MAX_SEED,
     CLIError,
+    bounded_float,
     bounded_int,
     check_outputs,
     print_json,
@@ -32,7 +33,8 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "study_name", "MAX_RUNS", "MAX_WORKERS", "MAX_VALUES"]
+__all__ = ["register", "study_name", "planner_list", "MAX_RUNS", "MAX_WORKERS", "MAX_VALUES", "PLANNERS",
+           "MAX_TIME_LIMIT_S"]
 
 #: Cap on ``experiment rrt-vs-rgrrt --runs`` (the thesis ran 1000 pairs) and ``sweep --seeds``.
 MAX_RUNS = 10_000
@@ -43,6 +45,11 @@ MAX_VALUES = 1000
 #: The sweep's parameters (restates :data:`nonprehensile.studies.sweep.SWEEP_PARAMS`, so that
 #: building the parser imports no planning code; a test holds them equal).
 SWEEP_PARAMS = ("mu", "m", "mass", "l_o", "w_o", "size", "samples", "goal_bias", "num_inputs", "coef")
+#: The planners of ``planners`` and ``sweep`` (restates
+#: :data:`nonprehensile.experiments.planners.ALL_PLANNERS`; a test holds them equal).
+PLANNERS = ("rg-rrt", "rrt", "ompl-rrt", "ompl-kpiece1", "ompl-est")
+#: Cap on ``planners --time-limit`` (seconds a run; restates the library's check).
+MAX_TIME_LIMIT_S = 86_400.0
 
 
 def _epilog() -> str:
@@ -71,6 +78,16 @@ def _values(text: str) -> list[float]:
     return out
 
 
+def planner_list(text: str) -> tuple[str, ...]:
+    """A ``--planners`` option: distinct names of :data:`PLANNERS`, comma-separated."""
+    names = tuple(p.strip() for p in text.split(","))
+    bad = [p for p in names if p not in PLANNERS]
+    if bad or len(set(names)) != len(names):
+        what = f"unknown {bad[0]!r}" if bad else "a planner named twice"
+        raise argparse.ArgumentTypeError(f"distinct names of {', '.join(PLANNERS)}, comma-separated ({what})")
+    return names
+
+
 def study_name(text: str) -> str:
     """A ``--study`` option: the study's name in a results store (its runs' keys begin with it)."""
     if not text or len(text) > 100 or ":" in text or not text.isprintable():
@@ -94,12 +111,13 @@ def _runner_options(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     e = subparsers.add_parser(
-        "experiment", help="studies: rrt-vs-rgrrt (chapter 8.1), parameter sweeps, summaries of a results store",
+        "experiment", help="studies: rrt-vs-rgrrt (chapter 8.1), planner comparisons, parameter sweeps, summaries",
         description="Studies of many independent runs on dask.distributed, with a resumable SQLite results "
-                    "store (docs/studies.md): rrt-vs-rgrrt (thesis fig. 8.2), sweep (a parameter or a planner "
-                    "setting), summary (a store's table and plots, nothing re-run).",
+                    "store (docs/studies.md): rrt-vs-rgrrt (thesis fig. 8.2), planners (ours against OMPL's on "
+                    "one task), sweep (a parameter or a planner setting), summary (a store's table and plots, "
+                    "nothing re-run).",
         epilog=EXIT_STATUS_EPILOG)
-    sub = e.add_subparsers(dest="experiment", metavar="{rrt-vs-rgrrt,sweep,summary}", required=True,
+    sub = e.add_subparsers(dest="experiment", metavar="{rrt-vs-rgrrt,planners,sweep,summary}", required=True,
                            help="the study to run, or summary of a results store")
 
     c = sub.add_parser(
@@ -120,6 +138,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="save the histogram figure; format from the suffix, '-' for stdout (PNG)")
     c.set_defaults(func=_cmd_comparison)
 
+    q = sub.add_parser(
+        "planners", help="ours (rg-rrt, rrt) against OMPL's control planners on one task, --seeds seeds each",
+        description="Plan --task with each of --planners for --seeds seeds, one run per (planner, seed), every "
+                    "planner with the task's goal region, the same sample cap (--max-samples) and the same "
+                    "wall-time limit a run (--time-limit); each run stops at the goal. Prints per planner the "
+                    "success rate (95 % Wilson interval), the median and longest planning time, the median tree "
+                    "and propagations, the runs the time limit stopped, and, fair by samples, how often ours "
+                    "solve within each OMPL planner's median tree. OMPL's planners need the extra: pip install "
+                    "'nonprehensile[compare]'.",
+        epilog=_epilog)
+    q.add_argument("--task", default="grasp-8.2", help="built-in task name or YAML task file (single-mode)")
+    q.add_argument("--planners", type=planner_list, default=PLANNERS, metavar="P1,P2,...",
+                   help=f"comma-separated, of {', '.join(PLANNERS)} (default: all)")
+    q.add_argument("--seeds", type=bounded_int(1, MAX_RUNS), default=20, help="seeds per planner")
+    q.add_argument("--seed", type=seed_int, default=0, help="first seed")
+    q.add_argument("--max-samples", type=bounded_int(2, MAX_SAMPLES), default=None, metavar="N",
+                   help="every planner's tree cap (default: the task's max_samples)")
+    q.add_argument("--time-limit", type=bounded_float(0.0, MAX_TIME_LIMIT_S, low_open=True), default=10.0,
+                   metavar="S", help="every planner's wall-time limit a run, seconds (default: 10)")
+    _runner_options(q)
+    q.add_argument("--json", action="store_true", help="print a JSON summary")
+    q.add_argument("--plot", metavar="FILE.png", help="save success rates and planning times per planner")
+    q.set_defaults(func=_cmd_planners)
+
     s = sub.add_parser(
         "sweep", help="one planner on one task for each value of a parameter, over --seeds seeds",
         description="Plan --task with --planner for each of --values of --param (the block's mu, m, size, "
@@ -131,7 +173,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="the swept parameter (size: a factor on the block's half-sizes; mass: m)")
     s.add_argument("--values", required=True, type=_values, metavar="V1,V2,...", help="its values, comma-separated")
     s.add_argument("--task", default="grasp-8.2", help="built-in task name or YAML task file")
-    s.add_argument("--planner", choices=("rg-rrt", "rrt"), default="rg-rrt", help="the planner")
+    s.add_argument("--planner", choices=PLANNERS, default="rg-rrt",
+                   help="the planner (OMPL's: pip install 'nonprehensile[compare]')")
     s.add_argument("--seeds", type=bounded_int(1, MAX_RUNS), default=10, help="seeds per value")
     s.add_argument("--seed", type=seed_int, default=0, help="first seed")
     s.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=None,
@@ -187,10 +230,22 @@ def _run(study: Any, store: Any, args: argparse.Namespace) -> Any:
 
 
 def _run_line(run: Any, args: argparse.Namespace) -> str:
-    stored = f"{run.skipped} already stored, " if run.skipped else ""
+    """The closing line, e.g. ``40 runs: 30 ran now, 10 already stored, in 12.4 s on 2 worker(s), 2 run(s) a task``."""
     where = f" ({args.results})" if args.results else ""
     on = f" on {run.workers} worker(s), {run.chunk} run(s) a task" if run.done else ""
-    return f"{run.requested} runs: {stored}{run.done} run now in {run.wall_s:.1f} s{on}{where}"
+    return (f"{run.requested} runs: {run.done} ran now, {run.skipped} already stored, in {run.wall_s:.1f} s"
+            f"{on}{where}")
+
+
+@contextlib.contextmanager
+def _ompl_errors() -> Iterator[None]:
+    """OMPL's bindings missing: one line naming the extra (exit 2), not an internal error."""
+    from nonprehensile.planning.ompl_planners import OMPLUnavailable
+
+    try:
+        yield
+    except OMPLUnavailable as exc:
+        raise CLIError(str(exc)) from None
 
 
 def _check_seeds(seed: int, n: int, option: str) -> None:
@@ -250,8 +305,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from nonprehensile.studies.sweep import summary_from_rows, sweep_study
 
     task = load_task(args.task)
-    study = sweep_study(task, args.param, args.values, args.seeds, planner=args.planner, seed=args.seed,
-                        max_samples=args.samples, name=args.study)
+    with _ompl_errors():
+        study = sweep_study(task, args.param, args.values, args.seeds, planner=args.planner, seed=args.seed,
+                            max_samples=args.samples, name=args.study)
     with _store(args.results) as store:
         run = _run(study, store, args)
         entry = store.study(study.name)
@@ -269,6 +325,45 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             print(line, file=out)
         print(_run_line(run, args), file=out)
     return EXIT_INTERRUPTED if run.interrupted else 0
+
+
+def _cmd_planners(args: argparse.Namespace) -> int:
+    _check_seeds(args.seed, args.seeds, "--seeds")
+    targets = check_outputs(json_stdout=args.json, plot=args.plot)
+    from nonprehensile.experiments.planners import STUDY_NAME, planners_study, summary_from_rows
+    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.studies.study import plot_study, summary_lines
+
+    if _is_multi_mode_name(args.task):
+        raise CLIError(f"--task: {args.task} is a multi-mode task; the planner comparison takes single-mode tasks")
+    task = load_task(args.task)  # a bad task is one line before anything starts
+    with _ompl_errors():
+        study = planners_study(task, args.planners, args.seeds, seed=args.seed, max_samples=args.max_samples,
+                               time_limit_s=args.time_limit, name=args.study or STUDY_NAME)
+    with _store(args.results) as store:
+        run = _run(study, store, args)
+        entry = store.study(study.name)
+        wanted = {s.key for s in study.runs}
+        rows = [r for r in store.rows(study.name) if r["key"] in wanted]  # this command's planners and seeds
+    if not rows:
+        return EXIT_INTERRUPTED
+    if targets["--plot"] is not None:
+        save_figure_atomic(plot_study(entry, rows), targets["--plot"])
+    if args.json:
+        print_json({**summary_from_rows(entry, rows), "study": study.name, "run": _run_dict(run)})
+    else:
+        out = report_stream(targets)
+        for line in summary_lines(entry, rows):
+            print(line, file=out)
+        print(_run_line(run, args), file=out)
+    return EXIT_INTERRUPTED if run.interrupted else 0
+
+
+def _is_multi_mode_name(name: str) -> bool:
+    """Whether ``name`` is a built-in multi-mode task (a file is left to the single-mode loader)."""
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+
+    return name in builtin_hybrid_task_names()
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:

@@ -6,6 +6,11 @@ with the same options and exit statuses; ``replay`` re-simulates a plan file of 
 For a multi-mode task ``--planner`` replaces the task's ``planner`` and ``--max-samples`` caps
 every segment's tree (each mode's ``max_samples``; the task's ``budget.max_samples`` still caps
 their sum); ``--nearest`` is refused (one line): the hybrid planner keeps its own method.
+
+``--planner ompl-rrt | ompl-kpiece1 | ompl-est`` plans a single-mode task with OMPL's control
+planner (:mod:`nonprehensile.planning.ompl_planners`, the extra ``compare``): the task's goal,
+sample cap and goal bias, a plan file like ours.  ``--tree`` writes the search tree into
+``--out``'s plan file, so that ``plot --what tree`` draws it from the file alone.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "MAX_JUMPS_SHOWN", "unsolved_reason", "hybrid_unsolved_reason"]
+__all__ = ["register", "MAX_JUMPS_SHOWN", "OMPL_PLANNERS", "PLANNERS", "unsolved_reason", "hybrid_unsolved_reason"]
 
 #: Jumps listed in ``plan``'s text summary of a multi-mode plan (``--json`` lists all).
 MAX_JUMPS_SHOWN = 10
@@ -36,6 +41,11 @@ MAX_JUMPS_SHOWN = 10
 DEFAULT_PLANNER = "rg-rrt"
 #: ``--nearest``'s default (single-mode tasks only).
 DEFAULT_NEAREST = "grid"
+#: OMPL's planners (restates :data:`nonprehensile.planning.ompl_planners.OMPL_PLANNERS`, so that
+#: building the parser imports no planning code; a test holds them equal).
+OMPL_PLANNERS = ("ompl-rrt", "ompl-kpiece1", "ompl-est")
+#: ``--planner``'s choices: ours, then OMPL's (single-mode tasks only).
+PLANNERS = ("rg-rrt", "rrt") + OMPL_PLANNERS
 
 
 def _tasks_epilog() -> str:
@@ -65,8 +75,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         epilog=_tasks_epilog)
     p.add_argument("task", help="a built-in task name (listed below) or a YAML task file "
                                 "(single-mode, or with `kind: multi-mode`)")
-    p.add_argument("--planner", choices=("rg-rrt", "rrt"), default=None,
-                   help=f"the planner (default: {DEFAULT_PLANNER}; a multi-mode task: its own `planner`)")
+    p.add_argument("--planner", choices=PLANNERS, default=None,
+                   help=f"the planner (default: {DEFAULT_PLANNER}; a multi-mode task: its own `planner`); "
+                        "ompl-*: OMPL's control planners, single-mode tasks only (pip install "
+                        "'nonprehensile[compare]')")
     p.add_argument("--seed", type=seed_int, default=0, help="random seed, 0 <= seed < 2**63")
     p.add_argument("--max-samples", type=bounded_int(1, MAX_SAMPLES), default=None, metavar="N",
                    help=f"tree size budget, 1 to {MAX_SAMPLES:,} (default: the task's max_samples; "
@@ -77,6 +89,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary (a multi-mode task: the whole plan, as --out writes it)")
     p.add_argument("--out", metavar="plan.json", help="write the plan as JSON ('-': stdout)")
+    p.add_argument("--tree", action="store_true",
+                   help="with --out: the plan file also holds the search tree (`plot --what tree` draws it; "
+                        "single-mode tasks only)")
     p.add_argument("--plot", metavar="FILE.png",
                    help="save the tree/path figure (a multi-mode plan: the object's and palm's paths by "
                         "mode, the jumps marked); format from the suffix (PNG, SVG, PDF, ...), '-' for stdout")
@@ -155,23 +170,49 @@ def _is_multi_mode(name: str) -> bool:
     return is_hybrid_mapping(read_yaml(path))  # a malformed file: one line naming it
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    """The option combinations refused before anything is read (one line each)."""
+    if args.tree and args.out is None:
+        raise CLIError("--tree: writes the tree into the plan file; give --out plan.json")
+    if args.planner in OMPL_PLANNERS and args.nearest is not None:
+        raise CLIError(f"--nearest: applies to our planners only ({args.planner} keeps OMPL's own "
+                       "nearest-neighbour structure)")
+
+
+def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
+    """The single-mode plan with ours or OMPL's planner (the tree kept for --plot or --tree)."""
+    keep_tree = args.plot is not None or args.tree
+    planner = args.planner or DEFAULT_PLANNER
+    if planner in OMPL_PLANNERS:
+        from nonprehensile.planning.ompl_planners import OMPLUnavailable, plan_ompl
+
+        try:
+            return plan_ompl(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
+                             keep_tree=keep_tree)
+        except OMPLUnavailable as exc:  # an ImportError: one line naming the extra, exit 2
+            raise CLIError(str(exc)) from None
+    from nonprehensile.planning.rrt import plan
+
+    return plan(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
+                nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree)
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
+    _check_options(args)
     targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     if _is_multi_mode(args.task):
         return _plan_multi_mode(args, targets)
-    from nonprehensile.planning.rrt import plan
     from nonprehensile.planning.tasks import load_task
 
     task = load_task(args.task)
-    result = plan(task, planner=args.planner or DEFAULT_PLANNER, seed=args.seed, max_samples=args.max_samples,
-                  nearest=args.nearest or DEFAULT_NEAREST, keep_tree=args.plot is not None)
+    result = _single_mode_plan(args, task)
     figure = None
     if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
         from nonprehensile.viz.tree import plot_tree
 
         figure = plot_tree(result)
     if targets["--out"] is not None:
-        write_json_atomic(targets["--out"], result.to_json_dict())
+        write_json_atomic(targets["--out"], result.to_json_dict(include_tree=args.tree))
     if figure is not None:
         save_figure_atomic(figure, targets["--plot"])
     summary = result.summary()
@@ -201,6 +242,11 @@ def _multi_mode_task(args: argparse.Namespace) -> Any:
     if args.nearest is not None:
         raise CLIError("--nearest: applies to single-mode tasks only (a multi-mode task keeps the "
                        "hybrid planner's own method)")
+    if args.planner in OMPL_PLANNERS:
+        raise CLIError(f"--planner: {args.planner} plans single-mode tasks only ({args.task} is a multi-mode "
+                       "task: rg-rrt or rrt in every segment)")
+    if args.tree:
+        raise CLIError("--tree: a multi-mode plan file keeps no trees (single-mode tasks only)")
     task = load_hybrid_task(args.task)
     changes: dict[str, Any] = {}
     if args.planner is not None:

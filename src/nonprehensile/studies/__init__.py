@@ -12,11 +12,11 @@ Examples
 --------
 >>> import os, tempfile
 >>> from nonprehensile.studies import ResultsStore, run_study
->>> from nonprehensile.studies.sweep import demo_study
+>>> from nonprehensile.studies.demo import demo_study
 >>> with ResultsStore(os.path.join(tempfile.mkdtemp(), "demo.sqlite")) as store:
 ...     run = run_study(demo_study(4), store, workers=0, progress=False)
 ...     run.done, store.study("demo")["kind"], len(store.rows("demo"))
-(4, 'sweep', 4)
+(4, 'demo', 4)
 """
 
 from nonprehensile.studies.runner import StudyRun, default_chunk, run_study

@@ -100,8 +100,8 @@ def run_chunk(run: Callable[[Any, RunSpec], dict[str, Any]], context: Any, specs
 
     Examples
     --------
-    >>> from nonprehensile.studies.sweep import _demo_run
-    >>> row, = run_chunk(_demo_run, None, [RunSpec("demo", "t", None, 4)], "0.1.0")
+    >>> from nonprehensile.studies.demo import demo_run
+    >>> row, = run_chunk(demo_run, None, [RunSpec("demo", "t", None, 4)], "0.1.0")
     >>> row["key"], row["status"], row["metrics"], row["version"]
     ('demo:t:-:4', 'ok', {'square': 16}, '0.1.0')
     """
@@ -174,7 +174,7 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
     --------
     >>> import os, tempfile
     >>> from nonprehensile.studies import ResultsStore
-    >>> from nonprehensile.studies.sweep import demo_study
+    >>> from nonprehensile.studies.demo import demo_study
     >>> store = ResultsStore(os.path.join(tempfile.mkdtemp(), "demo.sqlite"))
     >>> run_study(demo_study(3), store, workers=0, progress=False).done   # workers=0: in this process
     3

@@ -1,8 +1,8 @@
 """The results store of studies: one SQLite file (stdlib :mod:`sqlite3`, WAL mode).
 
-Schema (``SCHEMA_VERSION`` 1)::
+Schema (``SCHEMA_VERSION`` 2)::
 
-    meta(key TEXT PRIMARY KEY, value TEXT)          -- 'schema' -> '1', 'product' -> 'nonprehensile'
+    meta(key TEXT PRIMARY KEY, value TEXT)          -- 'schema' -> '2', 'product' -> 'nonprehensile'
     studies(name TEXT PRIMARY KEY, kind TEXT, definition TEXT,   -- definition: canonical JSON
             version TEXT, created TEXT)
     runs(key TEXT PRIMARY KEY, study TEXT, planner TEXT, seed INTEGER, params TEXT,
@@ -14,6 +14,11 @@ study); ``params`` and ``metrics`` are JSON.  Every finished run is one ``INSERT
 transaction, written by the client process only; a key already stored is kept (never a
 duplicate), so a study killed at any moment resumes from what the file holds.  A store whose
 study of the same name was made with another definition is refused (one line).
+
+Schema 1 (before ``runs.cpu_s``; also the stores made with ``cpu_s`` before the version was
+raised) is migrated when the store is opened for writing: ``cpu_s`` is added (NULL in the old
+rows) and ``meta.schema`` set to 2.  Opened read-only, such a store is read as it is (``cpu_s``
+None where it has none).  A store of a newer schema is refused in one line saying so.
 """
 
 from __future__ import annotations
@@ -29,7 +34,9 @@ from typing import Any
 
 __all__ = ["ResultsStore", "SCHEMA_VERSION", "canonical_json"]
 
-SCHEMA_VERSION = "1"
+SCHEMA_VERSION = "2"
+#: schemas this version migrates (opened for writing) or reads as they are (read-only)
+_OLDER_SCHEMAS = ("1",)
 _PRODUCT = "nonprehensile"
 
 _SCHEMA = """
@@ -100,6 +107,7 @@ class ResultsStore:
     def __init__(self, path: str | os.PathLike[str], *, readonly: bool = False) -> None:
         self.path = Path(path)
         self._con: sqlite3.Connection | None = None
+        self._select = ", ".join(_RUN_COLUMNS)  # what rows() selects (an old store read-only: NULL for a new column)
         where = f"--results: {self.path}"
         if str(path) in ("", "-") or "\0" in str(path):
             raise ValueError(f"--results: expected a .sqlite file path (got {str(path)!r})")
@@ -127,13 +135,7 @@ class ResultsStore:
             if tables and not {"meta", "studies", "runs"} <= tables:
                 raise ValueError(f"{where}: not a nonprehensile results store (tables: {', '.join(sorted(tables))})")
             if tables:
-                meta = dict(con.execute("SELECT key, value FROM meta"))
-                if meta.get("product") != _PRODUCT or meta.get("schema") != SCHEMA_VERSION:
-                    raise ValueError(f"{where}: not a nonprehensile results store of schema {SCHEMA_VERSION} "
-                                     f"(meta {meta})")
-                cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
-                if tuple(cols) != _RUN_COLUMNS:
-                    raise ValueError(f"{where}: malformed runs table (columns {', '.join(cols)})")
+                self._check_schema(con, where, readonly)
             elif readonly:
                 raise ValueError(f"{where}: an empty database, not a results store")
             if not readonly:
@@ -155,6 +157,32 @@ class ResultsStore:
         except BaseException:
             self.close()
             raise
+
+    def _check_schema(self, con: sqlite3.Connection, where: str, readonly: bool) -> None:
+        """Check an existing store's schema; migrate an older one (writable) or read it as it is."""
+        meta = dict(con.execute("SELECT key, value FROM meta"))
+        schema = meta.get("schema")
+        if meta.get("product") != _PRODUCT:
+            raise ValueError(f"{where}: not a nonprehensile results store (meta {meta})")
+        if schema != SCHEMA_VERSION and schema not in _OLDER_SCHEMAS:
+            if isinstance(schema, str) and schema.isdigit() and int(schema) > int(SCHEMA_VERSION):
+                raise ValueError(f"{where}: made by a newer version of nonprehensile (store schema {schema}; this "
+                                 f"version reads schemas up to {SCHEMA_VERSION}): upgrade nonprehensile to read it")
+            raise ValueError(f"{where}: not a nonprehensile results store of schema {SCHEMA_VERSION} (meta {meta})")
+        cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
+        # schema 1 stores lack cpu_s, or have it (made between the column and the version bump)
+        allowed = [set(_RUN_COLUMNS)] + ([set(_RUN_COLUMNS) - {"cpu_s"}] if schema in _OLDER_SCHEMAS else [])
+        if len(cols) != len(set(cols)) or set(cols) not in allowed:
+            raise ValueError(f"{where}: malformed runs table for schema {schema} (columns {', '.join(cols)})")
+        if schema == SCHEMA_VERSION:
+            return
+        if readonly:  # read as it is: a column it lacks reads as NULL
+            self._select = ", ".join(c if c in cols else f"NULL AS {c}" for c in _RUN_COLUMNS)
+            return
+        with con:  # one transaction: the column and the version together
+            if "cpu_s" not in cols:
+                con.execute("ALTER TABLE runs ADD COLUMN cpu_s REAL")
+            con.execute("UPDATE meta SET value = ? WHERE key = 'schema'", (SCHEMA_VERSION,))
 
     # ------------------------------------------------------------------------------ life
     @property
@@ -238,8 +266,9 @@ class ResultsStore:
                   str(row["version"]),
                   row.get("finished") or _now())
         with self.connection:
-            cur = self.connection.execute(f"INSERT OR IGNORE INTO runs VALUES ({', '.join('?' * len(values))})",
-                                          values)
+            # columns by name: a migrated store holds them in another order
+            cur = self.connection.execute(f"INSERT OR IGNORE INTO runs ({', '.join(_RUN_COLUMNS)}) "
+                                          f"VALUES ({', '.join('?' * len(values))})", values)
         return cur.rowcount == 1
 
     def put_many(self, rows: Iterable[Mapping[str, Any]]) -> int:
@@ -262,7 +291,7 @@ class ResultsStore:
         [('demo:rrt:0', 12)]
         """
         name = self.study(study)["name"]
-        cur = self.connection.execute(f"SELECT {', '.join(_RUN_COLUMNS)} FROM runs WHERE study = ? ORDER BY key",
+        cur = self.connection.execute(f"SELECT {self._select} FROM runs WHERE study = ? ORDER BY key",
                                       (name,))
         out = []
         for values in cur:

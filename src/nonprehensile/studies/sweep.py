@@ -5,7 +5,9 @@ Parameters swept (:data:`SWEEP_PARAMS`): the block's ``mu`` and ``m`` (its inert
 the mass unless the task gives it), ``size`` (a factor on the block's half-sizes ``l_o`` and
 ``w_o``; a given inertia scales with its square), ``l_o`` and ``w_o`` themselves, and the
 planner's ``samples`` (the tree's cap), ``goal_bias``, ``num_inputs`` and ``coef``.  Each run
-plans until the goal region is reached or the cap (``stop_at_goal``), as ``plan`` does.
+plans until the goal region is reached or the cap (``stop_at_goal``), as ``plan`` does.  The
+planner is ours (``rg-rrt``, ``rrt``) or OMPL's (``ompl-rrt``, ``ompl-kpiece1``, ``ompl-est``;
+``num_inputs`` does not change an OMPL planner, which draws one control per extension).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 from nonprehensile.studies.study import RunSpec, Study
 
 __all__ = ["SWEEP_PARAMS", "sweep_study", "sweep_run", "swept_task", "summary_from_rows", "summary_text",
-           "plot_from_rows", "demo_study"]
+           "plot_from_rows"]
 
 #: parameter -> (where it goes, kind): "params" (the block's physics), "task" (a task field)
 SWEEP_PARAMS: dict[str, tuple[str, type]] = {
@@ -87,13 +89,18 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     >>> s.name, len(s.runs), s.runs[0].key
     ('sweep-mu', 4, 'sweep-mu:grasp-8.2:rg-rrt:0:mu=1.0')
     """
+    from nonprehensile.experiments.planners import ALL_PLANNERS, OURS
     from nonprehensile.experiments.rrt_vs_rgrrt import _task_digest, task_context
-    from nonprehensile.planning.rrt import MAX_SAMPLES, PLANNERS, _check_count
+    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
     from nonprehensile.planning.tasks import Task, load_task
 
     pname = _canonical_param(param)
-    if planner not in PLANNERS:
-        raise ValueError(f"--planner: one of {', '.join(PLANNERS)} (got {planner!r})")
+    if planner not in ALL_PLANNERS:
+        raise ValueError(f"--planner: one of {', '.join(ALL_PLANNERS)} (got {planner!r})")
+    if planner not in OURS:
+        from nonprehensile.planning.ompl_planners import import_ompl
+
+        import_ompl()  # OMPL missing: one line naming the extra, before any run
     _check_count("seeds", seeds, 1, 10**6)
     _check_count("seed", seed, 0, 2**63 - 1 - seeds)
     if max_samples is not None:
@@ -113,7 +120,11 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
         t = t.model_copy(update={"max_samples": int(max_samples)})
     data = t.to_yaml_dict()
     for v in vals:
-        swept_task(data, pname, v)  # a value the task refuses stops the study before it starts
+        swept = swept_task(data, pname, v)  # a value the task refuses stops the study before it starts
+        if planner not in OURS:
+            from nonprehensile.planning.ompl_planners import OMPLPlanner
+
+            OMPLPlanner(*swept.build(), planner=planner, max_samples=swept.max_samples)  # a box goal, a cap >= 2
     text = task_context(t)
     study_name = name or f"sweep-{pname}"
     specs = tuple(RunSpec(study_name, t.name, planner, seed + i, ((pname, v),)) for v in vals for i in range(seeds))
@@ -126,8 +137,10 @@ _SWEPT: dict[tuple[str, str, Any], tuple[Any, tuple[Any, Any]]] = {}
 
 
 def sweep_run(context: dict[str, Any], spec: RunSpec) -> dict[str, Any]:
-    """The sweep's run function: plan the swept task with the run's seed."""
-    from nonprehensile.planning.rrt import RRTPlanner
+    """The sweep's run function: plan the swept task with the run's seed (ours or OMPL's
+    planner: :func:`nonprehensile.experiments.planners.solve_with`)."""
+    from nonprehensile.experiments.planners import solve_with
+    from nonprehensile.planning.interface import Termination
 
     pname = context["param"]
     value = spec.param(pname)
@@ -136,8 +149,7 @@ def sweep_run(context: dict[str, Any], spec: RunSpec) -> dict[str, Any]:
         t = swept_task(json.loads(context["task"]), pname, value)
         _SWEPT[k] = (t, t.build())
     t, (problem, prop) = _SWEPT[k]
-    r = RRTPlanner(problem, prop, rg=spec.planner == "rg-rrt", max_samples=t.max_samples, seed=spec.seed,
-                   goal_bias=t.goal_bias, keep_tree=False, task=t.name).solve()
+    r = solve_with(spec.planner, t, (problem, prop), spec.seed, Termination(max_samples=t.max_samples))
     return {"status": r.status.value, "time_s": r.time_s, "compile_s": r.compile_time_s,
             "metrics": {"solved": bool(r.status), "samples": r.samples, "goal_distance": r.goal_distance,
                         "iterations": r.iterations, "duration_s": float(r.path.times[-1]) if r.path.n_steps else 0.0}}
@@ -208,15 +220,3 @@ def plot_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> Any:
     fig.suptitle(f"{s['planner']} on {s['task']}: {pname} swept ({s['runs']} runs)")
     fig.tight_layout()
     return fig
-
-
-# ------------------------------------------------------------------------------ a demo
-def _demo_run(context: Any, spec: RunSpec) -> dict[str, Any]:
-    """A run function that needs no planner (doctests): the seed's square."""
-    return {"status": "ok", "metrics": {"square": spec.seed ** 2}, "time_s": 0.0, "compile_s": 0.0}
-
-
-def demo_study(n: int) -> Study:
-    """A tiny study of :func:`_demo_run` over seeds ``0 ... n - 1`` (for examples and tests)."""
-    return Study("demo", "sweep", {"task": "demo", "param": "seed"}, tuple(RunSpec("demo", "t", None, k)
-                                                                          for k in range(n)), _demo_run)
