@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from nonprehensile.control.controllers import BalanceLQR, GraspTracking, keep_consistent, plan_controller
-from nonprehensile.control.execute import closed_loop, draw_world, execute
+from nonprehensile.control.execute import ExecutionResult, closed_loop, draw_world, execute, run_faces
 from nonprehensile.control.linearize import R_TH, balance_angle, embed
 from nonprehensile.control.sensors import Camera
 from nonprehensile.model import Params, contact_dynamics
-from nonprehensile.model.layout import X_O, XD_O
+from nonprehensile.model.layout import TH_O, X_O, XD_O
 from nonprehensile.planning.hybrid import plan_hybrid
 
 P = Params()
@@ -95,6 +95,30 @@ def test_grasp_roll_balances_closed_loop(nominal_run):
     e = nominal_run
     assert e.mode_sequence_held and e.mode_sequence == ("FF", "FN")
     assert e.balance_time_s >= 2.0 and not e.fell
+
+
+def test_an_execution_records_the_faces_it_ran_with(plan, nominal_run):
+    e = nominal_run
+    assert e.faces.shape == e.t.shape and not e.faces.flags.writeable
+    # the roll passes 45 degrees (the balance angle is 0.85 rad) and keeps its pivot's face
+    roll = np.array([c == "FN" for c in e.combinations])
+    assert e.z[roll, TH_O].max() > math.pi / 4 + 0.05
+    assert set(e.faces[roll].tolist()) == {plan.segments[1].face}
+    assert set(e.faces[~roll].tolist()) == {plan.segments[0].face}
+    assert e.to_json_dict()["trajectory"]["faces"] == e.faces.tolist()
+
+
+def test_faces_left_out_are_inferred_by_the_one_rule(nominal_run):
+    e = nominal_run
+    kept = {k: getattr(e, k) for k in ExecutionResult.__dataclass_fields__ if k != "faces"}
+    assert np.array_equal(ExecutionResult(**kept).faces, run_faces(e.z, e.combinations))
+    # a run keeps its face past 45 degrees; a new run takes the face nearest the palm
+    z = np.zeros((4, 12))
+    z[1:, TH_O] = [0.5, 0.9, 0.9]
+    assert run_faces(z, ["FN", "FN", "FN", "NN"]).tolist() == [0, 0, 0, 1]
+    assert run_faces(z, ["FN", "FN", "NN", "NN"], face0=-1).tolist() == [-1, -1, 1, 1]
+    with pytest.raises(ValueError, match="^faces: expected one face per sample"):
+        ExecutionResult(**{**kept, "faces": [0]})
 
 
 @pytest.fixture(scope="module")

@@ -304,3 +304,29 @@ def test_frames_are_read_only(grasp):
         fr.block[0, 0] = 1.0
     with pytest.raises(ValueError):
         motion_of(grasp).z[0, 0] = 1.0
+
+
+def test_both_viewers_read_an_executions_recorded_faces_or_the_one_rule(roll, execution, tmp_path):
+    from nonprehensile.control.execute import run_faces
+    from nonprehensile.viz.time_plots import time_series
+
+    (tmp_path / "plan.json").write_text(json.dumps(roll.to_json_dict()))
+    p = execution.world
+    base = {"plan": "plan.json", "world": {"mu": p.mu, "m": p.m}, "feedback": True}
+    traj = execution.to_json_dict()["trajectory"]
+    assert traj["faces"] == execution.faces.tolist()
+    # recorded faces are taken as they are (here planted: 1 from sample 10 on) ...
+    planted = [0] * 10 + [1] * (len(traj["faces"]) - 10)
+    new, old = tmp_path / "new.json", tmp_path / "old.json"
+    new.write_text(json.dumps({**base, "trajectory": {**traj, "faces": planted}}))
+    assert load_motion(new)[0].faces.tolist() == planted
+    assert time_series(new).faces.tolist() == planted[:-1]
+    # ... and a file written before they were recorded gets the one rule, in both viewers
+    old.write_text(json.dumps({**base, "trajectory": {k: v for k, v in traj.items() if k != "faces"}}))
+    rule = run_faces(execution.z, execution.combinations, roll.segments[0].face)
+    assert load_motion(old)[0].faces.tolist() == rule.tolist() == execution.faces.tolist()
+    assert time_series(old).faces.tolist() == rule.tolist()[:-1]
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({**base, "trajectory": {**traj, "faces": ["A"] * len(planted)}}))
+    with pytest.raises(ValueError, match=r"bad.json: trajectory.faces: expected a list of whole numbers"):
+        load_motion(bad)

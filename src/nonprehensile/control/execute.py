@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model.dynamics import contact_dynamics
-from nonprehensile.model.geometry import object_pose_world
+from nonprehensile.model.geometry import face_index, object_pose_world
 from nonprehensile.model.layout import INPUT_DIM, PALM, TH_O, X_O, Y_O
 from nonprehensile.model.params import Params
 from nonprehensile.model.simulator import simulate
@@ -32,7 +32,7 @@ from nonprehensile.model.simulator import simulate
 from .controllers import PlanController, plan_controller, plan_segments
 from .sensors import ESTIMATED_COMBINATIONS, Camera, ContactEstimator
 
-__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "MAX_HOLD_S"]
+__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "run_faces", "MAX_HOLD_S"]
 
 #: cap on the time the controller runs after the plan's end
 MAX_HOLD_S = 60.0
@@ -42,6 +42,30 @@ def _frozen(a: Any, dtype: Any = float) -> NDArray[Any]:
     out = np.array(a, dtype=dtype)
     out.setflags(write=False)
     return out
+
+
+def run_faces(z: Any, combinations: Any, face0: int | None = None) -> NDArray[np.int64]:
+    """The faces of a run that does not record them (an execution file written before
+    :attr:`ExecutionResult.faces`): each run of one combination keeps the face nearest the palm
+    where it begins (the model keeps a contact's face until the contact changes: a roll past
+    π/4 keeps its pivot); ``face0``, where given, is the first run's (the plan's first face).
+
+    The one copy of this rule: the viewers of old files (:mod:`nonprehensile.viz`) call it.
+
+    Examples
+    --------
+    >>> z = np.zeros((4, 12)); z[2:, TH_O] = 1.0
+    >>> run_faces(z, ["FN", "FN", "FN", "NN"]).tolist(), run_faces(z, ["FN"] * 4, face0=2).tolist()
+    ([0, 0, 0, 1], [2, 2, 2, 2])
+    """
+    z = np.asarray(z, dtype=float)
+    faces: list[int] = []
+    for k, comb in enumerate(combinations):
+        if k == 0:
+            faces.append(int(face_index(float(z[0, TH_O]))) if face0 is None else int(face0))
+        else:
+            faces.append(faces[-1] if combinations[k - 1] == comb else int(face_index(float(z[k, TH_O]))))
+    return np.array(faces, dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -77,6 +101,9 @@ class ExecutionResult:
         The simulated world's parameters; ``seed`` the run's seed; ``feedback`` closed loop.
     notes : tuple[str, ...]
         The simulator's notes (rules applied at ambiguous jumps) and the stop reason.
+    faces : (N,) int
+        The face the block rests on (which corners play A and B) from each sample on, as the
+        simulator ran it; left out, :func:`run_faces` infers it from ``z`` and ``combinations``.
     """
 
     t: NDArray[np.float64]
@@ -97,12 +124,17 @@ class ExecutionResult:
     seed: int
     feedback: bool
     notes: tuple[str, ...] = field(default=())
+    faces: Any = None
 
     def __post_init__(self) -> None:
         for name in ("t", "z", "u", "estimates"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         for name in ("combinations", "mode_sequence", "planned_sequence", "notes"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
+        faces = run_faces(self.z, self.combinations) if self.faces is None else self.faces
+        object.__setattr__(self, "faces", _frozen(faces, np.int64))
+        if self.faces.shape != self.t.shape:
+            raise ValueError(f"faces: expected one face per sample ({self.t.shape[0]}), got shape {self.faces.shape}")
 
     @property
     def final_error(self) -> float:
@@ -131,7 +163,7 @@ class ExecutionResult:
         """The summary and the trajectory."""
         d = self.summary()
         d["trajectory"] = {"t": self.t.tolist(), "z": self.z.tolist(), "u": self.u.tolist(),
-                           "combinations": list(self.combinations)}
+                           "combinations": list(self.combinations), "faces": self.faces.tolist()}
         return d
 
 
@@ -280,7 +312,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     est = ContactEstimator(nominal, z, camera) if camera is not None else None
     frame_every = 0 if camera is None else max(1, int(round(camera.period_s / dt)))
     pending: list[tuple[int, float, NDArray[np.float64], NDArray[np.float64]]] = []  # (due, t, frame, palm)
-    ts, zs, us, cs, es = [], [], [], [], []
+    ts, zs, us, cs, es, fs = [], [], [], [], [], []
     notes: list[str] = []
     t_enter, t_fall = math.nan, math.nan
     for k in range(n_steps + 1):
@@ -303,7 +335,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         else:
             zhat = z.copy()
         u = np.asarray(controller(t, zhat), dtype=float).reshape(INPUT_DIM) if k < n_steps else np.zeros(INPUT_DIM)
-        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat)
+        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat); fs.append(face)
         if k == n_steps or (stop_on_fall and not math.isnan(t_fall)):
             break
         if est is not None:
@@ -315,6 +347,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         if not np.all(np.isfinite(z)) or tr.t[-1] < dt * (1 - 1e-9):  # a NaN state or a stop before the period's end
             notes.append(f"t={t:.3f}: the simulation stopped ({tr.termination}: {tr.message})")
             ts.append(t + tr.t[-1]); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat)
+            fs.append(face)
             break
     t_arr, z_arr = np.array(ts), np.array(zs)
     if not math.isnan(t_fall):
@@ -338,4 +371,4 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     balance = (t_stop - t_enter) if (last == "FN" and not math.isnan(t_enter)) else 0.0
     return ExecutionResult(t_arr, z_arr, np.array(us), tuple(cs), np.array(es), seq, planned, bool(held), max_err,
                            final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
-                           tuple(notes))
+                           tuple(notes), np.array(fs, dtype=np.int64))

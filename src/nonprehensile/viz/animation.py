@@ -51,6 +51,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile.viz.data import (corner_forces, execution_samples, find_plan, first_face, freeze_fields,
+                                    read_trajectory)
+from nonprehensile.viz.data import frozen as _frozen
+from nonprehensile.viz.data import segment_starts, world_params
+
 __all__ = [
     "Motion",
     "NothingToAnimate",
@@ -77,12 +82,6 @@ DEFAULT_FPS = 30.0
 MAX_FRAMES = 600
 #: the file suffixes :func:`save_animation` writes
 ANIMATION_FORMATS = ("gif", "mp4")
-
-
-def _frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
-    out = np.array(a, dtype=dtype)
-    out.setflags(write=False)
-    return out
 
 
 class NothingToAnimate(ValueError):
@@ -138,11 +137,7 @@ class Motion:
     _starts: Any = field(init=False, default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for name in ("t", "z", "u"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
-        for name in ("faces", "segment"):
-            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
-        object.__setattr__(self, "combinations", tuple(self.combinations))
+        freeze_fields(self, floats=("t", "z", "u"), ints=("faces", "segment"), tuples=("combinations",))
         object.__setattr__(self, "jumps", tuple((float(a), bool(b)) for a, b in self.jumps))
         n = self.t.shape[0]
         if n < 1:
@@ -155,8 +150,7 @@ class Motion:
         if np.any(np.diff(self.t) < 0) or np.any(np.diff(self.segment) < 0):
             raise ValueError("motion: t and segment must be non-decreasing")
         # the first sample of each segment, for the lookup of a time
-        starts = np.flatnonzero(np.r_[True, np.diff(self.segment) != 0])
-        object.__setattr__(self, "_starts", _frozen(starts, np.int64))
+        object.__setattr__(self, "_starts", _frozen(segment_starts(self.segment), np.int64))
 
     @property
     def start(self) -> float:
@@ -268,7 +262,6 @@ def frame_at(motion: Motion, t: float) -> Frame:
     True
     """
     from nonprehensile.model.constants import MODE_OF
-    from nonprehensile.model.dynamics import contact_dynamics
     from nonprehensile.model.geometry import (
         corner_positions_palm, corner_positions_world, friction_cone, palm_to_world, rotation,
     )
@@ -283,26 +276,24 @@ def frame_at(motion: Motion, t: float) -> Frame:
     # the model's contact solve at the step's two ends under its input (the points
     # plan_margins checks), interpolated: a convex combination of two forces in a cone stays
     # in it, where a solve at the interpolated state need not be consistent
-    ends = [contact_dynamics(p, motion.z[k], u, comb, face)]
+    ends = [corner_forces(p, motion.z[k], u, comb, face)]
     if a > 0.0:
-        ends.append(contact_dynamics(p, motion.z[k + 1], u, comb, face))
+        ends.append(corner_forces(p, motion.z[k + 1], u, comb, face))
+    forces = ends[0][1] if a == 0.0 else (1.0 - a) * ends[0][1] + a * ends[1][1]
     corners = palm_to_world(z, corner_positions_palm(p, z, face))
     rot = rotation(float(z[TH_M]))
     cone = friction_cone(float(p.mu)) @ rot.T  # the cone's edges turned from M into W
     contacts = []
-    if not any(sol.singular for sol in ends):
+    if not any(sol.singular for sol, _ in ends):
         for i, corner in enumerate("AB"):
             letter = comb[i]
             if letter == "N":
                 continue
-            fn = np.array(ends[0].forces[corner], dtype=float)
-            if a > 0.0:
-                fn = (1.0 - a) * fn + a * np.array(ends[1].forces[corner], dtype=float)
-            f, n = float(fn[0]), float(fn[1])
+            f, n = float(forces[i, 0]), float(forces[i, 1])
             inside = n >= -1e-9 and abs(f) <= float(p.mu) * n + 1e-9
-            contacts.append(Contact(corner, letter, _frozen(corners[i]), (f, n), _frozen(rot @ fn),
+            contacts.append(Contact(corner, letter, _frozen(corners[i]), (f, n), _frozen(rot @ forces[i]),
                                     _frozen(cone), bool(inside)))
-    consistent = all(sol.consistent for sol in ends)
+    consistent = all(sol.consistent for sol, _ in ends)
     return Frame(t=t, z=_frozen(z), u=_frozen(u), combination=comb, mode=MODE_OF[comb], face=face,
                  segment=int(motion.segment[k]), palm=_frozen(_palm_outline(p, z)),
                  block=_frozen(corner_positions_world(p, z)), contacts=tuple(contacts),
@@ -312,17 +303,16 @@ def frame_at(motion: Motion, t: float) -> Frame:
 def peak_force(motion: Motion) -> float:
     """The largest contact force (N) of the motion: the model's solve at both ends of every
     step, as :func:`frame_at` interpolates between them (0 without contact)."""
-    from nonprehensile.model.dynamics import contact_dynamics
-
     p, peak, n = motion.params, 0.0, len(motion.t)
     for k, comb in enumerate(motion.combinations):
         if comb == "NN":
             continue
         ends = [k] + ([k + 1] if k + 1 < n and motion.segment[k + 1] == motion.segment[k] else [])
         for j in ends:
-            sol = contact_dynamics(p, motion.z[j], motion.u[k], comb, int(motion.faces[k]))
-            if not sol.singular:
-                peak = max(peak, *(math.hypot(*map(float, sol.forces[c])) for c in "AB"))
+            _, forces = corner_forces(p, motion.z[j], motion.u[k], comb, int(motion.faces[k]))
+            norms = np.hypot(forces[:, 0], forces[:, 1])
+            if np.any(np.isfinite(norms)):
+                peak = max(peak, float(np.nanmax(norms)))
     return peak
 
 
@@ -384,15 +374,7 @@ def frame_rate(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_F
 
 # ------------------------------------------------------------------------ from results
 
-def _face_of(theta_o: float) -> int:
-    from nonprehensile.model.geometry import face_index
-
-    return int(face_index(float(theta_o)))
-
-
 def _plan_motion(plan: Any) -> Motion:
-    from nonprehensile.model.layout import TH_O
-
     segs = getattr(plan, "segments", None)
     if segs is not None:
         pieces = [(s.path, int(s.face)) for s in segs]
@@ -400,7 +382,7 @@ def _plan_motion(plan: Any) -> Motion:
         jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
     else:
         # a single-mode plan keeps the face of its start throughout (its propagator's)
-        pieces = [(plan.path, _face_of(plan.start_z[TH_O]))]
+        pieces = [(plan.path, first_face(plan))]
         kind = "plan"
         jumps = ()
     t, z, u, c, f, s = [], [], [], [], [], []
@@ -427,30 +409,9 @@ def _plan_motion(plan: Any) -> Motion:
     return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps, box)
 
 
-def _execution_faces(z: NDArray[np.float64], combinations: tuple[str, ...], face0: int) -> list[int]:
-    # An execution does not record its faces: each run of one combination keeps the face
-    # nearest the palm where it begins (the model keeps a contact's face until the contact
-    # changes: a roll past pi/4 keeps its pivot), as viz.time_plots reads them; the first
-    # run takes the plan's first face.
-    from nonprehensile.model.layout import TH_O
-
-    faces: list[int] = []
-    for k, comb in enumerate(combinations):
-        if k == 0:
-            faces.append(int(face0))
-        else:
-            faces.append(faces[-1] if combinations[k - 1] == comb else _face_of(z[k, TH_O]))
-    return faces
-
-
-def _execution_motion(t: Any, z: Any, u: Any, combinations: Any, world: Any, title: str,
-                      face0: int | None = None) -> Motion:
-    from nonprehensile.model.layout import TH_O
-
-    z = np.asarray(z, dtype=float)
-    combinations = tuple(str(c) for c in combinations)
-    faces = _execution_faces(z, combinations, _face_of(z[0, TH_O]) if face0 is None else face0)
-    return Motion("execution", title, world, t, z, u, combinations, faces, np.zeros(len(combinations), int))
+def _execution_motion(samples: Any, world: Any, title: str) -> Motion:
+    return Motion("execution", title, world, samples.t, samples.z, samples.u, samples.combinations, samples.faces,
+                  np.zeros(len(samples.combinations), int))
 
 
 def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Motion:
@@ -460,8 +421,8 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
     ----------
     result : PlanResult, HybridPlanResult or ExecutionResult
     plan : PlanResult or HybridPlanResult, optional
-        For an execution, the plan it executed (its first face); without it the face is
-        taken from the block's first angle.
+        For an execution, the plan it executed (its task, in the title); the faces are the
+        execution's own.
     title : str, optional
         Replaces the result's own one-line title.
     """
@@ -476,26 +437,12 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
     if not isinstance(result, ExecutionResult):
         raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
                          f"(got {type(result).__name__})")
-    face0 = None
-    if plan is not None:
-        segs = getattr(plan, "segments", None)
-        face0 = int(segs[0].face) if segs else None
     loop = "closed loop" if result.feedback else "open loop"
     held = "held" if result.mode_sequence_held else "not held"
     task = getattr(plan, "task", None) or "plan"
     name = title or f"{task}: execution ({loop}, seed {result.seed}): {' -> '.join(result.mode_sequence)}, {held}"
-    return _execution_motion(result.t, result.z, result.u, result.combinations, result.world, name, face0)
-
-
-def _rows(value: Any, width: int | None, name: str) -> NDArray[np.float64]:
-    try:
-        arr = np.array([np.nan if v is None else v for v in value] if width is None else
-                       [[np.nan if v is None else v for v in row] for row in value], dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {'numbers' if width is None else f'rows of {width} numbers'}") from None
-    if (width is None and arr.ndim != 1) or (width is not None and (arr.ndim != 2 or arr.shape[1] != width)):
-        raise ValueError(f"{name}: expected {'a list of numbers' if width is None else f'rows of {width} numbers'}")
-    return arr
+    samples = execution_samples(result.t, result.z, result.u, result.combinations, result.faces)
+    return _execution_motion(samples, result.world, name)
 
 
 def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
@@ -505,42 +452,8 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
     An execution that ended on a non-finite state (a simulation stopped) is shown up to its
     last finite sample. Errors are one-line ``ValueError`` s naming the field, after ``where``.
     """
-    from nonprehensile.model import Params
-    from nonprehensile.model.constants import COMBINATIONS
-
-    if not isinstance(data, dict):
-        raise ValueError(f"{where}expected a JSON object")
-    tr = data.get("trajectory")
-    if not isinstance(tr, dict):
-        raise ValueError(f"{where}trajectory: missing (not an execution file: `execute --out DIR` writes one)")
-    for key in ("t", "z", "u", "combinations"):
-        if not isinstance(tr.get(key), list):
-            raise ValueError(f"{where}trajectory.{key}: expected a list")
-    t = _rows(tr["t"], None, f"{where}trajectory.t")
-    z = _rows(tr["z"], 12, f"{where}trajectory.z")
-    u = _rows(tr["u"], 3, f"{where}trajectory.u")
-    combos = tr["combinations"]
-    if not (len(t) == len(z) == len(u) == len(combos)) or len(t) == 0:
-        raise ValueError(f"{where}trajectory: t, z, u and combinations must have one entry per sample (and one at least)")
-    for i, c in enumerate(combos):
-        if c not in COMBINATIONS:
-            raise ValueError(f"{where}trajectory.combinations.{i}: unknown combination {c!r}")
-    ok = np.isfinite(t) & np.all(np.isfinite(z), axis=1) & np.all(np.isfinite(u), axis=1)
-    n = int(np.argmin(ok)) if not ok.all() else len(t)
-    if n == 0:
-        raise ValueError(f"{where}trajectory: the first sample is not finite")
-    if np.any(np.diff(t[:n]) < 0):
-        raise ValueError(f"{where}trajectory.t: must be non-decreasing")
-    world = data.get("world")
-    if not isinstance(world, dict):
-        raise ValueError(f"{where}world: missing")
-    base = plan.params
-    try:
-        mu = float(world["mu"])
-        m_scale = float(world.get("m_scale", float(world["m"]) / base.m))
-        params = Params(**{**base.model_dump(), "mu": mu, "m": base.m * m_scale, "I_o": base.I_o * m_scale})
-    except (KeyError, TypeError) as exc:
-        raise ValueError(f"{where}world: expected mu, m (and m_scale) numbers ({exc})") from None
+    samples = read_trajectory(data, where, face0=first_face(plan))  # an older file has no faces
+    params = world_params(plan.params, data.get("world"), where)
     seq = data.get("mode_sequence")
     held = data.get("mode_sequence_held")
     loop = {True: "closed loop", False: "open loop"}.get(data.get("feedback"), "")
@@ -552,18 +465,7 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
         title += ": " + " -> ".join(map(str, seq))
     if isinstance(held, bool):
         title += ", held" if held else ", not held"
-    segs = getattr(plan, "segments", None)
-    face0 = int(segs[0].face) if segs else None
-    return _execution_motion(t[:n], z[:n], u[:n], combos[:n], params, title, face0)
-
-
-def _find_plan(given: str, execution_path: Path) -> Path | None:
-    p = Path(given)
-    for cand in (p, execution_path.parent / p, execution_path.parent.parent / p,
-                 execution_path.parent / p.name, execution_path.parent.parent / p.name):
-        if cand.is_file():
-            return cand
-    return None
+    return _execution_motion(samples, params, title)
 
 
 def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None) -> tuple[Motion, Any]:
@@ -585,7 +487,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
             given = data.get("plan")
             if not isinstance(given, str) or not given:
                 raise ValueError(f"{path}: plan: the execution names no plan file (give its plan with --plan)")
-            found = _find_plan(given, path)
+            found = find_plan(given, path)
             if found is None:
                 raise ValueError(f"{path}: plan: its plan file {given!r} was not found (give it with --plan)")
             plan_path = found

@@ -46,6 +46,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.model.layout import Q_M, TH_O, THD_M, UTH, UX, UY, X_O, XD_M, Y_O, YD_M
+from nonprehensile.viz.data import (corner_forces, execution_samples, find_plan, first_face, freeze_fields,
+                                    read_trajectory)
+from nonprehensile.viz.data import segment_starts, world_params
 
 __all__ = ["TimeSeries", "ForceSeries", "JumpMark", "MIN_SPAN", "time_series", "contact_forces",
            "plot_states", "plot_inputs", "plot_forces"]
@@ -53,12 +56,6 @@ __all__ = ["TimeSeries", "ForceSeries", "JumpMark", "MIN_SPAN", "time_series", "
 #: The smallest y-span of a panel, by unit: a constant series is drawn over this span about
 #: its value (so 1e-14 of rounding reads as a flat line, not as a signal).
 MIN_SPAN = {"m": 0.01, "rad": 0.05, "m/s": 0.02, "rad/s": 0.1, "m/s²": 0.5, "rad/s²": 5.0, "N": 0.05}
-
-
-def _frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
-    arr = np.array(a, dtype=dtype)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True)
@@ -128,12 +125,8 @@ class TimeSeries:
     planned: TimeSeries | None = None
 
     def __post_init__(self) -> None:
-        for name in ("t", "z", "t0", "t1", "u", "input_lo", "input_hi"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
-        for name in ("faces", "segment", "node_segment"):
-            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
-        object.__setattr__(self, "combinations", tuple(self.combinations))
-        object.__setattr__(self, "jumps", tuple(self.jumps))
+        freeze_fields(self, floats=("t", "z", "t0", "t1", "u", "input_lo", "input_hi"),
+                      ints=("faces", "segment", "node_segment"), tuples=("combinations", "jumps"))
 
     @property
     def duration(self) -> float:
@@ -195,13 +188,8 @@ class ForceSeries:
     title: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("t", "normal", "tangential", "stick_f", "stick_n"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
-        for name in ("step", "segment"):
-            object.__setattr__(self, name, _frozen(getattr(self, name), np.int64))
-        object.__setattr__(self, "consistent", _frozen(self.consistent, np.bool_))
-        for name in ("combinations", "stick_corner", "jumps", "shading"):
-            object.__setattr__(self, name, tuple(getattr(self, name)))
+        freeze_fields(self, floats=("t", "normal", "tangential", "stick_f", "stick_n"), ints=("step", "segment"),
+                      bools=("consistent",), tuples=("combinations", "stick_corner", "jumps", "shading"))
 
 
 # ------------------------------------------------------------------------------ sources
@@ -233,7 +221,6 @@ def _input_box(task: Any, modes: list[str]) -> tuple[np.ndarray, np.ndarray]:
 
 def _from_plan(result: Any, task: Any) -> TimeSeries:
     from nonprehensile.model.constants import MODE_OF
-    from nonprehensile.model.geometry import face_index
 
     path = result.path
     task = task if task is not None else _builtin_task(result.task, hybrid=False)
@@ -244,7 +231,7 @@ def _from_plan(result: Any, task: Any) -> TimeSeries:
     return TimeSeries(
         kind="plan", title=f"{result.planner} {result.task or ''} (seed {result.seed}): {result.status.value}",
         t=times, z=np.asarray(path.z), t0=times[:-1], t1=times[1:], u=np.asarray(path.palm_accel).reshape(k, 3),
-        combinations=path.combinations, faces=np.full(k, face_index(float(result.start_z[TH_O]))),
+        combinations=path.combinations, faces=np.full(k, first_face(result)),
         segment=np.zeros(k), node_segment=np.zeros(k + 1), jumps=(),
         frame="W" if result.mode == "grasp" else "M", params=result.params,
         margins=None if task is None else task.margins, palm_limits=None if task is None else task.palm_limits,
@@ -280,49 +267,13 @@ def _from_hybrid(result: Any, task: Any) -> TimeSeries:
         palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi)
 
 
-def _run_faces(z: np.ndarray, combinations: list[str]) -> list[int]:
-    """Each step's face: the face nearest the palm where its run of one combination begins
-    (the model keeps a contact's face until the contact changes; a roll past 45° keeps it)."""
-    from nonprehensile.model.geometry import face_index
-
-    faces: list[int] = []
-    for k, c in enumerate(combinations):
-        faces.append(faces[-1] if k and combinations[k - 1] == c else face_index(float(z[k, TH_O])))
-    return faces
-
-
-def _execution_arrays(t: Any, z: Any, u: Any, combinations: Any, source: str) -> tuple:
-    from nonprehensile.model.constants import COMBINATIONS
-
-    try:
-        t = np.asarray(t, dtype=float)
-        z = np.asarray(z, dtype=float)
-        u = np.asarray(u, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{source}trajectory: t, z and u must be arrays of numbers") from None
-    n = t.shape[0] if t.ndim == 1 else -1
-    if n < 2:
-        raise ValueError(f"{source}trajectory.t: expected at least two sample times")
-    for name, a, cols in (("z", z, 12), ("u", u, 3)):
-        if a.shape != (n, cols):
-            raise ValueError(f"{source}trajectory.{name}: expected {n} rows of {cols} numbers, got shape {a.shape}")
-    for name, a in (("t", t), ("z", z), ("u", u)):
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{source}trajectory.{name}: every value must be finite")
-    if not np.all(np.diff(t) >= 0):
-        raise ValueError(f"{source}trajectory.t: the sample times must not decrease")
-    combinations = list(combinations)
-    if len(combinations) != n or not all(isinstance(c, str) and c in COMBINATIONS for c in combinations):
-        raise ValueError(f"{source}trajectory.combinations: expected {n} combination names ({', '.join(COMBINATIONS)})")
-    return t, z, u, combinations
-
-
-def _from_execution_arrays(t: Any, z: Any, u: Any, combinations: Any, params: Any, title: str,
-                           plan: Any, task: Any, source: str = "") -> TimeSeries:
+def _from_execution_samples(x: Any, params: Any, title: str, plan: Any, task: Any, source: str = "") -> TimeSeries:
     from nonprehensile.model.constants import MODE_OF
 
-    t, z, u, combinations = _execution_arrays(t, z, u, combinations, source)
+    t, z, combinations = x.t, x.z, x.combinations
     n = t.shape[0]
+    if n < 2:
+        raise ValueError(f"{source}trajectory.t: expected at least two finite samples")
     if task is None and plan is not None:
         task = _builtin_task(plan.task, hybrid=hasattr(plan, "segments"))
     steps = combinations[:-1]
@@ -333,55 +284,34 @@ def _from_execution_arrays(t: Any, z: Any, u: Any, combinations: Any, params: An
     if plan is not None and (getattr(plan, "segments", None) or hasattr(plan, "path")):
         planned = time_series(plan, task=task)
     return TimeSeries(
-        kind="execution", title=title, t=t, z=z, t0=t[:-1], t1=t[1:], u=u[:-1], combinations=steps,
-        faces=_run_faces(z, steps), segment=np.zeros(n - 1), node_segment=np.zeros(n),
+        kind="execution", title=title, t=t, z=z, t0=t[:-1], t1=t[1:], u=x.u[:-1], combinations=steps,
+        faces=x.faces[:-1], segment=np.zeros(n - 1), node_segment=np.zeros(n),
         jumps=jumps, frame="W", params=params, margins=None if task is None else task.margins,
         palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi, planned=planned)
-
-
-def _world_params(plan: Any, world: Any) -> Any:
-    """The execution's world: the plan's parameters with the world's μ and m (I_o scaled with m,
-    as ``control.execute.draw_world`` draws it)."""
-    from nonprehensile.model import Params
-
-    if plan is None or not isinstance(world, dict):
-        return None
-    p = plan.params
-    try:
-        mu, m = float(world["mu"]), float(world["m"])
-    except (KeyError, TypeError, ValueError):
-        return None
-    return Params(**{**p.model_dump(), "mu": mu, "m": m, "I_o": p.I_o * m / p.m})
 
 
 def _from_execution_file(data: dict, path: str, task: Any) -> TimeSeries:
     from nonprehensile.planning.hybrid_file import load_any_plan
 
     source = f"{path}: "
-    traj = data["trajectory"]
-    if not isinstance(traj, dict):
-        raise ValueError(f"{source}trajectory: must be an object with t, z, u and combinations")
-    missing = [k for k in ("t", "z", "u", "combinations") if k not in traj]
-    if missing:
-        raise ValueError(f"{source}trajectory.{missing[0]}: missing")
     plan = None
     plan_name = data.get("plan")
-    if isinstance(plan_name, str):
-        # the plan the execution ran (its path as given to `execute`, or beside this file)
-        for candidate in (Path(plan_name), Path(path).parent / Path(plan_name).name):
-            if candidate.is_file():
-                try:
-                    plan = load_any_plan(candidate)
-                except ValueError:
-                    continue
-                break
-    params = _world_params(plan, data.get("world"))
+    found = find_plan(plan_name, path) if isinstance(plan_name, str) and plan_name else None
+    if found is not None:  # the plan the execution ran: its parameters and its task
+        try:
+            plan = load_any_plan(found)
+        except ValueError:
+            plan = None
+    samples = read_trajectory(data, source, face0=first_face(plan))  # an older file has no faces
+    try:
+        params = None if plan is None else world_params(plan.params, data.get("world"))
+    except ValueError:
+        params = None  # drawn without the world's parameters: contact_forces asks for them
     held = "held" if data.get("mode_sequence_held") else "not held"
     seq = " → ".join(data.get("mode_sequence") or [])
     loop = "closed loop" if data.get("feedback", True) else "open loop"
     title = f"execution of {Path(plan_name).name if isinstance(plan_name, str) else 'a plan'} ({loop}): {seq}, {held}"
-    return _from_execution_arrays(traj["t"], traj["z"], traj["u"], traj["combinations"], params, title, plan, task,
-                                  source)
+    return _from_execution_samples(samples, params, title, plan, task, source)
 
 
 def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSeries:
@@ -428,8 +358,8 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSerie
         return _from_hybrid(source, task)
     if isinstance(source, ExecutionResult):
         seq = " → ".join(source.mode_sequence)
-        return _from_execution_arrays(source.t, source.z, source.u, source.combinations, source.world,
-                                      f"execution (seed {source.seed}): {seq}", plan, task)
+        samples = execution_samples(source.t, source.z, source.u, source.combinations, source.faces)
+        return _from_execution_samples(samples, source.world, f"execution (seed {source.seed}): {seq}", plan, task)
     if isinstance(source, (str, Path)):
         from nonprehensile.files import read_json
         from nonprehensile.planning.hybrid_file import load_any_plan
@@ -461,7 +391,6 @@ def contact_forces(source: Any, *, params: Any = None, task: Any = None) -> Forc
         file cannot be read).
     """
     from nonprehensile.model import Params
-    from nonprehensile.model.dynamics import contact_dynamics
 
     s = time_series(source, task=task)
     p = params if params is not None else s.params
@@ -469,26 +398,17 @@ def contact_forces(source: Any, *, params: Any = None, task: Any = None) -> Forc
         raise ValueError("params: the forces need the block's parameters, and the source holds none "
                          "(an execution file whose plan file cannot be read): give params")
     z, u = s.z, s.u
-    # node index of each step's start and end: steps of one segment follow their nodes
-    starts = np.empty(len(s.combinations), dtype=np.int64)
-    node = 0
-    for k in range(len(s.combinations)):
-        if k > 0 and s.segment[k] != s.segment[k - 1]:
-            node += 1  # a segment's last node, then the next segment's first
-        starts[k] = node
-        node += 1
+    # node index of each step's start: steps of one segment follow its nodes, and each
+    # segment has one node more than steps (its last node, then the next segment's first)
+    starts = np.arange(len(s.combinations)) + np.cumsum(np.r_[0, np.diff(s.segment) != 0])
     rows: dict[str, list] = {name: [] for name in ("t", "step", "seg", "comb", "N", "f", "corner", "sf", "sn", "ok")}
     for k, comb in enumerate(s.combinations):
         if not s.t1[k] > s.t0[k]:
             continue  # a zero-length step holds no input
         ends = (starts[k], starts[k] + 1) if s.kind != "execution" else (starts[k],)
         for i in ends:
-            sol = contact_dynamics(p, z[i], u[k], comb, int(s.faces[k]))
-            normal, tang = np.full(2, np.nan), np.full(2, np.nan)
-            if not sol.singular:
-                for j, (corner, letter) in enumerate(zip("AB", comb)):
-                    if letter != "N":
-                        tang[j], normal[j] = sol.forces[corner]
+            sol, forces = corner_forces(p, z[i], u[k], comb, int(s.faces[k]))
+            tang, normal = forces[:, 0], forces[:, 1]
             corner, sf, sn = "", math.nan, math.nan
             if not sol.singular:
                 if comb == "FF":  # the grasp's cone is on the totals (planning.margins)
@@ -616,7 +536,7 @@ def _object_pose(s: TimeSeries, frame: str) -> np.ndarray:
 
 def _segments_of_nodes(s: TimeSeries) -> list[np.ndarray]:
     """Node indices of each segment (lines are drawn per segment: a jump is not a ramp)."""
-    return [np.flatnonzero(s.node_segment == i) for i in np.unique(s.node_segment)]
+    return np.split(np.arange(len(s.node_segment)), segment_starts(s.node_segment)[1:])
 
 
 def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> Any:

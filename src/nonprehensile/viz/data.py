@@ -1,0 +1,217 @@
+"""What the viewers read from results: an execution's samples (in memory or from its file), the
+world it ran in, the plan file it names, a segment's first sample, and a contact's forces.
+
+:mod:`~nonprehensile.viz.animation` and :mod:`~nonprehensile.viz.time_plots` draw the same
+results; reading them here, once, keeps the two pictures of one run from drifting apart.
+
+* :func:`execution_samples`: an execution's samples up to its last finite one, with the
+  faces it ran with (recorded by :class:`~nonprehensile.control.execute.ExecutionResult`; an
+  older file without them: :func:`~nonprehensile.control.execute.run_faces`).
+* :func:`read_trajectory`: the same from an execution file's ``trajectory`` object, each
+  error one line naming the field.
+* :func:`world_params`, :func:`find_plan`, :func:`first_face`: the execution's world (the
+  plan's parameters with its μ and m), its plan file, the plan's first face.
+* :func:`segment_starts`: the first sample of each segment.
+* :func:`corner_forces`: the model's contact solve at one point, as ``(f, N)`` per corner.
+
+Examples
+--------
+>>> import numpy as np
+>>> s = execution_samples([0.0, 0.1, 0.2], np.zeros((3, 12)), np.zeros((3, 3)), ["FF"] * 3)
+>>> s.t.tolist(), s.faces.tolist()
+([0.0, 0.1, 0.2], [0, 0, 0])
+>>> segment_starts([0, 0, 1, 1, 1, 2]).tolist()
+[0, 2, 5]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["ExecutionSamples", "frozen", "freeze_fields", "execution_samples", "read_trajectory", "world_params", "find_plan",
+           "first_face", "segment_starts", "corner_forces"]
+
+
+def frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
+    """A read-only copy of ``a``."""
+    out = np.array(a, dtype=dtype)
+    out.setflags(write=False)
+    return out
+
+
+def freeze_fields(obj: Any, floats: tuple[str, ...] = (), ints: tuple[str, ...] = (), bools: tuple[str, ...] = (),
+                  tuples: tuple[str, ...] = ()) -> None:
+    """In a frozen dataclass's ``__post_init__``: the named fields become read-only float, int
+    or bool arrays, or tuples (a result's data cannot be changed after it is made)."""
+    for names, dtype in ((floats, np.float64), (ints, np.int64), (bools, np.bool_)):
+        for name in names:
+            object.__setattr__(obj, name, frozen(getattr(obj, name), dtype))
+    for name in tuples:
+        object.__setattr__(obj, name, tuple(getattr(obj, name)))
+
+
+@dataclass(frozen=True)
+class ExecutionSamples:
+    """An execution's samples (read-only): times ``t`` (N,), states ``z`` (N, 12), the input
+    ``u`` (N, 3) held from each sample on, the world's ``combinations`` and ``faces`` there."""
+
+    t: NDArray[np.float64]
+    z: NDArray[np.float64]
+    u: NDArray[np.float64]
+    combinations: tuple[str, ...]
+    faces: NDArray[np.int64]
+
+
+def execution_samples(t: Any, z: Any, u: Any, combinations: Any, faces: Any = None, *, face0: int | None = None,
+                      where: str = "") -> ExecutionSamples:
+    """An execution's samples up to its last finite one (a simulation that stopped on a NaN
+    state is shown up to there), with its faces (``None``: inferred by
+    :func:`~nonprehensile.control.execute.run_faces`, the first run's face ``face0`` where
+    given).  The arrays must agree in length (one ``ValueError`` line after ``where``)."""
+    from nonprehensile.control.execute import run_faces
+
+    t, z, u = np.asarray(t, dtype=float), np.asarray(z, dtype=float), np.asarray(u, dtype=float)
+    combinations = tuple(str(c) for c in combinations)
+    n = len(combinations)
+    if t.shape != (n,) or z.shape != (n, 12) or u.shape != (n, 3) or n == 0:
+        raise ValueError(f"{where}trajectory: t, z, u and combinations must have one entry per sample "
+                         "(and one at least)")
+    ok = np.isfinite(t) & np.all(np.isfinite(z), axis=1) & np.all(np.isfinite(u), axis=1)
+    m = n if ok.all() else int(np.argmin(ok))
+    if m == 0:
+        raise ValueError(f"{where}trajectory: the first sample is not finite")
+    if np.any(np.diff(t[:m]) < 0):
+        raise ValueError(f"{where}trajectory.t: must be non-decreasing")
+    if faces is None:
+        faces = run_faces(z[:m], combinations[:m], face0)
+    faces = np.asarray(faces)
+    if faces.shape != (n,) and faces.shape != (m,):
+        raise ValueError(f"{where}trajectory.faces: expected one face per sample ({n}), got shape {faces.shape}")
+    return ExecutionSamples(frozen(t[:m]), frozen(z[:m]), frozen(u[:m]), combinations[:m],
+                            frozen(faces[:m], np.int64))
+
+
+def _rows(value: Any, width: int | None, name: str) -> NDArray[np.float64]:
+    what = "numbers" if width is None else f"rows of {width} numbers"
+    try:
+        arr = np.array([np.nan if v is None else v for v in value] if width is None else
+                       [[np.nan if v is None else v for v in row] for row in value], dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected {what}") from None
+    if (width is None and arr.ndim != 1) or (width is not None and (arr.ndim != 2 or arr.shape[1] != width)):
+        raise ValueError(f"{name}: expected {'a list of numbers' if width is None else what}")
+    return arr
+
+
+def read_trajectory(data: Any, where: str = "", *, face0: int | None = None) -> ExecutionSamples:
+    """The samples of an execution file's JSON object (``execute --out``: its ``trajectory``
+    holds ``t``, ``z``, ``u``, ``combinations`` and, since they are recorded, ``faces``), up to
+    the last finite one.  Errors are one-line ``ValueError`` s naming the field, after ``where``.
+
+    Examples
+    --------
+    >>> read_trajectory({"trajectory": {"t": [0.0], "z": [[0.0] * 12], "u": [[0.0] * 3],
+    ...                                 "combinations": ["XX"]}}, "run.json: ")
+    Traceback (most recent call last):
+    ...
+    ValueError: run.json: trajectory.combinations.0: unknown combination 'XX'
+    """
+    from nonprehensile.model.constants import COMBINATIONS
+
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}expected a JSON object")
+    tr = data.get("trajectory")
+    if not isinstance(tr, dict):
+        raise ValueError(f"{where}trajectory: missing (not an execution file: `execute --out DIR` writes one)")
+    for key in ("t", "z", "u", "combinations"):
+        if not isinstance(tr.get(key), list):
+            raise ValueError(f"{where}trajectory.{key}: expected a list")
+    t = _rows(tr["t"], None, f"{where}trajectory.t")
+    z = _rows(tr["z"], 12, f"{where}trajectory.z")
+    u = _rows(tr["u"], 3, f"{where}trajectory.u")
+    for i, c in enumerate(tr["combinations"]):
+        if c not in COMBINATIONS:
+            raise ValueError(f"{where}trajectory.combinations.{i}: unknown combination {c!r}")
+    faces = tr.get("faces")
+    if faces is not None and not (isinstance(faces, list) and all(
+            isinstance(f, int) and not isinstance(f, bool) for f in faces)):
+        raise ValueError(f"{where}trajectory.faces: expected a list of whole numbers")
+    return execution_samples(t, z, u, tr["combinations"], faces, face0=face0, where=where)
+
+
+def world_params(base: Any, world: Any, where: str = "") -> Any:
+    """The world an execution ran in: ``base`` (its plan's parameters) with the world's μ and m,
+    the inertia scaled with the mass (as :func:`~nonprehensile.control.execute.draw_world`
+    draws it; ``m_scale``, where the file has it, is the mass's scale)."""
+    from nonprehensile.model import Params
+
+    if not isinstance(world, dict):
+        raise ValueError(f"{where}world: missing")
+    try:
+        mu = float(world["mu"])
+        m_scale = float(world.get("m_scale", float(world["m"]) / base.m))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"{where}world: expected mu, m (and m_scale) numbers ({exc})") from None
+    return Params(**{**base.model_dump(), "mu": mu, "m": base.m * m_scale, "I_o": base.I_o * m_scale})
+
+
+def find_plan(given: str, execution_path: str | Path) -> Path | None:
+    """The plan file an execution file names: as given, or beside the execution (its folder or
+    the one above, by the path or by its name); ``None`` if none is there."""
+    p, here = Path(given), Path(execution_path).parent
+    for cand in (p, here / p, here.parent / p, here / p.name, here.parent / p.name):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def first_face(plan: Any) -> int | None:
+    """The face a plan starts on (a multi-mode plan's first segment's, a single-mode plan's
+    start's); ``None`` without a plan."""
+    from nonprehensile.model.geometry import face_index
+    from nonprehensile.model.layout import TH_O
+
+    if plan is None:
+        return None
+    segs = getattr(plan, "segments", None)
+    if segs is not None:
+        return int(segs[0].face) if segs else None
+    return int(face_index(float(plan.start_z[TH_O])))
+
+
+def segment_starts(segment: Any) -> NDArray[np.int64]:
+    """The index of each segment's first sample (``segment`` non-decreasing)."""
+    seg = np.asarray(segment)
+    return np.flatnonzero(np.r_[True, np.diff(seg) != 0]).astype(np.int64)
+
+
+def corner_forces(params: Any, z: Any, u: Any, combination: str, face: int) -> tuple[Any, NDArray[np.float64]]:
+    """The model's contact solve at ``(z, u)`` in ``combination`` on ``face``
+    (:func:`~nonprehensile.model.dynamics.contact_dynamics`) and the force on the block at
+    corners A and B as rows ``(f, N)`` in M (NaN for a corner out of contact, or both where the
+    solve is singular).
+
+    Examples
+    --------
+    >>> from nonprehensile.model import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> p = Params()
+    >>> sol, fn = corner_forces(p, flat_rest_state(p), np.zeros(3), "FN", 0)
+    >>> bool(np.isnan(fn[1]).all()), bool(fn[0, 1] > 0)
+    (True, True)
+    """
+    from nonprehensile.model.dynamics import contact_dynamics
+
+    sol = contact_dynamics(params, np.asarray(z, dtype=float), np.asarray(u, dtype=float), combination, int(face))
+    out = np.full((2, 2), math.nan)
+    if not sol.singular:
+        for i, corner in enumerate("AB"):
+            if combination[i] != "N":
+                out[i] = np.asarray(sol.forces[corner], dtype=float)
+    return sol, out
