@@ -357,7 +357,10 @@ def register(sub: Any) -> None:
         "execute", help="execute a plan closed loop in the simulator, with camera noise and a drawn world",
         description="Execute a plan file in the forward simulator with a sampled controller (1 kHz, "
                     "zero-order hold): grasp segments tracked (feedforward + PD kept inside the grasp's "
-                    "consistent set), a plan ending balanced held by the balance tail (docs/control.md). "
+                    "consistent set), slide segments (LL, RR) held by their contact forces (SlideTracking: "
+                    "the place along the palm tracked, each corner's normal force a target; the sliding "
+                    "block estimated from the camera by the SlideEKF), roll segments by their TVLQR, a plan "
+                    "ending balanced held by the balance tail (docs/control.md). "
                     "The camera gives the object's pose at 250 Hz with Gaussian noise, late; the world's "
                     "mu and m are drawn around the plan's (seed S, run K: the same draw as run K of "
                     "`robustness --seed S`). Exit status 1 when the world did not keep the planned mode "
@@ -365,7 +368,8 @@ def register(sub: Any) -> None:
                     "--json prints mode_sequence_held, mode_sequence, max_tracking_error_m, final_error (m), "
                     "final_angle_error_rad, transition_time_s, balance_time_s (seconds in FN after the "
                     "transition, for a plan ending balanced), fell, the world and the draw; --out DIR "
-                    "writes them with the trajectory to DIR/execution.json and DIR/execution.png "
+                    "writes them with the trajectory (t, z, u, combinations, faces) to DIR/execution.json and "
+                    "DIR/execution.png "
                     "(planned against executed).",
         epilog=_EPILOG_EXECUTE)
     _common(p)
@@ -376,7 +380,9 @@ def register(sub: Any) -> None:
 
     q = sub.add_parser(
         "robustness", help="Monte-Carlo executions of a plan over camera noise and world draws",
-        description="Execute a plan file --runs times (as `execute` does), run K in the world drawn from "
+        description="Execute a plan file --runs times (as `execute` does: grasps tracked, slides held by "
+                    "their contact forces with the SlideEKF's estimate, rolls by their TVLQR, a balance "
+                    "tail), run K in the world drawn from "
                     "(seed, K), and report the success rate with its 95 % Wilson score interval and the "
                     "worst runs. A run succeeds when the planned mode sequence held to the end and, for a "
                     "plan ending balanced on a corner, the block stayed balanced at least --min-balance "
