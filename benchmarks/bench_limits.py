@@ -64,6 +64,16 @@ def _arm(result) -> dict:
             "peak_qd": rep.peak_qd.tolist()}
 
 
+def _arm_line(result: dict) -> str:
+    """The arm on a task's solved plans: how many it follows, the wrist's distance from joint 1."""
+    arms = [x["arm"] for x in result["rows"] if x["arm"]]
+    if not arms:
+        return "arm -"
+    lo = min(a["wrist_distance_m"][0] for a in arms)
+    hi = max(a["wrist_distance_m"][1] for a in arms)
+    return f"arm follows {sum(a['follows'] for a in arms)}/{len(arms)}, wrist {lo:.3f}-{hi:.3f} m from joint 1"
+
+
 def _run(name: str, multi: bool, variant: str, seeds: int) -> dict:
     from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.hybrid_task import load_hybrid_task
@@ -115,14 +125,14 @@ def main() -> None:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     measured = {"commit": commit, "date": time.strftime("%Y-%m-%d %H:%M")}
     out = []
-    print(f"{'task':18s} {'variant':8s} solved  median   longest  peak v   w     a     alpha")
+    print(f"{'task':18s} {'variant':8s} solved  median   longest  peak v   w     a     alpha  the 3R arm")
     for name, multi in tasks:
         for variant in ("default", "off"):
             r = {**_run(name, multi, variant, args.seeds), "measured": measured}
             out.append(r)
             pk = r["palm_peaks_speed_omega_accel_alpha"] or [float("nan")] * 4
             print(f"{name:18s} {variant:8s} {r['solved']:2d}/{r['seeds']:<3d} {r['median_time_s']:7.3f}s "
-                  f"{r['max_time_s']:7.2f}s  {pk[0]:5.2f} {pk[1]:5.1f} {pk[2]:5.1f} {pk[3]:6.0f}", flush=True)
+                  f"{r['max_time_s']:7.2f}s  {pk[0]:5.2f} {pk[1]:5.1f} {pk[2]:5.1f} {pk[3]:6.0f}  {_arm_line(r)}", flush=True)
     doc = {**measured, "machine": platform.platform(), "warm_up_s": compile_s, "seeds": args.seeds, "results": out}
     if args.merge and Path(args.out).is_file():
         # the file's header stays that of its full run; the new rows carry their own `measured`
