@@ -25,7 +25,7 @@ TEXT = TUTORIAL.read_text(encoding="utf-8")
 
 # the commands the tutorial must walk through (issue 11, item 5)
 WALKED = ("plan", "replay", "execute", "joints", "robustness", "experiment sweep",
-          "experiment summary", "plot", "animate", "report")
+          "experiment summary", "experiment planners", "plot", "animate", "report")
 _SEPARATORS = {"|", "||", "&&", ";", "&"}
 _REDIRECT = re.compile(r"^\d*(>>?|<)(&\d+)?$")      # >, >>, <, 2>, 2>&1 (spaced from its file)
 _REDIRECT_GLUED = re.compile(r"^\d*(>>?|<)\S+$")   # >file, 2>&1, 2>/dev/null
