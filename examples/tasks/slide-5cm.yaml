@@ -5,8 +5,10 @@
 # rises by ~8-15 rad/s whatever the plan.  From rest it ends at ~13 rad/s, where the normal force's
 # Coriolis part (2 m thd_m xd_o) moves ~8 % of the weight per 10 mm/s of sliding-speed error, more
 # than the 1 mm camera can resolve (its speed is uncertain by ~20 mm/s there): closed loop with
-# the camera held 0 / 100 such slides.  Starting at -8 rad/s centres the rise on zero (the rate
-# ends near 0 where the speed's uncertainty is largest), and the slide holds (docs/control.md).
+# the camera held 0 / 100 such slides.  Starting at -8 rad/s lets the rate pass through zero
+# instead: the plans end at a median +10 rad/s (4.5-15), and the slide controller, which sets the
+# palm's turn from the contact forces (docs/control.md), keeps |rate| under ~8 rad/s, where the
+# Coriolis part is small: closed loop with the camera, the slide holds 100 / 100.
 name: slide-5cm
 description: Slide (LL) the flat block 5 cm to the left along the palm, sliding at
   0.2 m/s; the palm (tilted -0.3 rad, turning at -8 rad/s) must spin up (docs/model.md,
