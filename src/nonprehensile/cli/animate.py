@@ -37,14 +37,15 @@ def check_animation_output(given: str, option: str = "--out") -> Any:
 
 def _cmd_animate(args: argparse.Namespace) -> int:
     target = check_animation_output(args.out)
-    from nonprehensile.viz.animation import auto_timing, load_motion, save_animation
+    from nonprehensile.viz.animation import auto_timing, frame_rate, load_motion, save_animation
 
     motion, _ = load_motion(args.plan, plan_path=args.with_plan)
     fps, speed = auto_timing(motion.duration)
     fps = fps if args.fps is None else args.fps
     speed = speed if args.speed is None else args.speed
     n = save_animation(motion, target, fps=fps, speed=speed, max_frames=args.max_frames, dpi=args.dpi)
-    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames ({fps:.3g} per second "
+    rate = frame_rate(motion, fps, args.max_frames)  # fewer than --fps where --max-frames caps them
+    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames ({rate:.3g} per second "
                      f"of the motion, played at {speed:.3g} x real time) to {args.out}\n")
     return 0
 
