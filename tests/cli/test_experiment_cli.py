@@ -211,3 +211,19 @@ def test_sweep_takes_an_ompl_planner(tmp_path, capsys):
     assert code == 0, err
     s = json.loads(out)
     assert s["planner"] == "ompl-rrt" and [v["value"] for v in s["values"]] == [200, 400]
+
+
+def test_the_closing_line_reads_as_a_sentence():
+    from argparse import Namespace
+
+    from nonprehensile.cli.experiment import _run_line
+    from nonprehensile.studies import StudyRun
+
+    args = Namespace(results="s.sqlite")
+    assert _run_line(StudyRun("s", 2000, 0, 2000, False, 2, 10, 120.64), args) == (
+        "2000 runs: 2000 ran now, 0 already stored, in 120.6 s on 2 worker(s), 10 run(s) a task (s.sqlite)")
+    assert _run_line(StudyRun("s", 30, 6, 0, False, 0, 0, 0.01), Namespace(results=None)) == (
+        "30 runs: 0 ran now, 6 already stored, in 0.0 s")
+    assert _run_line(StudyRun("s", 30, 0, 6, True, 1, 1, 12.5), args) == (
+        "30 runs: 6 ran now, 0 already stored, 24 not run (interrupted), in 12.5 s on 1 worker(s), 1 run(s) a task "
+        "(s.sqlite)")

@@ -230,10 +230,13 @@ def _run(study: Any, store: Any, args: argparse.Namespace) -> Any:
 
 
 def _run_line(run: Any, args: argparse.Namespace) -> str:
-    """The closing line, e.g. ``40 runs: 30 ran now, 10 already stored, in 12.4 s on 2 worker(s), 2 run(s) a task``."""
+    """The closing line, e.g. ``40 runs: 30 ran now, 10 already stored, in 12.4 s on 2 worker(s), 2 run(s) a
+    task``; a study cut short also says how many runs were not run."""
     where = f" ({args.results})" if args.results else ""
     on = f" on {run.workers} worker(s), {run.chunk} run(s) a task" if run.done else ""
-    return (f"{run.requested} runs: {run.done} ran now, {run.skipped} already stored, in {run.wall_s:.1f} s"
+    left = run.requested - run.done - run.skipped
+    cut = f", {left} not run (interrupted)" if run.interrupted and left else ""
+    return (f"{run.requested} runs: {run.done} ran now, {run.skipped} already stored{cut}, in {run.wall_s:.1f} s"
             f"{on}{where}")
 
 

@@ -244,9 +244,16 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
             return Client(scheduler, timeout="20s"), None
         except (OSError, TimeoutError, ValueError) as exc:
             raise ValueError(f"--scheduler: cannot reach {scheduler} ({str(exc).splitlines()[0]})") from None
+    import dask
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.CRITICAL)  # a failed run reaches the client as its error
+    # No statistical profiler in our workers: its thread samples the running task's stack every
+    # 10 ms, which costs CPU the runs are timed on, and with OMPL's Python bindings (nanobind
+    # callbacks inside OMPL's solve) it made workers segfault now and then (seen here in about
+    # half of 3-run grasp-8.2 studies; none in 8 with it off).  Workers get this config as they start.
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.CRITICAL)  # a failed run reaches the client as its error
     return Client(cluster), cluster
 
 
