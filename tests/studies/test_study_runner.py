@@ -69,3 +69,23 @@ def test_summary_from_rows_is_the_paired_comparison(local_rows):
              "metrics": {"solved": False, "samples": 5, "goal_distance": 0.3, "final_xy": [0.0, 0.0]}}]
     s = summary_from_rows(entry, rows)
     assert s["paired_runs"] == 0 and s["unpaired_runs"] == 1 and s["planners"]["rrt"]["mean_distance"] is None
+
+
+def _profiling() -> bool:
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_the_local_workers_run_without_the_statistical_profiler():
+    # the profiler's thread made workers running OMPL's planners segfault now and then
+    import dask
+
+    from nonprehensile.studies.runner import _close, _cluster
+
+    client, cluster = _cluster(None, 1)
+    try:
+        assert set(client.run(_profiling).values()) == {False}
+    finally:
+        _close(client, cluster)
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # only the workers' config changed

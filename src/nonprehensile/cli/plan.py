@@ -71,7 +71,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "the goal is not reached within the budget (the reason on one line).\n\n"
                     "A multi-mode task: --json prints the whole plan, --planner replaces the task's "
                     "planner in every segment, --nearest is refused, and --max-samples caps every "
-                    "segment's tree (the task's budget.max_samples caps their sum).",
+                    "segment's tree (the task's budget.max_samples caps their sum).\n\n"
+                    "--planner ompl-rrt | ompl-kpiece1 | ompl-est: OMPL's control planners on our model "
+                    "(single-mode tasks; the task's goal region, sample cap and goal bias; pip install "
+                    "'nonprehensile[compare]'). --tree with --out: the plan file also holds the search tree, "
+                    "for `nonprehensile plot plan.json --what tree`.",
         epilog=_tasks_epilog)
     p.add_argument("task", help="a built-in task name (listed below) or a YAML task file "
                                 "(single-mode, or with `kind: multi-mode`)")
