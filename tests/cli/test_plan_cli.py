@@ -137,6 +137,8 @@ def test_a_plan_file_without_tree_has_none_to_draw(tmp_path, capsys):
     (["plan", "roll-balance", "--tree"], "--tree: writes the tree into the plan file; give --out"),
     (["plan", "grasp-roll-8.3", "--tree", "--out", "x.json"], "--tree: a multi-mode plan file keeps no trees"),
     (["plan", "roll-balance", "--planner", "ompl-sst"], "--planner: invalid choice"),
+    (["plan", "grasp-roll-8.3", "--time-limit", "3"], "--time-limit: applies to single-mode tasks only"),
+    (["plan", "roll-balance", "--time-limit", "0"], "--time-limit: must be in (0, 86400]"),
 ])
 def test_refused_combinations_are_one_line(argv, fragment, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -154,3 +156,21 @@ def test_ompl_missing_is_one_line_naming_the_extra(tmp_path, capsys, monkeypatch
     code, text, err = _run(["plan", "roll-balance", "--planner", "ompl-rrt", "--out", out], capsys)
     assert code == 2 and text == "" and err.count("\n") == 1
     assert "pip install 'nonprehensile[compare]'" in err and not out.exists()
+
+
+def test_a_time_limit_that_does_not_bind_leaves_the_plan_as_it_is(tmp_path, capsys):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert _run(["plan", "grasp-8.2", "--seed", 1, "--out", a], capsys)[0] == 0
+    assert _run(["plan", "grasp-8.2", "--seed", 1, "--time-limit", 600, "--out", b], capsys)[0] == 0
+    da, db = json.loads(a.read_text()), json.loads(b.read_text())
+    for d in (da, db):
+        d.pop("time_s"), d.pop("compile_time_s")
+    assert da == db
+
+
+@needs_ompl
+def test_an_ompl_planner_stopped_by_its_time_limit_is_not_solved(capsys):
+    code, out, err = _run(["plan", "grasp-8.2", "--planner", "ompl-rrt", "--time-limit", 0.3, "--json"], capsys)
+    assert code == 1 and err.startswith("nonprehensile: not solved: approximate after ")
+    s = json.loads(out)
+    assert s["planner"] == "ompl-rrt" and not s["solved"] and s["status"] == "approximate"

@@ -24,6 +24,7 @@ from nonprehensile.cli.common import (
     EXIT_STATUS_EPILOG,
     MAX_SAMPLES,
     CLIError,
+    bounded_float,
     bounded_int,
     check_outputs,
     print_json,
@@ -46,6 +47,8 @@ DEFAULT_NEAREST = "grid"
 OMPL_PLANNERS = ("ompl-rrt", "ompl-kpiece1", "ompl-est")
 #: ``--planner``'s choices: ours, then OMPL's (single-mode tasks only).
 PLANNERS = ("rg-rrt", "rrt") + OMPL_PLANNERS
+#: Cap on ``--time-limit`` (seconds).
+MAX_TIME_LIMIT_S = 86_400.0
 
 
 def _tasks_epilog() -> str:
@@ -87,6 +90,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--max-samples", type=bounded_int(1, MAX_SAMPLES), default=None, metavar="N",
                    help=f"tree size budget, 1 to {MAX_SAMPLES:,} (default: the task's max_samples; "
                         "a multi-mode task: the cap of every segment's tree)")
+    p.add_argument("--time-limit", type=bounded_float(0.0, MAX_TIME_LIMIT_S), default=None, metavar="S",
+                   help="stop planning after S seconds of wall time (single-mode tasks; default: none, the "
+                        "sample cap alone); what an OMPL planner on grasp-8.2 needs, whose trees grow slowly")
     p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default=None,
                    help=f"exact nearest-neighbour method in grasp, single-mode tasks only "
                         f"(default: {DEFAULT_NEAREST})")
@@ -192,13 +198,22 @@ def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
 
         try:
             return plan_ompl(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
-                             keep_tree=keep_tree)
+                             time_limit_s=args.time_limit, keep_tree=keep_tree)
         except OMPLUnavailable as exc:  # an ImportError: one line naming the extra, exit 2
             raise CLIError(str(exc)) from None
     from nonprehensile.planning.rrt import plan
 
-    return plan(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
-                nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree)
+    if args.time_limit is None:
+        return plan(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
+                    nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree)
+    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.rrt import RRTPlanner
+
+    problem, prop = task.build()  # plan()'s planner, with the clock as one more stop
+    return RRTPlanner(problem, prop, rg=planner == "rg-rrt", seed=args.seed,
+                      max_samples=task.max_samples if args.max_samples is None else args.max_samples,
+                      goal_bias=task.goal_bias, nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree,
+                      task=task.name).solve(Termination(time_s=args.time_limit))
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -251,6 +266,9 @@ def _multi_mode_task(args: argparse.Namespace) -> Any:
                        "task: rg-rrt or rrt in every segment)")
     if args.tree:
         raise CLIError("--tree: a multi-mode plan file keeps no trees (single-mode tasks only)")
+    if args.time_limit is not None:
+        raise CLIError("--time-limit: applies to single-mode tasks only (a multi-mode task's budget is its "
+                       "samples)")
     task = load_hybrid_task(args.task)
     changes: dict[str, Any] = {}
     if args.planner is not None:
