@@ -118,7 +118,8 @@ def test_bad_options_are_one_line(argv, option, capsys):
 
 def test_the_parser_restates_the_library_caps():
     from nonprehensile.cli import experiment as cli_experiment
-    from nonprehensile.studies import runner, sweep
+    from nonprehensile.experiments import sweep
+    from nonprehensile.studies import runner
 
     assert cli_experiment.MAX_WORKERS == runner.MAX_WORKERS
     assert set(cli_experiment.SWEEP_PARAMS) == set(sweep.SWEEP_PARAMS) | {"mass"}

@@ -10,7 +10,7 @@ import pytest
 from nonprehensile.planning.rrt import plan
 from nonprehensile.planning.tasks import load_task
 from nonprehensile.studies import ResultsStore, run_study
-from nonprehensile.studies.sweep import summary_from_rows, sweep_study, swept_task
+from nonprehensile.experiments.sweep import summary_from_rows, sweep_study, swept_task
 
 BASE = load_task("grasp-8.2")
 

@@ -42,7 +42,7 @@ MAX_RUNS = 10_000
 MAX_WORKERS = 256
 #: Cap on the number of ``sweep --values``.
 MAX_VALUES = 1000
-#: The sweep's parameters (restates :data:`nonprehensile.studies.sweep.SWEEP_PARAMS`, so that
+#: The sweep's parameters (restates :data:`nonprehensile.experiments.sweep.SWEEP_PARAMS`, so that
 #: building the parser imports no planning code; a test holds them equal).
 SWEEP_PARAMS = ("mu", "m", "mass", "l_o", "w_o", "size", "samples", "goal_bias", "num_inputs", "coef")
 #: The planners of ``planners`` and ``sweep`` (restates
@@ -305,7 +305,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
     from nonprehensile.planning.tasks import load_task
     from nonprehensile.studies.study import plot_study, summary_lines
-    from nonprehensile.studies.sweep import summary_from_rows, sweep_study
+    from nonprehensile.experiments.sweep import summary_from_rows, sweep_study
 
     task = load_task(args.task)
     with _ompl_errors():
