@@ -304,30 +304,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     _check_seeds(args.seed, args.seeds, "--seeds")
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
     from nonprehensile.planning.tasks import load_task
-    from nonprehensile.studies.study import plot_study, summary_lines
     from nonprehensile.experiments.sweep import summary_from_rows, sweep_study
 
     task = load_task(args.task)
     with _ompl_errors():
         study = sweep_study(task, args.param, args.values, args.seeds, planner=args.planner, seed=args.seed,
                             max_samples=args.samples, name=args.study)
-    with _store(args.results) as store:
-        run = _run(study, store, args)
-        entry = store.study(study.name)
-        wanted = {s.key for s in study.runs}
-        rows = [r for r in store.rows(study.name) if r["key"] in wanted]
-    if not rows:
-        return EXIT_INTERRUPTED
-    if targets["--plot"] is not None:
-        save_figure_atomic(plot_study(entry, rows), targets["--plot"])
-    if args.json:
-        print_json({**summary_from_rows(entry, rows), "study": study.name, "run": _run_dict(run)})
-    else:
-        out = report_stream(targets)
-        for line in summary_lines(entry, rows):
-            print(line, file=out)
-        print(_run_line(run, args), file=out)
-    return EXIT_INTERRUPTED if run.interrupted else 0
+    return _run_and_report(study, args, targets, summary_from_rows)
 
 
 def _cmd_planners(args: argparse.Namespace) -> int:
@@ -335,7 +318,6 @@ def _cmd_planners(args: argparse.Namespace) -> int:
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
     from nonprehensile.experiments.planners import STUDY_NAME, planners_study, summary_from_rows
     from nonprehensile.planning.tasks import load_task
-    from nonprehensile.studies.study import plot_study, summary_lines
 
     if _is_multi_mode_name(args.task):
         raise CLIError(f"--task: {args.task} is a multi-mode task; the planner comparison takes single-mode tasks")
@@ -343,11 +325,20 @@ def _cmd_planners(args: argparse.Namespace) -> int:
     with _ompl_errors():
         study = planners_study(task, args.planners, args.seeds, seed=args.seed, max_samples=args.max_samples,
                                time_limit_s=args.time_limit, name=args.study or STUDY_NAME)
+    return _run_and_report(study, args, targets, summary_from_rows)
+
+
+def _run_and_report(study: Any, args: argparse.Namespace, targets: dict[str, Any],
+                    summary_from_rows: Any) -> int:
+    """Run ``study`` into ``--results`` and report this command's rows (the store may hold
+    more: other planners, seeds or values of the same study), as text, JSON or a figure."""
+    from nonprehensile.studies.study import plot_study, summary_lines
+
     with _store(args.results) as store:
         run = _run(study, store, args)
         entry = store.study(study.name)
         wanted = {s.key for s in study.runs}
-        rows = [r for r in store.rows(study.name) if r["key"] in wanted]  # this command's planners and seeds
+        rows = [r for r in store.rows(study.name) if r["key"] in wanted]
     if not rows:
         return EXIT_INTERRUPTED
     if targets["--plot"] is not None:
