@@ -382,27 +382,18 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
     ValueError: runs: must be an integer in [1, 100,000] (got 0)
     """
     runs = _check_int("runs", runs, 1, MAX_RUNS)
-    seed = _check_int("seed", seed, 0, _MAX_SEED)
     workers = _check_int("workers", workers, 1, MAX_WORKERS)
-    mu_error = _check_number("mu_error", mu_error, 0.0, 1.0, high_open=True)
-    mass_error = _check_number("mass_error", mass_error, 0.0, 1.0, high_open=True)
     size_error = _check_number("size_error", size_error, 0.0, 1.0, high_open=True)
     if size_error != 0.0:
         raise ValueError("size_error: not supported: control.execute.draw_world draws mu and m only (use 0)")
-    hold_s = _check_number("hold_s", hold_s, 0.0, MAX_HOLD_S)
-    min_balance_s = _check_number("min_balance_s", min_balance_s, 0.0, MAX_HOLD_S)
-    if max_final_error_m is not None:
-        max_final_error_m = _check_number("max_final_error_m", max_final_error_m, 0.0, math.inf, low_open=True)
-    if camera is not None and not isinstance(camera, Camera):
-        raise ValueError(f"camera: expected a Camera or None, got {type(camera).__name__}")
-    if not isinstance(feedback, bool):
-        raise ValueError(f"feedback: expected a bool (got {feedback!r})")
+    cfg = _checked_cfg(seed=seed, mu_error=mu_error, mass_error=mass_error, camera=camera, feedback=feedback,
+                       hold_s=hold_s, min_balance_s=min_balance_s, max_final_error_m=max_final_error_m)
+    seed, mu_error, mass_error, hold_s, min_balance_s, max_final_error_m = (
+        cfg[k] for k in ("seed", "mu_error", "mass_error", "hold_s", "min_balance_s", "max_final_error_m"))
     if progress is not None and not callable(progress):
         raise ValueError("progress: expected a callable(done, total) or None")
     if getattr(plan, "params", None) is None:
         raise ValueError("plan: expected a plan result with params (a HybridPlanResult or a PlanResult)")
-    cfg = {"seed": seed, "mu_error": mu_error, "mass_error": mass_error, "camera": camera, "feedback": feedback,
-           "hold_s": hold_s, "min_balance_s": min_balance_s, "max_final_error_m": max_final_error_m}
     t0 = time.perf_counter()
     done: list[RunOutcome] = []
     interrupted = False
