@@ -251,10 +251,32 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
     # 10 ms, which costs CPU the runs are timed on, and with OMPL's Python bindings (nanobind
     # callbacks inside OMPL's solve) it made workers segfault now and then (seen here in about
     # half of 3-run grasp-8.2 studies; none in 8 with it off).  Workers get this config as they start.
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.CRITICAL)  # a failed run reaches the client as its error
+    # Ctrl-C reaches the whole process group; the client alone handles it (it closes the
+    # cluster), so the workers start with SIGINT ignored (an ignored signal stays ignored
+    # through fork and exec, and Python keeps it so): otherwise a Ctrl-C prints every worker's
+    # traceback.  The client's main thread blocks it meanwhile, so a Ctrl-C while the cluster
+    # starts (a second or two) stays pending and is raised after; one that another thread of
+    # the client takes then is lost (press again).
+    previous = _hold_sigint()
+    try:
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.CRITICAL)  # a failed run reaches the client as its error
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     return Client(cluster), cluster
+
+
+def _hold_sigint() -> Any:
+    """Ignore and block SIGINT (POSIX, main thread); the handler it replaced, or None where it
+    cannot."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        return None
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    return previous
 
 
 def _probe(address: str) -> None:
