@@ -37,16 +37,29 @@ def check_animation_output(given: str, option: str = "--out") -> Any:
 
 def _cmd_animate(args: argparse.Namespace) -> int:
     target = check_animation_output(args.out)
-    from nonprehensile.viz.animation import auto_timing, frame_rate, load_motion, save_animation
+    from nonprehensile.viz.animation import (GIF_MIN_DELAY_S, PLAY_FPS, animation_timing, auto_timing, load_motion,
+                                             save_animation)
 
     motion, _ = load_motion(args.plan, plan_path=args.with_plan)
     fps, speed = auto_timing(motion.duration)
+    if args.speed is not None:
+        speed = args.speed
+        fps = PLAY_FPS / speed  # as --help says: played at 30 frames a second
     fps = fps if args.fps is None else args.fps
-    speed = speed if args.speed is None else args.speed
+    fmt = Path(args.out).suffix.lower().lstrip(".")
+    try:
+        timing = animation_timing(motion, fps=fps, speed=speed, max_frames=args.max_frames, fmt=fmt)
+    except ValueError as exc:
+        # fps: ... (a frame shown longer than a GIF's longest delay): one line naming the option
+        raise CLIError("--" + str(exc).replace("fps x speed", "--fps x --speed")) from None
     n = save_animation(motion, target, fps=fps, speed=speed, max_frames=args.max_frames, dpi=args.dpi)
-    rate = frame_rate(motion, fps, args.max_frames)  # fewer than --fps where --max-frames caps them
-    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames ({rate:.3g} per second "
-                     f"of the motion, played at {speed:.3g} x real time) to {args.out}\n")
+    why = ""
+    if timing.dropped:  # the truth: the frames made and the speed the file plays at
+        why = (f": fewer than --fps {fps:g}, as a GIF plays at most {1 / GIF_MIN_DELAY_S:g} frames a second "
+               f"(delays under 20 ms show as 100 ms);")
+    sys.stdout.write(f"{args.plan}: {motion.kind}, {motion.duration:.3f} s; wrote {n} frames ({timing.rate:.3g} per "
+                     f"second of the motion{why or ','} played at {timing.played_speed:.3g} x real time) "
+                     f"to {args.out}\n")
     return 0
 
 
@@ -66,7 +79,10 @@ def register(sub: Any) -> None:
     p.add_argument("--out", required=True, metavar="FILE.gif|FILE.mp4", help="the animation to write")
     p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=None, metavar="N",
                    help="frames per second of the motion's time, in (0, 1000] (default: 30 / --speed: "
-                        "played at 30 frames a second)")
+                        "played at 30 frames a second); a GIF plays at most 50 frames a second (its delays "
+                        "are whole centiseconds, and browsers show one under 20 ms as 100 ms): above "
+                        "--fps x --speed = 50 frames are dropped to keep the speed; a frame is shown at "
+                        "most 655.35 s (a GIF's longest delay), so --fps x --speed >= 0.00153")
     p.add_argument("--speed", type=bounded_float(0.0, 100.0), default=None, metavar="F",
                    help="playback speed, in (0, 100]: 1 real time, 0.25 four times slower (default: 1, "
                         "or slower for a motion under 2 s, so that it plays for 2 s)")

@@ -68,6 +68,10 @@ __all__ = [
     "frame_times",
     "frame_rate",
     "auto_timing",
+    "animation_timing",
+    "Timing",
+    "MAX_FRAME_S",
+    "GIF_MIN_DELAY_S",
     "frame_at",
     "peak_force",
     "save_animation",
@@ -370,6 +374,97 @@ def frame_rate(motion: Motion, fps: float = DEFAULT_FPS, max_frames: int = MAX_F
     n = len(frame_times(motion, fps, max_frames))
     uncapped = len(frame_times(motion, fps, max_frames=int(motion.duration * fps) + 3))
     return (n - 1) / motion.duration if n < uncapped else float(fps)
+
+
+#: the longest a frame is shown (s): a GIF delay is a 16-bit count of centiseconds (655.35 s),
+#: and ffmpeg writes no MP4 much slower than that; the same bound for both formats
+MAX_FRAME_S = 655.35
+#: the shortest GIF frame delay (s): delays are whole centiseconds and browsers show one under
+#: 20 ms as 100 ms, so a GIF plays at most 50 frames a second (more are dropped, keeping the speed)
+GIF_MIN_DELAY_S = 0.02
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How an animation is sampled and played (:func:`animation_timing`): the frames' motion
+    times, ``rate`` frames per second of motion time, asked to play ``speed`` times real time
+    (``play_fps`` frames a second); ``dropped`` when the format made fewer frames than ``fps``
+    asked (a GIF plays at most 50 a second); ``durations_ms`` each GIF frame's delay (whole
+    centiseconds, each frame starting at its motion time over ``speed`` rounded to the
+    centisecond, so that rounding does not accumulate; at least 20 ms; the last frame, the end
+    held before the loop, one frame period); ``played_speed`` the speed the file really plays
+    at, from its first frame to its last (``speed``, but where a GIF's 20 ms floor slows a short
+    animation down; a GIF drops the step before the end where the end would follow it in under
+    20 ms)."""
+
+    times: NDArray[np.float64]
+    rate: float
+    speed: float
+    dropped: bool
+    durations_ms: tuple[int, ...] = ()
+
+    @property
+    def play_fps(self) -> float:
+        return self.rate * self.speed
+
+    @property
+    def played_speed(self) -> float:
+        span = float(self.times[-1] - self.times[0])
+        if span <= 0 or not self.durations_ms:  # an MP4 plays at its constant rate
+            return self.speed
+        return span / (sum(self.durations_ms[:-1]) / 1000.0)
+
+
+def _gif_durations(times: NDArray[np.float64], speed: float, period_s: float) -> tuple[int, ...]:
+    floor_cs = int(round(GIF_MIN_DELAY_S * 100))
+    cs = np.rint((np.asarray(times) - times[0]) / speed * 100.0).astype(np.int64)  # each frame's start, cs
+    steps = np.maximum(np.diff(cs), floor_cs)
+    hold = max(floor_cs, int(round(period_s * 100)))
+    return tuple(int(d) * 10 for d in np.r_[steps, hold])
+
+
+def animation_timing(motion: Motion, *, fps: float = DEFAULT_FPS, speed: float = 1.0,
+                     max_frames: int = MAX_FRAMES, fmt: str = "gif") -> Timing:
+    """The frames of ``motion`` at ``fps`` frames per second of motion time (at most
+    ``max_frames``) played ``speed`` times real time in the format ``fmt`` (``gif``/``mp4``).
+
+    A GIF shows at most 50 frames a second (delays are whole centiseconds, browsers show one
+    under 20 ms as 100 ms): faster, frames are dropped so that the playback speed holds
+    (``dropped``). A frame shown longer than :data:`MAX_FRAME_S` is refused (``ValueError``
+    naming ``fps``).
+
+    Examples
+    --------
+    >>> m = Motion("plan", "", None, [0.0, 1.0], np.zeros((2, 12)), np.zeros((2, 3)), ("FF", "FF"), [0, 0], [0, 0])
+    >>> t = animation_timing(m, fps=1000, speed=100)
+    >>> len(t.times), t.rate, t.dropped, t.durations_ms, t.played_speed  # 1 s in 20 ms, not 10
+    (2, 0.5, True, (20, 20), 50.0)
+    >>> t = animation_timing(m, fps=30)
+    >>> t.durations_ms[:4], sum(t.durations_ms[:-1]), t.played_speed
+    ((30, 40, 30, 30), 1000, 1.0)
+    """
+    if fmt not in ANIMATION_FORMATS:
+        raise ValueError(f"fmt: must be one of {', '.join(ANIMATION_FORMATS)} (got {fmt!r})")
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
+        raise ValueError(f"speed: must be a positive number (got {speed!r})")
+    speed = float(speed)
+    asked = frame_rate(motion, fps, max_frames)
+    use = float(fps)
+    if fmt == "gif" and asked * speed > 1.0 / GIF_MIN_DELAY_S * (1 + 1e-12):
+        use = 1.0 / (GIF_MIN_DELAY_S * speed)
+    times = frame_times(motion, use, max_frames)
+    rate = frame_rate(motion, use, max_frames)
+    if 1.0 / (rate * speed) > MAX_FRAME_S:
+        raise ValueError(f"fps: {fps:g} frames a second of the motion played at {speed:g} x real time shows "
+                         f"each frame for {1.0 / (rate * speed):.4g} s, longer than a frame can last "
+                         f"({MAX_FRAME_S} s, a GIF's longest delay): fps x speed must be at least "
+                         f"{1.0 / MAX_FRAME_S:.3g}")
+    durations: tuple[int, ...] = ()
+    if fmt == "gif":
+        if len(times) > 2 and (times[-1] - times[-2]) / speed < GIF_MIN_DELAY_S:
+            times = np.r_[times[:-2], times[-1]]  # the end too soon after the last step to be shown apart
+        durations = _gif_durations(times, speed, 1.0 / (rate * speed))
+    return Timing(_frozen(times), rate, speed, rate < asked * (1 - 1e-12), durations)
 
 
 # ------------------------------------------------------------------------ from results
@@ -728,7 +823,8 @@ def save_animation(motion: Motion, path: str | os.PathLike[str], *, fps: float =
     of frames.
 
     ``fps`` frames per second of motion time (:func:`frame_times`), played ``speed`` times
-    real time (0.25: four times slower).
+    real time (0.25: four times slower), as :func:`animation_timing` says (a GIF plays at most
+    50 frames a second: fewer frames then; a frame lasting over 655.35 s is refused).
     """
     from matplotlib.animation import FFMpegWriter, PillowWriter
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -740,13 +836,24 @@ def save_animation(motion: Motion, path: str | os.PathLike[str], *, fps: float =
     suffix = Path(target.given).suffix.lower().lstrip(".")
     if suffix not in ANIMATION_FORMATS:
         raise OutputError(f"{option}: unsupported animation format '.{suffix}' (supported: .gif, .mp4)")
-    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
-        raise ValueError(f"speed: must be a positive number (got {speed!r})")
-    times = frame_times(motion, fps, max_frames)
-    play_fps = max(frame_rate(motion, fps, max_frames) * float(speed), 1e-3)
+    timing = animation_timing(motion, fps=fps, speed=speed, max_frames=max_frames, fmt=suffix)
+    times, play_fps = timing.times, timing.play_fps
     anim = Animator(motion, dpi=dpi)
     if suffix == "gif":
-        writer: Any = PillowWriter(fps=play_fps)
+
+        class _GifWriter(PillowWriter):
+            def finish(self) -> None:
+                # matplotlib's finish, each frame with its own delay (whole centiseconds) in
+                # place of its one int(1000 / fps)
+                first = self._frames[0]
+                save = first.save
+                first.save = lambda fp, **kw: save(fp, **{**kw, "duration": list(timing.durations_ms)})
+                try:
+                    PillowWriter.finish(self)
+                finally:
+                    del first.save
+
+        writer: Any = _GifWriter(fps=play_fps)
     else:
         import imageio_ffmpeg
         import matplotlib
