@@ -10,7 +10,7 @@ the field)::
       object: {rest_on: flat, x: 0.0} # flat | A | B (tilted by theta on that corner) | free
       palm: {x: 0, y: 0, theta: 0, vx: 0, vy: 0, omega: 0}
     inputs:                           # palm acceleration (xdd_m, ydd_m, thdd_m) in W,
-      times: [0.0, 0.05, 0.2]         # each row held from its time to the next
+      times: [0.0, 0.05, 0.2]         # from 0 on, each row held from its time to the next
       values: [[4.0, 0, 0], [5.0, 0, 0], [0, 0, 0]]
     duration: 1.0
     expect: {first_event: [FF, FN], final_combination: FF}   # checked by the tests
@@ -143,6 +143,9 @@ class Inputs(_Strict):
     def _check(self) -> "Inputs":
         if not self.times:
             raise ValueError("times: at least one entry")
+        if self.times[0] != 0:  # the run starts at 0: no acceleration is made up before the first row
+            raise ValueError(f"times: must start at 0, where the run starts (got times[0] = {self.times[0]:g}; "
+                             f"give the palm's acceleration from 0 on, e.g. a first row [0, 0, 0] at 0)")
         if len(self.times) != len(self.values):
             raise ValueError(f"values: {len(self.values)} rows for {len(self.times)} times")
         for k, (a, b) in enumerate(zip(self.times, self.times[1:])):
