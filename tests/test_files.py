@@ -163,7 +163,7 @@ def test_several_documents_are_refused(tmp_path, loader):
 def test_read_json_unchanged(tmp_path):
     f = tmp_path / "plan.json"
     f.write_text('{"dt": Infinity}')
-    assert one_line_error(read_json, f) == f"{f}: not valid JSON (non-finite number Infinity)"
+    assert one_line_error(read_json, f) == f"{f}: dt: non-finite number Infinity, not valid JSON (line 1, column 8)"
     f.write_text('{"dt": 0.01, "path": [1, 2]}')
     assert read_json(f) == {"dt": 0.01, "path": [1, 2]}
 

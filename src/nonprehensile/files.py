@@ -196,35 +196,97 @@ def read_yaml(path: str | Path) -> Any:
         return _fail(path, "nested too deeply")
 
 
-def _no_constant(name: str) -> Any:
-    raise ValueError(f"non-finite number {name}")
+class _NonFinite:
+    """A ``NaN`` / ``Infinity`` literal, or a float beyond the float range, as parsed: kept in
+    place so that the error can say where it is."""
+
+    __slots__ = ("text",)
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+
+def _first_non_finite(data: Any) -> tuple[str, str] | None:
+    """``(field, literal)`` of the first :class:`_NonFinite` in document order, the field
+    written as the validation errors write it (``segments.1.path.object_world.12.3``)."""
+    stack: list[tuple[Any, tuple[str, ...]]] = [(data, ())]
+    while stack:
+        node, where = stack.pop()
+        if isinstance(node, _NonFinite):
+            return ".".join(where), node.text
+        if isinstance(node, dict):
+            stack.extend((v, (*where, str(k))) for k, v in reversed(list(node.items())))
+        elif isinstance(node, list):
+            stack.extend((v, (*where, str(i))) for i, v in reversed(list(enumerate(node))))
+    return None
+
+
+#: a JSON string, or a number-like token outside one
+_JSON_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|(NaN|-?Infinity|-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)')
+
+
+_MAYBE_OVERFLOW = re.compile(r"[eE]\+?\d{3}|\d{309}")
+
+
+def _non_finite_position(text: str) -> tuple[int, int] | None:
+    """(line, column), from 1, of the first non-finite number literal outside a string."""
+    for m in _JSON_TOKEN.finditer(text):
+        token = m.group(1)
+        if token is None or (token[-1].isdigit() and math.isfinite(float(token))):
+            continue
+        line = text.count("\n", 0, m.start()) + 1
+        return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+    return None
 
 
 def read_json(path: str | Path) -> Any:
-    """Parse a JSON file strictly: ``NaN``/``Infinity`` literals, syntax errors and absurd
-    nesting are one-line ``ValueError`` s naming the file.
+    """Parse a JSON file strictly: ``NaN``/``Infinity`` literals (and numbers beyond the float
+    range), syntax errors and absurd nesting are one-line ``ValueError`` s naming the file, and
+    a non-finite number names its field and its line and column.
 
     Examples
     --------
     >>> import tempfile, pathlib
     >>> f = pathlib.Path(tempfile.mkdtemp()) / "plan.json"
-    >>> _ = f.write_text('{"dt": NaN}')
+    >>> _ = f.write_text('{"dt": 0.01,\\n "path": {"times": [0, 1e999]}}')
     >>> try:
     ...     read_json(f)
     ... except ValueError as exc:
     ...     print(str(exc).split(": ", 1)[1])
-    not valid JSON (non-finite number NaN)
+    path.times.1: non-finite number 1e999, not valid JSON (line 2, column 24)
     """
     path = Path(path)
     text = read_text(path)
+    found: list[_NonFinite] = []
+
+    def constant(token: str) -> _NonFinite:
+        found.append(_NonFinite(token))
+        return found[-1]
+
+    def number(token: str) -> float | _NonFinite:
+        x = float(token)
+        return x if math.isfinite(x) else constant(token)
+
+    # a float can only overflow with a 3-digit exponent or 309 digits: otherwise json's own fast float
+    overflow = _MAYBE_OVERFLOW.search(text) is not None
     try:
-        return json.loads(text, parse_constant=_no_constant)
+        data = json.loads(text, parse_constant=constant, parse_float=number if overflow else float)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: not valid JSON (line {exc.lineno})") from None
     except RecursionError:
         raise ValueError(f"{path}: not valid JSON (nested too deeply)") from None
     except ValueError as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if found:
+        try:
+            first = _first_non_finite(data)
+        except RecursionError:  # pragma: no cover - json.loads refuses deeper nesting first
+            first = None
+        where, token = first if first is not None else ("", found[0].text)
+        at = _non_finite_position(text)
+        position = f" (line {at[0]}, column {at[1]})" if at else ""
+        raise ValueError(f"{path}: {where + ': ' if where else ''}non-finite number {token}, not valid JSON{position}")
+    return data
 
 
 def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
