@@ -35,6 +35,22 @@ SCENARIOS = {
 }
 
 
+def _timeline(traj) -> tuple[list[tuple[str, int]], list[float]]:
+    """The runs of equal (combination, face) and the time each run after the first starts."""
+    runs, starts = [(traj.combinations[0], int(traj.faces[0]))], []
+    for k in range(1, traj.t.size):
+        key = (traj.combinations[k], int(traj.faces[k]))
+        if key != runs[-1]:
+            runs.append(key)
+            starts.append(float(traj.t[k]))
+    return runs, starts
+
+
+def _faces_at(traj, times) -> list[int]:
+    idx = np.searchsorted(traj.t, np.asarray(times, dtype=float), side="right") - 1
+    return [int(traj.faces[max(int(k), 0)]) for k in idx]
+
+
 @pytest.mark.parametrize("name", list(SCENARIOS))
 def test_fast_path_matches_reference(name):
     z0, u, t_final = SCENARIOS[name]
@@ -46,8 +62,17 @@ def test_fast_path_matches_reference(name):
         assert (a.source, a.target, a.guard, a.kind, a.impact, a.note) == (b.source, b.target, b.guard,
                                                                            b.kind, b.impact, b.note)
         assert abs(a.t - b.t) <= 1e-9
-    assert fast.combinations == ref.combinations
-    assert np.array_equal(fast.faces, ref.faces)
+    # The combination (and face) over time, not per sample: the samples themselves may
+    # differ by round-off (one more accepted step on one path), so compare the runs of equal
+    # combinations, the times they change (to the events' tolerance) and, at every sample
+    # of either path away from an event, the combination the other path holds then.
+    assert _timeline(fast)[0] == _timeline(ref)[0]
+    np.testing.assert_allclose(_timeline(fast)[1], _timeline(ref)[1], atol=1e-9, rtol=0)
+    event_t = np.array([e.t for e in ref.events])
+    for a, b in ((fast, ref), (ref, fast)):
+        away = np.min(np.abs(a.t[:, None] - event_t[None, :]), axis=1) > 1e-9
+        assert list(np.asarray(a.combinations)[away]) == b.combination_at(a.t[away])
+        assert list(a.faces[away]) == _faces_at(b, a.t[away])
     assert fast.notes == ref.notes
     # The step sequences may differ by round-off (where the flow is exactly polynomial, e.g.
     # a grasp under constant u, the error estimate is pure round-off noise): compare the
@@ -57,7 +82,7 @@ def test_fast_path_matches_reference(name):
         k = int(np.argmin(np.abs(fast.t - e.t)))
         np.testing.assert_allclose(fast.z[k:k + 2], ref.z[i:i + 2], atol=1e-8, rtol=0)
     np.testing.assert_allclose(fast.final_state, ref.final_state, atol=1e-8, rtol=0)
-    assert fast.t[-1] == ref.t[-1]
+    assert math.isclose(fast.t[-1], ref.t[-1], rel_tol=0, abs_tol=1e-9)
     assert abs(fast.t.size - ref.t.size) <= max(3, ref.t.size // 10)
 
 

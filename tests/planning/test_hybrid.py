@@ -11,8 +11,10 @@ import json
 import numpy as np
 import pytest
 
-from nonprehensile.model import Params
-from nonprehensile.model.layout import OBJECT, THD_O, XD_O, YD_O
+from nonprehensile.hybrid import PiecewiseConstantInput
+from nonprehensile.model import Params, flat_rest_state
+from nonprehensile.model.simulator import simulate
+from nonprehensile.model.layout import OBJECT, THD_M, THD_O, XD_O, YD_O
 from nonprehensile.planning.hybrid import HybridPlanner, HybridStatus, plan_hybrid
 from nonprehensile.planning.hybrid_task import (
     builtin_hybrid_task_names,
@@ -20,7 +22,10 @@ from nonprehensile.planning.hybrid_task import (
     load_hybrid_task,
 )
 from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
-from nonprehensile.planning.transitions import EdgeKind, candidates, transition
+from nonprehensile.planning.propagators import object_world_state
+from nonprehensile.planning.transitions import EdgeKind, bridge, candidates, transition
+from reference.contact import corner_quantities
+from reference.impact import reference_impact
 
 TIMINGS = ("time_s", "time_sequence_s", "time_segments_s")
 
@@ -35,6 +40,29 @@ def test_edges_are_taken_by_the_input_or_by_the_flow():
     assert transition(p, "LL", "FF").kind is EdgeKind.FLOW  # stick: a velocity
     with pytest.raises(ValueError, match="no edge FF -> LN"):
         transition(p, "FF", "LN")
+
+
+def test_a_bridge_refuses_a_block_that_leaves_its_target_within_the_dwell():
+    # A block sliding right on a palm that turns at 1 rad/s (μ = 0.3) sticks (RR -> FF) at
+    # ~0.235 s and slips again (FF -> LL) at ~0.399 s as the tilt passes atan μ; the profile
+    # ends at t_end = 0.2 s, so the bridge's times (from t_end) and the plan's (from 0) differ
+    # by more than the 0.164 s the block stays stuck.
+    p = Params(mu=0.3)
+    z0 = flat_rest_state(p, q_m=(0.0, 0.0, -0.1))
+    z0[XD_O], z0[THD_M] = 0.3, 1.0
+    edge = transition(p, "RR", "FF")
+    args = (p, z0, "RR", 0, np.array([0.0]), np.zeros((1, 3)), 0.2, edge)
+    full = simulate(p, z0, PiecewiseConstantInput([0.0], [[0.0, 0.0, 0.0]]), 0.7, combination="RR", face=0)
+    stick, slip = full.events[0], full.events[1]
+    assert (stick.target, slip.source, slip.target) == ("FF", "FF", "LL")
+    stuck_for = slip.t - stick.t
+    assert 0.2 > stuck_for > 0.1 and stick.t > 0.2
+    b = bridge(*args, dwell=0.5 * stuck_for)  # leaves after the dwell: a bridge
+    assert b.ok, b.reason
+    assert b.jumps[-1].t == pytest.approx(stick.t - 0.2, abs=1e-9)  # times from t_end
+    np.testing.assert_allclose(b.z_dwell, full.state_at([stick.t + 0.5 * stuck_for])[0], atol=1e-6)
+    b = bridge(*args, dwell=1.2 * stuck_for)  # leaves within the dwell: refused
+    assert not b.ok and "left FF again" in b.reason, b.reason
 
 
 def test_candidates_are_seeded_and_cover_the_box():
@@ -116,6 +144,35 @@ def test_toss_catch_flies():
     assert r.status and "NN" in r.sequence
     impacts = [j for j in r.jumps if j.impact]
     assert impacts and impacts[0].source == "NN"
+    _check_impulses(r.params, impacts)
+
+
+def _check_impulses(p, impacts):
+    """Each impact's recorded impulse on the block is its momentum change,
+    (m Δv_x, m Δv_y, I_o Δω) in W, with I_o the thesis's m ((2 l)² + (2 w)²) / 12, and the
+    independent impact model gives the same change and the same angular impulse
+    Σ r × P of its corner impulses (a cross product is the same in M and in W)."""
+    inertia = p.m * ((2 * p.l_o) ** 2 + (2 * p.w_o) ** 2) / 12
+    for j in impacts:
+        zb, za = np.asarray(j.z_before), np.asarray(j.z_after)
+        vb, va = object_world_state(zb)[3:], object_world_state(za)[3:]
+        expected = np.array([p.m * (va[0] - vb[0]), p.m * (va[1] - vb[1]), inertia * (va[2] - vb[2])])
+        np.testing.assert_allclose(j.impulse, expected, rtol=1e-9, atol=1e-12)
+        # the reference impact from the state before: one of its admissible patterns is the
+        # recorded jump's (same velocities after, relative to the palm), with that impulse
+        ref = reference_impact(p, zb)
+        if j.target == "FF" and not np.any(za[[XD_O, YD_O, THD_O]]):
+            # the resting rule ended the rocking (the block put down at rest): the reference
+            # impact leaves it rocking ever more slowly, which is what the rule cuts short
+            assert all(abs(vel[2]) < abs(zb[THD_O]) for vel, _ in ref.values()), (j.t, ref)
+            continue
+        matches = [(vel, imp) for vel, imp in ref.values()
+                   if np.allclose(vel, za[[XD_O, YD_O, THD_O]], rtol=1e-7, atol=1e-9)]
+        assert matches, (j.t, j.guard, ref)
+        (vel, (pa, pb)), *_ = matches
+        corners = corner_quantities(p.packed, zb)
+        angular = sum(corners[c]["rho"][0] * P[1] - corners[c]["rho"][1] * P[0] for c, P in zip("AB", (pa, pb)))
+        assert j.impulse[2] == pytest.approx(angular, rel=1e-7, abs=1e-12)
 
 
 def _strip(d):

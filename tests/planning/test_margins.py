@@ -15,13 +15,16 @@ import numpy as np
 import pytest
 
 from nonprehensile.model import Params
-from nonprehensile.model.layout import OBJECT, PALM, TH_M, THD_M, UTH, UX, UY, X_M, X_O, XD_M, Y_M, Y_O, YD_M
+from nonprehensile.model.geometry import face_index
+from nonprehensile.model.layout import OBJECT, PALM, TH_M, TH_O, THD_M, UTH, UX, UY, X_M, X_O, XD_M, Y_M, Y_O, YD_M
 from nonprehensile.model.state import flat_rest_state, make_state
 from nonprehensile.planning.hybrid import plan_hybrid
 from nonprehensile.planning.margins import PlanMargins, plan_margins
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanPath, PlanResult
 from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.tasks import load_task
+from reference.contact import world_frame_contact_dynamics
 
 DT = 0.01
 
@@ -218,3 +221,39 @@ def test_a_hybrid_plan_reports_each_segment(plans):
     assert seg.path.times[m.max_friction_at.node] == m.max_friction_at.t
     # the roll's fixed corner is A (FN), the grasp's cone is the totals'
     assert m.max_friction_at.corner == ("AB" if seg.combination == "FF" else "A")
+
+
+# Worked out from the thesis's numbers, not from the product: a 75 g block on a table tilted
+# 23°, so the weight in the plane is m g sin(23°), and every task's floor is 5 % of it.
+_THESIS_WEIGHT_N = 0.075 * 9.81 * math.sin(math.radians(23.0))
+
+
+@pytest.mark.parametrize("task", ["grasp-8.2", "roll-balance", "slide-5cm"])
+def test_every_plan_keeps_its_corners_above_the_normal_floor(plans, task):
+    t = load_task(task)
+    assert t.margins.normal_floor == 0.05  # the documented default every built-in task keeps
+    floor = 0.05 * _THESIS_WEIGHT_N
+    for seed in (0, 1, 2):
+        r = plans[task, seed]
+        p, path = r.params, r.path
+        assert p.m * p.g == pytest.approx(_THESIS_WEIGHT_N, rel=1e-12)
+        face = face_index(float(r.start_z[TH_O]))  # a single-mode plan keeps its start's face
+        lowest = math.inf
+        for k in range(path.n_steps):
+            comb, u = path.combinations[k], path.palm_accel[k]
+            for z in (path.z[k], path.z[k + 1]):
+                sol = world_frame_contact_dynamics(p, z, u, comb, face)
+                assert not sol.singular, (task, seed, k)
+                for letter, corner in zip(comb, "AB"):
+                    if letter != "N":
+                        lowest = min(lowest, sol.forces[corner][1])
+        # every corner in contact, at both ends of every step, keeps the floor (to round-off)
+        assert lowest >= floor * (1 - 1e-6), (task, seed, lowest, floor)
+
+
+def test_the_floor_in_newtons_is_the_fraction_of_the_weight_in_the_plane():
+    from nonprehensile.planning.limits import Margins
+
+    assert Margins().floor_newtons(Params()) == pytest.approx(0.05 * _THESIS_WEIGHT_N, rel=1e-12)
+    assert Margins(normal_floor=0.2).floor_newtons(Params(m=0.3)) == pytest.approx(
+        0.2 * 0.3 * 9.81 * math.sin(math.radians(23.0)), rel=1e-12)

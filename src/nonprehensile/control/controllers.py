@@ -31,6 +31,7 @@ from nonprehensile.model.geometry import J, object_pose_world, object_velocity_w
 from nonprehensile.model.layout import INPUT_DIM, QD_M, Q_M, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_O, XD_O, Y_O
 from nonprehensile.model.params import Params
 
+from .input_search import nearest_passing
 from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE, linearize_roll, reduce
 from .lqr import lqr
 
@@ -127,14 +128,7 @@ def keep_consistent(params: Params, z: ArrayLike, u_base: ArrayLike, u_wanted: A
         return u_wanted
     if not ok(u_base):
         return u_base
-    lo, hi = 0.0, 1.0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        if ok(u_base + mid * (u_wanted - u_base)):
-            lo = mid
-        else:
-            hi = mid
-    return u_base + lo * (u_wanted - u_base)
+    return nearest_passing(ok, u_base, u_wanted, iterations)
 
 
 def _nearest_consistent(params: Params, z: NDArray[np.float64], u_base: NDArray[np.float64],

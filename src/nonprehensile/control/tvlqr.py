@@ -38,6 +38,8 @@ from nonprehensile.model.layout import (
 )
 from nonprehensile.model.params import Params
 
+from .input_search import nearest_passing
+
 __all__ = ["PIVOT_COMBINATIONS", "SLIDE_COMBINATIONS", "SegmentCoordinates", "TVLQR", "riccati_backward",
            "linearize_along", "project_consistent", "DEFAULT_SEGMENT_Q", "DEFAULT_SEGMENT_R", "DEFAULT_SLIDE_Q", "supported"]
 
@@ -503,13 +505,4 @@ def _keep(params: Params, z: NDArray[np.float64], u_base: NDArray[np.float64], u
     def ok(u: NDArray[np.float64]) -> bool:
         return _check_ok(params, z, u, combination, face, n_floor)
 
-    if ok(u_wanted):
-        return u_wanted
-    lo, hi = 0.0, 1.0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        if ok(u_base + mid * (u_wanted - u_base)):
-            lo = mid
-        else:
-            hi = mid
-    return u_base + lo * (u_wanted - u_base)
+    return nearest_passing(ok, u_base, u_wanted, iterations)
