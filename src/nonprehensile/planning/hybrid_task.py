@@ -6,8 +6,9 @@ a tolerance box in the goal mode's planning frame), and how each mode is planned
 of a single-mode task: workspace, caps, input box...).  Optional ``via`` regions name where an
 input-taken transition should happen (the thesis's "desired transition position", §8.3);
 ``through`` names modes (or combinations) every planned sequence must pass through (a toss must
-fly: without it, a grasp-to-grasp task is planned in grasp alone); a ``budget`` caps the whole
-search.
+fly: without it, a goal holding the start's combination, e.g. grasp to grasp, is refused as
+``goal.modes``, since its first sequence would be no mode change, a single-mode task's plan); a
+``budget`` caps the whole search.
 
 States are in each mode's planning frame (``docs/planning.md``): the object in W in grasp, the
 object relative to the palm otherwise; a grasp start also fixes the palm (the block lies flat at
@@ -31,7 +32,7 @@ from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpe
 from nonprehensile.planning.goals import DEFAULT_TOLERANCE
 from nonprehensile.planning.result import MODE_NAMES
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
-from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict, validated
+from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict, check_dt, validated
 
 __all__ = ["ModeSettings", "HybridStart", "HybridGoal", "ViaRegion", "Budget", "HybridTask", "load_hybrid_task",
            "hybrid_task_from_mapping", "builtin_hybrid_task_names", "is_hybrid_mapping", "resolve_combinations",
@@ -59,6 +60,11 @@ class ModeSettings(_Strict):
     accel_bounds: tuple[_AccelBound, _AccelBound, _AccelBound] = (10.0, 10.0, 100.0)
     accel_center: tuple[_Accel, _Accel, _Accel] = (0.0, 0.0, 0.0)
     n_check: counted(1, 100) = 4
+
+    @field_validator("dt")
+    @classmethod
+    def _dt(cls, v: float) -> float:
+        return check_dt(v)
 
 
 #: the settings a mode gets when the task does not name it: a workspace of the palm-relative
@@ -273,6 +279,13 @@ class HybridTask(_Strict):
 
         p = self.physical_params
         comb = self.start.combination
+        if comb in self.goal.modes and self.admits((comb,)):
+            # the mode graph's cheapest sequence would be the start's combination alone: a
+            # single-mode plan, tried first and, where it fails, followed by every cycle back
+            return (f"goal.modes: {', '.join(self.goal.modes)} holds the start's combination {comb} and `through` "
+                    f"names no other mode, so the first sequence would be no mode change: plan it as a single-mode "
+                    f"task (no kind: multi-mode; mode: {MODE_OF[comb]}), or name the modes the block must pass "
+                    f"through (through: [...], as toss-catch's through: [free-flight])")
         names = {"gap": "y", "along": "x", "normal": "vy", "slip": "vx"}
         if MODE_OF[comb] == "grasp":
             found = contact_claim_problem(p, flat_rest_state(p, self.start.x_on_palm), "FF", "the grasp", face=0)

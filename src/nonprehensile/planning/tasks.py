@@ -45,6 +45,17 @@ __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task
 
 #: Largest ``max_samples`` of a task (the tree's arrays are sized by it).
 MAX_SAMPLES = 5_000_000
+#: the shortest step a plan may hold an input for (s): the executing controller's period (1 kHz);
+#: a shorter one is not executable, and far shorter ones make no progress (1e-300: not one extension)
+MIN_DT = 1e-3
+
+
+def check_dt(v: float) -> float:
+    """``dt`` (already checked in ``(0, 1]``) of at least :data:`MIN_DT`."""
+    if v < MIN_DT:
+        raise ValueError(f"must be >= {MIN_DT:g} s, the period of the controller that executes plans (1 kHz): "
+                         f"an input held for less is not executable (got {v:g})")
+    return v
 
 
 class _Strict(BaseModel):
@@ -138,6 +149,11 @@ class Task(_Strict):
             if isinstance(mode, str) and mode in MODE_COMBINATIONS:
                 data = {**data, "combination": MODE_COMBINATIONS[mode]}
         return data
+
+    @field_validator("dt")
+    @classmethod
+    def _dt(cls, v: float) -> float:
+        return check_dt(v)
 
     @field_validator("goal_bias")
     @classmethod
