@@ -50,22 +50,48 @@ def register(sub: Any) -> None:
     p.set_defaults(func=_cmd_joints)
 
 
+def _not_an_execution(path: str) -> None:
+    """An execution file (``execute --out``) is refused in one line naming the plan it ran (the
+    arm follows plans; its ``plan`` is resolved against the execution file's folder)."""
+    from nonprehensile.files import read_json
+    from nonprehensile.viz.data import execution_plan
+
+    try:
+        data = read_json(path)
+    except ValueError:
+        return  # load_any_plan says what is wrong with it
+    if not (isinstance(data, dict) and "trajectory" in data and "format" not in data):
+        return
+    try:
+        _, found = execution_plan(data, path, required=False)
+    except ValueError:
+        found = None
+    its = f"; the plan it ran: {found}" if found is not None else ""
+    raise CLIError(f"{path}: an execution file, not a plan (joints follows a plan file{its})")
+
+
 def _cmd_joints(args: argparse.Namespace) -> int:
     from nonprehensile.arm import follow, load_arm, write_csv, write_json
     from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.viz.data import plan_reference, relative_path
 
     targets = check_outputs(json_stdout=args.json, csv=args.csv, out=args.out)
     try:
         arm = load_arm(args.arm)
     except ValueError as exc:
         raise CLIError(f"--arm: {exc}") from None
+    _not_an_execution(args.plan)
     plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
     report = follow(plan, arm, args.branch)
-    extra = {"plan": args.plan, "arm": arm.to_dict()}
+    # the plan: as given (printed), relative to the file's folder in --out, with its task, seed, SHA-256
+    ref = plan_reference(args.plan, ".", plan)
+    extra = {**ref, "plan": args.plan, "arm": arm.to_dict()}
     if targets["--csv"] is not None:
         write_csv(report.trajectory, targets["--csv"], "--csv")
-    if targets["--out"] is not None:
-        write_json(report, targets["--out"], "--out", **extra)
+    out = targets["--out"]
+    if out is not None:
+        here = {} if out.is_stdout else {"plan": relative_path(args.plan, out.path.parent)}
+        write_json(report, out, "--out", **{**extra, **here})
     if args.json:
         print_json({**extra, **report.to_json_dict()})
     else:

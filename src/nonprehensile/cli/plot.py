@@ -35,7 +35,9 @@ def register(sub: Any) -> None:
                     "or an execution file (`nonprehensile execute --out DIR`: DIR/execution.json) from "
                     "the file alone. The task's margins, palm limits and workspace come from the built-in "
                     "task the plan names, or from --task; an execution's block comes from the plan file it "
-                    "names (its world's mu and m). The format is the suffix of --out (PNG, SVG, PDF, ...).",
+                    "names, relative to the execution file's folder (its world's mu and m; another plan "
+                    "found there is refused), or from --plan. The format is the suffix of --out (PNG, SVG, "
+                    "PDF, ...).",
         epilog=f"--what:\n{lines}\ncap: --max-edges <= {MAX_EDGES:,}\n" + EXIT_STATUS_EPILOG)
     p.add_argument("file", metavar="FILE.json", help="a plan file or an execution file (execution.json)")
     p.add_argument("--out", required=True, metavar="FILE.png",
@@ -47,6 +49,10 @@ def register(sub: Any) -> None:
     p.add_argument("--task", metavar="TASK", default=None,
                    help="the plan's task (built-in name or YAML file), for its limits and workspace "
                         "(default: the built-in task the plan names)")
+    p.add_argument("--plan", dest="with_plan", metavar="PLAN.json", default=None,
+                   help="for an execution file: the plan it executed (default: the file its `plan` field "
+                        "names, relative to the execution file's folder; refused when its task, seed or "
+                        "SHA-256 is not the recorded one)")
     p.add_argument("--max-edges", type=bounded_int(0, MAX_EDGES), default=200_000, metavar="N",
                    help="--what tree: draw at most N edges")
     p.set_defaults(func=_cmd_plot)
@@ -76,6 +82,8 @@ def _figure(args: argparse.Namespace) -> tuple[Any, str]:
     execution = isinstance(data, dict) and "trajectory" in data
     if execution:
         return _execution_figure(args)
+    if args.with_plan is not None:
+        raise CLIError(f"{args.file}: --plan is only for an execution file (this is a plan)")
     from nonprehensile.planning.hybrid import HybridPlanResult
     from nonprehensile.planning.hybrid_file import load_any_plan
 
@@ -137,7 +145,7 @@ def _execution_figure(args: argparse.Namespace) -> tuple[Any, str]:
     if what in ("tree", "paths"):
         raise CLIError(f"--what {what}: applies to plan files (this is an execution file; `nonprehensile execute "
                        "--out` draws its path against the plan's)")
-    series = time_series(args.file, task=_task(args.task, None))
+    series = time_series(args.file, task=_task(args.task, None), plan_path=args.with_plan)
     if what == "modes":
         return _modes(_runs(series.combinations)), "the mode graph with the execution's sequence"
     return _time_figure(what, series, args, None), f"{what} of the execution"

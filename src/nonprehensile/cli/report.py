@@ -54,5 +54,6 @@ def register(sub: Any) -> None:
                    help="resolution of the frames and plots, in [30, 200]")
     p.add_argument("--plan", dest="with_plan", metavar="PLAN.json", default=None,
                    help="for an execution file: the plan it executed (default: the file its `plan` field "
-                        "names, as given or beside the execution's folder)")
+                        "names, relative to the execution file's folder; refused when its task, seed or SHA-256 is "
+                        "not the recorded one)")
     p.set_defaults(func=_cmd_report)

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.viz.data import (corner_forces, execution_samples, find_plan, first_face, freeze_fields,
+from nonprehensile.viz.data import (corner_forces, execution_plan, execution_samples, first_face, freeze_fields,
                                     read_trajectory)
 from nonprehensile.viz.data import frozen as _frozen
 from nonprehensile.viz.data import segment_starts, world_params
@@ -569,8 +569,10 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
     ``"_plan"``).
 
     For an execution file the plan it executed is ``plan_path`` or, without it, the file its
-    ``plan`` field names (as given, or beside the execution's folder). Errors are one-line
-    ``ValueError`` s naming the file.
+    ``plan`` field names, relative to the execution file's own folder (never the current one),
+    refused when it is not the plan the execution records (its task, seed and SHA-256:
+    :func:`~nonprehensile.viz.data.execution_plan`). Errors are one-line ``ValueError`` s naming
+    the file and the field.
     """
     from nonprehensile.files import read_json
     from nonprehensile.planning.hybrid_file import load_any_plan
@@ -578,15 +580,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
     path = Path(path)
     data = read_json(path)
     if isinstance(data, dict) and "trajectory" in data and "format" not in data:
-        if plan_path is None:
-            given = data.get("plan")
-            if not isinstance(given, str) or not given:
-                raise ValueError(f"{path}: plan: the execution names no plan file (give its plan with --plan)")
-            found = find_plan(given, path)
-            if found is None:
-                raise ValueError(f"{path}: plan: its plan file {given!r} was not found (give it with --plan)")
-            plan_path = found
-        plan = load_any_plan(plan_path)
+        plan, plan_path = execution_plan(data, path, plan_path)
         motion = motion_from_execution_json(data, plan, f"{path}: ")
         return motion, {**data, "_plan": plan, "_plan_path": str(plan_path)}
     if plan_path is not None:

@@ -9,8 +9,10 @@ results; reading them here, once, keeps the two pictures of one run from driftin
   older file without them: :func:`~nonprehensile.control.execute.run_faces`).
 * :func:`read_trajectory`: the same from an execution file's ``trajectory`` object, each
   error one line naming the field.
-* :func:`world_params`, :func:`find_plan`, :func:`first_face`: the execution's world (the
-  plan's parameters with its μ and m), its plan file, the plan's first face.
+* :func:`world_params`, :func:`execution_plan`, :func:`first_face`: the execution's world (the
+  plan's parameters with its μ and m), its plan (the file it names, relative to the execution's
+  own folder, checked against the task, seed and SHA-256 it records), the plan's first face.
+* :func:`plan_reference`: what a file made from a plan file records of it (the writing side).
 * :func:`segment_starts`: the first sample of each segment.
 * :func:`corner_forces`: the model's contact solve at one point, as ``(f, N)`` per corner.
 
@@ -26,7 +28,9 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,7 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["ExecutionSamples", "frozen", "freeze_fields", "execution_samples", "read_trajectory", "world_params", "find_plan",
-           "first_face", "segment_starts", "corner_forces"]
+           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "execution_plan", "first_face", "segment_starts", "corner_forces"]
 
 
 def frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
@@ -161,14 +165,128 @@ def world_params(base: Any, world: Any, where: str = "") -> Any:
     return Params(**{**base.model_dump(), "mu": mu, "m": base.m * m_scale, "I_o": base.I_o * m_scale})
 
 
+#: What a file made from a plan file records of it (:func:`plan_reference`): the path, relative to the
+#: recording file's own folder, and the plan's task, seed and the SHA-256 of its bytes.
+PLAN_FIELDS = ("plan", "plan_task", "plan_seed", "plan_sha256")
+
+
+def file_sha256(path: str | os.PathLike[str]) -> str:
+    """The SHA-256 of a file's bytes, as 64 hex digits."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def relative_path(target: str | os.PathLike[str], folder: str | os.PathLike[str]) -> str:
+    """``target`` named relative to ``folder`` (where a file written into ``folder`` will find it
+    from itself, wherever the two are moved together); absolute where no relative path exists
+    (another drive).  The folders are resolved (symbolic links followed), the target's own name
+    is kept as it is (a plan that is itself a link stays that link)."""
+    target = Path(target)
+    where = Path(os.path.realpath(target.parent)) / target.name
+    try:
+        return os.path.relpath(where, os.path.realpath(folder))
+    except ValueError:  # pragma: no cover - another drive (Windows)
+        return str(where)
+
+
+def plan_reference(plan_file: str | os.PathLike[str], folder: str | os.PathLike[str], plan: Any) -> dict[str, Any]:
+    """What a file written into ``folder`` (``execute --out DIR``'s ``execution.json``) records of
+    the plan file it ran: ``plan``, the path relative to ``folder`` (:func:`relative_path`), and the
+    plan's ``plan_task``, ``plan_seed`` and ``plan_sha256`` (:func:`file_sha256`), by which a reader
+    refuses another plan found there (:func:`execution_plan`)."""
+    return {"plan": relative_path(plan_file, folder), "plan_task": getattr(plan, "task", None),
+            "plan_seed": getattr(plan, "seed", None), "plan_sha256": file_sha256(plan_file)}
+
+
 def find_plan(given: str, execution_path: str | Path) -> Path | None:
-    """The plan file an execution file names: as given, or beside the execution (its folder or
-    the one above, by the path or by its name); ``None`` if none is there."""
+    """The plan file an older execution file (one without ``plan_sha256``) names, looked for
+    beside the execution only, never in the current folder: in its folder or the one above, by
+    the path or by its name; ``None`` if none is there.  (Such files recorded the path as typed,
+    relative to the folder ``execute`` was run in, usually the execution folder's parent.)"""
     p, here = Path(given), Path(execution_path).parent
-    for cand in (p, here / p, here.parent / p, here / p.name, here.parent / p.name):
+    for cand in (here / p, here / p.name, here.parent / p, here.parent / p.name):
         if cand.is_file():
             return cand
     return None
+
+
+def _what(task: Any, seed: Any) -> str:
+    return f"task {task if task is not None else '(none)'}, seed {seed}"
+
+
+def _check_task_seed(data: dict, plan: Any, where: str) -> None:
+    for key, attr in (("plan_task", "task"), ("plan_seed", "seed")):
+        if key in data and data[key] != getattr(plan, attr, None):
+            raise ValueError(f"{where} is the plan of {_what(plan.task, plan.seed)}, not the one the execution "
+                             f"ran ({_what(data.get('plan_task'), data.get('plan_seed'))})")
+
+
+def execution_plan(data: Any, execution_path: str | os.PathLike[str], plan_path: str | os.PathLike[str] | None = None,
+                   *, required: bool = True) -> tuple[Any, Path | None]:
+    """The plan an execution file's JSON object ``data`` ran, and its file: ``(plan, path)``.
+
+    ``plan_path`` (``--plan``) is used where given; its task and seed must be the recorded ones.
+    Otherwise the file's ``plan`` is resolved against the execution file's own folder, never
+    the current one: the file must be there and, where the execution records them
+    (:func:`plan_reference`), its SHA-256, task and seed must be the recorded ones.  An older
+    execution file (no ``plan_sha256``) is looked for beside it (:func:`find_plan`).  Errors are
+    one-line ``ValueError`` s naming the execution file and the field (``plan``); with
+    ``required=False`` an older file whose plan is not there (or does not load) gives
+    ``(None, None)``.
+    """
+    from nonprehensile.planning.hybrid_file import load_any_plan
+
+    src = f"{os.fspath(execution_path)}: "
+    if not isinstance(data, dict):
+        raise ValueError(f"{src}expected a JSON object")
+    if plan_path is not None:
+        plan = load_any_plan(plan_path)
+        _check_task_seed(data, plan, f"--plan: {os.fspath(plan_path)}")
+        return plan, Path(plan_path)
+    given = data.get("plan")
+    if not isinstance(given, str) or not given.strip() or "\0" in given:
+        if not required and given is None:
+            return None, None
+        raise ValueError(f"{src}plan: the execution names no plan file (give its plan with --plan)")
+    digest = data.get("plan_sha256")
+    if digest is None:  # an older file: beside the execution, by path or by name
+        found = find_plan(given, execution_path)
+        if found is None:
+            if not required:
+                return None, None
+            raise ValueError(f"{src}plan: its plan file {given!r} was not found beside the execution (give it "
+                             "with --plan)")
+        try:
+            plan = load_any_plan(found)
+        except ValueError:
+            if not required:
+                return None, None
+            raise
+        _check_task_seed(data, plan, f"{src}plan: {found}")
+        return plan, found
+    if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+        raise ValueError(f"{src}plan_sha256: expected 64 hex digits (the SHA-256 of the plan file)")
+    found = Path(execution_path).parent / given
+    try:
+        ok = found.is_file()
+    except (OSError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{src}plan: its plan file {given!r} was not found (relative to the execution's "
+                         f"folder: {found}; give it with --plan)")
+    if file_sha256(found) == digest:
+        return load_any_plan(found), found
+    try:
+        plan = load_any_plan(found)
+    except ValueError:
+        plan = None
+    if plan is not None:
+        _check_task_seed(data, plan, f"{src}plan: {found}")  # another task or seed: said so
+    raise ValueError(f"{src}plan: {found} is not the plan the execution ran (its SHA-256 differs from "
+                     f"plan_sha256: re-planned or edited since; give the plan with --plan)")
 
 
 def first_face(plan: Any) -> int | None:

@@ -197,13 +197,21 @@ def _execution_rows(data: dict, world_params: Any) -> list[tuple[str, str]]:
 
 # ------------------------------------------------------------------------------- plots
 
-def _plots(source: Any, kind: str, dpi: float, params: Any = None) -> tuple[list[tuple[str, str]], list[str]]:
+def _plots(source: Any, kind: str, dpi: float, params: Any = None,
+           plan_path: Any = None) -> tuple[list[tuple[str, str]], list[str]]:
     """(caption, data URI) of every plot the source has, and the plots that could not be drawn
-    (one line each, said on the page). ``source``: the plan, or an execution file's path."""
-    from nonprehensile.viz.time_plots import plot_forces, plot_inputs, plot_states
+    (one line each, said on the page). ``source``: the plan, or an execution file's path (with
+    ``plan_path``, the plan it ran where given)."""
+    from nonprehensile.viz.time_plots import plot_forces, plot_inputs, plot_states, time_series
 
     out: list[tuple[str, str]] = []
     missing: list[str] = []
+    if isinstance(source, str):  # an execution file: read once, with the plan the report shows
+        try:
+            source = time_series(source, plan_path=plan_path)
+        except ValueError as exc:
+            return out, [f"{name}: {str(exc).splitlines()[0]}" for name in ("States", "Palm inputs",
+                                                                            "Contact forces")]
 
     def add(caption: str, draw: Any) -> None:
         try:
@@ -494,7 +502,8 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         return Report(page, kind, title, 0, ())
     if motion.kind == "execution":
         rows = _execution_rows(result, motion.params)
-        plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params)
+        plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params,
+                                plan_path=result.get("_plan_path"))
     else:
         rows = _plan_rows(result)
         plots, missing = _plots(result, motion.kind, dpi)

@@ -38,6 +38,7 @@ True
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -46,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.model.layout import Q_M, TH_O, THD_M, UTH, UX, UY, X_O, XD_M, Y_O, YD_M
-from nonprehensile.viz.data import (corner_forces, execution_samples, find_plan, first_face, freeze_fields,
+from nonprehensile.viz.data import (corner_forces, execution_plan, execution_samples, first_face, freeze_fields,
                                     read_trajectory)
 from nonprehensile.viz.data import segment_starts, world_params
 
@@ -290,18 +291,12 @@ def _from_execution_samples(x: Any, params: Any, title: str, plan: Any, task: An
         palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi, planned=planned)
 
 
-def _from_execution_file(data: dict, path: str, task: Any) -> TimeSeries:
-    from nonprehensile.planning.hybrid_file import load_any_plan
-
+def _from_execution_file(data: dict, path: str, task: Any, plan_path: Any = None) -> TimeSeries:
     source = f"{path}: "
-    plan = None
     plan_name = data.get("plan")
-    found = find_plan(plan_name, path) if isinstance(plan_name, str) and plan_name else None
-    if found is not None:  # the plan the execution ran: its parameters and its task
-        try:
-            plan = load_any_plan(found)
-        except ValueError:
-            plan = None
+    # the plan the execution ran (its parameters and its task), beside the execution file; an
+    # older file whose plan is not there is drawn without it
+    plan, _ = execution_plan(data, path, plan_path, required=False)
     samples = read_trajectory(data, source, face0=first_face(plan))  # an older file has no faces
     try:
         params = None if plan is None else world_params(plan.params, data.get("world"))
@@ -314,7 +309,8 @@ def _from_execution_file(data: dict, path: str, task: Any) -> TimeSeries:
     return _from_execution_samples(samples, params, title, plan, task, source)
 
 
-def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSeries:
+def time_series(source: Any, *, task: Any = None, plan: Any = None,
+                plan_path: str | os.PathLike[str] | None = None) -> TimeSeries:
     """The time series of a plan, a multi-mode plan, an execution, or a file of one.
 
     Parameters
@@ -327,7 +323,11 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSerie
         task the plan names, or none (a user's task file: the limits are not drawn).
     plan : PlanResult or HybridPlanResult, optional
         For an :class:`ExecutionResult`: the plan it ran (its task's limits; drawn dashed by
-        :func:`plot_states`).  An execution file names its own.
+        :func:`plot_states`).  An execution file names its own, relative to its folder, with its
+        task, seed and SHA-256 (:func:`~nonprehensile.viz.data.execution_plan`: another plan
+        found there is refused).
+    plan_path : path, optional
+        For an execution file: the plan file it ran, instead of the one it names (``--plan``).
 
     Returns
     -------
@@ -366,7 +366,9 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None) -> TimeSerie
 
         data = read_json(source)  # one ValueError line naming the file
         if isinstance(data, dict) and "trajectory" in data:
-            return _from_execution_file(data, str(source), task)
+            return _from_execution_file(data, str(source), task, plan_path)
+        if plan_path is not None:
+            raise ValueError(f"{source}: --plan is only for an execution file (this is a plan)")
         return time_series(load_any_plan(source), task=task)
     raise ValueError("source: expected a plan, a multi-mode plan, an execution or a file of one "
                      f"(got {type(source).__name__})")
