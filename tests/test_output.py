@@ -194,3 +194,92 @@ def test_binary_stdout_is_not_closed(capsysbinary):
         fh.write(b"abc")
     assert not sys.stdout.closed
     assert capsysbinary.readouterr().out == b"abc"
+
+
+# ------------------------------------------------------------------ output folders (issue 17 item 7)
+def _full(*_a, **_k):
+    raise OSError(errno.ENOSPC, "No space left on device")
+
+
+def test_a_new_output_folder_appears_only_with_its_files(tmp_path, umask):
+    umask(0o027)
+    target = tmp_path / "run"
+    with output.output_folder(target) as where:
+        write_text(where / "a.txt", "a")
+        assert not target.exists() and where.parent == tmp_path  # a hidden sibling until the end
+        write_text(where / "b.txt", "b")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    assert sorted(p.name for p in target.iterdir()) == ["a.txt", "b.txt"]
+    assert mode_of(target) == 0o750  # 0o777 & ~umask, not mkdtemp's 0o700
+
+
+@pytest.mark.parametrize("failure", [KeyboardInterrupt, RuntimeError])
+def test_a_failed_output_folder_leaves_nothing(tmp_path, monkeypatch, failure):
+    target = tmp_path / "run"
+    with pytest.raises(failure):
+        with output.output_folder(target) as where:
+            write_text(where / "a.txt", "a")
+            raise failure()
+    assert list(tmp_path.iterdir()) == []
+    # a full disk on the second file: no folder, and the message names the folder asked for
+    monkeypatch.setattr(output.os, "fsync", _full)
+    with pytest.raises(OutputWriteError) as exc:
+        with output.output_folder(target, "--out") as where:
+            write_text(where / "a.txt", "a", "--out")
+    assert exc.value.errno == errno.ENOSPC and list(tmp_path.iterdir()) == []
+    assert str(exc.value) == f"--out: cannot write {target / 'a.txt'} (No space left on device)"
+
+
+def test_making_an_output_folder_on_a_full_disk_is_a_write_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(output.tempfile, "mkdtemp", _full)
+    with pytest.raises(OutputWriteError) as exc:
+        with output.output_folder(tmp_path / "run", "--out"):
+            pass
+    assert exc.value.errno == errno.ENOSPC and list(tmp_path.iterdir()) == []
+    assert str(exc.value) == f"--out: cannot create {tmp_path / 'run'} (No space left on device)"
+
+
+def test_an_existing_output_folder_is_written_into_and_kept(tmp_path):
+    (tmp_path / "old.txt").write_text("kept")
+    with pytest.raises(RuntimeError):
+        with output.output_folder(tmp_path) as where:
+            assert where == tmp_path
+            write_text(where / "a.txt", "a")
+            raise RuntimeError()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "old.txt"]
+
+
+def test_an_output_folder_made_meanwhile_gets_the_files(tmp_path):
+    target = tmp_path / "run"
+    with output.output_folder(target) as where:
+        write_text(where / "a.txt", "a")
+        target.mkdir()
+        (target / "theirs.txt").write_text("t")
+    assert sorted(p.name for p in target.iterdir()) == ["a.txt", "theirs.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_an_unstaged_output_folder_is_removed_with_the_parents_it_made(tmp_path):
+    target = tmp_path / "a" / "b" / "out"
+    with pytest.raises(OutputWriteError):
+        with output.output_folder(target, staged=False) as where:
+            assert where == target and target.is_dir()  # there at once: written as the work goes
+            write_text(where / "x.txt", "x")
+            raise OutputWriteError(errno.ENOSPC, "--out: disk full")
+    assert list(tmp_path.iterdir()) == []
+    with output.output_folder(target, staged=False) as where:
+        write_text(where / "x.txt", "x")
+    assert (target / "x.txt").read_text() == "x"
+
+
+def test_an_interrupted_write_keeps_the_old_file_and_no_temporary_file(tmp_path, monkeypatch):
+    target = tmp_path / "a.json"
+    target.write_text("old")
+
+    def interrupted(fd):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(output.os, "fsync", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_json(target, {"x": 1})
+    assert target.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.json"]

@@ -13,6 +13,8 @@ Every output (JSON, text, pictures) goes through :func:`check_output` and :func:
 * Writing is atomic: a temporary file in the target's own directory (same file system),
   flushed and synced, then ``os.replace``.  On any failure, the temporary file is removed
   and the old target, if any, is untouched.
+* A command's output folder appears only with its files (:func:`output_folder`: a temporary
+  sibling renamed into place, removed on failure), never empty after a full disk.
 * The checks can be run on their own, before long work starts (:func:`check_output`): the
   directory must exist and accept a new file (tried with a probe file, because ``os.access``
   says yes to root on read-only or virtual file systems such as ``/sys``), and a picture's
@@ -67,6 +69,7 @@ __all__ = [
     "check_output",
     "figure_formats",
     "open_output",
+    "output_folder",
     "write_text",
     "write_bytes",
     "write_json",
@@ -262,6 +265,87 @@ def open_output(path: str | os.PathLike[str] | OutputTarget, option: str = "--ou
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        raise
+
+
+def _new_dir_mode() -> int:
+    """Permission bits of a new folder under the current umask (``0o777 & ~umask``)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o777 & ~mask
+
+
+@contextmanager
+def output_folder(path: str | os.PathLike[str], option: str = "--out", *, staged: bool = True) -> Iterator[Path]:
+    """A folder for a command's files that appears only with them (never empty, never half
+    filled, after a failure such as a full disk or Ctrl-C).
+
+    An existing folder is yielded as it is (each file written into it atomically).  A new one:
+
+    * ``staged=True``: a hidden temporary sibling (``.NAME.XXXX.tmp``, same file system) is
+      yielded and renamed to ``path`` when the block ends; on any failure it is removed with
+      what was written into it, and nothing appears.  Messages of :class:`OutputWriteError`
+      raised in the block name ``path``, not the temporary folder.  (``path``'s parent must
+      exist: :func:`check_output` of ``path`` says so before the work.)
+    * ``staged=False``: ``path`` is made at once (with its missing parents) and yielded, for
+      a command that writes its files as it goes; on a failure the folders made here are
+      removed with what was written into them.
+
+    Folders get mode ``0o777 & ~umask``. Failing to make the folder raises
+    :class:`OutputWriteError` (``errno`` kept: a full disk is not a bad path).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with output_folder(d / "run") as where:
+    ...     write_text(where / "a.txt", "x")
+    ...     sorted(p.name for p in d.iterdir()) != ["run"]   # not there yet
+    True
+    >>> sorted(p.name for p in (d / "run").iterdir()), sorted(p.name for p in d.iterdir())
+    (['a.txt'], ['run'])
+    """
+    import shutil
+
+    path = Path(path)
+    if path.is_dir():
+        yield path
+        return
+    mode = _new_dir_mode()
+    if not staged:
+        top = path
+        while not top.parent.exists() and top.parent != top:
+            top = top.parent
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputWriteError(exc.errno, f"{option}: cannot create {path} ({_why(exc)})") from None
+        try:
+            yield path
+        except BaseException:
+            shutil.rmtree(top, ignore_errors=True)
+            raise
+        return
+    try:
+        tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
+    except OSError as exc:
+        raise OutputWriteError(exc.errno, f"{option}: cannot create {path} ({_why(exc)})") from None
+    try:
+        try:
+            os.chmod(tmp, mode)
+            yield tmp
+        except OutputWriteError as exc:  # name the folder the user asked for
+            raise OutputWriteError(exc.errno, exc.message.replace(str(tmp), str(path))) from None
+        try:
+            os.rename(tmp, path)
+        except OSError as exc:
+            if not path.is_dir():
+                raise OutputWriteError(exc.errno, f"{option}: cannot create {path} ({_why(exc)})") from None
+            for f in tmp.iterdir():  # made meanwhile by someone else: our files go into it
+                os.replace(f, path / f.name)
+            os.rmdir(tmp)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
         raise
 
 

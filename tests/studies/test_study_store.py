@@ -223,3 +223,89 @@ def test_the_demo_study_summarises_from_its_rows(tmp_path, capsys):
         assert plot_study(entry, rows).axes[0].lines[0].get_ydata().tolist() == [0, 1, 4, 9]
     assert main(["experiment", "summary", str(path), "--plot", str(tmp_path / "d.png")]) == 0
     assert "sum of the squares 14" in capsys.readouterr().out and (tmp_path / "d.png").stat().st_size > 0
+
+
+# ------------------------------------------------------------------ full disks (issue 17 item 7)
+def _disk_full(*_a, **_k):
+    exc = sqlite3.OperationalError("database or disk is full")
+    exc.sqlite_errorcode = 13  # SQLITE_FULL, as sqlite3 sets it
+    raise exc
+
+
+def test_a_store_is_created_whole_or_not_at_all(tmp_path, monkeypatch):
+    import errno
+
+    from nonprehensile.output import OutputWriteError
+    from nonprehensile.studies import store as store_module
+
+    path = tmp_path / "s.sqlite"
+    real = store_module._make_schema
+
+    def half(con):  # a full disk after the first table
+        con.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        _disk_full()
+
+    for failing in (half, _disk_full):
+        monkeypatch.setattr(store_module, "_make_schema", failing)
+        with pytest.raises(OutputWriteError) as exc:
+            ResultsStore(path)
+        assert exc.value.errno == errno.ENOSPC and str(exc.value) == (
+            f"--results: {path}: cannot write the results store (disk full)")
+        assert list(tmp_path.iterdir()) == []  # no half-made store, no temporary file
+    monkeypatch.setattr(store_module, "_make_schema", real)
+    with ResultsStore(path) as store:  # the next run makes it
+        assert store.studies() == []
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.endswith(("-wal", "-shm"))) == ["s.sqlite"]
+
+
+def test_a_store_an_older_version_left_half_made_is_completed(tmp_path):
+    path = tmp_path / "s.sqlite"
+    con = sqlite3.connect(path)  # what a full disk left: our first table, empty
+    con.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+    con.commit()
+    con.close()
+    with ResultsStore(path) as store:
+        store.open_study("demo", "sweep", {"task": "t"}, "1")
+        assert store.put(_row())
+    with ResultsStore(path, readonly=True) as store:
+        assert [r["key"] for r in store.rows("demo")] == ["demo:t:-:0"]
+
+
+def test_a_full_disk_while_storing_is_a_write_error_and_keeps_the_rows(tmp_path, monkeypatch):
+    import errno
+
+    from nonprehensile.output import OutputWriteError
+
+    path = tmp_path / "s.sqlite"
+    with ResultsStore(path) as store:
+        store.open_study("demo", "sweep", {"task": "t"}, "1")
+        assert store.put(_row())
+
+        class Full:  # the connection, but its writes find the disk full
+            def __init__(self, con):
+                self._con = con
+
+            def __getattr__(self, name):
+                return getattr(self._con, name)
+
+            def __enter__(self):
+                return self._con.__enter__()
+
+            def __exit__(self, *exc):
+                return self._con.__exit__(*exc)
+
+            def execute(self, sql, *args):
+                if sql.lstrip().upper().startswith("INSERT"):
+                    _disk_full()
+                return self._con.execute(sql, *args)
+
+        real = store._con
+        store._con = Full(real)
+        with pytest.raises(OutputWriteError) as exc:
+            store.put(_row("demo:t:-:1", seed=1))
+        assert exc.value.errno == errno.ENOSPC and "\n" not in str(exc.value)
+        with pytest.raises(OutputWriteError):
+            store.open_study("other", "sweep", {"task": "u"}, "1")
+        store._con = real
+    with ResultsStore(path, readonly=True) as store:
+        assert [r["key"] for r in store.rows("demo")] == ["demo:t:-:0"]

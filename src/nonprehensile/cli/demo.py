@@ -29,13 +29,17 @@ __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
+    from nonprehensile.output import output_folder
+
     if not args.out_dir.strip():
         raise CLIError("--out/--out-dir: expected a folder, got an empty name")
     out = Path(args.out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CLIError(f"--out/--out-dir: cannot create {out} ({exc.strerror})") from None
+    # made now, written as the steps go; removed with what it holds when a step fails (a full disk)
+    with output_folder(out, "--out/--out-dir", staged=False):
+        return _steps(args, out)
+
+
+def _steps(args: argparse.Namespace, out: Path) -> int:
     print("nonprehensile demo")
 
     # 0. Compile (or load from Numba's on-disk cache) every kernel used below, timed apart.

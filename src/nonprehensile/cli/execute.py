@@ -68,11 +68,14 @@ def check_out_dir(given: str | None, option: str = "--out") -> Path | None:
     return path
 
 
-def _make_dir(path: Path, option: str = "--out") -> None:
-    try:
-        path.mkdir(exist_ok=True)
-    except OSError as exc:
-        raise CLIError(f"{option}: cannot create {path} ({exc.strerror})") from None
+def _plan_reference(args: argparse.Namespace, plan: Any, folder: Path | None) -> dict[str, Any]:
+    """What the results record of the plan file: ``plan`` as given (printed) or, in a file
+    written into ``folder``, relative to that folder; with the plan's task, seed and SHA-256
+    (the readers refuse another plan found there: ``viz.data.execution_plan``)."""
+    from nonprehensile.viz.data import plan_reference
+
+    ref = plan_reference(args.plan, Path.cwd() if folder is None else folder, plan)
+    return ref if folder is not None else {**ref, "plan": args.plan}
 
 
 def _camera(args: argparse.Namespace) -> Any:
@@ -171,7 +174,7 @@ def why_not_held(run: Any) -> str:
 def _cmd_execute(args: argparse.Namespace) -> int:
     from nonprehensile.control.execute import execute
     from nonprehensile.control.robustness import run_world
-    from nonprehensile.output import save_figure, write_json
+    from nonprehensile.output import output_folder, save_figure, write_json
 
     out = check_out_dir(args.out)
     camera = _camera(args)
@@ -179,7 +182,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     world, camera_seed = run_world(plan.params, args.seed, args.run, mu_error=args.mu_error,
                                    mass_error=args.mass_error)
     run = execute(plan, world=world, camera=camera, feedback=not args.open_loop, seed=camera_seed, hold_s=args.hold)
-    summary = {"plan": args.plan, **run.summary(),
+    summary = {**_plan_reference(args, plan, None), **run.summary(),
                "world": {"mu": world.mu, "m": world.m, "mu_scale": world.mu / plan.params.mu,
                          "m_scale": world.m / plan.params.m},
                "draw": {"seed": args.seed, "run": args.run, "mu_error": args.mu_error, "mass_error": args.mass_error,
@@ -190,11 +193,13 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                "hold_s": args.hold}
     if out is not None:
         figure = plot_execution(plan, run, title=f"{Path(args.plan).name}: planned vs executed")
-        full = {**summary, "trajectory": run.to_json_dict()["trajectory"]}
-        _make_dir(out)
-        write_json(out / "execution.json", full, "--out")
-        save_figure(figure, out / "execution.png", "--out")
-        _close(figure)
+        full = {**summary, **_plan_reference(args, plan, out), "trajectory": run.to_json_dict()["trajectory"]}
+        try:
+            with output_folder(out, "--out") as where:  # appears with its files only
+                write_json(where / "execution.json", full, "--out")
+                save_figure(figure, where / "execution.png", "--out")
+        finally:
+            _close(figure)
     if args.json:
         print_json(summary)
     else:
@@ -220,7 +225,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------- robustness
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from nonprehensile.control.robustness import robustness
-    from nonprehensile.output import save_figure, write_json
+    from nonprehensile.output import output_folder, save_figure, write_json
 
     out = check_out_dir(args.out)
     camera = _camera(args)
@@ -243,13 +248,16 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                                 progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {result.runs_done} finished runs\n")
-    summary = {"plan": args.plan, **result.summary()}
+    summary = {**_plan_reference(args, plan, None), **result.summary()}
     if out is not None and result.runs_done:
         figure = _plot_study(result, title=f"{Path(args.plan).name}: {result.successes}/{result.runs_done} succeeded")
-        _make_dir(out)
-        write_json(out / "robustness.json", {"plan": args.plan, **result.to_json_dict()}, "--out")
-        save_figure(figure, out / "robustness.png", "--out")
-        _close(figure)
+        try:
+            with output_folder(out, "--out") as where:  # appears with its files only
+                write_json(where / "robustness.json", {**_plan_reference(args, plan, out), **result.to_json_dict()},
+                           "--out")
+                save_figure(figure, where / "robustness.png", "--out")
+        finally:
+            _close(figure)
     if args.json:
         print_json(summary)
     else:
@@ -370,7 +378,10 @@ def register(sub: Any) -> None:
                     "transition, for a plan ending balanced), fell, the world and the draw; --out DIR "
                     "writes them with the trajectory (t, z, u, combinations, faces) to DIR/execution.json and "
                     "DIR/execution.png "
-                    "(planned against executed).",
+                    "(planned against executed); DIR appears only with its files. The file names its plan "
+                    "relative to DIR (`plan`) with the plan's task, seed and SHA-256 (plan_task, plan_seed, "
+                    "plan_sha256): plot, animate and report read that plan wherever they are run from, and "
+                    "refuse another one found there.",
         epilog=_EPILOG_EXECUTE)
     _common(p)
     p.add_argument("--run", type=bounded_int(0, MAX_RUNS - 1), default=0, metavar="K",
@@ -395,7 +406,8 @@ def register(sub: Any) -> None:
                     "stops and reports the finished runs (status 130).\n\n"
                     "--json prints runs, runs_requested, successes, success_rate, ci95, the success rule, "
                     "failures, the worst cases and the set-up; --out DIR writes them with every run to "
-                    "DIR/robustness.json and a picture of the draws to DIR/robustness.png.",
+                    "DIR/robustness.json (its plan named relative to DIR, with its task, seed and SHA-256) "
+                    "and a picture of the draws to DIR/robustness.png; DIR appears only with its files.",
         epilog=_EPILOG_EXECUTE)
     _common(q)
     q.add_argument("--runs", type=bounded_int(1, MAX_RUNS), required=True, metavar="N",

@@ -15,6 +15,12 @@ transaction, written by the client process only; a key already stored is kept (n
 duplicate), so a study killed at any moment resumes from what the file holds.  A store whose
 study of the same name was made with another definition is refused (one line).
 
+A new store is made whole or not at all: its schema is written into a temporary file beside
+it, which is then linked into place; a full disk leaves nothing (and is reported as an
+``OutputWriteError`` with errno ENOSPC: output not written, exit status 1, as is a full disk
+while runs are stored).  A store an older version left half-made (some of these tables only,
+all empty) is completed when opened for writing.
+
 Schema 1 (before ``runs.cpu_s``; also the stores made with ``cpu_s`` before the version was
 raised) is migrated when the store is opened for writing: ``cpu_s`` is added (NULL in the old
 rows) and ``meta.schema`` set to 2.  Opened read-only, such a store is read as it is (``cpu_s``
@@ -23,11 +29,14 @@ None where it has none).  A store of a newer schema is refused in one line sayin
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
 import sqlite3
-from collections.abc import Iterable, Mapping
+import tempfile
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -51,6 +60,7 @@ CREATE TABLE IF NOT EXISTS runs (
     finished TEXT NOT NULL);
 CREATE INDEX IF NOT EXISTS runs_by_study ON runs(study);
 """
+_OUR_TABLES = frozenset({"meta", "studies", "runs"})
 _RUN_COLUMNS = ("key", "study", "planner", "seed", "params", "status", "metrics", "time_s", "compile_s",
                 "wall_s", "cpu_s", "worker", "version", "finished")
 
@@ -125,6 +135,8 @@ class ResultsStore:
         elif not readonly and not os.access(self.path, os.W_OK):
             raise ValueError(f"{where}: not writable")
         try:
+            if not exists and not readonly:
+                _create(self.path, where)  # whole or not at all: never a half-made store
             if readonly:
                 con = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
             else:
@@ -132,9 +144,9 @@ class ResultsStore:
             self._con = con
             con.execute("PRAGMA foreign_keys=ON")
             tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-            if tables and not {"meta", "studies", "runs"} <= tables:
+            if tables and not _OUR_TABLES <= tables and not (not readonly and _half_made(con, tables)):
                 raise ValueError(f"{where}: not a nonprehensile results store (tables: {', '.join(sorted(tables))})")
-            if tables:
+            if _OUR_TABLES <= tables:
                 self._check_schema(con, where, readonly)
             elif readonly:
                 raise ValueError(f"{where}: an empty database, not a results store")
@@ -143,13 +155,11 @@ class ResultsStore:
                 # durable against a killed process (a power cut may lose the last commits)
                 con.execute("PRAGMA journal_mode=WAL")
                 con.execute("PRAGMA synchronous=NORMAL")
-                if not tables:
-                    with con:
-                        con.executescript(_SCHEMA)
-                        con.executemany("INSERT INTO meta VALUES (?, ?)",
-                                        [("schema", SCHEMA_VERSION), ("product", _PRODUCT)])
+                if not _OUR_TABLES <= tables:  # an empty file (or one a crash left half-made): made here
+                    _make_schema(con)
         except sqlite3.OperationalError as exc:  # cannot be opened or created (a read-only file system, ...)
             self.close()
+            _raise_if_full(exc, where)
             raise ValueError(f"{where}: cannot be opened as a results store ({exc})") from None
         except sqlite3.DatabaseError as exc:  # not a database at all, or a damaged one
             self.close()
@@ -197,6 +207,17 @@ class ResultsStore:
             self._con.close()
             self._con = None
 
+    @contextmanager
+    def _writing(self) -> Iterator[sqlite3.Connection]:
+        """One write transaction; a full disk is an ``OutputWriteError`` (errno ENOSPC, exit
+        status 1), the transaction rolled back (the store keeps what it held)."""
+        try:
+            with self.connection as con:
+                yield con
+        except sqlite3.OperationalError as exc:
+            _raise_if_full(exc, f"--results: {self.path}")
+            raise
+
     def __enter__(self) -> ResultsStore:
         return self
 
@@ -236,7 +257,7 @@ class ResultsStore:
         text = canonical_json(definition)
         row = self.connection.execute("SELECT kind, definition FROM studies WHERE name = ?", (name,)).fetchone()
         if row is None:
-            with self.connection:
+            with self._writing():
                 self.connection.execute("INSERT INTO studies VALUES (?, ?, ?, ?, ?)",
                                         (name, kind, text, version, _now()))
             return
@@ -265,7 +286,7 @@ class ResultsStore:
                   _real(row.get("compile_s")), _real(row.get("wall_s")), _real(row.get("cpu_s")), row.get("worker"),
                   str(row["version"]),
                   row.get("finished") or _now())
-        with self.connection:
+        with self._writing():
             # columns by name: a migrated store holds them in another order
             cur = self.connection.execute(f"INSERT OR IGNORE INTO runs ({', '.join(_RUN_COLUMNS)}) "
                                           f"VALUES ({', '.join('?' * len(values))})", values)
@@ -307,6 +328,86 @@ class ResultsStore:
 
         entry = self.study(study)
         return summarize(entry, self.rows(entry["name"]))
+
+
+def _make_schema(con: sqlite3.Connection) -> None:
+    """The schema and the meta rows, in one transaction (all of it or nothing)."""
+    con.executescript("BEGIN;\n" + _SCHEMA + f"INSERT OR IGNORE INTO meta VALUES ('schema', '{SCHEMA_VERSION}');\n"
+                      f"INSERT OR IGNORE INTO meta VALUES ('product', '{_PRODUCT}');\nCOMMIT;")
+
+
+def _half_made(con: sqlite3.Connection, tables: set[str]) -> bool:
+    """Whether a store holds some of our tables only, all of them empty: made by an earlier
+    version that stopped while writing its schema (a full disk); its schema is completed."""
+    if not tables < _OUR_TABLES:
+        return False
+    ours = sqlite3.connect(":memory:")
+    try:
+        ours.executescript(_SCHEMA)
+        for t in tables:
+            cols = [r[1] for r in con.execute(f"PRAGMA table_info({t})")]
+            if cols != [r[1] for r in ours.execute(f"PRAGMA table_info({t})")]:
+                return False
+            if con.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0]:
+                return False
+    finally:
+        ours.close()
+    return True
+
+
+_FULL_CODES = (getattr(sqlite3, "SQLITE_FULL", 13),)
+
+
+def _raise_if_full(exc: BaseException, where: str) -> None:
+    """A full disk (SQLITE_FULL, or ENOSPC from the OS) as an ``OutputWriteError`` with errno
+    ENOSPC: output not written (exit status 1), not a bad path."""
+    from nonprehensile.output import OutputWriteError
+
+    code = getattr(exc, "sqlite_errorcode", None)
+    full = ((code is not None and code & 0xFF in _FULL_CODES) or getattr(exc, "errno", None) == errno.ENOSPC
+            or (isinstance(exc, sqlite3.OperationalError) and "disk is full" in str(exc)))
+    if full:
+        raise OutputWriteError(errno.ENOSPC, f"{where}: cannot write the results store (disk full)") from None
+    if code is not None and code & 0xFF == getattr(sqlite3, "SQLITE_IOERR", 10):
+        raise OutputWriteError(errno.EIO, f"{where}: cannot write the results store (I/O error: {exc})") from None
+
+
+def _create(path: Path, where: str) -> None:
+    """A new store at ``path``, made whole in a temporary file beside it and then linked into
+    place (a concurrent maker's store, there first, is kept): on any failure nothing is left."""
+    from nonprehensile.output import new_file_mode
+
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        _raise_if_full(exc, where)
+        raise ValueError(f"{where}: cannot be created ({exc.strerror})") from None
+    os.close(fd)
+    try:
+        os.chmod(tmp, new_file_mode())
+        con = sqlite3.connect(tmp)
+        try:
+            _make_schema(con)  # rollback journal: the file is whole once this returns
+        finally:
+            con.close()
+        try:
+            os.link(tmp, path)  # never replaces a store made meanwhile
+        except FileExistsError:
+            pass
+        except OSError:  # a file system without hard links
+            if not path.exists():
+                os.replace(tmp, path)
+    except (OSError, sqlite3.Error) as exc:
+        _raise_if_full(exc, where)
+        if isinstance(exc, OSError):
+            raise ValueError(f"{where}: cannot be created ({exc.strerror or exc})") from None
+        raise
+    finally:
+        for leftover in (tmp, tmp + "-journal"):
+            try:
+                os.unlink(leftover)
+            except FileNotFoundError:
+                pass
 
 
 def _real(v: Any) -> float | None:
