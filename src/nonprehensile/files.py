@@ -51,6 +51,10 @@ _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _DECIMAL = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*$")
 
 
+#: the first bytes of every SQLite database file (a study's ``--results`` store)
+SQLITE_HEADER = b"SQLite format 3\x00"
+
+
 def read_text(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> str:
     """A user file's text; missing, a directory or other special file, unreadable, larger
     than ``max_bytes`` or not UTF-8 is a one-line ``ValueError`` naming the file.
@@ -69,6 +73,10 @@ def read_text(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> str:
     problem, data = _read_bytes(path, max_bytes)
     if problem:
         _fail(path, problem)
+    if data.startswith(SQLITE_HEADER):  # e.g. a study's --results store given to plot
+        return _fail(path, "an SQLite database (a study's results store?), not a text file: `nonprehensile report "
+                           "FILE.sqlite --out page.html` and `nonprehensile experiment summary FILE.sqlite` read "
+                           "a results store")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:

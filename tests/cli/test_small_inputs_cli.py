@@ -94,3 +94,21 @@ def test_animate_speed_without_fps_plays_30_frames_a_second_as_help_says(plan_fi
     code, out, err = run(["animate", plan_file, "--out", gif, "--speed", "0.5", "--dpi", 30], capsys)
     assert code == 0, err
     assert "(60 per second of the motion, played at 0.5 x real time)" in out
+
+
+@pytest.mark.parametrize("argv", [["plot", "{f}", "--what", "forces", "--out", "{t}/x.png"], ["replay", "{f}"],
+                                  ["animate", "{f}", "--out", "{t}/a.gif"], ["plan", "{f}"]])
+def test_a_results_store_given_as_a_plan_says_what_reads_it(tmp_path, capsys, argv):
+    import sqlite3
+
+    store = tmp_path / "study.sqlite"
+    with sqlite3.connect(store) as db:
+        db.execute("create table runs (id integer)")
+    db.close()
+    code, out, err = run([a.format(f=store, t=tmp_path) for a in argv], capsys)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "not UTF-8" not in err
+    assert f"{store}: an SQLite database (a study's results store?), not a text file" in err
+    assert "report FILE.sqlite" in err and "experiment summary FILE.sqlite" in err
+    assert sorted(os.listdir(tmp_path)) == ["study.sqlite"]
+
