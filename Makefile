@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 STAMP_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test install bench clean browser
+.PHONY: demo test check install bench clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,10 @@ browser:
 # Test artefacts (the browser test's screenshots) are kept in test-artifacts/.
 test: $(STAMP_TEST) browser
 	NONPREHENSILE_TEST_ARTIFACTS=$(CURDIR)/test-artifacts $(BIN)/python -m pytest
+
+# The quick tier for development: everything but the tests marked slow (README, "Development").
+check: $(STAMP_TEST)
+	$(BIN)/python -m pytest -m "not slow"
 
 bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/run_all.py
