@@ -3,8 +3,8 @@
 Each area registers its sub-commands from its own module (``ball``, ``model``, ``plan``);
 this module only assembles the parser and turns failures into one-line messages and the
 exit statuses listed in :mod:`nonprehensile.cli.common` (0 done, 1 did not succeed, 2 bad
-input, 70 internal error, 130 interrupted, 141 broken pipe). Nothing in the library imports
-this package.
+input, 70 internal error, 130 interrupted, 141 broken pipe, 143 terminated: SIGTERM, which
+:func:`main` turns into an orderly stop). Nothing in the library imports this package.
 """
 
 from __future__ import annotations
@@ -16,9 +16,13 @@ from collections.abc import Sequence
 from nonprehensile.cli.common import (
     EXIT_BROKEN_PIPE,
     EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
     ArgumentParser,
     CLIError,
+    Terminated,
+    _quick_exit,
     run_command,
+    sigterm_raises,
     silence_stdout,
 )
 
@@ -66,17 +70,25 @@ def build_parser() -> ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; returns its exit status (argparse's own errors exit with 2)."""
+    """Run one command; returns its exit status (argparse's own errors exit with 2).
+
+    SIGTERM raises :class:`~nonprehensile.cli.common.Terminated` meanwhile (exit 143, one
+    line), as Ctrl-C raises ``KeyboardInterrupt`` (exit 130, one line).
+    """
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        return run_command(args.func, args)
+        with sigterm_raises():
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            return run_command(args.func, args)
     except BrokenPipeError:  # e.g. `--help | false`
         silence_stdout()
         return EXIT_BROKEN_PIPE
+    except Terminated:
+        sys.stderr.write("nonprehensile: terminated\n")
+        return _quick_exit(EXIT_TERMINATED)
     except KeyboardInterrupt:
         sys.stderr.write("nonprehensile: interrupted\n")
-        return EXIT_INTERRUPTED
+        return _quick_exit(EXIT_INTERRUPTED)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,18 +11,25 @@ Exit statuses (also in the README and every ``--help``):
      traceback (70 is ``EX_SOFTWARE`` of sysexits.h, so a crash never reads as "not solved")
 130  interrupted (Ctrl-C)
 141  standard output was closed early (``| head``): ends quietly, as a shell reports SIGPIPE
+143  terminated (SIGTERM): stopped in order, one line, nothing half-written
 ==== ==================================================================================
+
+Ctrl-C and SIGTERM stop a command within about a second, the compiled planning loop included
+(it runs in chunks of ~50 ms); whatever the command had not written yet is not written.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import json
 import math
 import os
+import signal
 import sys
 import textwrap
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -48,7 +55,10 @@ __all__ = [
     "EXIT_INTERNAL",
     "EXIT_INTERRUPTED",
     "EXIT_BROKEN_PIPE",
+    "EXIT_TERMINATED",
     "EXIT_STATUS_EPILOG",
+    "Terminated",
+    "sigterm_raises",
     "MAX_SAMPLES",
     "MAX_SEED",
     "run_command",
@@ -79,6 +89,7 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process SIGTERM ended
 
 #: Same cap as ``max_samples`` in task files (nonprehensile.planning.tasks.Task).
 MAX_SAMPLES = 5_000_000
@@ -94,6 +105,7 @@ exit status:
   70   internal error (a bug: please report; NONPREHENSILE_DEBUG=1 shows the traceback)
   130  interrupted
   141  standard output closed early (broken pipe, e.g. `| head`); ends quietly
+  143  terminated (SIGTERM); one line on stderr, nothing half-written
 outputs: '-' is standard output; files are written atomically (temporary file + rename),
 follow the umask, and a symlink is written through (its target is replaced)."""
 
@@ -105,6 +117,43 @@ _BAD_PATH_ERRNOS = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOE
 
 class CLIError(Exception):
     """A user error: printed as one line ``nonprehensile: error: ...``, exit status 2."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread by :func:`sigterm_raises`'s handler.
+
+    A ``KeyboardInterrupt`` (every orderly stop written for Ctrl-C stops for it too: the
+    atomic writers remove their temporary file, a study or a robustness run keeps its finished
+    runs); the CLI reports it as ``nonprehensile: terminated``, exit status 143.
+    """
+
+
+@contextlib.contextmanager
+def sigterm_raises():  # type: ignore[no-untyped-def]
+    """While inside: SIGTERM raises :class:`Terminated` in the main thread (elsewhere: nothing
+    changes); the previous handler is put back on leaving.
+
+    A process forked meanwhile (a worker pool) that receives SIGTERM ends as SIGTERM's default
+    does: the handler sees another process id, restores the default and sends it again.  Code
+    that installs its own SIGTERM handler (the study runner) keeps it while it runs.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pid = os.getpid()
+
+    def _on_term(signum: int, frame: Any) -> None:
+        if os.getpid() != pid:  # a forked child: SIGTERM's default, as before the fork
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, _on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
@@ -200,6 +249,32 @@ def _error(message: str) -> None:
     sys.stderr.write(f"nonprehensile: error: {message}\n")
 
 
+def _quick_exit(status: int) -> int:
+    """``status``, after arranging a quick interpreter exit for an interrupted command: the
+    garbage collector's final passes over every object (~0.5 s once Numba's compiled modules
+    are loaded) are skipped by freezing the heap first, at exit (``atexit``: a caller in the
+    same process sees no change until it exits).  Only objects in reference cycles are then
+    left unfinalised; the command's files are closed already (each written atomically, or
+    not at all).  Not with OMPL's bindings loaded: nanobind reports every object it still
+    sees at exit as a leak, dozens of lines."""
+    import atexit
+
+    if not _FREEZE_AT_EXIT:
+        _FREEZE_AT_EXIT.append(True)
+        atexit.register(_freeze_heap)
+    return status
+
+
+_FREEZE_AT_EXIT: list[bool] = []
+
+
+def _freeze_heap() -> None:
+    import gc
+
+    if "ompl" not in sys.modules:
+        gc.freeze()
+
+
 def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace) -> int:
     """Run a sub-command; map every failure to one line on stderr and an exit status.
 
@@ -213,9 +288,12 @@ def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse
     except BrokenPipeError:
         silence_stdout()
         return EXIT_BROKEN_PIPE
+    except Terminated:
+        sys.stderr.write("nonprehensile: terminated\n")
+        return _quick_exit(EXIT_TERMINATED)
     except KeyboardInterrupt:
         sys.stderr.write("nonprehensile: interrupted\n")
-        return EXIT_INTERRUPTED
+        return _quick_exit(EXIT_INTERRUPTED)
     except (CLIError, ValueError) as exc:  # OutputError and pydantic's errors included
         _error(_first_line(exc))
         return EXIT_BAD_INPUT

@@ -20,8 +20,9 @@ the tree kernels) compiles a new copy instead of loading a stale one: Numba itse
 this file.  The planner's own state
 (counters, the goal sample's nearest node, the nearest-neighbour index) lives in arrays the
 caller owns, so the loop runs in chunks of iterations and resumes exactly where it stopped:
-that is how a time budget or a caller's condition is checked between chunks without any
-change to the random draws.
+that is how a time budget or a caller's condition is checked between chunks, and how a signal
+(Ctrl-C, SIGTERM) is handled within ~50 ms (the chunk under way) instead of when the whole
+search returns, without any change to the random draws.
 """
 
 from __future__ import annotations

@@ -166,15 +166,16 @@ class Termination:
     max_iterations : int or None
         Cap on samples drawn (RG rejections included); None: ``50 * max_samples``.
     time_s : float or None
-        Time budget in seconds, checked between chunks of ``check_every`` iterations.
+        Time budget in seconds, checked every ``check_every`` iterations.
     condition : callable or None
-        ``condition() -> bool``, called between chunks; True stops the search.
+        ``condition() -> bool``, called every ``check_every`` iterations; True stops the search.
     stop_at_goal : bool
         False grows the tree to its cap whatever it reaches (studies); the goal still gives the
         goal-biased samples and the closest-node distance.
     check_every : int
-        Iterations per chunk when a time budget or a condition is given (a chunk resumes
-        exactly where the last one stopped: the plan does not depend on it).
+        Iterations between two checks of the time budget and the condition (the loop runs in
+        chunks of ~50 ms, which end at these checks too; a chunk resumes exactly where the last
+        one stopped: the plan does not depend on the chunks).
     """
 
     max_samples: int | None = None
@@ -319,16 +320,29 @@ class TreeSearch:
         grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces, cache=cp.cache)
         compile_s = _warm_up(grow, self, cp, goal, target)
         run = _Run(self, cp, goal, target, cap, max_it, term.stop_at_goal, np.random.default_rng(self.seed))
-        chunked = term.time_s is not None or term.condition is not None
+        # The loop always runs in chunks, sized to take about CHUNK_TARGET_S each, so that a
+        # signal's Python handler (Ctrl-C, the CLI's SIGTERM) runs between two chunks, within a
+        # fraction of a second; a chunk resumes exactly where the last one stopped, so neither
+        # the chunks' sizes nor the budget checks change the tree.  The time budget and the
+        # condition are checked every ``check_every`` iterations (chunks end there too).
+        every = term.check_every if term.time_s is not None or term.condition is not None else None
+        next_check = every if every is not None else MAX_ITERATIONS
+        size = FIRST_CHUNK
         t0 = time.perf_counter()
         deadline = t0 + term.time_s if term.time_s is not None else math.inf
         stop = None
         while True:
-            it_stop = run.counters[_loop.C_IT] + term.check_every if chunked else MAX_ITERATIONS
+            it = int(run.counters[_loop.C_IT])
+            it_stop = min(it + size, next_check)
+            tc = time.perf_counter()
             run.chunk(grow, it_stop)
+            size = _chunk_size(size, int(run.counters[_loop.C_IT]) - it, time.perf_counter() - tc)
             stop = run.stop_reason()
             if stop is not None:
                 break
+            if run.counters[_loop.C_IT] < next_check:
+                continue
+            next_check += every
             if time.perf_counter() >= deadline:
                 stop = StopReason.TIME
                 break
@@ -337,6 +351,21 @@ class TreeSearch:
                 break
         elapsed = time.perf_counter() - t0
         return run.result(stop, elapsed, compile_s)
+
+
+#: Iterations of the loop's first chunk, and the most of any chunk.
+FIRST_CHUNK, MAX_CHUNK = 64, 1 << 22
+#: Seconds a chunk aims at (a signal waits for the chunk under way to end).
+CHUNK_TARGET_S = 0.05
+
+
+def _chunk_size(size: int, ran: int, seconds: float) -> int:
+    """The next chunk's iterations: aimed at :data:`CHUNK_TARGET_S` from the last chunk's rate,
+    at most twice the last size (a tree's iterations slow down as it grows) and at least 1."""
+    if ran <= 0:
+        return size
+    aim = int(CHUNK_TARGET_S * ran / seconds) if seconds > 0 else MAX_CHUNK
+    return max(1, min(aim, 2 * size, MAX_CHUNK))
 
 
 class _Run:
