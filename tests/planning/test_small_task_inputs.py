@@ -5,6 +5,7 @@ nothing to pass through."""
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import pytest
 
@@ -27,8 +28,17 @@ def test_dt_at_the_bounds_is_accepted():
         task_from_mapping({**builtin_task_data("grasp-8.2"), "dt": 1.5})
 
 
+def builtin_mapping(name):
+    """A built-in multi-mode task's file, as read (not a validated task written back)."""
+    from importlib import resources
+
+    from nonprehensile.files import read_yaml
+
+    return read_yaml(Path(str(resources.files("nonprehensile") / "data" / "multi-mode-tasks" / f"{name}.yaml")))
+
+
 def test_a_multi_mode_task_s_dt_is_checked_per_mode():
-    d = load_hybrid_task("grasp-roll-8.3").to_yaml_dict()
+    d = builtin_mapping("grasp-roll-8.3")
     d["modes"]["roll"]["dt"] = 1e-300
     with pytest.raises(ValueError) as exc:
         hybrid_task_from_mapping(d)
@@ -76,7 +86,7 @@ def test_a_start_mode_goal_with_a_mode_to_pass_through_is_a_task():
 
 def test_the_other_corner_of_the_start_mode_is_a_task():
     # FN -> NF is in the same mode (roll) but needs a mode change: not the trivial sequence
-    d = load_hybrid_task("roll-back").to_yaml_dict()
+    d = builtin_mapping("roll-back")
     assert d["start"]["combination"] == "FN"
     d["goal"]["modes"] = ["NF"]
     d["goal"]["state"] = {"x": 0.0255, "y": 0.044, "theta": -0.85, "vx": 0.0, "vy": 0.0, "omega": 0.0}
