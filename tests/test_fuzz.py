@@ -27,6 +27,8 @@ from hypothesis import strategies as st
 
 from nonprehensile.cli import main
 
+pytestmark = pytest.mark.slow  # see `make check`: the quick tier leaves these out
+
 FUZZ_COUNTS: Counter[str] = Counter()
 _SETTINGS = settings(max_examples=250, deadline=None,
                      suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])

@@ -57,6 +57,7 @@ def test_execute_text_and_out_dir(plan_file, tmp_path, capsys):
     assert (out_dir / "execution.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_robustness_json_out_and_the_same_draw_as_execute(plan_file, tmp_path, capsys):
     code, out, _ = run(["robustness", plan_file, "--runs", 2, "--seed", 11, "--json", "--out", tmp_path], capsys)
     d = json.loads(out)

@@ -125,6 +125,7 @@ def test_the_parser_restates_the_library_caps():
     assert set(cli_experiment.SWEEP_PARAMS) == set(sweep.SWEEP_PARAMS) | {"mass"}
 
 
+@pytest.mark.slow
 def test_robustness_on_the_study_runner(tmp_path, capsys):
     from nonprehensile.output import write_json
     from nonprehensile.planning.hybrid import plan_hybrid

@@ -110,8 +110,10 @@ def test_readme_commands_parse():
         parser.parse_args(argv)
 
 
+@pytest.mark.slow
 def test_readme_commands_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "out").mkdir()  # the README's `mkdir -p out`: its examples write there
     ran = 0
     for argv in readme_commands():
         if argv[0] in ("--version", "experiment"):  # the study takes minutes; it parses above
@@ -123,7 +125,8 @@ def test_readme_commands_run(tmp_path, monkeypatch, capsys):
     assert ran >= 10
     for name in ("ball.png", "modes.png", "traj.json", "traj.png", "plan.json", "tree.png", "hybrid.json",
                  "hybrid.png"):
-        assert (tmp_path / name).stat().st_size > 0, name
+        assert (tmp_path / "out" / name).stat().st_size > 0, name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # nothing written elsewhere
 
 
 def test_readme_unsolved_example(capsys):

@@ -169,6 +169,7 @@ def test_a_time_limit_that_does_not_bind_leaves_the_plan_as_it_is(tmp_path, caps
 
 
 @needs_ompl
+@pytest.mark.slow
 def test_an_ompl_planner_stopped_by_its_time_limit_is_not_solved(capsys):
     code, out, err = _run(["plan", "grasp-8.2", "--planner", "ompl-rrt", "--time-limit", 0.3, "--json"], capsys)
     assert code == 1 and err.startswith("nonprehensile: not solved: approximate after ")

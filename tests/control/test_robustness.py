@@ -79,6 +79,7 @@ def test_a_run_is_its_seeds_alone(plan, study):
                                                                            o.final_error)
 
 
+@pytest.mark.slow
 def test_workers_give_the_same_study(plan, study):
     seen = []
     # one run more than the workers keep in flight (workers + 1): the queue refills
@@ -89,6 +90,7 @@ def test_workers_give_the_same_study(plan, study):
     assert seen == [(k, RUNS + 1) for k in range(1, RUNS + 2)]
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_runs(plan, study):
     def stop(done, total):
         if done == 2:
@@ -125,6 +127,7 @@ def test_bad_arguments_are_one_line(plan, kwargs, field):
     assert msg.startswith(field + ":") and "\n" not in msg
 
 
+@pytest.mark.slow
 def test_a_spawned_worker_gets_the_same_plan(plan, study):
     # without fork the plan travels as its JSON dict: the rebuilt plan runs the same run
     from nonprehensile.control.robustness import _one_run, _portable, _restore
@@ -136,6 +139,7 @@ def test_a_spawned_worker_gets_the_same_plan(plan, study):
     assert _one_run(rebuilt, 2, cfg) == study.outcomes[2]
 
 
+@pytest.mark.slow
 def test_the_study_runner_gives_the_same_study(plan, study, tmp_path):
     # issue 11: the same runs on the study runner, stored one by one, read back from the store
     from nonprehensile.control.robustness import robustness_from_rows, robustness_study

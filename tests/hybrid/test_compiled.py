@@ -118,6 +118,7 @@ def test_look_ahead_says_where_a_boundary_point_goes():
     assert up == pytest.approx(1e-6, rel=1e-4) and down == pytest.approx(-1e-6, rel=1e-4)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"), reason="no JIT")
 def test_a_second_process_loads_the_integrator_from_the_cache(tmp_path):
     # one signature whatever the system: the integrator's disk cache is hit by a new process

@@ -18,7 +18,11 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 import nonprehensile
+
+pytestmark = pytest.mark.slow  # see `make check`: the quick tier leaves these out
 
 # runs the simulator's compiled segments (model/simulator.py's _model_segment) and the planner's
 # compiled loop (planning/_loop.py) in a fresh process and prints what they computed

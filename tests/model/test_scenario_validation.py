@@ -166,6 +166,7 @@ def test_bad_values_name_the_field(tmp_path, text, message):
     assert error_of(tmp_path, text).startswith(message)
 
 
+@pytest.mark.slow
 def test_too_many_input_rows(tmp_path):
     n = MAX_INPUT_ROWS + 1
     times = ", ".join(str(k) for k in range(n))

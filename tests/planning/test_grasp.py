@@ -140,6 +140,7 @@ def test_grasp_81_statistics_and_replay():
     assert solved >= 5
 
 
+@pytest.mark.slow
 def test_grasp_82_statistics():
     """Thesis 8.2 task, 100 000-sample cap: solved in >= 19 of 20 seeds; plans replay."""
     solved = 0

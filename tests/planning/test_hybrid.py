@@ -102,8 +102,8 @@ def _relative_energy(p, z):
 
 @pytest.mark.parametrize("name, seeds, least", [
     ("grasp-roll-8.3", range(10), 10),
-    ("roll-back", range(5), 4),
-    ("toss-catch", range(5), 4),
+    pytest.param("roll-back", range(5), 4, marks=pytest.mark.slow),
+    pytest.param("toss-catch", range(5), 4, marks=pytest.mark.slow),
     ("slide-grasp-roll", range(5), 4),
 ])
 def test_builtin_tasks_are_planned_and_replay_through_their_jumps(name, seeds, least):
@@ -183,7 +183,7 @@ def _strip(d):
     return d
 
 
-@pytest.mark.parametrize("name, seed", [("grasp-roll-8.3", 3), ("roll-back", 1)])
+@pytest.mark.parametrize("name, seed", [("grasp-roll-8.3", 3), pytest.param("roll-back", 1, marks=pytest.mark.slow)])
 def test_same_seed_same_plan(name, seed):
     a = plan_hybrid(name, seed=seed).to_json_dict()
     b = plan_hybrid(name, seed=seed).to_json_dict()

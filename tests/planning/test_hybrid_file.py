@@ -113,7 +113,7 @@ def _pop(*keys):
     (_set("jumps", 0, "source", "QQ"), "jumps.0.source: unknown combination 'QQ'"),
     (_set("jumps", 0, "target", "NN"), "jumps.0.target: NN is not the last segment's combination (FN)"),
     (_set("jumps", 0, "source", "NN"), "jumps.0.source: NN does not follow FF (the first segment)"),
-    (_set("jumps", 0, "kind", "teleport"), "jumps.0.kind: Input should be 'input' or 'flow'"),
+    (_set("jumps", 0, "kind", "teleport"), "jumps.0.kind: expected a guard's kind, one of 'separation'"),
     (_set("jumps", 0, "impact", True), "jumps.0.impulse: an impact records its impulse"),
     (_set("jumps", 0, "t", 99.0), "jumps.0.t: 99.0 is after the plan's end"),
     (_set("jumps", []), "jumps: 2 segments need the jumps between them"),

@@ -48,7 +48,8 @@ def _within(result, lim):
             and al <= lim.angular_accel + TOL), (v, w, a, al)
 
 
-@pytest.mark.parametrize("name", builtin_task_names())
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "slide-roll" else n
+                                  for n in builtin_task_names()])
 def test_no_single_mode_plan_exceeds_the_default_palm_limits(name):
     lim = load_task(name).palm_limits
     if name == "grasp-8.1":  # the thesis's planner: no limits (its task file)

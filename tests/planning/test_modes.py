@@ -48,7 +48,8 @@ def test_task_start_is_consistent(name):
     assert sum(ok) >= 5, "too few admissible inputs at the start state"
 
 
-@pytest.mark.parametrize("name", sorted(TASKS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "slide-roll" else n
+                                  for n in sorted(TASKS)])
 def test_solved_in_most_seeds(name):
     comb, n, k = TASKS[name]
     results = [_plan(name, s) for s in range(n)]

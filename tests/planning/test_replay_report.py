@@ -93,7 +93,11 @@ def test_replay_arguments():
     r = plan("grasp-8.1", seed=0, max_samples=50, keep_tree=False)
     with pytest.raises(ValueError, match="^params: expected a nonprehensile.model.Params"):
         replay(r, params={"m": 0.1})
-    assert replay(r, params=Params()).ok
+    rep = replay(r, params=Params())
+    # 50 samples leave grasp-8.1 unsolved with no step towards its goal: nothing to replay
+    assert r.path.n_steps == 0 and not r.solved
+    assert not rep.ok and rep.reason == "the plan is empty (status approximate): nothing to replay"
+    assert replay(plan("grasp-8.1", seed=0, keep_tree=False), params=Params()).ok
 
 
 def test_non_grasp_plan_replays_ok():
@@ -117,5 +121,8 @@ def test_termination_is_the_simulators_enum_and_json_keeps_its_value(grasp_plan)
                   object_palm=grasp_plan.path.object_palm[:1], palm=grasp_plan.path.palm[:1],
                   palm_accel=grasp_plan.path.palm_accel[:0], contact_forces=grasp_plan.path.contact_forces[:0],
                   combinations=())
-    rep = replay(empty)
+    status = type(empty.status)
+    rep = replay(dataclasses.replace(empty, status=status("solved")))  # no step: a start in its goal
     assert rep.ok and rep.termination is None and rep.to_json_dict()["termination"] == EMPTY_PLAN == "empty plan"
+    rep = replay(dataclasses.replace(empty, status=status("approximate")))
+    assert not rep.ok and rep.reason == "the plan is empty (status approximate): nothing to replay"

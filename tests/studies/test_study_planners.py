@@ -34,6 +34,7 @@ def _same(rows):
 
 
 @needs_ompl
+@pytest.mark.slow
 def test_a_tiny_comparison_is_complete_resumes_and_repeats(tmp_path):
     study = planners_study("roll-balance", ("rg-rrt", "ompl-rrt"), 2, **SMALL)
     assert [r.key for r in study.runs] == ["planners:roll-balance:rg-rrt:0", "planners:roll-balance:rg-rrt:1",

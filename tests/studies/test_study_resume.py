@@ -69,6 +69,7 @@ def _check_complete(path, uninterrupted):
         assert s[k] == uninterrupted[1][k], k
 
 
+@pytest.mark.slow
 def test_sigkill_part_way_then_resume(tmp_path, uninterrupted):
     path = tmp_path / "study.sqlite"
     proc = _kill_part_way(path, signal.SIGKILL)
@@ -85,6 +86,7 @@ def test_sigkill_part_way_then_resume(tmp_path, uninterrupted):
         assert out[k] == uninterrupted[1][k]
 
 
+@pytest.mark.slow
 def test_sigterm_stops_cleanly_keeping_what_finished(tmp_path, uninterrupted):
     path = tmp_path / "study.sqlite"
     proc = _kill_part_way(path, signal.SIGTERM)

@@ -21,6 +21,8 @@ import pytest
 
 from nonprehensile.viz.report import build_report
 
+pytestmark = pytest.mark.slow  # see `make check`: the quick tier leaves these out
+
 
 def _chromium() -> str | None:
     given = os.environ.get("CHROMIUM")
