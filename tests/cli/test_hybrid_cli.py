@@ -102,8 +102,10 @@ def test_unsolvable_task_exits_1_with_the_reason(tmp_path, capsys, one_line):
     assert got.out.startswith("rg-rrt grasp-roll-8.3: budget in ")
     data = json.loads(out.read_text())  # the unsolved result is written, as for single-mode tasks
     assert data["status"] == "budget" and data["sequence"] is None and data["segments"] == []
-    assert main(["replay", str(out)]) == 0  # nothing to replay
-    assert capsys.readouterr().out.startswith("empty plan (status budget)")
+    assert main(["replay", str(out)]) == 1  # nothing to replay: not a plan that replays
+    got = capsys.readouterr()
+    assert got.out.startswith("empty plan (status budget)")
+    one_line(got.err, "the plan is empty (status budget")
 
 
 def test_max_samples_caps_every_segment(capsys):

@@ -23,7 +23,7 @@ from nonprehensile.planning.hybrid_task import (
 )
 from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
 from nonprehensile.planning.propagators import object_world_state
-from nonprehensile.planning.transitions import EdgeKind, bridge, candidates, transition
+from nonprehensile.planning.transitions import EdgeKind, JumpKind, bridge, candidates, transition
 from reference.contact import corner_quantities
 from reference.impact import reference_impact
 
@@ -129,7 +129,8 @@ def test_grasp_roll_is_the_thesis_task():
     assert r.status is HybridStatus.SOLVED
     assert r.sequence == ("FF", "FN")
     (jump,) = r.jumps
-    assert (jump.guard, jump.kind, jump.impact) == ("separation_B", EdgeKind.INPUT, False)
+    assert (jump.guard, jump.kind, jump.impact) == ("separation_B", JumpKind.SEPARATION, False)
+    assert jump.taken_by is EdgeKind.INPUT and jump.to_json_dict()["kind"] == "separation"
     end = r.segments[-1].path.object_palm[-1]
     goal = load_hybrid_task("grasp-roll-8.3").goal
     assert np.all(np.abs(end - goal.state.array()) <= np.array(goal.tolerance))

@@ -149,8 +149,20 @@ def _nearest_consistent(params: Params, z: NDArray[np.float64], u_base: NDArray[
     return up if up is not None else np.asarray(u_base, dtype=float)
 
 
+#: slack (s) of a lookup by time: a controller's tick k * dt that falls a few ulps short of a
+#: plan's node time (the node times are sums of steps and jump times) is at that node
+TIME_SLACK_S = 1e-9
+
+
 def _step_index(times: NDArray[np.float64], t: float) -> int:
-    return int(min(max(np.searchsorted(times, t, side="right") - 1, 0), times.size - 2))
+    """The step of ``times`` that holds at ``t``: the last node at or before ``t`` (within
+    :data:`TIME_SLACK_S`), clamped to the steps."""
+    return int(min(max(np.searchsorted(times, t + TIME_SLACK_S, side="right") - 1, 0), times.size - 2))
+
+
+def _within(times: NDArray[np.float64], t: float) -> bool:
+    """Whether ``t`` is in ``[times[0], times[-1])``, to :data:`TIME_SLACK_S`."""
+    return bool(times[0] - TIME_SLACK_S <= t < times[-1] - TIME_SLACK_S)
 
 
 @dataclass(frozen=True)
@@ -175,7 +187,7 @@ class FeedForward:
         object.__setattr__(self, "u_ff", _frozen(self.u_ff, "u_ff", (t.size - 1, INPUT_DIM)))
 
     def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
-        if not self.times[0] <= t < self.times[-1]:
+        if not _within(self.times, t):
             return np.zeros(INPUT_DIM)
         return self.u_ff[_step_index(self.times, t)].copy()
 
@@ -231,7 +243,7 @@ class GraspTracking:
 
     def __call__(self, t: float, estimate: NDArray[np.float64]) -> NDArray[np.float64]:
         z = np.asarray(estimate, dtype=float)
-        u0 = self.u_ff[_step_index(self.times, t)] if self.times[0] <= t < self.times[-1] else np.zeros(INPUT_DIM)
+        u0 = self.u_ff[_step_index(self.times, t)] if _within(self.times, t) else np.zeros(INPUT_DIM)
         ref = self.reference_at(t)
         e = ref[:3] - object_pose_world(z)
         ed = ref[3:] - object_velocity_world(z)
@@ -449,9 +461,9 @@ class PlanController:
 
     def segment_at(self, t: float) -> int:
         """Index of the segment holding at ``t`` (``len(starts)`` after the end: the tail)."""
-        if t >= self.end:
+        if t >= self.end - TIME_SLACK_S:
             return len(self.starts)
-        return max(int(np.searchsorted(np.asarray(self.starts), t, side="right")) - 1, 0)
+        return max(int(np.searchsorted(np.asarray(self.starts), t + TIME_SLACK_S, side="right")) - 1, 0)
 
     def combination_at(self, t: float) -> tuple[str, int]:
         """The planned combination and face at ``t`` (the tail's after the end)."""

@@ -385,7 +385,9 @@ class TVLQR:
 
     def reference(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(x_ref, u_ref) at ``t`` (Hermite positions from the node velocities; the input held)."""
-        k = int(min(max(np.searchsorted(self.times, t, side="right") - 1, 0), self.times.size - 2))
+        from .controllers import _step_index  # the input held, looked up with the controllers' slack
+
+        k = _step_index(self.times, t)
         return _hermite(self.times, self.x_ref, t), self.u_ref[k].copy()
 
     def gain(self, t: float) -> NDArray[np.float64]:

@@ -28,6 +28,7 @@ the timings), whatever the budget's clock does short of ending the search.
 from __future__ import annotations
 
 import enum
+import math
 import time
 from dataclasses import dataclass, field
 from itertools import islice
@@ -38,17 +39,21 @@ from numpy.typing import NDArray
 
 from nonprehensile.model.layout import OBJECT, PALM, STATE_DIM, TH_O, THD_M, THD_O, X_O, XD_M, XD_O, YD_M, YD_O
 from nonprehensile.planning.goals import GoalIntersection, GoalRegion, SwitchingSurfaceGoal
-from nonprehensile.planning.hybrid_task import HybridTask
+from nonprehensile.planning.hybrid_task import ITERATIONS_PER_SAMPLE, HybridTask
 from nonprehensile.planning.interface import Termination
 from nonprehensile.planning.result import PlanPath, frozen_array
 from nonprehensile.planning.replay import JUMP_TIME_TOL
-from nonprehensile.planning.transitions import EdgeKind, Transition, bridge, candidates, transition
+from nonprehensile.planning.transitions import EdgeKind, JumpKind, Transition, bridge, candidates, jump_kind, transition
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HybridPlanner",
            "plan_hybrid", "SURFACE_TOLERANCE", "HYBRID_SCHEMA_VERSION", "HYBRID_FORMAT"]
 
 HYBRID_FORMAT = "nonprehensile-hybrid-plan"
 HYBRID_SCHEMA_VERSION = 1
+
+#: draws from a segment's start after which a tree of one node (no step from the start stays in
+#: its combination) ends the attempt
+STALL_DRAWS = 2000
 
 #: tolerance of a switching-surface goal by guard kind (its unit), above the propagator's margin
 SURFACE_TOLERANCE = {"impact": 2e-3, "stick": 1e-2, "flip": 0.05, "separation": 2e-2, "slip": 2e-2}
@@ -91,24 +96,37 @@ class PlanSegment:
 
 @dataclass(frozen=True)
 class PlanJump:
-    """A jump between two segments: when, through which guard, the state before and after,
-    and the impulse on the block (linear in W, N s; angular, N m s) where it is an impact."""
+    """A jump between two segments: when, through which guard and of which kind (the guard's
+    kind in the model's guard table, as the simulator names its events: a separation, an
+    impact, a stick...; :attr:`taken_by` says whether an input set it off or the flow reached
+    it), the state before and after, and the impulse on the block (linear in W, N s; angular,
+    N m s) where it is an impact."""
 
     t: float
     source: str
     target: str
     guard: str
-    kind: EdgeKind
+    kind: JumpKind
     impact: bool
     z_before: NDArray[np.float64]
     z_after: NDArray[np.float64]
     impulse: NDArray[np.float64] | None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.kind, JumpKind):
+            # an edge's kind (how it is taken) is no jump's kind: the guard's, from the table
+            kind = (jump_kind(self.source, self.target, self.guard, self.impact) if isinstance(self.kind, EdgeKind)
+                    else JumpKind(self.kind))
+            object.__setattr__(self, "kind", kind)
         object.__setattr__(self, "z_before", frozen_array(self.z_before))
         object.__setattr__(self, "z_after", frozen_array(self.z_after))
         if self.impulse is not None:
             object.__setattr__(self, "impulse", frozen_array(self.impulse))
+
+    @property
+    def taken_by(self) -> EdgeKind:
+        """How the jump is taken: by the input (at a step boundary) or by the flow."""
+        return self.kind.taken_by
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"t": self.t, "source": self.source, "target": self.target, "guard": self.guard,
@@ -119,7 +137,8 @@ class PlanJump:
 
 @dataclass(frozen=True)
 class Attempt:
-    """One segment the planner tried: sequence index, segment index, candidate, outcome."""
+    """One segment the planner tried: sequence index, segment index, candidate, outcome;
+    ``samples`` the tree's nodes, ``iterations`` the draws it took (RG rejections included)."""
 
     sequence: int
     segment: int
@@ -129,11 +148,12 @@ class Attempt:
     samples: int
     time_s: float
     reason: str = ""
+    iterations: int = 0
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"sequence": self.sequence, "segment": self.segment, "candidate": self.candidate,
                 "combination": self.combination, "solved": self.solved, "samples": self.samples,
-                "time_s": self.time_s, "reason": self.reason}
+                "iterations": self.iterations, "time_s": self.time_s, "reason": self.reason}
 
 
 @dataclass(frozen=True)
@@ -144,6 +164,8 @@ class HybridPlanResult:
     ``sequences_tried`` every sequence taken up, in order; ``attempts`` every segment tried;
     ``time_sequence_s`` and ``time_segments_s`` the time spent in each level; ``time_s`` the
     whole search, less ``compile_time_s`` (loading or compiling the kernels, reported apart).
+    ``time_limited`` is True when the task's wall-time stop (``budget.time_s``) ended the
+    search: such a result depends on the machine; every other outcome is the same on any.
     """
 
     status: HybridStatus
@@ -163,6 +185,7 @@ class HybridPlanResult:
     message: str = ""
     replay: Any = None  # the open-loop replay report of the solved plan
     compile_time_s: float = 0.0  # loading or compiling the kernels, not in time_s
+    time_limited: bool = False  # the wall-time stop (budget.time_s) ended the search
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_z", frozen_array(self.start_z))
@@ -188,6 +211,11 @@ class HybridPlanResult:
     def samples(self) -> int:
         """Tree nodes over every segment attempt (the budget's count)."""
         return int(sum(a.samples for a in self.attempts))
+
+    @property
+    def iterations(self) -> int:
+        """Draws over every segment attempt (the budget's other count)."""
+        return int(sum(a.iterations for a in self.attempts))
 
     def palm_motion(self) -> dict[str, float]:
         """Peak palm speed (m/s), angular speed (rad/s), acceleration (m/s²) and angular
@@ -217,7 +245,7 @@ class HybridPlanResult:
             "palm_motion": self.palm_motion(),
             "sequences_tried": [list(s) for s in self.sequences_tried],
             "attempts": [a.to_json_dict() for a in self.attempts],
-            "samples": self.samples,
+            "samples": self.samples, "iterations": self.iterations, "time_limited": self.time_limited,
             "time_s": self.time_s, "time_sequence_s": self.time_sequence_s,
             "time_segments_s": self.time_segments_s, "compile_time_s": self.compile_time_s,
             "message": self.message,
@@ -252,6 +280,8 @@ class HybridPlanner:
     feedback: bool = True
     _deadline: float = field(default=0.0, init=False, repr=False)
     _samples: int = field(default=0, init=False, repr=False)
+    _iterations: int = field(default=0, init=False, repr=False)
+    _timed_out: bool = field(default=False, init=False, repr=False)
     _compile: float = field(default=0.0, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -269,8 +299,10 @@ class HybridPlanner:
 
         task = self.task
         t0 = time.perf_counter()
-        self._deadline = t0 + float(task.budget.time_s)
+        self._deadline = t0 + float(task.budget.time_s) if task.budget.time_s is not None else math.inf
         self._samples = 0
+        self._iterations = 0
+        self._timed_out = False
         self._compile = 0.0
         attempts: list[Attempt] = []
         tried: list[tuple[str, ...]] = []
@@ -335,13 +367,21 @@ class HybridPlanner:
             sp.report_failure(node=where)
 
     def _out_of_budget(self) -> bool:
-        return time.perf_counter() >= self._deadline or self._samples >= self.task.budget.max_samples
+        b = self.task.budget
+        if self._samples >= b.max_samples or self._iterations >= b.max_iterations:
+            return True
+        if not self._timed_out and time.perf_counter() >= self._deadline:
+            self._timed_out = True
+        return self._timed_out
 
     def _budget_message(self) -> str:
         b = self.task.budget
         if self._samples >= b.max_samples:
             return f"budget: {self._samples:,} samples (budget.max_samples = {b.max_samples:,})"
-        return f"budget: {b.time_s:g} s (budget.time_s)"
+        if self._iterations >= b.max_iterations:
+            return f"budget: {self._iterations:,} draws (budget.max_iterations = {b.max_iterations:,})"
+        return (f"budget: the wall-time stop, {b.time_s:g} s (budget.time_s), ended the search: this result "
+                f"depends on the machine's speed")
 
     # --- one sequence ------------------------------------------------------------------------
     def _plan_sequence(self, seq: tuple[str, ...], k: int, attempts: list[Attempt]):
@@ -372,7 +412,7 @@ class HybridPlanner:
                 if seg is None:
                     continue
                 if lead is not None:  # the dwell after the jump into this segment comes first
-                    seg = (_prepend(seg[0], lead, comb),) + seg[1:]
+                    seg = (_prepend(seg[0], lead, comb, self.task.physical_params, face),) + seg[1:]
                 if last:
                     path, _, samples, seed, _, _ = seg
                     return [PlanSegment(comb, prop.mode, face, path, samples, seed)], []
@@ -479,16 +519,49 @@ class HybridPlanner:
         except ValueError as exc:
             attempts.append(Attempt(k, i, j, comb, False, 0, 0.0, str(exc)))
             return None
-        cap = int(min(s.max_samples, max(1, task.budget.max_samples - self._samples)))
-        left = max(1e-3, self._deadline - time.perf_counter())
-        r = RRTPlanner(problem, prop, rg=task.planner == "rg-rrt", max_samples=cap, seed=seed,
-                       goal_bias=s.goal_bias, keep_tree=False, task=task.name).solve(Termination(time_s=left))
+        b = task.budget
+        cap = int(min(s.max_samples, max(1, b.max_samples - self._samples)))
+        draws = int(s.max_iterations if s.max_iterations is not None else ITERATIONS_PER_SAMPLE * s.max_samples)
+        draws = int(min(draws, max(1, b.max_iterations - self._iterations)))
+        planner = RRTPlanner(problem, prop, rg=task.planner == "rg-rrt", max_samples=cap, seed=seed,
+                             goal_bias=s.goal_bias, keep_tree=False, task=task.name)
+
+        def run(samples: int, iterations: int):
+            left = self._deadline - time.perf_counter()
+            term = Termination(max_samples=samples, max_iterations=iterations,
+                               time_s=max(1e-3, left) if math.isfinite(left) else None)
+            res = planner.solve(term)
+            compiled = float(res.compile_time_s or 0.0)
+            self._compile += compiled
+            self._deadline += compiled  # the budget is for planning, not for compiling kernels
+            return res
+
+        # a start no step leaves (every input of STALL_DRAWS draws inconsistent with the
+        # combination, or out of its workspace) fails at once, instead of drawing the whole
+        # budget from a tree of one node: the probe is the search's own first draws (same seed)
+        # stopped at the first node it adds
+        probe = run(min(2, cap), min(STALL_DRAWS, draws)) if cap > 1 else None
+        if probe is not None and probe.samples < 2 and not probe.status and probe.iterations >= min(STALL_DRAWS, draws):
+            r, stalled = probe, True
+        else:
+            r, stalled = run(cap, draws), False
+        timed = not r.status and time.perf_counter() >= self._deadline
+        self._timed_out = self._timed_out or timed
         self._samples += int(r.samples)
-        compiled = float(r.compile_time_s or 0.0)
-        self._compile += compiled
-        self._deadline += compiled  # the budget is for planning, not for compiling kernels
-        attempts.append(Attempt(k, i, j, comb, bool(r.status), int(r.samples), float(r.time_s),
-                                "" if r.status else f"{r.status.value} after {r.samples} samples"))
+        self._iterations += int(r.iterations)  # a probe's draws are the search's first: counted once
+        if r.status:
+            why = ""
+        elif stalled:
+            why = (f"no step from the segment's start stays in {comb}: {r.iterations:,} draws of "
+                   f"{s.num_inputs} inputs each, none consistent within the workspace")
+        elif timed:
+            why = f"the wall-time stop (budget.time_s) after {r.samples} samples, {r.iterations:,} draws"
+        elif r.iterations >= draws:
+            why = f"{r.status.value} after {r.samples} samples: {r.iterations:,} draws (the attempt's cap)"
+        else:
+            why = f"{r.status.value} after {r.samples} samples"
+        attempts.append(Attempt(k, i, j, comb, bool(r.status), int(r.samples), float(r.time_s), why,
+                                int(r.iterations)))
         if not r.status:
             return None
         path = r.path
@@ -503,7 +576,8 @@ class HybridPlanner:
         t_end = float(path.times[-1])
         if edge.kind is EdgeKind.INPUT:
             # the next segment's first input sets the jump off; the state is unchanged
-            jump = PlanJump(t_end, edge.source, edge.target, edge.guard, edge.kind, False, z_end, z_end, None)
+            kind = jump_kind(edge.source, edge.target, edge.guard, False)
+            jump = PlanJump(t_end, edge.source, edge.target, edge.guard, kind, False, z_end, z_end, None)
             return PlanSegment(comb, prop.mode, face, path, samples, seed), ([jump], None)
         times = np.concatenate([*(sg.path.times[:-1] for sg in prefix), path.times[:-1]])
         values = np.vstack([*(sg.path.palm_accel for sg in prefix), path.palm_accel]).reshape(-1, 3)
@@ -522,25 +596,29 @@ class HybridPlanner:
         from nonprehensile.planning.propagators import object_world_state
 
         p = self.task.physical_params
-        forces = np.asarray(path.contact_forces[-1], dtype=float)
         # one step per stretch of constant input, each ending just before a jump
         # the coasting step ends where the block settles in the target (its last jump)
         ends = [b.jumps[-1]]
         zs = [np.asarray(jb.z_before) for jb in ends]
         combs = [comb]
+        # its contact forces: the model's contact solve where it starts (the segment's last
+        # node, in its combination, the palm coasting), as every planned step records them
+        starts = [z_end]
+        forces = [step_forces(p, zk, np.asarray(v, dtype=float), comb, face) for zk, (_, v) in zip(starts, b.inputs)]
         bridged = PlanPath(times=np.append(path.times, [t_end + j.t for j in ends]),
                            object_world=np.vstack([path.object_world, *[object_world_state(z) for z in zs]]),
                            object_palm=np.vstack([path.object_palm, *[z[OBJECT] for z in zs]]),
                            palm=np.vstack([path.palm, *[z[PALM] for z in zs]]),
                            palm_accel=np.vstack([path.palm_accel, *[np.asarray(v) for _, v in b.inputs]]),
-                           contact_forces=np.vstack([path.contact_forces, *([forces] * len(zs))]),
+                           contact_forces=np.vstack([path.contact_forces, *forces]),
                            combinations=path.combinations + tuple(combs))
         jumps = []
         for bj in b.jumps:
             zb, za = np.asarray(bj.z_before), np.asarray(bj.z_after)
             dv = object_world_state(za)[3:] - object_world_state(zb)[3:]
             impulse = np.array([p.m * dv[0], p.m * dv[1], p.I_o * dv[2]]) if bj.impact else None
-            jumps.append(PlanJump(t_end + bj.t, bj.source, bj.target, bj.guard, edge.kind, bj.impact, zb, za, impulse))
+            kind = JumpKind(bj.kind) if bj.kind else jump_kind(bj.source, bj.target, bj.guard, bj.impact)
+            jumps.append(PlanJump(t_end + bj.t, bj.source, bj.target, bj.guard, kind, bj.impact, zb, za, impulse))
         lead = (jumps[-1].t, np.asarray(b.jumps[-1].z_after), jumps[-1].t + b.dwell, np.asarray(b.z_dwell))
         return PlanSegment(comb, prop.mode, face, bridged, samples, seed, bridged=True), (jumps, lead)
 
@@ -552,12 +630,24 @@ class HybridPlanner:
                                 start_z=np.asarray(self.task.start_z(), dtype=float),
                                 params=self.task.physical_params, sequences_tried=tuple(tried),
                                 attempts=tuple(attempts), time_s=total, time_sequence_s=t_seq,
-                                time_segments_s=t_segments, message=message, compile_time_s=self._compile)
+                                time_segments_s=t_segments, message=message, compile_time_s=self._compile,
+                                time_limited=bool(self._timed_out and status is not HybridStatus.SOLVED))
 
 
-def _prepend(path: PlanPath, lead: tuple, comb: str) -> PlanPath:
+def step_forces(params: Any, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, face: int) -> NDArray[np.float64]:
+    """The contact forces ``(f_A, N_A, f_B, N_B)`` (in M, N) a step records: the model's contact
+    solve of ``comb`` at the step's start state ``z`` and input ``u``
+    (:func:`~nonprehensile.model.dynamics.contact_dynamics`), as the planners' kernels do."""
+    from nonprehensile.model.dynamics import contact_dynamics
+
+    f = contact_dynamics(params, np.asarray(z, dtype=float), np.asarray(u, dtype=float), comb, int(face)).forces
+    return np.array([f["A"][0], f["A"][1], f["B"][0], f["B"][1]], dtype=float)
+
+
+def _prepend(path: PlanPath, lead: tuple, comb: str, params: Any, face: int) -> PlanPath:
     """``path`` with the coasting step of the dwell after a jump in front: from the state after
-    the jump at its time to the state where ``path`` starts."""
+    the jump at its time to the state where ``path`` starts (its forces: the contact solve of
+    ``comb`` there, the palm coasting)."""
     from nonprehensile.planning.propagators import object_world_state
 
     t_jump, z_after = lead[0], np.asarray(lead[1])
@@ -566,7 +656,8 @@ def _prepend(path: PlanPath, lead: tuple, comb: str) -> PlanPath:
                     object_palm=np.vstack([z_after[OBJECT], path.object_palm]),
                     palm=np.vstack([z_after[PALM], path.palm]),
                     palm_accel=np.vstack([np.zeros(3), path.palm_accel]),
-                    contact_forces=np.vstack([np.full(4, np.nan), path.contact_forces]),
+                    contact_forces=np.vstack([step_forces(params, z_after, np.zeros(3), comb, face),
+                                              path.contact_forces]),
                     combinations=(comb,) + path.combinations)
 
 

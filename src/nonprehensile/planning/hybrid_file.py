@@ -47,7 +47,7 @@ from nonprehensile.planning.result import (
     _Row12,
     _Strict,
 )
-from nonprehensile.planning.transitions import EdgeKind
+from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
 __all__ = ["HybridPlanFile", "hybrid_plan_from_json_dict", "load_hybrid_plan", "load_any_plan", "TIME_TOL"]
 
@@ -73,6 +73,18 @@ def _combination(v: str) -> str:
 
 
 _Comb = Annotated[str, Strict(), AfterValidator(_combination)]
+
+
+def _kind(v: str) -> JumpKind | EdgeKind:
+    if v in JumpKind._value2member_map_:
+        return JumpKind(v)
+    if v in EdgeKind._value2member_map_:  # an older file's: how the edge is taken
+        return EdgeKind(v)
+    known = ", ".join(repr(k.value) for k in JumpKind)
+    raise ValueError(f"expected a guard's kind, one of {known} (older files: 'input' or 'flow'); got {v!r}")
+
+
+_Kind = Annotated[str, Strict(), AfterValidator(_kind)]
 
 
 class HybridPathFile(PlanPathFile):
@@ -122,13 +134,16 @@ class SegmentFile(_Strict):
 
 
 class JumpFile(_Strict):
-    """``jumps.i`` (:class:`~nonprehensile.planning.hybrid.PlanJump`)."""
+    """``jumps.i`` (:class:`~nonprehensile.planning.hybrid.PlanJump`).  ``kind`` is the guard's
+    kind (``"separation"``, ``"impact"``, ``"stick"``...); files written before it was recorded
+    hold how the edge was taken (``"input"`` / ``"flow"``), read back as the guard's kind from
+    the model's guard table."""
 
     t: _Seconds
     source: _Comb
     target: _Comb
     guard: _Str
-    kind: EdgeKind
+    kind: _Kind
     impact: Annotated[bool, Strict()]
     z_before: _Row12
     z_after: _Row12
@@ -140,6 +155,18 @@ class JumpFile(_Strict):
             raise ValueError("impulse: an impact records its impulse (got null)")
         if not self.impact and self.impulse is not None:
             raise ValueError("impulse: only an impact has an impulse (impact is false)")
+        from nonprehensile.model.guards import guard_table
+
+        row = next((r for r in guard_table(self.source) if r.name == self.guard), None)
+        if isinstance(self.kind, EdgeKind):
+            # an older file: the edge's kind, copied onto every jump of a bridge (a separation
+            # on the way to an impact written "flow"): the guard's kind is the table's
+            try:
+                object.__setattr__(self, "kind", jump_kind(self.source, self.target, self.guard, self.impact))
+            except ValueError as exc:
+                raise ValueError(str(exc)) from None
+        elif row is not None and self.kind.value != row.kind:
+            raise ValueError(f"kind: {self.kind.value!r}, but {self.guard} of {self.source} is a {row.kind} guard")
         return self
 
     def to_jump(self) -> PlanJump:
@@ -158,12 +185,13 @@ class AttemptFile(_Strict):
     combination: _Comb
     solved: Annotated[bool, Strict()]
     samples: _Count
+    iterations: _Count = 0  # draws (files before it was recorded: 0)
     time_s: _Seconds
     reason: _Str = ""
 
     def to_attempt(self) -> Attempt:
         return Attempt(self.sequence, self.segment, self.candidate, self.combination, self.solved, self.samples,
-                       self.time_s, self.reason)
+                       self.time_s, self.reason, self.iterations)
 
 
 class SegmentReplayFile(_Strict):
@@ -247,6 +275,8 @@ class HybridPlanFile(_Strict):
     sequences_tried: list[list[_Comb]]
     attempts: list[AttemptFile]
     samples: _Count
+    iterations: _Count | None = None  # the attempts' draws (files before it was recorded: none)
+    time_limited: Annotated[bool, Strict()] = False  # the wall-time stop ended the search
     time_s: _Seconds
     time_sequence_s: _Seconds
     time_segments_s: _Seconds
@@ -316,6 +346,12 @@ class HybridPlanFile(_Strict):
         total = sum(a.samples for a in self.attempts)
         if self.samples != total:
             raise ValueError(f"samples: {self.samples} is not the attempts' total ({total})")
+        draws = sum(a.iterations for a in self.attempts)
+        if self.iterations is not None and self.iterations != draws:
+            raise ValueError(f"iterations: {self.iterations} is not the attempts' total ({draws})")
+        if self.time_limited and self.status is HybridStatus.SOLVED:
+            raise ValueError("time_limited: true, but the plan is solved (the wall-time stop ends only a search "
+                             "it leaves unsolved)")
         return self
 
     def to_result(self) -> HybridPlanResult:
@@ -327,7 +363,7 @@ class HybridPlanFile(_Strict):
             sequences_tried=tuple(tuple(s) for s in self.sequences_tried),
             attempts=tuple(a.to_attempt() for a in self.attempts), time_s=self.time_s,
             time_sequence_s=self.time_sequence_s, time_segments_s=self.time_segments_s, compile_time_s=self.compile_time_s,
-            message=self.message,
+            message=self.message, time_limited=self.time_limited,
             replay=None if self.replay is None else self.replay.to_report())
         # palm_motion is derived from the segments: the file's must be theirs
         for key, value in result.palm_motion().items():

@@ -8,7 +8,8 @@ input-taken transition should happen (the thesis's "desired transition position"
 ``through`` names modes (or combinations) every planned sequence must pass through (a toss must
 fly: without it, a goal holding the start's combination, e.g. grasp to grasp, is refused as
 ``goal.modes``, since its first sequence would be no mode change, a single-mode task's plan); a
-``budget`` caps the whole search.
+``budget`` caps the whole search in counts (samples and draws, per segment in ``modes`` and per
+task), with an optional wall-time stop outside them.
 
 States are in each mode's planning frame (``docs/planning.md``): the object in W in grasp, the
 object relative to the palm otherwise; a grasp start also fixes the palm (the block lies flat at
@@ -36,13 +37,17 @@ from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict, check_
 
 __all__ = ["ModeSettings", "HybridStart", "HybridGoal", "ViaRegion", "Budget", "HybridTask", "load_hybrid_task",
            "hybrid_task_from_mapping", "builtin_hybrid_task_names", "is_hybrid_mapping", "resolve_combinations",
-           "DEFAULT_MODE_SETTINGS"]
+           "DEFAULT_MODE_SETTINGS", "ITERATIONS_PER_SAMPLE", "MAX_DRAWS"]
 
 _Accel = bounded(-MAX_PALM_ACCEL, MAX_PALM_ACCEL)
 _AccelBound = bounded(0.0, MAX_PALM_ACCEL, low_open=True)
 _Weight = bounded(0.0, 1e6)
 _Tol = bounded(0.0, 1e3, low_open=True)
 _Tol6 = tuple[_Tol, _Tol, _Tol, _Tol, _Tol, _Tol]
+#: the most draws a budget may name
+MAX_DRAWS = 2_000_000_000
+#: a segment attempt's draws when its mode names none: this many per tree node of its cap
+ITERATIONS_PER_SAMPLE = 10
 
 
 class ModeSettings(_Strict):
@@ -51,6 +56,9 @@ class ModeSettings(_Strict):
 
     workspace: Workspace = Workspace()
     max_samples: counted(1, MAX_SAMPLES) = 20_000
+    #: draws (random samples, RG rejections included) of one segment attempt; None:
+    #: ITERATIONS_PER_SAMPLE x max_samples.  A count, not seconds: the same on any machine.
+    max_iterations: counted(1, MAX_DRAWS) | None = None
     dt: bounded(0.0, 1.0, low_open=True) = 0.01
     weights: tuple[_Weight, _Weight, _Weight, _Weight, _Weight, _Weight] = DEFAULT_WEIGHTS
     goal_bias: bounded(0.0, 0.99) = DEFAULT_GOAL_BIAS
@@ -165,11 +173,15 @@ class ViaRegion(_Strict):
 
 
 class Budget(_Strict):
-    """Caps on the whole search: samples over every segment tried, seconds, sequences, and
-    transition candidates per transition."""
+    """Caps on the whole search: samples (tree nodes) and draws (random samples, RG
+    rejections included) over every segment tried, sequences, and transition candidates per
+    transition — counts, so the same seed gives the same plan on any machine; and ``time_s``,
+    an optional outer wall-time stop (none by default): a result it ends says so
+    (``HybridPlanResult.time_limited``), and depends on the machine's speed."""
 
     max_samples: counted(1, 50_000_000) = 500_000
-    time_s: bounded(0.0, 86_400.0, low_open=True) = 120.0
+    max_iterations: counted(1, MAX_DRAWS) = 4_000_000
+    time_s: bounded(0.0, 86_400.0, low_open=True) | None = None
     max_sequences: counted(1, 10_000) = 20
     candidates: counted(1, 1_000) = 4
 
@@ -308,8 +320,10 @@ class HybridTask(_Strict):
         return ""
 
     def to_yaml_dict(self) -> dict[str, Any]:
-        # the palm limits' own dump keeps an inf ("no limit"), which the task's writes as null
-        return {**self.model_dump(mode="json"), "palm_limits": self.palm_limits.model_dump(mode="json")}
+        # the palm limits' own dump keeps an inf ("no limit"), which the task's writes as null;
+        # an unset optional budget (None: its default) is left out, as a task file leaves it
+        return {**self.model_dump(mode="json", exclude_none=True),
+                "palm_limits": self.palm_limits.model_dump(mode="json")}
 
 
 def is_hybrid_mapping(data: Any) -> bool:

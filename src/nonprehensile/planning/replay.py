@@ -13,7 +13,15 @@ Otherwise ``reason`` says, in one line, what diverged first.
 A multi-mode plan (:class:`~nonprehensile.planning.hybrid.HybridPlanResult`) is replayed the
 same way, as one input profile through every segment; it matches when, besides the above,
 the simulator crosses the plan's jumps — the same ones, in the same order — each within
-:data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment.
+:data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment: each
+segment's object deviations, and the time error of the jump that ends it (the last of a
+bridge's chain of rocking impacts).  A node at a jump is compared with the simulated state on
+its own side of the jump (a segment's last node with the state just before the simulated jump,
+the next segment's first node with the state just after it).
+
+An unsolved plan (a multi-mode result that is not solved holds no plan; a single-mode plan with
+no step that did not reach its goal) is not ``ok``: there is nothing to replay, and the reason
+says so.
 """
 
 from __future__ import annotations
@@ -149,7 +157,10 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     path = plan.path
     k = path.n_steps
     if k == 0:
-        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, True, None)
+        # no step: a start already in the goal is reproduced; an unsolved plan is nothing
+        solved = bool(plan.status)
+        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, solved,
+                            None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay")
     from nonprehensile.model import face_index
 
     first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0],
@@ -214,6 +225,47 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
                         simulated_jumps=sim_jumps)
 
 
+def _segment_jumps(plan: Any) -> list[int]:
+    """Index into ``plan.jumps`` of the jump that ends each segment but the last: the last jump
+    at or before the segment's end (a bridge's chain of rocking impacts ends with it)."""
+    t = np.array([j.t for j in plan.jumps], dtype=float)
+    out = []
+    for seg in plan.segments[:-1]:
+        k = int(np.searchsorted(t, float(seg.path.times[-1]) + 1e-9, side="right")) - 1
+        out.append(k)
+    return out
+
+
+def _states_at(traj: Any, times: Any, events: Any, before: int | None, after: int | None) -> Any:
+    """``traj.state_at(times)``, except that the last time is read just before the simulated
+    jump ``events[before]`` and the first just after ``events[after]`` when those are given
+    (``events`` None: the jumps differ and each node is read where it is)."""
+    z = np.array(traj.state_at(times), dtype=float)
+    if events is None or len(times) == 0:
+        return z
+    t = np.asarray(traj.t)
+    if before is not None and 0 <= before < len(events):
+        at = np.flatnonzero(t == events[before].t)
+        if at.size:
+            z[-1] = _left_state(traj, min(float(times[-1]), float(events[before].t)), int(at[0]))
+    if after is not None and 0 <= after < len(events):
+        at = np.flatnonzero(t == events[after].t)
+        if at.size and float(times[0]) <= float(events[after].t):
+            z[0] = traj.z[at[-1]]
+    return z
+
+
+def _left_state(traj: Any, tk: float, first: int) -> Any:
+    """The state at ``tk`` on the flow interval that ends at sample ``first`` (the left limit
+    there when ``tk`` is the interval's end)."""
+    t, z = np.asarray(traj.t), np.asarray(traj.z)
+    if first == 0 or t[first] <= t[first - 1]:
+        return z[first]
+    w = (tk - t[first - 1]) / (t[first] - t[first - 1])
+    w = min(max(w, 0.0), 1.0)
+    return (1 - w) * z[first - 1] + w * z[first]
+
+
 def _first_step_problem(params: Any, z0: Any, u0: Any, combination: str, face: int) -> str | None:
     """Why the plan's first input is not consistent with its first combination in ``params``
     (the simulator starts in the combination it is given and checks it only at events)."""
@@ -237,9 +289,13 @@ def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
         raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
     times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
     planned_jumps = tuple(_jump_label(j.source, j.target, j.t) for j in plan.jumps)
-    if times.size == 0:
-        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, True, None, not plan.jumps, 0.0,
-                            planned_jumps, ())
+    if times.size == 0 or not plan.status:
+        # an unsolved result holds no plan (and a solved one always has steps)
+        what = "empty" if times.size == 0 else "not solved"
+        return ReplayReport(0.0, 0.0, 0.0, False, (), (), 0, None, 0.0, False,
+                            f"the plan is {what} (status {plan.status.value}"
+                            + (f": {plan.message}" if plan.message else "") + "): nothing to replay",
+                            not plan.jumps, 0.0, planned_jumps, ())
     # steps of zero length (a jump at a step boundary) hold no input
     keep = np.append(np.diff(times) > 0, True)
     u = PiecewiseConstantInput(times[keep], accel[keep])
@@ -262,10 +318,17 @@ def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
     segs, devs, angs, vels = [], [], [], []
     planned: list[str] = []
     found: list[tuple[float, int, str]] = []
+    ends = _segment_jumps(plan)
     for n, seg in enumerate(plan.segments):
         pt = np.asarray(seg.path.times)
         ran = pt <= t_end + 1e-9
-        sim = object_world_state(traj.state_at(pt[ran])) if ran.any() else np.zeros((0, 6))
+        # each node against the simulated state on its side of a jump: a segment's last node
+        # before the jump that ends it (the left limit at the simulated jump), the first node
+        # of the segment after it past the jump (the right limit)
+        before = ends[n] if n < len(ends) else None
+        after = ends[n - 1] if 0 < n <= len(ends) else None
+        sim = (object_world_state(_states_at(traj, pt[ran], events if same else None, before, after))
+               if ran.any() else np.zeros((0, 6)))
         ref = np.asarray(seg.path.object_world)[ran]
         dev = np.linalg.norm(sim[:, :2] - ref[:, :2], axis=1) if len(ref) else np.zeros(1)
         ang = np.abs(sim[:, 2] - ref[:, 2]) if len(ref) else np.zeros(1)
@@ -273,7 +336,8 @@ def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
         angs.append(ang.max())
         vels.append(np.abs(sim[:, 3:] - ref[:, 3:]).max() if len(ref) else 0.0)
         planned.extend(seg.path.combinations)
-        err = errors[n] if n < len(errors) else None
+        # the time error of the jump that ends the segment (the last of a bridge's chain)
+        err = errors[before] if before is not None and before < len(errors) else None
         segs.append(SegmentReplay(seg.combination, float(dev.max()), float(ang.max()),
                                   None if err is None else float(err)))
         far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL))

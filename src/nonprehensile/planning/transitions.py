@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from nonprehensile.planning.result import frozen_array
 
-__all__ = ["EdgeKind", "Transition", "transition", "candidates", "Bridge", "BridgeJump", "bridge", "INPUT_KINDS",
+__all__ = ["EdgeKind", "JumpKind", "jump_kind", "Transition", "transition", "candidates", "Bridge", "BridgeJump", "bridge", "INPUT_KINDS",
            "FLOW_KINDS", "BRIDGE_HORIZON_S", "SETTLE_HORIZON_S", "DWELL_S"]
 
 #: guard kinds whose jump an input sets off at a step boundary
@@ -48,6 +48,8 @@ BRIDGE_HORIZON_S = 0.05
 DWELL_S = 2e-3
 #: longest a block may rock after an impact before it settles in the planned combination (s)
 SETTLE_HORIZON_S = 0.5
+#: largest difference (s) of a bridge's jump times between its search and its check (the replay allows 1 ms)
+JUMP_CHECK_TOL = 1e-6
 
 
 class EdgeKind(enum.Enum):
@@ -55,6 +57,55 @@ class EdgeKind(enum.Enum):
 
     INPUT = "input"
     FLOW = "flow"
+
+
+class JumpKind(str, enum.Enum):
+    """What a jump of a plan is: its guard's kind (the model's guard table,
+    :func:`nonprehensile.model.guards.guard_table`, as the simulator's events name it), or
+    ``contact`` for a change of combination that no guard of the source names (a corner
+    coming into contact without an impact).  A ``str``: ``JumpKind.IMPACT == "impact"``."""
+
+    SEPARATION = "separation"
+    SLIP = "slip"
+    STICK = "stick"
+    IMPACT = "impact"
+    FLIP = "flip"
+    PALM_END = "palm-end"
+    CONTACT = "contact"
+
+    @property
+    def taken_by(self) -> EdgeKind:
+        """Whether an input sets such a jump off at a step boundary, or the flow reaches it."""
+        return EdgeKind.INPUT if self.value in INPUT_KINDS else EdgeKind.FLOW
+
+
+def jump_kind(source: str, target: str | None, guard: str, impact: bool = False) -> JumpKind:
+    """The kind of the jump ``source -> target`` through ``guard``: the guard's row of the
+    model's guard table, else (a name the simulator gave the change of combination, e.g.
+    ``separation_A+slip_onset_B_left``) the kind of that change, else ``impact`` for an impact.
+
+    Examples
+    --------
+    >>> jump_kind("FF", "FN", "separation_B").value, jump_kind("FN", "FF", "impact_B").value
+    ('separation', 'impact')
+    >>> jump_kind("FF", "NL", "separation_A+slip_onset_B_left").value
+    'separation'
+    """
+    from nonprehensile.model import COMBINATIONS
+    from nonprehensile.model.guards import guard_table
+    from nonprehensile.model.simulator import transition_name
+
+    if source in COMBINATIONS:
+        for row in guard_table(source):
+            if row.name == guard:
+                return JumpKind(row.kind)
+    if impact:
+        return JumpKind.IMPACT
+    if source in COMBINATIONS and target in COMBINATIONS and target != source:
+        kind = transition_name(source, target)[1]
+        if kind in JumpKind._value2member_map_:
+            return JumpKind(kind)
+    raise ValueError(f"guard: {guard!r} is no guard of {source} and names no change {source} -> {target}")
 
 
 @dataclass(frozen=True)
@@ -145,7 +196,8 @@ def candidates(low: NDArray[np.float64], high: NDArray[np.float64], seed: int | 
 @dataclass(frozen=True)
 class BridgeJump:
     """One jump the simulator crossed on a bridge: time from the bridge's start (s), the
-    combinations, the guard, whether it was an impact, and the state before and after."""
+    combinations, the guard and its kind (the simulator's event: ``"impact"``,
+    ``"separation"``, ``"stick"``...), whether it was an impact, and the state before and after."""
 
     t: float
     source: str
@@ -154,6 +206,7 @@ class BridgeJump:
     impact: bool
     z_before: NDArray[np.float64]
     z_after: NDArray[np.float64]
+    kind: str = ""
 
 
 @dataclass(frozen=True)
@@ -223,7 +276,7 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
     jumps = _jumps(traj, 0.0)
     eps = 1e-12
     prefix = tuple(j for j in jumps if j.t < t_end - eps)
-    after = [BridgeJump(j.t - t_end, j.source, j.target, j.guard, j.impact, j.z_before, j.z_after)
+    after = [BridgeJump(j.t - t_end, j.source, j.target, j.guard, j.impact, j.z_before, j.z_after, j.kind)
              for j in jumps if j.t >= t_end - eps]
     inputs = ((0.0, frozen_array(zero)),)
     into = [k for k, j in enumerate(after) if j.target == edge.target]
@@ -237,7 +290,22 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
         if float(traj.t[-1]) < t_jump + dwell:
             return Bridge(False, f"the simulation stopped at the jump ({traj.termination.value})", chain[-1].t,
                           inputs, chain, prefix)
-        z_dwell = frozen_array(np.asarray(traj.state_at([t_jump + dwell])[0], dtype=float))
+        # The replay of the finished plan integrates this stretch with the plan's input
+        # breakpoints: the coasting step from t_end, the dwell's from the jump, the next
+        # segment's first input at t_jump + dwell, where its integrator stops.  A grazing
+        # contact (a sub-millimetre bounce at the end of a rocking chain) is found or missed
+        # by the integrator's steps, so the chain is taken only if that very computation
+        # crosses the same jumps: then the plan and its replay agree by construction.
+        check = _replay_stretch(params, z0, combination, face, times[:-1], values[:-1], t_end, t_jump, dwell)
+        seen = [j for j in _jumps(check, 0.0) if j.t >= t_end - eps]
+        same = [(j.source, j.target) for j in seen] == [(j.source, j.target) for j in chain] and all(
+            abs(j.t - t_end - c.t) <= JUMP_CHECK_TOL for j, c in zip(seen, chain))
+        if not same or float(check.t[-1]) < t_jump + dwell - eps:
+            got = ", ".join(f"{j.source}->{j.target} at {j.t:.4f} s" for j in seen) or "none"
+            return Bridge(False, f"the block's chain of jumps depends on the integrator's steps (a grazing contact): "
+                                 f"{len(chain)} jumps to {edge.target}, and {len(seen)} ({got}) with the plan's "
+                                 f"input breakpoints", chain[-1].t, inputs, chain, prefix)
+        z_dwell = frozen_array(np.asarray(check.final_state, dtype=float))
         return Bridge(True, "", chain[-1].t, inputs, chain, prefix, dwell, z_dwell)
     if not after:
         why = f"no jump within {horizon:g} s of coasting ({traj.termination.value})"
@@ -245,6 +313,21 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
         why = (f"coasting, the block went {after[0].source}->{after[0].target} ({after[0].guard}) and did not "
                f"settle in {edge.target} within {horizon:g} s ({len(after)} jumps; {traj.termination.value})")
     return Bridge(False, why, float(traj.t[-1]) - t_end, inputs, tuple(after), prefix)
+
+
+def _replay_stretch(params: Any, z0: NDArray[np.float64], combination: str, face: int, times: NDArray[np.float64],
+                    values: NDArray[np.float64], t_end: float, t_jump: float, dwell: float) -> Any:
+    """The forward simulation of a plan's input profile up to ``t_jump + dwell`` as the replay
+    of the finished plan makes it: the planned steps, the coasting step from ``t_end`` and the
+    dwell's from ``t_jump`` (both zero), ending where the next segment's first input comes."""
+    from nonprehensile.hybrid import PiecewiseConstantInput
+    from nonprehensile.model.simulator import simulate
+
+    t = np.concatenate([np.asarray(times, dtype=float), [float(t_end), float(t_jump)]])
+    v = np.vstack([np.asarray(values, dtype=float).reshape(-1, 3), np.zeros((2, 3))])
+    keep = np.append(np.diff(t) > 0, True)  # a zero-length step holds no input
+    return simulate(params, z0, PiecewiseConstantInput(t[keep], v[keep]), float(t_jump) + float(dwell),
+                    combination=combination, face=int(face), max_jumps=1000)
 
 
 def _jumps(traj: Any, t0: float) -> list[BridgeJump]:
@@ -257,5 +340,5 @@ def _jumps(traj: Any, t0: float) -> list[BridgeJump]:
         zb = np.asarray(traj.z[at[0]], dtype=float)
         za = np.asarray(traj.z[at[-1]], dtype=float)
         out.append(BridgeJump(t0 + float(e.t), e.source, e.target, e.guard, bool(e.impact), frozen_array(zb),
-                              frozen_array(za)))
+                              frozen_array(za), str(e.kind)))
     return out

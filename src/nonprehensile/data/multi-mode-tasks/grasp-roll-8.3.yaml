@@ -30,7 +30,9 @@ modes:
     max_samples: 20000
     tolerance: [0.01, 0.01, 0.05, 0.1, 0.1, 0.3]
     accel_bounds: [10.0, 10.0, 50.0]
-budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
+# budgets are counts (tree nodes, draws), so the same seed gives the same plan on any machine; a
+# wall-time stop (time_s) may be added, and a result it ends says so (time_limited)
+budget: {max_samples: 400000, max_iterations: 2000000, max_sequences: 10, candidates: 4}
 # The palm stays where the default 3R arm (data/arm/3r.yaml) can follow it: its wrist, the palm's
 # left end (-0.1, 0) in M, within 0.37 m of the arm's base (two 0.2 m links, 3 cm short of
 # stretched), at most 1.5 m/s; turning at most 2 rad/s, so that the roll ends near the world's

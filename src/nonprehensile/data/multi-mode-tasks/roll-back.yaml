@@ -22,7 +22,9 @@ modes:
     workspace: {x: [-0.3, 0.3], y: [-0.3, 0.3], theta: [-3.141592653589793, 3.141592653589793], v_max: 0.5,
                 omega_max: 6.283185307179586}
     max_samples: 50000
-budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
+# budgets are counts (tree nodes, draws), so the same seed gives the same plan on any machine; a
+# wall-time stop (time_s) may be added, and a result it ends says so (time_limited)
+budget: {max_samples: 400000, max_iterations: 2000000, max_sequences: 10, candidates: 4}
 # No friction margin: the roll down ends in a landing that rocks before it settles, and with
 # the default margin (0.2) one seed in four was planned within 15 s (the bridge's settling and
 # the replay part ways); the palm limits stay on.

@@ -37,4 +37,6 @@ modes:
     workspace: {x: [-0.08, 0.08], y: [0.0, 0.08], theta: [-0.2, 1.4], v_max: 0.5, omega_max: 8.0}
     max_samples: 20000
     accel_bounds: [10.0, 10.0, 50.0]
-budget: {max_samples: 400000, time_s: 60.0, max_sequences: 10, candidates: 4}
+# budgets are counts (tree nodes, draws), so the same seed gives the same plan on any machine; a
+# wall-time stop (time_s) may be added, and a result it ends says so (time_limited)
+budget: {max_samples: 400000, max_iterations: 2000000, max_sequences: 10, candidates: 4}
