@@ -228,3 +228,20 @@ def test_other_bad_input_one_line():
         with pytest.raises(ValueError, match=match) as e:
             f()
         assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_open_loop_execution_reproduces_the_planned_palm_path(seed):
+    """The feed-forward input held at each 1 ms tick is the plan's at that time: node times
+    that fall a few ulps off the tick (23 of seed 0's 114, 15 of seed 2's) no longer hold the
+    previous input one tick longer (0.5 mm / 0.025 rad off at the plan's end before)."""
+    from nonprehensile.model.layout import PALM
+
+    r = plan_hybrid("grasp-roll-8.3", seed=seed)
+    run = execute(r, feedback=False, camera=None, hold_s=0.0)
+    t = np.concatenate([s.path.times for s in r.segments])
+    palm = np.vstack([s.path.palm for s in r.segments])
+    k = np.rint(t / 1e-3).astype(int)
+    assert np.all(np.abs(k * 1e-3 - t) < 1e-9)  # every node on a tick (the jump is taken by the input)
+    np.testing.assert_allclose(run.z[k][:, PALM][:, :3], palm[:, :3], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.z[k][:, PALM][:, 3:], palm[:, 3:], rtol=0, atol=1e-9)

@@ -123,6 +123,9 @@ def _pop(*keys):
     (_set("start_z", 1, 0.5), "start_z.1: 0.5 differs from the first node"),
     (_set("duration_s", 5.0), "duration_s: 5.0 is not where the last segment ends"),
     (_set("samples", 1), "samples: 1 is not the attempts' total"),
+    (_set("iterations", 1), "iterations: 1 is not the attempts' total"),
+    (_set("time_limited", True), "time_limited: true, but the plan is solved"),
+    (_set("jumps", 0, "kind", "impact"), "jumps.0.kind: 'impact', but separation_B of FF is a separation guard"),
     (_set("palm_motion", "peak_speed_m_s", 123.0), "palm_motion.peak_speed_m_s: 123.0 is not the segments'"),
     (_pop("palm_motion", "peak_speed_m_s"), "palm_motion: expected the keys"),
     (_set("params", "m", -1.0), "params.m: must be > 0"),
@@ -166,3 +169,21 @@ def test_unknown_format_and_not_an_object(tmp_path):
         load_any_plan(f)
     with pytest.raises(ValueError, match="a plan must be a JSON object"):
         hybrid_plan_from_json_dict([1, 2])
+
+
+def test_an_older_file_without_guard_kinds_reads_back_with_them(tmp_path, solved, with_impacts):
+    # files written before the jumps recorded their guard's kind hold how the edge was taken,
+    # copied onto every jump of a bridge ("flow" on a separation), and no draws
+    for r in (solved, with_impacts):
+        d = json.loads(_text(r))
+        for j in d["jumps"]:
+            j["kind"] = "input" if j["guard"].startswith(("separation", "slip")) and not j["impact"] else "flow"
+        d["jumps"][0]["kind"] = "flow"  # the old bug: the edge's kind on a jump of another kind
+        for a in d["attempts"]:
+            a.pop("iterations")
+        d.pop("iterations"), d.pop("time_limited")
+        f = tmp_path / "old.json"
+        f.write_text(json.dumps(d))
+        back = load_hybrid_plan(f)
+        assert [j.kind for j in back.jumps] == [j.kind for j in r.jumps]
+        assert all(a.iterations == 0 for a in back.attempts) and not back.time_limited
