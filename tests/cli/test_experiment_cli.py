@@ -83,7 +83,7 @@ def test_a_mismatched_study_is_refused(store, capsys):
 @pytest.mark.parametrize("make, expected", [
     (lambda d: d / "no" / "s.sqlite", "does not exist"),
     (lambda d: d, "not a file"),
-    (lambda d: "/proc/nonprehensile-test.sqlite", "cannot be opened as a results store"),
+    (lambda d: "/proc/nonprehensile-test.sqlite", "cannot be created"),  # made whole beside it, or not at all
 ])
 def test_a_results_path_that_cannot_be_written(tmp_path, capsys, make, expected):
     code, out, err = run(["experiment", "rrt-vs-rgrrt", *SMALL, "--results", make(tmp_path)], capsys)

@@ -61,7 +61,8 @@ def test_solved_in_most_seeds(name):
         assert np.all(np.abs(r.path.object_palm[-1] - r.goal) <= r.tolerance)
 
 
-@pytest.mark.parametrize("name", sorted(TASKS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "slide-roll" else n
+                                  for n in sorted(TASKS)])
 def test_replay_matches_plan(name):
     task = load_task(name)
     problem, prop = task.build()
