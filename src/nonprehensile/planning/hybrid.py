@@ -20,9 +20,14 @@ Every plan the planner reports as solved has been replayed open loop in the forw
 (:func:`~nonprehensile.planning.replay.replay`): same jumps, jump times within 1 ms, the object
 within 1 mm; a stitched plan that does not replay is a failed attempt, recorded as such.
 
-Seeds: every segment attempt draws its planner seed from ``SeedSequence([seed, sequence,
-segment, candidate])``, so the same task and seed give the same plan bit for bit (apart from
-the timings), whatever the budget's clock does short of ending the search.
+Seeds and budgets: every segment attempt draws its planner seed from ``SeedSequence([seed,
+sequence, segment, candidate])``, and every budget is a count — tree nodes and draws per
+segment attempt (each mode's ``max_samples`` and ``max_iterations``) and over the whole task
+(``budget.max_samples``, ``budget.max_iterations``), sequences, candidates — so the same task
+and seed give the same plan bit for bit (apart from the timings) on any machine, loaded or
+not.  A segment whose start no step leaves (:data:`STALL_DRAWS` draws, every input
+inconsistent) ends at once.  ``budget.time_s``, when a task gives it, is an outer wall-time
+stop: a result it ends is ``time_limited`` and says so in its message.
 """
 
 from __future__ import annotations

@@ -257,9 +257,12 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
     its face pivots on the corner that hit unless it arrives at rest), the rocking impacts
     until it settles.  The bridge ends at the first jump into ``edge.target``; the palm coasts on
     for ``dwell`` seconds after it (``z_dwell``), so that the next segment's first input never
-    comes at the instant of a jump, where the order of the two would be a matter of round-off.  Because it is
-    the very computation an open-loop replay of the finished plan makes up to that jump, the
-    plan and its replay cross the same jumps at the same times.
+    comes at the instant of a jump, where the order of the two would be a matter of round-off.
+    The chain is then checked against the very computation an open-loop replay of the finished
+    plan makes up to ``t_jump + dwell`` (the plan's input breakpoints: the coasting step from
+    ``t_end``, the dwell's from the jump, the end at the next input): a grazing contact that
+    one step sequence finds and the other misses is refused (``ok`` False), so the plan and its
+    replay cross the same jumps at the same times, and ``z_dwell`` is the replay's state.
 
     ``prefix_jumps`` of the result are the jumps the simulator crossed before ``t_end``: the
     caller checks them against the plan's.
