@@ -59,6 +59,8 @@ __all__ = [
     "EXIT_STATUS_EPILOG",
     "Terminated",
     "sigterm_raises",
+    "watching_compilation",
+    "compile_notice",
     "MAX_SAMPLES",
     "MAX_SEED",
     "run_command",
@@ -275,6 +277,177 @@ def _freeze_heap() -> None:
         gc.freeze()
 
 
+# ---------------------------------------------------------------------------------------
+# The first-run notice: Numba compiles the kernels on their first use (minutes, once; later
+# runs load them from its on-disk cache in about a second).
+
+#: What compiles, by the name of the compiled function that Python called (module and
+#: name: a prefix), and roughly how long it takes cold (wall seconds on a busy 2-core x86-64
+#: machine, measured for issue 17; less once the simulator's kernels, which the planners
+#: share, are compiled; None: a few seconds).
+COMPILE_PARTS: tuple[tuple[str, str, float | None], ...] = (
+    ("nonprehensile.planning._loop.grow:grasp", "the grasp planner (RG-RRT in grasp)", 30),
+    ("nonprehensile.planning._loop.grow", "the contact-mode planner (RG-RRT in the other modes)", 45),
+    ("nonprehensile.model.simulator._model_", "the simulator's integrator", 30),
+    ("nonprehensile.model._kernels.jump_map", "the simulator's jump map", 15),
+    ("nonprehensile", "numerical kernels", None))
+#: Seconds a compilation runs before its notice is printed (a small new specialisation of a
+#: cached kernel takes less, and is not announced); a part of no known length waits longer.
+COMPILE_NOTICE_AFTER_S = (1.0, 3.0)
+COMPILE_NOTICE_ENV = "NONPREHENSILE_COMPILE_NOTICE"
+
+
+def compile_notice(part: str, seconds: float | None) -> str:
+    """The notice's one line.
+
+    Examples
+    --------
+    >>> compile_notice("the simulator's integrator", 30)
+    "nonprehensile: compiling the simulator's integrator for this machine, first run only (about 30 s; later runs load it from the cache)"
+    """
+    how_long = f"about {seconds:.0f} s" if seconds is not None else "a few seconds"
+    return (f"nonprehensile: compiling {part} for this machine, first run only ({how_long}; "
+            "later runs load it from the cache)")
+
+
+def _part(dispatcher: Any) -> tuple[str, float | None] | None:
+    """(part, seconds) of a compiled function of the package; None for any other."""
+    py = getattr(dispatcher, "py_func", None)
+    name = f"{getattr(py, '__module__', '') or ''}.{getattr(py, '__qualname__', '') or ''}"
+    if name.startswith("nonprehensile.planning._loop.grow"):  # a copy of the loop: whose propagator?
+        step = getattr(py, "__globals__", {}).get("_step")
+        if "_grasp_kernel" in (getattr(getattr(step, "py_func", step), "__module__", "") or ""):
+            name = "nonprehensile.planning._loop.grow:grasp"
+    for prefix, part, seconds in COMPILE_PARTS:
+        if name.startswith(prefix):
+            return part, seconds
+    return None
+
+
+class _CompileWatch:
+    """A Numba ``numba:compile`` listener: when a compilation Python asked for (not one nested
+    in it) still runs after :data:`COMPILE_NOTICE_AFTER_S`, one line on stderr says what
+    compiles and roughly how long it takes; each part once a process."""
+
+    def __init__(self, stream: Any) -> None:
+        self.stream = stream
+        self.depth = 0
+        self.timer: threading.Timer | None = None
+        self.said: set[str] = set()
+
+    def start(self, dispatcher: Any) -> None:
+        self.depth += 1
+        if self.depth != 1:
+            return
+        found = _part(dispatcher)
+        if found is None or found[0] in self.said:
+            return
+        after = COMPILE_NOTICE_AFTER_S[found[1] is None]
+        self.timer = threading.Timer(after, self._say, found)
+        self.timer.daemon = True
+        self.timer.start()
+
+    def end(self) -> None:
+        self.depth = max(0, self.depth - 1)
+        if self.depth == 0 and self.timer is not None:
+            self.timer.cancel()
+            self.timer = None
+
+    def _say(self, part: str, seconds: float | None) -> None:
+        if part in self.said:
+            return
+        self.said.add(part)
+        try:
+            self.stream.write(compile_notice(part, seconds) + "\n")
+            self.stream.flush()
+        except (OSError, ValueError):  # stderr closed: nothing to say it on
+            pass
+
+
+def _listener(watch: _CompileWatch) -> Any:
+    from numba.core import event
+
+    class Listener(event.Listener):
+        def on_start(self, ev: Any) -> None:
+            watch.start(ev.data.get("dispatcher"))
+
+        def on_end(self, ev: Any) -> None:
+            watch.end()
+
+    return Listener()
+
+
+class _AfterImport:
+    """A ``sys.meta_path`` finder that runs ``then(module)`` once ``name`` has been imported
+    (and removes itself): the listener is registered only if a command imports Numba."""
+
+    def __init__(self, name: str, then: Callable[[Any], None]) -> None:
+        self.name, self.then = name, then
+
+    def find_spec(self, fullname: str, path: Any = None, target: Any = None) -> Any:
+        if fullname != self.name:
+            return None
+        with contextlib.suppress(ValueError):
+            sys.meta_path.remove(self)
+        from importlib.machinery import PathFinder
+
+        spec = PathFinder.find_spec(fullname, path, target)
+        loader = getattr(spec, "loader", None)
+        if loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        run = loader.exec_module
+
+        def exec_module(module: Any) -> None:
+            run(module)
+            self.then(module)
+
+        loader.exec_module = exec_module
+        return spec
+
+
+@contextlib.contextmanager
+def watching_compilation(always: bool = False):  # type: ignore[no-untyped-def]
+    """While inside: Numba compiling a kernel for more than a second prints the first-run
+    notice on stderr (:func:`compile_notice`), where stderr is a terminal, ``always``, or the
+    environment sets ``NONPREHENSILE_COMPILE_NOTICE=1`` (``0``: never).  Loading kernels from
+    the cache prints nothing (Numba reports only compilations)."""
+    setting = os.environ.get(COMPILE_NOTICE_ENV, "")
+    try:
+        tty = sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    if setting == "0" or not (always or tty or setting == "1") or os.environ.get("NUMBA_DISABLE_JIT", "0") != "0":
+        yield
+        return
+    watch = _CompileWatch(sys.stderr)
+    registered: list[Any] = []
+
+    def register(_module: Any = None) -> None:
+        from numba.core import event
+
+        listener = _listener(watch)
+        event.register("numba:compile", listener)
+        registered.append((event, listener))
+
+    finder = None
+    if "numba.core.event" in sys.modules:
+        register()
+    else:
+        finder = _AfterImport("numba.core.event", register)
+        sys.meta_path.insert(0, finder)
+    try:
+        yield
+    finally:
+        if finder is not None:
+            with contextlib.suppress(ValueError):
+                sys.meta_path.remove(finder)
+        for event, listener in registered:
+            with contextlib.suppress(Exception):
+                event.unregister("numba:compile", listener)
+        if watch.timer is not None:
+            watch.timer.cancel()
+
+
 def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace) -> int:
     """Run a sub-command; map every failure to one line on stderr and an exit status.
 
@@ -283,7 +456,8 @@ def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse
     ``NONPREHENSILE_DEBUG=1`` (so that tests and developers see it).
     """
     try:
-        status = func(args)
+        with watching_compilation(always=bool(getattr(args, "compile_notice", False))):
+            status = func(args)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
     except BrokenPipeError:
         silence_stdout()

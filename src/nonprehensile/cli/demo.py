@@ -233,4 +233,4 @@ def register(sub: Any) -> None:
     p.add_argument("--out", "--out-dir", dest="out_dir", default="demo-output",
                    help="folder for the outputs, created if missing (default demo-output/)")
     p.add_argument("--seed", type=seed_int, default=0, help="planner seed, 0 <= seed < 2**63 (default 0)")
-    p.set_defaults(func=_run)
+    p.set_defaults(func=_run, compile_notice=True)  # the first-run notice even when stderr is no terminal

@@ -210,8 +210,8 @@ def _flow(pk: tuple, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, 
     """:func:`~nonprehensile.model.dynamics.state_derivative` without its argument checks:
     the integrator's trial stages may be non-finite (an extreme input), and the run must
     then end as a NaN state or a solver failure, not raise."""
-    return _kernels().derivative(np.asarray(pk, dtype=float), np.asarray(z, dtype=float),
-                                 np.asarray(u, dtype=float), combination_id(comb), int(face))
+    return _kernels().derivative(_arg(pk), _arg(z),
+                                 _arg(u), combination_id(comb), int(face))
 
 
 def _join(*parts: str) -> str:
@@ -363,6 +363,15 @@ class _RunContext(threading.local):
     events: list[ModelEvent]
 
 
+def _arg(a: ArrayLike) -> NDArray[np.float64]:
+    """``a`` as the kernels' one array type, a C-contiguous, writable float64 array (a copy
+    only when it is not one already): Numba compiles a kernel anew for every argument type,
+    read-only (an input's frozen values) and strided arrays included (several seconds each,
+    cold)."""
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
+
+
 def _jump_fast(pk: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.float64], face: int,
                with_impact: bool, preferred: NDArray[np.int64] = _NO_PREFERENCE,
                ) -> tuple[str | None, NDArray[np.float64], str, bool]:
@@ -370,7 +379,7 @@ def _jump_fast(pk: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.fl
     rules, projection onto the chosen combination) with the notes of the Python path:
     ``(combination or None, z, note, both corners of x touching)``."""
     z = np.empty(STATE_DIM)
-    st, chosen, c_imp, mask, c_tan, mask2, both = K.jump_map(pk, x, u, face, with_impact, preferred, z)
+    st, chosen, c_imp, mask, c_tan, mask2, both = K.jump_map(pk, _arg(x), _arg(u), face, with_impact, preferred, z)
     if st == K.JM_NO_IMPULSE:
         raise RuntimeError("impact: no admissible impulse (please report this state)")
     if st == K.JM_NONE:
@@ -431,11 +440,11 @@ class _FastSystem:
             spec = _guard_spec(comb, gs)
 
             def witness_vector(t, x, u):
-                return K.guard_values(pk, np.asarray(x, dtype=float), np.asarray(u, dtype=float),
+                return K.guard_values(pk, _arg(x), _arg(u),
                                       cid, face, spec)
 
             def flow(t, x, u):
-                return K.derivative(pk, np.asarray(x, dtype=float), np.asarray(u, dtype=float), cid, face)
+                return K.derivative(pk, _arg(x), _arg(u), cid, face)
 
             # the mode's int parameters for the compiled integrator (layout PI_*)
             p_i = np.empty(PI_SPEC + spec.size, dtype=np.int64)
@@ -448,7 +457,7 @@ class _FastSystem:
                     return None
                 first = -1.0 if opts.first_step is None else min(opts.first_step, t_stop - t0)
                 st, ts, xs, t_end, x_end, rt, rk, rv = _model_segment(
-                    pk, p_i, ng, float(t0), np.asarray(x0, dtype=float), np.asarray(u, dtype=float),
+                    pk, p_i, ng, float(t0), _arg(x0), _arg(u),
                     float(t_stop), float(opts.rtol), float(opts.atol), float(opts.max_step), float(first),
                     float(opts.event_tol), float(opts.guard_tol))
                 return SegmentResult(_SEG_STATUS[st], ts, xs, float(t_end), x_end,
@@ -459,8 +468,8 @@ class _FastSystem:
                                      if st == HC.SEG_STEP_CAP else "")
 
             def look_ahead(t, x, u, k, opts):
-                return float(_model_look_ahead(pk, p_i, ng, np.asarray(x, dtype=float),
-                                               np.asarray(u, dtype=float), int(k), float(opts.lookahead),
+                return float(_model_look_ahead(pk, p_i, ng, _arg(x),
+                                               _arg(u), int(k), float(opts.lookahead),
                                                float(opts.ambiguity_tol)))
 
             core_guards = tuple(

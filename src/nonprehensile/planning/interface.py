@@ -380,7 +380,7 @@ class _Run:
         self.goal = goal
         self.cap = cap
         self.has_target = target is not None
-        self.target = np.asarray(target, dtype=float) if self.has_target else np.zeros(dim)
+        self.target = np.array(target, dtype=float) if self.has_target else np.zeros(dim)
         self.rng = rng
         nn = _NN[search.nearest]
         self.config = np.zeros(_loop.CONFIG, np.int64)
@@ -391,6 +391,11 @@ class _Run:
         self.config[_loop.CF_COUNT_OOB] = int(bool(cp.count_out_of_bounds))
         self.config[_loop.CF_HAS_TARGET] = int(self.has_target)
         self.config[_loop.CF_STOP_AT_GOAL] = int(bool(stop_at_goal))
+        # the propagator's packed arrays as writable copies: Numba types a read-only array apart,
+        # and the loop then compiles every model kernel it calls a second time (~20 s cold)
+        # instead of reusing the simulator's; the copies hold the same values
+        self.params = _writable(cp.params)
+        self.scratch = _writable(cp.scratch)
         self.counters = np.zeros(_loop.COUNTERS, np.int64)
         self.counters[_loop.C_GOAL] = -1
         self.reals = np.zeros(_loop.REALS)
@@ -405,8 +410,7 @@ class _Run:
         self.index = _loop.make_index(cap, dim, nn)
 
     def chunk(self, grow: Any, it_stop: int) -> None:
-        cp = self.cp
-        grow(cp.params, cp.scratch, self.config, self.counters, self.reals, self.space, self.target, self.goal,
+        grow(self.params, self.scratch, self.config, self.counters, self.reals, self.space, self.target, self.goal,
              self.rng, self.nodes, self.parent, self.inputs, self.forces, self.reach, self.index, int(it_stop))
 
     def stop_reason(self) -> StopReason | None:
@@ -442,12 +446,23 @@ class _Run:
                             float(compile_s))
 
 
+def _writable(a: Any) -> Any:
+    """``a`` with every read-only array in it (tuples of arrays, nested) replaced by a writable
+    copy; writable arrays and anything else as they are."""
+    if isinstance(a, np.ndarray):
+        return a if a.flags.writeable else a.copy()
+    if isinstance(a, tuple):
+        values = [_writable(v) for v in a]
+        return type(a)(*values) if hasattr(a, "_fields") else tuple(values)
+    return a
+
+
 def _warm_up(grow: Any, search: TreeSearch, cp: CompiledPropagator, goal: CompiledGoal, target: Any) -> float:
     """Compile (or load from Numba's cache) the loop's copy for these argument types before the
     clock starts: one call on a two-node scratch tree with a throwaway generator, which
     touches neither the search's generator nor its arrays (the plan is the same bit for bit)."""
     run = _Run(search, cp, goal, target, 2, 0, True, np.random.default_rng(0))
-    args = (cp.params, cp.scratch, run.config, run.counters, run.reals, run.space, run.target, goal, run.rng,
+    args = (run.params, run.scratch, run.config, run.counters, run.reals, run.space, run.target, goal, run.rng,
             run.nodes, run.parent, run.inputs, run.forces, run.reach, run.index, 0)
     return _warm(grow, lambda: grow(*args), args)
 
