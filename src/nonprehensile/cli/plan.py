@@ -94,8 +94,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="stop planning after S seconds of wall time (single-mode tasks; default: none, the "
                         "sample cap alone); what an OMPL planner on grasp-8.2 needs, whose trees grow slowly")
     p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default=None,
-                   help=f"exact nearest-neighbour method in grasp, single-mode tasks only "
-                        f"(default: {DEFAULT_NEAREST})")
+                   help=f"exact nearest-neighbour method of our planners, any single-mode task (all three "
+                        f"give the same plan; --json reports the one used) (default: {DEFAULT_NEAREST})")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary (a multi-mode task: the whole plan, as --out writes it)")
     p.add_argument("--out", metavar="plan.json", help="write the plan as JSON ('-': stdout)")
@@ -237,10 +237,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     summary = result.summary()
     margins = _margins(result)
     if args.json:
-        print_json({**summary, "margins": margins.to_json_dict() if margins is not None else None})
+        nearest = None if (args.planner or DEFAULT_PLANNER) in OMPL_PLANNERS else args.nearest or DEFAULT_NEAREST
+        print_json({**summary, "nearest": nearest,
+                    "margins": margins.to_json_dict() if margins is not None else None})
     else:
         compile_s = summary.get("compile_time_s")
-        compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s else ""
+        compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s and compile_s >= 0.05 else ""
         out = report_stream(targets)
         print(f"{summary['planner']} {summary['task']}: {summary['status']} after {summary['samples']} samples "
               f"in {summary['time_s']:.3f} s{compiled}; goal distance {summary['goal_distance']:.4f}; "
