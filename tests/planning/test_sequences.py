@@ -127,7 +127,6 @@ def test_complete_and_in_order_against_brute_force(graph, starts, goals, weights
     assert got == expected
 
 
-@pytest.mark.slow
 def test_feedback_keeps_the_enumeration_complete_without_repeats():
     planner = SequencePlanner(graph=SMALL)
     search = planner.sequences("FF", ["NN", "FN"])

@@ -413,23 +413,32 @@ class SequenceSearch(Iterator[ModeSequence]):
     _version: int = field(default=-1, repr=False)
     _h: dict = field(default_factory=dict, repr=False)
     _step: dict = field(default_factory=dict, repr=False)
+    _node: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self._refresh_costs()
         for s in sorted(self.start):
             seq = (s,)
             if self._completable(seq):
-                self._push(seq, self.planner._node_cost(s))
+                self._push(seq, self._node[s])
 
     def _refresh_costs(self) -> None:
         """Step costs and the exact lower bound ``h`` under the planner's current penalties."""
         pl = self.planner
         self._version = pl._version
-        self._step = {(a, b): pl._step_cost(a, b) for (a, b) in pl._edges}
+        # The costs are sums of floats' exact values (weights, penalties), dyadic rationals:
+        # scaled by the largest denominator they are integers, whose sums are exact too and
+        # ~10x cheaper than Fraction's (a long enumeration with feedback re-keys its queue
+        # at every report). The order is the exact one either way.
+        step = {(a, b): pl._step_cost(a, b) for (a, b) in pl._edges}
+        node = {c: pl._node_cost(c) for c in pl._mode}
+        scale = math.lcm(*(v.denominator for v in (*step.values(), *node.values())))
+        self._step = {k: v.numerator * (scale // v.denominator) for k, v in step.items()}
+        self._node = {k: v.numerator * (scale // v.denominator) for k, v in node.items()}
         # (cost, jumps) lexicographic shortest distance to the goal set, by Dijkstra backwards;
         # the visit limit is ignored, so it is a lower bound (and a consistent one).
-        h: dict[str, tuple[Fraction, int]] = {}
-        queue = [(Fraction(0), 0, g) for g in sorted(self.goal)]
+        h: dict[str, tuple[int, int]] = {}
+        queue = [(0, 0, g) for g in sorted(self.goal)]
         while queue:
             cost, jumps, b = heapq.heappop(queue)
             if b in h:
@@ -440,7 +449,16 @@ class SequenceSearch(Iterator[ModeSequence]):
                     heapq.heappush(queue, (cost + self._step[a, b], jumps + 1, a))
         self._h = h
 
-    def _push(self, seq: tuple[str, ...], g: Fraction) -> None:
+    def _cost_to_come(self, seq: tuple[str, ...]) -> int:
+        """``planner._exact_cost(seq)`` (scaled) from the refreshed tables, without its edge
+        checks (every queued prefix is a path of the graph)."""
+        step = self._step
+        total = self._node[seq[0]]
+        for a, b in zip(seq[:-1], seq[1:]):
+            total += step[a, b]
+        return total
+
+    def _push(self, seq: tuple[str, ...], g: int) -> None:
         hc, hj = self._h[seq[-1]]
         heapq.heappush(self._heap, (g + hc, len(seq) - 1 + hj, seq, g))
 
@@ -476,7 +494,7 @@ class SequenceSearch(Iterator[ModeSequence]):
             self._refresh_costs()
             entries, self._heap = self._heap, []
             for _, _, seq, _ in entries:
-                self._push(seq, self.planner._exact_cost(seq))
+                self._push(seq, self._cost_to_come(seq))
         limit = self.planner.config.max_visits
         while self._heap:
             _, _, seq, g = heapq.heappop(self._heap)
