@@ -35,9 +35,10 @@ browser:
 test: $(STAMP_TEST) browser
 	NONPREHENSILE_TEST_ARTIFACTS=$(CURDIR)/test-artifacts $(BIN)/python -m pytest
 
-# The quick tier for development: everything but the tests marked slow (README, "Development").
+# The quick tier for development: everything but the tests marked slow (README, "Development"),
+# a test file to a worker on each of two processes.
 check: $(STAMP_TEST)
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" -n 2 --dist loadfile
 
 bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/run_all.py
