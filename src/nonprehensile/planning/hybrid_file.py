@@ -9,9 +9,15 @@ contiguous in time and chained by the jumps, the derived fields (``duration_s``,
 :class:`~nonprehensile.model.Params` object, built once.  Every error is one line naming the
 field, e.g. ``plan.json: segments.0.path.times: Field required``.
 
-One exception to "every number finite": a step whose contact forces were not recorded (the
-coasting step after a jump) holds NaN, which the JSON writer stores as ``null``; such a row of
-``contact_forces`` is four ``null`` s and is read back as NaN.
+One exception to "every number finite": a step whose contact forces were not recorded holds
+NaN, which the JSON writer stores as ``null``; such a row of ``contact_forces`` is four ``null`` s
+and is read back as NaN (files written before the coasting steps of a bridge and of the dwell
+after a jump recorded their own contact solve hold such rows).
+
+Older files are read too: a jump's ``kind`` written as how its edge was taken (``"input"`` /
+``"flow"``) is read back as its guard's kind from the model's guard table; attempts without
+``iterations`` (draws) count 0, a file without ``time_limited`` was not ended by a wall-time
+stop.
 
 :func:`load_any_plan` reads either kind of plan file, by its format: a hybrid plan, or a
 single-mode plan (:func:`~nonprehensile.planning.result.load_plan`'s schema).
