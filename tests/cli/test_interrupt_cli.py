@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -97,7 +98,14 @@ def test_a_signal_stops_the_compiled_planner_within_a_second(hard_task, tmp_path
     assert sorted(os.listdir(out)) == []  # no plan, no temporary file
 
 
+def _main_thread_only() -> None:
+    # signal handlers belong to the main thread: elsewhere a SIGTERM would end this process
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are the main thread's")
+
+
 def test_sigterm_raises_terminated_inside_and_is_restored_after():
+    _main_thread_only()
     before = signal.getsignal(signal.SIGTERM)
     with pytest.raises(Terminated), sigterm_raises():
         os.kill(os.getpid(), signal.SIGTERM)
@@ -109,6 +117,7 @@ def test_sigterm_raises_terminated_inside_and_is_restored_after():
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
 def test_a_forked_child_keeps_sigterms_default():
     """A worker forked under the CLI's handler (robustness's pool) ends on SIGTERM as before."""
+    _main_thread_only()
     with sigterm_raises():
         pid = os.fork()
         if pid == 0:  # the child: wait for the signal; SIGTERM's default ends it
@@ -125,6 +134,7 @@ def test_a_forked_child_keeps_sigterms_default():
 def test_the_study_runner_keeps_its_own_sigterm_handling(tmp_path):
     """Under the CLI's handler, SIGTERM during a study stops the study as before (its own
     handler: an interrupted run with the finished rows stored), not with Terminated."""
+    _main_thread_only()
     from nonprehensile.studies import ResultsStore, runner
     from nonprehensile.studies.demo import demo_study
 
