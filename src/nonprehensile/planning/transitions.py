@@ -262,7 +262,7 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
     plan makes up to ``t_jump + dwell`` (the plan's input breakpoints: the coasting step from
     ``t_end``, the dwell's from the jump, the end at the next input): a grazing contact that
     one step sequence finds and the other misses is refused (``ok`` False), so the plan and its
-    replay cross the same jumps at the same times, and ``z_dwell`` is the replay's state.
+    replay cross the same jumps at the same times.
 
     ``prefix_jumps`` of the result are the jumps the simulator crossed before ``t_end``: the
     caller checks them against the plan's.
@@ -308,7 +308,10 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
             return Bridge(False, f"the block's chain of jumps depends on the integrator's steps (a grazing contact): "
                                  f"{len(chain)} jumps to {edge.target}, and {len(seen)} ({got}) with the plan's "
                                  f"input breakpoints", chain[-1].t, inputs, chain, prefix)
-        z_dwell = frozen_array(np.asarray(check.final_state, dtype=float))
+        # (the state where the next segment starts: the search's, as before the check, so that a
+        # plan the check lets through is the plan it was; the check's own final state differs
+        # from it by the interpolation between the simulator's samples)
+        z_dwell = frozen_array(np.asarray(traj.state_at([t_jump + dwell])[0], dtype=float))
         return Bridge(True, "", chain[-1].t, inputs, chain, prefix, dwell, z_dwell)
     if not after:
         why = f"no jump within {horizon:g} s of coasting ({traj.termination.value})"
