@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from nonprehensile.cli import main
+from cli_runner import run_main
 
 
 @pytest.fixture(scope="module")
@@ -32,13 +32,7 @@ def files(tmp_path_factory):
     return d
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 def test_animate_writes_a_gif_and_an_mp4(files, tmp_path, capsys):

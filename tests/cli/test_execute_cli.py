@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from nonprehensile.cli import main
+from cli_runner import run_main
 
 
 @pytest.fixture(scope="module")
@@ -21,13 +21,7 @@ def plan_file(tmp_path_factory):
     return path
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 def test_execute_json_fields_and_status(plan_file, capsys):

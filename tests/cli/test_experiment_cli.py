@@ -10,17 +10,12 @@ import sqlite3
 import pytest
 
 from nonprehensile.cli import main
+from cli_runner import run_main
 
 SMALL = ["--runs", "3", "--samples", "300", "--workers", "0"]
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 @pytest.fixture(scope="module")

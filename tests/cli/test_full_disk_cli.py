@@ -13,16 +13,10 @@ import uuid
 import pytest
 
 from nonprehensile import output
-from nonprehensile.cli import main
+from cli_runner import run_main
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 def assert_disk_full(code, err):

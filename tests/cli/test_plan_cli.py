@@ -3,6 +3,7 @@ import json
 import pytest
 
 from nonprehensile.cli import main
+from cli_runner import run_main
 
 
 def test_plan_json_out_and_replay(tmp_path, capsys):
@@ -67,13 +68,7 @@ needs_ompl = pytest.mark.skipif(not _have_ompl(), reason="OMPL's Python bindings
                                                          "(pip install 'nonprehensile[compare]')")
 
 
-def _run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+_run = run_main
 
 
 def test_the_parser_restates_the_planner_names():

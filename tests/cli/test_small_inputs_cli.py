@@ -8,16 +8,10 @@ import os
 import numpy as np
 import pytest
 
-from nonprehensile.cli import main
+from cli_runner import run_main
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 @pytest.fixture(scope="module")

@@ -16,15 +16,10 @@ from nonprehensile.cli import main
 from nonprehensile.viz.animation import load_motion
 from nonprehensile.viz.data import execution_plan, relative_path
 from nonprehensile.viz.time_plots import time_series
+from cli_runner import run_main
 
 
-def run(argv, capsys):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse's own errors
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
+run = run_main
 
 
 @pytest.fixture(scope="module")
