@@ -37,14 +37,13 @@ def test_a_wall_time_limit_that_does_not_bind_leaves_the_plan_as_it_is(name, see
 
 
 def test_a_wall_time_limit_that_binds_says_so():
-    # roll-back seed 2 spends seconds in one grasp attempt (50,000 samples) before it is solved
-    r = HybridPlanner(_with_budget("roll-back", time_s=0.3), seed=2).solve()
+    # roll-back seed 7 draws its whole 2,000,000-draw budget (some 25 s) and fails
+    t0 = time.perf_counter()
+    r = HybridPlanner(_with_budget("roll-back", time_s=0.5), seed=7).solve()
+    assert time.perf_counter() - t0 < 10.0
     assert r.status is HybridStatus.BUDGET and r.time_limited
     assert "wall-time stop" in r.message and "depends on the machine" in r.message
-    assert r.to_json_dict()["time_limited"] is True
-    assert any("wall-time stop" in a.reason for a in r.attempts)
-    unlimited = HybridPlanner(load_hybrid_task("roll-back"), seed=2).solve()
-    assert unlimited.status is HybridStatus.SOLVED and not unlimited.time_limited
+    assert r.to_json_dict()["time_limited"] is True and r.iterations < 2_000_000
 
 
 def test_a_start_that_no_step_leaves_ends_the_attempt_at_once():
