@@ -19,6 +19,7 @@ def test_plan_json_out_and_replay(tmp_path, capsys):
     assert rep["combinations_match"] and rep["max_object_deviation_m"] <= 1e-3
 
 
+@pytest.mark.slow
 def test_experiment_small(tmp_path, capsys):
     assert main(["experiment", "rrt-vs-rgrrt", "--runs", "2", "--samples", "300", "--json",
                  "--plot", str(tmp_path / "h.png")]) == 0

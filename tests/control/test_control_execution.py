@@ -176,6 +176,7 @@ def test_slide_tracking_sets_its_normal_forces(slide):
         plan_controller(slide, slide_control="pid")
 
 
+@pytest.mark.slow
 def test_slide_held_within_5mm_under_the_camera(slide):
     # issue 10: a slide held by its controller under the camera (1 mm / 1 deg, 250 Hz, one frame
     # late) ends within 5 mm of its planned end: mu +-20 %, m +-10 %, >= 9 of 10 seeded draws;

@@ -36,7 +36,8 @@ def _plan(name: str, seed: int):
     return _CACHE[key]
 
 
-@pytest.mark.parametrize("name", sorted(TASKS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "flight-catch" else n
+                                  for n in sorted(TASKS)])
 def test_task_start_is_consistent(name):
     task = load_task(name)
     problem, prop = task.build()
@@ -48,7 +49,7 @@ def test_task_start_is_consistent(name):
     assert sum(ok) >= 5, "too few admissible inputs at the start state"
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "slide-roll" else n
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in ("slide-roll", "flight-catch") else n
                                   for n in sorted(TASKS)])
 def test_solved_in_most_seeds(name):
     comb, n, k = TASKS[name]
@@ -107,7 +108,8 @@ def _grow(name: str, seed: int, cap: int):
     return prop, r.nodes, r.parent, r.inputs, r.forces
 
 
-@pytest.mark.parametrize("name", sorted(TASKS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "flight-catch" else n
+                                  for n in sorted(TASKS)])
 def test_every_node_input_consistent(name):
     prop, Z, parent, inputs, forces = _grow(name, 3, 300)
     assert len(Z) > 5
@@ -150,6 +152,7 @@ def test_slide_spins_the_palm_up():
 
 
 # ------------------------------------------------------------------ goals on switching surfaces
+@pytest.mark.slow
 def test_a_switching_surface_goal_stops_on_the_guard():
     """Slide until the slip speed is nearly zero: the goal of the edge LL -> FF (stick_AB)."""
     from nonprehensile.planning.goals import GoalUnion, SwitchingSurfaceGoal

@@ -191,7 +191,7 @@ class ModeLoop:
         return rejected == 0
 
 
-@pytest.mark.parametrize("task", ["slide-5cm", "roll-balance"])
+@pytest.mark.parametrize("task", [pytest.param("slide-5cm", marks=pytest.mark.slow), "roll-balance"])
 def test_mode_rule_matches_its_definition(task):
     loop = ModeLoop(task)
     s0, R = loop.s0, loop.R
