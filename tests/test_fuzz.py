@@ -5,7 +5,7 @@ one entry point — a CLI option, a field of a task, scenario or plan file, an a
 public model or planning function — and asserts what a user must get: exit status 2 (or a
 ``ValueError`` / ``TypeError`` in Python) with one line naming what was wrong, no traceback,
 and no file left behind in the output folder.  ``FUZZ_COUNTS`` records how many inputs each
-case tried; the last test checks that every case ran and prints the totals.
+case tried; the totals are printed when the module ends.
 """
 
 from __future__ import annotations
@@ -484,13 +484,11 @@ def test_fuzz_simulate_function(z0: Any, t_final: Any) -> None:
     _one_line(info.value)
 
 
-def test_fuzz_totals() -> None:
-    """Every case above ran; the totals are printed (``pytest -s``) for the record."""
-    expected = {"cli options", "cli names", "--palm-accel", "--palm-accel files", "output paths",
-                "task files", "scenario files", "malformed files", "plan files", "model API", "params",
-                "plan API", "simulate API"}
-    missing = expected - set(FUZZ_COUNTS)
-    if missing and len(FUZZ_COUNTS) == 0:
-        pytest.skip("run with the rest of tests/test_fuzz.py")
-    assert not missing, f"cases that never ran: {missing}"
-    print(f"\nfuzz: {sum(FUZZ_COUNTS.values())} inputs tried: {dict(sorted(FUZZ_COUNTS.items()))}")
+@pytest.fixture(scope="module", autouse=True)
+def _fuzz_totals():
+    """The number of inputs each case tried, printed when the module ends (``pytest -s``), for
+    the record. (No test checks the totals: that would depend on the other tests having run,
+    and in a shuffled or partial run they need not have.)"""
+    yield
+    if FUZZ_COUNTS:
+        print(f"\nfuzz: {sum(FUZZ_COUNTS.values())} inputs tried: {dict(sorted(FUZZ_COUNTS.items()))}")
