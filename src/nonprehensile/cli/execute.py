@@ -68,14 +68,15 @@ def check_out_dir(given: str | None, option: str = "--out") -> Path | None:
     return path
 
 
-def _plan_reference(args: argparse.Namespace, plan: Any, folder: Path | None) -> dict[str, Any]:
-    """What the results record of the plan file: ``plan`` as given (printed) or, in a file
-    written into ``folder``, relative to that folder; with the plan's task, seed and SHA-256
-    (the readers refuse another plan found there: ``viz.data.execution_plan``)."""
+def _plan_reference(args: argparse.Namespace, plan: Any, folder: Path | None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """What the results record of the plan file, (printed, written): ``plan`` as given, and in
+    a file written into ``folder`` relative to that folder; with the plan's task, seed and
+    SHA-256 (the readers refuse another plan found there: ``viz.data.execution_plan``).  Taken
+    once, when the plan is read, so that a plan file replaced during a long run is not recorded."""
     from nonprehensile.viz.data import plan_reference
 
-    ref = plan_reference(args.plan, Path.cwd() if folder is None else folder, plan)
-    return ref if folder is not None else {**ref, "plan": args.plan}
+    written = plan_reference(args.plan, Path.cwd() if folder is None else folder, plan)
+    return {**written, "plan": args.plan}, written
 
 
 def _camera(args: argparse.Namespace) -> Any:
@@ -179,10 +180,11 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out)
     camera = _camera(args)
     plan = _load_plan(args.plan)
+    printed, written = _plan_reference(args, plan, out)
     world, camera_seed = run_world(plan.params, args.seed, args.run, mu_error=args.mu_error,
                                    mass_error=args.mass_error)
     run = execute(plan, world=world, camera=camera, feedback=not args.open_loop, seed=camera_seed, hold_s=args.hold)
-    summary = {**_plan_reference(args, plan, None), **run.summary(),
+    summary = {**printed, **run.summary(),
                "world": {"mu": world.mu, "m": world.m, "mu_scale": world.mu / plan.params.mu,
                          "m_scale": world.m / plan.params.m},
                "draw": {"seed": args.seed, "run": args.run, "mu_error": args.mu_error, "mass_error": args.mass_error,
@@ -193,7 +195,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                "hold_s": args.hold}
     if out is not None:
         figure = plot_execution(plan, run, title=f"{Path(args.plan).name}: planned vs executed")
-        full = {**summary, **_plan_reference(args, plan, out), "trajectory": run.to_json_dict()["trajectory"]}
+        full = {**summary, **written, "trajectory": run.to_json_dict()["trajectory"]}
         try:
             with output_folder(out, "--out") as where:  # appears with its files only
                 write_json(where / "execution.json", full, "--out")
@@ -230,6 +232,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out)
     camera = _camera(args)
     plan = _load_plan(args.plan)
+    printed, written = _plan_reference(args, plan, out)
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -248,13 +251,12 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                                 progress=lambda done, total: bar.update(tid, completed=done))
     if result.interrupted:
         sys.stderr.write(f"nonprehensile: interrupted; keeping {result.runs_done} finished runs\n")
-    summary = {**_plan_reference(args, plan, None), **result.summary()}
+    summary = {**printed, **result.summary()}
     if out is not None and result.runs_done:
         figure = _plot_study(result, title=f"{Path(args.plan).name}: {result.successes}/{result.runs_done} succeeded")
         try:
             with output_folder(out, "--out") as where:  # appears with its files only
-                write_json(where / "robustness.json", {**_plan_reference(args, plan, out), **result.to_json_dict()},
-                           "--out")
+                write_json(where / "robustness.json", {**written, **result.to_json_dict()}, "--out")
                 save_figure(figure, where / "robustness.png", "--out")
         finally:
             _close(figure)
