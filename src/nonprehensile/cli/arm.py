@@ -54,13 +54,13 @@ def _not_an_execution(path: str) -> None:
     """An execution file (``execute --out``) is refused in one line naming the plan it ran (the
     arm follows plans; its ``plan`` is resolved against the execution file's folder)."""
     from nonprehensile.files import read_json
-    from nonprehensile.viz.data import execution_plan
+    from nonprehensile.viz.data import execution_plan, is_execution
 
     try:
         data = read_json(path)
     except ValueError:
         return  # load_any_plan says what is wrong with it
-    if not (isinstance(data, dict) and "trajectory" in data and "format" not in data):
+    if not is_execution(data):
         return
     try:
         _, found = execution_plan(data, path, required=False)

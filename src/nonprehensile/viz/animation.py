@@ -54,7 +54,7 @@ from numpy.typing import NDArray
 from nonprehensile.viz.data import (corner_forces, execution_plan, execution_samples, first_face, freeze_fields,
                                     read_trajectory)
 from nonprehensile.viz.data import frozen as _frozen
-from nonprehensile.viz.data import segment_starts, world_params
+from nonprehensile.viz.data import is_execution, segment_starts, world_params
 
 __all__ = [
     "Motion",
@@ -579,7 +579,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
 
     path = Path(path)
     data = read_json(path)
-    if isinstance(data, dict) and "trajectory" in data and "format" not in data:
+    if is_execution(data):
         plan, plan_path = execution_plan(data, path, plan_path)
         motion = motion_from_execution_json(data, plan, f"{path}: ")
         return motion, {**data, "_plan": plan, "_plan_path": str(plan_path)}

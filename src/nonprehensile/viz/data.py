@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["ExecutionSamples", "frozen", "freeze_fields", "execution_samples", "read_trajectory", "world_params", "find_plan",
-           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "execution_plan", "first_face", "segment_starts", "corner_forces"]
+           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "is_execution", "execution_plan", "first_face", "segment_starts", "corner_forces"]
 
 
 def frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
@@ -222,6 +222,12 @@ def _check_task_seed(data: dict, plan: Any, where: str) -> None:
         if key in data and data[key] != getattr(plan, attr, None):
             raise ValueError(f"{where} is the plan of {_what(plan.task, plan.seed)}, not the one the execution "
                              f"ran ({_what(data.get('plan_task'), data.get('plan_seed'))})")
+
+
+def is_execution(data: Any) -> bool:
+    """Whether a read JSON document is an execution file (``execute --out``): it has a
+    ``trajectory`` and no ``format`` (plan and simulation files say their format)."""
+    return isinstance(data, dict) and "trajectory" in data and "format" not in data
 
 
 def execution_plan(data: Any, execution_path: str | os.PathLike[str], plan_path: str | os.PathLike[str] | None = None,
