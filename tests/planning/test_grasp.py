@@ -153,6 +153,7 @@ def test_grasp_82_statistics():
     assert solved >= 19
 
 
+@pytest.mark.slow
 def test_rg_rrt_never_extends_without_passing_the_test():
     task = load_task("grasp-8.1")
     problem, prop = task.build()

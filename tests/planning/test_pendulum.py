@@ -143,7 +143,7 @@ def test_the_pendulum_is_a_propagator_and_cannot_lift_itself():
     assert ok and z[OMEGA] < 0
 
 
-@pytest.mark.parametrize("rg", [False, True], ids=["rrt", "rg-rrt"])
+@pytest.mark.parametrize("rg", [pytest.param(False, marks=pytest.mark.slow), True], ids=["rrt", "rg-rrt"])
 def test_rrt_and_rg_rrt_swing_the_pendulum_up(rg):
     results = [search(rg, seed).solve() for seed in range(10)]
     solved = [r for r in results if r.status is SearchStatus.SOLVED]
@@ -255,6 +255,7 @@ def test_bad_terminations_are_one_line_errors(bad, fragment):
     assert str(exc.value).startswith(fragment)
 
 
+@pytest.mark.slow
 def test_the_documented_example_runs():
     """docs/planning.md's pendulum example, executed as written."""
     from pathlib import Path
