@@ -168,3 +168,19 @@ def test_a_segment_that_needs_too_many_steps_ends_at_the_cap():
     assert st == HC.SEG_STEP_CAP
     assert len(ts) == HC.MAX_SEGMENT_STEPS and 0.0 < t_end < 100.0
     assert abs(np.hypot(*x_end) - 1.0) < 1e-3  # still on its circle when it stopped
+
+
+def test_the_compiled_segment_watches_a_guard_from_its_boundary_within_its_tolerance():
+    # as the core's test: a ball hopping from 5e-12 below its floor within the first step lands
+    # at 2 v / g when its guard is watched from the boundary (tolerance 1e-9), and sinks unseen
+    # with 1e-12
+    pf, pi = np.array([G, math.inf]), np.array([0], dtype=np.int64)
+    for tol, lands in ((1e-9, True), (1e-12, False)):
+        st, _, _, t_end, x_end, rt, rk, rv = HC.segment(ball_flow, ball_guards, pf, pi, 1, 1, 0.0, [-5e-12, 1.0],
+                                                         (0.0,), 0.5, rtol=1e-10, atol=1e-12, event_tol=1e-13,
+                                                         guard_tol=tol, first_step=0.3)
+        assert (st == HC.SEG_EVENT) is lands
+        if lands:
+            assert t_end == pytest.approx(2.0 / G, abs=1e-9)
+        else:
+            assert x_end[0] < -0.1

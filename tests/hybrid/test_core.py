@@ -174,3 +174,23 @@ def test_solution_is_immutable():
         sol.x[0, 0] = 3.0
     with pytest.raises(AttributeError):
         sol.termination = Termination.ZENO  # type: ignore[misc]
+
+
+def test_a_guard_that_starts_a_hair_beyond_zero_is_watched_from_its_boundary():
+    """A ball hops from a floor it starts 5e-12 below (the drift of a constraint the system held
+    before the jump): up at 1 m/s, it lands at t = 2/9.81 s, within the integrator's first step
+    (0.3 s: a smooth flow takes long steps).  Watched from its boundary (``boundary_tol`` above
+    the drift) the landing is located; with the guard tolerance alone (1e-12) the guard starts
+    on its jump side, the step ends there too, no sign change is seen, and the ball falls
+    through the floor unseen."""
+    g = 9.81
+    floor = Guard("floor", lambda t, x, u: x[0], lambda t, x, u: None, direction=-1)
+    sys = one_mode(lambda t, x, u: np.array([x[1], -g]), guards=(floor,))
+    x0 = [-5e-12, 1.0]
+    watched = simulate(sys, "q", x0, 0.5, guard_tol=1e-12, boundary_tol=1e-9, first_step=0.3)
+    assert watched.termination is Termination.TERMINAL_EVENT
+    assert watched.final_time == pytest.approx(2.0 / g, abs=1e-9)
+    missed = simulate(sys, "q", x0, 0.5, guard_tol=1e-12, first_step=0.3)
+    assert missed.termination is Termination.END_TIME and missed.final_state[0] < -0.1
+    with pytest.raises(ValueError, match="boundary_tol"):
+        simulate(sys, "q", x0, 0.5, boundary_tol=-1.0)

@@ -101,3 +101,53 @@ def test_separating_corner_gets_no_impulse(p):
     z = make_state((0.0, p.w_m - rho[1], th), (0.0, 0.5, 0.0))
     res = impact(p, z)
     assert res.combination == "NN" and res.energy_after == res.energy_before
+
+
+def _corner_speeds(z):
+    """The corners' speeds relative to the palm, from the body's rigid motion (NumPy)."""
+    th, w = float(z[2]), float(z[5])
+    out = []
+    for c in role_corners_body(P, th):
+        rho = rotation(th) @ np.asarray(c)
+        out.append(math.hypot(z[3] - w * rho[1], z[4] + w * rho[0]))
+    return out
+
+
+def test_a_rocking_block_is_put_down_at_the_rest_speed_and_not_before():
+    """Tilted 0.3 rad on corner A on a level palm at rest and let go, the block rolls down;
+    each plastic impact makes it pivot on the corner that hit, so it rocks from corner to
+    corner ever more slowly.  The resting rule ends the chain: the first impact after which
+    both corners touch and move slower than REST_SPEED puts it down at rest (FF), in a few
+    jumps and no Zeno run, the compiled and the Python paths alike; every earlier impact
+    leaves a corner faster than that (the reference impact says so), and none adds energy."""
+    from nonprehensile.hybrid import PiecewiseConstantInput
+    from nonprehensile.model.constants import REST_SPEED
+    from nonprehensile.model.simulator import simulate
+
+    th = 0.3
+    flat = flat_rest_state(P)
+    a = np.asarray(role_corners_body(P, 0.0)[0])  # corner A in the body frame
+    corner = flat[Q_O][:2] + a  # where A rests on the palm
+    q = corner - rotation(th) @ a  # the COM, turned by th about A
+    z0 = make_state(q_o=(q[0], q[1], th))
+    runs = [simulate(P, z0, PiecewiseConstantInput([0.0], [[0.0, 0.0, 0.0]]), 2.0, combination="FN", face=0,
+                     fast=fast) for fast in (True, False)]
+    for r in runs:
+        assert str(r.termination) == "end time reached"
+        assert [e.target for e in r.events][-1] == "FF"
+        assert 3 <= len(r.events) <= 20
+    assert [(e.source, e.target) for e in runs[0].events] == [(e.source, e.target) for e in runs[1].events]
+    traj = runs[0]
+    t = np.asarray(traj.t)
+    for k, e in enumerate(traj.events):
+        at = np.flatnonzero(t == e.t)
+        zb, za = np.asarray(traj.z[at[0]]), np.asarray(traj.z[at[-1]])
+        assert e.impact
+        assert relative_kinetic_energy(P, za) <= relative_kinetic_energy(P, zb) * (1 + 1e-12) + 1e-15
+        ref = reference_impact(P, zb)
+        fastest = min(max(_corner_speeds(np.concatenate([zb[:3], vel, zb[6:]]))) for vel, _ in ref.values())
+        if k < len(traj.events) - 1:
+            assert fastest > REST_SPEED, (k, fastest)  # not put down: it rocks on
+        else:
+            assert fastest <= REST_SPEED and not np.any(za[QD_O]), (k, fastest)  # put down at rest
+    assert np.all(np.abs(np.asarray(traj.z[-1])[QD_O]) < 1e-12)  # and stays at rest

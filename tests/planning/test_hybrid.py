@@ -6,6 +6,7 @@ built-in multi-mode task is ``benchmarks/bench_hybrid.py``.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -14,7 +15,8 @@ import pytest
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import Params, flat_rest_state
 from nonprehensile.model.simulator import simulate
-from nonprehensile.model.layout import OBJECT, THD_M, THD_O, XD_O, YD_O
+from nonprehensile.model.layout import OBJECT, TH_M, THD_M, THD_O, XD_O, YD_O
+from nonprehensile.planning.goals import SwitchingSurfaceGoal
 from nonprehensile.planning.hybrid import HybridPlanner, HybridStatus, plan_hybrid
 from nonprehensile.planning.hybrid_task import (
     builtin_hybrid_task_names,
@@ -24,7 +26,7 @@ from nonprehensile.planning.hybrid_task import (
 from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, bridge, candidates, transition
-from reference.contact import corner_quantities
+from reference.contact import corner_quantities, world_frame_contact_dynamics
 from reference.impact import reference_impact
 
 TIMINGS = ("time_s", "time_sequence_s", "time_segments_s")
@@ -63,6 +65,92 @@ def test_a_bridge_refuses_a_block_that_leaves_its_target_within_the_dwell():
     np.testing.assert_allclose(b.z_dwell, full.state_at([stick.t + 0.5 * stuck_for])[0], atol=1e-6)
     b = bridge(*args, dwell=1.2 * stuck_for)  # leaves within the dwell: refused
     assert not b.ok and "left FF again" in b.reason, b.reason
+
+
+#: slide-grasp-roll's last slide node of a plan (seed 4, before item 1 of issue 18 was built):
+#: the block sliding left at 3.6 mm/s, the palm tilted -0.144 rad turning at 5.0 rad/s, and
+#: the input of the step into it (the palm's rotation speeding up at 66 rad/s²)
+SLIDE_NODE = np.array([1.6300979172690817e-02, 3.2500000000000001e-02, 0.0, -3.5746587900737621e-03, 0.0, 0.0,
+                       1.5226178576250135e-03, -5.4964446582029397e-03, -1.4427738622668998e-01,
+                       7.0769599574674089e-02, -1.9980448936543554e-01, 5.0220944515080381e+00])
+SLIDE_INPUT = np.array([3.253189994809759, -3.578018985287372, 66.35388242811216])
+
+
+def _reference_forces_hold(p, z, u, combination):
+    ref = world_frame_contact_dynamics(p, z, u, combination)
+    (fa, na), (fb, nb) = ref.forces["A"], ref.forces["B"]
+    return min(na, nb), p.mu * (na + nb) - abs(fa + fb)
+
+
+def test_a_stick_is_bridged_under_the_held_input_and_never_through_another_combination():
+    """LL on this steep palm holds only while the palm's rotation speeds up: coasting lifts
+    corner B at once (LL -> LN, then A sticks and the block rocks down into FF).  The stick's
+    bridge holds the last input, and the block sticks on both corners (LL -> FF, one jump);
+    the coasting bridge, which reaches FF only through LN, FN and NF, is refused."""
+    p = load_hybrid_task("slide-grasp-roll").physical_params
+    edge = transition(p, "LL", "FF")
+    assert edge.bridge_input == "hold" and transition(p, "FN", "FF").bridge_input == "coast"
+    # the independent model: LL's normal forces under each input at the node
+    assert min(world_frame_contact_dynamics(p, SLIDE_NODE, SLIDE_INPUT, "LL").forces[c][1] for c in "AB") > 0
+    assert min(world_frame_contact_dynamics(p, SLIDE_NODE, np.zeros(3), "LL").forces[c][1] for c in "AB") < 0
+    held = bridge(p, SLIDE_NODE, "LL", 0, np.array([0.0]), SLIDE_INPUT[None, :], 1e-3, edge)
+    assert held.ok, held.reason
+    (jump,) = held.jumps
+    assert (jump.source, jump.target, jump.guard, jump.kind) == ("LL", "FF", "stick_AB", "stick")
+    assert np.array_equal(held.inputs[0][1], SLIDE_INPUT) and 0 < jump.t < 0.02
+    # the grasp holds where the slide stops: both corners pressed, inside the cone, under the
+    # held input and with the palm coasting (the dwell)
+    for u in (SLIDE_INPUT, np.zeros(3)):
+        n_min, cone = _reference_forces_hold(p, np.asarray(jump.z_after), u, "FF")
+        assert n_min > 0 and cone > 0, (u, n_min, cone)
+    coasting = dataclasses.replace(edge, guard_kind="")  # the same edge, bridged coasting
+    assert coasting.bridge_input == "coast"
+    b = bridge(p, SLIDE_NODE, "LL", 0, np.array([0.0]), SLIDE_INPUT[None, :], 1e-3, coasting)
+    assert not b.ok and b.jumps[0].target == "LN", b.reason
+    # a chain that does reach FF, but through LN, FN and NF (the start's slide, the palm
+    # turning at 6 rad/s and tilted -0.3 rad, coasting after 1 ms): refused, naming them
+    z0 = load_hybrid_task("slide-grasp-roll").start_z().copy()
+    z0[THD_M], z0[TH_M] = 6.0, -0.3
+    b = bridge(p, z0, "LL", 0, np.array([0.0]), np.array([[0.0, 0.0, 20.0]]), 1e-3, coasting)
+    assert not b.ok and "does not name" in b.reason, b.reason
+    assert "FN, LN, NF" in b.reason and [j.target for j in b.jumps][:2] == ["LN", "FN"] and b.jumps[-1].target == "FF"
+
+
+def test_the_stick_goal_tests_the_flow_its_bridge_will_have():
+    p = load_hybrid_task("slide-grasp-roll").physical_params
+    tol = 1e-2
+    on = SwitchingSurfaceGoal(p, "LL", "FF", tol)
+    assert on.contains(SLIDE_NODE, SLIDE_INPUT)  # on the surface
+    assert SwitchingSurfaceGoal(p, "LL", "FF", tol, approach="hold").contains(SLIDE_NODE, SLIDE_INPUT)
+    # coasting, a corner lifts before the slip stops: not a node to coast from
+    assert not SwitchingSurfaceGoal(p, "LL", "FF", tol, approach="coast").contains(SLIDE_NODE, SLIDE_INPUT)
+    assert SwitchingSurfaceGoal(p, "LL", "FF", tol, approach=True).approach == "coast"
+    with pytest.raises(ValueError, match="approach"):
+        SwitchingSurfaceGoal(p, "LL", "FF", tol, approach="push")
+
+
+@pytest.mark.slow
+def test_slide_grasp_roll_sticks_into_the_grasp_over_seeds():
+    """Seeds 0-19: at least 19 solved, and in each the slide ends in a stick straight into the
+    grasp (LL -> FF, no combination between), as the forward simulator replays it, with both
+    corners pressed and inside the cone there by the independent contact model."""
+    task = load_hybrid_task("slide-grasp-roll")
+    p = task.physical_params
+    solved = 0
+    for seed in range(20):
+        r = HybridPlanner(task, seed=seed).solve()
+        if not r.status:
+            continue
+        solved += 1
+        assert r.sequence == ("LL", "FF", "FN"), (seed, r.sequence)
+        events = [(j.source, j.target, j.guard) for j in r.jumps]
+        assert events[0] == ("LL", "FF", "stick_AB"), (seed, events)
+        stick = r.jumps[0]
+        for u in (np.asarray(r.segments[0].path.palm_accel[-1]), np.zeros(3)):
+            n_min, cone = _reference_forces_hold(p, np.asarray(stick.z_after), u, "FF")
+            assert n_min > 0 and cone > 0, (seed, u, n_min, cone)
+        _check_replays(r)  # the simulator's jumps are the plan's
+    assert solved >= 19, f"{solved} of 20 seeds solved"
 
 
 def test_candidates_are_seeded_and_cover_the_box():

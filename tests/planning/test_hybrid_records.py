@@ -57,6 +57,15 @@ def test_every_jump_is_its_guards_kind_and_the_simulators(plans, name):
         assert j.to_json_dict()["kind"] == row.kind
     if name != "grasp-roll-8.3":  # a bridged flow edge: its jumps are the flow's (impact, stick)
         assert any(j.kind in (JumpKind.IMPACT, JumpKind.STICK) for j in r.jumps)
+    # a combination outside the planned sequence appears only inside a landing's impact chain:
+    # impacts after an impact, from the segment's combination on to the next's
+    planned = set(r.sequence)
+    for n, j in enumerate(r.jumps):
+        if j.target not in planned:
+            chain_from = max(k for k in range(n + 1) if r.jumps[k].source in planned)
+            assert all(c.impact for c in r.jumps[chain_from:n + 1]), (name, j)
+            after = next(c for c in r.jumps[n:] if c.target in planned)
+            assert after.impact, (name, after)
 
 
 @pytest.mark.parametrize("name", sorted(SEEDS))
@@ -76,7 +85,13 @@ def test_bridge_steps_carry_their_own_contact_forces(plans, name):
         if n > 0 and r.segments[n - 1].bridged:
             steps.append(0)
         for k in steps:
-            assert np.all(u[k] == 0.0)  # the palm coasts
+            # the dwell coasts; the bridge's step has the bridge's input (a stick's: the last held)
+            if k == 0:
+                assert np.all(u[k] == 0.0)
+            elif seg.combination in ("LL", "RR"):
+                assert np.array_equal(u[k], u[k - 1])
+            else:
+                assert np.all(u[k] == 0.0)
             face = seg.face if k else face_index(float(z[k][TH_O]))
             ref = world_frame_contact_dynamics(p, z[k], u[k], seg.combination, face)
             expected = [ref.forces["A"][0], ref.forces["A"][1], ref.forces["B"][0], ref.forces["B"][1]]
@@ -97,8 +112,9 @@ def test_replay_reports_the_jump_that_ends_each_segment(plans, name):
         assert r.jumps[k].target == r.segments[n + 1].combination
         assert seg.jump_time_error_s == pytest.approx(abs(traj.events[k].t - r.jumps[k].t), abs=1e-15)
     assert rep.segments[-1].jump_time_error_s is None
-    # a chain of several jumps ends some segment: jump n is not the one that ends segment n
-    assert len(r.jumps) > len(r.segments)
+    # a landing's chain of several jumps ends some segment: jump n is not the one that ends segment n
+    if name != "slide-grasp-roll":  # (its stick is one jump)
+        assert len(r.jumps) > len(r.segments)
 
 
 @pytest.mark.parametrize("name", sorted(SEEDS))

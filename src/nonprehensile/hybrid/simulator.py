@@ -59,15 +59,26 @@ class SimulationOptions:
     first_step: float | None = None
     event_tol: float = 1e-13  # root-finding tolerance on t (s)
     guard_tol: float = 1e-10  # |g| below this counts as "on the boundary"
+    # |g| within which a guard that starts a flow interval is watched from its boundary (for
+    # reaching the jump side, g < -boundary_tol) rather than for a sign change: a guard may
+    # start a hair beyond zero by the drift of a constraint the system holds (None: guard_tol)
+    boundary_tol: float | None = None
     lookahead: float = 1e-6  # step (s) used to decide where a boundary point goes next
     ambiguity_tol: float = 1e-14
     zeno_jumps: int = 20
     zeno_window: float = 1e-6
     sample_dt: float | None = None
 
+    @property
+    def boundary_tolerance(self) -> float:
+        """``boundary_tol``, or ``guard_tol`` where it is None."""
+        return self.guard_tol if self.boundary_tol is None else float(self.boundary_tol)
+
     def __post_init__(self) -> None:
         if self.method not in _METHODS:
             raise ValueError(f"method: unknown integrator {self.method!r} (use {sorted(_METHODS)})")
+        if self.boundary_tol is not None and not (np.isfinite(self.boundary_tol) and self.boundary_tol > 0):
+            raise ValueError(f"boundary_tol: must be finite and > 0, or None (got {self.boundary_tol})")
         for name in ("rtol", "atol", "event_tol", "lookahead", "zeno_window"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
@@ -224,7 +235,10 @@ def simulate(
     interval (t0, after a jump, at an input breakpoint) each guard is examined: it fires if
     the input's jump at a breakpoint carried it across zero in its direction, or if it lies on
     its zero level (|g| ≤ ``guard_tol``) and a short RK4 look-ahead shows the flow crossing
-    it; under :attr:`Priority.FLOW` either fires only when the state is outside C. A state
+    it; under :attr:`Priority.FLOW` either fires only when the state is outside C.  During
+    the flow a guard that started it within ``boundary_tol`` of zero is watched for reaching
+    the jump side beyond ``boundary_tol`` (it may come straight back within a step, or start
+    a hair beyond zero by a held constraint's drift); the others for a sign change. A state
     outside C jumps through a guard on the far side of its zero level, or the run ends with
     :attr:`Termination.LEFT_DOMAIN`. When the look-ahead cannot tell (|g| stays ≤
     ``ambiguity_tol`` up to 1000 × ``lookahead``, e.g. the thesis's ball at u = −g,
@@ -425,7 +439,7 @@ def simulate(
         # Guards that start on their zero level (the look-ahead said: away from D) cannot
         # show a sign change if they come straight back within the first step; they are
         # watched for reaching the jump side instead until they leave the boundary.
-        on_boundary = [kind == "guard" and abs(v) <= opts.guard_tol and obj.direction != 0  # type: ignore[union-attr]
+        on_boundary = [kind == "guard" and abs(v) <= opts.boundary_tolerance and obj.direction != 0  # type: ignore[union-attr]
                        for (kind, _, obj), v in zip(watched, prev)]
         stepper = stepper_cls(rhs, t, x, t_stop, rtol=opts.rtol, atol=opts.atol,
                               max_step=opts.max_step,
@@ -449,9 +463,9 @@ def simulate(
                 kind, _, obj = item
                 t_lo, t_hi = stepper.t_old, t_new
                 if on_boundary[k]:
-                    if abs(after) > opts.guard_tol:
+                    if abs(after) > opts.boundary_tolerance:
                         on_boundary[k] = False
-                    if not obj.in_jump_set(after, opts.guard_tol):  # type: ignore[union-attr]
+                    if not obj.in_jump_set(after, opts.boundary_tolerance):  # type: ignore[union-attr]
                         continue
                     # Left the boundary on the far side within the step: find where it was
                     # last on the allowed side, and bracket the crossing from there.

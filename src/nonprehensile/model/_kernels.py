@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numba import njit as _njit
 
-from .constants import COMBINATIONS, GAP_TOL, IMPACT_GAP_TOL, REL_TOL, VEL_TOL
+from .constants import COMBINATIONS, GAP_TOL, IMPACT_GAP_TOL, REL_TOL, REST_SPEED, VEL_TOL
 from .layout import (
     CM_ATOL, CM_FTOL, CM_GAP_A, CM_GAP_B, CM_I, CM_M, CM_MU, CM_Q0X, CM_Q0Y, CM_RAX, CM_RAY,
     CM_RBX, CM_RBY, CM_SIZE, CM_T0, CM_THD, CM_VAX, CM_VAY, CM_VBX, CM_VBY, CM_XD, CM_YD,
@@ -763,6 +763,23 @@ def impact(pk, z, face):
     return zp, -1
 
 
+@njit(cache=True)
+def put_down(pk, z, face):
+    """The resting rule (:data:`~nonprehensile.model.constants.REST_SPEED`), in place: with
+    both corners within ``IMPACT_GAP_TOL`` and each moving slower than ``REST_SPEED``
+    relative to the palm, the block's relative velocity becomes zero.  Returns whether it did."""
+    cm = common(pk, z, np.zeros(3), face)
+    if cm[CM_GAP_A] > IMPACT_GAP_TOL or cm[CM_GAP_B] > IMPACT_GAP_TOL:
+        return False
+    for q in (CM_VAX, CM_VAY, CM_VBX, CM_VBY):
+        if abs(cm[q]) > REST_SPEED:
+            return False
+    z[XD_O] = 0.0
+    z[YD_O] = 0.0
+    z[THD_O] = 0.0
+    return True
+
+
 # ----------------------------------------------------------------------------- guards
 
 @njit(inline="always")
@@ -936,6 +953,8 @@ def jump_map(pk, x, u, face, with_impact, preferred, z_out):
         for q in range(STATE_DIM):
             z_out[q] = z[q]
         return JM_NO_IMPULSE, -1, c_imp, mask2, -1, mask2, both
+    if with_impact:
+        put_down(pk, z, face)
     mask = classify_mask(pk, z, u, face)
     chosen = _choose(mask, preferred)
     c_tan = -1

@@ -14,7 +14,7 @@ from __future__ import annotations
 from types import MappingProxyType
 
 __all__ = ["COMBINATIONS", "MODES", "MODE_OF", "CORNERS", "GAP_TOL", "VEL_TOL", "REL_TOL",
-           "IMPACT_GAP_TOL"]
+           "IMPACT_GAP_TOL", "REST_SPEED"]
 
 #: The ten feasible combinations; first letter corner A (left), second corner B (right).
 COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
@@ -37,3 +37,9 @@ VEL_TOL = 1e-6
 REL_TOL = 1e-9
 #: A corner within this gap [m] counts as touching for an impact.
 IMPACT_GAP_TOL = 1e-6
+#: The resting rule [m/s]: an impact that leaves both corners touching and every corner
+#: moving relative to the palm slower than this puts the block down at rest on the palm.
+#: A plastic impact at one corner of a block landing flat makes it pivot on that corner, so
+#: it rocks from corner to corner ever more slowly, without end (Zeno); at this speed a
+#: corner would rise ~0.1 µm (v² / 2g), far below anything a camera or a plan can tell.
+REST_SPEED = 1e-3

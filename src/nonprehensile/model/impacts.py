@@ -26,12 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import COMBINATIONS, CORNERS, IMPACT_GAP_TOL
+from .constants import COMBINATIONS, CORNERS, IMPACT_GAP_TOL, REST_SPEED
 from .dynamics import _as_list, _common, _face, _kernels, _pk, _vec
-from .layout import CM_GAP_A, F_A, F_B, FORCES_SIZE, N_A, N_B, THD_O, XD_O, YD_O
+from .layout import CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY, F_A, F_B, FORCES_SIZE, N_A, N_B, THD_O, XD_O, YD_O
 from .modes import possible_combinations
 
-__all__ = ["ImpactResult", "impact", "relative_kinetic_energy", "touching_corners", "IMPACT_GAP_TOL"]
+__all__ = ["ImpactResult", "impact", "put_down", "relative_kinetic_energy", "touching_corners", "IMPACT_GAP_TOL",
+           "REST_SPEED"]
 
 _ZERO3 = np.zeros(3)
 
@@ -49,6 +50,30 @@ def relative_kinetic_energy(params, z) -> float:
     """
     z = _as_list(z)
     return 0.5 * params.m * (z[XD_O] ** 2 + z[YD_O] ** 2) + 0.5 * params.I_o * z[THD_O] ** 2
+
+
+def put_down(params, z, face=None) -> np.ndarray:
+    """The resting rule after an impact: ``z`` with the block's velocity relative to the palm
+    set to zero where both corners touch (within ``IMPACT_GAP_TOL``) and each moves slower than
+    :data:`~nonprehensile.model.constants.REST_SPEED` relative to the palm; else ``z``.  (A
+    plastic impact at one corner makes a block that lands flat pivot on that corner: it would
+    rock from corner to corner ever more slowly, without end.)
+
+    Examples
+    --------
+    >>> from nonprehensile.model import Params, flat_rest_state
+    >>> p = Params(); z = flat_rest_state(p, qd_o=(0.0, 0.0, 1e-4))
+    >>> float(put_down(p, z)[5]), float(put_down(p, flat_rest_state(p, qd_o=(0.0, 0.0, 0.1)))[5])
+    (0.0, 0.1)
+    """
+    z = np.array(z, dtype=float)
+    cm = _common(params, z, _ZERO3, face).tolist()
+    if cm[CM_GAP_A] > IMPACT_GAP_TOL or cm[CM_GAP_B] > IMPACT_GAP_TOL:
+        return z
+    if max(abs(cm[q]) for q in (CM_VAX, CM_VAY, CM_VBX, CM_VBY)) > REST_SPEED:
+        return z
+    z[XD_O] = z[YD_O] = z[THD_O] = 0.0
+    return z
 
 
 def touching_corners(params, z, gap_tol: float = IMPACT_GAP_TOL, face=None) -> tuple[str, ...]:

@@ -45,7 +45,7 @@ from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF
 from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
-from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, touching_corners
+from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, put_down, touching_corners
 from nonprehensile.model import _kernels as K
 from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combination_id
 from nonprehensile.model.modes import _check_comb, _project, classify
@@ -63,6 +63,16 @@ _FACES = range(-4, 5)
 MAX_T_FINAL = 1e5
 MAX_SAMPLES = 10_000_000
 MAX_JUMPS = 1_000_000
+#: |g| within which a guard counts as on its zero level where the run decides whether to jump
+GUARD_TOL = 1e-12
+#: |g| within which a guard that starts a flow is watched from its boundary (the core's
+#: ``boundary_tol``): above the drift of a contact constraint over a flow (a pivot corner held
+#: on the palm to the integrator's tolerances ends its flow ~1e-11 m off).  When the block
+#: rocks over to the other corner the old pivot starts the new flow that far below its impact
+#: guard; with GUARD_TOL there its landing was never watched for (the corner sank through
+#: the palm unseen; found on roll-back, where it made a plan's chain of jumps depend on the
+#: integrator's steps)
+BOUNDARY_TOL = 1e-9
 #: A witness at or below this counts as crossed when an event is named (see _event_name).
 _NAME_TOL = 1e-9
 
@@ -278,7 +288,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
             if g.impact:
                 corners = touching_corners(params, z, face=new_face) or None
                 res = impact(params, z, corners=corners, face=new_face)
-                z = res.z_plus
+                z = put_down(params, res.z_plus, new_face)
             comb_next, z, note = select_combination(params, z, u, new_face, g.targets)
             if comb_next is not None:
                 z = _project(pk, z, comb_next, new_face)  # the state matches its label
@@ -459,7 +469,7 @@ class _FastSystem:
                 st, ts, xs, t_end, x_end, rt, rk, rv = _model_segment(
                     pk, p_i, ng, float(t0), _arg(x0), _arg(u),
                     float(t_stop), float(opts.rtol), float(opts.atol), float(opts.max_step), float(first),
-                    float(opts.event_tol), float(opts.guard_tol))
+                    float(opts.event_tol), float(opts.boundary_tolerance))
                 return SegmentResult(_SEG_STATUS[st], ts, xs, float(t_end), x_end,
                                      tuple(zip(rt.tolist(), rk.tolist(), rv.tolist())),
                                      "Required step size is less than spacing between numbers."
@@ -640,14 +650,14 @@ def simulate(params: Params, z0: ArrayLike, inputs: object, t_final: float, *,
             try:
                 sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
                                       rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
-                                      guard_tol=1e-12)
+                                      guard_tol=GUARD_TOL, boundary_tol=BOUNDARY_TOL)
             finally:
                 entry.ctx.notes, entry.ctx.events = saved
         else:
             system = palm_object_system(params, notes, events)
             sol = simulate_hybrid(system, (combination, k0), z, t_final, uin, max_jumps=max_jumps,
                                   rtol=rtol, atol=atol, max_step=max_step, sample_dt=sample_dt,
-                                  guard_tol=1e-12)
+                                  guard_tol=GUARD_TOL, boundary_tol=BOUNDARY_TOL)
     if isinstance(uin, PiecewiseConstantInput):
         idx = np.maximum(np.searchsorted(uin.times, sol.t, side="right") - 1, 0)
         us = np.array(uin.values[idx], dtype=float).reshape(len(sol.t), 3)

@@ -38,7 +38,8 @@ from nonprehensile.model._kernels import cached_njit
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.model import _kernels as K
-from nonprehensile.model.layout import GR_CORNER, GR_KIND, GR_SIGN, GUARD_ROW_SIZE, PACKED_SIZE, STATE_DIM
+from nonprehensile.model.layout import (CM_SIZE, GR_CORNER, GR_KIND, GR_SIGN, GUARD_ROW_SIZE, MG_CONE, MG_N, PACKED_SIZE,
+                                        STATE_DIM, WS_CM, WS_MK, WS_MT, WS_MV)
 
 __all__ = ["DEFAULT_TOLERANCE", "Goal", "CompiledGoal", "GoalRegion", "SwitchingSurfaceGoal", "GoalUnion",
            "GoalIntersection",
@@ -49,14 +50,23 @@ DEFAULT_TOLERANCE: tuple[float, ...] = (0.05, 0.05, np.radians(10.0), 0.1, 0.1, 
 #: Codes of a compiled goal's rows.
 GOAL_BOX, GOAL_SURFACE = 0, 1
 # int row: code, dimension (box) or combination, face, the guard row (kind, corner, sign), then
-# whether the flow must approach the surface (a surface)
+# whether the flow must approach the surface and under which input (a surface: APPROACH_*)
 GI_CODE, GI_DIM, GI_COMB, GI_FACE, GI_GUARD = 0, 1, 1, 2, 3
 GI_APPROACH = GI_GUARD + GUARD_ROW_SIZE
+# the combination the approach must find consistent where it reaches the guard (-1: none)
+GI_INTO = GI_APPROACH + 1
 # rows of one group must all hold (an intersection); any group holding makes a goal node
-GI_GROUP = GI_APPROACH + 1
+GI_GROUP = GI_INTO + 1
 GI_SIZE = GI_GROUP + 1
 #: time step of the rate test of an approaching surface goal (s)
 APPROACH_DT = 1e-4
+#: most steps of that test: a 20 ms look-ahead, past which a node still approaching is taken
+APPROACH_STEPS = 200
+#: the input under which an approaching surface goal is tested: none (no approach test), the
+#: palm coasting (zero acceleration), or the node's own input held
+APPROACH_NONE, APPROACH_COAST, APPROACH_HOLD = 0, 1, 2
+#: the inputs a SwitchingSurfaceGoal's ``approach`` names
+APPROACH_INPUTS = {"coast": APPROACH_COAST, "hold": APPROACH_HOLD}
 # float row of a box: the goal state, then the tolerances (2 * dim); of a surface: the
 # tolerance, then the packed parameters
 GF_TOL, GF_PK = 0, 1
@@ -168,12 +178,22 @@ class SwitchingSurfaceGoal:
         The face index the propagator keeps (corner roles).
     target : array_like (6,), optional
         A planning state for goal-biased samples and the closest-node distance.
-    approach : bool
-        Also require the guard to be falling while the palm coasts (zero palm acceleration):
-        ``g`` one :data:`APPROACH_DT` later along that flow is below ``g`` now, so the node is
-        headed into the jump set (a corner coming down to the palm, a slip slowing), not
-        leaving it — e.g. a corner that has just lifted off is on an impact guard's zero level
-        but is not about to land.
+    approach : bool or {'coast', 'hold'}
+        Also require the node to be headed into the jump set under the input the flow will
+        then have: ``'coast'`` (or True) the palm coasting (zero palm acceleration), ``'hold'``
+        the node's own input held.  Along that flow (explicit Euler steps of
+        :data:`APPROACH_DT`, up to the guard or :data:`APPROACH_STEPS` steps) ``g`` falls at
+        every step (a corner coming down to the palm, a slip slowing, not a corner that has
+        just lifted off and lies on an impact guard's zero level), and the combination stays
+        consistent: every normal force and every fixed corner's friction cone within the
+        model's tolerances (the margins of :func:`nonprehensile.model._kernels.margins_into`).
+        Where the look-ahead reaches the guard, the guard's target combination (when it has
+        one) holds its forces there, under that input and with the palm coasting (the dwell
+        after a jump): a slide that stops where the grasp could not hold would go on into
+        another combination.  So the flow reaches the guard in
+        the combination it was planned in, not after another jump (e.g. LL, which with a
+        steep palm holds only while the palm's rotation speeds up, must not be left to coast
+        into its stick guard: a corner lifts first).
 
     Examples
     --------
@@ -189,7 +209,7 @@ class SwitchingSurfaceGoal:
     tolerance: float
     face: int = 0
     target: NDArray[np.float64] | None = None
-    approach: bool = False
+    approach: bool | str = False
     targets: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -220,9 +240,12 @@ class SwitchingSurfaceGoal:
         object.__setattr__(self, "targets", g.targets)
         object.__setattr__(self, "tolerance", float(tol))
         object.__setattr__(self, "face", int(self.face))
-        if not isinstance(self.approach, (bool, np.bool_)):
-            raise ValueError(f"approach: must be True or False (got {self.approach!r})")
-        object.__setattr__(self, "approach", bool(self.approach))
+        approach = self.approach
+        if isinstance(approach, (bool, np.bool_)):
+            approach = "coast" if approach else False
+        elif approach not in APPROACH_INPUTS:
+            raise ValueError(f"approach: must be False, True, 'coast' or 'hold' (got {self.approach!r})")
+        object.__setattr__(self, "approach", approach)
         object.__setattr__(self, "_function", g.function)
         object.__setattr__(self, "_row", _guard_row(self.params, self.combination, int(self.face), g.name))
         if self.target is not None:
@@ -248,7 +271,8 @@ class SwitchingSurfaceGoal:
         ints[0, GI_COMB] = COMBINATIONS.index(self.combination)
         ints[0, GI_FACE] = self.face
         ints[0, GI_GUARD:GI_GUARD + GUARD_ROW_SIZE] = self._row
-        ints[0, GI_APPROACH] = int(self.approach)
+        ints[0, GI_APPROACH] = APPROACH_INPUTS[self.approach] if self.approach else APPROACH_NONE
+        ints[0, GI_INTO] = COMBINATIONS.index(self.targets[0]) if len(self.targets) == 1 else -1
         reals = np.concatenate([[self.tolerance], np.asarray(self.params.packed_array, dtype=float)])
         return CompiledGoal(ints, reals[None, :])
 
@@ -365,19 +389,49 @@ def _row_holds(ints, reals, r, state, u):
         K.guard_values_into(pk, state, u, comb, face, spec, out, ws)
         if abs(out[0]) > reals[r, GF_TOL]:
             return False
-        if ints[r, GI_APPROACH] == 0:
+        approach = ints[r, GI_APPROACH]
+        if approach == APPROACH_NONE:
             return True
-        # one explicit Euler step of the coasting flow: is g falling?
-        coast = np.zeros(u.shape[0])
+        # explicit Euler steps of the flow under the approach input, up to the guard (at most
+        # APPROACH_STEPS): g falls at every step and the combination holds its forces
+        v = u.copy() if approach == APPROACH_HOLD else np.zeros(u.shape[0])
+        z = state.copy()
         dz = np.empty(STATE_DIM)
-        K.derivative_into(pk, state, coast, comb, face, dz, ws)
-        ahead = state + APPROACH_DT * dz
-        later = np.empty(1)
-        K.guard_values_into(pk, ahead, coast, comb, face, spec, later, ws)
-        now = np.empty(1)
-        K.guard_values_into(pk, state, coast, comb, face, spec, now, ws)
-        return later[0] < now[0]
+        g = np.empty(1)
+        K.guard_values_into(pk, z, v, comb, face, spec, g, ws)
+        for _ in range(APPROACH_STEPS):
+            if not _forces_hold(pk, z, v, comb, face, ws):
+                return False
+            if g[0] <= 0.0:
+                into = ints[r, GI_INTO]
+                if into < 0:
+                    return True
+                return _forces_hold(pk, z, v, into, face, ws) and _forces_hold(pk, z, np.zeros(u.shape[0]), into,
+                                                                              face, ws)
+            K.derivative_into(pk, z, v, comb, face, dz, ws)
+            z += APPROACH_DT * dz
+            before = g[0]
+            K.guard_values_into(pk, z, v, comb, face, spec, g, ws)
+            if not g[0] < before:
+                return False
+        return True
     return False
+
+
+@cached_njit
+def _forces_hold(pk, state, u, comb, face, ws):
+    # the combination's contact forces at (state, u): every normal force and fixed corner's
+    # cone margin within its tolerance (slip and gap margins are the guards' business)
+    K.common_into(pk, state, u, face, ws)
+    cm = ws[WS_CM:WS_CM + CM_SIZE].copy()
+    if not K.solve(comb, ws):
+        return False
+    n = K.margins_into(cm, comb, ws)
+    for k in range(n):
+        kind = int(ws[WS_MK + k])
+        if (kind == MG_N or kind == MG_CONE) and ws[WS_MV + k] < -ws[WS_MT + k]:
+            return False
+    return True
 
 
 @cached_njit

@@ -8,7 +8,9 @@ segment after segment:
   (:mod:`~nonprehensile.planning.transitions`): for an edge taken by the input (separation,
   slip) a box around a candidate state in the segment's frame; for an edge taken by the flow
   (impact, stick) the edge's switching surface, the candidate only biasing the samples, and the
-  forward simulator then bridges the last stretch to the guard and applies the jump map;
+  forward simulator then bridges the last stretch to the guard and applies the jump map (the
+  combination must hold up to its guard: a bridge through a combination the edge does not name
+  is refused, but for a landing's impacts);
 * the segment after starts where the jump left the state; the last segment is planned to
   the task's goal box;
 * a segment that fails is retried from the next candidate (``budget.candidates`` per
@@ -497,7 +499,7 @@ class HybridPlanner:
             tol = SURFACE_TOLERANCE[kind]
             for c in candidates(lo, hi, seed):
                 surface = SwitchingSurfaceGoal(task.physical_params, comb, edge.guard, tol, face=face, target=c,
-                                               approach=True)
+                                               approach=edge.bridge_input)
                 if kind != "impact" or comb != "NN":
                     yield surface
                     continue
@@ -607,7 +609,7 @@ class HybridPlanner:
         zs = [np.asarray(jb.z_before) for jb in ends]
         combs = [comb]
         # its contact forces: the model's contact solve where it starts (the segment's last
-        # node, in its combination, the palm coasting), as every planned step records them
+        # node, in its combination, under the bridge's input), as every planned step records them
         starts = [z_end]
         forces = [step_forces(p, zk, np.asarray(v, dtype=float), comb, face) for zk, (_, v) in zip(starts, b.inputs)]
         bridged = PlanPath(times=np.append(path.times, [t_end + j.t for j in ends]),

@@ -36,12 +36,17 @@ from numpy.typing import NDArray
 from nonprehensile.planning.result import frozen_array
 
 __all__ = ["EdgeKind", "JumpKind", "jump_kind", "Transition", "transition", "candidates", "Bridge", "BridgeJump", "bridge", "INPUT_KINDS",
-           "FLOW_KINDS", "BRIDGE_HORIZON_S", "SETTLE_HORIZON_S", "DWELL_S"]
+           "FLOW_KINDS", "HOLD_KINDS", "BRIDGE_HORIZON_S", "SETTLE_HORIZON_S", "DWELL_S"]
 
 #: guard kinds whose jump an input sets off at a step boundary
 INPUT_KINDS = ("separation", "slip")
 #: guard kinds reached by the flow (the simulator bridges the last stretch)
 FLOW_KINDS = ("impact", "stick", "flip")
+#: flow kinds whose bridge holds the segment's last input up to the jump instead of coasting:
+#: a sliding block's combination may hold only under the palm acceleration that keeps both
+#: corners down (LL on a steep palm needs the palm's rotation to speed up), so coasting into a
+#: stick would lift a corner first
+HOLD_KINDS = ("stick",)
 #: longest bridge from a segment's last node to its guard (s)
 BRIDGE_HORIZON_S = 0.05
 #: coasting after a bridge's last jump before the next segment's first input (s)
@@ -121,6 +126,8 @@ class Transition:
     kind : EdgeKind
     impact : bool
         Whether the jump map is the plastic impact.
+    guard_kind : str
+        The guard's kind in the model's guard table (``"stick"``, ``"impact"``...).
     """
 
     source: str
@@ -128,6 +135,13 @@ class Transition:
     guard: str
     kind: EdgeKind
     impact: bool
+    guard_kind: str = ""
+
+    @property
+    def bridge_input(self) -> str:
+        """The input over a flow edge's bridge up to its first jump: ``"hold"`` (the segment's
+        last input) for the kinds in :data:`HOLD_KINDS`, else ``"coast"`` (zero)."""
+        return "hold" if self.guard_kind in HOLD_KINDS else "coast"
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"source": self.source, "target": self.target, "guard": self.guard, "kind": self.kind.value,
@@ -162,7 +176,7 @@ def transition(params: Any, source: str, target: str, face: int = 0) -> Transiti
     # an impact reaches a flat block's face; a roll-over reaches the next face
     g = next((g for g in leading if g.kind != "flip"), leading[0])
     kind = EdgeKind.INPUT if g.kind in INPUT_KINDS else EdgeKind.FLOW
-    return Transition(source, target, g.name, kind, bool(g.impact))
+    return Transition(source, target, g.name, kind, bool(g.impact), g.kind)
 
 
 def candidates(low: NDArray[np.float64], high: NDArray[np.float64], seed: int | np.random.SeedSequence,
@@ -223,7 +237,7 @@ class Bridge:
         Time from the segment's last node to the last jump (s).
     inputs : tuple of (float, ndarray)
         ``(start time, palm acceleration)`` of each stretch of constant input, times from the
-        bridge's start: zero, the palm coasting.
+        bridge's start: the bridge's input (:attr:`Transition.bridge_input`).
     jumps : tuple of BridgeJump
         One jump, or — when the impact leaves the block rocking (a plastic impact at one
         corner makes it pivot on that corner) — the rocking impacts until it settles in the
@@ -247,19 +261,23 @@ class Bridge:
 def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, times: NDArray[np.float64],
            values: NDArray[np.float64], t_end: float, edge: Transition,
            horizon: float = SETTLE_HORIZON_S, dwell: float = DWELL_S) -> Bridge:
-    """Coast from the end of a planned input profile until the block settles in ``edge.target``.
+    """Let the flow carry the block from the end of a planned input profile into ``edge.target``.
 
     The whole profile so far (``times``, ``values``: the start time and palm acceleration of
     every planned step, from ``z0`` in ``combination`` on ``face``) is run in the forward
-    simulator (:func:`nonprehensile.model.simulator.simulate`), then, from ``t_end``, the palm
-    coasts (zero acceleration) for up to ``horizon``: the simulator locates the guard and
-    applies the jump map — and, when an impact leaves the block rocking (a block landing on
-    its face pivots on the corner that hit unless it arrives at rest), the rocking impacts
-    until it settles.  The bridge ends at the first jump into ``edge.target``; the palm coasts on
-    for ``dwell`` seconds after it (``z_dwell``), so that the next segment's first input never
-    comes at the instant of a jump, where the order of the two would be a matter of round-off.
+    simulator (:func:`nonprehensile.model.simulator.simulate`), then, from ``t_end``, the
+    bridge's input (:attr:`Transition.bridge_input`: the palm coasting, or for a stick the
+    segment's last input held, then for at most :data:`BRIDGE_HORIZON_S`) for up to ``horizon``: the simulator locates the guard and applies
+    the jump map.  The bridge ends at the first jump into ``edge.target``, which must come
+    straight from ``edge.source`` — the combination the segment was planned in stays
+    consistent up to its guard — except for a landing: an impact edge's chain of impacts (a
+    block landing on its face pivots on the corner that hit, and rocks until it settles), each
+    recorded as an impact.  Any other chain (a corner lifting before a stick, a slip before a
+    landing) is refused.  The palm coasts for ``dwell`` seconds after the jump (``z_dwell``),
+    so that the next segment's first input never comes at the instant of a jump, where the
+    order of the two would be a matter of round-off; the block must stay in the target there.
     The chain is then checked against the very computation an open-loop replay of the finished
-    plan makes up to ``t_jump + dwell`` (the plan's input breakpoints: the coasting step from
+    plan makes up to ``t_jump + dwell`` (the plan's input breakpoints: the bridge's step from
     ``t_end``, the dwell's from the jump, the end at the next input): a grazing contact that
     one step sequence finds and the other misses is refused (``ok`` False), so the plan and its
     replay cross the same jumps at the same times.
@@ -270,37 +288,57 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model.simulator import simulate
 
-    times = np.append(np.asarray(times, dtype=float), float(t_end))
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float).reshape(-1, 3)
     zero = np.zeros(3)
-    values = np.vstack([np.asarray(values, dtype=float).reshape(-1, 3), zero])
-    keep = np.append(np.diff(times) > 0, True)  # a zero-length step holds no input
-    traj = simulate(params, z0, PiecewiseConstantInput(times[keep], values[keep]), float(t_end) + float(horizon),
+    held = edge.bridge_input == "hold" and len(values) > 0
+    u_bridge = frozen_array(values[-1].copy() if held else zero)
+    if held:
+        # an input held past the segment: only up to the guard the goal test saw coming (a
+        # stick settles in one jump), never long enough to spin the palm up
+        horizon = min(float(horizon), BRIDGE_HORIZON_S)
+    t_all = np.append(times, float(t_end))
+    v_all = np.vstack([values, u_bridge])
+    keep = np.append(np.diff(t_all) > 0, True)  # a zero-length step holds no input
+    traj = simulate(params, z0, PiecewiseConstantInput(t_all[keep], v_all[keep]), float(t_end) + float(horizon),
                     combination=combination, face=int(face), max_jumps=1000)
     jumps = _jumps(traj, 0.0)
     eps = 1e-12
     prefix = tuple(j for j in jumps if j.t < t_end - eps)
     after = [BridgeJump(j.t - t_end, j.source, j.target, j.guard, j.impact, j.z_before, j.z_after, j.kind)
              for j in jumps if j.t >= t_end - eps]
-    inputs = ((0.0, frozen_array(zero)),)
+    inputs = ((0.0, u_bridge),)
     into = [k for k, j in enumerate(after) if j.target == edge.target]
     if into:
         chain = tuple(after[: into[0] + 1])
         t_jump = t_end + chain[-1].t
+        landing = edge.impact and all(j.impact for j in chain)
+        if chain[0].source != edge.source or (len(chain) > 1 and not landing):
+            went = " -> ".join([chain[0].source, *(j.target for j in chain)])
+            others = sorted({j.target for j in chain[:-1]} - {edge.source, edge.target})
+            return Bridge(False, f"the block went {went} ({', '.join(j.guard for j in chain)}): through "
+                                 f"{', '.join(others) or 'a jump'} that the edge {edge.source}->{edge.target} does not "
+                                 f"name, and no landing's impacts", chain[-1].t, inputs, chain, prefix)
         # dwell: the next segment's first input comes a little after the jump, never with it
-        if len(after) > into[0] + 1 and after[into[0] + 1].t + t_end <= t_jump + dwell:
+        if not held and len(after) > into[0] + 1 and after[into[0] + 1].t + t_end <= t_jump + dwell:
             return Bridge(False, f"the block left {edge.target} again within {dwell:g} s "
                                  f"({after[into[0] + 1].guard})", chain[-1].t, inputs, chain, prefix)
-        if float(traj.t[-1]) < t_jump + dwell:
+        if float(traj.t[-1]) < t_jump + dwell and not held:
             return Bridge(False, f"the simulation stopped at the jump ({traj.termination.value})", chain[-1].t,
                           inputs, chain, prefix)
         # The replay of the finished plan integrates this stretch with the plan's input
-        # breakpoints: the coasting step from t_end, the dwell's from the jump, the next
+        # breakpoints: the bridge's step from t_end, the dwell's from the jump, the next
         # segment's first input at t_jump + dwell, where its integrator stops.  A grazing
         # contact (a sub-millimetre bounce at the end of a rocking chain) is found or missed
         # by the integrator's steps, so the chain is taken only if that very computation
         # crosses the same jumps: then the plan and its replay agree by construction.
-        check = _replay_stretch(params, z0, combination, face, times[:-1], values[:-1], t_end, t_jump, dwell)
+        check = _replay_stretch(params, z0, combination, face, times, values, t_end, u_bridge, t_jump, dwell)
         seen = [j for j in _jumps(check, 0.0) if j.t >= t_end - eps]
+        if held and len(seen) > len(chain) and [(j.source, j.target) for j in seen[:len(chain)]] == \
+                [(j.source, j.target) for j in chain]:
+            # a held bridge's dwell (the palm coasting after the jump) is only in the check
+            return Bridge(False, f"the block left {edge.target} again within {dwell:g} s "
+                                 f"({seen[len(chain)].guard})", chain[-1].t, inputs, chain, prefix)
         same = [(j.source, j.target) for j in seen] == [(j.source, j.target) for j in chain] and all(
             abs(j.t - t_end - c.t) <= JUMP_CHECK_TOL for j, c in zip(seen, chain))
         if not same or float(check.t[-1]) < t_jump + dwell - eps:
@@ -310,27 +348,32 @@ def bridge(params: Any, z0: NDArray[np.float64], combination: str, face: int, ti
                                  f"input breakpoints", chain[-1].t, inputs, chain, prefix)
         # (the state where the next segment starts: the search's, as before the check, so that a
         # plan the check lets through is the plan it was; the check's own final state differs
-        # from it by the interpolation between the simulator's samples)
-        z_dwell = frozen_array(np.asarray(traj.state_at([t_jump + dwell])[0], dtype=float))
+        # from it by the interpolation between the simulator's samples.  A held bridge's search
+        # held the input past the jump: there the dwell is the check's.)
+        source = check if held else traj
+        z_dwell = frozen_array(np.asarray(source.state_at([t_jump + dwell])[0], dtype=float))
         return Bridge(True, "", chain[-1].t, inputs, chain, prefix, dwell, z_dwell)
     if not after:
-        why = f"no jump within {horizon:g} s of coasting ({traj.termination.value})"
+        why = f"no jump within {horizon:g} s of the bridge's input ({edge.bridge_input}; {traj.termination.value})"
     else:
-        why = (f"coasting, the block went {after[0].source}->{after[0].target} ({after[0].guard}) and did not "
-               f"settle in {edge.target} within {horizon:g} s ({len(after)} jumps; {traj.termination.value})")
+        why = (f"under the bridge's input ({edge.bridge_input}), the block went {after[0].source}->{after[0].target} "
+               f"({after[0].guard}) and did not settle in {edge.target} within {horizon:g} s ({len(after)} jumps; "
+               f"{traj.termination.value})")
     return Bridge(False, why, float(traj.t[-1]) - t_end, inputs, tuple(after), prefix)
 
 
 def _replay_stretch(params: Any, z0: NDArray[np.float64], combination: str, face: int, times: NDArray[np.float64],
-                    values: NDArray[np.float64], t_end: float, t_jump: float, dwell: float) -> Any:
+                    values: NDArray[np.float64], t_end: float, u_bridge: NDArray[np.float64], t_jump: float,
+                    dwell: float) -> Any:
     """The forward simulation of a plan's input profile up to ``t_jump + dwell`` as the replay
-    of the finished plan makes it: the planned steps, the coasting step from ``t_end`` and the
-    dwell's from ``t_jump`` (both zero), ending where the next segment's first input comes."""
+    of the finished plan makes it: the planned steps, the bridge's step from ``t_end`` (input
+    ``u_bridge``) and the dwell's from ``t_jump`` (the palm coasting), ending where the next
+    segment's first input comes."""
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model.simulator import simulate
 
     t = np.concatenate([np.asarray(times, dtype=float), [float(t_end), float(t_jump)]])
-    v = np.vstack([np.asarray(values, dtype=float).reshape(-1, 3), np.zeros((2, 3))])
+    v = np.vstack([np.asarray(values, dtype=float).reshape(-1, 3), np.asarray(u_bridge, dtype=float), np.zeros(3)])
     keep = np.append(np.diff(t) > 0, True)  # a zero-length step holds no input
     return simulate(params, z0, PiecewiseConstantInput(t[keep], v[keep]), float(t_jump) + float(dwell),
                     combination=combination, face=int(face), max_jumps=1000)
