@@ -190,7 +190,7 @@ def _relative_energy(p, z):
 
 @pytest.mark.parametrize("name, seeds, least", [
     ("grasp-roll-8.3", range(10), 10),
-    pytest.param("roll-back", range(5), 4, marks=pytest.mark.slow),
+    pytest.param("roll-back", range(20), 19, marks=pytest.mark.slow),  # issue 18: >= 19 of seeds 0-19
     pytest.param("toss-catch", range(5), 4, marks=pytest.mark.slow),
     ("slide-grasp-roll", range(5), 4),
 ])
