@@ -187,7 +187,9 @@ def test_review_findings_are_one_line_errors(argv, name):
 
 
 def test_a_simulation_that_breaks_down_exits_1(tmp_path):
-    # the palm spun at 500 rad/s^2 for 0.15 s: the run ends in a NaN state, which is no result
+    # the palm spun at 500 rad/s^2 for 0.15 s: the run breaks down at 0.175 s (corner B's slip
+    # and stick chatter with no time passing: Zeno; a NaN state before the simulator watched a
+    # guard that starts a flow a hair beyond zero), which is no result
     from nonprehensile.cli import main
 
     f = tmp_path / "spin.yaml"
@@ -198,3 +200,4 @@ def test_a_simulation_that_breaks_down_exits_1(tmp_path):
         code = main(["simulate", str(f)])
     assert code == 1
     assert err.getvalue().startswith("nonprehensile: simulation failed at t = ") and err.getvalue().count("\n") == 1
+    assert float(err.getvalue().split("t = ")[1].split(" s")[0]) < 0.5  # before the run's end

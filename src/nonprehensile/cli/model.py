@@ -25,7 +25,10 @@ __all__ = ["register", "MAX_DURATION_S"]
 def _failed_terminations() -> frozenset:
     from nonprehensile.hybrid.solution import Termination
 
-    return frozenset({Termination.NAN_STATE, Termination.SOLVER_FAILURE})
+    # the run broke down before its end: a NaN state, the integrator, no combination consistent
+    # (left C ∪ D), or jumps piling up with no time passing (Zeno: e.g. slip and stick of a
+    # corner chattering at one instant); the thesis's Zeno ball is the `ball` command's
+    return frozenset({Termination.NAN_STATE, Termination.SOLVER_FAILURE, Termination.LEFT_DOMAIN, Termination.ZENO})
 
 #: Cap on ``simulate --duration`` (about a second of computing at ~1000x real time).
 MAX_DURATION_S = 1000.0
@@ -112,7 +115,8 @@ def _simulate(args: argparse.Namespace) -> int:
         print_json(summary)
     else:
         out = report_stream(targets)
-        print(f"{scenario.name}: {scenario.duration:g} s simulated in {wall * 1e3:.1f} ms, "
+        # what was simulated: the whole duration, or up to where the run ended
+        print(f"{scenario.name}: {float(traj.t[-1]):.6g} of {scenario.duration:g} s simulated in {wall * 1e3:.1f} ms, "
               f"termination: {traj.termination}", file=out)
         print(f"  start {traj.combinations[0]}", file=out)
         for e in traj.events:
