@@ -59,7 +59,7 @@ from nonprehensile.arm.kinematics import (
 )
 from nonprehensile.arm.params import ArmParams
 
-__all__ = ["JointTrajectory", "Violation", "ArmReport", "VIOLATION_KINDS", "palm_samples",
+__all__ = ["JointTrajectory", "Violation", "ArmReport", "VIOLATION_KINDS", "palm_samples", "ExecutedPalmPath",
            "joint_trajectory", "check", "follow", "COLUMNS", "write_csv", "write_json"]
 
 #: The exported columns, in order.
@@ -192,9 +192,53 @@ class ArmReport:
 
 
 # ------------------------------------------------------------------------------- samples
+class ExecutedPalmPath:
+    """An executed palm path (an execution file's ``trajectory``: ``execute --out``), in the
+    names a plan's path has: ``times`` (N,), ``palm`` (N, 6) the palm's pose and velocity in W
+    (``z[:, 6:12]``), ``palm_accel`` (N − 1, 3) the input held from each sample to the next.
+
+    Examples
+    --------
+    >>> p = ExecutedPalmPath.from_trajectory({"t": [0.0, 0.001], "z": [[0.0] * 12] * 2, "u": [[0.0] * 3] * 2})
+    >>> p.times.shape, p.palm.shape, p.palm_accel.shape
+    ((2,), (2, 6), (1, 3))
+    """
+
+    def __init__(self, times: Any, palm: Any, palm_accel: Any) -> None:
+        self.times = _frozen(np.asarray(times, dtype=float).reshape(-1))
+        n = self.times.shape[0]
+        self.palm = _frozen(np.asarray(palm, dtype=float).reshape(n, 6))
+        self.palm_accel = _frozen(np.asarray(palm_accel, dtype=float).reshape(max(n - 1, 0), 3))
+
+    @classmethod
+    def from_trajectory(cls, trajectory: Any, source: str = "trajectory") -> ExecutedPalmPath:
+        """From an execution file's ``trajectory`` object; one-line ``ValueError`` naming the field."""
+        if not isinstance(trajectory, dict):
+            raise ValueError(f"{source}: expected an object with t, z, u")
+        try:
+            t = np.asarray(trajectory["t"], dtype=float).reshape(-1)
+        except (KeyError, TypeError, ValueError):
+            raise ValueError(f"{source}.t: expected a list of numbers") from None
+        n = t.shape[0]
+        if n < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ValueError(f"{source}.t: expected at least two increasing finite times")
+        for name, width in (("z", 12), ("u", 3)):
+            try:
+                a = np.asarray(trajectory[name], dtype=float)
+            except (KeyError, TypeError, ValueError):
+                raise ValueError(f"{source}.{name}: expected {n} rows of {width} numbers") from None
+            if a.shape != (n, width) or not np.all(np.isfinite(a)):
+                raise ValueError(f"{source}.{name}: expected {n} rows of {width} finite numbers (got shape {a.shape})")
+        z = np.asarray(trajectory["z"], dtype=float)
+        u = np.asarray(trajectory["u"], dtype=float)
+        return cls(t, z[:, 6:12], u[:-1])
+
+
 def _paths(plan: Any) -> list[Any]:
     from nonprehensile.planning.result import PlanPath  # the planning package only when asked
 
+    if isinstance(plan, ExecutedPalmPath):
+        return [plan]
     if isinstance(plan, PlanPath):
         return [plan]
     if hasattr(plan, "segments"):            # HybridPlanResult

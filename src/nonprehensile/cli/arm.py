@@ -35,7 +35,9 @@ def register(sub: Any) -> None:
                     "starting at the node); --json prints the report with the trajectory, as --out "
                     "writes it.",
         epilog=EXIT_STATUS_EPILOG)
-    p.add_argument("plan", metavar="PLAN.json", help="a plan file written by `plan --out`")
+    p.add_argument("plan", metavar="PLAN.json",
+                   help="a plan file written by `plan --out`, or an execution file (`execute --out DIR`: "
+                        "DIR/execution.json), whose executed palm path is followed")
     p.add_argument("--arm", metavar="FILE", default=None,
                    help="arm parameter file (YAML) (default: the package's data/arm/3r.yaml)")
     p.add_argument("--branch", type=_branch, default=None, metavar="{auto,+1,-1}",
@@ -50,24 +52,27 @@ def register(sub: Any) -> None:
     p.set_defaults(func=_cmd_joints)
 
 
-def _not_an_execution(path: str) -> None:
-    """An execution file (``execute --out``) is refused in one line naming the plan it ran (the
-    arm follows plans; its ``plan`` is resolved against the execution file's folder)."""
+def _execution(path: str) -> tuple[Any, dict[str, Any]] | None:
+    """An execution file (``execute --out``): its executed palm path
+    (:class:`~nonprehensile.arm.trajectory.ExecutedPalmPath`, what the arm must follow: the
+    closed loop's palm, not the plan's) and the report's reference to it; None for any other
+    file (a plan: ``load_any_plan`` reads it, or says what is wrong with it)."""
+    from nonprehensile.arm.trajectory import ExecutedPalmPath
     from nonprehensile.files import read_json
-    from nonprehensile.viz.data import execution_plan, is_execution
+    from nonprehensile.viz.data import is_execution
 
     try:
         data = read_json(path)
     except ValueError:
-        return  # load_any_plan says what is wrong with it
+        return None
     if not is_execution(data):
-        return
+        return None
     try:
-        _, found = execution_plan(data, path, required=False)
-    except ValueError:
-        found = None
-    its = f"; the plan it ran: {found}" if found is not None else ""
-    raise CLIError(f"{path}: an execution file, not a plan (joints follows a plan file{its})")
+        executed = ExecutedPalmPath.from_trajectory(data.get("trajectory"))
+    except ValueError as exc:
+        raise CLIError(f"{path}: {exc}") from None
+    ref = {k: data[k] for k in ("task", "seed", "plan_sha256") if k in data}
+    return executed, {**ref, "execution": path, "executed_plan": data.get("plan")}
 
 
 def _cmd_joints(args: argparse.Namespace) -> int:
@@ -80,17 +85,22 @@ def _cmd_joints(args: argparse.Namespace) -> int:
         arm = load_arm(args.arm)
     except ValueError as exc:
         raise CLIError(f"--arm: {exc}") from None
-    _not_an_execution(args.plan)
-    plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
+    executed = _execution(args.plan)
+    if executed is not None:  # the executed palm path of an execution file
+        plan, ref = executed
+        extra = {**ref, "arm": arm.to_dict()}
+    else:
+        plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
+        # the plan: as given (printed), relative to the file's folder in --out, with its task, seed, SHA-256
+        ref = plan_reference(args.plan, ".", plan)
+        extra = {**ref, "plan": args.plan, "arm": arm.to_dict()}
     report = follow(plan, arm, args.branch)
-    # the plan: as given (printed), relative to the file's folder in --out, with its task, seed, SHA-256
-    ref = plan_reference(args.plan, ".", plan)
-    extra = {**ref, "plan": args.plan, "arm": arm.to_dict()}
     if targets["--csv"] is not None:
         write_csv(report.trajectory, targets["--csv"], "--csv")
     out = targets["--out"]
     if out is not None:
-        here = {} if out.is_stdout else {"plan": relative_path(args.plan, out.path.parent)}
+        key = "execution" if executed is not None else "plan"
+        here = {} if out.is_stdout else {key: relative_path(args.plan, out.path.parent)}
         write_json(report, out, "--out", **{**extra, **here})
     if args.json:
         print_json({**extra, **report.to_json_dict()})

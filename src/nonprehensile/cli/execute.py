@@ -216,10 +216,25 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                   + (" (then fell)" if run.fell else " (to the end)"))
         print(f"  max tracking error {_mm(run.max_tracking_error_m)}; final error {_mm(run.final_error_m)}, "
               f"{math.degrees(run.final_angle_error_rad):.2f} deg; {run.t[-1]:.2f} s simulated")
+        v = run.limit_violation
+        print("  palm limits and reach: " + ("kept" if v is None else f"LEFT: {v['kind']} at t = {v['t']:.3f} s "
+                                                                      f"({v['why']})"))
+        if run.planned_sequence[-1] == "FN":
+            print(f"  palm at the end {run.final_palm_speed:.3g} m/s, {run.final_palm_angular_speed:.3g} rad/s "
+                  f"(mean over the last 0.2 s): " + ("at rest" if run.at_rest else "NOT at rest"))
         if out is not None:
             print(f"  wrote {out / 'execution.json'}, {out / 'execution.png'}")
     if not run.mode_sequence_held:
         sys.stderr.write(f"nonprehensile: the planned mode sequence was not held ({why_not_held(run)})\n")
+        return EXIT_NOT_SOLVED
+    if run.limit_violation is not None:
+        v = run.limit_violation
+        sys.stderr.write(f"nonprehensile: the executed palm path left the palm limits: {v['kind']} at "
+                         f"t = {v['t']:.3f} s ({v['why']})\n")
+        return EXIT_NOT_SOLVED
+    if not run.at_rest:
+        sys.stderr.write(f"nonprehensile: the palm is not at rest at the end ({run.final_palm_speed:.3g} m/s, "
+                         f"{run.final_palm_angular_speed:.3g} rad/s)\n")
         return EXIT_NOT_SOLVED
     return 0
 
@@ -348,8 +363,9 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="world mass (and inertia) drawn uniformly in m (1 +- F), F in [0, 1); 0: the plan's m")
     p.add_argument("--open-loop", action="store_true",
                    help="play the plan's inputs alone (no feedback; the palm coasts after the plan)")
-    p.add_argument("--hold", type=bounded_float(0.0, 60.0, low_open=False), default=2.0, metavar="S",
-                   help="seconds the controller runs after the plan's end, in [0, 60]")
+    p.add_argument("--hold", type=bounded_float(0.0, 60.0, low_open=False), default=3.0, metavar="S",
+                   help="seconds the controller runs after the plan's end, in [0, 60] (default 3: long "
+                        "enough to see a balance fall and the palm come to rest)")
     p.add_argument("--seed", type=seed_int, default=0, help="seed of the draws, 0 <= seed < 2**63")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="folder to write the results (JSON) and a picture into; created if missing "

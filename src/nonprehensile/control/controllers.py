@@ -38,7 +38,8 @@ from .lqr import lqr
 __all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
            "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",
            "DEFAULT_PALM_ERROR_MAX", "LevelAndHold", "BalanceTail", "Segment", "plan_segments", "TrackThenHold",
-           "SlideTracking", "DEFAULT_SLIDE_FORCES"]
+           "SlideTracking", "DEFAULT_SLIDE_FORCES", "REST_BALANCE_Q", "REST_PALM_ERROR_MAX", "REST_LEAN",
+           "DEFAULT_REST_OFFSET"]
 
 #: LQR weights of the balance, Bryson's rule (1 / acceptable deviation²) on
 #: (θ_o, θ̇_o, x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) and on (ẍ_m, ÿ_m, θ̈_m)
@@ -49,6 +50,18 @@ DEFAULT_BALANCE_R = (1 / 5.0 ** 2, 1 / 5.0 ** 2, 1 / 50.0 ** 2)
 
 #: saturation of the palm's error (x_m, y_m, θ_m, ẋ_m, ẏ_m, θ̇_m) the balance LQR acts on
 DEFAULT_PALM_ERROR_MAX = (0.05, 0.05, 0.2, 0.3, 0.3, 1.0)
+
+#: the balance that brings the palm to rest (``plan_controller(balance_from="transition")``):
+#: Bryson weights with x_m within 5 cm and ẋ_m within 0.2 m/s (the defaults' 0.1 m, 0.5 m/s let
+#: the palm creep at 0.08 m/s for seconds), the palm's position and speed errors saturated at
+#: 0.3 m and 0.5 m/s (0.05 m, 0.3 m/s: a constant creep back), and the tail's outer loop that
+#: leans the block to stop the palm twice as strong as the default (1.0 ẋ_m + 0.6 Δx_m)
+REST_BALANCE_Q = (1 / 0.02 ** 2, 1 / 0.5 ** 2, 1 / 0.05 ** 2, 1 / 0.1 ** 2, 1 / 0.3 ** 2,
+                  1 / 0.2 ** 2, 1 / 0.5 ** 2, 1 / 3.0 ** 2)
+REST_PALM_ERROR_MAX = (0.3, 0.3, 0.2, 0.5, 0.5, 1.0)
+REST_LEAN = (1.0, 0.6, 0.4)
+#: where the palm comes to rest, from its position at the roll's start (m, in W)
+DEFAULT_REST_OFFSET = (-0.17, 0.0)
 _PALM_ERR = slice(R_XM, REDUCED_DIM)
 
 
@@ -449,8 +462,15 @@ class PlanController:
     faces: tuple[int, ...]
     tail: Controller
     tail_combination: str
+    #: when the tail takes over (default ``end``): a plan ending in FN hands over to the balance
+    #: at its last segment's start (``plan_controller(balance_from="transition")``)
+    tail_start: float | None = None
 
     def __post_init__(self) -> None:
+        if self.tail_start is None:
+            object.__setattr__(self, "tail_start", float(self.end))
+        elif not (math.isfinite(self.tail_start) and self.starts and self.starts[0] <= self.tail_start <= self.end):
+            raise ValueError(f"tail_start: must lie between the first segment's start and end (got {self.tail_start!r})")
         n = len(self.starts)
         if n == 0 or not (len(self.controllers) == len(self.combinations) == len(self.faces) == n):
             raise ValueError("controllers: one controller, combination and face per segment")
@@ -461,7 +481,7 @@ class PlanController:
 
     def segment_at(self, t: float) -> int:
         """Index of the segment holding at ``t`` (``len(starts)`` after the end: the tail)."""
-        if t >= self.end - TIME_SLACK_S:
+        if t >= self.tail_start - TIME_SLACK_S:  # type: ignore[operator]
             return len(self.starts)
         return max(int(np.searchsorted(np.asarray(self.starts), t + TIME_SLACK_S, side="right")) - 1, 0)
 
@@ -685,10 +705,11 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     grasp_kp: ArrayLike = 100.0, grasp_kd: ArrayLike = 20.0,
                     balance: BalanceLQR | None = None, mu_margin: float = 0.3,
                     segment_feedback: bool = True, slide_normal_floor: float = 0.1,
-                    lean: tuple[float, float, float] = (0.5, 0.3, 0.4), project: bool = True,
+                    lean: tuple[float, float, float] | None = None, project: bool = True,
                     tail_normal_floor: float = 0.2, pivot_normal_floor: float = 0.2,
                     tail_u_max: ArrayLike = (25.0, 25.0, 250.0), slide_control: str = "forces",
-                    slide_forces: tuple[float, float] = DEFAULT_SLIDE_FORCES, slide_omega: float = 20.0) -> PlanController:
+                    slide_forces: tuple[float, float] = DEFAULT_SLIDE_FORCES, slide_omega: float = 20.0,
+                    balance_from: str = "transition", rest_offset: ArrayLike = DEFAULT_REST_OFFSET) -> PlanController:
     """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
     single-mode :class:`~nonprehensile.planning.result.PlanResult`.
 
@@ -707,23 +728,51 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     ``tail_u_max`` bounds the levelling tail's input: by default the planners' palm acceleration
     limits (25 m/s², 250 rad/s²); the roll plans leave the palm at −1.1 to −1.6 rad turning at
     −3.5 to −5.4 rad/s, and levelling it within (10, 10, 50) lost the block ~0.1 s into the tail.
+
+    ``balance_from`` (a plan ending in FN, with feedback): ``"transition"`` (default) hands
+    over to the balance tail when the plan's last segment (the roll) starts, ``"end"`` at the
+    plan's end (the roll tracked by its TVLQR first).  Why: a roll plan's goal is the block's
+    pose on the palm only; grasp-roll-8.3 seed 0 ends with the palm 9 mm inside the arm's reach
+    moving outward at 1.1 m/s, which no controller within the palm's 25 m/s² can stop inside
+    it.  From the transition the tail rolls the block up itself and brings the palm to rest at
+    the transition's palm position moved by ``rest_offset`` (m, in W: by default 0.17 m
+    against +x, where the roll-up's own excursion goes, ~0.35 m out and back), with the
+    stronger palm-stopping weights of :data:`REST_BALANCE_Q` (docs/control.md, "A balance a
+    robot can hold").
     """
     from .tvlqr import TVLQR, supported
 
     if slide_control not in ("forces", "tvlqr"):
         raise ValueError(f"slide_control: 'forces' or 'tvlqr' (got {slide_control!r})")
+    if balance_from not in ("transition", "end"):
+        raise ValueError(f"balance_from: 'transition' or 'end' (got {balance_from!r})")
+    offset = np.asarray(rest_offset, dtype=float).reshape(-1)
+    if offset.shape != (2,) or not np.all(np.isfinite(offset)) or np.any(np.abs(offset) > 1.0):
+        raise ValueError(f"rest_offset: two finite numbers within ±1 m (got {rest_offset!r})")
     segments = plan_segments(plan)
     params = plan.params if params is None else params  # type: ignore[attr-defined]
     _check_params(params)
     last = segments[-1]
     b: BalanceLQR | None = None
+    # the balance takes over at the roll's start: only where something precedes the roll
+    early = feedback and last.combination == "FN" and balance_from == "transition" and len(segments) > 1
     if feedback and last.combination == "FN":
-        pos = np.asarray(last.path.palm)[-1, :2]  # type: ignore[attr-defined]
-        b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
+        if early:
+            pos = np.asarray(last.path.palm)[0, :2] + offset  # type: ignore[attr-defined]
+            b = balance if balance is not None else BalanceLQR.design(
+                params, palm_position=pos, mu_margin=mu_margin, Q=np.diag(REST_BALANCE_Q),
+                palm_error_max=REST_PALM_ERROR_MAX)
+            lean = REST_LEAN if lean is None else lean
+        else:
+            pos = np.asarray(last.path.palm)[-1, :2]  # type: ignore[attr-defined]
+            b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
+    lean = (0.5, 0.3, 0.4) if lean is None else lean
     ctrls: list[Controller] = []
     for i, s in enumerate(segments):
         p = s.path
-        if feedback and s.combination == "FF":
+        if early and i == len(segments) - 1:
+            ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]  # never runs: the tail has it
+        elif feedback and s.combination == "FF":
             ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,  # type: ignore[attr-defined]
                                        s.face, mu_margin))
         elif feedback and segment_feedback and slide_control == "forces" and s.combination in ("LL", "RR") \
@@ -752,4 +801,5 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                                         normal_floor=tail_normal_floor, u_max=np.asarray(tail_u_max, dtype=float)), b)
     return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),  # type: ignore[attr-defined]
                           tuple(ctrls), tuple(s.combination for s in segments),
-                          tuple(int(s.face) for s in segments), tail, last.combination)
+                          tuple(int(s.face) for s in segments), tail, last.combination,
+                          float(last.path.times[0]) if early else None)  # type: ignore[attr-defined]

@@ -32,10 +32,87 @@ from nonprehensile.model.simulator import simulate
 from .controllers import PlanController, plan_controller, plan_segments
 from .sensors import ESTIMATED_COMBINATIONS, Camera, ContactEstimator
 
-__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "run_faces", "MAX_HOLD_S"]
+__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "run_faces", "MAX_HOLD_S",
+           "DEFAULT_HOLD_S", "REST_SPEED_M_S", "REST_ANGULAR_SPEED_RAD_S", "palm_limit_violation", "task_palm_limits"]
 
 #: cap on the time the controller runs after the plan's end
 MAX_HOLD_S = 60.0
+#: how long a run goes on after the plan's end by default: long enough to see a balance fall
+#: (the falls seen came 0.1–0.7 s after the transition) and to see the palm come to rest
+DEFAULT_HOLD_S = 3.0
+#: a balance a robot can hold: at the run's end the palm slower than this (m/s, rad/s)
+REST_SPEED_M_S = 0.05
+REST_ANGULAR_SPEED_RAD_S = 0.2
+#: ... its mean speed over the run's last 0.2 s (displacement / time)
+REST_WINDOW_S = 0.2
+
+
+def task_palm_limits(plan: Any) -> tuple[Any, str]:
+    """The palm limits of the task a plan was made for (``plan.task``: a built-in name or a
+    task file), and a note: ``(PalmLimits, "")``; where the task cannot be read, the product's
+    defaults (:data:`~nonprehensile.planning.limits.DEFAULT_PALM_LIMITS`) and a note saying so."""
+    from nonprehensile.planning.limits import DEFAULT_PALM_LIMITS
+
+    task = getattr(plan, "task", None)
+    if not isinstance(task, str) or not task:
+        return DEFAULT_PALM_LIMITS, "palm limits: the plan names no task; the default limits checked"
+    try:
+        if getattr(plan, "segments", None) is not None:
+            from nonprehensile.planning.hybrid_task import load_hybrid_task
+
+            return load_hybrid_task(task).palm_limits, ""
+        from nonprehensile.planning.tasks import load_task
+
+        return load_task(task).palm_limits, ""
+    except (ValueError, OSError) as exc:
+        return DEFAULT_PALM_LIMITS, f"palm limits: task {task!r} not read ({exc}); the default limits checked"
+
+
+def palm_limit_violation(t: Any, z: Any, u: Any, limits: Any) -> dict[str, Any] | None:
+    """The first sample of an executed palm path outside ``limits`` (a
+    :class:`~nonprehensile.planning.limits.PalmLimits`): the planners' test (speed, angular
+    speed, acceleration and angular acceleration of the held input, tilt, the reach of its
+    point about the arm's base) on every sample, or None.
+
+    Returns ``{"kind", "t", "value", "limit", "why"}``; ``kind`` one of ``speed``,
+    ``angular_speed``, ``accel``, ``angular_accel``, ``tilt``, ``reach``.
+
+    Examples
+    --------
+    >>> from nonprehensile.planning.limits import PalmLimits
+    >>> z = np.zeros((3, 12)); z[2, 9] = 2.0                       # 2 m/s at t = 0.002 s
+    >>> v = palm_limit_violation([0.0, 0.001, 0.002], z, np.zeros((3, 3)), PalmLimits(speed=1.5))
+    >>> v["kind"], v["t"], v["value"]
+    ('speed', 0.002, 2.0)
+    """
+    t, z, u = np.asarray(t, dtype=float), np.asarray(z, dtype=float), np.asarray(u, dtype=float)
+    pal = z[:, PALM]
+    x, y, th, vx, vy, w = (pal[:, i] for i in range(6))
+    checks = [("speed", np.hypot(vx, vy), limits.speed, "m/s", "palm speed"),
+              ("angular_speed", np.abs(w), limits.angular_speed, "rad/s", "palm angular speed"),
+              ("accel", np.hypot(u[:, 0], u[:, 1]), limits.accel, "m/s²", "palm acceleration"),
+              ("angular_accel", np.abs(u[:, 2]), limits.angular_accel, "rad/s²", "palm angular acceleration"),
+              ("tilt", np.abs(th), limits.tilt, "rad", "palm tilt")]
+    if limits.reach is not None:
+        r = limits.reach
+        c, s_ = np.cos(th), np.sin(th)
+        px = x + c * r.point[0] - s_ * r.point[1]
+        py = y + s_ * r.point[0] + c * r.point[1]
+        checks.append(("reach", np.hypot(px - r.center[0], py - r.center[1]), r.radius, "m",
+                       f"the palm's point ({r.point[0]:g}, {r.point[1]:g}) m from the arm's base "
+                       f"({r.center[0]:g}, {r.center[1]:g})"))
+    first: dict[str, Any] | None = None
+    for kind, val, lim, unit, what in checks:
+        bad = np.flatnonzero(val > lim)  # the planners' test: strictly beyond the limit fails
+        if bad.size and (first is None or t[bad[0]] < first["t"]):
+            k = int(bad[0])
+            first = {"kind": kind, "t": float(t[k]), "value": float(val[k]), "limit": float(lim),
+                     "why": f"{what} {val[k]:.4g} {unit} over its limit {lim:.4g} {unit} at t = {t[k]:.3f} s"}
+    return first
+
+
+def _finite_or_none(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
 
 
 def _frozen(a: Any, dtype: Any = float) -> NDArray[Any]:
@@ -88,7 +165,8 @@ class ExecutionResult:
     mode_sequence_held : bool
         The world followed the planned sequence and stayed in its last combination to the end.
     max_tracking_error_m : float
-        Largest distance between the object's COM and the plan's, over the plan's duration.
+        Largest distance between the object's COM and the plan's, over the plan's duration up to
+        where the balance tail takes over (``PlanController.tail_start``).
     final_error_m, final_angle_error_rad : float
         At the end, the object's palm-frame position and angle against the plan's final ones.
     transition_time_s : float
@@ -104,6 +182,15 @@ class ExecutionResult:
     faces : (N,) int
         The face the block rests on (which corners play A and B) from each sample on, as the
         simulator ran it; left out, :func:`run_faces` infers it from ``z`` and ``combinations``.
+    limit_violation : dict or None
+        The first sample where the executed palm path left the task's palm limits or the
+        arm's reach (:func:`palm_limit_violation`: kind, t, value, limit, why); None: within.
+    final_palm_speed, final_palm_angular_speed : float
+        The palm's mean speed (m/s) and angular speed (rad/s) over the run's last
+        :data:`REST_WINDOW_S` (0.2 s): its displacement over that time.
+    at_rest : bool
+        For a plan ending in FN: the palm at the end slower than :data:`REST_SPEED_M_S` and
+        :data:`REST_ANGULAR_SPEED_RAD_S` (a balance a robot can hold); True otherwise.
     """
 
     t: NDArray[np.float64]
@@ -125,6 +212,10 @@ class ExecutionResult:
     feedback: bool
     notes: tuple[str, ...] = field(default=())
     faces: Any = None
+    limit_violation: dict[str, Any] | None = None
+    final_palm_speed: float = math.nan
+    final_palm_angular_speed: float = math.nan
+    at_rest: bool = True
 
     def __post_init__(self) -> None:
         for name in ("t", "z", "u", "estimates"):
@@ -135,6 +226,17 @@ class ExecutionResult:
         object.__setattr__(self, "faces", _frozen(faces, np.int64))
         if self.faces.shape != self.t.shape:
             raise ValueError(f"faces: expected one face per sample ({self.t.shape[0]}), got shape {self.faces.shape}")
+
+    @property
+    def within_limits(self) -> bool:
+        """The executed palm path stayed within the palm limits and the arm's reach."""
+        return self.limit_violation is None
+
+    @property
+    def succeeded(self) -> bool:
+        """The planned sequence held to the end, within the palm limits and, after a plan
+        ending in FN, with the palm at rest at the end."""
+        return bool(self.mode_sequence_held and self.within_limits and self.at_rest)
 
     @property
     def final_error(self) -> float:
@@ -153,6 +255,12 @@ class ExecutionResult:
             "transition_time_s": None if math.isnan(self.transition_time_s) else self.transition_time_s,
             "balance_time_s": self.balance_time_s,
             "fell": self.fell,
+            "within_limits": self.within_limits,
+            "limit_violation": None if self.limit_violation is None else dict(self.limit_violation),
+            "final_palm_speed": _finite_or_none(self.final_palm_speed),
+            "final_palm_angular_speed": _finite_or_none(self.final_palm_angular_speed),
+            "at_rest": self.at_rest,
+            "succeeded": self.succeeded,
             "feedback": self.feedback,
             "seed": self.seed,
             "world": {"mu": self.world.mu, "m": self.world.m},
@@ -257,7 +365,8 @@ def _sequence(combos: Any) -> tuple[str, ...]:
 
 def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
-            hold_s: float = 2.0, seed: int = 0, stop_on_fall: bool = True) -> ExecutionResult:
+            hold_s: float = DEFAULT_HOLD_S, seed: int = 0, stop_on_fall: bool = True,
+            palm_limits: Any = None) -> ExecutionResult:
     """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` (or a single-mode
     :class:`~nonprehensile.planning.result.PlanResult`: one segment) in the simulator.
 
@@ -276,11 +385,15 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     control_rate_hz : float
         Sampling rate of the controller (zero-order hold), in (0, 1e5].
     hold_s : float
-        How long the run goes on after the plan's end, in [0, 60] s.
+        How long the run goes on after the plan's end, in [0, 60] s (default 3 s:
+        ``balance_time_s`` runs from the transition to a fall or the run's end).
     seed : int
         Seeds the camera's noise.
     stop_on_fall : bool
         End the run when the world leaves the plan's last combination after entering it.
+    palm_limits : PalmLimits, optional
+        What the executed palm path is checked against (default the plan's task's,
+        :func:`task_palm_limits`); a run that leaves them has ``limit_violation`` set.
     """
     segments = plan_segments(plan)
     nominal = plan.params
@@ -300,6 +413,13 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         controller = plan_controller(plan, nominal, feedback=feedback)
     elif not isinstance(controller, PlanController):
         raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
+    from nonprehensile.planning.limits import PalmLimits
+
+    limit_note = ""
+    if palm_limits is None:
+        palm_limits, limit_note = task_palm_limits(plan)
+    elif not isinstance(palm_limits, PalmLimits):
+        raise ValueError(f"palm_limits: expected a PalmLimits, got {type(palm_limits).__name__}")
     rng = np.random.default_rng(seed)
     dt = 1.0 / float(control_rate_hz)
     seg0 = segments[0]
@@ -356,7 +476,9 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     ref_t = np.concatenate([s.path.times if i == 0 else s.path.times[1:] for i, s in enumerate(segments)])
     ref_p = np.concatenate([s.path.object_world[:, :2] if i == 0 else s.path.object_world[1:, :2]
                             for i, s in enumerate(segments)])
-    inside = t_arr <= controller.end + 1e-12
+    # ... up to where the controller follows it (a balance that takes over at the roll's
+    # start, plan_controller(balance_from="transition"), does not follow the planned roll)
+    inside = t_arr <= getattr(controller, "tail_start", controller.end) + 1e-12
     pos = np.array([object_pose_world(zk)[:2] for zk in z_arr[inside]])
     ref = np.column_stack([np.interp(t_arr[inside], ref_t, ref_p[:, j]) for j in range(2)])
     max_err = float(np.max(np.linalg.norm(pos - ref, axis=1))) if pos.size else math.nan
@@ -369,6 +491,28 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     held = seq == planned and not fell and abs(t_arr[-1] - t_end) < 1e-9
     t_stop = t_fall if fell else float(t_arr[-1])
     balance = (t_stop - t_enter) if (last == "FN" and not math.isnan(t_enter)) else 0.0
-    return ExecutionResult(t_arr, z_arr, np.array(us), tuple(cs), np.array(es), seq, planned, bool(held), max_err,
+    u_arr = np.array(us)
+    # the executed palm path against the task's limits, every sample (the input held from it on)
+    violation = palm_limit_violation(t_arr, z_arr, u_arr, palm_limits)
+    if limit_note:
+        notes.append(limit_note)
+    if violation is not None:
+        notes.append(f"t={violation['t']:.3f}: left the palm limits ({violation['why']})")
+    # the palm's mean speed over the run's last REST_WINDOW_S: the camera's noise makes the
+    # balance's palm jitter (~0.1-0.2 rad/s sample to sample) about a palm that is still
+    k0 = int(np.searchsorted(t_arr, t_arr[-1] - REST_WINDOW_S - 1e-12))
+    span = float(t_arr[-1] - t_arr[k0])
+    if span > 0:
+        d = z_arr[-1, PALM] - z_arr[k0, PALM]
+        v_end, w_end = float(math.hypot(d[0], d[1]) / span), float(abs(d[2]) / span)
+    else:
+        v_end, w_end = float(math.hypot(zf[PALM][3], zf[PALM][4])), float(abs(zf[PALM][5]))
+    rest = True
+    if last == "FN":
+        rest = v_end < REST_SPEED_M_S and w_end < REST_ANGULAR_SPEED_RAD_S
+        if not rest:
+            notes.append(f"t={t_arr[-1]:.3f}: the palm not at rest at the end ({v_end:.3g} m/s, {w_end:.3g} rad/s; "
+                         f"at rest: < {REST_SPEED_M_S:g} m/s and < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
+    return ExecutionResult(t_arr, z_arr, u_arr, tuple(cs), np.array(es), seq, planned, bool(held), max_err,
                            final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
-                           tuple(notes), np.array(fs, dtype=np.int64))
+                           tuple(notes), np.array(fs, dtype=np.int64), violation, v_end, w_end, bool(rest))

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from .execute import MAX_HOLD_S, draw_world, execute
+from .execute import DEFAULT_HOLD_S, MAX_HOLD_S, REST_ANGULAR_SPEED_RAD_S, REST_SPEED_M_S, draw_world, execute
 from .sensors import Camera
 
 __all__ = ["RunOutcome", "RobustnessResult", "robustness", "run_seeds", "run_world", "run_succeeded",
@@ -249,9 +249,10 @@ class RobustnessResult:
         }
 
     def success_rule(self) -> str:
-        rule = "the planned mode sequence held to the end"
+        rule = "the planned mode sequence held to the end and the executed palm path within the palm limits and reach"
         if self.ends_balanced:
-            rule += f" and balance_time_s >= {self.min_balance_s:g} s"
+            rule += (f" and balance_time_s >= {self.min_balance_s:g} s and the palm at rest at the end"
+                     f" (< {REST_SPEED_M_S:g} m/s, < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
         if self.max_final_error_m is not None:
             rule += f" and final_error <= {self.max_final_error_m:g} m"
         return rule
@@ -276,9 +277,11 @@ def _one_run(plan: Any, k: int, cfg: dict[str, Any]) -> RunOutcome:
 
 def run_succeeded(r: Any, *, min_balance_s: float = 2.0, max_final_error_m: float | None = None) -> bool:
     """The study's success rule on one :class:`.execute.ExecutionResult`: the planned mode
-    sequence held to the end, and for a plan ending in FN ``balance_time_s >= min_balance_s``,
+    sequence held to the end, the executed palm path within the task's palm limits and the
+    arm's reach (``within_limits``), after a plan ending in FN the palm at rest at the end
+    (``at_rest``), and for a plan ending in FN ``balance_time_s >= min_balance_s``,
     and with ``max_final_error_m`` given ``final_error_m <= max_final_error_m``."""
-    ok = bool(r.mode_sequence_held)
+    ok = bool(r.mode_sequence_held) and bool(getattr(r, "within_limits", True)) and bool(getattr(r, "at_rest", True))
     if r.planned_sequence[-1] == "FN":
         ok = ok and r.balance_time_s >= min_balance_s
     if max_final_error_m is not None:
@@ -338,7 +341,7 @@ def _check_int(name: str, v: Any, low: int, high: int) -> int:
 
 def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, mass_error: float = 0.1,
                size_error: float = 0.0, camera: Camera | None = Camera(), feedback: bool = True,
-               hold_s: float = 2.0, min_balance_s: float = 2.0, max_final_error_m: float | None = None,
+               hold_s: float = DEFAULT_HOLD_S, min_balance_s: float = 2.0, max_final_error_m: float | None = None,
                progress: Callable[[int, int], None] | None = None, workers: int = 1) -> RobustnessResult:
     """Execute ``plan`` ``runs`` times under parameter draws and camera noise.
 
@@ -490,7 +493,7 @@ def _camera_dict(cam: Camera | None) -> dict[str, Any] | None:
 
 
 def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, mass_error: float = 0.1,
-                     camera: Camera | None = Camera(), feedback: bool = True, hold_s: float = 2.0,
+                     camera: Camera | None = Camera(), feedback: bool = True, hold_s: float = DEFAULT_HOLD_S,
                      min_balance_s: float = 2.0, max_final_error_m: float | None = None,
                      name: str = STUDY_NAME) -> Any:
     """The study of :func:`robustness` as a :class:`~nonprehensile.studies.Study`: runs
