@@ -43,7 +43,7 @@ def test_study_fields_and_rule(plan, study):
     for o in study.outcomes:
         assert 0.8 <= o.mu_scale <= 1.2 and 0.9 <= o.m_scale <= 1.1
         assert o.mu == pytest.approx(plan.params.mu * o.mu_scale) and o.m == pytest.approx(plan.params.m * o.m_scale)
-        assert o.success == (o.mode_sequence_held and o.balance_time_s >= 2.0)
+        assert o.success == (o.mode_sequence_held and o.balance_time_s >= 2.0 and o.within_limits and o.at_rest)
     assert study.successes == sum(o.success for o in study.outcomes)
     assert study.successes <= study.balanced == sum(o.balance_time_s >= 2.0 and not o.fell for o in study.outcomes)
     assert study.success_rate == study.successes / RUNS
@@ -73,7 +73,7 @@ def test_a_run_is_its_seeds_alone(plan, study):
     world_ss, camera_seed = run_seeds(7, 1)
     assert camera_seed == o.camera_seed
     world = draw_world(plan.params, np.random.default_rng(world_ss), mu_error=0.2, m_error=0.1)
-    r = execute(plan, world=world, camera=Camera(), seed=camera_seed, hold_s=2.0)
+    r = execute(plan, world=world, camera=Camera(), seed=camera_seed)  # the study's default hold (3 s)
     assert (world.mu, world.m) == (o.mu, o.m)
     assert (r.balance_time_s, r.max_tracking_error_m, r.final_error_m) == (o.balance_time_s, o.max_tracking_error_m,
                                                                            o.final_error)

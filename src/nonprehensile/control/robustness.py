@@ -109,6 +109,11 @@ class RunOutcome:
     final_angle_error_rad: float
     fell: bool
     success: bool
+    #: the executed palm path within the task's palm limits and reach (the first sample out:
+    #: ``limit_violation``), and after a plan ending in FN the palm at rest at the end
+    within_limits: bool = True
+    at_rest: bool = True
+    limit_violation: dict[str, Any] | None = None
 
     def draw(self) -> dict[str, Any]:
         return {"mu": self.mu, "m": self.m, "mu_scale": self.mu_scale, "m_scale": self.m_scale,
@@ -120,7 +125,9 @@ class RunOutcome:
                 "transition_time_s": None if math.isnan(self.transition_time_s) else self.transition_time_s,
                 "balance_time_s": self.balance_time_s, "max_tracking_error_m": _json_float(self.max_tracking_error_m),
                 "final_error": _json_float(self.final_error),
-                "final_angle_error_rad": _json_float(self.final_angle_error_rad), "fell": self.fell}
+                "final_angle_error_rad": _json_float(self.final_angle_error_rad), "fell": self.fell,
+                "within_limits": self.within_limits, "at_rest": self.at_rest,
+                "limit_violation": None if self.limit_violation is None else dict(self.limit_violation)}
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"run": self.run, "draw": self.draw(), **self.outcome()}
@@ -272,7 +279,8 @@ def _one_run(plan: Any, k: int, cfg: dict[str, Any]) -> RunOutcome:
     return RunOutcome(k, float(world.mu), float(world.m), float(world.mu / params.mu), float(world.m / params.m),
                       camera_seed, tuple(r.mode_sequence), bool(r.mode_sequence_held), float(r.transition_time_s),
                       float(r.balance_time_s), float(r.max_tracking_error_m), float(r.final_error_m),
-                      float(r.final_angle_error_rad), bool(r.fell), ok)
+                      float(r.final_angle_error_rad), bool(r.fell), ok, bool(r.within_limits), bool(r.at_rest),
+                      None if r.limit_violation is None else dict(r.limit_violation))
 
 
 def run_succeeded(r: Any, *, min_balance_s: float = 2.0, max_final_error_m: float | None = None) -> bool:
@@ -557,9 +565,16 @@ def _fields(cls: Any) -> Any:
 
 def _outcome(m: dict[str, Any]) -> RunOutcome:
     values = {}
+    import dataclasses
+
     for f in _fields(RunOutcome):
+        if f.name not in m and f.default is not dataclasses.MISSING:  # a row stored before the field
+            values[f.name] = f.default
+            continue
         v = m[f.name]
-        if f.name == "mode_sequence":
+        if f.name == "limit_violation":
+            v = None if v is None else dict(v)
+        elif f.name == "mode_sequence":
             v = tuple(v)
         elif v is None:  # a NaN or inf was stored as null
             v = math.nan
