@@ -1,8 +1,10 @@
 """Behaviour fingerprints: what users see, recorded so that a refactor can prove it kept it.
 
 Plans of every built-in task (grasp-8.2 seeds 0-9, every other task seeds 0-4: status,
-samples, iterations and the whole path) and the events of every built-in scenario (from, to,
-guard, time).  ``--write FILE`` records them; ``--check FILE`` compares the current code
+samples, iterations and the whole path), of every built-in multi-mode task (seeds 0-4: status,
+sequence, samples, iterations, the jumps and every segment's path) and the events of every
+built-in scenario (from, to, guard, time).  A record without the multi-mode plans (older) is
+compared on what it has.  ``--write FILE`` records them; ``--check FILE`` compares the current code
 with a record (counts and names exactly, path arrays and event times to ``--tol``) and
 exits 1 on any difference, listing each.
 
@@ -44,6 +46,25 @@ def plan_fingerprints() -> dict[str, Any]:
     return out
 
 
+def hybrid_fingerprints() -> dict[str, Any]:
+    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+
+    out: dict[str, Any] = {}
+    for task in builtin_hybrid_task_names():
+        for seed in range(5):
+            d = plan_hybrid(task, seed=seed).to_json_dict()
+            out[f"{task}/{seed}"] = {
+                "status": d["status"], "sequence": d["sequence"], "samples": d["samples"],
+                "iterations": d["iterations"],
+                "jumps": [[j["source"], j["target"], j["guard"], j["kind"], j["t"]] for j in d["jumps"]],
+                "segments": [{"combination": sg["combination"], "face": sg["face"],
+                              "combinations": sg["path"]["combinations"],
+                              **{k: sg["path"][k] for k in PATH_KEYS}} for sg in d["segments"]]}
+            print(f"  {task} seed {seed}: {d['status']} {d['samples']} samples", file=sys.stderr)
+    return out
+
+
 def event_fingerprints() -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name in builtin_scenarios():
@@ -70,6 +91,31 @@ def compare(ref: dict[str, Any], new: dict[str, Any], tol: float) -> list[str]:
                 diffs.append(f"plan {key}: {k} shape {x.shape} -> {y.shape}")
             elif x.size and np.max(np.abs(x - y)) > tol:
                 diffs.append(f"plan {key}: {k} differs by {np.max(np.abs(x - y)):.3g}")
+    for key, a in ref.get("hybrid", {}).items():
+        b = new["hybrid"].get(key)
+        if b is None:
+            diffs.append(f"multi-mode plan {key}: missing")
+            continue
+        for k in ("status", "sequence", "samples", "iterations"):
+            if a[k] != b[k]:
+                diffs.append(f"multi-mode plan {key}: {k} {a[k]!r} -> {b[k]!r}")
+        if [j[:4] for j in a["jumps"]] != [j[:4] for j in b["jumps"]]:
+            diffs.append(f"multi-mode plan {key}: jumps {[j[:3] for j in a['jumps']]} -> {[j[:3] for j in b['jumps']]}")
+        elif a["jumps"] and max(abs(x[4] - y[4]) for x, y in zip(a["jumps"], b["jumps"])) > tol:
+            diffs.append(f"multi-mode plan {key}: jump times differ")
+        if len(a["segments"]) != len(b["segments"]):
+            diffs.append(f"multi-mode plan {key}: {len(a['segments'])} -> {len(b['segments'])} segments")
+            continue
+        for n, (sa, sb) in enumerate(zip(a["segments"], b["segments"])):
+            for k in ("combination", "face", "combinations"):
+                if sa[k] != sb[k]:
+                    diffs.append(f"multi-mode plan {key}: segment {n} {k} differs")
+            for k in PATH_KEYS:
+                x, y = np.asarray(sa[k], float), np.asarray(sb[k], float)
+                if x.shape != y.shape:
+                    diffs.append(f"multi-mode plan {key}: segment {n} {k} shape {x.shape} -> {y.shape}")
+                elif x.size and np.max(np.abs(x - y)) > tol:
+                    diffs.append(f"multi-mode plan {key}: segment {n} {k} differs by {np.max(np.abs(x - y)):.3g}")
     for key, a in ref["events"].items():
         b = new["events"].get(key)
         if b is None:
@@ -93,15 +139,16 @@ def main() -> int:
     g.add_argument("--check", type=Path, help="compare with the fingerprints in this JSON file")
     ap.add_argument("--tol", type=float, default=1e-12, help="path tolerance (default 1e-12)")
     args = ap.parse_args()
-    new = {"plans": plan_fingerprints(), "events": event_fingerprints()}
+    new = {"plans": plan_fingerprints(), "hybrid": hybrid_fingerprints(), "events": event_fingerprints()}
     if args.write:
         args.write.write_text(json.dumps(new) + "\n")
-        print(f"wrote {len(new['plans'])} plans and {len(new['events'])} scenarios to {args.write}")
+        print(f"wrote {len(new['plans'])} plans, {len(new['hybrid'])} multi-mode plans and {len(new['events'])} "
+              f"scenarios to {args.write}")
         return 0
     diffs = compare(json.loads(args.check.read_text()), new, args.tol)
     for d in diffs:
         print(d)
-    print(f"{len(new['plans'])} plans, {len(new['events'])} scenarios: "
+    print(f"{len(new['plans'])} plans, {len(new['hybrid'])} multi-mode plans, {len(new['events'])} scenarios: "
           + ("identical" if not diffs else f"{len(diffs)} differences"))
     return 1 if diffs else 0
 
