@@ -75,6 +75,16 @@ def event_fingerprints() -> dict[str, Any]:
     return out
 
 
+def _paths(where: str, a: dict[str, Any], b: dict[str, Any], tol: float, diffs: list[str]) -> None:
+    """The path arrays of two records: shapes exactly, values to ``tol``."""
+    for k in PATH_KEYS:
+        x, y = np.asarray(a[k], float), np.asarray(b[k], float)
+        if x.shape != y.shape:
+            diffs.append(f"{where}: {k} shape {x.shape} -> {y.shape}")
+        elif x.size and np.max(np.abs(x - y)) > tol:
+            diffs.append(f"{where}: {k} differs by {np.max(np.abs(x - y)):.3g}")
+
+
 def compare(ref: dict[str, Any], new: dict[str, Any], tol: float) -> list[str]:
     diffs: list[str] = []
     for key, a in ref["plans"].items():
@@ -85,12 +95,7 @@ def compare(ref: dict[str, Any], new: dict[str, Any], tol: float) -> list[str]:
         for k in ("status", "samples", "iterations", "stats", "combinations"):
             if a[k] != b[k]:
                 diffs.append(f"plan {key}: {k} {a[k]!r} -> {b[k]!r}")
-        for k in PATH_KEYS:
-            x, y = np.asarray(a[k], float), np.asarray(b[k], float)
-            if x.shape != y.shape:
-                diffs.append(f"plan {key}: {k} shape {x.shape} -> {y.shape}")
-            elif x.size and np.max(np.abs(x - y)) > tol:
-                diffs.append(f"plan {key}: {k} differs by {np.max(np.abs(x - y)):.3g}")
+        _paths(f"plan {key}", a, b, tol, diffs)
     for key, a in ref.get("hybrid", {}).items():
         b = new["hybrid"].get(key)
         if b is None:
@@ -110,12 +115,7 @@ def compare(ref: dict[str, Any], new: dict[str, Any], tol: float) -> list[str]:
             for k in ("combination", "face", "combinations"):
                 if sa[k] != sb[k]:
                     diffs.append(f"multi-mode plan {key}: segment {n} {k} differs")
-            for k in PATH_KEYS:
-                x, y = np.asarray(sa[k], float), np.asarray(sb[k], float)
-                if x.shape != y.shape:
-                    diffs.append(f"multi-mode plan {key}: segment {n} {k} shape {x.shape} -> {y.shape}")
-                elif x.size and np.max(np.abs(x - y)) > tol:
-                    diffs.append(f"multi-mode plan {key}: segment {n} {k} differs by {np.max(np.abs(x - y)):.3g}")
+            _paths(f"multi-mode plan {key}: segment {n}", sa, sb, tol, diffs)
     for key, a in ref["events"].items():
         b = new["events"].get(key)
         if b is None:
