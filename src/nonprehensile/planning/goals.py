@@ -187,13 +187,13 @@ class SwitchingSurfaceGoal:
         just lifted off and lies on an impact guard's zero level), and the combination stays
         consistent: every normal force and every fixed corner's friction cone within the
         model's tolerances (the margins of :func:`nonprehensile.model._kernels.margins_into`).
-        Where the look-ahead reaches the guard, the guard's target combination (when it has
-        one) holds its forces there, under that input and with the palm coasting (the dwell
-        after a jump): a slide that stops where the grasp could not hold would go on into
-        another combination.  So the flow reaches the guard in
-        the combination it was planned in, not after another jump (e.g. LL, which with a
-        steep palm holds only while the palm's rotation speeds up, must not be left to coast
-        into its stick guard: a corner lifts first).
+        Where the look-ahead reaches the guard of a jump that keeps the velocities (not an
+        impact), the guard's target combination (when it has one) holds its forces there,
+        under that input and with the palm coasting (the dwell after a jump): a slide that stops where the grasp could not hold would go on into
+        another combination.  So the flow reaches the guard in the combination it was planned
+        in, not after another jump (e.g. LL, which with a steep palm holds only while the
+        palm's rotation speeds up, must not be left to coast into its stick guard: a corner
+        lifts first).
 
     Examples
     --------
@@ -211,6 +211,8 @@ class SwitchingSurfaceGoal:
     target: NDArray[np.float64] | None = None
     approach: bool | str = False
     targets: tuple[str, ...] = field(init=False)
+    #: the guard is an impact's (its jump changes the velocities)
+    impact: bool = field(init=False)
 
     def __post_init__(self) -> None:
         from nonprehensile.model import COMBINATIONS, Params, guards
@@ -238,6 +240,7 @@ class SwitchingSurfaceGoal:
             raise ValueError(f"tolerance: must be a finite number > 0 (got {tol!r})")
         object.__setattr__(self, "guard", g.name)
         object.__setattr__(self, "targets", g.targets)
+        object.__setattr__(self, "impact", bool(g.impact))
         object.__setattr__(self, "tolerance", float(tol))
         object.__setattr__(self, "face", int(self.face))
         approach = self.approach
@@ -272,7 +275,8 @@ class SwitchingSurfaceGoal:
         ints[0, GI_FACE] = self.face
         ints[0, GI_GUARD:GI_GUARD + GUARD_ROW_SIZE] = self._row
         ints[0, GI_APPROACH] = APPROACH_INPUTS[self.approach] if self.approach else APPROACH_NONE
-        ints[0, GI_INTO] = COMBINATIONS.index(self.targets[0]) if len(self.targets) == 1 else -1
+        # (an impact changes the velocities: the forces before it say nothing of the target's)
+        ints[0, GI_INTO] = COMBINATIONS.index(self.targets[0]) if len(self.targets) == 1 and not self.impact else -1
         reals = np.concatenate([[self.tolerance], np.asarray(self.params.packed_array, dtype=float)])
         return CompiledGoal(ints, reals[None, :])
 
