@@ -34,8 +34,8 @@ def test_execute_json_fields_and_status(plan_file, capsys):
     assert d["max_tracking_error_m"] >= 0 and d["final_error"] >= 0 and d["balance_time_s"] >= 0
     assert 0.8 <= d["world"]["mu_scale"] <= 1.2 and 0.9 <= d["world"]["m_scale"] <= 1.1
     assert d["camera"]["sigma_position_m"] == pytest.approx(1e-3) and d["camera"]["latency_frames"] == 1
-    assert code == (0 if d["mode_sequence_held"] else 1)
-    assert (err == "") == d["mode_sequence_held"]
+    assert code == (0 if d["succeeded"] else 1)
+    assert (err == "") == d["succeeded"]
 
 
 def test_execute_text_and_out_dir(plan_file, tmp_path, capsys):
@@ -47,7 +47,7 @@ def test_execute_text_and_out_dir(plan_file, tmp_path, capsys):
     assert d["camera"] is None and d["world"]["mu_scale"] == 1.0 and d["hold_s"] == 0.5
     traj = d["trajectory"]
     assert len(traj["t"]) == len(traj["z"]) == len(traj["combinations"]) > 100
-    assert code == (0 if d["mode_sequence_held"] else 1)
+    assert code == (0 if d["succeeded"] else 1)
     assert (out_dir / "execution.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
