@@ -189,11 +189,11 @@ class SwitchingSurfaceGoal:
         model's tolerances (the margins of :func:`nonprehensile.model._kernels.margins_into`).
         Where the look-ahead reaches the guard of a jump that keeps the velocities (not an
         impact), the guard's target combination (when it has one) holds its forces there,
-        under that input and with the palm coasting (the dwell after a jump): a slide that stops where the grasp could not hold would go on into
-        another combination.  So the flow reaches the guard in the combination it was planned
-        in, not after another jump (e.g. LL, which with a steep palm holds only while the
-        palm's rotation speeds up, must not be left to coast into its stick guard: a corner
-        lifts first).
+        under that input and with the palm coasting (the dwell after a jump): a slide that
+        stops where the grasp could not hold would go on into another combination.  So the
+        flow reaches the guard in the combination it was planned in, not after another jump
+        (e.g. LL, which with a steep palm holds only while the palm's rotation speeds up, must
+        not be left to coast into its stick guard: a corner lifts first).
 
     Examples
     --------
