@@ -5,7 +5,7 @@
     m ± 10 %, uniform, generator ``default_rng([plan seed, run])``): balanced on the corner for
     at least 2 s after the transition; the open loop (``feedback=False``) on the same draws.
     The plans of ``--other-seeds`` are run the same way with ``--other-runs`` draws each.
-(b) a ``slide-5cm`` plan (``planning.rrt.plan``, ``--plan-seed``) held by its controller
+(b) a ``slide-5cm`` plan (``planning.registry.plan``, ``--plan-seed``) held by its controller
     (``SlideTracking``: the contact forces set, the place along the palm tracked; the slide's
     model-based estimator) under the same noise and draws: it ends within 5 mm of its planned
     end (the block's place on the palm at the plan's end); open loop on the same draws, and
@@ -88,7 +88,7 @@ def _roll_study(plan_seed: int, runs: int, open_loop: bool, log) -> dict:
 def _slide_study(plan_seed: int, runs: int, log) -> dict:
     from nonprehensile.control.controllers import plan_controller
     from nonprehensile.control.execute import draw_world, execute
-    from nonprehensile.planning.rrt import plan as rrt_plan
+    from nonprehensile.planning.registry import plan as rrt_plan
 
     plan = rrt_plan("slide-5cm", seed=plan_seed)
     end_palm = np.asarray(plan.path.palm)[-1, :2]
@@ -133,7 +133,7 @@ def _slide_study(plan_seed: int, runs: int, log) -> dict:
 def _slide_other_seed(plan_seed: int, runs: int) -> dict:
     """Another slide-5cm plan seed: (b)'s and (c)'s draws with the default controller and camera."""
     from nonprehensile.control.execute import draw_world, execute
-    from nonprehensile.planning.rrt import plan as rrt_plan
+    from nonprehensile.planning.registry import plan as rrt_plan
 
     plan = rrt_plan("slide-5cm", seed=plan_seed)
     out = {"plan_seed": plan_seed, "runs": runs, "plan_duration_s": float(plan.path.times[-1])}

@@ -78,7 +78,7 @@ def _run(name: str, multi: bool, variant: str, seeds: int) -> dict:
     from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.hybrid_task import load_hybrid_task
     from nonprehensile.planning.limits import Margins, PalmLimits
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
     from nonprehensile.planning.tasks import load_task
 
     task = load_hybrid_task(name) if multi else load_task(name)

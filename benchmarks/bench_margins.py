@@ -63,7 +63,7 @@ def _row(task: str, seed: int, errors: list[float]) -> dict:
     from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.margins import plan_margins
     from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     t0 = time.perf_counter()
     hybrid = _is_hybrid(task)
@@ -139,7 +139,7 @@ def main() -> None:
 
     from nonprehensile.planning.hybrid import plan_hybrid
     from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     t0 = time.perf_counter()
     for task in tasks:  # compile (or load) the planner's and the simulator's kernels first

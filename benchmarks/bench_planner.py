@@ -26,7 +26,12 @@ if "--src" in sys.argv:  # before the package is imported: measure another check
 import numpy as np
 
 from nonprehensile.planning.problem import GoalRegion, PlanningProblem
-from nonprehensile.planning.rrt import RRTPlanner, plan
+from nonprehensile.planning.rrt import RRTPlanner
+
+try:
+    from nonprehensile.planning.registry import plan
+except ImportError:  # a tree from before the planner registry (compared against)
+    from nonprehensile.planning.rrt import plan
 from nonprehensile.planning.tasks import load_task
 
 #: the built-in tasks of the modes other than grasp

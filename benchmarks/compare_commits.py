@@ -36,7 +36,10 @@ def _worker() -> None:
     """Run in a child interpreter: one round of every measurement, JSON on stdout."""
     from nonprehensile.model.scenarios import load_scenario
     from nonprehensile.model.simulator import simulate
-    from nonprehensile.planning.rrt import plan
+    try:
+        from nonprehensile.planning.registry import plan
+    except ImportError:  # a tree from before the planner registry (compared against)
+        from nonprehensile.planning.rrt import plan
     from nonprehensile.planning import tasks as T
 
     def task_data(name: str) -> dict:

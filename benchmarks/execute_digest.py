@@ -61,7 +61,10 @@ def digests() -> dict[str, Any]:
     from nonprehensile.control.robustness import robustness, run_world
     from nonprehensile.control.sensors import Camera
     from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.rrt import plan as rrt_plan
+    try:
+        from nonprehensile.planning.registry import plan as rrt_plan
+    except ImportError:  # a tree from before the planner registry (compared against)
+        from nonprehensile.planning.rrt import plan as rrt_plan
 
     out: dict[str, Any] = {}
     multi = plan_hybrid("grasp-roll-8.3", seed=0)

@@ -24,7 +24,10 @@ import numpy as np
 
 from nonprehensile.model.scenarios import builtin_scenarios, load_scenario
 from nonprehensile.model.simulator import simulate
-from nonprehensile.planning.rrt import plan
+try:
+    from nonprehensile.planning.registry import plan
+except ImportError:  # a tree from before the planner registry (compared against)
+    from nonprehensile.planning.rrt import plan
 from nonprehensile.planning.tasks import builtin_task_names
 
 PATH_KEYS = ("times", "object_world", "object_palm", "palm", "palm_accel", "contact_forces")

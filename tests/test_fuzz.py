@@ -454,7 +454,7 @@ def test_fuzz_params(field: str, value: Any) -> None:
 @given(arg=st.sampled_from(["max_samples", "seed", "planner", "nearest", "keep_tree"]),
        value=st.sampled_from([0, -1, 1.5, "abc", [1], float("nan"), 10**12, True, 2**64]))
 def test_fuzz_plan_function(arg: str, value: Any) -> None:
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     FUZZ_COUNTS["plan API"] += 1
     if arg == "keep_tree" and value in (0, True):

@@ -89,3 +89,29 @@ def test_the_package_has_no_module_level_circle():
     assert result["circles_module_level"] == [], json.dumps(result["circles_module_level"], indent=1)
     for circle in result["circles_with_function_level"]:
         assert len(circle["modules"]) > 1 and circle["edges"]
+
+
+def test_the_package_has_no_import_circle_even_through_deferred_imports():
+    # issue 19 item 7: the five circles through function-level imports (controllers <-> tvlqr,
+    # dynamics <-> geometry, hybrid <-> replay, store <-> study, hybrid_plan <-> time_plots) are cut
+    result = ig.analyse(ROOT / "src" / "nonprehensile")
+    assert result["circles_with_function_level"] == [], json.dumps(result["circles_with_function_level"], indent=1)
+
+
+def test_the_study_engine_reaches_no_layer_above_it_by_string():
+    # the study kinds register themselves (nonprehensile.studies.kinds): no importlib reach from
+    # studies/ into the experiments or the controllers
+    result = ig.analyse(ROOT / "src" / "nonprehensile")
+    upward = [e for e in result["string_references"] if e["source"].startswith("nonprehensile.studies")
+              and e["target"].startswith(("nonprehensile.experiments", "nonprehensile.control"))]
+    assert upward == [], upward
+
+
+def test_the_study_engine_imports_no_experiment_nor_controller():
+    # the engine (study, store, runner, and the JSON they share) imports neither, at any level;
+    # only the list of built-in kinds (studies/kinds.py) sits above them
+    result = ig.analyse(ROOT / "src" / "nonprehensile")
+    engine = {f"nonprehensile.studies.{m}" for m in ("study", "store", "runner", "canonical")}
+    upward = [e for e in result["edges"] if e["source"] in engine
+              and e["target"].startswith(("nonprehensile.experiments", "nonprehensile.control"))]
+    assert upward == [], upward

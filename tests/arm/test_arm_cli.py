@@ -11,7 +11,7 @@ from nonprehensile.arm import COLUMNS, ArmParams, forward_kinematics
 from nonprehensile.cli import main
 from nonprehensile.output import write_json
 from nonprehensile.planning.hybrid import plan_hybrid
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 
 
 @pytest.fixture(autouse=True)

@@ -24,7 +24,7 @@ from nonprehensile.arm import (
 )
 from nonprehensile.planning.hybrid import plan_hybrid
 from nonprehensile.planning.result import PlanPath
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 
 ARM = ArmParams()
 

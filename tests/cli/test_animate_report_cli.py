@@ -15,7 +15,7 @@ def files(tmp_path_factory):
     from nonprehensile.control.execute import execute
     from nonprehensile.output import write_json
     from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plans")
     write_json(d / "grasp.json", plan("grasp-8.2", seed=0, keep_tree=False).to_json_dict())

@@ -72,15 +72,13 @@ needs_ompl = pytest.mark.skipif(not _have_ompl(), reason="OMPL's Python bindings
 _run = run_main
 
 
-def test_the_parser_restates_the_planner_names():
+def test_the_parsers_read_the_planner_names_from_the_registry():
     from nonprehensile.cli import experiment as cli_experiment
     from nonprehensile.cli import plan as cli_plan
-    from nonprehensile.experiments.planners import ALL_PLANNERS
-    from nonprehensile.planning.ompl_planners import OMPL_PLANNERS
-    from nonprehensile.planning.rrt import PLANNERS
+    from nonprehensile.planning import registry
 
-    assert cli_plan.OMPL_PLANNERS == OMPL_PLANNERS
-    assert cli_plan.PLANNERS == PLANNERS + OMPL_PLANNERS == ALL_PLANNERS == cli_experiment.PLANNERS
+    assert tuple(cli_plan.PLANNERS) == tuple(cli_experiment.PLANNERS) == registry.names()
+    assert registry.names()[:2] == ("rg-rrt", "rrt") and len(registry.names()) == 5
 
 
 @needs_ompl

@@ -17,7 +17,7 @@ def files(tmp_path_factory):
     from nonprehensile.model import Params
     from nonprehensile.model.state import flat_rest_state
     from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plot")
     single = plan("grasp-8.2", seed=0)

@@ -18,7 +18,7 @@ run = run_main
 def plan_file(tmp_path_factory):
     """A single-mode plan file (grasp-8.2, 1.32 s: played at 0.66 x real time by default)."""
     from nonprehensile.output import write_json
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plans")
     write_json(d / "grasp.json", plan("grasp-8.2", seed=0, keep_tree=False).to_json_dict())

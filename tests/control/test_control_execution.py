@@ -123,7 +123,7 @@ def test_faces_left_out_are_inferred_by_the_one_rule(nominal_run):
 
 @pytest.fixture(scope="module")
 def slide():
-    from nonprehensile.planning.rrt import plan as rrt_plan
+    from nonprehensile.planning.registry import plan as rrt_plan
 
     return rrt_plan("slide-5cm", seed=0)
 

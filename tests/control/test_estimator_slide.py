@@ -26,7 +26,7 @@ SIGMA_X0, SIGMA_V0 = 5e-4, 5e-3
 
 @pytest.fixture(scope="module")
 def slide():
-    from nonprehensile.planning.rrt import plan as rrt_plan
+    from nonprehensile.planning.registry import plan as rrt_plan
 
     return rrt_plan("slide-5cm", seed=0)
 

@@ -15,7 +15,7 @@ from nonprehensile.control.tvlqr import (
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import Params
 from nonprehensile.model.simulator import simulate
-from nonprehensile.planning.rrt import plan as rrt_plan
+from nonprehensile.planning.registry import plan as rrt_plan
 
 P = Params()
 

@@ -31,7 +31,7 @@ _PROBE = textwrap.dedent("""
     from nonprehensile.model import _kernels as K
     from nonprehensile.model.scenarios import load_scenario
     from nonprehensile.model.simulator import simulate
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
     sc = load_scenario("tip-over")
     traj = simulate(sc.model_params, sc.initial_state(), sc.palm_input, sc.duration)
     r = plan("slide-5cm", seed=0, max_samples=300, keep_tree=False)

@@ -7,11 +7,13 @@ import pytest
 
 from nonprehensile.model import Params, contact_dynamics
 from nonprehensile.planning import _grasp_kernel as K
+from nonprehensile.planning.interface import RG_RRT, RRT
 from nonprehensile.planning.problem import GoalRegion, PlanningProblem
 from nonprehensile.planning.propagators import GraspPropagator
 from nonprehensile.planning.replay import replay
 from nonprehensile.planning.result import PlanResult, PlanStatus
-from nonprehensile.planning.rrt import RRTPlanner, plan
+from nonprehensile.planning.registry import plan
+from nonprehensile.planning.rrt import RRTPlanner
 from nonprehensile.planning.state_space import StateSpace
 from nonprehensile.planning.tasks import load_task
 
@@ -159,11 +161,11 @@ def test_rg_rrt_never_extends_without_passing_the_test():
     problem, prop = task.build()
     sp = problem.space
     # Each iteration is a rejection, a new node or a failed extension — never two of them.
-    r = RRTPlanner(problem, prop, rg=True, seed=0, max_samples=500).solve()
+    r = RRTPlanner(problem, prop, strategy=RG_RRT, seed=0, max_samples=500).solve()
     rejected = r.stats["rg_rejections"]
     assert rejected > 0
     assert r.iterations >= (r.samples - 1) + rejected
-    plain = RRTPlanner(problem, prop, rg=False, seed=0, max_samples=500).solve()
+    plain = RRTPlanner(problem, prop, strategy=RRT, seed=0, max_samples=500).solve()
     assert plain.stats["rg_rejections"] == 0
     assert plain.iterations >= plain.samples - 1
 
@@ -176,15 +178,15 @@ def test_rg_rrt_never_extends_without_passing_the_test():
     assert np.all(sp.distance(reach, beside) > sp.distance(start, beside))
     tiny = np.full(6, 1e-9)
 
-    def run(goal, rg):
+    def run(goal, strategy):
         pb = PlanningProblem(sp, start, GoalRegion(goal, tiny), problem.start_z)
-        return RRTPlanner(pb, prop, rg=rg, seed=0, max_samples=50, goal_bias=1 - 1e-12,
+        return RRTPlanner(pb, prop, strategy=strategy, seed=0, max_samples=50, goal_bias=1 - 1e-12,
                           max_iterations=200).solve()
 
-    r = run(beside, rg=True)
+    r = run(beside, RG_RRT)
     assert (r.samples, r.iterations, r.stats["rg_rejections"]) == (1, 200, 200)
-    assert run(beside, rg=False).samples > 1
-    r = run(reach[4], rg=True)  # the zero-force member
+    assert run(beside, RRT).samples > 1
+    r = run(reach[4], RG_RRT)  # the zero-force member
     assert r.samples > 1 and r.stats["rg_rejections"] < r.iterations
 
 

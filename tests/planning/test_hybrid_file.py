@@ -69,7 +69,7 @@ def test_params_built_once(plan_dict, monkeypatch):
 
 
 def test_load_any_plan_reads_both_kinds(tmp_path, solved):
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     h, s = tmp_path / "h.json", tmp_path / "s.json"
     write_json(h, solved.to_json_dict())

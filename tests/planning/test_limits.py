@@ -17,7 +17,7 @@ from nonprehensile.planning.hybrid_task import load_hybrid_task
 from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits, Reach
 from nonprehensile.planning.margins import plan_margins
 from nonprehensile.planning.replay import replay
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.planning.tasks import builtin_task_names, load_task, task_from_mapping, builtin_task_data
 
 TOL = 1e-9

@@ -22,7 +22,7 @@ from nonprehensile.planning.hybrid import plan_hybrid
 from nonprehensile.planning.margins import PlanMargins, plan_margins
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanPath, PlanResult
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.planning.tasks import load_task
 from reference.contact import world_frame_contact_dynamics
 

@@ -9,13 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import active_combinations, contact_dynamics
 from nonprehensile.model.simulator import simulate
-from nonprehensile.hybrid import PiecewiseConstantInput
-from nonprehensile.planning.interface import TreeSearch
+from nonprehensile.planning.interface import RG_RRT, TreeSearch
 from nonprehensile.planning.propagators import ModelPropagator
 from nonprehensile.planning.replay import replay
-from nonprehensile.planning.rrt import RRTPlanner, plan
+from nonprehensile.planning.registry import plan
+from nonprehensile.planning.rrt import RRTPlanner
 from nonprehensile.planning.tasks import load_task
 
 #: task -> (combination, seeds tried, seeds that must solve)
@@ -103,7 +104,7 @@ def _grow(name: str, seed: int, cap: int):
     """Run the generic search to get every node's full state and input."""
     task = load_task(name)
     problem, prop = task.build()
-    r = TreeSearch(problem.space, prop, problem.start_z, problem.goal, rg=True, seed=seed,
+    r = TreeSearch(problem.space, prop, problem.start_z, problem.goal, strategy=RG_RRT, seed=seed,
                    goal_bias=task.goal_bias, max_samples=cap).solve()
     return prop, r.nodes, r.parent, r.inputs, r.forces
 

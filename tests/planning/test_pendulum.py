@@ -19,6 +19,8 @@ from numba import njit
 
 from nonprehensile.planning.goals import GoalRegion, GoalUnion
 from nonprehensile.planning.interface import (
+    RG_RRT,
+    RRT,
     CompiledPropagator,
     Propagator,
     SearchStatus,
@@ -131,7 +133,8 @@ CAP = 6000
 
 
 def search(rg: bool, seed: int, goal=UPRIGHT, **kw) -> TreeSearch:
-    return TreeSearch(SPACE, Pendulum(), START, goal, rg=rg, seed=seed, goal_bias=0.05, max_samples=CAP, **kw)
+    return TreeSearch(SPACE, Pendulum(), START, goal, strategy=RG_RRT if rg else RRT, seed=seed, goal_bias=0.05,
+                      max_samples=CAP, **kw)
 
 
 def test_the_pendulum_is_a_propagator_and_cannot_lift_itself():

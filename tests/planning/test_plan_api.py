@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from nonprehensile.planning import interface
-from nonprehensile.planning.rrt import MAX_SAMPLES, RRTPlanner, plan
+from nonprehensile.planning.registry import plan
+from nonprehensile.planning.rrt import MAX_SAMPLES, RRTPlanner
 from nonprehensile.planning.tasks import load_task
 
 
@@ -55,8 +56,16 @@ def grasp_build():
     return load_task("grasp-8.1").build()
 
 
+def test_planner_rejects_bad_rg(grasp_build):
+    # rg, the older spelling of strategy, is read at construction only
+    problem, prop = grasp_build
+    with pytest.raises(ValueError, match="^rg: must be True or False"):
+        RRTPlanner(problem, prop, rg=1)
+    assert RRTPlanner(problem, prop, rg=False).name == "rrt"
+
+
 @pytest.mark.parametrize("field, value, fragment", [
-    ("rg", 1, "rg: must be True or False"),
+    ("strategy", "rrt", "strategy: expected a Strategy"),
     ("max_iterations", 0, "max_iterations: must be between 1"),
     ("max_iterations", True, "max_iterations: must be an integer"),
     ("max_iterations", 2.5, "max_iterations: must be an integer"),
@@ -116,15 +125,16 @@ def test_the_warm_up_does_not_change_the_plan(monkeypatch, task, samples):
 
 def test_growing_to_the_cap_is_a_termination_not_a_tiny_goal():
     """Termination(stop_at_goal=False) grows the same tree as the old unreachable-goal trick."""
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.interface import RG_RRT, RRT, Termination
     from nonprehensile.planning.problem import GoalRegion, PlanningProblem
 
     problem, prop = load_task("grasp-8.1").build()
     tiny = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
                            problem.start_z)
-    for rg in (False, True):
-        old = RRTPlanner(tiny, prop, rg=rg, seed=4, max_samples=400).solve()
-        new = RRTPlanner(problem, prop, rg=rg, seed=4, max_samples=400).solve(Termination(stop_at_goal=False))
+    for strategy in (RRT, RG_RRT):
+        old = RRTPlanner(tiny, prop, strategy=strategy, seed=4, max_samples=400).solve()
+        new = RRTPlanner(problem, prop, strategy=strategy, seed=4, max_samples=400).solve(
+            Termination(stop_at_goal=False))
         assert new.samples == old.samples == 400 and new.iterations == old.iterations
         assert new.stats == old.stats and new.goal_distance == old.goal_distance
         _same_plan(old, new)

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from nonprehensile.planning.result import PlanResult, load_plan
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +172,7 @@ def test_palm_accel_over_the_cap_and_a_start_off_the_path_are_refused(tmp_path):
     # (a review's findings) the scenario files' cap on a palm input holds for plans too, and
     # start_z must be the path's first node: replay simulates from it.
     from nonprehensile.planning.result import load_plan
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     d = plan("grasp-8.2", seed=0, max_samples=2000, keep_tree=False).to_json_dict()
     assert d["path"]["palm_accel"]

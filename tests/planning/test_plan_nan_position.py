@@ -12,7 +12,7 @@ from nonprehensile.files import read_json
 
 @pytest.fixture(scope="module")
 def plan_text():
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     return json.dumps(plan("grasp-8.2", seed=0, keep_tree=False).to_json_dict(), indent=1)
 

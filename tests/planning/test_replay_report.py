@@ -7,7 +7,7 @@ import pytest
 
 from nonprehensile.model import Params
 from nonprehensile.planning.replay import ANGLE_TOL, POSITION_TOL, replay
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 
 
 @pytest.fixture(scope="module")

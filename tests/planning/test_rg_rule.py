@@ -21,7 +21,7 @@ from scipy.optimize import linprog
 from nonprehensile.model import Params
 from nonprehensile.planning import _loop
 from nonprehensile.planning.goals import GoalRegion
-from nonprehensile.planning.interface import TreeSearch, _Run
+from nonprehensile.planning.interface import RG_RRT, TreeSearch, _Run
 from nonprehensile.planning.propagators import GraspPropagator
 from nonprehensile.planning.state_space import StateSpace
 from nonprehensile.planning.tasks import load_task
@@ -46,9 +46,9 @@ def rule(R, z_near, q, wn):
 def one_iteration(prop, start, q, wn, lo, hi):
     """One RG-RRT iteration of the compiled loop towards ``q`` under metric ``wn``; (run, R(start))."""
     cp = prop.compiled()
-    grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces)
+    grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces, RG_RRT.select)
     goal = GoalRegion(np.asarray(q, float), TINY_TOL)
-    search = TreeSearch(StateSpace(lo, hi), prop, start, goal, rg=True, nearest="brute", max_samples=3)
+    search = TreeSearch(StateSpace(lo, hi), prop, start, goal, strategy=RG_RRT, nearest="brute", max_samples=3)
     run = _Run(search, cp, goal.compiled(), goal.target, 3, 1, True, np.random.default_rng(0))
     run.reals[_loop.R_BIAS] = 1.0  # z_rand is the goal
     run.space[_loop.SP_WN] = wn  # the metric, exactly

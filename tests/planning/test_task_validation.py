@@ -49,7 +49,7 @@ def test_builtins_and_examples_validate(name):
 
 def test_builtin_plan_unchanged():
     # README: RG-RRT on grasp-8.2 with seed 0 solves with 2129 nodes.
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     r = plan("grasp-8.2", planner="rg-rrt", seed=0)
     assert bool(r.status) and r.samples == 2129

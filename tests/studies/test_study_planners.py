@@ -10,7 +10,7 @@ import pytest
 
 from nonprehensile.experiments.planners import ALL_PLANNERS, planners_study, summary_from_rows
 from nonprehensile.planning.ompl_planners import OMPLUnavailable, import_ompl
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.studies import ResultsStore, run_study
 
 try:

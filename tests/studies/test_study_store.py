@@ -126,9 +126,9 @@ def test_resume_in_process_skips_what_is_stored(tmp_path):
 
 def test_bad_runner_arguments(tmp_path):
     with ResultsStore(tmp_path / "s.sqlite") as store:
-        with pytest.raises(ValueError, match="^--workers:"):
+        with pytest.raises(ValueError, match="^workers:"):
             run_study(demo_study(1), store, workers=-1)
-        with pytest.raises(ValueError, match="^--chunk:"):
+        with pytest.raises(ValueError, match="^chunk:"):
             run_study(demo_study(1), store, chunk=0)
         with pytest.raises(ValueError, match="^study:"):
             run_study("demo", store)

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.planning.tasks import load_task
 from nonprehensile.studies import ResultsStore, run_study
 from nonprehensile.experiments.sweep import summary_from_rows, sweep_study, swept_task

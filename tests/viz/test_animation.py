@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from nonprehensile.planning.hybrid import plan_hybrid
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.viz.animation import (
     Animator,
     Motion,

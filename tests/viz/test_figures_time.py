@@ -19,7 +19,7 @@ from nonprehensile.model.state import flat_rest_state, make_state
 from nonprehensile.planning.margins import plan_margins
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanPath, PlanResult
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.viz.time_plots import (MIN_SPAN, contact_forces, plot_forces, plot_inputs, plot_states,
                                           time_series)
 

@@ -11,7 +11,7 @@ from matplotlib.patches import FancyArrowPatch
 
 from nonprehensile.model import mode_graph
 from nonprehensile.model.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
-from nonprehensile.planning.rrt import plan
+from nonprehensile.planning.registry import plan
 from nonprehensile.planning.tasks import load_task
 from nonprehensile.viz.mode_graph import MODE_GRAPH_LAYOUT, plot_mode_graph
 from nonprehensile.viz.tree import plot_tree

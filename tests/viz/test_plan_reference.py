@@ -163,11 +163,14 @@ def test_an_older_execution_file_is_read_beside_itself_never_the_current_folder(
     assert execution_plan(d, f, required=False) == (None, None)
 
 
-def test_joints_refuses_an_execution_and_records_its_plan_relative_to_its_file(layout, tmp_path, monkeypatch,
-                                                                              capsys):
-    f = layout / "exp" / "run" / "execution.json"
-    code, _, err = run(["joints", f], capsys)
-    _one_line_error(code, err, "an execution file, not a plan", "plan.json")
+def test_joints_records_its_plan_or_execution_relative_to_its_file(layout, tmp_path, monkeypatch, capsys):
+    # an execution file is followed (its executed palm path) and recorded relative to the output
+    (tmp_path / "ex").mkdir()
+    code, _, err = run(["joints", layout / "exp" / "run" / "execution.json", "--out", tmp_path / "ex" / "j.json"],
+                       capsys)
+    assert code in (0, 1), err
+    d = json.loads((tmp_path / "ex" / "j.json").read_text())
+    assert (tmp_path / "ex" / d["execution"]).resolve() == (layout / "exp" / "run" / "execution.json").resolve()
     monkeypatch.chdir(layout / "exp")
     (tmp_path / "out").mkdir()
     code, _, err = run(["joints", "plan.json", "--out", tmp_path / "out" / "j.json"], capsys)

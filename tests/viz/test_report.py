@@ -17,7 +17,7 @@ from nonprehensile.viz.report import build_report, png_data_uri
 def plan_files(tmp_path_factory):
     from nonprehensile.output import write_json
     from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plans")
     write_json(d / "grasp.json", plan("grasp-8.2", seed=0, keep_tree=True).to_json_dict(include_tree=True))
@@ -120,7 +120,7 @@ def test_a_file_that_is_neither_is_refused_in_one_line(tmp_path):
 
 def test_a_plan_without_steps_gets_its_summary_and_no_animation(tmp_path):
     from nonprehensile.output import write_json
-    from nonprehensile.planning.rrt import plan
+    from nonprehensile.planning.registry import plan
     from nonprehensile.viz.animation import NothingToAnimate, load_motion
 
     f = tmp_path / "empty.json"

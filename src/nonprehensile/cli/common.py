@@ -34,6 +34,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from nonprehensile.errors import PlanningFailure
 from nonprehensile.output import (
     STDOUT,
     OutputError,
@@ -468,7 +469,10 @@ def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse
     except KeyboardInterrupt:
         sys.stderr.write("nonprehensile: interrupted\n")
         return _quick_exit(EXIT_INTERRUPTED)
-    except (CLIError, ValueError) as exc:  # OutputError and pydantic's errors included
+    except PlanningFailure as exc:  # valid input, but the plan could not be made: not the user's error
+        _error(_first_line(exc))
+        return EXIT_NOT_SOLVED
+    except (CLIError, ValueError) as exc:  # InputError, OutputError and pydantic's errors included
         _error(_first_line(exc))
         return EXIT_BAD_INPUT
     except OutputWriteError as exc:

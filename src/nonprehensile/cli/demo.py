@@ -46,8 +46,8 @@ def _steps(args: argparse.Namespace, out: Path) -> int:
     from nonprehensile.bouncing_ball import ground_ball_closed_form, impact_times, simulate_ground_ball
     from nonprehensile.model.scenarios import load_scenario
     from nonprehensile.model.simulator import simulate
+    from nonprehensile.planning.registry import plan
     from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.rrt import plan
     from nonprehensile.planning.tasks import load_task
 
     sc = load_scenario("tip-over")

@@ -32,6 +32,7 @@ from nonprehensile.cli.common import (
     seed_int,
     write_json_atomic,
 )
+from nonprehensile.cli.plan import PlannerNames, planners_epilog
 
 __all__ = ["register", "study_name", "planner_list", "MAX_RUNS", "MAX_WORKERS", "MAX_VALUES", "PLANNERS",
            "MAX_TIME_LIMIT_S"]
@@ -45,9 +46,9 @@ MAX_VALUES = 1000
 #: The sweep's parameters (restates :data:`nonprehensile.experiments.sweep.SWEEP_PARAMS`, so that
 #: building the parser imports no planning code; a test holds them equal).
 SWEEP_PARAMS = ("mu", "m", "mass", "l_o", "w_o", "size", "samples", "goal_bias", "num_inputs", "coef")
-#: The planners of ``planners`` and ``sweep`` (restates
-#: :data:`nonprehensile.experiments.planners.ALL_PLANNERS`; a test holds them equal).
-PLANNERS = ("rg-rrt", "rrt", "ompl-rrt", "ompl-kpiece1", "ompl-est")
+#: The planners of ``planners`` and ``sweep``: the registry's, read at every use
+#: (:class:`~nonprehensile.cli.plan.PlannerNames`).
+PLANNERS = PlannerNames()
 #: Cap on ``planners --time-limit`` (seconds a run; restates the library's check).
 MAX_TIME_LIMIT_S = 86_400.0
 
@@ -60,6 +61,10 @@ def _epilog() -> str:
             "seeds below 2**63\n" + EXIT_STATUS_EPILOG.replace("  130  interrupted",
                                                               "  130  interrupted (Ctrl-C or SIGTERM; the finished "
                                                               "runs stay in --results)"))
+
+
+def _planners_epilog() -> str:
+    return planners_epilog() + _epilog()
 
 
 def _values(text: str) -> list[float]:
@@ -81,10 +86,11 @@ def _values(text: str) -> list[float]:
 def planner_list(text: str) -> tuple[str, ...]:
     """A ``--planners`` option: distinct names of :data:`PLANNERS`, comma-separated."""
     names = tuple(p.strip() for p in text.split(","))
-    bad = [p for p in names if p not in PLANNERS]
+    known = PLANNERS.names()
+    bad = [p for p in names if p not in known]
     if bad or len(set(names)) != len(names):
         what = f"unknown {bad[0]!r}" if bad else "a planner named twice"
-        raise argparse.ArgumentTypeError(f"distinct names of {', '.join(PLANNERS)}, comma-separated ({what})")
+        raise argparse.ArgumentTypeError(f"distinct names of {', '.join(known)}, comma-separated ({what})")
     return names
 
 
@@ -147,10 +153,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "and propagations, the runs the time limit stopped, and, fair by samples, how often ours "
                     "solve within each OMPL planner's median tree. OMPL's planners need the extra: pip install "
                     "'nonprehensile[compare]'.",
-        epilog=_epilog)
+        epilog=_planners_epilog)
     q.add_argument("--task", default="grasp-8.2", help="built-in task name or YAML task file (single-mode)")
     q.add_argument("--planners", type=planner_list, default=PLANNERS, metavar="P1,P2,...",
-                   help=f"comma-separated, of {', '.join(PLANNERS)} (default: all)")
+                   help="comma-separated names of the planners listed below (default: all)")
     q.add_argument("--seeds", type=bounded_int(1, MAX_RUNS), default=20, help="seeds per planner")
     q.add_argument("--seed", type=seed_int, default=0, help="first seed")
     q.add_argument("--max-samples", type=bounded_int(2, MAX_SAMPLES), default=None, metavar="N",
@@ -168,13 +174,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "l_o, w_o, or the planner's samples, goal_bias, num_inputs, coef) and --seeds seeds each; "
                     "each run stops at the goal region or the cap. Prints the success rate (95 % Wilson "
                     "interval) and the planning time per value.",
-        epilog=_epilog)
+        epilog=_planners_epilog)
     s.add_argument("--param", required=True, choices=SWEEP_PARAMS,
                    help="the swept parameter (size: a factor on the block's half-sizes; mass: m)")
     s.add_argument("--values", required=True, type=_values, metavar="V1,V2,...", help="its values, comma-separated")
     s.add_argument("--task", default="grasp-8.2", help="built-in task name or YAML task file")
-    s.add_argument("--planner", choices=PLANNERS, default="rg-rrt",
-                   help="the planner (OMPL's: pip install 'nonprehensile[compare]')")
+    # metavar given: argparse would list the choices as the parser is built (no planning code then)
+    s.add_argument("--planner", choices=PLANNERS, default="rg-rrt", metavar="PLANNER",
+                   help="the planner, one of %(choices)s (listed below; OMPL's: pip install "
+                        "'nonprehensile[compare]')")
     s.add_argument("--seeds", type=bounded_int(1, MAX_RUNS), default=10, help="seeds per value")
     s.add_argument("--seed", type=seed_int, default=0, help="first seed")
     s.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=None,
@@ -241,13 +249,13 @@ def _run_line(run: Any, args: argparse.Namespace) -> str:
 
 
 @contextlib.contextmanager
-def _ompl_errors() -> Iterator[None]:
-    """OMPL's bindings missing: one line naming the extra (exit 2), not an internal error."""
-    from nonprehensile.planning.ompl_planners import OMPLUnavailable
+def _unavailable_errors() -> Iterator[None]:
+    """A planner's extra missing (OMPL's bindings): one line naming it (exit 2), not an internal error."""
+    from nonprehensile.planning.registry import PlannerUnavailable
 
     try:
         yield
-    except OMPLUnavailable as exc:
+    except PlannerUnavailable as exc:
         raise CLIError(str(exc)) from None
 
 
@@ -307,7 +315,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from nonprehensile.experiments.sweep import summary_from_rows, sweep_study
 
     task = load_task(args.task)
-    with _ompl_errors():
+    with _unavailable_errors():
         study = sweep_study(task, args.param, args.values, args.seeds, planner=args.planner, seed=args.seed,
                             max_samples=args.samples, name=args.study)
     return _run_and_report(study, args, targets, summary_from_rows)
@@ -322,7 +330,7 @@ def _cmd_planners(args: argparse.Namespace) -> int:
     if _is_multi_mode_name(args.task):
         raise CLIError(f"--task: {args.task} is a multi-mode task; the planner comparison takes single-mode tasks")
     task = load_task(args.task)  # a bad task is one line before anything starts
-    with _ompl_errors():
+    with _unavailable_errors():
         study = planners_study(task, args.planners, args.seeds, seed=args.seed, max_samples=args.max_samples,
                                time_limit_s=args.time_limit, name=args.study or STUDY_NAME)
     return _run_and_report(study, args, targets, summary_from_rows)

@@ -7,9 +7,11 @@ For a multi-mode task ``--planner`` replaces the task's ``planner`` and ``--max-
 every segment's tree (each mode's ``max_samples``; the task's ``budget.max_samples`` still caps
 their sum); ``--nearest`` is refused (one line): the hybrid planner keeps its own method.
 
-``--planner ompl-rrt | ompl-kpiece1 | ompl-est`` plans a single-mode task with OMPL's control
-planner (:mod:`nonprehensile.planning.ompl_planners`, the extra ``compare``): the task's goal,
-sample cap and goal bias, a plan file like ours.  ``--tree`` writes the search tree into
+``--planner`` takes any planner of the registry (:mod:`nonprehensile.planning.registry`, read
+when the option is, so a planner registered by the caller is offered too; ``--help`` lists them
+with their summaries).  OMPL's (``ompl-rrt`` & co., :mod:`nonprehensile.planning.ompl_planners`,
+the extra ``compare``) plan single-mode tasks: the task's goal, sample cap and goal bias, a plan
+file like ours.  ``--tree`` writes the search tree into
 ``--out``'s plan file, so that ``plot --what tree`` draws it from the file alone.
 """
 
@@ -17,7 +19,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from collections.abc import Iterator, Sequence
+from typing import Any, overload
 
 from nonprehensile.cli.common import (
     EXIT_NOT_SOLVED,
@@ -34,21 +37,84 @@ from nonprehensile.cli.common import (
     write_json_atomic,
 )
 
-__all__ = ["register", "MAX_JUMPS_SHOWN", "OMPL_PLANNERS", "PLANNERS", "unsolved_reason", "hybrid_unsolved_reason"]
+__all__ = ["register", "MAX_JUMPS_SHOWN", "PLANNERS", "PlannerNames", "unsolved_reason", "hybrid_unsolved_reason"]
 
 #: Jumps listed in ``plan``'s text summary of a multi-mode plan (``--json`` lists all).
 MAX_JUMPS_SHOWN = 10
-#: ``--planner``'s default for a single-mode task (a multi-mode task names its own).
+#: ``--planner``'s default for a single-mode task (a multi-mode task names its own; restates
+#: :data:`nonprehensile.planning.registry.DEFAULT_PLANNER`, so that building the parser imports
+#: no planning code; a test holds them equal).
 DEFAULT_PLANNER = "rg-rrt"
 #: ``--nearest``'s default (single-mode tasks only).
 DEFAULT_NEAREST = "grid"
-#: OMPL's planners (restates :data:`nonprehensile.planning.ompl_planners.OMPL_PLANNERS`, so that
-#: building the parser imports no planning code; a test holds them equal).
-OMPL_PLANNERS = ("ompl-rrt", "ompl-kpiece1", "ompl-est")
-#: ``--planner``'s choices: ours, then OMPL's (single-mode tasks only).
-PLANNERS = ("rg-rrt", "rrt") + OMPL_PLANNERS
 #: Cap on ``--time-limit`` (seconds).
 MAX_TIME_LIMIT_S = 86_400.0
+
+
+class PlannerNames(Sequence[str]):
+    """The planner registry's names (:func:`nonprehensile.planning.registry.names`, with its
+    filters), read at every use: building the parser imports no planning code, and a planner
+    registered after the parser was built is a choice too.
+
+    Examples
+    --------
+    >>> tuple(PlannerNames(tree=True))
+    ('rg-rrt', 'rrt')
+    >>> "ompl-est" in PlannerNames(), "ompl-est" in PlannerNames(multi_mode=True)
+    (True, False)
+    """
+
+    def __init__(self, *, tree: bool | None = None, multi_mode: bool | None = None) -> None:
+        self._filters = {"tree": tree, "multi_mode": multi_mode}
+
+    def names(self) -> tuple[str, ...]:
+        from nonprehensile.planning import registry
+
+        return registry.names(**self._filters)
+
+    @overload
+    def __getitem__(self, i: int) -> str: ...
+    @overload
+    def __getitem__(self, i: slice) -> Sequence[str]: ...
+    def __getitem__(self, i: int | slice) -> str | Sequence[str]:
+        return self.names()[i]
+
+    def __len__(self) -> int:
+        return len(self.names())
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.names()
+
+    def __eq__(self, other: object) -> bool:
+        return tuple(self) == tuple(other) if isinstance(other, Sequence) else NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]  # equal to tuples, mutable as the registry is
+
+    def __repr__(self) -> str:
+        return f"PlannerNames({self.names()!r})"
+
+
+#: ``--planner``'s choices: the registry's planners (OMPL's: single-mode tasks only).
+PLANNERS = PlannerNames()
+
+
+def planners_epilog() -> str:
+    """The registry's planners, one line each with its summary (``--help``'s epilog)."""
+    from nonprehensile.planning import registry
+
+    lines = ["planners:"]
+    for name in registry.names():
+        spec = registry.get(name)
+        notes = ([] if spec.multi_mode else ["single-mode tasks"]) + ([f"extra {spec.extra}"] if spec.extra else [])
+        lines.append(f"  {name:13s} {spec.summary}" + (f" ({', '.join(notes)})" if notes else ""))
+    return "\n".join(lines) + "\n"
+
+
+def _or(names: Sequence[str]) -> str:
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
 
 
 def _tasks_epilog() -> str:
@@ -58,6 +124,7 @@ def _tasks_epilog() -> str:
 
     return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
             f"built-in multi-mode tasks: {', '.join(builtin_hybrid_task_names())}\n"
+            + planners_epilog() +
             f"caps: --max-samples <= {MAX_SAMPLES:,} (as in task files), 0 <= --seed < 2**63\n"
             + EXIT_STATUS_EPILOG)
 
@@ -75,16 +142,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "A multi-mode task: --json prints the whole plan, --planner replaces the task's "
                     "planner in every segment, --nearest is refused, and --max-samples caps every "
                     "segment's tree (the task's budget.max_samples caps their sum).\n\n"
-                    "--planner ompl-rrt | ompl-kpiece1 | ompl-est: OMPL's control planners on our model "
+                    "--planner: the planners listed below; OMPL's control planners (ompl-*) run on our model "
                     "(single-mode tasks; the task's goal region, sample cap and goal bias; pip install "
                     "'nonprehensile[compare]'). --tree with --out: the plan file also holds the search tree, "
                     "for `nonprehensile plot plan.json --what tree`.",
         epilog=_tasks_epilog)
     p.add_argument("task", help="a built-in task name (listed below) or a YAML task file "
                                 "(single-mode, or with `kind: multi-mode`)")
-    p.add_argument("--planner", choices=PLANNERS, default=None,
-                   help=f"the planner (default: {DEFAULT_PLANNER}; a multi-mode task: its own `planner`); "
-                        "ompl-*: OMPL's control planners, single-mode tasks only (pip install "
+    # metavar given: argparse would list the choices as the parser is built (no planning code then)
+    p.add_argument("--planner", choices=PLANNERS, default=None, metavar="PLANNER",
+                   help=f"the planner, one of %(choices)s (default: {DEFAULT_PLANNER}; a multi-mode task: its "
+                        "own `planner`); ompl-*: OMPL's control planners, single-mode tasks only (pip install "
                         "'nonprehensile[compare]')")
     p.add_argument("--seed", type=seed_int, default=0, help="random seed, 0 <= seed < 2**63")
     p.add_argument("--max-samples", type=bounded_int(1, MAX_SAMPLES), default=None, metavar="N",
@@ -184,36 +252,28 @@ def _check_options(args: argparse.Namespace) -> None:
     """The option combinations refused before anything is read (one line each)."""
     if args.tree and args.out is None:
         raise CLIError("--tree: writes the tree into the plan file; give --out plan.json")
-    if args.planner in OMPL_PLANNERS and args.nearest is not None:
-        raise CLIError(f"--nearest: applies to our planners only ({args.planner} keeps OMPL's own "
+    if args.planner is not None and args.nearest is not None and args.planner not in PlannerNames(tree=True):
+        raise CLIError(f"--nearest: applies to our planners only ({args.planner} keeps its own "
                        "nearest-neighbour structure)")
 
 
 def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
     """The single-mode plan with ours or OMPL's planner (the tree kept for --plot or --tree)."""
-    keep_tree = args.plot is not None or args.tree
-    planner = args.planner or DEFAULT_PLANNER
-    if planner in OMPL_PLANNERS:
-        from nonprehensile.planning.ompl_planners import OMPLUnavailable, plan_ompl
-
-        try:
-            return plan_ompl(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
-                             time_limit_s=args.time_limit, keep_tree=keep_tree)
-        except OMPLUnavailable as exc:  # an ImportError: one line naming the extra, exit 2
-            raise CLIError(str(exc)) from None
-    from nonprehensile.planning.rrt import plan
-
-    if args.time_limit is None:
-        return plan(task, planner=planner, seed=args.seed, max_samples=args.max_samples,
-                    nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree)
+    from nonprehensile.planning import registry
     from nonprehensile.planning.interface import Termination
-    from nonprehensile.planning.rrt import RRTPlanner
 
-    problem, prop = task.build()  # plan()'s planner, with the clock as one more stop
-    return RRTPlanner(problem, prop, rg=planner == "rg-rrt", seed=args.seed,
-                      max_samples=task.max_samples if args.max_samples is None else args.max_samples,
-                      goal_bias=task.goal_bias, nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree,
-                      task=task.name).solve(Termination(time_s=args.time_limit))
+    keep_tree = args.plot is not None or args.tree
+    spec = registry.get(args.planner or DEFAULT_PLANNER)
+    options = registry.PlannerOptions(seed=args.seed, goal_bias=task.goal_bias,
+                                      max_samples=task.max_samples if args.max_samples is None else args.max_samples,
+                                      nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree, task=task.name)
+    problem, prop = task.build()
+    try:
+        planner = spec.build(problem, prop, options)
+    except registry.PlannerUnavailable as exc:  # an ImportError: one line naming the extra, exit 2
+        raise CLIError(str(exc)) from None
+    # the clock is one more stop; without it the planner's own (the goal, the caps)
+    return planner.solve(Termination(time_s=args.time_limit) if args.time_limit is not None else None)
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -237,7 +297,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     summary = result.summary()
     margins = _margins(result)
     if args.json:
-        nearest = None if (args.planner or DEFAULT_PLANNER) in OMPL_PLANNERS else args.nearest or DEFAULT_NEAREST
+        tree = (args.planner or DEFAULT_PLANNER) in PlannerNames(tree=True)
+        nearest = args.nearest or DEFAULT_NEAREST if tree else None
         print_json({**summary, "nearest": nearest,
                     "margins": margins.to_json_dict() if margins is not None else None})
     else:
@@ -263,9 +324,10 @@ def _multi_mode_task(args: argparse.Namespace) -> Any:
     if args.nearest is not None:
         raise CLIError("--nearest: applies to single-mode tasks only (a multi-mode task keeps the "
                        "hybrid planner's own method)")
-    if args.planner in OMPL_PLANNERS:
+    segment_planners = PlannerNames(multi_mode=True)
+    if args.planner is not None and args.planner not in segment_planners:
         raise CLIError(f"--planner: {args.planner} plans single-mode tasks only ({args.task} is a multi-mode "
-                       "task: rg-rrt or rrt in every segment)")
+                       f"task: {_or(segment_planners.names())} in every segment)")
     if args.tree:
         raise CLIError("--tree: a multi-mode plan file keeps no trees (single-mode tasks only)")
     if args.time_limit is not None:

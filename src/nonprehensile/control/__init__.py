@@ -4,14 +4,21 @@
 derivative), :mod:`.lqr` (continuous LQR, SciPy), :mod:`.tvlqr` (time-varying LQR along a
 planned roll or slide segment), :mod:`.controllers` (balance LQR, grasp
 feedforward + PD, the per-segment plan controller), :mod:`.sensors` (camera and estimator),
-:mod:`.execute` (the sampled closed loop in the forward simulator).
+:mod:`.plant` (the :class:`~.plant.Plant` protocol and the simulator as its default),
+:mod:`.runtime` (the per-tick :class:`~.runtime.ControlRuntime` and :func:`~.runtime.run_loop`),
+:mod:`.execute` (the sampled closed loop in the forward simulator, over those).
 """
 
 from __future__ import annotations
 
 from .linearize import Linearization, balance_angle, embed, linearize_roll, reduce
 from .lqr import LQRGains, lqr
+from .plant import Plant, PlantState, PlantStep, SimulatedPlant
+from .runtime import ControlRuntime, RunRecord, run_loop
+from .sensors import CameraStream, Frame, Sensor
 from .tvlqr import TVLQR, SegmentCoordinates, project_consistent, riccati_backward
 
 __all__ = ["Linearization", "balance_angle", "embed", "linearize_roll", "reduce", "LQRGains", "lqr",
-           "TVLQR", "SegmentCoordinates", "project_consistent", "riccati_backward"]
+           "TVLQR", "SegmentCoordinates", "project_consistent", "riccati_backward",
+           "Plant", "PlantState", "PlantStep", "SimulatedPlant", "ControlRuntime", "RunRecord", "run_loop",
+           "CameraStream", "Frame", "Sensor"]

@@ -31,6 +31,7 @@ from nonprehensile.model.geometry import J, object_pose_world, object_velocity_w
 from nonprehensile.model.layout import INPUT_DIM, QD_M, Q_M, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_O, XD_O, Y_O
 from nonprehensile.model.params import Params
 
+from ._timing import TIME_SLACK_S, _step_index, _within
 from .input_search import nearest_passing
 from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE, linearize_roll, reduce
 from .lqr import lqr
@@ -160,22 +161,6 @@ def _nearest_consistent(params: Params, z: NDArray[np.float64], u_base: NDArray[
     up = project_consistent(params, z, u_wanted, combination, face, normal_floor, u_max,
                             scale=1.0 / np.sqrt(DEFAULT_SEGMENT_R))
     return up if up is not None else np.asarray(u_base, dtype=float)
-
-
-#: slack (s) of a lookup by time: a controller's tick k * dt that falls a few ulps short of a
-#: plan's node time (the node times are sums of steps and jump times) is at that node
-TIME_SLACK_S = 1e-9
-
-
-def _step_index(times: NDArray[np.float64], t: float) -> int:
-    """The step of ``times`` that holds at ``t``: the last node at or before ``t`` (within
-    :data:`TIME_SLACK_S`), clamped to the steps."""
-    return int(min(max(np.searchsorted(times, t + TIME_SLACK_S, side="right") - 1, 0), times.size - 2))
-
-
-def _within(times: NDArray[np.float64], t: float) -> bool:
-    """Whether ``t`` is in ``[times[0], times[-1])``, to :data:`TIME_SLACK_S`."""
-    return bool(times[0] - TIME_SLACK_S <= t < times[-1] - TIME_SLACK_S)
 
 
 @dataclass(frozen=True)
@@ -588,7 +573,7 @@ class SlideTracking:
 
     Examples
     --------
-    >>> from nonprehensile.planning.rrt import plan as rrt_plan
+    >>> from nonprehensile.planning.registry import plan as rrt_plan
     >>> plan = rrt_plan("slide-5cm", seed=0)
     >>> c = SlideTracking.design(plan.path, plan.params)
     >>> c.low_corner, c.combination

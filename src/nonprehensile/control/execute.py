@@ -22,24 +22,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.hybrid import PiecewiseConstantInput
-from nonprehensile.model.dynamics import contact_dynamics
 from nonprehensile.model.geometry import face_index, object_pose_world
 from nonprehensile.model.layout import INPUT_DIM, PALM, TH_O, X_O, Y_O
 from nonprehensile.model.params import Params
-from nonprehensile.model.simulator import simulate
 
-from .controllers import PlanController, plan_controller, plan_segments
-from .sensors import ESTIMATED_COMBINATIONS, Camera, ContactEstimator
+from .controllers import PlanController, plan_segments
+from .plant import Plant, SimulatedPlant
+from .runtime import DEFAULT_HOLD_S, MAX_HOLD_S, ControlRuntime, RunRecord, _sequence, run_loop
+from .sensors import Camera, CameraStream, Sensor
 
-__all__ = ["ExecutionResult", "execute", "draw_world", "closed_loop", "ClosedLoopRun", "run_faces", "MAX_HOLD_S",
-           "DEFAULT_HOLD_S", "REST_SPEED_M_S", "REST_ANGULAR_SPEED_RAD_S", "palm_limit_violation", "task_palm_limits"]
+__all__ = ["ExecutionResult", "execute", "execution_result", "draw_world", "closed_loop", "ClosedLoopRun",
+           "run_faces", "MAX_HOLD_S", "DEFAULT_HOLD_S", "REST_SPEED_M_S", "REST_ANGULAR_SPEED_RAD_S",
+           "palm_limit_violation", "task_palm_limits"]
 
-#: cap on the time the controller runs after the plan's end
-MAX_HOLD_S = 60.0
-#: how long a run goes on after the plan's end by default: long enough to see a balance fall
-#: (the falls seen came 0.1–0.7 s after the transition) and to see the palm come to rest
-DEFAULT_HOLD_S = 3.0
 #: a balance a robot can hold: at the run's end the palm slower than this (m/s, rad/s)
 REST_SPEED_M_S = 0.05
 REST_ANGULAR_SPEED_RAD_S = 0.2
@@ -291,13 +286,6 @@ class ClosedLoopRun:
         object.__setattr__(self, "combinations", tuple(self.combinations))
 
 
-def _period(world: Params, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, face: int, dt: float):
-    # a new held input may end the combination at once (a contact force past its limit, as
-    # at an input-taken jump): then the simulator selects afresh at (z, u)
-    start = comb if contact_dynamics(world, z, u, comb, face).consistent else None
-    return simulate(world, z, PiecewiseConstantInput([0.0], [u]), dt, combination=start, face=face)
-
-
 def closed_loop(world: Params, z0: Any, controller: Any, t_final: float, *, combination: str, face: int = 0,
                 control_rate_hz: float = 1000.0) -> ClosedLoopRun:
     """Run ``controller(t, z)`` on the true state at ``control_rate_hz`` (zero-order hold).
@@ -317,20 +305,16 @@ def closed_loop(world: Params, z0: Any, controller: Any, t_final: float, *, comb
     if isinstance(control_rate_hz, bool) or not isinstance(control_rate_hz, (int, float)) or not 0 < control_rate_hz <= 1e5:
         raise ValueError(f"control_rate_hz: must be in (0, 1e5] (got {control_rate_hz!r})")
     dt = 1.0 / float(control_rate_hz)
-    z = np.array(z0, dtype=float)
-    comb, face = combination, int(face)
+    plant = SimulatedPlant(world)
+    plant.reset(z0, combination=combination, face=int(face))
     ts, zs, us, cs = [], [], [], []
     n = int(math.ceil(t_final / dt - 1e-9))
     for k in range(n + 1):
         t = k * dt
-        u = np.asarray(controller(t, z.copy()), dtype=float).reshape(INPUT_DIM) if k < n else np.zeros(INPUT_DIM)
-        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb)
-        if k == n:
-            break
-        tr = _period(world, z, u, comb, face, dt)
-        z = np.array(tr.final_state, dtype=float)
-        comb, face = tr.final_combination, int(tr.faces[-1])
-        if not np.all(np.isfinite(z)) or tr.t[-1] < dt * (1 - 1e-9):
+        s = plant.state()
+        u = np.asarray(controller(t, np.array(s.z)), dtype=float).reshape(INPUT_DIM) if k < n else np.zeros(INPUT_DIM)
+        ts.append(t); zs.append(s.z); us.append(u); cs.append(s.combination)
+        if k == n or plant.step(u, dt).stopped:
             break
     return ClosedLoopRun(np.array(ts), np.array(zs), np.array(us), tuple(cs))
 
@@ -355,28 +339,28 @@ def draw_world(params: Params, rng: np.random.Generator, *, mu_error: float = 0.
     return Params(**{**params.model_dump(), "mu": params.mu * smu, "m": params.m * sm, "I_o": params.I_o * sm})
 
 
-def _sequence(combos: Any) -> tuple[str, ...]:
-    out: list[str] = []
-    for c in combos:
-        if not out or out[-1] != c:
-            out.append(c)
-    return tuple(out)
-
-
-def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),
+def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),  # noqa: B008
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
             hold_s: float = DEFAULT_HOLD_S, seed: int = 0, stop_on_fall: bool = True,
-            palm_limits: Any = None) -> ExecutionResult:
+            palm_limits: Any = None, plant: Plant | None = None, sensor: Sensor | None = None) -> ExecutionResult:
     """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` (or a single-mode
-    :class:`~nonprehensile.planning.result.PlanResult`: one segment) in the simulator.
+    :class:`~nonprehensile.planning.result.PlanResult`: one segment) in the simulator — or
+    against any :class:`~.plant.Plant` and :class:`~.sensors.Sensor`.
+
+    The loop is :func:`~.runtime.run_loop` over ``plant`` (default a
+    :class:`~.plant.SimulatedPlant` of ``world``), ``sensor`` (default a
+    :class:`~.sensors.CameraStream` of ``camera``) and the plan's
+    :class:`~.runtime.ControlRuntime`; the metrics are computed from the recorded run.
 
     Parameters
     ----------
     plan : HybridPlanResult or PlanResult
     world : Params, optional
-        The simulated world (default the plan's own parameters: no model error).
+        The simulated world (default the plan's own parameters: no model error).  With a
+        ``plant`` given, only what the result records as its world.
     camera : Camera or None
-        The object's pose sensor; ``None``: the controller sees the true state.
+        The object's pose sensor (its noise also sets the estimator's); ``None``: the
+        controller sees the true state (the plant's :meth:`~.plant.Plant.state`).
     feedback : bool
         Closed loop (:func:`~.controllers.plan_controller` with feedback) or the plan's
         inputs alone (then the palm coasts after the plan).
@@ -394,6 +378,11 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     palm_limits : PalmLimits, optional
         What the executed palm path is checked against (default the plan's task's,
         :func:`task_palm_limits`); a run that leaves them has ``limit_violation`` set.
+    plant : Plant, optional
+        What the controller drives (another simulator, a robot); default the simulator.
+    sensor : Sensor, optional
+        Where the frames come from (a real camera); default ``camera`` run against the plant's
+        noise-free object pose.  Needs a ``camera`` (the estimator's model of its noise).
     """
     segments = plan_segments(plan)
     nominal = plan.params
@@ -409,10 +398,15 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         raise ValueError(f"hold_s: must be in [0, {MAX_HOLD_S:g}] s (got {hold_s!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
-    if controller is None:
-        controller = plan_controller(plan, nominal, feedback=feedback)
-    elif not isinstance(controller, PlanController):
+    if controller is not None and not isinstance(controller, PlanController):
         raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
+    if plant is not None and not isinstance(plant, Plant):
+        raise ValueError(f"plant: expected a Plant (reset, step, palm, object_pose, state), got {type(plant).__name__}")
+    if sensor is not None and not isinstance(sensor, Sensor):
+        raise ValueError(f"sensor: expected a Sensor (poll) or None, got {type(sensor).__name__}")
+    if sensor is not None and camera is None:
+        raise ValueError("sensor: needs a camera (the estimator's model of its noise); "
+                         "camera=None reads the true state")
     from nonprehensile.planning.limits import PalmLimits
 
     limit_note = ""
@@ -420,58 +414,41 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         palm_limits, limit_note = task_palm_limits(plan)
     elif not isinstance(palm_limits, PalmLimits):
         raise ValueError(f"palm_limits: expected a PalmLimits, got {type(palm_limits).__name__}")
-    rng = np.random.default_rng(seed)
-    dt = 1.0 / float(control_rate_hz)
-    seg0 = segments[0]
-    z = np.array(seg0.path.z[0], dtype=float)
-    comb, face = seg0.combination, int(seg0.face)
-    t_end = controller.end + float(hold_s)
-    n_steps = int(math.ceil(t_end / dt - 1e-9))
-    planned = _sequence(controller.combinations + (controller.tail_combination,))
+    runtime = ControlRuntime.for_plan(plan, camera=camera, feedback=feedback, controller=controller, params=nominal,
+                                      control_rate_hz=control_rate_hz, hold_s=hold_s)
+    if plant is None:
+        plant = SimulatedPlant(world)
+    if sensor is None and camera is not None:
+        sensor = CameraStream(camera, seed=np.random.default_rng(seed), dt=runtime.dt)
+    record = run_loop(plant, runtime, sensor, stop_on_fall=stop_on_fall)
+    return execution_result(record, plan, runtime, palm_limits=palm_limits, world=world, seed=int(seed),
+                            feedback=bool(feedback), notes=(limit_note,) if limit_note else (),
+                            segments=segments)
+
+
+def execution_result(record: RunRecord, plan: Any, runtime: ControlRuntime, *, palm_limits: Any, world: Params,
+                     seed: int = 0, feedback: bool = True, notes: tuple[str, ...] = (),
+                     segments: Any = None) -> ExecutionResult:
+    """The :class:`ExecutionResult` of a recorded run (:func:`~.runtime.run_loop`) of ``plan``:
+    every metric computed from the record.  ``notes`` (e.g. how the palm limits were chosen)
+    go after the run's own and the fall's."""
+    segments = plan_segments(plan) if segments is None else segments
+    controller = runtime.controller
+    planned, t_end = runtime.planned_sequence, runtime.t_end
     last = planned[-1]
-    est = ContactEstimator(nominal, z, camera) if camera is not None else None
-    frame_every = 0 if camera is None else max(1, int(round(camera.period_s / dt)))
-    pending: list[tuple[int, float, NDArray[np.float64], NDArray[np.float64]]] = []  # (due, t, frame, palm)
-    ts, zs, us, cs, es, fs = [], [], [], [], [], []
-    notes: list[str] = []
+    t_arr, z_arr, u_arr, cs = record.t, record.z, record.u, record.combinations
+    all_notes = list(record.notes)
+    # entering the plan's last combination (at t > 0 unless it is the only one) and leaving it
+    # after: scanned over the control periods (a plant's stop row is not one), as the loop did
     t_enter, t_fall = math.nan, math.nan
-    for k in range(n_steps + 1):
-        t = k * dt
+    for k in range(record.periods):
+        t, comb = float(t_arr[k]), cs[k]
         if comb == last and math.isnan(t_enter) and (len(planned) == 1 or t > 0):
             t_enter = t
         if not math.isnan(t_enter) and comb != last:
             t_fall = t
-        if est is not None:
-            est.set_palm(z[PALM])
-            c_now, f_now = controller.combination_at(t)
-            if c_now in ESTIMATED_COMBINATIONS:
-                est.switch(c_now, f_now)
-            if frame_every and k % frame_every == 0:
-                pending.append((k + frame_every * camera.latency_frames, t, camera.measure(z, rng), z[PALM].copy()))
-            while pending and pending[0][0] <= k:
-                _, tk, frame, palm = pending.pop(0)
-                est.correct(tk, frame, palm)
-            zhat = est.estimate
-        else:
-            zhat = z.copy()
-        u = np.asarray(controller(t, zhat), dtype=float).reshape(INPUT_DIM) if k < n_steps else np.zeros(INPUT_DIM)
-        ts.append(t); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat); fs.append(face)
-        if k == n_steps or (stop_on_fall and not math.isnan(t_fall)):
-            break
-        if est is not None:
-            est.predict(t, u, dt)
-        tr = _period(world, z, u, comb, face, dt)
-        z = np.array(tr.final_state, dtype=float)
-        comb, face = tr.final_combination, int(tr.faces[-1])
-        notes.extend(f"t={t:.3f}: {n}" for n in tr.notes)
-        if not np.all(np.isfinite(z)) or tr.t[-1] < dt * (1 - 1e-9):  # a NaN state or a stop before the period's end
-            notes.append(f"t={t:.3f}: the simulation stopped ({tr.termination}: {tr.message})")
-            ts.append(t + tr.t[-1]); zs.append(z.copy()); us.append(u); cs.append(comb); es.append(zhat)
-            fs.append(face)
-            break
-    t_arr, z_arr = np.array(ts), np.array(zs)
     if not math.isnan(t_fall):
-        notes.append(f"t={t_fall:.3f}: left {last} (now {cs[-1]})")
+        all_notes.append(f"t={t_fall:.3f}: left {last} (now {cs[-1]})")
     # tracking error over the plan's duration, against the planned COM in W
     ref_t = np.concatenate([s.path.times if i == 0 else s.path.times[1:] for i, s in enumerate(segments)])
     ref_p = np.concatenate([s.path.object_world[:, :2] if i == 0 else s.path.object_world[1:, :2]
@@ -491,13 +468,11 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     held = seq == planned and not fell and abs(t_arr[-1] - t_end) < 1e-9
     t_stop = t_fall if fell else float(t_arr[-1])
     balance = (t_stop - t_enter) if (last == "FN" and not math.isnan(t_enter)) else 0.0
-    u_arr = np.array(us)
     # the executed palm path against the task's limits, every sample (the input held from it on)
     violation = palm_limit_violation(t_arr, z_arr, u_arr, palm_limits)
-    if limit_note:
-        notes.append(limit_note)
+    all_notes.extend(notes)
     if violation is not None:
-        notes.append(f"t={violation['t']:.3f}: left the palm limits ({violation['why']})")
+        all_notes.append(f"t={violation['t']:.3f}: left the palm limits ({violation['why']})")
     # the palm's mean speed over the run's last REST_WINDOW_S: the camera's noise makes the
     # balance's palm jitter (~0.1-0.2 rad/s sample to sample) about a palm that is still
     k0 = int(np.searchsorted(t_arr, t_arr[-1] - REST_WINDOW_S - 1e-12))
@@ -511,8 +486,8 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     if last == "FN":
         rest = v_end < REST_SPEED_M_S and w_end < REST_ANGULAR_SPEED_RAD_S
         if not rest:
-            notes.append(f"t={t_arr[-1]:.3f}: the palm not at rest at the end ({v_end:.3g} m/s, {w_end:.3g} rad/s; "
-                         f"at rest: < {REST_SPEED_M_S:g} m/s and < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
-    return ExecutionResult(t_arr, z_arr, u_arr, tuple(cs), np.array(es), seq, planned, bool(held), max_err,
+            all_notes.append(f"t={t_arr[-1]:.3f}: the palm not at rest at the end ({v_end:.3g} m/s, {w_end:.3g} rad/s; "
+                             f"at rest: < {REST_SPEED_M_S:g} m/s and < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
+    return ExecutionResult(t_arr, z_arr, u_arr, tuple(cs), record.estimates, seq, planned, bool(held), max_err,
                            final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
-                           tuple(notes), np.array(fs, dtype=np.int64), violation, v_end, w_end, bool(rest))
+                           tuple(all_notes), record.faces, violation, v_end, w_end, bool(rest))

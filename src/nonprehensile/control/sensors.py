@@ -1,8 +1,14 @@
 """Sensors and the state estimator of closed-loop execution.
 
+* :class:`Sensor` — the protocol of a pose sensor in the control loop: each control period
+  ``poll(t, plant)`` returns the :class:`Frame` s that *arrived* by ``t``, each with the time it
+  was *taken*.  Latency is the sensor's business (a real camera's frames simply arrive late);
+  the runtime (:class:`~.runtime.ControlRuntime`) folds each frame in at its capture time.
 * :class:`Camera` — the object's world pose (x, y, φ) sampled at ``rate_hz`` with Gaussian
   noise (``sigma_position_m``, ``sigma_angle_rad``), delivered ``latency_frames`` frames after
-  it was taken.  The palm's state comes from the encoders, exact.
+  it was taken (its settings; :class:`CameraStream` is the default :class:`Sensor` that runs
+  them against a plant's noise-free :meth:`~.plant.Plant.object_pose`).  The palm's state
+  comes from the encoders, exact.
 * :class:`ContactEstimator` — the object's state relative to the palm, from the camera and
   the encoders, using the contact combination the plan expects: in the grasp FF the block is
   fixed on the palm (only its place along the palm, x_o, is filtered: y_o, θ_o and the
@@ -18,7 +24,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
@@ -30,9 +38,10 @@ from nonprehensile.model.layout import PALM, STATE_DIM, TH_M, TH_O, THD_O, X_O, 
 from nonprehensile.model.params import Params
 
 from .estimators import SlideEKF
-from .linearize import R_THD, R_TH, ROLL_FACE, _pivot_offset, embed, reduce
+from .linearize import R_TH, R_THD, ROLL_FACE, _pivot_offset, embed, reduce
+from .plant import Plant
 
-__all__ = ["Camera", "ContactEstimator", "ESTIMATED_COMBINATIONS"]
+__all__ = ["Camera", "CameraStream", "ContactEstimator", "ESTIMATED_COMBINATIONS", "Frame", "Sensor"]
 
 #: the combinations the estimator has a model of (grasp, roll on corner A, flat slides)
 ESTIMATED_COMBINATIONS = ("FF", "FN", "LL", "RR")
@@ -74,8 +83,128 @@ class Camera:
 
     def measure(self, z: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.float64]:
         """One noisy frame (x, y, φ) of the object's world pose at the true state ``z``."""
+        return self.measure_pose(object_pose_world(z), rng)
+
+    def measure_pose(self, pose: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.float64]:
+        """One noisy frame (x, y, φ) of the object's noise-free world pose ``pose`` (what a
+        :class:`~.plant.Plant` shows a camera)."""
         noise = rng.normal(size=3) * np.array([self.sigma_position_m, self.sigma_position_m, self.sigma_angle_rad])
-        return object_pose_world(z) + noise
+        return pose + noise
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One camera frame: the object's world pose ``pose`` (x, y, φ) taken at time ``t`` (s).
+
+    ``palm``: the palm's state (6,) when it was taken, where the sensor knows it; left out, the
+    runtime takes its own encoder reading of the control period nearest ``t``.
+
+    Examples
+    --------
+    >>> f = Frame(0.004, [0.0, 0.05, 0.0])
+    >>> f.pose.shape, f.palm is None
+    ((3,), True)
+    >>> Frame(0.0, [0.0, 0.05])
+    Traceback (most recent call last):
+    ...
+    ValueError: pose: expected 3 values (x, y, phi), got shape (2,)
+    """
+
+    t: float
+    pose: NDArray[np.float64]
+    palm: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.t, bool) or not isinstance(self.t, (int, float, np.floating)) or not math.isfinite(self.t):
+            raise ValueError(f"t: expected a finite capture time (s), got {self.t!r}")
+        object.__setattr__(self, "t", float(self.t))
+        pose = np.asarray(self.pose, dtype=float)
+        if pose.shape != (3,):
+            raise ValueError(f"pose: expected 3 values (x, y, phi), got shape {pose.shape}")
+        if not np.all(np.isfinite(pose)):
+            raise ValueError("pose: must be finite")
+        object.__setattr__(self, "pose", pose)
+        if self.palm is not None:
+            palm = np.asarray(self.palm, dtype=float)
+            if palm.shape != (6,):
+                raise ValueError(f"palm: expected 6 values (x_m ... thd_m), got shape {palm.shape}")
+            if not np.all(np.isfinite(palm)):
+                raise ValueError("palm: must be finite")
+            object.__setattr__(self, "palm", palm)
+
+
+@runtime_checkable
+class Sensor(Protocol):
+    """A pose sensor in the control loop (a structural protocol: no base class needed).
+
+    ``poll(t, plant)`` is called once per control period, at the period's time ``t``, and
+    returns the frames that arrived since the last call, oldest first, each stamped with the
+    time it was *taken* (so a late frame is folded in against the estimate of its time).  A
+    simulated sensor reads ``plant.object_pose()``; a real camera ignores ``plant`` and returns
+    what its driver has delivered.
+
+    Examples
+    --------
+    >>> isinstance(CameraStream(Camera(), seed=0, dt=0.001), Sensor)
+    True
+    """
+
+    def poll(self, t: float, plant: Plant) -> Sequence[Frame]: ...
+
+
+class CameraStream:
+    """A :class:`Camera` run against a plant: the default :class:`Sensor` (mutable).
+
+    A frame is taken every ``round(camera.period_s / dt)`` polls (at least every poll) from the
+    plant's noise-free ``object_pose()`` plus the camera's noise, and delivered
+    ``latency_frames`` frames later; the palm's state at the capture goes with it (the
+    encoders, exact).  The noise draws from one generator seeded by ``seed``.
+
+    Parameters
+    ----------
+    camera : Camera
+    seed : int or numpy.random.Generator
+    dt : float
+        The control period the stream is polled at (s).
+
+    Examples
+    --------
+    >>> from nonprehensile.control.plant import SimulatedPlant
+    >>> from nonprehensile.model.params import Params
+    >>> from nonprehensile.model.state import flat_rest_state
+    >>> plant = SimulatedPlant(Params()); plant.reset(flat_rest_state(Params()), combination="FF")
+    >>> stream = CameraStream(Camera(latency_frames=1), seed=0, dt=0.001)
+    >>> [[f.t for f in stream.poll(k * 0.001, plant)] for k in range(6)]
+    [[], [], [], [], [0.0], []]
+    """
+
+    def __init__(self, camera: Camera, *, seed: int | np.random.Generator, dt: float) -> None:
+        if not isinstance(camera, Camera):
+            raise ValueError(f"camera: expected a Camera, got {type(camera).__name__}")
+        if isinstance(seed, np.random.Generator):
+            self.rng = seed
+        elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed: must be a non-negative integer or a numpy Generator (got {seed!r})")
+        else:
+            self.rng = np.random.default_rng(seed)
+        self.camera = camera
+        self.dt = _positive("dt", dt)
+        self.every = max(1, int(round(camera.period_s / self.dt)))
+        self._k = 0
+        # (due poll, frame): frames wait here for their latency
+        self._pending: list[tuple[int, Frame]] = []
+
+    def poll(self, t: float, plant: Plant) -> list[Frame]:
+        """The frames delivered at this poll (``t`` the period's time)."""
+        k = self._k
+        self._k += 1
+        if k % self.every == 0:
+            pose = self.camera.measure_pose(plant.object_pose(), self.rng)
+            self._pending.append((k + self.every * self.camera.latency_frames, Frame(t, pose, plant.palm())))
+        out: list[Frame] = []
+        while self._pending and self._pending[0][0] <= k:
+            out.append(self._pending.pop(0)[1])
+        return out
 
 
 class ContactEstimator:

@@ -38,6 +38,7 @@ from nonprehensile.model.layout import (
 )
 from nonprehensile.model.params import Params
 
+from ._timing import _step_index
 from .input_search import nearest_passing
 
 __all__ = ["PIVOT_COMBINATIONS", "SLIDE_COMBINATIONS", "SegmentCoordinates", "TVLQR", "riccati_backward",
@@ -385,8 +386,6 @@ class TVLQR:
 
     def reference(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(x_ref, u_ref) at ``t`` (Hermite positions from the node velocities; the input held)."""
-        from .controllers import _step_index  # the input held, looked up with the controllers' slack
-
         k = _step_index(self.times, t)
         return _hermite(self.times, self.x_ref, t), self.u_ref[k].copy()
 

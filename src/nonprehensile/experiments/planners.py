@@ -1,5 +1,9 @@
 """A planner comparison: ours (RG-RRT, RRT) and OMPL's control planners on one task, seed by seed.
 
+The planners are the registry's (:mod:`nonprehensile.planning.registry`): "ours" are its tree
+planners (our search with a strategy), the others run their own search (OMPL's); a planner
+registered in the process (and in every worker's) is compared like the built-in ones.
+
 One run is one (planner, seed) pair.  Every planner gets the same goal region (the task's
 box), the same sample cap (tree nodes) and the same wall-time limit per run, through one
 :class:`~nonprehensile.planning.interface.Termination`; each run stops at the goal.  A row
@@ -28,27 +32,48 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["STUDY_NAME", "OURS", "ALL_PLANNERS", "DEFAULT_TIME_LIMIT_S", "planners_study", "planners_run",
-           "solve_with", "run_metrics", "summary_from_rows", "summary_text", "plot_from_rows"]
+# (OURS, the registry's tree planners, and ALL_PLANNERS, all of its planners in the order the
+# summary lists them, are read from the registry on access: module __getattr__)
+__all__ = ["STUDY_NAME", "DEFAULT_TIME_LIMIT_S", "planners_study", "planners_run", "solve_with",
+           "run_metrics", "summary_from_rows", "summary_text", "plot_from_rows", "study_planners"]
 
 #: The study's default name in a results store.
 STUDY_NAME = "planners"
-#: Our planners (planning/rrt.py).
-OURS = ("rg-rrt", "rrt")
-#: Every planner the study takes, in the order the summary lists them.
-ALL_PLANNERS = OURS + ("ompl-rrt", "ompl-kpiece1", "ompl-est")
 #: Wall-time limit of one run unless asked otherwise (seconds).
 DEFAULT_TIME_LIMIT_S = 10.0
 # a run unsolved at 98 % of the limit or more was stopped by it (the limit is checked between chunks)
 _BY_TIME = 0.98
 
 
+def study_planners(*, ours: bool | None = None) -> tuple[str, ...]:
+    """The planners the study takes, in the order its summary lists them: the registry's
+    (``ours`` True: its tree planners only, False: the others).
+
+    Examples
+    --------
+    >>> study_planners(ours=True), study_planners(ours=False)
+    (('rg-rrt', 'rrt'), ('ompl-rrt', 'ompl-kpiece1', 'ompl-est'))
+    """
+    from nonprehensile.planning import registry
+
+    return registry.names(tree=ours)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "OURS":
+        return study_planners(ours=True)
+    if name == "ALL_PLANNERS":
+        return study_planners()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def _check_planners(planners: Sequence[str]) -> tuple[str, ...]:
     out = tuple(planners) if not isinstance(planners, str) else (planners,)
-    bad = [p for p in out if p not in ALL_PLANNERS]
+    known = study_planners()
+    bad = [p for p in out if p not in known]
     if not out or bad or len(set(out)) != len(out):
         what = f"unknown {bad[0]!r}" if bad else "none given" if not out else "a planner named twice"
-        raise ValueError(f"--planners: distinct names of {', '.join(ALL_PLANNERS)} ({what})")
+        raise ValueError(f"--planners: distinct names of {', '.join(known)} ({what})")
     return out
 
 
@@ -60,26 +85,23 @@ def _check_time_limit(t: Any) -> float:
 
 def solve_with(planner: str, task: Any, built: tuple[Any, Any], seed: int, termination: Any,
                keep_tree: bool = False) -> Any:
-    """Plan ``task`` (its ``built`` problem and propagator) with ``planner`` (ours or OMPL's)
-    and the task's goal bias under ``termination``: a :class:`~nonprehensile.planning.result.PlanResult`."""
+    """Plan ``task`` (its ``built`` problem and propagator) with ``planner`` (a registry name:
+    ours or OMPL's) and the task's goal bias under ``termination``: a
+    :class:`~nonprehensile.planning.result.PlanResult`."""
+    from nonprehensile.planning import registry
+
     problem, prop = built
     cap = int(termination.max_samples if termination.max_samples is not None else task.max_samples)
-    if planner in OURS:
-        from nonprehensile.planning.rrt import RRTPlanner
-
-        return RRTPlanner(problem, prop, rg=planner == "rg-rrt", max_samples=cap, seed=seed,
-                          goal_bias=task.goal_bias, keep_tree=keep_tree, task=task.name).solve(termination)
-    from nonprehensile.planning.ompl_planners import OMPLPlanner
-
-    return OMPLPlanner(problem, prop, planner=planner, max_samples=cap, seed=seed, goal_bias=task.goal_bias,
-                       keep_tree=keep_tree, task=task.name).solve(termination)
+    options = registry.PlannerOptions(seed=seed, max_samples=cap, goal_bias=task.goal_bias, keep_tree=keep_tree,
+                                      task=task.name)
+    return registry.build(planner, problem, prop, options).solve(termination)
 
 
 def run_metrics(planner: str, result: Any, prop: Any, time_limit_s: float | None) -> dict[str, Any]:
     """A run's metrics: solved, tree size, propagations (ours: an upper bound, ``num_inputs``
     per extension tried), the invalid ones, goal distance, iterations, path steps and whether
     the time limit stopped it."""
-    if planner in OURS:
+    if planner in study_planners(ours=True):
         props = (int(result.iterations) - int(result.stats["rg_rejections"])) * int(prop.n_inputs)
         invalid = int(result.stats["inconsistent_inputs"])
     else:
@@ -92,37 +114,38 @@ def run_metrics(planner: str, result: Any, prop: Any, time_limit_s: float | None
                                     and result.time_s >= _BY_TIME * time_limit_s)}
 
 
-def planners_study(task: Any, planners: Sequence[str] = ALL_PLANNERS, seeds: int = 20, *, seed: int = 0,
+def planners_study(task: Any, planners: Sequence[str] | None = None, seeds: int = 20, *, seed: int = 0,
                    max_samples: int | None = None, time_limit_s: float = DEFAULT_TIME_LIMIT_S,
                    name: str = STUDY_NAME) -> Any:
-    """The comparison as a :class:`~nonprehensile.studies.Study`: for every planner, seeds
-    ``seed ... seed + seeds - 1`` (planner by planner).
+    """The comparison as a :class:`~nonprehensile.studies.Study`: for every planner (None:
+    every planner of the registry), seeds ``seed ... seed + seeds - 1`` (planner by planner).
 
     The store checks the task (its name and a digest of its content), the sample cap and the
-    time limit; planners and seeds may be added later.  Every OMPL planner asked for is
-    checked here against the task (a box goal) and OMPL's bindings (:class:`OMPLUnavailable`,
-    one line naming the extra), before any run.
+    time limit; planners and seeds may be added later.  Every planner with its own search
+    (OMPL's) asked for is checked here against the task (OMPL's: a box goal) and what it needs
+    (:class:`~nonprehensile.planning.registry.PlannerUnavailable`, one line naming the extra),
+    before any run.
     """
     from nonprehensile.experiments.rrt_vs_rgrrt import _task_digest, task_context
-    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
+    from nonprehensile.planning import registry
+    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
     from nonprehensile.planning.tasks import Task, load_task
     from nonprehensile.studies.study import RunSpec, Study
 
-    names = _check_planners(planners)
-    _check_count("seeds", seeds, 1, 10**6)
-    _check_count("seed", seed, 0, 2**63 - 1 - seeds)
+    names = _check_planners(study_planners() if planners is None else planners)
+    check_count("seeds", seeds, 1, 10**6)
+    check_count("seed", seed, 0, 2**63 - 1 - seeds)
     limit = _check_time_limit(time_limit_s)
     t = task if isinstance(task, Task) else load_task(task)
     cap = int(t.max_samples if max_samples is None else max_samples)
-    _check_count("max_samples", cap, 2 if any(p not in OURS for p in names) else 1, MAX_SAMPLES)
-    if any(p not in OURS for p in names):
-        from nonprehensile.planning.ompl_planners import OMPLPlanner, import_ompl
-
-        import_ompl()
+    others = [p for p in names if not registry.get(p).tree]
+    check_count("max_samples", cap, 2 if others else 1, MAX_SAMPLES)
+    if others:
+        for p in others:
+            registry.get(p).check()  # its extra missing: one line, before the task is built
         problem, prop = t.build()
-        for p in names:
-            if p not in OURS:
-                OMPLPlanner(problem, prop, planner=p, max_samples=cap)  # a goal OMPL cannot take: refused now
+        for p in others:  # a goal the planner cannot take (OMPL's: not a box) is refused now
+            registry.build(p, problem, prop, registry.PlannerOptions(max_samples=cap))
     text = task_context(t)
     specs = tuple(RunSpec(name, t.name, p, seed + i) for p in names for i in range(seeds))
     definition = {"task": t.name, "task_digest": _task_digest(text), "max_samples": cap, "time_limit_s": limit}
@@ -153,7 +176,8 @@ def _wilson(k: int, n: int) -> list[float]:
 
 
 def _order(planner: str) -> tuple[int, str]:
-    return (ALL_PLANNERS.index(planner) if planner in ALL_PLANNERS else len(ALL_PLANNERS), planner)
+    known = study_planners()
+    return (known.index(planner) if planner in known else len(known), planner)
 
 
 def _planner_stats(rs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -206,12 +230,13 @@ def summary_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> dict
             ratios[p] = {"success_vs_rg_rrt": s["success_rate"] - base["success_rate"],
                          "median_time_vs_rg_rrt": s["median_time_s"] / max(base["median_time_s"], 1e-9)}
     fair = {}
+    ours = study_planners(ours=True)
     for p, s in stats.items():
-        if p in OURS:
+        if p in ours:
             continue
         n, m = s["median_samples"], s["median_propagations"]
         fair[p] = {"tree_nodes": n, "propagations": m, p: s["success_rate"]}
-        for o in OURS:
+        for o in ours:
             if o in by:
                 rs = by[o]
                 fair[p][o] = sum(bool(r["metrics"]["solved"]) and r["metrics"]["samples"] <= n for r in rs) / len(rs)
@@ -241,7 +266,7 @@ def summary_text(entry: dict[str, Any], s: dict[str, Any]) -> list[str]:
         lines.append("median time vs rg-rrt: " + ", ".join(
             f"{p} x{s['ratios'][p]['median_time_vs_rg_rrt']:.2g}" for p in others))
     for p, f in s["fair_by_samples"].items():
-        ours = [o for o in OURS if o in f]
+        ours = [o for o in study_planners(ours=True) if o in f]
         if not ours:
             continue
         lines.append(f"fair by samples: within {f['tree_nodes']:,.0f} nodes (the median tree of {p}) "
@@ -265,7 +290,8 @@ def plot_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> Any:
     lo = np.array([s["planners"][p]["ci95"][0] for p in names])
     hi = np.array([s["planners"][p]["ci95"][1] for p in names])
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4))
-    ax0.bar(x, rate, color=["tab:blue" if p in OURS else "tab:orange" for p in names])
+    ours = study_planners(ours=True)
+    ax0.bar(x, rate, color=["tab:blue" if p in ours else "tab:orange" for p in names])
     ax0.errorbar(x, rate, yerr=[rate - lo, hi - rate], fmt="none", ecolor="k", capsize=4)
     ax0.set_ylim(0, 1.05)
     ax0.set_ylabel("success rate (95 % Wilson interval)")

@@ -21,15 +21,28 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PLANNERS", "STUDY_NAME", "RunRecord", "ComparisonResult", "run_comparison", "planner_run",
+# (PLANNERS, the two planners compared, is read on access: module __getattr__)
+__all__ = ["STUDY_NAME", "RunRecord", "ComparisonResult", "run_comparison", "planner_run",
            "task_context", "task_from_context", "comparison_study", "study_run", "comparison_from_rows",
            "summary_from_rows", "summary_text", "plot_from_rows"]
 
 #: The study's default name in a results store.
 STUDY_NAME = "rrt-vs-rgrrt"
 
-#: The two planners compared, in the order each seed runs them.
-PLANNERS = ("rrt", "rg-rrt")
+
+
+def _compared() -> tuple[str, str]:
+    """The two planners compared, in the order each seed runs them: RRT, then RG-RRT (their
+    strategies' names, as the registry lists them)."""
+    from nonprehensile.planning.interface import RG_RRT, RRT
+
+    return RRT.name, RG_RRT.name
+
+
+def __getattr__(name: str) -> Any:
+    if name == "PLANNERS":
+        return _compared()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -62,8 +75,9 @@ class ComparisonResult:
     @property
     def paired_seeds(self) -> list[int]:
         """Seeds for which both planners finished, in order."""
-        done = {p: {r.seed for r in self.of(p)} for p in PLANNERS}
-        return sorted(done["rrt"] & done["rg-rrt"])
+        rrt, rg = _compared()
+        done = {p: {r.seed for r in self.of(p)} for p in (rrt, rg)}
+        return sorted(done[rrt] & done[rg])
 
     def paired(self, planner: str) -> list[RunRecord]:
         """The runs of ``planner`` whose seed the other planner also finished."""
@@ -78,7 +92,8 @@ class ComparisonResult:
                                "interrupted": self.interrupted, "paired_runs": n_paired,
                                "unpaired_runs": len(self.runs) - 2 * n_paired}
         stats = {}
-        for p in PLANNERS:
+        rrt, rg = _compared()
+        for p in (rrt, rg):
             runs = self.paired(p)
             d = np.array([r.goal_distance for r in runs])
             # The thesis's figure 8.2 compares configurations: the closest node's (x, y)
@@ -93,7 +108,7 @@ class ComparisonResult:
         out["planners"] = stats
 
         def improvement(key: str) -> float | None:
-            a, b = stats["rrt"][key], stats["rg-rrt"][key]
+            a, b = stats[rrt][key], stats[rg][key]
             return (a - b) / a if a and b is not None else None
 
         out["relative_improvement_mean"] = improvement("mean_distance")
@@ -115,11 +130,12 @@ def planner_run(task: Any, planner: str, seed: int, max_samples: int, terminatio
     ``solved`` is that node inside the goal box.  ``built`` is ``task.build()`` when the
     caller has it already (the propagator is stateless between runs).
     """
-    from nonprehensile.planning.rrt import RRTPlanner
+    from nonprehensile.planning import registry
 
     problem, prop = task.build() if built is None else built
-    r = RRTPlanner(problem, prop, rg=planner == "rg-rrt", max_samples=max_samples, seed=seed,
-                   goal_bias=task.goal_bias, keep_tree=False, task=task.name).solve(termination)
+    options = registry.PlannerOptions(seed=seed, max_samples=max_samples, goal_bias=task.goal_bias, keep_tree=False,
+                                      task=task.name)
+    r = registry.build(planner, problem, prop, options).solve(termination)
     frame = r.path.object_world if task.mode == "grasp" else r.path.object_palm
     last = frame[-1]
     solved = bool(np.all(np.abs(last - task.goal.array()) <= np.array(task.tolerance)))
@@ -136,12 +152,12 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     records the distance from the closest node to the goal, in the task's planning frame.
     A ``KeyboardInterrupt`` keeps the finished runs (``interrupted=True``).
     """
-    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
+    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
     from nonprehensile.planning.tasks import load_task
 
-    _check_count("runs", runs, 1, 10**7)
-    _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
-    _check_count("seed", seed, 0, 2**63 - 1 - runs)
+    check_count("runs", runs, 1, 10**7)
+    check_count("max_samples", max_samples, 1, MAX_SAMPLES)
+    check_count("seed", seed, 0, 2**63 - 1 - runs)
     from nonprehensile.planning.tasks import Task
 
     from nonprehensile.planning.interface import Termination
@@ -155,7 +171,7 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     interrupted = False
     try:
         for i in range(runs):
-            for name in PLANNERS:
+            for name in _compared():
                 records.append(planner_run(t, name, seed + i, max_samples, termination, (problem, prop))[0])
                 if progress is not None:
                     progress(len(records), total)
@@ -222,16 +238,16 @@ def comparison_study(runs: int, max_samples: int = 10_000, seed: int = 0, task: 
     >>> s.definition["max_samples"], s.kind
     (300, 'rrt-vs-rgrrt')
     """
-    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
+    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
     from nonprehensile.planning.tasks import Task, load_task
     from nonprehensile.studies.study import RunSpec, Study
 
-    _check_count("runs", runs, 1, 10**7)
-    _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
-    _check_count("seed", seed, 0, 2**63 - 1 - runs)
+    check_count("runs", runs, 1, 10**7)
+    check_count("max_samples", max_samples, 1, MAX_SAMPLES)
+    check_count("seed", seed, 0, 2**63 - 1 - runs)
     t = task if isinstance(task, Task) else load_task(task)
     text = task_context(t)
-    specs = tuple(RunSpec(name, t.name, p, seed + i) for i in range(runs) for p in PLANNERS)
+    specs = tuple(RunSpec(name, t.name, p, seed + i) for i in range(runs) for p in _compared())
     definition = {"task": t.name, "task_digest": _task_digest(text), "max_samples": int(max_samples),
                   "stop_on_goal": bool(stop_on_goal), "goal_xy": [float(t.goal.x), float(t.goal.y)]}
     return Study(name, "rrt-vs-rgrrt", definition, specs, study_run,
@@ -253,7 +269,7 @@ def study_run(context: dict[str, Any], spec: Any) -> dict[str, Any]:
 def comparison_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> ComparisonResult:
     """The :class:`ComparisonResult` of a stored study (its rows, by seed then planner)."""
     d = entry["definition"]
-    order = {p: i for i, p in enumerate(PLANNERS)}
+    order = {p: i for i, p in enumerate(_compared())}
     records = tuple(RunRecord(r["planner"], int(r["seed"]), bool(r["metrics"]["solved"]), int(r["metrics"]["samples"]),
                               float(r["time_s"]), float(r["metrics"]["goal_distance"]),
                               (float(r["metrics"]["final_xy"][0]), float(r["metrics"]["final_xy"][1])))

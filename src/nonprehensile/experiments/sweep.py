@@ -6,8 +6,9 @@ the mass unless the task gives it), ``size`` (a factor on the block's half-sizes
 ``w_o``; a given inertia scales with its square), ``l_o`` and ``w_o`` themselves, and the
 planner's ``samples`` (the tree's cap), ``goal_bias``, ``num_inputs`` and ``coef``.  Each run
 plans until the goal region is reached or the cap (``stop_at_goal``), as ``plan`` does.  The
-planner is ours (``rg-rrt``, ``rrt``) or OMPL's (``ompl-rrt``, ``ompl-kpiece1``, ``ompl-est``;
-``num_inputs`` does not change an OMPL planner, which draws one control per extension).
+planner is any of the registry's (:mod:`nonprehensile.planning.registry`): ours (``rg-rrt``,
+``rrt``) or OMPL's (``num_inputs`` does not change an OMPL planner, which draws one control per
+extension).
 """
 
 from __future__ import annotations
@@ -89,22 +90,22 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     >>> s.name, len(s.runs), s.runs[0].key
     ('sweep-mu', 4, 'sweep-mu:grasp-8.2:rg-rrt:0:mu=1.0')
     """
-    from nonprehensile.experiments.planners import ALL_PLANNERS, OURS
+    from nonprehensile.experiments.planners import study_planners
     from nonprehensile.experiments.rrt_vs_rgrrt import _task_digest, task_context
-    from nonprehensile.planning.rrt import MAX_SAMPLES, _check_count
+    from nonprehensile.planning import registry
+    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
     from nonprehensile.planning.tasks import Task, load_task
 
     pname = _canonical_param(param)
-    if planner not in ALL_PLANNERS:
-        raise ValueError(f"--planner: one of {', '.join(ALL_PLANNERS)} (got {planner!r})")
-    if planner not in OURS:
-        from nonprehensile.planning.ompl_planners import import_ompl
-
-        import_ompl()  # OMPL missing: one line naming the extra, before any run
-    _check_count("seeds", seeds, 1, 10**6)
-    _check_count("seed", seed, 0, 2**63 - 1 - seeds)
+    known = study_planners()
+    if not isinstance(planner, str) or planner not in known:
+        raise ValueError(f"--planner: one of {', '.join(known)} (got {planner!r})")
+    spec = registry.get(planner)
+    spec.check()  # its extra missing (OMPL's): one line naming it, before any run
+    check_count("seeds", seeds, 1, 10**6)
+    check_count("seed", seed, 0, 2**63 - 1 - seeds)
     if max_samples is not None:
-        _check_count("max_samples", max_samples, 1, MAX_SAMPLES)
+        check_count("max_samples", max_samples, 1, MAX_SAMPLES)
     kind = SWEEP_PARAMS[pname][1]
     vals = []
     for v in values:
@@ -121,10 +122,9 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     data = t.to_yaml_dict()
     for v in vals:
         swept = swept_task(data, pname, v)  # a value the task refuses stops the study before it starts
-        if planner not in OURS:
-            from nonprehensile.planning.ompl_planners import OMPLPlanner
-
-            OMPLPlanner(*swept.build(), planner=planner, max_samples=swept.max_samples)  # a box goal, a cap >= 2
+        if not spec.tree:  # OMPL's: a box goal, a cap >= 2
+            problem, prop = swept.build()
+            spec.build(problem, prop, registry.PlannerOptions(max_samples=swept.max_samples))
     text = task_context(t)
     study_name = name or f"sweep-{pname}"
     specs = tuple(RunSpec(study_name, t.name, planner, seed + i, ((pname, v),)) for v in vals for i in range(seeds))

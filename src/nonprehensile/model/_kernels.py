@@ -45,7 +45,7 @@ from .layout import (
     F_A, F_B, FORCES_SIZE, G_BOTH, G_CONE, G_FLIP, G_GAP, G_NORMAL, G_PALM_END, G_SLIPV,
     G_TOTAL_NORMAL, GR_CORNER, GR_KIND, GR_SIGN, MG_CONE, MG_GAP, MG_GAP_ACCEL, MG_N, MG_SLIP,
     N_A, N_B, P_G, P_I, P_LM, P_LO, P_M, P_MU, P_WM, P_WO, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES,
-    SOL_SIZE, STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, WS_AM, WS_BV, WS_CM, WS_F4,
+    STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, WS_AM, WS_BV, WS_CM, WS_F4,
     WS_GR, WS_GV, WS_LAM, WS_MC, WS_MK, WS_MT, WS_MV, WS_RN, WS_RR, WS_SIZE, WS_SOL, X_M, X_O,
     XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC,
 )
@@ -176,11 +176,6 @@ def njit(*, cache: bool = False, **options: Any) -> Any:
     return cached_njit(**options) if cache else _njit(**options)
 
 _HALF_PI = 0.5 * math.pi
-
-# the old private names of the scratch offsets, kept for callers outside the model
-_CM, _SOL, _GR, _GV, _RR, _RN, _AM, _BV, _LAM, _F4 = (WS_CM, WS_SOL, WS_GR, WS_GV, WS_RR, WS_RN,
-                                                      WS_AM, WS_BV, WS_LAM, WS_F4)
-_WS = WS_SIZE
 
 # force slots relative to SOL_FORCES / WS_F4, per corner i: tangential 2 i, normal 2 i + 1
 _FT, _FN = F_A, N_A
@@ -539,9 +534,6 @@ def geometric(cm, comb):
         if letter == L_F and abs(cm[CM_VAX + 2 * i]) > VEL_TOL:
             return False
     return True
-
-
-_geometric = geometric  # old private name
 
 
 @njit(inline="always")

@@ -33,12 +33,46 @@ from types import MappingProxyType
 
 import numpy as np
 
+# the kernel calls' helpers (the model's other modules import them from here too)
+from nonprehensile import checks
+
+from ._kernel_calls import _ZERO3, _kernels, _pk, _vec
+from ._kernel_calls import _as_list as _as_list  # re-exported
+from ._kernel_calls import _kernel_pk as _kernel_pk
 from .constants import COMBINATIONS, CORNERS, GAP_TOL, MODE_OF, MODES, REL_TOL, VEL_TOL
 from .geometry import face_index
 from .layout import (
-    CM_GAP_A, CM_GAP_B, CM_VAX, CM_VAY, CM_VBX, CM_VBY, FORCES_SIZE, F_A, F_B, MARGIN_KIND_NAMES,
-    N_A, N_B, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES, STATE_DIM, THD_M, TH_M, TH_O, UTH, UX, UY,
-    WS_MC, WS_MK, WS_MT, WS_MV, WS_SOL, X_O, XD_O, XD_M, Y_O, YD_O, YD_M,
+    CM_GAP_A,
+    CM_GAP_B,
+    CM_VAX,
+    CM_VAY,
+    CM_VBX,
+    CM_VBY,
+    F_A,
+    F_B,
+    FORCES_SIZE,
+    MARGIN_KIND_NAMES,
+    N_A,
+    N_B,
+    SOL_AT,
+    SOL_AX,
+    SOL_FORCES,
+    STATE_DIM,
+    TH_M,
+    TH_O,
+    THD_M,
+    UTH,
+    UX,
+    UY,
+    WS_MC,
+    WS_MK,
+    WS_MT,
+    WS_MV,
+    WS_SOL,
+    X_O,
+    XD_O,
+    Y_O,
+    YD_O,
 )
 from .params import Params
 from .state import as_input, as_state
@@ -61,41 +95,6 @@ __all__ = [
     "geometrically_possible",
     "corner_state",
 ]
-
-_ZERO3 = np.zeros(3)
-
-
-def _kernels():
-    # imported on first use: importing the model does not load Numba
-    from . import _kernels as K
-    return K
-
-
-def _params_tuple(params):
-    return params.packed if hasattr(params, "packed") else tuple(params)
-
-
-def _kernel_pk(params):
-    """The packed parameters as the float array the kernels take (``P_*`` layout), one per
-    ``Params`` (cached on it).  A private writable copy of ``packed_array``: Numba's
-    dispatcher types a read-only array on a slow path (measured: the simulator ran ~40 %
-    slower on tip-over with the read-only array); no kernel writes it."""
-    return params.derived("kernel-packed", lambda p: np.array(p.packed, dtype=float))
-
-
-def _pk(params):
-    """:func:`_kernel_pk` of a ``Params``, or a packed tuple as an array."""
-    if hasattr(params, "derived"):
-        return _kernel_pk(params)
-    return np.asarray(params, dtype=float)
-
-
-def _as_list(x):
-    return x.tolist() if isinstance(x, np.ndarray) else list(x)
-
-
-def _vec(x):
-    return x if type(x) is np.ndarray and x.dtype == np.float64 else np.asarray(x, dtype=float)
 
 
 def _face(z, face):
@@ -128,12 +127,12 @@ def _check_params(params):
 
 
 def _check_face(face):
-    if face is not None and (isinstance(face, (bool, np.bool_)) or not isinstance(face, (int, np.integer))):
+    if face is not None and not checks.is_integer(face):
         raise ValueError(f"face: expected an integer face index or None, got {face!r}")
 
 
 def _check_number(name, v):
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+    if not checks.is_number(v):
         raise ValueError(f"{name}: expected a number, got {type(v).__name__}")
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be finite (got {v})")
@@ -430,7 +429,6 @@ def _fictitious(params, z, u):
     z = np.asarray(z, dtype=float)
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])
     q = z[X_O:Y_O + 1]
-    qd = z[XD_O:YD_O + 1]
     om, al = z[THD_M], float(u[UTH])
     Jq = np.array([-z[Y_O], z[X_O]])  # J q: q turned by +90 degrees
     Jqd = np.array([-z[YD_O], z[XD_O]])
@@ -486,7 +484,7 @@ def state_derivative(params, z, u, combination: str, face: int | None = None) ->
     >>> bool(np.allclose(zd, 0.0))
     True
     """
-    pk = _check_params(params)
+    _check_params(params)
     za, ua = _state_input_arrays(z, u)
     _check_combination(combination)
     _check_face(face)

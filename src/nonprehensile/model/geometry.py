@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from ._kernel_calls import _ZERO3, _kernels, _pk
 from .layout import CM_GAP_A, CM_GAP_B, CM_RAX, CM_RAY, CM_RBX, CM_RBY, CM_VAX, CM_VAY, CM_VBX, CM_VBY
 from .state import (
     STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, as_state,
@@ -80,12 +81,6 @@ def face_index(theta_o: float) -> int:
     return int(round(theta_o / _HALF_PI))
 
 
-def _kernels():
-    # imported on first use: importing the model does not load Numba
-    from . import _kernels as K
-    return K
-
-
 def _face(theta_o, face):
     return face_index(float(theta_o)) if face is None else int(face)
 
@@ -116,12 +111,10 @@ def all_corners_body(params) -> np.ndarray:
 def _corner_kinematics(params, z, face):
     """``(z, common quantities CM_*)`` from the compiled :func:`~._kernels.common_into`, the
     one implementation of the role corners' offsets, gaps and relative velocities."""
-    from .dynamics import _ZERO3, _common  # dynamics imports this module: import on use
-
     za = np.asarray(z, dtype=float)
     if za.shape != (STATE_DIM,):
         as_state(za, "z")  # raises its one-line message (the kernel would read past the end)
-    return za, _common(params, za, _ZERO3, _face(za[TH_O], face))
+    return za, _kernels().common(_pk(params), za, _ZERO3, _face(za[TH_O], face))
 
 
 def corner_offsets_palm(params, z, face=None) -> np.ndarray:

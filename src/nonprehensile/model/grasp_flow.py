@@ -44,13 +44,14 @@ True
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from ._kernels import cached_njit
 from numpy.typing import NDArray
+
+from nonprehensile import checks
 
 from .layout import (
     BODY_DIM, BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, GF_CX, GF_CY, GF_G, GF_I, GF_LO, GF_M,
@@ -247,26 +248,6 @@ def _check_params(params: Any) -> None:
         raise ValueError(f"params: expected a nonprehensile.model.Params, got {type(params).__name__}")
 
 
-def _finite_number(name: str, v: Any) -> float:
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name}: expected a number, got {v!r}")
-    if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite (got {v})")
-    return float(v)
-
-
-def _vector(name: str, v: Any, n: int) -> NDArray[np.float64]:
-    if isinstance(v, (str, bytes)):
-        raise ValueError(f"{name}: expected {n} finite numbers, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {n} finite numbers") from None
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected {n} finite numbers, got {v!r}")
-    return np.ascontiguousarray(a)
-
-
 def grasp_flow_params(params: Any, x_on_palm: float = 0.0) -> NDArray[np.float64]:
     """The packed vector (layout ``GF_*``, read-only) of the grasp with the block's centre at
     ``x_on_palm`` on the palm.
@@ -280,7 +261,7 @@ def grasp_flow_params(params: Any, x_on_palm: float = 0.0) -> NDArray[np.float64
     True
     """
     _check_params(params)
-    x = _finite_number("x_on_palm", x_on_palm)
+    x = checks.number("x_on_palm", x_on_palm)
     if abs(x) + params.l_o > params.l_m:
         raise ValueError(f"x_on_palm: the block must lie on the palm (|x_on_palm| + l_o <= l_m = "
                          f"{params.l_m:g}, got {x:g})")
@@ -343,15 +324,11 @@ def grasp_flow(params: Any, state: Any, u: Any, h: float, *, x_on_palm: float = 
     GraspFlow
     """
     gp = grasp_flow_params(params, x_on_palm)
-    s = _vector("state", state, BODY_DIM)
-    uu = _vector("u", u, INPUT_DIM)
-    hh = _finite_number("h", h)
-    if hh < 0.0:
-        raise ValueError(f"h: must be >= 0 (got {hh})")
-    if isinstance(n_check, (bool, np.bool_)) or not isinstance(n_check, (int, np.integer)) \
-            or not 1 <= n_check <= 10**6:
-        raise ValueError(f"n_check: expected an integer in [1, 1,000,000], got {n_check!r}")
-    fl = _finite_number("floor", floor)
+    s = np.ascontiguousarray(checks.vector("state", state, BODY_DIM))
+    uu = np.ascontiguousarray(checks.vector("u", u, INPUT_DIM))
+    hh = checks.number("h", h, low=0.0, strict=False)
+    checks.integer("n_check", n_check, 1, 10**6)
+    fl = checks.number("floor", floor)
     out = np.empty(BODY_DIM)
     ok = bool(_flow(gp, s, uu, hh, int(n_check), fl, out))
     wrenches = np.empty((n_check, 3))
@@ -378,8 +355,8 @@ def grasp_input(params: Any, state: Any, wrench: Any, *, x_on_palm: float = 0.0)
     True
     """
     gp = grasp_flow_params(params, x_on_palm)
-    s = _vector("state", state, BODY_DIM)
-    w = _vector("wrench", wrench, 3)
+    s = np.ascontiguousarray(checks.vector("state", state, BODY_DIM))
+    w = np.ascontiguousarray(checks.vector("wrench", wrench, 3))
     out = np.empty(INPUT_DIM)
     _input(gp, s, w[_WF], w[_WN], w[_WT], out)
     out.setflags(write=False)

@@ -30,30 +30,42 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nonprehensile import checks
+from nonprehensile.hybrid import Guard as CoreGuard
 from nonprehensile.hybrid import (
-    Guard as CoreGuard,
     HybridSystem,
     Mode,
     PiecewiseConstantInput,
     Priority,
     Termination,
-    simulate as simulate_hybrid,
 )
 from nonprehensile.hybrid import compiled as HC
+from nonprehensile.hybrid import simulate as simulate_hybrid
 from nonprehensile.hybrid.simulator import SegmentResult
-from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF
+from nonprehensile.model import _kernels as K
+from nonprehensile.model.dynamics import COMBINATIONS, CORNERS, MODE_OF, _common, _kernel_pk, _kernels, combination_id
 from nonprehensile.model.geometry import face_index
 from nonprehensile.model.guards import Guard as ModelGuard
 from nonprehensile.model.guards import guards as combination_guards
 from nonprehensile.model.impacts import IMPACT_GAP_TOL, impact, put_down, touching_corners
-from nonprehensile.model import _kernels as K
-from nonprehensile.model.dynamics import _common, _kernel_pk, _kernels, combination_id
+from nonprehensile.model.layout import (
+    CM_GAP_A,
+    CM_GAP_B,
+    CM_RAX,
+    CM_VAX,
+    CM_VAY,
+    CM_VBX,
+    CM_VBY,
+    GUARD_ROW_SIZE,
+    PI_COMB,
+    PI_FACE,
+    PI_SPEC,
+    WS_SIZE,
+)
 from nonprehensile.model.modes import _check_comb, _project, classify
 from nonprehensile.model.params import Params
-from nonprehensile.model.layout import (
-    CM_GAP_A, CM_GAP_B, CM_RAX, CM_VAX, CM_VAY, CM_VBX, CM_VBY, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC, WS_SIZE,
-)
-from nonprehensile.model.state import STATE_DIM, TH_O, X_O, as_input as as_input_vector, as_state
+from nonprehensile.model.state import STATE_DIM, TH_O, X_O, as_state
+from nonprehensile.model.state import as_input as as_input_vector
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
 
@@ -536,7 +548,7 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
         dt = _positive("sample_dt", sample_dt)
         if t_final / dt > MAX_SAMPLES:
             raise ValueError(f"sample_dt: {dt:g} s gives more than {MAX_SAMPLES} samples over {t_final:g} s")
-    if fast is not None and not isinstance(fast, (bool, np.bool_)):
+    if fast is not None and not checks.is_flag(fast):
         raise ValueError(f"fast: expected True, False or None, got {fast!r}")
     if isinstance(inputs, PiecewiseConstantInput):
         v = inputs.values

@@ -1,4 +1,4 @@
-"""The one compiled RRT / RG-RRT loop (Algorithm 2), shared by every propagator.
+"""The one compiled tree loop (Algorithm 2), shared by every propagator and every strategy.
 
 :func:`_grow` is written once, here, in terms of five functions a propagator provides
 (:class:`~nonprehensile.planning.interface.CompiledPropagator`)::
@@ -9,9 +9,15 @@
     reach(params, scratch, node, rows)                  R(node) in planning coordinates (NaN: unused)
     forces(params, scratch, node, u, extra, out)        what to record for the chosen edge
 
-and of the goal test :func:`nonprehensile.planning.goals.goal_test`.  :func:`specialise` makes
-one compiled copy of the loop per propagator — the same code object with the five names bound
-to that propagator's functions — under a name derived from the functions, their source files
+one a strategy provides (:class:`~nonprehensile.planning.interface.Strategy`)::
+
+    select(variant, rng, q, near, dnear, n, reach, wn) -> int   the node the sample extends (-1: rejected)
+
+(RRT and RG-RRT share one, :func:`~nonprehensile.planning._tree_kernel.select_node`, told apart
+by ``variant``, so both run the same compiled copy), and of the goal test
+:func:`nonprehensile.planning.goals.goal_test`.  :func:`specialise` makes
+one compiled copy of the loop per propagator and select — the same code object with the six names bound
+to those functions — under a name derived from the functions, their source files
 and :func:`nonprehensile.model._kernels.source_digest` (every source file of ``model/``,
 ``hybrid/`` and ``planning/``), so Numba's disk cache keeps every copy apart (a dispatcher
 passed as an argument would be recompiled in every process; a closure is not cached at all)
@@ -59,9 +65,10 @@ __all__ = ["NN_SCAN", "NN_KDTREE", "NN_GRID", "specialise", "make_index", "COUNT
 #: Nearest-neighbour methods (all exact, ties to the lowest index: the same node).
 NN_SCAN, NN_KDTREE, NN_GRID = 0, 1, 2
 
-# ``config`` (int64): the run's settings
-CF_INPUTS, CF_RG, CF_NN, CF_MAX_IT, CF_COUNT_OOB, CF_HAS_TARGET, CF_STOP_AT_GOAL = range(7)
-CONFIG = 7
+# ``config`` (int64): the run's settings (CF_REACH: the strategy wants R(node) of every node;
+# CF_VARIANT: passed to its select as is)
+CF_INPUTS, CF_REACH, CF_NN, CF_MAX_IT, CF_COUNT_OOB, CF_HAS_TARGET, CF_STOP_AT_GOAL, CF_VARIANT = range(8)
+CONFIG = 8
 # ``counters`` (int64): the run's state between chunks
 C_N, C_IT, C_GOAL, C_REJECTED, C_INCONSISTENT, C_GOAL_NEAR, C_INDEXED, C_STARTED = range(8)
 COUNTERS = 8
@@ -91,12 +98,14 @@ def make_index(cap: int, dim: int, method: int) -> tuple[np.ndarray, ...]:
             np.full((k_cells, dim), -np.inf))
 
 
-# The propagator's functions; bound per copy by :func:`specialise` (never called as None).
+# The propagator's and the strategy's functions; bound per copy by :func:`specialise` (never
+# called as None).
 _prepare: Any = None
 _sample: Any = None
 _step: Any = None
 _reach: Any = None
 _forces: Any = None
+_select: Any = None
 
 
 def _grow(params, scratch, config, counters, reals, space, target, goal, rng, nodes, parent, inputs,
@@ -109,7 +118,8 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
     hi = space[SP_HI]
     dim = wn.shape[0]
     n_inputs = config[CF_INPUTS]
-    rg = config[CF_RG] != 0
+    use_reach = config[CF_REACH] != 0
+    variant = config[CF_VARIANT]
     nn = config[CF_NN]
     count_oob = config[CF_COUNT_OOB] != 0
     has_target = config[CF_HAS_TARGET] != 0
@@ -119,7 +129,6 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
     # the index's arrays bound once (not re-extracted from the tuple in the hot loop)
     (pts, perm, kd_lo, kd_hi, kd_axis, kd_split, kd_left, kd_right, st_node, st_rd, st_off, g_lo, g_span,
      head, nxt, bb_lo, bb_hi) = index
-    n_rows = reach.shape[1]
     if counters[C_STARTED] == 0:
         counters[C_STARTED] = 1
         counters[C_N] = 1
@@ -133,7 +142,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
             grid_insert(pts, 0, g_lo, g_span, head, nxt, bb_lo, bb_hi)
         counters[C_GOAL_NEAR] = 0
         reals[R_GOAL_D] = weighted_l1(nodes[0], target, wn) if has_target else math.inf
-        if rg:
+        if use_reach:
             _reach(params, scratch, nodes[0], reach[0])
         if stop_at_goal and _goals.goal_test(goal, nodes[0], inputs[0]):
             counters[C_GOAL] = 0
@@ -156,7 +165,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
     best_extra = np.empty(extra.shape[0])
     goal_idx = -1
     while n < cap and it < max_it and it < it_stop:
-        # 1. sample + nearest (+ RG test): Algorithm 2, lines 2-5
+        # 1. sample + nearest + the strategy's choice (RG-RRT: the RG test): Algorithm 2, lines 2-5
         it += 1
         if has_target:
             is_goal = draw_sample(q, rng, bias, target, lo, hi)
@@ -182,15 +191,10 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
                                        bb_hi)
         else:
             near, dnear = nearest_scaled(pts, n, qs)
-        if rg:
-            accepted = False
-            for j in range(n_rows):
-                if math.isfinite(reach[near, j, 0]) and weighted_l1(reach[near, j], q, wn) < dnear:
-                    accepted = True
-                    break
-            if not accepted:
-                rejected += 1
-                continue
+        near = _select(variant, rng, q, near, dnear, n, reach, wn)
+        if near < 0:
+            rejected += 1
+            continue
         # 2. best of n_inputs admissible inputs (Algorithm 3)
         zc = nodes[near]
         if not _prepare(params, scratch, zc):
@@ -234,7 +238,7 @@ def _grow(params, scratch, config, counters, reals, space, target, goal, rng, no
             if dg < goal_d:
                 goal_d = dg
                 goal_near = n
-        if rg:
+        if use_reach:
             _reach(params, scratch, nodes[n], reach[n])
         n += 1
         if nn == NN_KDTREE and n - n_indexed > max(TAIL_MIN, TAIL_FACTOR * np.sqrt(n)):
@@ -270,21 +274,22 @@ def _source_digest(fn: Any) -> str:
     return f"{py.__module__}.{py.__qualname__}:{hashlib.sha1(text).hexdigest()}"
 
 
-def specialise(prepare: Any, sample: Any, step: Any, reach: Any, forces: Any, cache: bool = True) -> Any:
-    """The compiled loop with these five propagator functions (one copy per set, kept).
+def specialise(prepare: Any, sample: Any, step: Any, reach: Any, forces: Any, select: Any, cache: bool = True) -> Any:
+    """The compiled loop with these five propagator functions and this strategy's ``select``
+    (one copy per set, kept).
 
     ``cache=False`` for functions that live outside an importable module's file (a test's,
     an interactive session's): the copy is then compiled once per process.
     """
-    key = (prepare, sample, step, reach, forces, cache)
+    key = (prepare, sample, step, reach, forces, select, cache)
     found = _COPIES.get(key)
     if found is not None:
         return found
-    parts = [_source_digest(f) for f in key[:5]] + [source_digest()]
+    parts = [_source_digest(f) for f in key[:6]] + [source_digest()]
     digest = hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
     name = f"grow_{digest}"
     glb = dict(_grow.__globals__)
-    glb.update(_prepare=prepare, _sample=sample, _step=step, _reach=reach, _forces=forces)
+    glb.update(_prepare=prepare, _sample=sample, _step=step, _reach=reach, _forces=forces, _select=select)
     fn = types.FunctionType(_grow.__code__, glb, name, _grow.__defaults__, _grow.__closure__)
     fn.__qualname__ = name
     fn.__module__ = __name__

@@ -1,12 +1,16 @@
 """Compiled helpers shared by the planners' inner loops (Numba, ``cache=True``).
 
-The weighted L1 metric of Appendix C, the goal box and the state bounds, and the three exact
-nearest-neighbour searches (scan, grid, k-d tree) of the one RRT / RG-RRT loop
-(:mod:`._loop`).  Every function takes the planning dimension from its arrays (6 for the palm,
-2 for a pendulum); the hot six-dimensional case is written out where it pays.
+The weighted L1 metric of Appendix C, the goal box and the state bounds, the three exact
+nearest-neighbour searches (scan, grid, k-d tree) of the one tree loop (:mod:`._loop`), and
+:func:`select_node`, the node choice of the built-in strategies (RRT and RG-RRT,
+:class:`~nonprehensile.planning.interface.Strategy`).  Every function takes the planning
+dimension from its arrays (6 for the palm, 2 for a pendulum); the hot six-dimensional case is
+written out where it pays.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from nonprehensile.model._kernels import cached_njit
@@ -14,7 +18,12 @@ from nonprehensile.model._kernels import cached_njit
 from nonprehensile.model.layout import PLAN_DIM, PS_X, PS_Y
 
 __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "scan_scaled", "nearest_weighted", "nearest_grid",
-           "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR"]
+           "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR",
+           "select_node", "SELECT_NEAREST", "SELECT_REACHABLE"]
+
+#: :func:`select_node`'s variants: the nearest node as it is (RRT), or only where its reachable
+#: set comes closer to the sample (RG-RRT).
+SELECT_NEAREST, SELECT_REACHABLE = 0, 1
 
 
 @cached_njit
@@ -43,6 +52,23 @@ def weighted_l1(a, b, wn):
     for i in range(wn.shape[0]):
         d += wn[i] * abs(a[i] - b[i])
     return d
+
+
+@cached_njit
+def select_node(variant, rng, q, near, dnear, n, reach, wn):
+    """The node the sample ``q`` extends: ``near`` (its nearest node, at ``dnear``) or -1 (rejected).
+
+    ``SELECT_REACHABLE`` (RG-RRT, Algorithm 2 line 5): ``near`` only if a state of its
+    reachable-set approximation ``reach[near]`` (rows; a NaN row is unused) is closer to ``q``
+    than ``near`` itself.  ``SELECT_NEAREST`` (RRT): ``near``.  Neither draws from ``rng`` nor
+    reads ``n`` (a strategy's ``select`` may: the same signature serves all).
+    """
+    if variant == SELECT_REACHABLE:
+        for j in range(reach.shape[1]):
+            if math.isfinite(reach[near, j, 0]) and weighted_l1(reach[near, j], q, wn) < dnear:
+                return near
+        return -1
+    return near
 
 
 @cached_njit

@@ -34,12 +34,26 @@ from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
-from nonprehensile.model._kernels import cached_njit
 from numpy.typing import ArrayLike, NDArray
 
+from nonprehensile import checks
 from nonprehensile.model import _kernels as K
-from nonprehensile.model.layout import (CM_SIZE, GR_CORNER, GR_KIND, GR_SIGN, GUARD_ROW_SIZE, MG_CONE, MG_N, PACKED_SIZE,
-                                        STATE_DIM, WS_CM, WS_MK, WS_MT, WS_MV)
+from nonprehensile.model._kernels import cached_njit
+from nonprehensile.model.layout import (
+    CM_SIZE,
+    GR_CORNER,
+    GR_KIND,
+    GR_SIGN,
+    GUARD_ROW_SIZE,
+    MG_CONE,
+    MG_N,
+    PACKED_SIZE,
+    STATE_DIM,
+    WS_CM,
+    WS_MK,
+    WS_MT,
+    WS_MV,
+)
 
 __all__ = ["DEFAULT_TOLERANCE", "Goal", "CompiledGoal", "GoalRegion", "SwitchingSurfaceGoal", "GoalUnion",
            "GoalIntersection",
@@ -221,8 +235,7 @@ class SwitchingSurfaceGoal:
             raise ValueError(f"params: expected a nonprehensile.model.Params, got {type(self.params).__name__}")
         if not isinstance(self.combination, str) or self.combination not in COMBINATIONS:
             raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {self.combination!r}")
-        if isinstance(self.face, (bool, np.bool_)) or not isinstance(self.face, (int, np.integer)):
-            raise ValueError(f"face: expected an integer face index, got {self.face!r}")
+        checks.face("face", self.face)
         gs = guards(self.params, self.combination, face=int(self.face))
         by_name = {g.name: g for g in gs}
         if self.guard in by_name:
@@ -234,17 +247,14 @@ class SwitchingSurfaceGoal:
                 why = "several guards lead there" if leading else "no such guard or edge"
                 raise ValueError(f"guard: {self.guard!r} of {self.combination}: {why} (guards: {names})")
             g = leading[0]
-        tol = self.tolerance
-        if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.integer, np.floating)) \
-                or not (np.isfinite(tol) and tol > 0):
-            raise ValueError(f"tolerance: must be a finite number > 0 (got {tol!r})")
+        tol = checks.number("tolerance", self.tolerance, low=0.0)
         object.__setattr__(self, "guard", g.name)
         object.__setattr__(self, "targets", g.targets)
         object.__setattr__(self, "impact", bool(g.impact))
         object.__setattr__(self, "tolerance", float(tol))
         object.__setattr__(self, "face", int(self.face))
         approach = self.approach
-        if isinstance(approach, (bool, np.bool_)):
+        if checks.is_flag(approach):
             approach = "coast" if approach else False
         elif approach not in APPROACH_INPUTS:
             raise ValueError(f"approach: must be False, True, 'coast' or 'hold' (got {self.approach!r})")

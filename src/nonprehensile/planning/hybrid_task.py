@@ -30,6 +30,7 @@ from pydantic import Field, PrivateAttr, field_validator, model_validator
 from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
 from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
+from nonprehensile.planning import registry
 from nonprehensile.planning.goals import DEFAULT_TOLERANCE
 from nonprehensile.planning.result import MODE_NAMES
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
@@ -200,7 +201,8 @@ class HybridTask(_Strict):
     modes: dict[str, ModeSettings] = Field(default_factory=dict)
     mode_weights: dict[str, bounded(0.0, 1e6)] = Field(default_factory=dict)
     budget: Budget = Budget()
-    planner: Literal["rg-rrt", "rrt"] = "rg-rrt"
+    #: a planner of the registry that runs in every segment (``registry.names(multi_mode=True)``)
+    planner: str = registry.DEFAULT_PLANNER
     margins: Margins = DEFAULT_MARGINS
     palm_limits: PalmLimits = DEFAULT_PALM_LIMITS
 
@@ -216,6 +218,15 @@ class HybridTask(_Strict):
             # a mode the file names starts from its defaults too
             return {k: {**DEFAULT_MODE_SETTINGS.get(k, {}), **(dict(s) if isinstance(s, Mapping) else {})}
                     if isinstance(s, Mapping) else s for k, s in v.items()}
+        return v
+
+    @field_validator("planner", mode="before")
+    @classmethod
+    def _planner(cls, v: Any) -> Any:
+        # read from the registry when the task is: a planner registered later is one
+        ok = registry.names(multi_mode=True)
+        if not isinstance(v, str) or v not in ok:
+            raise ValueError(registry.expected(ok))
         return v
 
     @field_validator("through")

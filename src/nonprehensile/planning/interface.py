@@ -1,4 +1,4 @@
-"""The planning interface: propagators, termination, and the one RRT / RG-RRT search.
+"""The planning interface: propagators, strategies, termination, and the one tree search.
 
 The split follows OMPL's: a :class:`~nonprehensile.planning.state_space.StateSpace` (bounds,
 metric, sampler, frame), a :class:`Propagator` (control sampling, one step, the reachable-set
@@ -6,7 +6,9 @@ approximation, and :meth:`Propagator.compiled`, which hands the compiled loop it
 packed arrays), a goal (:mod:`nonprehensile.planning.goals`), a :class:`Termination`, and the
 planner, :class:`TreeSearch`, whose :meth:`TreeSearch.solve` runs the one compiled loop of
 :mod:`._loop` for any propagator — the palm's grasp and contact-mode propagators, or a
-pendulum written in a test file (``docs/planning.md``).
+pendulum written in a test file (``docs/planning.md``) — and any :class:`Strategy`: which node
+a sample extends and how many inputs are tried (:data:`RRT`, :data:`RG_RRT`, or one written
+elsewhere, registered as a planner by :mod:`nonprehensile.planning.registry`).
 
 A propagator's *node* is its full state (the palm's object state in W in grasp, the model
 state z in the other modes, (θ, ω) for a pendulum); the first ``space.dim`` coordinates of a
@@ -18,6 +20,8 @@ Examples
 2.0
 >>> StopReason.GOAL.value, SearchStatus.APPROXIMATE.value
 ('goal', 'approximate')
+>>> RG_RRT.name, RG_RRT.reach, RRT.reach
+('rg-rrt', True, False)
 """
 
 from __future__ import annotations
@@ -26,18 +30,21 @@ import enum
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile import checks
 from nonprehensile.planning import _loop
+from nonprehensile.planning._tree_kernel import SELECT_NEAREST, SELECT_REACHABLE, select_node
 from nonprehensile.planning.goals import CompiledGoal, Goal
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, StateSpace
 
-__all__ = ["Propagator", "CompiledPropagator", "Termination", "StopReason", "SearchStatus", "SearchResult",
-           "TreeSearch", "NEAREST_METHODS", "MAX_SAMPLES", "MAX_ITERATIONS"]
+__all__ = ["Propagator", "CompiledPropagator", "Strategy", "RRT", "RG_RRT", "Termination", "StopReason",
+           "SearchStatus", "SearchResult", "TreeSearch", "check_count", "NEAREST_METHODS", "MAX_SAMPLES",
+           "MAX_ITERATIONS"]
 
 #: Nearest-neighbour methods (all exact, ties to the lowest index: the same tree).
 NEAREST_METHODS = ("grid", "brute", "kdtree")
@@ -143,7 +150,7 @@ class SearchStatus(enum.Enum):
 
 def _is_int(v: Any) -> bool:
     # bool is an int subclass, but True is not a count
-    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+    return checks.is_integer(v)
 
 
 def check_count(name: str, v: Any, low: int, high: int) -> int:
@@ -153,6 +160,72 @@ def check_count(name: str, v: Any, low: int, high: int) -> int:
     if not low <= v <= high:
         raise ValueError(f"{name}: must be between {low} and {high:,} (got {v})")
     return int(v)
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """How the tree search grows its tree: the node a sample extends, and the inputs tried.
+
+    Each iteration the loop draws a sample ``q`` (the goal's target with probability
+    ``goal_bias``) and finds its nearest node ``near`` (at ``dnear``, the weighted metric); then
+    ``select(variant, rng, q, near, dnear, n, reach, wn)`` (a Numba-compiled function) returns
+    the node to extend, or -1 to reject the sample (counted in ``rg_rejections``); the loop then
+    tries ``inputs`` admissible inputs from that node and keeps the step that ends closest to
+    ``q``.  ``n`` is the tree's size, ``reach`` the reachable sets (``reach[i]``: rows of
+    planning states, a NaN row unused; filled only when ``reach`` is True), ``wn`` the metric's
+    normalised weights.  A ``select`` that draws from ``rng`` changes the random stream of
+    everything after it (the plan is still the same for the same seed).
+
+    Parameters
+    ----------
+    name : str
+        The planner's name: results and plan files record it, and the planner registry
+        (:mod:`nonprehensile.planning.registry`) lists it.
+    select : compiled function
+        As above.
+    variant : int
+        Passed to ``select`` as is: one compiled ``select`` serves several strategies, so they
+        share one compiled loop (:data:`RRT` and :data:`RG_RRT` do).
+    reach : bool
+        Whether the loop computes R(node) of every node (``select`` reads ``reach[near]``);
+        False: ``reach`` is one scratch row, not to be read.
+    inputs : int or None
+        Inputs tried per extension; None: the propagator's ``n_inputs``.
+    cache : bool
+        Whether the loop's copy with ``select`` may be cached on disk (False for a ``select``
+        defined outside a module file, e.g. in an interactive session).
+
+    Examples
+    --------
+    >>> RRT.name, RRT.variant != RG_RRT.variant, RRT.select is RG_RRT.select
+    ('rrt', True, True)
+    """
+
+    name: str
+    select: Any
+    variant: int = 0
+    reach: bool = False
+    inputs: int | None = None
+    cache: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name or not self.name.isprintable() or " " in self.name:
+            raise ValueError(f"name: expected a planner name without spaces (got {self.name!r})")
+        if not callable(self.select):
+            raise ValueError(f"select: expected a compiled function (got {type(self.select).__name__})")
+        check_count("variant", self.variant, -(2**62), 2**62)
+        for field in ("reach", "cache"):
+            if not checks.is_flag(getattr(self, field)):
+                raise ValueError(f"{field}: must be True or False (got {getattr(self, field)!r})")
+        if self.inputs is not None:
+            check_count("inputs", self.inputs, 1, 10**6)
+
+
+#: RRT: every sample extends its nearest node, with the best of the propagator's inputs.
+RRT = Strategy("rrt", select_node, SELECT_NEAREST, reach=False)
+#: RG-RRT (Algorithm 2): a sample extends its nearest node only if that node's reachable set
+#: comes closer to it than the node itself; otherwise it is drawn again.
+RG_RRT = Strategy("rg-rrt", select_node, SELECT_REACHABLE, reach=True)
 
 
 @dataclass(frozen=True)
@@ -191,12 +264,12 @@ class Termination:
         if self.max_iterations is not None:
             check_count("max_iterations", self.max_iterations, 1, MAX_ITERATIONS)
         t = self.time_s
-        if t is not None and (isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, float, np.integer, np.floating))
+        if t is not None and (not checks.is_number(t)
                               or not (math.isfinite(t) and t > 0)):
             raise ValueError(f"time_s: must be a finite number of seconds > 0 or None (got {t!r})")
         if self.condition is not None and not callable(self.condition):
             raise ValueError(f"condition: must be a callable or None (got {type(self.condition).__name__})")
-        if not isinstance(self.stop_at_goal, (bool, np.bool_)):
+        if not checks.is_flag(self.stop_at_goal):
             raise ValueError(f"stop_at_goal: must be True or False (got {self.stop_at_goal!r})")
         check_count("check_every", self.check_every, 1, MAX_ITERATIONS)
 
@@ -242,7 +315,7 @@ def _chain(parent: NDArray[np.int64], last: int) -> NDArray[np.int64]:
 
 @dataclass(frozen=True)
 class TreeSearch:
-    """RRT (``rg`` False) or RG-RRT (``rg`` True) for any :class:`Propagator`.
+    """The tree search of a :class:`Strategy` (RG-RRT, RRT, ...) for any :class:`Propagator`.
 
     Parameters
     ----------
@@ -251,7 +324,8 @@ class TreeSearch:
     start : array_like (state_dim,)
         The root node (its first ``space.dim`` coordinates inside the space).
     goal : Goal
-    rg : bool
+    strategy : Strategy
+        :data:`RG_RRT` (default), :data:`RRT` or another.
     seed : int or None
         Seed of the ``numpy.random.Generator``; the same seed gives the same tree.
     goal_bias : float
@@ -260,19 +334,23 @@ class TreeSearch:
         Nearest-neighbour method (exact; the same tree).  The grid needs P ≥ 2.
     max_samples : int
         The tree cap when the termination gives none.
+    rg : bool or None
+        The older spelling of ``strategy`` (True: :data:`RG_RRT`, False: :data:`RRT`), kept
+        for callers written before strategies; it replaces ``strategy`` when given.
     """
 
     space: StateSpace
     propagator: Any
     start: NDArray[np.float64]
     goal: Any
-    rg: bool = True
+    strategy: Strategy = RG_RRT
     seed: int | None = None
     goal_bias: float = DEFAULT_GOAL_BIAS
     nearest: str = "grid"
     max_samples: int = 10_000
+    rg: InitVar[bool | None] = None
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, rg: bool | None = None) -> None:
         if not isinstance(self.space, StateSpace):
             raise ValueError(f"space: expected a StateSpace (got {type(self.space).__name__})")
         if not isinstance(self.propagator, Propagator):
@@ -288,12 +366,16 @@ class TreeSearch:
             raise ValueError(f"start: expected {self.space.dim} or more finite values")
         s.setflags(write=False)
         object.__setattr__(self, "start", s)
-        if not isinstance(self.rg, (bool, np.bool_)):
-            raise ValueError(f"rg: must be True or False (got {self.rg!r})")
+        if rg is not None:
+            if not checks.is_flag(rg):
+                raise ValueError(f"rg: must be True or False (got {rg!r})")
+            object.__setattr__(self, "strategy", RG_RRT if rg else RRT)
+        if not isinstance(self.strategy, Strategy):
+            raise ValueError(f"strategy: expected a Strategy (RRT, RG_RRT, ...; got {type(self.strategy).__name__})")
         if self.seed is not None and (not _is_int(self.seed) or not 0 <= self.seed < 2**63):
             raise ValueError(f"seed: must be an integer in [0, 2**63) or None (got {self.seed!r})")
         gb = self.goal_bias
-        if isinstance(gb, (bool, np.bool_)) or not isinstance(gb, (int, float, np.integer, np.floating)) \
+        if not checks.is_number(gb) \
                 or not 0.0 <= gb < 1.0:
             raise ValueError(f"goal_bias: must be a number in [0, 1) (got {gb!r})")
         if not isinstance(self.nearest, str) or self.nearest not in NEAREST_METHODS:
@@ -317,7 +399,9 @@ class TreeSearch:
         max_it = min(int(max_it), MAX_ITERATIONS)
         goal = self.goal.compiled()
         target = self.goal.target
-        grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces, cache=cp.cache)
+        st = self.strategy
+        grow = _loop.specialise(cp.prepare, cp.sample, cp.step, cp.reach, cp.forces, st.select,
+                                cache=bool(cp.cache and st.cache))
         compile_s = _warm_up(grow, self, cp, goal, target)
         run = _Run(self, cp, goal, target, cap, max_it, term.stop_at_goal, np.random.default_rng(self.seed))
         # The loop always runs in chunks, sized to take about CHUNK_TARGET_S each, so that a
@@ -383,9 +467,11 @@ class _Run:
         self.target = np.array(target, dtype=float) if self.has_target else np.zeros(dim)
         self.rng = rng
         nn = _NN[search.nearest]
+        st = search.strategy
         self.config = np.zeros(_loop.CONFIG, np.int64)
-        self.config[_loop.CF_INPUTS] = int(search.propagator.n_inputs)
-        self.config[_loop.CF_RG] = int(bool(search.rg))
+        self.config[_loop.CF_INPUTS] = int(st.inputs if st.inputs is not None else search.propagator.n_inputs)
+        self.config[_loop.CF_REACH] = int(bool(st.reach))
+        self.config[_loop.CF_VARIANT] = int(st.variant)
         self.config[_loop.CF_NN] = nn
         self.config[_loop.CF_MAX_IT] = max_it
         self.config[_loop.CF_COUNT_OOB] = int(bool(cp.count_out_of_bounds))
@@ -406,7 +492,7 @@ class _Run:
         self.parent = np.empty(cap, np.int64)
         self.inputs = np.zeros((cap, cp.input_dim))
         self.forces = np.zeros((cap, cp.forces_dim))
-        self.reach = np.empty((cap if search.rg else 1, cp.reach_rows, dim))
+        self.reach = np.empty((cap if st.reach else 1, cp.reach_rows, dim))
         self.index = _loop.make_index(cap, dim, nn)
 
     def chunk(self, grow: Any, it_stop: int) -> None:

@@ -218,7 +218,7 @@ def plan_margins(plan: Any, params: Any = None) -> PlanMargins:
 
     Examples
     --------
-    >>> from nonprehensile.planning.rrt import plan
+    >>> from nonprehensile.planning.registry import plan
     >>> m = plan_margins(plan("grasp-8.2", seed=0, keep_tree=False))
     >>> m.mu, m.n_inconsistent, m.min_normal_fraction > 0
     (1.5, 0, True)

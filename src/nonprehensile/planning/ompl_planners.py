@@ -31,6 +31,9 @@ propagation is a Python callback (:func:`propagation_cost_s` measures it).  OMPL
 seeded per solve (``ompl.util.RNG.setSeed`` then every OMPL object built afresh), so the same
 seed gives the same plan in one process and across processes.
 
+The registry (:mod:`nonprehensile.planning.registry`) offers each class this module builds as
+a planner, under the names :data:`OMPL_PLANNERS`, needing the extra :data:`OMPL_EXTRA`.
+
 Examples
 --------
 >>> OMPL_PLANNERS
@@ -50,6 +53,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile import checks
+from nonprehensile.errors import PlannerUnavailable
 from nonprehensile.model.layout import INPUT_DIM, OBJECT, PALM
 from nonprehensile.planning.goals import GoalIntersection, GoalRegion, GoalUnion
 from nonprehensile.planning.interface import MAX_ITERATIONS, MAX_SAMPLES, Propagator, Termination, check_count
@@ -57,15 +62,17 @@ from nonprehensile.planning.problem import PlanningProblem
 from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
 
-__all__ = ["OMPL_PLANNERS", "OMPL_EXTRA", "OMPLUnavailable", "OMPLPlanner", "control_bounds", "planner_kind",
+__all__ = ["OMPL_EXTRA", "OMPL_PLANNERS", "OMPLUnavailable", "OMPLPlanner", "control_bounds", "planner_kind",
            "import_ompl", "plan_ompl", "propagation_cost_s"]
 
-#: The OMPL control planners the bindings (2.x) let Python build.  oc.SST and oc.PDST are
-#: bound without a constructor in ompl 2.0.1, so they cannot be offered.
-OMPL_PLANNERS = ("ompl-rrt", "ompl-kpiece1", "ompl-est")
+# The OMPL control classes this adapter builds (short name -> class of ompl.control): those
+# the bindings (2.x) let Python build.  oc.SST and oc.PDST are bound without a constructor in
+# ompl 2.0.1, so they cannot be offered.
+_CLASSES = {"rrt": "RRT", "kpiece1": "KPIECE1", "est": "EST"}
 #: The optional extra that installs OMPL.
 OMPL_EXTRA = "compare"
-_CLASSES = {"rrt": "RRT", "kpiece1": "KPIECE1", "est": "EST"}
+#: The names the registry offers this adapter's planners under (``ompl-`` and the class's short name).
+OMPL_PLANNERS = tuple(f"ompl-{kind}" for kind in _CLASSES)
 # the palm slots of a contact mode's node: bounds wide enough never to bind (weight 0, unchecked)
 _FREE_BOUND = 1e4
 # grasp control box: draws of our sampler at the start, widened about their centre (module doc)
@@ -77,7 +84,7 @@ _CONDITION_EVERY = 1024
 _GOAL_THRESHOLD = 1e-12
 
 
-class OMPLUnavailable(ImportError):
+class OMPLUnavailable(PlannerUnavailable):
     """OMPL's Python bindings cannot be imported (the ``compare`` extra is not installed)."""
 
 
@@ -97,7 +104,8 @@ def planner_kind(name: str) -> str:
     """The short planner name of ``"ompl-rrt"`` & co. (``"rrt"``), or a one-line ``ValueError``."""
     short = name[len("ompl-"):] if isinstance(name, str) and name.startswith("ompl-") else name
     if not isinstance(short, str) or short not in _CLASSES:
-        raise ValueError(f"planner: expected one of {', '.join(OMPL_PLANNERS)} (or rrt, kpiece1, est), got {name!r}")
+        raise ValueError(f"planner: expected one of {', '.join(OMPL_PLANNERS)} (or {', '.join(_CLASSES)}), "
+                         f"got {name!r}")
     return short
 
 
@@ -397,20 +405,20 @@ class OMPLPlanner:
         planner_kind(self.planner)
         check_count("max_samples", self.max_samples, 2, MAX_SAMPLES)
         s = self.seed
-        if s is not None and (isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer))
+        if s is not None and (not checks.is_integer(s)
                               or not 0 <= s < 2**63):
             raise ValueError(f"seed: must be an integer in [0, 2**63) or None (got {s!r})")
         gb = self.goal_bias
-        if isinstance(gb, (bool, np.bool_)) or not isinstance(gb, (int, float, np.integer, np.floating)) \
+        if not checks.is_number(gb) \
                 or not 0.0 <= gb < 1.0:
             raise ValueError(f"goal_bias: must be a number in [0, 1) (got {gb!r})")
         t = self.time_limit_s
-        if t is not None and (isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, float, np.integer, np.floating))
+        if t is not None and (not checks.is_number(t)
                               or not (math.isfinite(t) and t > 0)):
             raise ValueError(f"time_limit_s: must be a finite number of seconds > 0 or None (got {t!r})")
         if self.max_iterations is not None:
             check_count("max_iterations", self.max_iterations, 1, MAX_ITERATIONS)
-        if not isinstance(self.keep_tree, (bool, np.bool_)):
+        if not checks.is_flag(self.keep_tree):
             raise ValueError(f"keep_tree: must be True or False (got {self.keep_tree!r})")
         if self.task is not None and not isinstance(self.task, str):
             raise ValueError(f"task: must be a name or None (got {type(self.task).__name__})")
@@ -605,7 +613,7 @@ def _edge_forces(prop: Any, nodes: NDArray[np.float64], controls: NDArray[np.flo
 def plan_ompl(task: Any, *, planner: str = "ompl-rrt", seed: int | None = 0, max_samples: int | None = None,
               time_limit_s: float | None = None, keep_tree: bool = True) -> PlanResult:
     """Plan a single-mode :class:`~nonprehensile.planning.tasks.Task` (or a name / YAML path)
-    with an OMPL planner: the task's goal, sample cap and goal bias, as :func:`rrt.plan`.
+    with an OMPL planner: the task's goal, sample cap and goal bias, as :func:`registry.plan`.
 
     Examples
     --------

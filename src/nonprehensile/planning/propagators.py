@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile import checks
 from nonprehensile.model.layout import (
     FORCES_SIZE,
     GF_SIZE,
@@ -119,43 +120,12 @@ def _check_params(params: Any) -> None:
         raise ValueError(f"params: expected a nonprehensile.model.Params, got {type(params).__name__}")
 
 
-def _number(name: str, v: Any, low: float | None = None, strict: bool = True) -> None:
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name}: expected a number, got {v!r}")
-    if not np.isfinite(v):
-        raise ValueError(f"{name}: must be finite (got {v})")
-    if low is not None and (v <= low if strict else v < low):
-        raise ValueError(f"{name}: must be {'>' if strict else '>='} {low:g} (got {v})")
-
-
-def _fraction(name: str, v: Any) -> None:
-    _number(name, v, 0.0, strict=False)
-    if not v < 1.0:
-        raise ValueError(f"{name}: must be < 1 (got {v!r})")
-
-
 def _limits(prop: Any) -> None:
     # None: no limits; stored as the object so that ``packed()`` has one source
     if prop.limits is None:
         object.__setattr__(prop, "limits", PalmLimits.none())
     elif not isinstance(prop.limits, PalmLimits):
         raise ValueError(f"limits: expected a PalmLimits or None, got {type(prop.limits).__name__}")
-
-
-def _count(name: str, v: Any, low: int = 1, high: int = 10**6) -> None:
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not low <= v <= high:
-        raise ValueError(f"{name}: expected an integer in [{low}, {high:,}], got {v!r}")
-
-
-def _triple(name: str, v: Any, positive: bool) -> None:
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected 3 numbers") from None
-    if isinstance(v, (str, bytes)) or a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected 3 finite numbers, got {v!r}")
-    if positive and np.any(a <= 0):
-        raise ValueError(f"{name}: every component must be > 0 (got {v!r})")
 
 
 def _rot(th: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -212,16 +182,16 @@ class GraspPropagator:
 
     def __post_init__(self) -> None:
         _check_params(self.params)
-        _number("dt", self.dt, 0.0)
-        _number("coef", self.coef, 0.0)
-        _count("n_inputs", self.n_inputs)
-        _number("x_on_palm", self.x_on_palm)
+        checks.number("dt", self.dt, low=0.0)
+        checks.number("coef", self.coef, low=0.0)
+        checks.integer("n_inputs", self.n_inputs, 1, 10**6)
+        checks.number("x_on_palm", self.x_on_palm)
         if abs(self.x_on_palm) + self.params.l_o > self.params.l_m:
             raise ValueError(f"x_on_palm: the block must lie on the palm (|x_on_palm| + l_o <= l_m = "
                              f"{self.params.l_m:g}, got {self.x_on_palm:g})")
-        _count("n_check", self.n_check)
-        _number("margin", self.margin, 0.0, strict=False)
-        _fraction("friction_margin", self.friction_margin)
+        checks.integer("n_check", self.n_check, 1, 10**6)
+        checks.number("margin", self.margin, low=0.0, strict=False)
+        checks.fraction("friction_margin", self.friction_margin)
         _limits(self)
 
     @cached_property
@@ -429,19 +399,17 @@ class ModelPropagator:
         _check_params(self.params)
         if not isinstance(self.combination, str) or self.combination not in COMBINATIONS:
             raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {self.combination!r}")
-        _number("dt", self.dt, 0.0)
-        _count("n_inputs", self.n_inputs)
-        _triple("accel_bounds", self.accel_bounds, positive=True)
-        _triple("accel_center", self.accel_center, positive=False)
-        _count("n_sub", self.n_sub)
-        _number("coef", self.coef, 0.0)
-        if isinstance(self.face, (bool, np.bool_)) or not isinstance(self.face, (int, np.integer)):
-            raise ValueError(f"face: expected an integer face index, got {self.face!r}")
+        checks.number("dt", self.dt, low=0.0)
+        checks.integer("n_inputs", self.n_inputs, 1, 10**6)
+        checks.vector("accel_bounds", self.accel_bounds, 3, positive=True)
+        checks.vector("accel_center", self.accel_center, 3)
+        checks.integer("n_sub", self.n_sub, 1, 10**6)
+        checks.number("coef", self.coef, low=0.0)
+        checks.face("face", self.face)
         for name in ("n_min", "v_min", "gap_min", "flip_min", "palm_min"):
-            _number(name, getattr(self, name), 0.0, strict=False)
-        if not isinstance(self.lift_off, (bool, np.bool_)):
-            raise ValueError(f"lift_off: must be True or False (got {self.lift_off!r})")
-        _fraction("friction_margin", self.friction_margin)
+            checks.number(name, getattr(self, name), low=0.0, strict=False)
+        checks.flag("lift_off", self.lift_off)
+        checks.fraction("friction_margin", self.friction_margin)
         _limits(self)
 
     @property

@@ -10,7 +10,7 @@ combination is entered in between), and the object stays within :data:`POSITION_
 (1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned object pose at every node.
 Otherwise ``reason`` says, in one line, what diverged first.
 
-A multi-mode plan (:class:`~nonprehensile.planning.hybrid.HybridPlanResult`) is replayed the
+A multi-mode plan (:class:`~nonprehensile.planning.hybrid_result.HybridPlanResult`) is replayed the
 same way, as one input profile through every segment; it matches when, besides the above,
 the simulator crosses the plan's jumps — the same ones, in the same order — each within
 :data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment: each
@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from nonprehensile.model.layout import TH_O
+from nonprehensile.planning.hybrid_result import HybridPlanResult
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.result import PlanResult
 
@@ -142,8 +143,6 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model import Params
     from nonprehensile.model.simulator import simulate
-
-    from nonprehensile.planning.hybrid import HybridPlanResult
 
     if isinstance(plan, HybridPlanResult):
         return _replay_hybrid(plan, params)

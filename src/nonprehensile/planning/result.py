@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
 
@@ -260,6 +260,15 @@ def _plan_params(v: Any) -> Any:
     return Params.from_mapping(v)  # one line naming the parameter, e.g. "m: must be > 0"
 
 
+def _plan_planner(v: Any) -> str:
+    # The name of the planner that made the plan: a record, not a choice.  A plan made by a
+    # planner registered in another process (a user's own) is read, replayed and executed here
+    # like any other, so any planner name is taken (what the registry's names are: one word).
+    if not isinstance(v, str) or not v or not v.isprintable() or " " in v:
+        raise ValueError(f"expected a planner's name (one word), got {v!r}")
+    return v
+
+
 class PlanPathFile(_Strict):
     """``path`` of a plan file (see :class:`PlanPath`)."""
 
@@ -326,7 +335,7 @@ class PlanFile(_Strict):
 
     schema_version: Annotated[int, Strict()]
     status: PlanStatus
-    planner: Literal["rg-rrt", "rrt", "ompl-rrt", "ompl-kpiece1", "ompl-est"]
+    planner: Annotated[str, BeforeValidator(_plan_planner)]
     mode: Literal[MODE_NAMES]
     task: Annotated[str, Strict()] | None = None
     seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] | None = None

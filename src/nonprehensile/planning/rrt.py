@@ -1,4 +1,4 @@
-"""RRT and RG-RRT (Algorithm 2) for one contact mode of the palm — the same code, RG test on or off.
+"""RRT and RG-RRT (Algorithm 2) for one contact mode of the palm — the same code, two strategies.
 
 Main loop (Appendix C): sample ``z_rand`` (the goal with probability ``goal_bias``), find the
 nearest node by the weighted normalised metric, and — for RG-RRT — accept it only if some
@@ -8,7 +8,9 @@ state of the node's reachable-set approximation R(z_near) is closer to ``z_rand`
 and stop when a node lies in the goal region or the tree holds ``max_samples`` nodes.
 
 :class:`RRTPlanner` is the palm's front end to the generic search
-(:class:`~nonprehensile.planning.interface.TreeSearch`): every mode runs the one compiled loop
+(:class:`~nonprehensile.planning.interface.TreeSearch`) with a
+:class:`~nonprehensile.planning.interface.Strategy` (RG-RRT, RRT, or one registered as a planner
+in :mod:`nonprehensile.planning.registry`): every mode runs the one compiled loop
 of :mod:`._loop` with its propagator's compiled functions
 (:meth:`~nonprehensile.planning.propagators.GraspPropagator.compiled`,
 :meth:`~nonprehensile.planning.propagators.ModelPropagator.compiled`), and the search's tree
@@ -28,19 +30,22 @@ arrays, so the plan is the same bit for bit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from pathlib import Path
+from dataclasses import InitVar, dataclass, replace
 from typing import Any
 
 import numpy as np
 
+from nonprehensile import checks
 from nonprehensile.model.layout import OBJECT, PALM
 from nonprehensile.planning.interface import (
     MAX_ITERATIONS,
     MAX_SAMPLES,
     NEAREST_METHODS,
+    RG_RRT,
+    RRT,
     Propagator,
     SearchStatus,
+    Strategy,
     Termination,
     TreeSearch,
     check_count,
@@ -49,41 +54,16 @@ from nonprehensile.planning.problem import PlanningProblem
 from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
 from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
 
-__all__ = ["PLANNERS", "NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner", "plan"]
+__all__ = ["NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner"]
 
-PLANNERS = ("rg-rrt", "rrt")
 _STATUS = {SearchStatus.SOLVED: PlanStatus.SOLVED, SearchStatus.APPROXIMATE: PlanStatus.APPROXIMATE,
            SearchStatus.FAILED: PlanStatus.FAILED}
 #: what a palm propagator adds to the Propagator protocol
 _PALM_METHODS = ("initial_node", "path_states", "mode", "combination", "params")
 
-# the argument checks shared with other entry points (experiments use _check_count)
-_check_count = check_count
-
-
-def _check_seed(v: Any) -> int | None:
-    if v is None:
-        return None
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not 0 <= v < 2**63:
-        raise ValueError(f"seed: must be an integer in [0, 2**63) or None (got {v!r})")
-    return int(v)
-
-
-def _check_bool(name: str, v: Any) -> bool:
-    if not isinstance(v, (bool, np.bool_)):
-        raise ValueError(f"{name}: must be True or False (got {v!r})")
-    return bool(v)
-
-
-def _check_choice(name: str, v: Any, choices: tuple[str, ...]) -> str:
-    if not isinstance(v, str) or v not in choices:
-        raise ValueError(f"{name}: expected one of {', '.join(choices)}, got {v!r}")
-    return v
-
-
 @dataclass
 class RRTPlanner:
-    """RRT / RG-RRT planner for one contact mode of the palm.
+    """The tree planner (RG-RRT, RRT, ...) for one contact mode of the palm.
 
     Parameters
     ----------
@@ -91,8 +71,9 @@ class RRTPlanner:
     propagator : GraspPropagator or ModelPropagator
         Any palm propagator: the :class:`~nonprehensile.planning.interface.Propagator`
         protocol plus ``initial_node``, ``path_states``, ``mode``, ``combination``, ``params``.
-    rg : bool
-        Apply the reachability-guided test (RG-RRT); False gives plain RRT.
+    strategy : Strategy
+        :data:`~nonprehensile.planning.interface.RG_RRT` (default),
+        :data:`~nonprehensile.planning.interface.RRT` or another; the plan records its name.
     max_samples : int
         Sample cap: maximum tree size (Appendix C ``threshold``).
     seed : int or None
@@ -107,11 +88,14 @@ class RRTPlanner:
         Attach the tree to the result (for plotting).
     task : str or None
         Task name recorded in the result.
+    rg : bool or None
+        The older spelling of ``strategy`` (True: RG-RRT, False: RRT), kept for callers written
+        before strategies; it replaces ``strategy`` when given.
     """
 
     problem: PlanningProblem
     propagator: Any
-    rg: bool = True
+    strategy: Strategy = RG_RRT
     max_samples: int = 10_000
     seed: int | None = None
     goal_bias: float = DEFAULT_GOAL_BIAS
@@ -119,12 +103,16 @@ class RRTPlanner:
     nearest: str = "grid"
     keep_tree: bool = True
     task: str | None = None
+    rg: InitVar[bool | None] = None
 
     @property
     def name(self) -> str:
-        return "rg-rrt" if self.rg else "rrt"
+        """The planner's name (its strategy's)."""
+        return self.strategy.name
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, rg: bool | None = None) -> None:
+        if rg is not None:
+            self.strategy = RG_RRT if checks.flag("rg", rg) else RRT
         self._validate()
 
     def _validate(self) -> None:
@@ -135,24 +123,26 @@ class RRTPlanner:
         if not isinstance(self.propagator, Propagator) or not all(hasattr(self.propagator, a) for a in _PALM_METHODS):
             raise ValueError(f"propagator: expected a GraspPropagator or ModelPropagator "
                              f"(got {type(self.propagator).__name__})")
-        _check_bool("rg", self.rg)
+        if not isinstance(self.strategy, Strategy):
+            raise ValueError(f"strategy: expected a Strategy (RRT, RG_RRT, ...; got {type(self.strategy).__name__})")
         check_count("max_samples", self.max_samples, 1, MAX_SAMPLES)
-        _check_seed(self.seed)
+        checks.seed("seed", self.seed)
         gb = self.goal_bias
-        if isinstance(gb, (bool, np.bool_)) or not isinstance(gb, (int, float, np.integer, np.floating)) \
+        if not checks.is_number(gb) \
                 or not 0.0 <= gb < 1.0:
             raise ValueError(f"goal_bias: must be a number in [0, 1) (got {gb!r})")
         if self.max_iterations is not None:
             check_count("max_iterations", self.max_iterations, 1, MAX_ITERATIONS)
-        _check_choice("nearest", self.nearest, NEAREST_METHODS)
-        _check_bool("keep_tree", self.keep_tree)
+        checks.choice("nearest", self.nearest, NEAREST_METHODS)
+        checks.flag("keep_tree", self.keep_tree)
         if self.task is not None and not isinstance(self.task, str):
             raise ValueError(f"task: must be a name or None (got {type(self.task).__name__})")
 
     def search(self) -> TreeSearch:
         """The generic search this planner runs."""
         pb = self.problem
-        return TreeSearch(pb.space, self.propagator, self.propagator.initial_node(pb), pb.goal, rg=bool(self.rg),
+        return TreeSearch(pb.space, self.propagator, self.propagator.initial_node(pb), pb.goal,
+                          strategy=self.strategy,
                           seed=self.seed, goal_bias=float(self.goal_bias), nearest=self.nearest,
                           max_samples=int(self.max_samples))
 
@@ -195,37 +185,3 @@ class RRTPlanner:
                           params=params,
                           stats={"rg_rejections": sr.rg_rejections, "inconsistent_inputs": sr.inconsistent},
                           tree=tree, compile_time_s=sr.compile_time_s)
-
-
-def plan(task: Any, *, planner: str = "rg-rrt", seed: int | None = 0, max_samples: int | None = None,
-         nearest: str = "grid", keep_tree: bool = True) -> PlanResult:
-    """Plan a :class:`~nonprehensile.planning.tasks.Task` (or a task name / YAML path).
-
-    ``max_samples`` None means the task's own cap; otherwise an integer in
-    [1, :data:`MAX_SAMPLES`].  Bad arguments are one-line ``ValueError`` s naming them.
-
-    Examples
-    --------
-    >>> try:
-    ...     plan("grasp-8.1", max_samples=0)
-    ... except ValueError as exc:
-    ...     print(exc)
-    max_samples: must be between 1 and 5,000,000 (got 0)
-    """
-    from nonprehensile.planning.tasks import Task, load_task
-
-    # the cheap checks first: a bad argument is reported before any task is read
-    _check_choice("planner", planner, PLANNERS)
-    _check_seed(seed)
-    if max_samples is not None:
-        check_count("max_samples", max_samples, 1, MAX_SAMPLES)
-    _check_choice("nearest", nearest, NEAREST_METHODS)
-    _check_bool("keep_tree", keep_tree)
-    if not isinstance(task, Task):
-        if not isinstance(task, (str, Path)):
-            raise ValueError(f"task: expected a Task, a built-in task name or a YAML path (got {type(task).__name__})")
-        task = load_task(task)
-    problem, prop = task.build()
-    return RRTPlanner(problem, prop, rg=planner == "rg-rrt", seed=seed,
-                      max_samples=task.max_samples if max_samples is None else max_samples,
-                      goal_bias=task.goal_bias, nearest=nearest, keep_tree=keep_tree, task=task.name).solve()

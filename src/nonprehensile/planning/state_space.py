@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nonprehensile import checks
+
 __all__ = ["DEFAULT_WEIGHTS", "DEFAULT_GOAL_BIAS", "COMPONENTS", "FRAMES", "StateSpace", "as_state6",
            "mode_state_space", "mode_frame"]
 
@@ -141,7 +143,7 @@ class StateSpace:
         if self.frame is not None and self.frame not in FRAMES:
             raise ValueError(f"frame: expected one of {', '.join(FRAMES)} or None (got {self.frame!r})")
         ai = self.angle_index
-        if ai is not None and (isinstance(ai, (bool, np.bool_)) or not isinstance(ai, (int, np.integer))
+        if ai is not None and (not checks.is_integer(ai)
                                or not 0 <= ai < len(names)):
             raise ValueError(f"angle_index: expected a component index in [0, {len(names)}) or None (got {ai!r})")
         if np.any(w < 0) or not np.any(w > 0):

@@ -5,8 +5,9 @@ module-level run function; :func:`run_study` runs the ones its :class:`ResultsSt
 hold yet on a local cluster of this machine's cores, or on a running cluster
 (``scheduler="tcp://HOST:PORT"``), writing each finished run at once.  The store alone gives
 the rows (:meth:`ResultsStore.rows`), the study's kind (:meth:`ResultsStore.study`) and its
-summary (:meth:`ResultsStore.summary`).  ``docs/studies.md`` has the commands and the HPC
-recipe.
+summary (:meth:`ResultsStore.summary`), by the study kind's functions (:class:`StudyKind`;
+the built-in kinds, :mod:`.kinds`, are registered on import, :func:`register_kind` adds one).
+``docs/studies.md`` has the commands and the HPC recipe.
 
 Examples
 --------
@@ -19,9 +20,19 @@ Examples
 (4, 'demo', 4)
 """
 
+from nonprehensile.studies import kinds as kinds  # registers the built-in study kinds
 from nonprehensile.studies.runner import StudyRun, default_chunk, run_study
 from nonprehensile.studies.store import ResultsStore, canonical_json
-from nonprehensile.studies.study import KINDS, RunSpec, Study, plot_study, summarize, summary_lines
+from nonprehensile.studies.study import (
+    KINDS,
+    RunSpec,
+    Study,
+    StudyKind,
+    plot_study,
+    register_kind,
+    summarize,
+    summary_lines,
+)
 
-__all__ = ["ResultsStore", "RunSpec", "Study", "StudyRun", "KINDS", "run_study", "default_chunk", "summarize",
-           "summary_lines", "plot_study", "canonical_json"]
+__all__ = ["ResultsStore", "RunSpec", "Study", "StudyKind", "StudyRun", "KINDS", "register_kind", "run_study",
+           "default_chunk", "summarize", "summary_lines", "plot_study", "canonical_json"]

@@ -190,9 +190,9 @@ def run_study(study: Study, store: Any, *, scheduler: str | None = None, workers
         raise ValueError(f"study: expected a Study (got {type(study).__name__})")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or not 0 <= workers <= MAX_WORKERS):
-        raise ValueError(f"--workers: an integer in [0, {MAX_WORKERS}] (got {workers!r})")
+        raise ValueError(f"workers: an integer in [0, {MAX_WORKERS}] (got {workers!r})")
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= MAX_CHUNK):
-        raise ValueError(f"--chunk: an integer in [1, {MAX_CHUNK}] (got {chunk!r})")
+        raise ValueError(f"chunk: an integer in [1, {MAX_CHUNK}] (got {chunk!r})")
     version = nonprehensile.__version__
     store.open_study(study.name, study.kind, study.definition, version)
     stored = store.keys(study.name)

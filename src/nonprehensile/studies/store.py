@@ -41,6 +41,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+from nonprehensile.studies.canonical import canonical_json
+
 __all__ = ["ResultsStore", "SCHEMA_VERSION", "canonical_json"]
 
 SCHEMA_VERSION = "2"
@@ -63,28 +65,6 @@ CREATE INDEX IF NOT EXISTS runs_by_study ON runs(study);
 _OUR_TABLES = frozenset({"meta", "studies", "runs"})
 _RUN_COLUMNS = ("key", "study", "planner", "seed", "params", "status", "metrics", "time_s", "compile_s",
                 "wall_s", "cpu_s", "worker", "version", "finished")
-
-
-def _finite_or_none(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, Mapping):
-        return {k: _finite_or_none(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_finite_or_none(x) for x in v]
-    return v
-
-
-def canonical_json(obj: Any) -> str:
-    """The one JSON text of ``obj``: sorted keys, no spaces, NaN/inf as null (what the store
-    compares and keeps).
-
-    Examples
-    --------
-    >>> canonical_json({"b": 1.5, "a": [1, float("nan")]})
-    '{"a":[1,null],"b":1.5}'
-    """
-    return json.dumps(_finite_or_none(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
 def _now() -> str:

@@ -10,19 +10,25 @@ plan as JSON, so that a remote worker needs no file of ours).
 A run function has the signature ``run(context, spec) -> dict`` with the keys ``status``
 (str), ``metrics`` (a JSON-able dict), ``time_s`` and ``compile_s`` (seconds; compilation
 apart); the runner adds the wall time, the worker and the product's version.
+
+A study's *kind* (:class:`StudyKind`: its summary, text and figure functions) says how the
+store's rows are summarised and drawn, from the rows alone.  Kinds are registered by name
+(:func:`register_kind`, :data:`KINDS`); the built-in ones by :mod:`nonprehensile.studies.kinds`
+(loaded with the package), which sits above the experiments and the robustness study: this
+module, the store and the runner import neither.
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
-from nonprehensile.studies.store import canonical_json
+from nonprehensile.studies.canonical import canonical_json
 
-__all__ = ["RunSpec", "Study", "KINDS", "summarize", "plot_study", "summary_lines"]
+__all__ = ["RunSpec", "Study", "StudyKind", "KINDS", "register_kind", "summarize", "plot_study", "summary_lines"]
 
 
 @dataclass(frozen=True)
@@ -89,7 +95,8 @@ class Study:
     name : str
         The study's name in the store.
     kind : str
-        One of :data:`KINDS` (how the store's rows are summarised and drawn).
+        A registered kind, one of :data:`KINDS` (how the store's rows are summarised and
+        drawn).
     definition : Mapping
         What makes two studies the same (task, samples, ...), JSON-able; the store refuses a
         study of the same name with another definition.  Kept as canonical JSON.
@@ -110,7 +117,7 @@ class Study:
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
-            raise ValueError(f"kind: one of {', '.join(KINDS)} (got {self.kind!r})")
+            raise ValueError(f"kind: one of {', '.join(sorted(KINDS))} (got {self.kind!r})")
         object.__setattr__(self, "definition", json.loads(canonical_json(dict(self.definition))))
         object.__setattr__(self, "runs", tuple(self.runs))
         keys = [r.key for r in self.runs]
@@ -134,48 +141,97 @@ def _first_duplicate(keys: list[str]) -> str:
     return ""
 
 
-#: study kind -> (summary, text lines, figure) functions as "module:function"; each takes
-#: (study entry of :meth:`.store.ResultsStore.study`, rows) (the text: also the summary)
-KINDS: dict[str, tuple[str, str, str]] = {
-    "rrt-vs-rgrrt": ("nonprehensile.experiments.rrt_vs_rgrrt:summary_from_rows",
-                     "nonprehensile.experiments.rrt_vs_rgrrt:summary_text",
-                     "nonprehensile.experiments.rrt_vs_rgrrt:plot_from_rows"),
-    "planners": ("nonprehensile.experiments.planners:summary_from_rows",
-                 "nonprehensile.experiments.planners:summary_text",
-                 "nonprehensile.experiments.planners:plot_from_rows"),
-    "sweep": ("nonprehensile.experiments.sweep:summary_from_rows", "nonprehensile.experiments.sweep:summary_text",
-              "nonprehensile.experiments.sweep:plot_from_rows"),
-    "demo": ("nonprehensile.studies.demo:summary_from_rows", "nonprehensile.studies.demo:summary_text",
-             "nonprehensile.studies.demo:plot_from_rows"),
-    "robustness": ("nonprehensile.control.robustness:summary_from_rows",
-                   "nonprehensile.control.robustness:summary_text",
-                   "nonprehensile.control.robustness:plot_from_rows"),
-}
+@dataclass(frozen=True)
+class StudyKind:
+    """How the store's rows of one kind of study are summarised and drawn: the kind's name and
+    its three functions, each taking the study's entry (:meth:`.store.ResultsStore.study`'s
+    dict) first.
+
+    Parameters
+    ----------
+    name : str
+        The kind's name (a :attr:`Study.kind`, kept in the store).
+    summary : callable
+        ``summary(entry, rows) -> dict``: the summary, from the stored rows alone.
+    text : callable
+        ``text(entry, summary) -> list of str``: the summary as text lines.
+    figure : callable
+        ``figure(entry, rows) -> matplotlib Figure``.
+
+    Examples
+    --------
+    >>> k = StudyKind("count", lambda e, rows: {"runs": len(rows)}, lambda e, s: [f"{s['runs']} runs"],
+    ...               lambda e, rows: None)
+    >>> k.text({}, k.summary({}, [{}, {}]))
+    ['2 runs']
+    """
+
+    name: str
+    summary: Callable[[Mapping[str, Any], list[dict[str, Any]]], dict[str, Any]] = field(compare=False)
+    text: Callable[[Mapping[str, Any], dict[str, Any]], list[str]] = field(compare=False)
+    figure: Callable[[Mapping[str, Any], list[dict[str, Any]]], Any] = field(compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name or ":" in self.name:
+            raise ValueError(f"name: a non-empty kind name without ':' (got {self.name!r})")
+        for what in ("summary", "text", "figure"):
+            if not callable(getattr(self, what)):
+                raise ValueError(f"{what}: expected a function (got {type(getattr(self, what)).__name__})")
 
 
-def _resolve(path: str) -> Callable[..., Any]:
-    module, name = path.split(":")
-    return getattr(importlib.import_module(module), name)
+_KINDS: dict[str, StudyKind] = {}
+#: the registered study kinds by name (read-only; :func:`register_kind` adds one).  The
+#: built-in kinds are registered by :mod:`nonprehensile.studies.kinds`, which importing any
+#: part of :mod:`nonprehensile.studies` loads.
+KINDS: Mapping[str, StudyKind] = MappingProxyType(_KINDS)
 
 
-def _kind(entry: Mapping[str, Any]) -> tuple[str, str, str]:
+def register_kind(kind: StudyKind) -> StudyKind:
+    """Register a study kind (a study of that kind can be made, and its stored rows summarised
+    and drawn); returns it.  A kind's name is registered once: registering the same name again
+    is refused, but for a kind of the same functions (its module imported again), which
+    replaces it.
+
+    Examples
+    --------
+    >>> sorted(KINDS)[:3]
+    ['demo', 'planners', 'robustness']
+    >>> register_kind(KINDS["demo"]).name
+    'demo'
+    """
+    if not isinstance(kind, StudyKind):
+        raise ValueError(f"kind: expected a StudyKind (got {type(kind).__name__})")
+    old = _KINDS.get(kind.name)
+    if old is not None and _functions(old) != _functions(kind):  # the same functions: a module imported again
+        raise ValueError(f"kind: a study kind named {kind.name!r} is registered already")
+    _KINDS[kind.name] = kind
+    return kind
+
+
+def _functions(kind: StudyKind) -> tuple[tuple[str, str], ...]:
+    return tuple((getattr(f, "__module__", "") or "", getattr(f, "__qualname__", "") or "")
+                 for f in (kind.summary, kind.text, kind.figure))
+
+
+def _kind(entry: Mapping[str, Any]) -> StudyKind:
     kind = entry["kind"]
-    if kind not in KINDS:
-        raise ValueError(f"--results: study {entry['name']!r} has an unknown kind {kind!r}")
-    return KINDS[kind]
+    if kind not in _KINDS:
+        raise ValueError(f"entry: study {entry['name']!r} has an unknown kind {kind!r} "
+                         f"(registered: {', '.join(sorted(_KINDS))})")
+    return _KINDS[kind]
 
 
 def summarize(entry: Mapping[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:
     """A study's summary from its stored rows (by kind); ``entry`` is
     :meth:`.store.ResultsStore.study`'s dict."""
-    return {"study": entry["name"], "kind": entry["kind"], **_resolve(_kind(entry)[0])(entry, rows)}
+    return {"study": entry["name"], "kind": entry["kind"], **_kind(entry).summary(entry, rows)}
 
 
 def summary_lines(entry: Mapping[str, Any], rows: list[dict[str, Any]]) -> list[str]:
     """The summary as text lines (by kind)."""
-    return _resolve(_kind(entry)[1])(entry, summarize(entry, rows))
+    return _kind(entry).text(entry, summarize(entry, rows))
 
 
 def plot_study(entry: Mapping[str, Any], rows: list[dict[str, Any]]) -> Any:
     """The study's figure (a matplotlib Figure) from its stored rows (by kind)."""
-    return _resolve(_kind(entry)[2])(entry, rows)
+    return _kind(entry).figure(entry, rows)

@@ -28,7 +28,7 @@ time (:func:`frame_times`, at most ``max_frames`` frames).
 
 Examples
 --------
->>> from nonprehensile.planning.rrt import plan
+>>> from nonprehensile.planning.registry import plan
 >>> motion = motion_of(plan("grasp-8.2", seed=0, keep_tree=False))
 >>> motion.kind, motion.combinations[0], round(motion.duration, 2)
 ('plan', 'FF', 1.32)
@@ -611,7 +611,7 @@ class Animator:
 
     Examples
     --------
-    >>> from nonprehensile.planning.rrt import plan
+    >>> from nonprehensile.planning.registry import plan
     >>> anim = Animator(motion_of(plan("grasp-8.2", seed=0, keep_tree=False)))
     >>> fr = anim.draw(0.5)
     >>> np.allclose(anim.block.get_xy()[:4], fr.block)

@@ -6,13 +6,11 @@ from typing import Any
 
 import numpy as np
 
-from nonprehensile.model.constants import MODES
 from nonprehensile.model.layout import PS_TH, PS_X, PS_Y, TH_M, TH_O, X_M, Y_M
+from nonprehensile.viz.style import MODE_COLORS
+from nonprehensile.viz.time_plots import _decorate, _min_span, _runs, time_series
 
 __all__ = ["plot_hybrid_plan", "MODE_COLORS"]
-
-#: one colour per mode, in the model's order (its names)
-MODE_COLORS = dict(zip(MODES, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
 
 
 def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
@@ -80,8 +78,6 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     ax1.set_title("object angle: in W (solid), on the palm θ_o (dashed)", fontsize=10, pad=14)
     if result.segments:
         # the time plots' conventions: combinations shaded and named, jumps as vertical lines
-        from nonprehensile.viz.time_plots import _decorate, _min_span, _runs, time_series
-
         series = time_series(result)
         handles = _decorate(np.array([[ax1]]), _runs(series), series.jumps, float(series.t[-1]))
         angles = np.concatenate([np.concatenate([np.asarray(seg.path.object_world)[:, PS_TH],

@@ -27,7 +27,7 @@ The page stays a few MB: at most ``max_frames`` frames, drawn at ``dpi`` and sto
 Examples
 --------
 >>> import json, os, tempfile
->>> from nonprehensile.planning.rrt import plan
+>>> from nonprehensile.planning.registry import plan
 >>> d = tempfile.mkdtemp(); f = os.path.join(d, "plan.json")
 >>> with open(f, "w") as fh:
 ...     json.dump(plan("grasp-8.2", seed=0, keep_tree=False).to_json_dict(), fh)

@@ -23,7 +23,7 @@ are constant up to rounding (a grasp's θ at 1e-14) is drawn over a fixed minimu
 
 Examples
 --------
->>> from nonprehensile.planning.rrt import plan
+>>> from nonprehensile.planning.registry import plan
 >>> result = plan("grasp-8.2", seed=0, keep_tree=False)
 >>> series = time_series(result)
 >>> series.frame, series.z.shape[0] == series.u.shape[0] + 1, series.margins.friction
@@ -478,7 +478,7 @@ def _decorate(axes: Any, shading: tuple, jumps: tuple, t_end: float) -> list:
     from matplotlib.patches import Patch
 
     from nonprehensile.model.constants import MODE_OF
-    from nonprehensile.viz.hybrid_plan import MODE_COLORS
+    from nonprehensile.viz.style import MODE_COLORS
 
     t_start = shading[0][0] if shading else 0.0
     width = max(t_end - t_start, 1e-12)
@@ -554,7 +554,7 @@ def plot_states(source: Any, *, frame: str | None = None, task: Any = None) -> A
 
     Examples
     --------
-    >>> from nonprehensile.planning.rrt import plan
+    >>> from nonprehensile.planning.registry import plan
     >>> fig = plot_states(plan("grasp-8.2", seed=0, keep_tree=False), frame="M")
     >>> theta = fig.axes[4]                        # θ_o on the palm: constant in a grasp
     >>> bool(theta.get_ylim()[1] - theta.get_ylim()[0] >= MIN_SPAN["rad"])

@@ -132,7 +132,7 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
 
     Examples
     --------
-    >>> from nonprehensile.planning.rrt import plan
+    >>> from nonprehensile.planning.registry import plan
     >>> result = plan("grasp-8.2", seed=0)
     >>> fig = plot_tree(result)
     >>> [ax.get_xlabel() for ax in fig.axes]
