@@ -90,12 +90,12 @@ def test_ours_alone_need_no_ompl_and_the_store_checks_the_budget(tmp_path, monke
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
-    ({"planners": ("rrt", "ompl-sst")}, "--planners: distinct names of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, "
+    ({"planners": ("rrt", "ompl-sst")}, "planners: distinct names of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, "
                                         "ompl-est (unknown 'ompl-sst')"),
     ({"planners": ("rrt", "rrt")}, "a planner named twice"),
     ({"planners": ()}, "none given"),
-    ({"time_limit_s": 0}, "--time-limit: seconds per run"),
-    ({"time_limit_s": math.inf}, "--time-limit: seconds per run"),
+    ({"time_limit_s": 0}, "time_limit_s: seconds per run"),
+    ({"time_limit_s": math.inf}, "time_limit_s: seconds per run"),
     ({"seeds": 0}, "seeds:"),
 ])
 def test_bad_arguments_are_one_line(kwargs, fragment):

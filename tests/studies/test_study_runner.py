@@ -56,7 +56,7 @@ def test_a_scheduler_address_gives_the_same_rows(local_rows, tmp_path):
 
 def test_an_unreachable_scheduler_is_one_line(tmp_path):
     with ResultsStore(tmp_path / "s.sqlite") as store:
-        with pytest.raises(ValueError, match=r"^--scheduler: cannot reach tcp://127\.0\.0\.1:9"):
+        with pytest.raises(ValueError, match=r"^scheduler: cannot reach tcp://127\.0\.0\.1:9"):
             run_study(comparison_study(1, 10), store, scheduler="tcp://127.0.0.1:9")
 
 

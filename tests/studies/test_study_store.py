@@ -48,7 +48,7 @@ def test_another_definition_under_the_same_name_is_refused(tmp_path):
     with ResultsStore(path) as store:
         store.open_study("demo", "sweep", {"task": "t", "max_samples": 100}, "1")
         store.open_study("demo", "sweep", {"max_samples": 100, "task": "t"}, "2")  # the same: accepted
-        with pytest.raises(ValueError, match=r"^--results: .*'demo' with another definition \(max_samples: "
+        with pytest.raises(ValueError, match=r"^path: .*'demo' with another definition \(max_samples: "
                                              r"stored 100, asked 200\)"):
             store.open_study("demo", "sweep", {"task": "t", "max_samples": 200}, "1")
         with pytest.raises(ValueError, match="of kind sweep, not robustness"):
@@ -73,7 +73,7 @@ def test_a_malformed_store_is_one_line(tmp_path, content):
     before = path.read_bytes()
     with pytest.raises(ValueError) as exc:
         ResultsStore(path)
-    assert str(exc.value).startswith(f"--results: {path}: not a") and "\n" not in str(exc.value)
+    assert str(exc.value).startswith(f"path: {path}: not a") and "\n" not in str(exc.value)
     assert path.read_bytes() == before  # left as it was
 
 
@@ -250,7 +250,7 @@ def test_a_store_is_created_whole_or_not_at_all(tmp_path, monkeypatch):
         with pytest.raises(OutputWriteError) as exc:
             ResultsStore(path)
         assert exc.value.errno == errno.ENOSPC and str(exc.value) == (
-            f"--results: {path}: cannot write the results store (disk full)")
+            f"path: {path}: cannot write the results store (disk full)")
         assert list(tmp_path.iterdir()) == []  # no half-made store, no temporary file
     monkeypatch.setattr(store_module, "_make_schema", real)
     with ResultsStore(path) as store:  # the next run makes it

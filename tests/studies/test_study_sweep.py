@@ -34,8 +34,8 @@ def test_each_parameter_lands_in_the_task(param, value, check):
 def test_a_refused_value_is_one_line_before_any_run():
     with pytest.raises(ValueError) as exc:
         sweep_study("grasp-8.2", "mu", [1.0, -1.0], 2)
-    assert str(exc.value).startswith("--values: mu = -1: params.mu") and "\n" not in str(exc.value)
-    with pytest.raises(ValueError, match="^--param: one of"):
+    assert str(exc.value).startswith("values: mu = -1: params.mu") and "\n" not in str(exc.value)
+    with pytest.raises(ValueError, match="^param: one of"):
         sweep_study("grasp-8.2", "gravity", [1.0], 2)
     with pytest.raises(ValueError, match="takes integers"):
         sweep_study("grasp-8.2", "samples", [10.5], 2)
@@ -88,5 +88,5 @@ def test_a_sweep_of_an_ompl_planner_runs_its_plans(tmp_path):
                         keep_tree=False)
         assert (r["metrics"]["samples"], r["metrics"]["goal_distance"], r["status"]) == (
             ref.samples, ref.goal_distance, ref.status.value)
-    with pytest.raises(ValueError, match="^--planner: one of rg-rrt, rrt, ompl-rrt"):
+    with pytest.raises(ValueError, match="^planner: one of rg-rrt, rrt, ompl-rrt"):
         sweep_study("roll-balance", "mu", [1.0], 1, planner="ompl-sst")

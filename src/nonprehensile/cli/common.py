@@ -30,7 +30,7 @@ import signal
 import sys
 import textwrap
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +65,8 @@ __all__ = [
     "MAX_SAMPLES",
     "MAX_SEED",
     "run_command",
+    "STUDY_FLAGS",
+    "as_flags",
     "silence_stdout",
     "positive_float",
     "positive_int",
@@ -449,6 +451,29 @@ def watching_compilation(always: bool = False):  # type: ignore[no-untyped-def]
             watch.timer.cancel()
 
 
+#: the studies' arguments as their commands' flags: a library message names its argument
+#: (``"scheduler: cannot reach ..."``), the command line the flag the user typed.  A command
+#: opts in with ``set_defaults(library_flags=STUDY_FLAGS)``.
+STUDY_FLAGS = {"scheduler": "--scheduler", "path": "--results", "name": "--study", "planners": "--planners",
+               "time_limit_s": "--time-limit", "param": "--param", "values": "--values", "planner": "--planner"}
+
+
+def as_flags(message: str, flags: Mapping[str, str] | None) -> str:
+    """``message`` with its leading argument name (``"name: ..."``) replaced by its flag.
+
+    Examples
+    --------
+    >>> as_flags("time_limit_s: seconds per run (got 0)", STUDY_FLAGS)
+    '--time-limit: seconds per run (got 0)'
+    >>> as_flags("grasp-8.2.yaml: mu: must be > 0", STUDY_FLAGS)
+    'grasp-8.2.yaml: mu: must be > 0'
+    """
+    head, sep, rest = message.partition(": ")
+    if sep and flags and head in flags:
+        return f"{flags[head]}: {rest}"
+    return message
+
+
 def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace) -> int:
     """Run a sub-command; map every failure to one line on stderr and an exit status.
 
@@ -473,7 +498,8 @@ def run_command(func: Callable[[argparse.Namespace], int | None], args: argparse
         _error(_first_line(exc))
         return EXIT_NOT_SOLVED
     except (CLIError, ValueError) as exc:  # InputError, OutputError and pydantic's errors included
-        _error(_first_line(exc))
+        _error(_first_line(exc) if isinstance(exc, CLIError) else
+               as_flags(_first_line(exc), getattr(args, "library_flags", None)))
         return EXIT_BAD_INPUT
     except OutputWriteError as exc:
         _error(_first_line(exc))

@@ -20,6 +20,7 @@ from nonprehensile.cli.common import (
     EXIT_INTERRUPTED,
     EXIT_NOT_SOLVED,
     EXIT_STATUS_EPILOG,
+    STUDY_FLAGS,
     CLIError,
     bounded_float,
     bounded_int,
@@ -449,4 +450,4 @@ def register(sub: Any) -> None:
     q.add_argument("--min-rate", type=bounded_float(0.0, 1.0, low_open=False), default=0.0, metavar="R",
                    help="exit with status 1 when the success rate is below R, in [0, 1]; 0: never")
     q.add_argument("--json", action="store_true", help="print the summary as JSON")
-    q.set_defaults(func=_cmd_robustness)
+    q.set_defaults(func=_cmd_robustness, library_flags=STUDY_FLAGS)

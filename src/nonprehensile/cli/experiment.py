@@ -22,6 +22,7 @@ from nonprehensile.cli.common import (
     EXIT_STATUS_EPILOG,
     MAX_SAMPLES,
     MAX_SEED,
+    STUDY_FLAGS,
     CLIError,
     bounded_float,
     bounded_int,
@@ -142,7 +143,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--out", metavar="runs.json", help="write all runs as JSON ('-': stdout)")
     c.add_argument("--plot", metavar="FILE.png",
                    help="save the histogram figure; format from the suffix, '-' for stdout (PNG)")
-    c.set_defaults(func=_cmd_comparison)
+    c.set_defaults(func=_cmd_comparison, library_flags=STUDY_FLAGS)
 
     q = sub.add_parser(
         "planners", help="ours (rg-rrt, rrt) against OMPL's control planners on one task, --seeds seeds each",
@@ -166,7 +167,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _runner_options(q)
     q.add_argument("--json", action="store_true", help="print a JSON summary")
     q.add_argument("--plot", metavar="FILE.png", help="save success rates and planning times per planner")
-    q.set_defaults(func=_cmd_planners)
+    q.set_defaults(func=_cmd_planners, library_flags=STUDY_FLAGS)
 
     s = sub.add_parser(
         "sweep", help="one planner on one task for each value of a parameter, over --seeds seeds",
@@ -190,7 +191,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _runner_options(s)
     s.add_argument("--json", action="store_true", help="print a JSON summary")
     s.add_argument("--plot", metavar="FILE.png", help="save success rate and times against the value")
-    s.set_defaults(func=_cmd_sweep)
+    s.set_defaults(func=_cmd_sweep, library_flags=STUDY_FLAGS)
 
     m = sub.add_parser(
         "summary", help="a results store's table and plots (nothing re-run)",
@@ -201,7 +202,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     m.add_argument("--json", action="store_true", help="print the summaries as JSON")
     m.add_argument("--out", metavar="rows.json", help="write the study's stored rows as JSON ('-': stdout)")
     m.add_argument("--plot", metavar="FILE.png", help="save the study's figure (one study)")
-    m.set_defaults(func=_cmd_summary)
+    m.set_defaults(func=_cmd_summary, library_flags=STUDY_FLAGS)
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -311,8 +312,8 @@ def _run_dict(run: Any) -> dict[str, Any]:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     _check_seeds(args.seed, args.seeds, "--seeds")
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
-    from nonprehensile.planning.tasks import load_task
     from nonprehensile.experiments.sweep import summary_from_rows, sweep_study
+    from nonprehensile.planning.tasks import load_task
 
     task = load_task(args.task)
     with _unavailable_errors():

@@ -73,13 +73,13 @@ def _check_planners(planners: Sequence[str]) -> tuple[str, ...]:
     bad = [p for p in out if p not in known]
     if not out or bad or len(set(out)) != len(out):
         what = f"unknown {bad[0]!r}" if bad else "none given" if not out else "a planner named twice"
-        raise ValueError(f"--planners: distinct names of {', '.join(known)} ({what})")
+        raise ValueError(f"planners: distinct names of {', '.join(known)} ({what})")
     return out
 
 
 def _check_time_limit(t: Any) -> float:
     if isinstance(t, bool) or not isinstance(t, (int, float)) or not (math.isfinite(t) and 0 < t <= 86_400):
-        raise ValueError(f"--time-limit: seconds per run, above 0 and at most 86400 (got {t!r})")
+        raise ValueError(f"time_limit_s: seconds per run, above 0 and at most 86400 (got {t!r})")
     return float(t)
 
 

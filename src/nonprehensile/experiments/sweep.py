@@ -38,7 +38,7 @@ _ALIASES = {"mass": "m"}
 def _canonical_param(param: str) -> str:
     name = _ALIASES.get(param, param)
     if name not in SWEEP_PARAMS:
-        raise ValueError(f"--param: one of {', '.join(SWEEP_PARAMS)} or mass (got {param!r})")
+        raise ValueError(f"param: one of {', '.join(SWEEP_PARAMS)} or mass (got {param!r})")
     return name
 
 
@@ -73,7 +73,7 @@ def swept_task(task_data: dict[str, Any], param: str, value: Any) -> Any:
     try:
         return task_from_mapping(data, "task")
     except ValueError as exc:
-        raise ValueError(f"--values: {name} = {value:g}: {exc}") from None
+        raise ValueError(f"values: {name} = {value:g}: {exc}") from None
 
 
 def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, planner: str = "rg-rrt",
@@ -99,7 +99,7 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     pname = _canonical_param(param)
     known = study_planners()
     if not isinstance(planner, str) or planner not in known:
-        raise ValueError(f"--planner: one of {', '.join(known)} (got {planner!r})")
+        raise ValueError(f"planner: one of {', '.join(known)} (got {planner!r})")
     spec = registry.get(planner)
     spec.check()  # its extra missing (OMPL's): one line naming it, before any run
     check_count("seeds", seeds, 1, 10**6)
@@ -110,12 +110,12 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     vals = []
     for v in values:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"--values: finite numbers (got {v!r})")
+            raise ValueError(f"values: finite numbers (got {v!r})")
         if kind is int and v != int(v):
-            raise ValueError(f"--values: {pname} takes integers (got {v!r})")
+            raise ValueError(f"values: {pname} takes integers (got {v!r})")
         vals.append(kind(v))
     if not vals or len(set(vals)) != len(vals):
-        raise ValueError(f"--values: one or more distinct values (got {list(values)!r})")
+        raise ValueError(f"values: one or more distinct values (got {list(values)!r})")
     t = task if isinstance(task, Task) else load_task(task)
     if max_samples is not None:
         t = t.model_copy(update={"max_samples": int(max_samples)})

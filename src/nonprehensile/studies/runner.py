@@ -243,7 +243,7 @@ def _cluster(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
         try:
             return Client(scheduler, timeout="20s"), None
         except (OSError, TimeoutError, ValueError) as exc:
-            raise ValueError(f"--scheduler: cannot reach {scheduler} ({str(exc).splitlines()[0]})") from None
+            raise ValueError(f"scheduler: cannot reach {scheduler} ({str(exc).splitlines()[0]})") from None
     import dask
 
     n = workers or os.cpu_count() or 1
@@ -286,7 +286,7 @@ def _probe(address: str) -> None:
     from urllib.parse import urlsplit
 
     if not isinstance(address, str) or "://" not in address:
-        raise ValueError(f"--scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
+        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
     parts = urlsplit(address)
     if parts.scheme != "tcp":
         return  # tls://, ucx://, ...: left to the client
@@ -295,11 +295,11 @@ def _probe(address: str) -> None:
     except ValueError:
         port = None
     if not parts.hostname or port is None:
-        raise ValueError(f"--scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
+        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT (got {address!r})")
     try:
         socket.create_connection((parts.hostname, port), timeout=10).close()
     except OSError as exc:
-        raise ValueError(f"--scheduler: cannot reach {address} ({exc.strerror or exc})") from None
+        raise ValueError(f"scheduler: cannot reach {address} ({exc.strerror or exc})") from None
 
 
 def _run_distributed(study: Study, store: Any, pending: list[RunSpec], version: str, scheduler: str | None,

@@ -98,9 +98,9 @@ class ResultsStore:
         self.path = Path(path)
         self._con: sqlite3.Connection | None = None
         self._select = ", ".join(_RUN_COLUMNS)  # what rows() selects (an old store read-only: NULL for a new column)
-        where = f"--results: {self.path}"
+        where = f"path: {self.path}"
         if str(path) in ("", "-") or "\0" in str(path):
-            raise ValueError(f"--results: expected a .sqlite file path (got {str(path)!r})")
+            raise ValueError(f"path: expected a .sqlite file path (got {str(path)!r})")
         exists = self.path.exists()
         if exists and not self.path.is_file():
             raise ValueError(f"{where}: not a file")
@@ -178,7 +178,7 @@ class ResultsStore:
     @property
     def connection(self) -> sqlite3.Connection:
         if self._con is None:
-            raise ValueError(f"--results: {self.path}: the store is closed")
+            raise ValueError(f"path: {self.path}: the store is closed")
         return self._con
 
     def close(self) -> None:
@@ -195,7 +195,7 @@ class ResultsStore:
             with self.connection as con:
                 yield con
         except sqlite3.OperationalError as exc:
-            _raise_if_full(exc, f"--results: {self.path}")
+            _raise_if_full(exc, f"path: {self.path}")
             raise
 
     def __enter__(self) -> ResultsStore:
@@ -223,12 +223,12 @@ class ResultsStore:
         if name is None:
             if len(found) != 1:
                 names = ", ".join(s["name"] for s in found) or "none"
-                raise ValueError(f"--study: {self.path} holds {len(found)} studies ({names}); name one")
+                raise ValueError(f"name: {self.path} holds {len(found)} studies ({names}); name one")
             return found[0]
         for s in found:
             if s["name"] == name:
                 return s
-        raise ValueError(f"--study: no study {name!r} in {self.path} (it holds: "
+        raise ValueError(f"name: no study {name!r} in {self.path} (it holds: "
                          f"{', '.join(s['name'] for s in found) or 'none'})")
 
     def open_study(self, name: str, kind: str, definition: Mapping[str, Any], version: str) -> None:
@@ -243,13 +243,13 @@ class ResultsStore:
             return
         old_kind, old_text = row
         if old_kind != kind:
-            raise ValueError(f"--results: {self.path} holds study {name!r} of kind {old_kind}, not {kind} "
+            raise ValueError(f"path: {self.path} holds study {name!r} of kind {old_kind}, not {kind} "
                              "(use another file or study name)")
         if old_text != text:
             old, new = json.loads(old_text), json.loads(text)
             diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
             first = diff[0] if diff else "definition"
-            raise ValueError(f"--results: {self.path} holds study {name!r} with another definition ({first}: "
+            raise ValueError(f"path: {self.path} holds study {name!r} with another definition ({first}: "
                              f"stored {_short(old.get(first))}, asked {_short(new.get(first))}); use another file "
                              "or study name")
 
