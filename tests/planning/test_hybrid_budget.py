@@ -37,9 +37,9 @@ def test_a_wall_time_limit_that_does_not_bind_leaves_the_plan_as_it_is(name, see
 
 
 def test_a_wall_time_limit_that_binds_says_so():
-    # roll-back seed 7 draws its whole 2,000,000-draw budget (some 25 s) and fails
+    # toss-catch seed 4 grows 107,300 nodes before its plan (seconds on any machine)
     t0 = time.perf_counter()
-    r = HybridPlanner(_with_budget("roll-back", time_s=0.5), seed=7).solve()
+    r = HybridPlanner(_with_budget("toss-catch", time_s=0.5), seed=4).solve()
     assert time.perf_counter() - t0 < 10.0
     assert r.status is HybridStatus.BUDGET and r.time_limited
     assert "wall-time stop" in r.message and "depends on the machine" in r.message

@@ -25,7 +25,6 @@ modes:
 # budgets are counts (tree nodes, draws), so the same seed gives the same plan on any machine; a
 # wall-time stop (time_s) may be added, and a result it ends says so (time_limited)
 budget: {max_samples: 400000, max_iterations: 2000000, max_sequences: 10, candidates: 4}
-# No friction margin: the roll down ends in a landing that rocks before it settles, and with
-# the default margin (0.2) one seed in four was planned within 15 s (the bridge's settling and
-# the replay part ways); the palm limits stay on.
-margins: {friction: 0.0, normal_floor: 0.05}
+# The default margins (friction 0.2, normal floor 0.05) and palm limits.  Before the landing's
+# bridge stayed in its combination (issue 18) the margin left one seed in four unplanned within
+# 15 s; now seeds 0-19 are planned with it (longest 1.8 s) and replay through the same jumps.
