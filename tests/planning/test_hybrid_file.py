@@ -133,7 +133,7 @@ def _pop(*keys):
     (_set("attempts", 0, "samples", -1), "attempts.0.samples: Input should be greater than or equal to 0"),
     (_set("replay", "termination", "gave up"), "replay.termination: unknown termination 'gave up'"),
     (_set("status", "maybe"), "status: Input should be"),
-    (_set("planner", "prm"), "planner: Input should be 'rg-rrt' or 'rrt'"),
+    (_set("planner", "two words"), "planner: expected a planner's name (one word), got 'two words'"),
     (_set("colour", 1), "colour: Extra inputs are not permitted"),
 ])
 def test_bad_fields_are_one_line_naming_the_field(tmp_path, plan_dict, edit, fragment):

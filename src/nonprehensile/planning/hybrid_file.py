@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import AfterValidator, Field, Strict, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BeforeValidator, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
 from nonprehensile.planning.hybrid import (
@@ -52,6 +52,7 @@ from nonprehensile.planning.result import (
     _Row3,
     _Row12,
     _Strict,
+    plan_planner,
 )
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
@@ -270,7 +271,7 @@ class HybridPlanFile(_Strict):
     status: HybridStatus
     task: _Str
     seed: _Seed
-    planner: Literal["rg-rrt", "rrt"]
+    planner: Annotated[str, BeforeValidator(plan_planner)]  # a record: any planner's name
     sequence: list[_Comb] | None
     duration_s: _Seconds
     start_z: _Row12

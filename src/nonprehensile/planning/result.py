@@ -14,7 +14,7 @@ from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fie
 from nonprehensile.files import format_validation_error, read_json
 
 __all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan",
-           "frozen_array", "MODE_NAMES"]
+           "frozen_array", "MODE_NAMES", "plan_planner"]
 
 SCHEMA_VERSION = 1
 
@@ -260,7 +260,7 @@ def _plan_params(v: Any) -> Any:
     return Params.from_mapping(v)  # one line naming the parameter, e.g. "m: must be > 0"
 
 
-def _plan_planner(v: Any) -> str:
+def plan_planner(v: Any) -> str:
     # The name of the planner that made the plan: a record, not a choice.  A plan made by a
     # planner registered in another process (a user's own) is read, replayed and executed here
     # like any other, so any planner name is taken (what the registry's names are: one word).
@@ -335,7 +335,7 @@ class PlanFile(_Strict):
 
     schema_version: Annotated[int, Strict()]
     status: PlanStatus
-    planner: Annotated[str, BeforeValidator(_plan_planner)]
+    planner: Annotated[str, BeforeValidator(plan_planner)]
     mode: Literal[MODE_NAMES]
     task: Annotated[str, Strict()] | None = None
     seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] | None = None
