@@ -134,8 +134,9 @@ def test_a_spawned_worker_gets_the_same_plan(plan, study):
 
     rebuilt = _restore(_portable(plan, "spawn"))
     assert rebuilt is not plan
-    cfg = {"seed": 7, "mu_error": 0.2, "mass_error": 0.1, "camera": Camera(), "feedback": True, "hold_s": 2.0,
-           "min_balance_s": 2.0, "max_final_error_m": None}
+    # the study's own set-up (its hold is the default, DEFAULT_HOLD_S)
+    cfg = {"seed": 7, "mu_error": 0.2, "mass_error": 0.1, "camera": Camera(), "feedback": True,
+           "hold_s": study.hold_s, "min_balance_s": study.min_balance_s, "max_final_error_m": None}
     assert _one_run(rebuilt, 2, cfg) == study.outcomes[2]
 
 

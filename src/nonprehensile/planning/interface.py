@@ -8,7 +8,7 @@ planner, :class:`TreeSearch`, whose :meth:`TreeSearch.solve` runs the one compil
 :mod:`._loop` for any propagator — the palm's grasp and contact-mode propagators, or a
 pendulum written in a test file (``docs/planning.md``) — and any :class:`Strategy`: which node
 a sample extends and how many inputs are tried (:data:`RRT`, :data:`RG_RRT`, or one written
-elsewhere, registered as a planner by :mod:`nonprehensile.planning.registry`).
+elsewhere, registered as a planner in the planner registry, :mod:`.registry`).
 
 A propagator's *node* is its full state (the palm's object state in W in grasp, the model
 state z in the other modes, (θ, ω) for a pendulum); the first ``space.dim`` coordinates of a
@@ -180,7 +180,7 @@ class Strategy:
     ----------
     name : str
         The planner's name: results and plan files record it, and the planner registry
-        (:mod:`nonprehensile.planning.registry`) lists it.
+        (:mod:`.registry`) lists it.
     select : compiled function
         As above.
     variant : int
