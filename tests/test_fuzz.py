@@ -381,6 +381,8 @@ def test_fuzz_plan_files(plan_dict: dict, field: str, how: str, tmp_path: Path) 
         how = "nan" if field not in ("status", "planner", "mode") else "list"
     if how == "drop" and field.startswith("params."):
         how = "string"  # a parameter left out is the default, a legitimate file
+    if how == "string" and field == "planner":
+        how = "list"  # any one-word name is a planner's (a record: one registered elsewhere too)
     d = _mutate_plan(plan_dict, field, how)
     f = tmp_path / "plan.json"
     f.write_text(json.dumps(d))  # NaN written as the NaN literal: refused too
