@@ -82,7 +82,7 @@ def _row(task: str, seed: int, errors: list[float]) -> dict:
     m = plan_margins(r)
     row["margins"] = m.to_json_dict()
     # the face the plan starts on: a segment's own, or a single-mode plan's start's
-    face = r.segments[0].face if hybrid else face_index(float(r.start_z[TH_O]))
+    face = r.segments[0].face if hybrid else face_index(r.params, float(r.start_z[TH_O]))
     for e in errors:
         world = _scaled_mu(r.params, 1.0 - e)
         rep = replay(r, params=world)

@@ -111,12 +111,12 @@ def test_an_execution_records_the_faces_it_ran_with(plan, nominal_run):
 def test_faces_left_out_are_inferred_by_the_one_rule(nominal_run):
     e = nominal_run
     kept = {k: getattr(e, k) for k in ExecutionResult.__dataclass_fields__ if k != "faces"}
-    assert np.array_equal(ExecutionResult(**kept).faces, run_faces(e.z, e.combinations))
+    assert np.array_equal(ExecutionResult(**kept).faces, run_faces(e.world, e.z, e.combinations))
     # a run keeps its face past 45 degrees; a new run takes the face nearest the palm
     z = np.zeros((4, 12))
     z[1:, TH_O] = [0.5, 0.9, 0.9]
-    assert run_faces(z, ["FN", "FN", "FN", "NN"]).tolist() == [0, 0, 0, 1]
-    assert run_faces(z, ["FN", "FN", "NN", "NN"], face0=-1).tolist() == [-1, -1, 1, 1]
+    assert run_faces(Params(), z, ["FN", "FN", "FN", "NN"]).tolist() == [0, 0, 0, 1]
+    assert run_faces(Params(), z, ["FN", "FN", "NN", "NN"], face0=-1).tolist() == [-1, -1, 1, 1]
     with pytest.raises(ValueError, match="^faces: expected one face per sample"):
         ExecutionResult(**{**kept, "faces": [0]})
 

@@ -41,7 +41,7 @@ def test_object_velocity_by_finite_difference(th_m, om, thd):
 
 def test_role_corners_rotate_with_faces(p):
     for th in (0.0, math.pi / 2, math.pi, -math.pi / 2, 0.7, 2.0):
-        k = face_index(th)
+        k = face_index(p, th)
         R = rotation(k * math.pi / 2)
         c = role_corners_body(p, th) @ R.T  # roles after the quarter turns: bottom-left, bottom-right
         assert c[0, 0] < 0 < c[1, 0] and np.isclose(c[0, 1], c[1, 1]) and c[0, 1] < 0

@@ -16,6 +16,7 @@ from scipy.integrate import solve_ivp
 
 from nonprehensile.model import Params, contact_dynamics, state_derivative
 from nonprehensile.model.grasp_flow import GraspFlow, grasp_flow, grasp_flow_params, grasp_input
+from nonprehensile.model.layout import GF_SIZE
 
 P = Params()
 C_Y = P.w_m + P.w_o
@@ -109,7 +110,7 @@ def test_results_are_read_only_and_packed_vector():
         with pytest.raises(ValueError):
             a[0] = 1.0
     gp = grasp_flow_params(P, 0.01)
-    assert not gp.flags.writeable and gp.shape == (8,)
+    assert not gp.flags.writeable and gp.shape == (GF_SIZE,)
 
 
 def test_planner_step_is_the_model_flow():

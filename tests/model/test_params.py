@@ -13,7 +13,8 @@ def test_defaults():
     assert round(p.g, 3) == 3.833
     assert (p.l_o, p.w_o, p.l_m, p.w_m) == (0.0255, 0.0225, 0.10, 0.01)
     assert math.isclose(p.I_o, 0.075 * (0.051 ** 2 + 0.045 ** 2) / 12)
-    assert p.packed == (p.m, p.mu, p.g, p.l_o, p.w_o, p.l_m, p.w_m, p.I_o)
+    assert p.packed == (p.m, p.mu, p.g, p.l_m, p.w_m, p.I_o) + tuple(p.shape.packed())
+    assert p.shape.vertices.tolist() == [[-p.l_o, -p.w_o], [p.l_o, -p.w_o], [p.l_o, p.w_o], [-p.l_o, p.w_o]]
 
 
 def test_overrides_and_derived_inertia():

@@ -209,6 +209,6 @@ def test_initial_state_matches_the_claim_for_builtins():
     for name in builtin_scenarios():
         sc = load_scenario(name)
         z = sc.initial_state()
-        cs = corner_state(sc.model_params, z, face_index(z[2]))
+        cs = corner_state(sc.model_params, z, face_index(sc.model_params, z[2]))
         gaps = np.array([cs["gap_A"], cs["gap_B"]])
         assert gaps.min() >= -1e-12 and np.isclose(gaps, 0.0, atol=1e-12).any(), name

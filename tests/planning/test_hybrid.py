@@ -26,7 +26,7 @@ from nonprehensile.planning.hybrid_task import (
 from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
 from nonprehensile.planning.propagators import object_world_state
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, bridge, candidates, transition
-from reference.contact import corner_quantities, world_frame_contact_dynamics
+from reference.contact import corner_quantities, fields, world_frame_contact_dynamics
 from reference.impact import reference_impact
 
 TIMINGS = ("time_s", "time_sequence_s", "time_segments_s")
@@ -259,7 +259,7 @@ def _check_impulses(p, impacts):
                    if np.allclose(vel, za[[XD_O, YD_O, THD_O]], rtol=1e-7, atol=1e-9)]
         assert matches, (j.t, j.guard, ref)
         (vel, (pa, pb)), *_ = matches
-        corners = corner_quantities(p.packed, zb)
+        corners = corner_quantities(fields(p), zb)
         angular = sum(corners[c]["rho"][0] * P[1] - corners[c]["rho"][1] * P[0] for c, P in zip("AB", (pa, pb)))
         assert j.impulse[2] == pytest.approx(angular, rel=1e-7, abs=1e-12)
 

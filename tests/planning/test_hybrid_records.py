@@ -92,7 +92,7 @@ def test_bridge_steps_carry_their_own_contact_forces(plans, name):
                 assert np.array_equal(u[k], u[k - 1])
             else:
                 assert np.all(u[k] == 0.0)
-            face = seg.face if k else face_index(float(z[k][TH_O]))
+            face = seg.face if k else face_index(p, float(z[k][TH_O]))
             ref = world_frame_contact_dynamics(p, z[k], u[k], seg.combination, face)
             expected = [ref.forces["A"][0], ref.forces["A"][1], ref.forces["B"][0], ref.forces["B"][1]]
             np.testing.assert_allclose(f[k], expected, rtol=1e-7, atol=1e-9, err_msg=f"{name} segment {n} step {k}")

@@ -237,7 +237,7 @@ def test_every_plan_keeps_its_corners_above_the_normal_floor(plans, task):
         r = plans[task, seed]
         p, path = r.params, r.path
         assert p.m * p.g == pytest.approx(_THESIS_WEIGHT_N, rel=1e-12)
-        face = face_index(float(r.start_z[TH_O]))  # a single-mode plan keeps its start's face
+        face = face_index(p, float(r.start_z[TH_O]))  # a single-mode plan keeps its start's face
         lowest = math.inf
         for k in range(path.n_steps):
             comb, u = path.combinations[k], path.palm_accel[k]

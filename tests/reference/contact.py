@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from nonprehensile.model.constants import CORNERS, GAP_TOL, REL_TOL, VEL_TOL
-from nonprehensile.model.geometry import face_index
 from nonprehensile.model.layout import THD_M, THD_O, TH_M, TH_O, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O
 
 __all__ = ["RefSolution", "world_frame_contact_dynamics", "palm_frame_contact_dynamics",
@@ -30,8 +29,15 @@ class RefSolution:
     consistent: bool
 
 
+def fields(params):
+    """``(m, mu, g, l_o, w_o, l_m, w_m, I_o)`` of a rectangular block's ``Params``, read from its
+    fields (not the kernels' packed array)."""
+    return (params.m, params.mu, params.g, params.l_o, params.w_o, params.l_m, params.w_m, params.I_o)
+
+
 def role_corners(l_o, w_o, theta_o, face=None):
-    k = face_index(theta_o) if face is None else int(face)
+    # the face nearest the palm: a quarter turn per face
+    k = int(round(theta_o / (math.pi / 2))) if face is None else int(face)
     # the bottom corners of face k: rotate (-L, -W), (L, -W) back by -k pi/2
     L, W = (l_o, w_o) if k % 2 == 0 else (w_o, l_o)
     c, s = math.cos(-k * math.pi / 2), math.sin(-k * math.pi / 2)
@@ -214,7 +220,7 @@ def world_frame_contact_dynamics(params, z, u, combination, face=None) -> RefSol
         I_o φ̈  = Σ_i r_i × R(θ_m) (f_i, N_i)
         s̈_i    = R(θ_m)ᵀ [d̈_i - 2 θ̇_m J ḋ_i - θ̈_m J d_i - θ̇_m² d_i] = 0   (constrained axes)
     """
-    pk = params.packed
+    pk = fields(params)
     z, u = np.asarray(z, float), np.asarray(u, float)
     m, mu, g, l_o, w_o, l_m, w_m, I = pk
     Rm = np.array([[math.cos(z[TH_M]), -math.sin(z[TH_M])], [math.sin(z[TH_M]), math.cos(z[TH_M])]])
@@ -268,7 +274,7 @@ def palm_frame_contact_dynamics(params, z, u, combination, face=None) -> RefSolu
     """
     from nonprehensile.model import fictitious_forces
 
-    pk = params.packed
+    pk = fields(params)
     z, u = np.asarray(z, float), np.asarray(u, float)
     m, mu, g, l_o, w_o, l_m, w_m, I = pk
     c, s = math.cos(z[TH_M]), math.sin(z[TH_M])

@@ -11,7 +11,7 @@ from __future__ import annotations
 from nonprehensile.model.constants import COMBINATIONS, CORNERS, IMPACT_GAP_TOL, REL_TOL
 from nonprehensile.model.layout import THD_O, XD_O, YD_O
 
-from .contact import corner_quantities, forces_from_lambda, solve_small, structure
+from .contact import corner_quantities, fields, forces_from_lambda, solve_small, structure
 
 __all__ = ["reference_impact"]
 
@@ -19,7 +19,7 @@ __all__ = ["reference_impact"]
 def reference_impact(params, z, corners=None, face=None):
     """``{combination: ((xd, yd, thd), (P_A, P_B))}`` for every admissible impulse pattern,
     in COMBINATIONS order."""
-    pk = params.packed
+    pk = fields(params)
     m, mu, I = pk[0], pk[1], pk[7]
     z = [float(v) for v in z]
     cq = corner_quantities(pk, z, face)

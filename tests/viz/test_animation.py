@@ -323,7 +323,7 @@ def test_both_viewers_read_an_executions_recorded_faces_or_the_one_rule(roll, ex
     assert time_series(new).faces.tolist() == planted[:-1]
     # ... and a file written before they were recorded gets the one rule, in both viewers
     old.write_text(json.dumps({**base, "trajectory": {k: v for k, v in traj.items() if k != "faces"}}))
-    rule = run_faces(execution.z, execution.combinations, roll.segments[0].face)
+    rule = run_faces(execution.world, execution.z, execution.combinations, roll.segments[0].face)
     assert load_motion(old)[0].faces.tolist() == rule.tolist() == execution.faces.tolist()
     assert time_series(old).faces.tolist() == rule.tolist()[:-1]
     bad = tmp_path / "bad.json"

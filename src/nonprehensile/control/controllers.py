@@ -522,7 +522,7 @@ def plan_segments(plan: object) -> tuple[Segment, ...]:
     for a, b in zip(cuts[:-1], cuts[1:]):
         # step k of the path holds over [times[k], times[k+1]) in combination combos[k]
         sub = _SubPath(path, a, b)
-        out.append(Segment(combos[a], face_index(float(path.z[a][TH_O])), sub))
+        out.append(Segment(combos[a], face_index(getattr(plan, "params", None), float(path.z[a][TH_O])), sub))
     return tuple(out)
 
 
@@ -631,7 +631,7 @@ class SlideTracking:
         u = np.asarray(path.palm_accel, dtype=float)  # type: ignore[attr-defined]
         p = params if params is not None else getattr(path, "params", None) or Params()
         comb = combination if combination is not None else str(path.combinations[0])  # type: ignore[attr-defined]
-        fc = int(face) if face is not None else face_index(float(z[0][TH_O]))
+        fc = int(face) if face is not None else face_index(p, float(z[0][TH_O]))
         coords = SegmentCoordinates(p, comb, fc, z[0])
         # the corner the friction's moment unloads: the smaller planned normal force
         sols = [contact_dynamics(p, zk, uk, comb, fc).margins for zk, uk in zip(z[:-1], u)]

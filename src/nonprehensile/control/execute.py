@@ -116,27 +116,28 @@ def _frozen(a: Any, dtype: Any = float) -> NDArray[Any]:
     return out
 
 
-def run_faces(z: Any, combinations: Any, face0: int | None = None) -> NDArray[np.int64]:
+def run_faces(params: Params, z: Any, combinations: Any, face0: int | None = None) -> NDArray[np.int64]:
     """The faces of a run that does not record them (an execution file written before
     :attr:`ExecutionResult.faces`): each run of one combination keeps the face nearest the palm
     where it begins (the model keeps a contact's face until the contact changes: a roll past
-    π/4 keeps its pivot); ``face0``, where given, is the first run's (the plan's first face).
+    the midway keeps its pivot; the object's shape in ``params`` says which face is nearest);
+    ``face0``, where given, is the first run's (the plan's first face).
 
     The one copy of this rule: the viewers of old files (:mod:`nonprehensile.viz`) call it.
 
     Examples
     --------
     >>> z = np.zeros((4, 12)); z[2:, TH_O] = 1.0
-    >>> run_faces(z, ["FN", "FN", "FN", "NN"]).tolist(), run_faces(z, ["FN"] * 4, face0=2).tolist()
+    >>> run_faces(Params(), z, ["FN", "FN", "FN", "NN"]).tolist(), run_faces(Params(), z, ["FN"] * 4, face0=2).tolist()
     ([0, 0, 0, 1], [2, 2, 2, 2])
     """
     z = np.asarray(z, dtype=float)
     faces: list[int] = []
     for k, comb in enumerate(combinations):
         if k == 0:
-            faces.append(int(face_index(float(z[0, TH_O]))) if face0 is None else int(face0))
+            faces.append(int(face_index(params, float(z[0, TH_O]))) if face0 is None else int(face0))
         else:
-            faces.append(faces[-1] if combinations[k - 1] == comb else int(face_index(float(z[k, TH_O]))))
+            faces.append(faces[-1] if combinations[k - 1] == comb else int(face_index(params, float(z[k, TH_O]))))
     return np.array(faces, dtype=np.int64)
 
 
@@ -217,7 +218,7 @@ class ExecutionResult:
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         for name in ("combinations", "mode_sequence", "planned_sequence", "notes"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
-        faces = run_faces(self.z, self.combinations) if self.faces is None else self.faces
+        faces = run_faces(self.world, self.z, self.combinations) if self.faces is None else self.faces
         object.__setattr__(self, "faces", _frozen(faces, np.int64))
         if self.faces.shape != self.t.shape:
             raise ValueError(f"faces: expected one face per sample ({self.t.shape[0]}), got shape {self.faces.shape}")

@@ -8,7 +8,7 @@ with the input u = (ẍ_m, ÿ_m, θ̈_m).  In FN corner A is fixed on the palm s
 ``x_pivot`` (palm frame), so the object's palm-frame position and velocity follow from
 (θ_o, θ̇_o) by kinematics (:func:`embed`); the roll leaves one object degree of freedom.
 The balanced equilibrium is the block at rest on A with its centre of mass above the pivot
-on a palm at rest, level (θ_m = 0): θ_o = atan2(l_o, w_o), u = 0.
+on a palm at rest, level (θ_m = 0): θ_o with the COM straight above corner A, u = 0.
 
 The matrices come from the model's one physics source,
 :func:`~nonprehensile.model.dynamics.state_derivative` (the compiled derivative), by central
@@ -70,7 +70,9 @@ def balance_angle(params: Params) -> float:
     0.847817
     """
     _check_params(params)
-    return math.atan2(params.l_o, params.w_o)
+    ax, ay = _pivot_offset(params)
+    # the COM, at -(ax, ay) from the pivot, turned straight up
+    return math.atan2(-ax, -ay)
 
 
 def _pivot_offset(params: Params) -> NDArray[np.float64]:
@@ -88,7 +90,7 @@ def embed(params: Params, x: ArrayLike, x_pivot: float) -> NDArray[np.float64]:
     --------
     >>> from nonprehensile.model.geometry import corner_velocities_palm, corner_gaps
     >>> p = Params()
-    >>> z = embed(p, [0.3, 2.0, 0, 0, 0, 0, 0, 0], -p.l_o)
+    >>> z = embed(p, [0.3, 2.0, 0, 0, 0, 0, 0, 0], -0.0255)
     >>> bool(abs(corner_gaps(p, z, face=0)[0]) < 1e-15), bool(np.allclose(corner_velocities_palm(p, z, face=0)[0], 0))
     (True, True)
     """
@@ -153,7 +155,8 @@ def linearize_roll(params: Params, *, x_pivot: float | None = None, palm_positio
     ----------
     params : Params
     x_pivot : float, optional
-        Corner A's x on the palm (default ``-l_o``, where A starts for a block centred on it).
+        Corner A's x on the palm (default: its x in B, where A starts for a block centred on
+        the palm).
     palm_position : (2,)
         The palm's (x_m, y_m) at the equilibrium (the dynamics do not depend on it).
     eps : float
@@ -170,7 +173,7 @@ def linearize_roll(params: Params, *, x_pivot: float | None = None, palm_positio
     _check_params(params)
     if not (isinstance(eps, (int, float)) and math.isfinite(eps) and eps > 0):
         raise ValueError(f"eps: must be a positive finite number (got {eps!r})")
-    xp = -params.l_o if x_pivot is None else float(x_pivot)
+    xp = float(_pivot_offset(params)[0]) if x_pivot is None else float(x_pivot)
     if not math.isfinite(xp):
         raise ValueError(f"x_pivot: must be finite (got {x_pivot!r})")
     pos = _vector("palm_position", palm_position, 2)

@@ -44,7 +44,8 @@ from .layout import (
     CM_RBX, CM_RBY, CM_SIZE, CM_T0, CM_THD, CM_VAX, CM_VAY, CM_VBX, CM_VBY, CM_XD, CM_YD,
     F_A, F_B, FORCES_SIZE, G_BOTH, G_CONE, G_FLIP, G_GAP, G_NORMAL, G_PALM_END, G_SLIPV,
     G_TOTAL_NORMAL, GR_CORNER, GR_KIND, GR_SIGN, MG_CONE, MG_GAP, MG_GAP_ACCEL, MG_N, MG_SLIP,
-    N_A, N_B, P_G, P_I, P_LM, P_LO, P_M, P_MU, P_WM, P_WO, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES,
+    FACE_SIZE, FC_AX, FC_AY, FC_BX, FC_BY, FC_EXT_CCW, FC_EXT_CW, FC_HEIGHT, FC_REST,
+    N_A, N_B, P_G, P_I, P_LM, P_M, P_MU, P_SHAPE, P_WM, SH_FACES, SH_N, SH_REACH, SOL_AT, SOL_AX, SOL_AY, SOL_FORCES,
     STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, WS_AM, WS_BV, WS_CM, WS_F4,
     WS_GR, WS_GV, WS_LAM, WS_MC, WS_MK, WS_MT, WS_MV, WS_RN, WS_RR, WS_SIZE, WS_SOL, X_M, X_O,
     XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, GUARD_ROW_SIZE, PI_COMB, PI_FACE, PI_SPEC,
@@ -55,7 +56,8 @@ __all__ = [
     "source_digest", "cached_njit", "COMPILED_SUBPACKAGES",
     "LETTERS", "FF_ID", "NN_ID", "IMPACT_GAP_TOL", "WS_SOL", "WS_CM", "WS_SIZE",
     "L_N", "L_F", "L_L", "L_R",
-    "make_ws", "role_corners", "common", "common_into", "solve", "margins_into", "consistent",
+    "make_ws", "role_corners", "rest_angle", "rest_height", "exterior_angle",
+    "common", "common_into", "solve", "margins_into", "consistent",
     "geometric", "classify_mask", "derivative", "derivative_into", "impact", "impact_all",
     "guard_values", "guard_values_into", "flow_adapter", "guards_adapter",
     "project_into", "project", "jump_map", "JM_CHOSEN", "JM_NONE", "JM_NO_IMPULSE",
@@ -175,7 +177,7 @@ def njit(*, cache: bool = False, **options: Any) -> Any:
     options.setdefault("error_model", "numpy")
     return cached_njit(**options) if cache else _njit(**options)
 
-_HALF_PI = 0.5 * math.pi
+_TWO_PI = 2.0 * math.pi
 
 # force slots relative to SOL_FORCES / WS_F4, per corner i: tangential 2 i, normal 2 i + 1
 _FT, _FN = F_A, N_A
@@ -189,19 +191,43 @@ def make_ws():
     return np.empty(WS_SIZE)
 
 
+# The object's shape is read from its packed block (``P_SHAPE`` on, layout ``SH_*``/``FC_*``,
+# written by model.shape): nothing here knows how many faces it has or what they look like.
+
 @njit(cache=True)
-def role_corners(l_o, w_o, face):
+def _face_slot(pk, face):
+    """Where face ``face``'s block (``FC_*``) starts in ``pk``: face ``face mod n``."""
+    return P_SHAPE + SH_FACES + (face % int(pk[P_SHAPE + SH_N])) * FACE_SIZE
+
+
+@njit(cache=True)
+def role_corners(pk, face):
     """Body-frame coordinates ``(ax, ay, bx, by)`` of the corners playing roles A and B on
-    face ``face``: after rotating by ``face * pi/2`` the bottom-left and bottom-right corners
-    are ``(-L, -W)`` and ``(L, -W)``, mapped back with ``R(-face pi/2)``."""
-    km = face % 4
-    if km == 0:
-        return -l_o, -w_o, l_o, -w_o
-    if km == 1:  # R(-pi/2)(x, y) = (y, -x)
-        return -l_o, w_o, -l_o, -w_o
-    if km == 2:
-        return l_o, w_o, -l_o, w_o
-    return l_o, -w_o, l_o, w_o
+    face ``face`` (the shape's corner pair of that face)."""
+    b = _face_slot(pk, face)
+    return pk[b + FC_AX], pk[b + FC_AY], pk[b + FC_BX], pk[b + FC_BY]
+
+
+@njit(cache=True)
+def rest_angle(pk, face):
+    """``θ_o`` at which face ``face`` lies flat: the side's rest angle plus a full turn per
+    ``n`` faces."""
+    n = int(pk[P_SHAPE + SH_N])
+    j = face % n
+    return pk[P_SHAPE + SH_FACES + j * FACE_SIZE + FC_REST] + ((face - j) // n) * _TWO_PI
+
+
+@njit(cache=True)
+def rest_height(pk, face):
+    """The COM's height above face ``face`` lying flat."""
+    return pk[_face_slot(pk, face) + FC_HEIGHT]
+
+
+@njit(cache=True)
+def exterior_angle(pk, face, sign):
+    """How far a one-corner roll from face ``face`` turns before the next face lands
+    (``sign`` +1: counterclockwise about A, -1: clockwise about B)."""
+    return pk[_face_slot(pk, face) + (FC_EXT_CCW if sign > 0 else FC_EXT_CW)]
 
 
 @njit(cache=True)
@@ -221,7 +247,7 @@ def common_into(pk, z, u, face, out):
     corners' offsets ``ρ = R(θ_o) c`` from the COM, gaps ``y + ρ_y - w_m`` and velocities
     relative to M ``q̇ + θ̇ J ρ``; the tolerances of the consistency tests.
     """
-    m, mu, g, l_o, w_o = pk[P_M], pk[P_MU], pk[P_G], pk[P_LO], pk[P_WO]
+    m, mu, g, reach = pk[P_M], pk[P_MU], pk[P_G], pk[P_SHAPE + SH_REACH]
     l_m, w_m, I = pk[P_LM], pk[P_WM], pk[P_I]
     x, y, th, xd, yd, thd = z[X_O], z[Y_O], z[TH_O], z[XD_O], z[YD_O], z[THD_O]
     thm, om = z[TH_M], z[THD_M]
@@ -234,7 +260,7 @@ def common_into(pk, z, u, face, out):
     q0x = -g * s - ffx
     q0y = -g * c - ffy
     t0 = -al
-    cax, cay, cbx, cby = role_corners(l_o, w_o, face)
+    cax, cay, cbx, cby = role_corners(pk, face)
     ct, st = math.cos(th), math.sin(th)
     rAx, rAy = ct * cax - st * cay, st * cax + ct * cay
     rBx, rBy = ct * cbx - st * cby, st * cbx + ct * cby
@@ -243,7 +269,7 @@ def common_into(pk, z, u, face, out):
     vAx, vAy = xd - thd * rAy, yd + thd * rAx
     vBx, vBy = xd - thd * rBy, yd + thd * rBx
     scale = g + abs(ux) + abs(uy) + abs(al) * (l_m + abs(x) + abs(y)) + om * om * (abs(x) + abs(y)) \
-        + abs(om * xd) + abs(om * yd) + thd * thd * (l_o + w_o) + 1.0
+        + abs(om * xd) + abs(om * yd) + thd * thd * reach + 1.0
     tol_a = REL_TOL * scale
     out[CM_M] = m
     out[CM_MU] = mu
@@ -665,7 +691,7 @@ def impact_all(pk, z, face, touch, vel, imp):
     cm = ws[WS_CM:WS_CM + CM_SIZE].copy()
     ok_mask = np.zeros(N_COMBINATIONS, dtype=np.bool_)
     m, mu, I = cm[CM_M], cm[CM_MU], cm[CM_I]
-    tol = REL_TOL * (1.0 + abs(z[XD_O]) + abs(z[YD_O]) + abs(z[THD_O]) * (pk[P_LO] + pk[P_WO])) + 1e-12
+    tol = REL_TOL * (1.0 + abs(z[XD_O]) + abs(z[YD_O]) + abs(z[THD_O]) * pk[P_SHAPE + SH_REACH]) + 1e-12
     ptol = tol * pk[P_M]
     e_before = 0.5 * m * (z[XD_O] * z[XD_O] + z[YD_O] * z[YD_O]) + 0.5 * I * z[THD_O] * z[THD_O]
     for comb in range(N_COMBINATIONS):
@@ -809,7 +835,7 @@ def _guard_rows_into(pk, z, u, comb, face, rows, r0, n_rows, out, ws):
         elif kind == G_PALM_END:
             out[k] = l_m - abs(z[X_O] + ws[WS_CM + CM_RAX + 2 * i])
         elif kind == G_FLIP:
-            out[k] = _HALF_PI - sign * (z[TH_O] - face * _HALF_PI)
+            out[k] = exterior_angle(pk, face, sign) - sign * (z[TH_O] - rest_angle(pk, face))
         else:
             out[k] = max(ws[WS_CM + CM_GAP_A], ws[WS_CM + CM_GAP_B])
 
@@ -822,7 +848,7 @@ def guard_values_into(pk, z, u, comb, face, spec, out, ws):
     ``G_NORMAL`` a corner's normal force, ``G_TOTAL_NORMAL`` their sum, ``G_CONE`` the cone
     edge ``mu N - sign f`` (corner -1: the totals), ``G_SLIPV`` ``sign`` × the slip
     velocity, ``G_GAP`` a gap, ``G_BOTH`` the larger gap, ``G_PALM_END`` ``l_m - |s_x|``,
-    ``G_FLIP`` ``pi/2 - sign (θ_o - face pi/2)``.  Force witnesses are NaN when singular.
+    ``G_FLIP`` the exterior angle ahead less ``sign (θ_o - θ_rest)``.  Force witnesses are NaN when singular.
     ``spec`` is C-contiguous (as :func:`~nonprehensile.model.guards.guard_spec` makes it).
     """
     _guard_rows_into(pk, z, u, comb, face, spec.reshape(spec.size), 0, spec.shape[0], out, ws)
@@ -843,7 +869,7 @@ def project_into(pk, z, comb, face, out):
     """``z`` projected onto the constraints of combination ``comb`` on face ``face`` into
     ``out`` (the one implementation of :func:`~nonprehensile.model.modes.project_state`).
 
-    Two contacts: the face lies flat (``θ_o = face π/2``, no normal or angular velocity, FF
+    Two contacts: the face lies flat (at its rest angle and height, no normal or angular velocity, FF
     also no slip); one contact: the block moved along the palm normal onto the surface (the
     corner's x is kept) and the closest velocity in the kinetic-energy metric, ``q̇⁺ = q̇ -
     M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹ J q̇`` (the impulse that cancels the violation; it never raises the
@@ -854,11 +880,11 @@ def project_into(pk, z, comb, face, out):
         out[q] = z[q]
     if comb == NN_ID:
         return
-    m, l_o, w_o, w_m, I = pk[P_M], pk[P_LO], pk[P_WO], pk[P_WM], pk[P_I]
+    m, w_m, I = pk[P_M], pk[P_WM], pk[P_I]
     a, b = LETTERS[comb, 0], LETTERS[comb, 1]
     if a != L_N and b != L_N:  # FF, LL, RR
-        out[TH_O] = face * 0.5 * math.pi
-        out[Y_O] = w_m + (w_o if face % 2 == 0 else l_o)
+        out[TH_O] = rest_angle(pk, face)
+        out[Y_O] = w_m + rest_height(pk, face)
         out[YD_O] = 0.0
         out[THD_O] = 0.0
         if comb == FF_ID:

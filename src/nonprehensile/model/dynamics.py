@@ -97,15 +97,17 @@ __all__ = [
 ]
 
 
-def _face(z, face):
-    """The face index the kernels take: ``face``, or the one nearest the palm at ``z``."""
-    return face_index(float(z[TH_O])) if face is None else int(face)
+def _face(params, z, face):
+    """The face index the kernels take: ``face``, or the one nearest the palm at ``z`` (the
+    shape of ``params`` decides)."""
+    return face_index(params, float(z[TH_O])) if face is None else int(face)
 
 
-def _common(pk, z, u, face):
-    """The common quantities at ``(z, u)`` (``CM_*`` layout, from the kernels)."""
+def _common(params, z, u, face):
+    """The common quantities at ``(z, u)`` (``CM_*`` layout, from the kernels); ``params`` a
+    ``Params`` (or its packed array with ``face`` given)."""
     z = _vec(z)
-    return _kernels().common(_pk(pk), z, _vec(u), _face(z, face))
+    return _kernels().common(_pk(params), z, _vec(u), _face(params, z, face))
 
 
 def combination_id(combination: str) -> int:
@@ -166,11 +168,11 @@ def geometrically_possible(params, z, combination, face=None) -> bool:
     >>> geometrically_possible(p, z, "FF"), geometrically_possible(p, z + 0.001, "FF")
     (True, False)
     """
-    pk = _check_params(params)
+    _check_params(params)
     z = as_state(z, "z")
     _check_combination(combination)
     _check_face(face)
-    return bool(_kernels().geometric(_common(pk, z, _ZERO3, face), combination_id(combination)))
+    return bool(_kernels().geometric(_common(params, z, _ZERO3, face), combination_id(combination)))
 
 
 def corner_state(params, z, face=None) -> dict:
@@ -188,10 +190,10 @@ def corner_state(params, z, face=None) -> dict:
     ...     print(exc)
     z: expected 12 values (x_o ... thd_m), got shape (6,)
     """
-    pk = _check_params(params)
+    _check_params(params)
     z = as_state(z, "z")
     _check_face(face)
-    cm = _common(pk, z, _ZERO3, face).tolist()
+    cm = _common(params, z, _ZERO3, face).tolist()
     return {
         "gap_A": cm[CM_GAP_A], "gap_B": cm[CM_GAP_B],
         "slip_vel_A": cm[CM_VAX], "normal_vel_A": cm[CM_VAY],
@@ -294,7 +296,7 @@ def _solution(params, z, u, combination, face) -> ContactSolution:
     K = _kernels()
     cid = combination_id(combination)
     ws = K.make_ws()
-    K.common_into(_pk(params), z, u, _face(z, face), ws)
+    K.common_into(_pk(params), z, u, _face(params, z, face), ws)
     geometric = bool(K.geometric(ws, cid))
     if not K.solve(cid, ws):
         nan3 = np.full(3, np.nan)
@@ -441,19 +443,21 @@ def _fictitious(params, z, u):
 
 
 def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[float, float]:
-    """Corner normal forces of a flat grasp from the totals (erratum 1, corrected (5.18)).
+    """Corner normal forces of a grasp flat on face 0 from the totals (erratum 1, corrected
+    (5.18)).
 
-    ``N_1 = (l_o N + w_o f - I_o θ̈_m) / (2 l_o)`` at corner A and
-    ``N_2 = (l_o N - w_o f + I_o θ̈_m) / (2 l_o)`` at corner B
+    With face 0's corners A = (a_x, -h), B = (b_x, -h) in B (the object's shape),
+    ``N_1 = (b_x N + h f - I_o θ̈_m) / (b_x - a_x)`` at corner A and
+    ``N_2 = (-a_x N - h f + I_o θ̈_m) / (b_x - a_x)`` at corner B
     (:func:`nonprehensile.model.grasp_flow.ff_normals`, the one implementation, with the
-    body torque ``I_o θ̈_m``).
+    body torque ``I_o θ̈_m``); for the rectangle ``(l_o N ± w_o f ∓ I_o θ̈_m) / (2 l_o)``.
 
     Examples
     --------
-    Tipping threshold: with ``f = m a`` and ``N = m g``, ``N_2 = 0`` at ``a = g l_o / w_o``.
+    Tipping threshold: with ``f = m a`` and ``N = m g``, ``N_2 = 0`` at ``a = g (-a_x) / h``.
 
     >>> from nonprehensile.model.params import Params
-    >>> p = Params(); a = p.g * p.l_o / p.w_o
+    >>> p = Params(); a = p.g * -p.shape.face_corners(0)[0][0] / p.shape.rest_height(0)
     >>> abs(grasp_normal_forces(p, p.m * a, p.m * p.g, 0.0)[1]) < 1e-15
     True
     """
@@ -463,7 +467,9 @@ def grasp_normal_forces(params, f: float, N: float, thdd_m: float) -> tuple[floa
     # the body torque that turns the flat block with the palm is I_o θ̈_m
     from .grasp_flow import ff_normals
 
-    n_a, n_b = ff_normals(params.l_o, params.w_o, f, N, params.I_o * thdd_m)
+    shape = params.shape
+    (ax, _), (bx, _) = shape.face_corners(0)
+    n_a, n_b = ff_normals(ax, bx, shape.rest_height(0), f, N, shape.inertia * thdd_m)
     return float(n_a), float(n_b)
 
 
@@ -488,4 +494,4 @@ def state_derivative(params, z, u, combination: str, face: int | None = None) ->
     za, ua = _state_input_arrays(z, u)
     _check_combination(combination)
     _check_face(face)
-    return _kernels().derivative(_pk(params), za, ua, combination_id(combination), _face(za, face))
+    return _kernels().derivative(_pk(params), za, ua, combination_id(combination), _face(params, za, face))

@@ -5,13 +5,12 @@ centre with x along the palm and the contact surface at ``y_M = w_m``, B object 
 its centre of mass.  Angles are counterclockwise positive.
 
 Contact *roles*: the corner playing "A" (left, first letter of a combination) and "B"
-(right, second letter) are the two bottom corners of the face the object rests on.  The
-face index ``k = round(theta_o / (pi/2))`` is taken from ``theta_o`` unless given
-explicitly: for ``k = 0`` the roles are the body corners ``(-l_o, -w_o)`` and
-``(l_o, -w_o)``; each quarter turn rotates the roles to the next pair of corners (and
-swaps the roles of ``l_o`` and ``w_o`` along the palm).  A caller that tracks a roll past
-``|theta_o - k pi/2| = pi/4`` (e.g. a simulator) passes ``face`` explicitly, so that the
-pivot keeps its role until the next face lands.
+(right, second letter) are the two bottom corners of the face the object rests on: the
+shape's corner pair of that face (:mod:`nonprehensile.model.shape`, ``params.shape``).  The
+face index is the shape's face nearest the palm at ``theta_o`` (:func:`face_index`) unless
+given explicitly.  A caller that tracks a roll past the midway between two faces (e.g. a
+simulator) passes ``face`` explicitly, so that the pivot keeps its role until the next face
+lands.
 
 The role corners and their kinematics (offsets, positions, gaps, velocities relative to M)
 are thin wrappers over the compiled kernels (:func:`nonprehensile.model._kernels.role_corners`
@@ -55,7 +54,6 @@ __all__ = [
 
 #: Planar cross-product matrix: ``J v`` is ``v`` turned by +90 degrees.
 J = np.array([[0.0, -1.0], [1.0, 0.0]])
-_HALF_PI = 0.5 * math.pi
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -70,19 +68,21 @@ def rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def face_index(theta_o: float) -> int:
-    """Index ``k`` of the face nearest the palm: ``round(theta_o / (pi/2))``.
+def face_index(params, theta_o: float) -> int:
+    """Index ``k`` of the face nearest the palm at ``theta_o`` (the object's shape decides:
+    ``params.shape.face_index``).
 
     Examples
     --------
-    >>> face_index(0.3), face_index(1.4), face_index(-0.9)
+    >>> from nonprehensile.model.params import Params
+    >>> face_index(Params(), 0.3), face_index(Params(), 1.4), face_index(Params(), -0.9)
     (0, 1, -1)
     """
-    return int(round(theta_o / _HALF_PI))
+    return params.shape.face_index(float(theta_o))
 
 
-def _face(theta_o, face):
-    return face_index(float(theta_o)) if face is None else int(face)
+def _face(params, theta_o, face):
+    return face_index(params, float(theta_o)) if face is None else int(face)
 
 
 def role_corners_body(params, theta_o: float = 0.0, face: int | None = None) -> np.ndarray:
@@ -97,15 +97,13 @@ def role_corners_body(params, theta_o: float = 0.0, face: int | None = None) -> 
     array([[-0.0255, -0.0225],
            [ 0.0255, -0.0225]])
     """
-    ax, ay, bx, by = _kernels().role_corners(float(params.l_o), float(params.w_o),
-                                             _face(theta_o, face))
+    ax, ay, bx, by = _kernels().role_corners(_pk(params), _face(params, theta_o, face))
     return np.array([[ax, ay], [bx, by]])
 
 
 def all_corners_body(params) -> np.ndarray:
-    """The four corners in B, counterclockwise from bottom-left ``(-l_o, -w_o)``."""
-    l, w = params.l_o, params.w_o
-    return np.array([[-l, -w], [l, -w], [l, w], [-l, w]])
+    """The shape's corners in B, counterclockwise from face 0's corner A (a copy)."""
+    return np.array(params.shape.vertices)
 
 
 def _corner_kinematics(params, z, face):
@@ -114,7 +112,7 @@ def _corner_kinematics(params, z, face):
     za = np.asarray(z, dtype=float)
     if za.shape != (STATE_DIM,):
         as_state(za, "z")  # raises its one-line message (the kernel would read past the end)
-    return za, _kernels().common(_pk(params), za, _ZERO3, _face(za[TH_O], face))
+    return za, _kernels().common(_pk(params), za, _ZERO3, _face(params, za[TH_O], face))
 
 
 def corner_offsets_palm(params, z, face=None) -> np.ndarray:

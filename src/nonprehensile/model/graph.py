@@ -35,13 +35,13 @@ def _representative_w(params, combination) -> np.ndarray:
     u = rng.uniform(-1.0, 1.0, 3)
     n = sum(c != "N" for c in combination)
     if n == 2:
-        th = 0.0
-        y = p.w_m + p.w_o
+        th = p.shape.rest_angle(0)
+        y = p.w_m + p.shape.rest_height(0)
         xd = 0.0 if combination == "FF" else 0.2
         qd = (xd, 0.0, 0.0)
     elif n == 1:
         th = 0.3 if combination[0] != "N" else -0.3
-        c = (-p.l_o, -p.w_o) if combination[0] != "N" else (p.l_o, -p.w_o)
+        c = p.shape.face_corners(0)[0 if combination[0] != "N" else 1]
         rho = (math.cos(th) * c[0] - math.sin(th) * c[1], math.sin(th) * c[0] + math.cos(th) * c[1])
         y = p.w_m - rho[1]
         thd = 0.7
@@ -60,10 +60,9 @@ def constraint_rows(params, combination: str):
     Rows: for each contact corner its gap and normal relative velocity; for each fixed
     corner also its slip velocity.
     """
-    pk = params.packed
 
     def h(w):
-        cm = _common(pk, w[:STATE_DIM], w[STATE_DIM:], None)
+        cm = _common(params, w[:STATE_DIM], w[STATE_DIM:], None)
         rows = []
         for i, letter in enumerate(combination):
             if letter == "N":

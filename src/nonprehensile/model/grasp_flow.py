@@ -1,7 +1,8 @@
 """The flat grasp's flow in closed form: the block held rigidly on a palm that accelerates.
 
 In grasp (combination FF) the block lies flat on the palm (θ_o = 0) with its centre of mass
-at the constant point ``c = (c_x, c_y) = (x_o, w_m + w_o)`` of the palm frame M, so its
+at the constant point ``c = (c_x, c_y) = (x_o, w_m + h)`` of the palm frame M (``h`` the
+COM's rest height on face 0), so its
 world orientation is Θ = θ_m and its world position ``p = p_m + R(Θ) c``.  Under a constant
 palm acceleration ``u = (p̈_m, θ̈_m)`` the palm's motion is quadratic in time and the block
 follows it rigidly, so the flow is exact::
@@ -11,9 +12,10 @@ follows it rigidly, so the flow is exact::
 The contact wrench ``(f, N, τ)`` (in B = palm axes, about the COM) that holds the grasp at an
 instant follows by Newton–Euler from the block's acceleration ``R(Θ)ᵀ p̈_m + θ̈_m J c − Θ̇² c``
 in M (gravity removed), ``τ = I_o θ̈_m``; the corner normals from the wrench balance about the
-COM (the thesis's (5.18)/(5.28) with erratum 1 corrected)::
+COM (the thesis's (5.18)/(5.28) with erratum 1 corrected), with face 0's corners A = (a_x, −h)
+and B = (b_x, −h) in B (the object's shape; a rectangle's are ``(∓l_o, −w_o)``)::
 
-    N_A = (l_o N + w_o f − τ) / (2 l_o),   N_B = (l_o N − w_o f + τ) / (2 l_o)
+    N_A = (b_x N + h f − τ) / (b_x − a_x),   N_B = (−a_x N − h f + τ) / (b_x − a_x)
 
 and the grasp holds while ``N_A``, ``N_B`` and the total cone margin ``μ (N_A + N_B) − |f|``
 stay above a floor — the FF inequalities of the model's consistency test
@@ -35,8 +37,8 @@ A block at rest on a level palm that accelerates up at 1 m/s²: after 0.1 s it h
 
 >>> from nonprehensile.model import Params
 >>> p = Params()
->>> r = grasp_flow(p, [0.0, p.w_m + p.w_o, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.1, n_check=2)
->>> round(float(r.state[BW_Y] - (p.w_m + p.w_o)), 12), bool(r.consistent)
+>>> r = grasp_flow(p, [0.0, p.w_m + p.shape.rest_height(0), 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.1, n_check=2)
+>>> round(float(r.state[BW_Y] - (p.w_m + p.shape.rest_height(0))), 12), bool(r.consistent)
 (0.005, True)
 >>> bool(abs(r.normals[0, 0] - 0.5 * p.m * (p.g + 1.0)) < 1e-12)
 True
@@ -54,8 +56,8 @@ from numpy.typing import NDArray
 from nonprehensile import checks
 
 from .layout import (
-    BODY_DIM, BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, GF_CX, GF_CY, GF_G, GF_I, GF_LO, GF_M,
-    GF_MU, GF_SIZE, GF_WO, INPUT_DIM, UTH, UX, UY,
+    BODY_DIM, BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, GF_AX, GF_BX, GF_CX, GF_CY, GF_G, GF_H, GF_I,
+    GF_M, GF_MU, GF_SIZE, INPUT_DIM, UTH, UX, UY,
 )
 
 __all__ = [
@@ -77,19 +79,20 @@ def cone_edges(gp):
     """Composite wrench cone (7.1) of the flat grasp, in B: rows ``(f, N, τ)`` of the four
     unit edge forces (corner A's edges with friction −x and +x, then corner B's)."""
     mu = gp[GF_MU]
-    lo = gp[GF_LO]
-    wo = gp[GF_WO]
+    ax = gp[GF_AX]
+    bx = gp[GF_BX]
+    h = gp[GF_H]
     s = mu / np.sqrt(1.0 + mu * mu)
     c = 1.0 / np.sqrt(1.0 + mu * mu)
     e = np.empty((GRASP_CONE_EDGES, 3))
-    # corner A = (-l_o, -w_o): torque = -l_o N + w_o f; edges 0 (f = -s) and 1 (f = +s)
-    # corner B = (l_o, -w_o): torque = l_o N + w_o f; edges 2 and 3
+    # corner A = (a_x, -h): torque = a_x N + h f; edges 0 (f = -s) and 1 (f = +s)
+    # corner B = (b_x, -h): torque = b_x N + h f; edges 2 and 3
     for k in range(GRASP_CONE_EDGES):
         f = -s if k % 2 == 0 else s
-        x = -lo if k < 2 else lo
+        x = ax if k < 2 else bx
         e[k, _WF] = f
         e[k, _WN] = c
-        e[k, _WT] = x * c + wo * f
+        e[k, _WT] = x * c + h * f
     return e
 
 
@@ -110,10 +113,11 @@ def body_wrench(m, g, cx, cy, ct, st, om, ux, uy, alpha):
 
 
 @cached_njit(inline="always")
-def ff_normals(lo, wo, f, n, tau):
-    """Corner normal forces ``(N_A, N_B)`` of the flat grasp (semi-dimensions ``lo``, ``wo``)
-    carrying body wrench (f, N, τ)."""
-    return (lo * n + wo * f - tau) / (2.0 * lo), (lo * n - wo * f + tau) / (2.0 * lo)
+def ff_normals(ax, bx, h, f, n, tau):
+    """Corner normal forces ``(N_A, N_B)`` of the flat grasp (corners ``(ax, -h)`` and
+    ``(bx, -h)`` in B) carrying body wrench (f, N, τ)."""
+    span = bx - ax
+    return (bx * n + h * f - tau) / span, (-ax * n - h * f + tau) / span
 
 
 @cached_njit(inline="always")
@@ -172,8 +176,9 @@ def flow_into(gp, s, u, h, n_check, floor, out):
     m = gp[GF_M]
     g = gp[GF_G]
     mu = gp[GF_MU]
-    lo = gp[GF_LO]
-    wo = gp[GF_WO]
+    ax = gp[GF_AX]
+    bx = gp[GF_BX]
+    rest = gp[GF_H]
     io = gp[GF_I]
     cx = gp[GF_CX]
     cy = gp[GF_CY]
@@ -191,7 +196,7 @@ def flow_into(gp, s, u, h, n_check, floor, out):
         ct = np.cos(th)
         st = np.sin(th)
         f, n = body_wrench(m, g, cx, cy, ct, st, om, u[UX], u[UY], alpha)
-        na, nb = ff_normals(lo, wo, f, n, tau)
+        na, nb = ff_normals(ax, bx, rest, f, n, tau)
         if not ff_holds(mu, f, na, nb, floor):
             ok = False
         if j == n_check:
@@ -220,7 +225,7 @@ def flow_forces_into(gp, s, u, h, n_check, wrenches, normals):
         om = om0 + alpha * t
         f, n = body_wrench(gp[GF_M], gp[GF_G], gp[GF_CX], gp[GF_CY], np.cos(th), np.sin(th), om,
                            u[UX], u[UY], alpha)
-        na, nb = ff_normals(gp[GF_LO], gp[GF_WO], f, n, tau)
+        na, nb = ff_normals(gp[GF_AX], gp[GF_BX], gp[GF_H], f, n, tau)
         wrenches[j - 1, _WF] = f
         wrenches[j - 1, _WN] = n
         wrenches[j - 1, _WT] = tau
@@ -257,17 +262,20 @@ def grasp_flow_params(params: Any, x_on_palm: float = 0.0) -> NDArray[np.float64
     >>> from nonprehensile.model import Params
     >>> from nonprehensile.model.layout import GF_CY
     >>> p = Params()
-    >>> bool(grasp_flow_params(p)[GF_CY] == p.w_m + p.w_o)
+    >>> bool(grasp_flow_params(p)[GF_CY] == p.w_m + p.shape.rest_height(0))
     True
     """
     _check_params(params)
     x = checks.number("x_on_palm", x_on_palm)
-    if abs(x) + params.l_o > params.l_m:
-        raise ValueError(f"x_on_palm: the block must lie on the palm (|x_on_palm| + l_o <= l_m = "
-                         f"{params.l_m:g}, got {x:g})")
+    shape = params.shape
+    (ax, _), (bx, _) = shape.face_corners(0)
+    h = shape.rest_height(0)
+    if x + ax < -params.l_m or x + bx > params.l_m:
+        raise ValueError(f"x_on_palm: the block must lie on the palm (its flat face's corners within "
+                         f"±l_m = {params.l_m:g} of the palm's centre, got {x:g})")
     v = np.empty(GF_SIZE)
-    v[GF_M], v[GF_G], v[GF_MU], v[GF_LO] = params.m, params.g, params.mu, params.l_o
-    v[GF_WO], v[GF_I], v[GF_CX], v[GF_CY] = params.w_o, params.I_o, x, params.w_m + params.w_o
+    v[GF_M], v[GF_G], v[GF_MU], v[GF_AX], v[GF_BX] = params.m, params.g, params.mu, ax, bx
+    v[GF_H], v[GF_I], v[GF_CX], v[GF_CY] = h, shape.inertia, x, params.w_m + h
     v.setflags(write=False)
     return v
 
@@ -350,7 +358,7 @@ def grasp_input(params: Any, state: Any, wrench: Any, *, x_on_palm: float = 0.0)
 
     >>> from nonprehensile.model import Params
     >>> p = Params()
-    >>> s = [0.0, p.w_m + p.w_o, 0.0, 0.0, 0.0, 0.0]
+    >>> s = [0.0, p.w_m + p.shape.rest_height(0), 0.0, 0.0, 0.0, 0.0]
     >>> bool(np.allclose(grasp_input(p, s, [0.0, p.m * p.g, 0.0]), 0.0, atol=1e-15))
     True
     """

@@ -201,13 +201,13 @@ def guard_spec(combination: str) -> np.ndarray:
     return spec
 
 
-def _witness(pk, cid, face, row):
+def _witness(params, pk, cid, face, row):
     K = _kernels()
 
     def fn(z, u):
         z = _vec(z)
         u = _ZERO3 if u is None else _vec(u)
-        return float(K.guard_values(pk, z, u, cid, _face(z, face), row)[0])
+        return float(K.guard_values(pk, z, u, cid, _face(params, z, face), row)[0])
     return fn
 
 
@@ -240,6 +240,6 @@ def guards(params, combination: str, face: int | None = None) -> tuple[Guard, ..
     pk = _pk(params)
     cid = COMBINATIONS.index(combination)
     spec = guard_spec(combination)
-    return tuple(Guard(r.name, r.kind, _witness(pk, cid, face, spec[k:k + 1]), r.direction, combination,
+    return tuple(Guard(r.name, r.kind, _witness(params, pk, cid, face, spec[k:k + 1]), r.direction, combination,
                        r.targets, r.impact, r.corner, r.witness)
                  for k, r in enumerate(table))

@@ -49,7 +49,7 @@ def relative_kinetic_energy(params, z) -> float:
     1.0
     """
     z = _as_list(z)
-    return 0.5 * params.m * (z[XD_O] ** 2 + z[YD_O] ** 2) + 0.5 * params.I_o * z[THD_O] ** 2
+    return 0.5 * params.m * (z[XD_O] ** 2 + z[YD_O] ** 2) + 0.5 * params.shape.inertia * z[THD_O] ** 2
 
 
 def put_down(params, z, face=None) -> np.ndarray:
@@ -141,7 +141,7 @@ def impact(params, z, corners=None, face=None) -> ImpactResult:
     """
     zl = _as_list(z)
     za = _vec(zl)
-    k = _face(za, face)
+    k = _face(params, za, face)
     if corners is None:
         corners = touching_corners(params, za, IMPACT_GAP_TOL, k)
     corners = tuple(corners)

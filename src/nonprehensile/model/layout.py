@@ -23,7 +23,10 @@ __all__ = [
     "Q_O", "QD_O", "Q_M", "QD_M", "OBJECT", "PALM", "STATE_DIM", "INPUT_DIM", "CONTROL_STATE_DIM",
     "UX", "UY", "UTH", "STATE_NAMES", "INPUT_NAMES",
     # packed parameters
-    "P_M", "P_MU", "P_G", "P_LO", "P_WO", "P_LM", "P_WM", "P_I", "PACKED_FIELDS", "PACKED_SIZE",
+    "P_M", "P_MU", "P_G", "P_LM", "P_WM", "P_I", "P_SHAPE", "PACKED_FIELDS",
+    # the object's shape (model.shape), packed after the parameters
+    "SH_N", "SH_REACH", "SH_FACES", "FC_AX", "FC_AY", "FC_BX", "FC_BY", "FC_HEIGHT", "FC_REST",
+    "FC_EXT_CCW", "FC_EXT_CW", "FACE_SIZE",
     # contact forces
     "F_A", "N_A", "F_B", "N_B", "FORCES_SIZE", "force_f", "force_n",
     # quantities common to every combination at (z, u)
@@ -62,10 +65,23 @@ STATE_NAMES = ("x_o", "y_o", "th_o", "xd_o", "yd_o", "thd_o",
 INPUT_NAMES = ("xdd_m", "ydd_m", "thdd_m")
 
 # ---------------------------------------------------------------------- packed parameters
-#: Order of ``Params.packed`` (the float vector the compiled kernels take).
-PACKED_FIELDS = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
-P_M, P_MU, P_G, P_LO, P_WO, P_LM, P_WM, P_I = range(8)
-PACKED_SIZE = 8
+#: ``Params.packed_array`` (the float vector the compiled kernels take): the mass, friction,
+#: gravity, the palm's semi-length and semi-thickness, the object's inertia (its shape's), then
+#: from ``P_SHAPE`` on the object's shape, ``Shape.packed()`` (its length depends on the shape).
+PACKED_FIELDS = ("m", "mu", "g", "l_m", "w_m", "I_o")
+P_M, P_MU, P_G, P_LM, P_WM, P_I = range(6)
+P_SHAPE = 6
+
+# ---------------------------------------------------------------------- the object's shape
+#: ``Shape.packed()`` (:mod:`nonprehensile.model.shape`): the number of faces, the largest
+#: ``|x| + |y|`` of a corner in B (the lever-arm scale of the tolerances), then from
+#: ``SH_FACES`` on ``FACE_SIZE`` floats per face (face ``k mod n``, landing order): corner A's
+#: and corner B's coordinates in B, the COM's rest height above the face, the rest angle θ_o,
+#: and the exterior angles a one-corner roll turns before the next face lands (counterclockwise
+#: about A, clockwise about B).
+SH_N, SH_REACH, SH_FACES = 0, 1, 2
+FC_AX, FC_AY, FC_BX, FC_BY, FC_HEIGHT, FC_REST, FC_EXT_CCW, FC_EXT_CW = range(8)
+FACE_SIZE = 8
 
 # ---------------------------------------------------------------------- contact forces
 #: Per-corner forces in M: (tangential, normal) of corner A (index 0), then of corner B.
@@ -166,14 +182,15 @@ PS_X, PS_Y, PS_TH, PS_XD, PS_YD, PS_THD = range(6)
 PLAN_DIM = 6
 
 # ---------------------------------------------------------------------- grasp kernel
-#: The grasp propagator's packed vector ``phys``: the block's mass, gravity, friction,
-#: semi-dimensions and inertia, the COM's constant position (c_x, c_y) in M, the relative
-#: consistency margin, then the holding time Δt and the cone-coefficient bound.
+#: The grasp propagator's packed vector ``phys``: the block's mass, gravity, friction, face 0's
+#: corners (A's and B's x, the COM's rest height) and the inertia, the COM's constant position
+#: (c_x, c_y) in M (the model's ``GF_*``), the relative consistency margin, then the holding
+#: time Δt and the cone-coefficient bound.
 #: ``GP_MU`` is the friction coefficient the planner plans with (μ less its friction margin;
 #: in a rigid grasp μ enters only the cone).  The palm's limits (``PL_*``) follow from
 #: ``GP_LIMITS``.
-GP_M, GP_G, GP_MU, GP_LO, GP_WO, GP_I, GP_CX, GP_CY, GP_MARGIN, GP_DT, GP_COEF = range(11)
-GP_LIMITS = 11
+GP_M, GP_G, GP_MU, GP_AX, GP_BX, GP_H, GP_I, GP_CX, GP_CY, GP_MARGIN, GP_DT, GP_COEF = range(12)
+GP_LIMITS = 12
 #: Components of a body wrench (f, N, τ) in B, e.g. a row of the composite wrench cone.
 W_F, W_N, W_TAU = range(3)
 WRENCH_DIM = 3
@@ -234,9 +251,11 @@ __all__ += ["BW_X", "BW_Y", "BW_TH", "BW_XD", "BW_YD", "BW_THD", "BW_POS", "BW_P
 
 # ---------------------------------------------------------------------- grasp-flow parameters
 #: The packed vector of :mod:`nonprehensile.model.grasp_flow`: the block's mass, gravity,
-#: friction, semi-dimensions and inertia, then the COM's constant position (c_x, c_y) in M.
+#: friction, the flat face's corners (``GF_AX``, ``GF_BX``: A's and B's x in B, both at height
+#: ``-GF_H``, the COM's rest height) and the inertia, then the COM's constant position (c_x, c_y)
+#: in M.
 #: The planner's grasp vector (``GP_*``) starts with these same slots, in this order.
-GF_M, GF_G, GF_MU, GF_LO, GF_WO, GF_I, GF_CX, GF_CY = range(8)
-GF_SIZE = 8
+GF_M, GF_G, GF_MU, GF_AX, GF_BX, GF_H, GF_I, GF_CX, GF_CY = range(9)
+GF_SIZE = 9
 
-__all__ += ["GF_M", "GF_G", "GF_MU", "GF_LO", "GF_WO", "GF_I", "GF_CX", "GF_CY", "GF_SIZE"]
+__all__ += ["GF_M", "GF_G", "GF_MU", "GF_AX", "GF_BX", "GF_H", "GF_I", "GF_CX", "GF_CY", "GF_SIZE"]

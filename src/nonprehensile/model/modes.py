@@ -30,7 +30,7 @@ _ZERO3 = np.zeros(3)
 def _mask(params, z, u, face):
     """Per combination 0 impossible, 1 possible but inconsistent, 2 consistent (compiled)."""
     z = _vec(z)
-    return _kernels().classify_mask(_pk(params), z, _vec(u), _face(z, face)).tolist()
+    return _kernels().classify_mask(_pk(params), z, _vec(u), _face(params, z, face)).tolist()
 
 
 _NO_INPUT = object()  # a function without an input argument (None is a caller's bad input)
@@ -143,7 +143,7 @@ def _project(pk, z, combination, face=None):
     """:func:`project_state` without the checks (the compiled ``_kernels.project``; the
     simulator's jump maps call it inside ``_kernels.jump_map``)."""
     z = _vec(z)
-    return _kernels().project(_pk(pk), z, combination_id(combination), _face(z, face))
+    return _kernels().project(_pk(pk), z, combination_id(combination), _face(pk, z, face))
 
 
 def _check_comb(combination) -> None:
@@ -214,4 +214,4 @@ def project_state(params, z, combination: str, face=None):
                      if k != "qd"), key=lambda kv: abs(kv[1]) / (GAP_TOL if kv[0][0] == "g" else VEL_TOL))
         raise ValueError(f"z: not in combination {combination} within the contact tolerances "
                          f"({worst[0]} = {worst[1]:.3g})")
-    return _project(params.packed, z, combination, face)
+    return _project(params, z, combination, face)

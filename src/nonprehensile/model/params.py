@@ -15,10 +15,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from nonprehensile.model.layout import PACKED_FIELDS as _PACKED  # order of Params.packed
 from pydantic import BaseModel, ConfigDict, PrivateAttr, model_validator
 
+from nonprehensile.errors import InputError
 from nonprehensile.files import as_number
+from nonprehensile.model.layout import PACKED_FIELDS as _PACKED  # order of Params.packed
+from nonprehensile.model.shape import Rectangle, rectangle_inertia
 
 __all__ = ["Params", "DEFAULT_INCLINE_DEG", "G_EARTH", "rectangle_inertia"]
 
@@ -48,29 +50,6 @@ _BOUNDS: dict[str, tuple[float, bool, float, float]] = {
     "I_o": (0.0, True, 0.0, math.inf),  # bounded above by the block's mass and size (below)
 }
 _FIELDS = tuple(_BOUNDS)
-
-
-def rectangle_inertia(m: float, l_o: float, w_o: float) -> float:
-    """Moment of inertia of a uniform rectangle about its centre of mass.
-
-    Parameters
-    ----------
-    m : float
-        Mass in kg.
-    l_o, w_o : float
-        Semi-length and semi-width in m.
-
-    Returns
-    -------
-    float
-        ``m ((2 l_o)^2 + (2 w_o)^2) / 12`` in kg m^2.
-
-    Examples
-    --------
-    >>> round(rectangle_inertia(0.075, 0.0255, 0.0225) * 1e6, 3)
-    28.913
-    """
-    return m * ((2.0 * l_o) ** 2 + (2.0 * w_o) ** 2) / 12.0
 
 
 def _as_number(name: str, value: Any) -> float:
@@ -155,6 +134,7 @@ class Params(BaseModel):
     w_m: float = 0.01
     I_o: float = rectangle_inertia(0.075, 0.0255, 0.0225)
 
+    _shape: Any = PrivateAttr(default=None)
     _packed: tuple = PrivateAttr(default=())
     _packed_array: Any = PrivateAttr(default=None)
     _derived: dict = PrivateAttr(default_factory=dict)
@@ -226,10 +206,14 @@ class Params(BaseModel):
         return clean
 
     def model_post_init(self, __context: Any) -> None:
-        # A plain tuple for the hot loops: attribute access on a pydantic model is slow.
-        self._packed = tuple(float(getattr(self, k)) for k in _PACKED)
         import numpy as np
 
+        # the fields feed the object's one shape; the model reads the shape, not l_o and w_o
+        self._shape = Rectangle(self.l_o, self.w_o, self.m, self.I_o)
+        values = {k: float(getattr(self, k)) for k in _PACKED}
+        values["I_o"] = self._shape.inertia
+        # A plain tuple for the hot loops: attribute access on a pydantic model is slow.
+        self._packed = tuple(values[k] for k in _PACKED) + tuple(float(v) for v in self._shape.packed())
         arr = np.array(self._packed, dtype=np.float64)
         arr.setflags(write=False)
         self._packed_array = arr
@@ -245,8 +229,34 @@ class Params(BaseModel):
         return hash(tuple(sorted(self.to_dict().items())))
 
     @property
+    def shape(self) -> Rectangle:
+        """The object's shape: a :class:`~nonprehensile.model.shape.Rectangle` ``2 l_o x 2 w_o``
+        of mass ``m`` and inertia ``I_o``, built once."""
+        return self._shape
+
+    def with_shape(self, shape: Rectangle) -> Params:
+        """These parameters with the object ``shape`` (its size, mass and inertia).
+
+        A :class:`~nonprehensile.model.shape.Rectangle` is what the fields ``l_o``, ``w_o``,
+        ``m``, ``I_o`` (task and plan files) can hold: the copy's fields are the shape's, and its
+        ``shape`` equals ``shape``.
+
+        Examples
+        --------
+        >>> p = Params().with_shape(Rectangle(0.005, 0.02, 0.05))
+        >>> (p.l_o, p.w_o, p.m), p.shape.rest_height(0)
+        ((0.005, 0.02, 0.05), 0.02)
+        """
+        if not isinstance(shape, Rectangle):
+            raise InputError(f"shape: expected a Rectangle (the shape Params' fields l_o, w_o hold), "
+                             f"got {type(shape).__name__}")
+        fields = {k: v for k, v in self.to_dict().items() if k != "incline_deg"}
+        return Params(**{**fields, "l_o": shape.l, "w_o": shape.w, "m": shape.mass, "I_o": shape.inertia})
+
+    @property
     def packed(self) -> tuple[float, ...]:
-        """Plain tuple ``(m, mu, g, l_o, w_o, l_m, w_m, I_o)`` for inner loops."""
+        """Plain tuple for inner loops: ``(m, mu, g, l_m, w_m, I_o)`` then the shape's packed
+        array (layout ``P_*``, ``SH_*``, ``FC_*`` in :mod:`nonprehensile.model.layout`)."""
         return self._packed
 
     @property

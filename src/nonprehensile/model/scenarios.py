@@ -257,7 +257,7 @@ def contact_claim_problem(params: Params, z: np.ndarray, claim: str, who: str,
     >>> contact_claim_problem(p, z, "FN", "combination FN")[1]
     'corner A is 0.003 m above the palm surface, but combination FN has it in contact'
     """
-    face = face_index(float(z[TH_O])) if face is None else face
+    face = face_index(params, float(z[TH_O])) if face is None else face
     cs = corner_state(params, z, face)
     along = corner_positions_palm(params, z, face)[:, 0]
     for i, c in enumerate(CORNERS):
@@ -297,16 +297,16 @@ def _initial_problem(params: Params, init: Initial) -> str:
     """One line naming the ``initial.object`` field that contradicts ``rest_on``, or ''."""
     o = init.object
     z = scenario_state(params, init)
-    face = face_index(o.theta)
+    face = face_index(params, o.theta)
     if o.rest_on == "flat":
         claim = "CC"
     elif o.rest_on == "free":
         claim = "NN"
     else:
-        # The pivot is the body corner (-l_o, -w_o) (A) or (l_o, -w_o) (B); which role it
-        # plays depends on the face nearest the palm.  Not a role corner at all: the block
-        # is tilted the wrong way and a role corner is below the surface ("NN" says so).
-        pivot = np.array([-params.l_o if o.rest_on == "A" else params.l_o, -params.w_o])
+        # The pivot is face 0's corner A or B (the shape's); which role it plays depends on
+        # the face nearest the palm.  Not a role corner at all: the block is tilted the wrong
+        # way and a role corner is below the surface ("NN" says so).
+        pivot = params.shape.face_corners(0)[0 if o.rest_on == "A" else 1]
         roles = role_corners_body(params, o.theta, face)
         claim = "CN" if np.allclose(roles[0], pivot) else "NC" if np.allclose(roles[1], pivot) else "NN"
     found = contact_claim_problem(params, z, claim, f"rest_on {o.rest_on}", face)
@@ -327,17 +327,17 @@ def scenario_state(params: Params, init: Initial) -> np.ndarray:
     Examples
     --------
     >>> z = scenario_state(Params(), Initial(object=ObjectInit(rest_on="A", theta=0.2)))
-    >>> round(float(z[1] - Params().w_m), 6)   # w_o cos θ + l_o sin θ above the surface
+    >>> round(float(z[1] - Params().w_m), 6)   # a rectangle's w_o cos θ + l_o sin θ above it
     0.027118
     """
     o, pm = init.object, init.palm
     q_m, qd_m = (pm.x, pm.y, pm.theta), (pm.vx, pm.vy, pm.omega)
     if o.rest_on == "flat":
-        q_o = (o.x, params.w_m + params.w_o, 0.0)
+        q_o = (o.x, params.w_m + params.shape.rest_height(0), params.shape.rest_angle(0))
     elif o.rest_on == "free":
         q_o = (o.x, float(o.y), o.theta)  # type: ignore[arg-type]
     else:
-        corner = np.array([-params.l_o if o.rest_on == "A" else params.l_o, -params.w_o])
+        corner = params.shape.face_corners(0)[0 if o.rest_on == "A" else 1]
         c, s = math.cos(o.theta), math.sin(o.theta)
         com = np.array([o.x, params.w_m]) - np.array([[c, -s], [s, c]]) @ corner
         q_o = (float(com[0]), float(com[1]), o.theta)

@@ -563,7 +563,7 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
         raise ValueError("inputs: a palm acceleration is needed (xdd_m, ydd_m, thdd_m)")
     u0 = as_input_vector(uin.right_limit(0.0, z), "inputs")
     if face is None:
-        k0 = face_index(float(z[TH_O]))
+        k0 = face_index(params, float(z[TH_O]))
     else:
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or int(face) not in _FACES:
             raise ValueError(f"face: expected an integer in [{_FACES[0]}, {_FACES[-1]}], got {face!r}")

@@ -52,9 +52,10 @@ def split_state(z) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 def flat_rest_state(params, x_o: float = 0.0, q_m=(0.0, 0.0, 0.0),
                     qd_m=(0.0, 0.0, 0.0), qd_o=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """Object lying flat (theta_o = 0) on the palm surface at ``x_o``.
+    """Object lying flat on face 0 (theta_o at its rest angle, 0) on the palm surface at ``x_o``.
 
-    ``y_o = w_m + w_o`` puts both bottom corners on the contact surface.
+    ``y_o = w_m`` plus the shape's rest height on face 0 puts both of its corners on the contact
+    surface.
 
     Examples
     --------
@@ -63,7 +64,8 @@ def flat_rest_state(params, x_o: float = 0.0, q_m=(0.0, 0.0, 0.0),
     >>> round(float(z[Y_O]), 4)
     0.0325
     """
-    return make_state((x_o, params.w_m + params.w_o, 0.0), qd_o, q_m, qd_m)
+    shape = params.shape
+    return make_state((x_o, params.w_m + shape.rest_height(0), shape.rest_angle(0)), qd_o, q_m, qd_m)
 
 
 def as_state(z, name: str = "z") -> np.ndarray:

@@ -26,15 +26,16 @@ from nonprehensile.model._kernels import cached_njit
 
 import nonprehensile.model.grasp_flow as _gf
 from nonprehensile.model.layout import (
-    BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, CONE_EDGES, F_A, F_B, GF_CX, GF_CY, GF_G, GF_I,
-    GF_LO, GF_M, GF_MU, GF_SIZE, GF_WO, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_I, GP_LO, GP_M,
-    GP_LIMITS, GP_MARGIN, GP_MU, GP_WO, INPUT_DIM, N_A, N_B, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD, W_F,
+    BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, CONE_EDGES, F_A, F_B, GF_AX, GF_BX, GF_CX, GF_CY, GF_G,
+    GF_H, GF_I, GF_M, GF_MU, GF_SIZE, GP_AX, GP_BX, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_H, GP_I,
+    GP_LIMITS, GP_M, GP_MARGIN, GP_MU, INPUT_DIM, N_A, N_B, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD, W_F,
     UTH, UX, UY, W_N, W_TAU,
 )
 from nonprehensile.planning._palm_limits import palm_within
 
 # the model's functions read ``phys`` and the planning state in their own layouts
-if ((GP_M, GP_G, GP_MU, GP_LO, GP_WO, GP_I, GP_CX, GP_CY) != (GF_M, GF_G, GF_MU, GF_LO, GF_WO, GF_I, GF_CX, GF_CY)
+if ((GP_M, GP_G, GP_MU, GP_AX, GP_BX, GP_H, GP_I, GP_CX, GP_CY)
+        != (GF_M, GF_G, GF_MU, GF_AX, GF_BX, GF_H, GF_I, GF_CX, GF_CY)
         or GP_MARGIN < GF_SIZE or (PS_X, PS_Y, PS_TH, PS_XD, PS_YD, PS_THD) != (BW_X, BW_Y, BW_TH, BW_XD, BW_YD, BW_THD)
         or CONE_EDGES != _gf.GRASP_CONE_EDGES):
     raise ImportError("planning._grasp_kernel: the GP_* / PS_* layouts no longer extend the model's GF_* / BW_*")

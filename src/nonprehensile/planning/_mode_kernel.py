@@ -194,7 +194,8 @@ def check(pk, z, u, comb, face, mg, ws):
         if l_m - abs(z[X_O] + ws[WS_CM + cm_r(i)]) < mg[PM_PALM]:
             return False
     if ncontact == 1:
-        if 0.5 * math.pi - abs(z[TH_O] - face * 0.5 * math.pi) < mg[PM_FLIP]:
+        d = z[TH_O] - K.rest_angle(pk, face)
+        if (K.exterior_angle(pk, face, 1) - d if d >= 0.0 else K.exterior_angle(pk, face, -1) + d) < mg[PM_FLIP]:
             return False
     return palm_within(mg, PM_LIMITS, z[X_M], z[Y_M], z[TH_M], z[XD_M], z[YD_M], z[THD_M], u[UX], u[UY], u[UTH])
 

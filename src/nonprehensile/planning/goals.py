@@ -47,7 +47,6 @@ from nonprehensile.model.layout import (
     GUARD_ROW_SIZE,
     MG_CONE,
     MG_N,
-    PACKED_SIZE,
     STATE_DIM,
     WS_CM,
     WS_MK,
@@ -82,7 +81,7 @@ APPROACH_NONE, APPROACH_COAST, APPROACH_HOLD = 0, 1, 2
 #: the inputs a SwitchingSurfaceGoal's ``approach`` names
 APPROACH_INPUTS = {"coast": APPROACH_COAST, "hold": APPROACH_HOLD}
 # float row of a box: the goal state, then the tolerances (2 * dim); of a surface: the
-# tolerance, then the packed parameters
+# tolerance, then the packed parameters (``Params.packed_array``, shape included, to the end)
 GF_TOL, GF_PK = 0, 1
 
 
@@ -392,7 +391,7 @@ def _row_holds(ints, reals, r, state, u):
                 return False
         return True
     if code == GOAL_SURFACE and state.shape[0] == STATE_DIM:
-        pk = reals[r, GF_PK:GF_PK + PACKED_SIZE]
+        pk = reals[r, GF_PK:]  # to the row's end: the shape's block says how long it is
         spec = np.empty((1, GUARD_ROW_SIZE), np.int64)
         spec[0, GR_KIND] = ints[r, GI_GUARD + GR_KIND]
         spec[0, GR_CORNER] = ints[r, GI_GUARD + GR_CORNER]

@@ -217,7 +217,7 @@ class HybridPlanner:
         def go(i: int, z: NDArray[np.float64], t: float, entered: Transition | None, prefix: list, done_jumps: list,
                lead: tuple | None = None):
             comb = seq[i]
-            face = face_index(float(z[TH_O]))
+            face = face_index(self.task.physical_params, float(z[TH_O]))
             last = i == len(seq) - 1
             try:
                 edge = None if last else transition(self.task.physical_params, comb, seq[i + 1], face)
@@ -438,7 +438,7 @@ class HybridPlanner:
         for bj in b.jumps:
             zb, za = np.asarray(bj.z_before), np.asarray(bj.z_after)
             dv = object_world_state(za)[3:] - object_world_state(zb)[3:]
-            impulse = np.array([p.m * dv[0], p.m * dv[1], p.I_o * dv[2]]) if bj.impact else None
+            impulse = np.array([p.m * dv[0], p.m * dv[1], p.shape.inertia * dv[2]]) if bj.impact else None
             kind = JumpKind(bj.kind) if bj.kind else jump_kind(bj.source, bj.target, bj.guard, bj.impact)
             jumps.append(PlanJump(t_end + bj.t, bj.source, bj.target, bj.guard, kind, bj.impact, zb, za, impulse))
         lead = (jumps[-1].t, np.asarray(b.jumps[-1].z_after), jumps[-1].t + b.dwell, np.asarray(b.z_dwell))

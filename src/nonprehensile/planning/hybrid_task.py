@@ -316,7 +316,7 @@ class HybridTask(_Strict):
                 return f"start.x_on_palm: {found[1]}"
         else:
             z = self.start_z()
-            found = contact_claim_problem(p, z, comb, f"combination {comb}", face=face_index(self.start.state.theta))
+            found = contact_claim_problem(p, z, comb, f"combination {comb}", face=face_index(p, self.start.state.theta))
             if found:
                 return f"start.state.{names[found[0]]}: {found[1]}"
         lo, hi = self.settings(MODE_OF[comb]).workspace.bounds()

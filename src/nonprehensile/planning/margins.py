@@ -194,7 +194,7 @@ def _segments_of(plan: Any) -> list[tuple[Any, int]]:
         return [(s.path, int(s.face)) for s in plan.segments]
     if isinstance(plan, PlanResult):
         # a single-mode plan keeps the face of its start throughout (its propagator's)
-        return [(plan.path, face_index(float(plan.start_z[TH_O])))]
+        return [(plan.path, face_index(plan.params, float(plan.start_z[TH_O])))]
     raise ValueError(f"plan: expected a PlanResult or a HybridPlanResult (got {type(plan).__name__})")
 
 

@@ -186,9 +186,7 @@ class GraspPropagator:
         checks.number("coef", self.coef, low=0.0)
         checks.integer("n_inputs", self.n_inputs, 1, 10**6)
         checks.number("x_on_palm", self.x_on_palm)
-        if abs(self.x_on_palm) + self.params.l_o > self.params.l_m:
-            raise ValueError(f"x_on_palm: the block must lie on the palm (|x_on_palm| + l_o <= l_m = "
-                             f"{self.params.l_m:g}, got {self.x_on_palm:g})")
+        grasp_flow_params(self.params, self.x_on_palm)  # raises if the block is not on the palm
         checks.integer("n_check", self.n_check, 1, 10**6)
         checks.number("margin", self.margin, low=0.0, strict=False)
         checks.fraction("friction_margin", self.friction_margin)
@@ -220,7 +218,7 @@ class GraspPropagator:
     @property
     def c(self) -> NDArray[np.float64]:
         """Block centre in M."""
-        return np.array([self.x_on_palm, self.params.w_m + self.params.w_o])
+        return np.array([self.x_on_palm, self.params.w_m + self.params.shape.rest_height(0)])
 
     def cone(self) -> NDArray[np.float64]:
         """Composite wrench cone (4, 3): rows (f, N, τ) in B of the unit edge forces."""
@@ -317,9 +315,11 @@ class GraspPropagator:
         cf = np.empty((B, n, FORCES_SIZE))
         for b in range(B):
             us[b], cf[b] = self._sample(states[b], rng, n)
+        (ax, _), (bx, _) = p.shape.face_corners(0)
+        h = p.shape.rest_height(0)  # the corners are (ax, -h), (bx, -h): torque x N + h f
         wrenches = np.stack([cf[..., F_A] + cf[..., F_B], cf[..., N_A] + cf[..., N_B],
-                             -p.l_o * cf[..., N_A] + p.w_o * cf[..., F_A] + p.l_o * cf[..., N_B]
-                             + p.w_o * cf[..., F_B]], axis=-1)
+                             ax * cf[..., N_A] + h * cf[..., F_A] + bx * cf[..., N_B]
+                             + h * cf[..., F_B]], axis=-1)
         new, ok = self.step(np.broadcast_to(states[:, None, :], (B, n, PLAN_DIM)), us)
         return new, us, wrenches, ok
 

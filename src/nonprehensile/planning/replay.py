@@ -163,7 +163,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     from nonprehensile.model import face_index
 
     first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0],
-                                face_index(float(plan.start_z[TH_O])))
+                                face_index(params, float(plan.start_z[TH_O])))
     if first is not None:  # the simulator takes the start's combination as given
         return ReplayReport(0.0, 0.0, 0.0, False, _distinct(path.combinations), (), 0, None, 0.0, False, first,
                             jumps_match=True, max_jump_time_error_s=0.0, planned_jumps=(), simulated_jumps=())

@@ -235,7 +235,7 @@ class Task(_Strict):
             return f"x_on_palm: {found[1]}"
         if self.mode == "grasp":
             return ""  # start and goal are in W; the palm follows from them
-        face = face_index(self.start.theta)  # the propagator's face, the goal's too
+        face = face_index(p, self.start.theta)  # the propagator's face, the goal's too
         names = {"gap": "y", "along": "x", "normal": "vy", "slip": "vx"}
         for which in ("start", "goal"):
             z = np.concatenate([getattr(self, which).array(), self.palm_start.array()])
@@ -279,7 +279,7 @@ class Task(_Strict):
             prop = make_propagator(self.mode, p, combination=self.combination, dt=self.dt,
                                    n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
                                    accel_center=self.accel_center, n_sub=self.n_check, coef=self.coef,
-                                   face=face_index(self.start.theta),
+                                   face=face_index(p, self.start.theta),
                                    **margin_arguments(self.mode, p, self.margins, self.palm_limits))
             start_z = self.start_z()
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),

@@ -536,7 +536,7 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
     held = "held" if result.mode_sequence_held else "not held"
     task = getattr(plan, "task", None) or "plan"
     name = title or f"{task}: execution ({loop}, seed {result.seed}): {' -> '.join(result.mode_sequence)}, {held}"
-    samples = execution_samples(result.t, result.z, result.u, result.combinations, result.faces)
+    samples = execution_samples(result.t, result.z, result.u, result.combinations, result.faces, params=result.world)
     return _execution_motion(samples, result.world, name)
 
 
@@ -547,7 +547,8 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
     An execution that ended on a non-finite state (a simulation stopped) is shown up to its
     last finite sample. Errors are one-line ``ValueError`` s naming the field, after ``where``.
     """
-    samples = read_trajectory(data, where, face0=first_face(plan))  # an older file has no faces
+    # an older file has no faces
+    samples = read_trajectory(data, where, face0=first_face(plan), params=getattr(plan, "params", None))
     params = world_params(plan.params, data.get("world"), where)
     seq = data.get("mode_sequence")
     held = data.get("mode_sequence_held")
@@ -640,7 +641,7 @@ class Animator:
         colors = _mode_colors()
 
         # one force scale for the whole motion: the largest force (or the weight) = cone length
-        self.cone_length = 1.6 * max(float(p.l_o), float(p.w_o))
+        self.cone_length = 1.6 * float(np.max(np.abs(p.shape.vertices)))  # the largest half-extent
         f_max = max(float(p.m * p.g), peak_force(motion))
         blocks = [corner_positions_world(p, zk) for zk in motion.z]
         self.force_ref_N = f_max

@@ -73,11 +73,12 @@ class ExecutionSamples:
 
 
 def execution_samples(t: Any, z: Any, u: Any, combinations: Any, faces: Any = None, *, face0: int | None = None,
-                      where: str = "") -> ExecutionSamples:
+                      where: str = "", params: Any = None) -> ExecutionSamples:
     """An execution's samples up to its last finite one (a simulation that stopped on a NaN
     state is shown up to there), with its faces (``None``: inferred by
     :func:`~nonprehensile.control.execute.run_faces`, the first run's face ``face0`` where
-    given).  The arrays must agree in length (one ``ValueError`` line after ``where``)."""
+    given, the faces those of ``params``'s shape, default ``Params()``).  The arrays must agree
+    in length (one ``ValueError`` line after ``where``)."""
     from nonprehensile.control.execute import run_faces
 
     t, z, u = np.asarray(t, dtype=float), np.asarray(z, dtype=float), np.asarray(u, dtype=float)
@@ -93,7 +94,9 @@ def execution_samples(t: Any, z: Any, u: Any, combinations: Any, faces: Any = No
     if np.any(np.diff(t[:m]) < 0):
         raise ValueError(f"{where}trajectory.t: must be non-decreasing")
     if faces is None:
-        faces = run_faces(z[:m], combinations[:m], face0)
+        from nonprehensile.model import Params
+
+        faces = run_faces(Params() if params is None else params, z[:m], combinations[:m], face0)
     faces = np.asarray(faces)
     if faces.shape != (n,) and faces.shape != (m,):
         raise ValueError(f"{where}trajectory.faces: expected one face per sample ({n}), got shape {faces.shape}")
@@ -113,7 +116,7 @@ def _rows(value: Any, width: int | None, name: str) -> NDArray[np.float64]:
     return arr
 
 
-def read_trajectory(data: Any, where: str = "", *, face0: int | None = None) -> ExecutionSamples:
+def read_trajectory(data: Any, where: str = "", *, face0: int | None = None, params: Any = None) -> ExecutionSamples:
     """The samples of an execution file's JSON object (``execute --out``: its ``trajectory``
     holds ``t``, ``z``, ``u``, ``combinations`` and, since they are recorded, ``faces``), up to
     the last finite one.  Errors are one-line ``ValueError`` s naming the field, after ``where``.
@@ -146,7 +149,7 @@ def read_trajectory(data: Any, where: str = "", *, face0: int | None = None) -> 
     if faces is not None and not (isinstance(faces, list) and all(
             isinstance(f, int) and not isinstance(f, bool) for f in faces)):
         raise ValueError(f"{where}trajectory.faces: expected a list of whole numbers")
-    return execution_samples(t, z, u, tr["combinations"], faces, face0=face0, where=where)
+    return execution_samples(t, z, u, tr["combinations"], faces, face0=face0, where=where, params=params)
 
 
 def world_params(base: Any, world: Any, where: str = "") -> Any:
@@ -306,7 +309,7 @@ def first_face(plan: Any) -> int | None:
     segs = getattr(plan, "segments", None)
     if segs is not None:
         return int(segs[0].face) if segs else None
-    return int(face_index(float(plan.start_z[TH_O])))
+    return int(face_index(plan.params, float(plan.start_z[TH_O])))
 
 
 def segment_starts(segment: Any) -> NDArray[np.int64]:

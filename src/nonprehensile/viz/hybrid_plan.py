@@ -13,6 +13,14 @@ from nonprehensile.viz.time_plots import _decorate, _min_span, _runs, time_serie
 __all__ = ["plot_hybrid_plan", "MODE_COLORS"]
 
 
+def _outline(params: Any, z: Any) -> np.ndarray:
+    # the object's shape in W, closed (its corners counterclockwise, the first again)
+    from nonprehensile.model.geometry import corner_positions_world
+
+    pts = corner_positions_world(params, z)
+    return np.vstack([pts, pts[:1]])
+
+
 def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
     from nonprehensile.model.geometry import rotation
 
@@ -63,8 +71,7 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
         shade = str(0.25 + 0.6 * (1 - n / max(len(shots) - 1, 1)))
         palm = _rect(z[X_M], z[Y_M], z[TH_M], p.l_m, p.w_m)
         ax0.plot(palm[:, 0], palm[:, 1], color=shade, lw=1)
-        x, y, phi = object_pose_world(z)
-        block = _rect(x, y, phi, p.l_o, p.w_o)
+        block = _outline(p, z)
         ax0.fill(block[:, 0], block[:, 1], color=MODE_COLORS[mode], alpha=0.25)
     for j in result.jumps:
         x, y, _ = object_pose_world(np.asarray(j.z_before))

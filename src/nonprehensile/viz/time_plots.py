@@ -297,7 +297,8 @@ def _from_execution_file(data: dict, path: str, task: Any, plan_path: Any = None
     # the plan the execution ran (its parameters and its task), beside the execution file; an
     # older file whose plan is not there is drawn without it
     plan, _ = execution_plan(data, path, plan_path, required=False)
-    samples = read_trajectory(data, source, face0=first_face(plan))  # an older file has no faces
+    # an older file has no faces
+    samples = read_trajectory(data, source, face0=first_face(plan), params=getattr(plan, "params", None))
     try:
         params = None if plan is None else world_params(plan.params, data.get("world"))
     except ValueError:
@@ -358,7 +359,8 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None,
         return _from_hybrid(source, task)
     if isinstance(source, ExecutionResult):
         seq = " → ".join(source.mode_sequence)
-        samples = execution_samples(source.t, source.z, source.u, source.combinations, source.faces)
+        samples = execution_samples(source.t, source.z, source.u, source.combinations, source.faces,
+                                    params=source.world)
         return _from_execution_samples(samples, source.world, f"execution (seed {source.seed}): {seq}", plan, task)
     if isinstance(source, (str, Path)):
         from nonprehensile.files import read_json

@@ -9,7 +9,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from nonprehensile.model.dynamics import COMBINATIONS  # noqa: E402
-from nonprehensile.model.geometry import object_pose_world, rotation  # noqa: E402
+from nonprehensile.model.geometry import corner_positions_world, object_pose_world, rotation  # noqa: E402
 from nonprehensile.model.layout import TH_M, TH_O, X_M, Y_M, Y_O  # noqa: E402
 from nonprehensile.viz.time_plots import _min_span  # noqa: E402
 
@@ -21,6 +21,12 @@ _COLORS = dict(zip(COMBINATIONS, matplotlib.colormaps["tab10"].colors))
 def _rect(cx: float, cy: float, phi: float, hl: float, hw: float) -> np.ndarray:
     pts = np.array([[-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
     return pts @ rotation(phi).T + np.array([cx, cy])
+
+
+def _outline(params, z) -> np.ndarray:
+    # the object's shape in W, closed (its corners counterclockwise, the first again)
+    pts = corner_positions_world(params, z)
+    return np.vstack([pts, pts[:1]])
 
 
 def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure:
@@ -46,8 +52,7 @@ def plot_trajectory(traj, params, title: str = "", snapshots: int = 8) -> Figure
         shade = 0.25 + 0.65 * (1 - n / max(len(idx) - 1, 1))
         palm = _rect(z[X_M], z[Y_M], z[TH_M], params.l_m, params.w_m)
         ax0.plot(palm[:, 0], palm[:, 1], color=str(shade), lw=1)
-        x, y, phi = object_pose_world(z)
-        obj = _rect(x, y, phi, params.l_o, params.w_o)
+        obj = _outline(params, z)
         ax0.fill(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], alpha=0.35)
         ax0.plot(obj[:, 0], obj[:, 1], color=_COLORS[traj.combinations[k]], lw=1)
     ax0.set_aspect("equal", adjustable="datalim")
