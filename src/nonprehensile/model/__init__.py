@@ -55,6 +55,7 @@ from .guards import GUARD_KINDS, Guard, guards
 from .impacts import ImpactResult, impact, relative_kinetic_energy, touching_corners
 from .modes import Classification, active_combinations, classify, possible_combinations
 from .params import Params
+from .shape import ConvexPolygon, Rectangle
 from .state import flat_rest_state, make_state, split_state
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time these load lazily
@@ -68,7 +69,7 @@ _LAZY = {name: ".graph" for name in ("control_state_dimension", "mode_graph", "t
 _LAZY["grasp_input"] = ".grasp_flow"
 
 __all__ = [
-    "Params",
+    "Params", "ConvexPolygon", "Rectangle",
     "COMBINATIONS", "MODES", "MODE_OF", "CORNERS", "GAP_TOL", "VEL_TOL", "REL_TOL",
     "ContactSolution", "contact_dynamics", "contact_dynamics_palm_frame", "state_derivative",
     "fictitious_forces", "grasp_normal_forces", "object_accel_world_from_relative",

@@ -188,7 +188,7 @@ def object_velocity_world(z) -> np.ndarray:
 
 
 def corner_positions_world(params, z, which: str = "all") -> np.ndarray:
-    """Object corners in W: ``which="all"`` (4 corners, see :func:`all_corners_body`)
+    """Object corners in W: ``which="all"`` (the shape's corners, see :func:`all_corners_body`)
     or ``"roles"`` (rows A, B)."""
     corners = all_corners_body(params) if which == "all" else role_corners_body(params, z[TH_O])
     pose = object_pose_world(z)

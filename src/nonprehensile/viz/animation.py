@@ -228,7 +228,7 @@ class Contact:
 @dataclass(frozen=True)
 class Frame:
     """What one frame shows at time ``t`` (:func:`frame_at`): the state, input, combination,
-    mode, face and segment there, the palm's and the block's outlines in W (4 corners each,
+    mode, face and segment there, the palm's and the block's outlines in W (their corners,
     counterclockwise), the corners in contact, and whether the model finds the combination
     consistent there."""
 
