@@ -568,12 +568,16 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or int(face) not in _FACES:
             raise ValueError(f"face: expected an integer in [{_FACES[0]}, {_FACES[-1]}], got {face!r}")
         k0 = int(face)
-        # the block must be within its roll of that face (the flip guard ends it at pi/2)
-        if abs(float(z[TH_O]) - k0 * 0.5 * math.pi) > 0.5 * math.pi + 1e-9:
+        # the block must be within its roll of that face (the flip guard ends it where the next
+        # face lands: the shape's exterior angle on that side)
+        shape, d = params.shape, float(z[TH_O]) - params.shape.rest_angle(k0)
+        if abs(d) > shape.exterior_angle(k0, 1 if d >= 0.0 else -1) + 1e-9:
             raise ValueError(f"face: {k0} does not rest under the block (theta_o = {float(z[TH_O]):.6g} rad)")
     if k0 not in _FACES:
-        raise ValueError(f"z0: theta_o must be within ±{(_FACES[-1] + 0.5) * 0.5 * math.pi:.4g} rad "
-                         f"(got {float(z[TH_O]):.6g})")
+        shape = params.shape
+        lo = shape.rest_angle(_FACES[0]) - 0.5 * shape.exterior_angle(_FACES[0], -1)
+        hi = shape.rest_angle(_FACES[-1]) + 0.5 * shape.exterior_angle(_FACES[-1], 1)
+        raise ValueError(f"z0: theta_o must be within [{lo:.4g}, {hi:.4g}] rad (got {float(z[TH_O]):.6g})")
     # The palm's surface is a segment: a corner on its line beyond the palm's end would be
     # taken as touching it (and the palm-end guard fires only on a crossing).
     # (one call of the corner kinematics: the gaps and the offsets of corner_gaps and
