@@ -235,6 +235,14 @@ class Params(BaseModel):
         self._packed_array = arr
         self._derived = {}
 
+    def __getstate__(self) -> dict[Any, Any]:
+        # The derived cache holds compiled closures that do not pickle: a copy rebuilds its own.
+        state = dict(super().__getstate__())
+        private = dict(state.get("__pydantic_private__") or {})
+        private["_derived"] = {}
+        state["__pydantic_private__"] = private
+        return state
+
     def __eq__(self, other: object) -> bool:
         # The fields decide; the private caches (arrays, derived objects) do not.
         if not isinstance(other, Params):

@@ -195,6 +195,21 @@ class HybridPlanResult:
                 "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
                 "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
 
+    def to_plan(self, settings: Any = None) -> Any:
+        """This result as a :class:`~nonprehensile.planning.plan.Plan` (``settings``: the
+        task's :class:`~nonprehensile.planning.plan.PlanSettings`)."""
+        from nonprehensile.planning.plan import Diagnostics, Plan, Segment
+
+        # a segment's step: its path's (every node k dt after its first but a bridge's tail)
+        segs = tuple(Segment(s.combination, s.mode, s.face, s.path, _step(s.path), s.samples, 0, s.seed, s.bridged)
+                     for s in self.segments)
+        diag = Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, message=self.message,
+                           time_limited=self.time_limited, sequences_tried=self.sequences_tried,
+                           attempts=self.attempts, time_sequence_s=self.time_sequence_s,
+                           time_segments_s=self.time_segments_s)
+        return Plan(self.status, self.planner, self.task, self.seed, self.params, settings, self.start_z, segs,
+                    self.jumps, diag, "multi-mode", self.sequence, self.replay)
+
     def to_json_dict(self) -> dict[str, Any]:
         p = self.params
         return {
@@ -214,3 +229,11 @@ class HybridPlanResult:
             "message": self.message,
             "replay": None if self.replay is None else self.replay.to_json_dict(),
         }
+
+
+def _step(path: PlanPath) -> float:
+    """A segment's planning step: its first step of positive length (0 for a path without one;
+    a jump at a step boundary leaves a step of zero length)."""
+    d = np.diff(np.asarray(path.times, dtype=float))
+    d = d[d > 0]
+    return float(d[0]) if d.size else 0.0

@@ -48,7 +48,9 @@ class PlanStatus(enum.Enum):
 
     SOLVED = "solved"
     APPROXIMATE = "approximate"  # sample cap reached; path to the closest node
-    FAILED = "failed"  # no extension was ever possible
+    FAILED = "failed"  # no extension was ever possible (multi-mode: every sequence tried failed)
+    BUDGET = "budget"  # multi-mode: the budget (samples or seconds) ran out first
+    NO_SEQUENCE = "no-sequence"  # multi-mode: no mode sequence from the start to the goal
 
     def __bool__(self) -> bool:
         return self is PlanStatus.SOLVED
@@ -204,6 +206,22 @@ class PlanResult:
             "goal_distance": self.goal_distance, "combinations": self.distinct_combinations,
             "path_length": self.path.n_steps, "duration_s": self.path.n_steps * self.dt,
         }
+
+    def to_plan(self, settings: Any = None) -> Any:
+        """This result as a :class:`~nonprehensile.planning.plan.Plan`: one segment, no jump
+        (``settings``: the task's :class:`~nonprehensile.planning.plan.PlanSettings`)."""
+        from nonprehensile.model.geometry import face_index
+        from nonprehensile.model.layout import TH_O
+        from nonprehensile.planning.plan import Diagnostics, Plan, Segment
+
+        # a single-mode plan keeps the face of its start throughout (its propagator's)
+        comb = self.path.combinations[0] if self.path.combinations else ""
+        seg = Segment(comb, self.mode, face_index(float(self.start_z[TH_O])), self.path, self.dt, self.samples,
+                      self.iterations, self.seed, False, tuple(self.stats.items()), self.tree)
+        diag = Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, self.goal,
+                           self.tolerance, self.goal_distance)
+        return Plan(self.status, self.planner, self.task, self.seed, self.params, settings, self.start_z, (seg,), (),
+                    diag, "single-mode")
 
     def to_json_dict(self, include_tree: bool = False) -> dict[str, Any]:
         d = {
