@@ -227,7 +227,7 @@ def test_report_is_immutable(grasp):
 
 
 @pytest.mark.parametrize("call, message", [
-    (lambda: follow("plan.json"), "plan: expected a PlanResult"),
+    (lambda: follow("plan.json"), "plan: expected a Plan or a PlanPath"),
     (lambda: follow(line_path(), {"l1": 1}), "arm: expected ArmParams"),
     (lambda: check(ARM, "traj"), "traj: expected a JointTrajectory"),
     (lambda: joint_trajectory(line_path(), ARM, branch=2), "branch: must be 1 or -1"),

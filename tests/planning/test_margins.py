@@ -130,8 +130,8 @@ def test_other_params_change_mu_not_the_sticking_forces():
 
 
 @pytest.mark.parametrize("bad, params, msg", [
-    ({"path": []}, None, "plan: expected a PlanResult or a HybridPlanResult (got dict)"),
-    (None, None, "plan: expected a PlanResult or a HybridPlanResult (got NoneType)"),
+    ({"path": []}, None, "plan: expected a Plan (got dict); read plan files with planning.plan_file.load_plan"),
+    (None, None, "plan: expected a Plan (got NoneType); read plan files with planning.plan_file.load_plan"),
     ("held", {"mu": 1.0}, "params: expected a nonprehensile.model.Params (got dict)"),
     ("held", 1.5, "params: expected a nonprehensile.model.Params (got float)"),
 ])

@@ -88,7 +88,7 @@ def test_a_simulation_that_stops_early(monkeypatch, grasp_plan):
 
 
 def test_replay_arguments():
-    with pytest.raises(ValueError, match="^plan: expected a PlanResult"):
+    with pytest.raises(ValueError, match="^plan: expected a Plan "):
         replay({"path": {}})
     r = plan("grasp-8.1", seed=0, max_samples=50, keep_tree=False)
     with pytest.raises(ValueError, match="^params: expected a nonprehensile.model.Params"):

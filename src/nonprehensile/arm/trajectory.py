@@ -241,13 +241,14 @@ def _paths(plan: Any) -> list[Any]:
         return [plan]
     if isinstance(plan, PlanPath):
         return [plan]
-    if hasattr(plan, "segments"):            # HybridPlanResult
-        return [s.path for s in plan.segments]
-    if isinstance(getattr(plan, "path", None), PlanPath):  # PlanResult
-        return [plan.path]
     if isinstance(plan, (list, tuple)) and all(isinstance(p, PlanPath) for p in plan):
         return list(plan)
-    raise ValueError(f"plan: expected a PlanResult, HybridPlanResult or PlanPath (got {type(plan).__name__})")
+    from nonprehensile.planning.plan import as_plan
+
+    try:
+        return [s.path for s in as_plan(plan).segments]
+    except ValueError:
+        raise ValueError(f"plan: expected a Plan or a PlanPath (got {type(plan).__name__})") from None
 
 
 def palm_samples(plan: Any) -> tuple[NDArray[np.float64], ...]:

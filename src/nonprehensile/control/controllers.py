@@ -497,45 +497,39 @@ class Segment:
 
 
 def plan_segments(plan: object) -> tuple[Segment, ...]:
-    """The segments of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult`, or of a
-    single-mode :class:`~nonprehensile.planning.result.PlanResult` (its path cut where the planned
-    combination changes; the face from the block's angle at each cut).
+    """The segments a plan is controlled by: each of the plan's segments, cut where its
+    planned combination changes (a single-mode plan's one segment may hold several); the face
+    is the segment's, then the block's angle at each cut.  A bridged segment is not cut: its
+    tail is the simulator's way to the jump, followed by the segment's own controller.
 
     Examples
     --------
     >>> plan_segments(object())
     Traceback (most recent call last):
     ...
-    ValueError: plan: expected a HybridPlanResult (segments) or a PlanResult (path)
+    ValueError: plan: expected a Plan (got object); read plan files with planning.plan_file.load_plan
     """
-    segments = getattr(plan, "segments", None)
-    if segments:
-        return tuple(Segment(str(s.combination), int(s.face), s.path) for s in segments)
-    path = getattr(plan, "path", None)
-    if path is None or getattr(path, "times", None) is None or len(path.times) < 2:
-        raise ValueError("plan: expected a HybridPlanResult (segments) or a PlanResult (path)")
     from nonprehensile.model.geometry import face_index
+    from nonprehensile.planning.plan import as_plan
 
-    combos = [str(c) for c in path.combinations]
-    cuts = [0] + [k for k in range(1, len(combos)) if combos[k] != combos[k - 1]] + [len(combos)]
+    p = as_plan(plan)
+    if not p.segments or p.segments[0].path.n_steps == 0:
+        raise ValueError("plan: the plan has no step to control (an empty plan)")
     out = []
-    for a, b in zip(cuts[:-1], cuts[1:]):
-        # step k of the path holds over [times[k], times[k+1]) in combination combos[k]
-        sub = _SubPath(path, a, b)
-        out.append(Segment(combos[a], face_index(float(path.z[a][TH_O])), sub))
+    for s in p.segments:
+        combos = [str(c) for c in s.path.combinations]
+        if s.bridged:
+            out.append(Segment(str(s.combination), int(s.face), s.path))
+            continue
+        cuts = [0] + [k for k in range(1, len(combos)) if combos[k] != combos[k - 1]] + [len(combos)]
+        if len(cuts) == 2:  # one combination throughout: the path itself
+            out.append(Segment(str(s.combination), int(s.face), s.path))
+            continue
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            # step k of the path holds over [times[k], times[k+1]) in combination combos[k]
+            face = int(s.face) if a == 0 else face_index(float(s.path.z[a][TH_O]))
+            out.append(Segment(combos[a], face, s.path.steps(a, b)))
     return tuple(out)
-
-
-class _SubPath:
-    """Steps ``a .. b-1`` of a PlanPath (nodes ``a .. b``), with the PlanPath's array names."""
-
-    def __init__(self, path: object, a: int, b: int) -> None:
-        nodes, steps = slice(a, b + 1), slice(a, b)
-        self.times = np.asarray(path.times)[nodes]  # type: ignore[attr-defined]
-        for name in ("z", "object_world", "object_palm", "palm"):
-            setattr(self, name, np.asarray(getattr(path, name))[nodes])
-        self.palm_accel = np.asarray(path.palm_accel)[steps]  # type: ignore[attr-defined]
-        self.combinations = tuple(path.combinations[a:b])  # type: ignore[attr-defined]
 
 
 #: a slide's contact-force targets (fractions of the weight): the corner the friction's moment

@@ -311,24 +311,15 @@ def _worker_run(k: int) -> RunOutcome:
 
 
 def _portable(plan: Any, method: str) -> Any:
-    # fork hands the parent's plan object over as it is; spawn must pickle it, and a plan
-    # holds unpicklable planner state: it goes as its JSON dict (floats round-trip exactly)
-    if method == "fork":
-        return plan
-    kind = "hybrid" if hasattr(plan, "segments") else "single"
-    return (kind, plan.to_json_dict())
+    # fork hands the parent's plan object over as it is; spawn pickles it: a Plan pickles
+    # (its Params leaves its compiled cache behind)
+    from nonprehensile.planning.plan import as_plan
+
+    return plan if method == "fork" else as_plan(plan)
 
 
 def _restore(plan: Any) -> Any:
-    if not (isinstance(plan, tuple) and len(plan) == 2 and plan[0] in ("hybrid", "single")):
-        return plan
-    if plan[0] == "hybrid":
-        from nonprehensile.planning.hybrid_file import hybrid_plan_from_json_dict
-
-        return hybrid_plan_from_json_dict(plan[1])
-    from nonprehensile.planning.result import PlanResult
-
-    return PlanResult.from_json_dict(plan[1])
+    return plan
 
 
 def _check_number(name: str, v: Any, low: float, high: float, *, low_open: bool = False,
@@ -516,7 +507,7 @@ def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0
     >>> robustness_study(None, runs=3)
     Traceback (most recent call last):
     ...
-    ValueError: plan: expected a plan result with params (a HybridPlanResult or a PlanResult)
+    ValueError: plan: expected a plan with params (a Plan)
     """
     import hashlib
     import json
@@ -526,13 +517,18 @@ def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0
     runs = _check_int("runs", runs, 1, MAX_RUNS)
     cfg = _checked_cfg(seed=seed, mu_error=mu_error, mass_error=mass_error, camera=camera, feedback=feedback,
                        hold_s=hold_s, min_balance_s=min_balance_s, max_final_error_m=max_final_error_m)
-    if getattr(plan, "params", None) is None:
-        raise ValueError("plan: expected a plan result with params (a HybridPlanResult or a PlanResult)")
-    portable = _portable(plan, "spawn")
-    text = json.dumps(portable[1], sort_keys=True, default=float)
-    task = str(getattr(plan, "task", None) or "plan")
+    from nonprehensile.planning.plan import as_plan
+    from nonprehensile.planning.plan_file import plan_to_json_dict
+
+    try:
+        portable = as_plan(plan)
+    except ValueError:
+        raise ValueError("plan: expected a plan with params (a Plan)") from None
+    # the plan's file JSON names it in the study's definition (floats round-trip exactly)
+    text = json.dumps(plan_to_json_dict(portable), sort_keys=True, default=float)
+    task = str(portable.task or "plan")
     planned = _planned(plan, [])
-    definition = {"plan_kind": portable[0], "plan_digest": hashlib.sha256(text.encode()).hexdigest()[:16],
+    definition = {"plan_kind": portable.level, "plan_digest": hashlib.sha256(text.encode()).hexdigest()[:16],
                   "task": task, "planned_sequence": list(planned),
                   **{k: v for k, v in cfg.items() if k != "camera"}, "camera": _camera_dict(camera)}
     specs = tuple(RunSpec(name, task.replace(":", "_"), None, k) for k in range(runs))

@@ -501,4 +501,9 @@ def plan_hybrid(task: Any, *, seed: int = 0) -> HybridPlanResult:
 
     if not isinstance(task, HybridTask):
         task = load_hybrid_task(task)
-    return HybridPlanner(task, seed=seed).solve()
+    from dataclasses import replace
+
+    from nonprehensile.planning.plan import PlanSettings
+
+    # the task's settings travel with the plan (a user's task file has no name to reload)
+    return replace(HybridPlanner(task, seed=seed).solve(), settings=PlanSettings.from_task(task))

@@ -10,7 +10,7 @@ alike; :mod:`nonprehensile.planning.hybrid` re-exports every name here.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -149,6 +149,7 @@ class HybridPlanResult:
     replay: Any = None  # the open-loop replay report of the solved plan
     compile_time_s: float = 0.0  # loading or compiling the kernels, not in time_s
     time_limited: bool = False  # the wall-time stop (budget.time_s) ended the search
+    settings: Any = field(default=None, compare=False, repr=False)  # the task's (plan.PlanSettings)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_z", frozen_array(self.start_z))
@@ -207,7 +208,8 @@ class HybridPlanResult:
                            time_limited=self.time_limited, sequences_tried=self.sequences_tried,
                            attempts=self.attempts, time_sequence_s=self.time_sequence_s,
                            time_segments_s=self.time_segments_s)
-        return Plan(self.status, self.planner, self.task, self.seed, self.params, settings, self.start_z, segs,
+        return Plan(self.status, self.planner, self.task, self.seed, self.params,
+                    self.settings if settings is None else settings, self.start_z, segs,
                     self.jumps, diag, "multi-mode", self.sequence, self.replay)
 
     def to_json_dict(self) -> dict[str, Any]:

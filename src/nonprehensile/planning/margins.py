@@ -185,17 +185,9 @@ def _ratio(mu_needed: float | None, mu: float) -> float | None:
 
 def _segments_of(plan: Any) -> list[tuple[Any, int]]:
     """(path, face) of each segment of ``plan``, checked."""
-    from nonprehensile.model.geometry import face_index
-    from nonprehensile.model.layout import TH_O
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.result import PlanResult
+    from nonprehensile.planning.plan import as_plan
 
-    if isinstance(plan, HybridPlanResult):
-        return [(s.path, int(s.face)) for s in plan.segments]
-    if isinstance(plan, PlanResult):
-        # a single-mode plan keeps the face of its start throughout (its propagator's)
-        return [(plan.path, face_index(float(plan.start_z[TH_O])))]
-    raise ValueError(f"plan: expected a PlanResult or a HybridPlanResult (got {type(plan).__name__})")
+    return [(s.path, int(s.face)) for s in as_plan(plan).segments]
 
 
 def plan_margins(plan: Any, params: Any = None) -> PlanMargins:

@@ -81,6 +81,12 @@ class SettingsFile(_Strict):
     palm_limits: PalmLimits
     modes: dict[Literal[MODE_NAMES], ModeBoxFile]  # type: ignore[valid-type]
 
+    @field_validator("palm_limits", mode="before")
+    @classmethod
+    def _inf(cls, v: Any) -> Any:
+        # ".inf" (what the writer puts for no limit) back to infinity
+        return {k: float("inf") if x == ".inf" else x for k, x in v.items()} if isinstance(v, dict) else v
+
     def to_settings(self) -> PlanSettings:
         return PlanSettings(self.margins, self.palm_limits,
                             tuple((m, ModeBox(b.workspace, b.accel_center, b.accel_bounds))
@@ -198,9 +204,16 @@ class PlanFileV2(_Strict):
                     None if self.replay is None else self.replay.to_report())
 
 
+def _no_inf(d: Any) -> Any:
+    # JSON has no infinity: a limit that is none is written as the task files write it, ".inf"
+    if isinstance(d, dict):
+        return {k: _no_inf(v) for k, v in d.items()}
+    return ".inf" if isinstance(d, float) and d == float("inf") else d
+
+
 def _settings_json(s: PlanSettings) -> dict[str, Any]:
-    return {"margins": s.margins.model_dump(mode="json"), "palm_limits": s.palm_limits.model_dump(mode="json"),
-            "modes": {m: {"workspace": b.workspace.model_dump(mode="json"), "accel_center": list(b.accel_center),
+    return {"margins": s.margins.model_dump(), "palm_limits": _no_inf(s.palm_limits.model_dump()),
+            "modes": {m: {"workspace": b.workspace.model_dump(), "accel_center": list(b.accel_center),
                           "accel_bounds": list(b.accel_bounds)} for m, b in s.modes}}
 
 

@@ -324,4 +324,9 @@ def plan(task: Any, *, planner: str = DEFAULT_PLANNER, seed: int | None = 0, max
     problem, prop = task.build()
     options = PlannerOptions(seed=seed, max_samples=task.max_samples if max_samples is None else max_samples,
                              goal_bias=task.goal_bias, nearest=nearest, keep_tree=keep_tree, task=task.name)
-    return build(planner, problem, prop, options).solve()
+    from dataclasses import replace
+
+    from nonprehensile.planning.plan import PlanSettings
+
+    # the task's settings travel with the plan (a user's task file has no name to reload)
+    return replace(build(planner, problem, prop, options).solve(), settings=PlanSettings.from_task(task))

@@ -32,9 +32,8 @@ from typing import Any
 import numpy as np
 
 from nonprehensile.model.layout import TH_O
-from nonprehensile.planning.hybrid_result import HybridPlanResult
+from nonprehensile.planning.plan import Plan, as_plan
 from nonprehensile.planning.propagators import object_world_state
-from nonprehensile.planning.result import PlanResult
 
 __all__ = ["POSITION_TOL", "ANGLE_TOL", "JUMP_TIME_TOL", "EMPTY_PLAN", "ReplayReport", "SegmentReplay", "replay"]
 
@@ -123,12 +122,21 @@ def _distinct(seq) -> tuple[str, ...]:
     return tuple(out)
 
 
-def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
+def _nothing(ok: bool, reason: str | None, planned: tuple[str, ...] = (), match: bool = False,
+             **kw: Any) -> ReplayReport:
+    """The report of a replay that simulated nothing."""
+    return ReplayReport(max_object_deviation_m=0.0, max_angle_deviation_rad=0.0, max_velocity_deviation=0.0,
+                        combinations_match=match, planned_combinations=planned, simulated_combinations=(), n_events=0,
+                        termination=None, duration_s=0.0, ok=ok, reason=reason, **kw)
+
+
+def replay(plan: Any, params: Any = None) -> ReplayReport:
     """Re-simulate ``plan`` open loop; see :class:`ReplayReport`.
 
     Parameters
     ----------
-    plan : PlanResult
+    plan : Plan
+        (or a planner's result, read as its :class:`~nonprehensile.planning.plan.Plan`)
     params : nonprehensile.model.Params, optional
         Default: the plan's own (``plan.params``).
 
@@ -138,35 +146,35 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     ...     replay({"path": []})
     ... except ValueError as exc:
     ...     print(exc)
-    plan: expected a PlanResult (got dict); read plan files with planning.result.load_plan
+    plan: expected a Plan (got dict); read plan files with planning.plan_file.load_plan
     """
-    from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model import Params
-    from nonprehensile.model.simulator import simulate
 
-    if isinstance(plan, HybridPlanResult):
-        return _replay_hybrid(plan, params)
-    if not isinstance(plan, PlanResult):
-        raise ValueError(f"plan: expected a PlanResult (got {type(plan).__name__}); "
-                         "read plan files with planning.result.load_plan")
+    plan = as_plan(plan)
     if params is None:
         params = plan.params
     elif not isinstance(params, Params):
         raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
-    path = plan.path
+    # a multi-mode plan is checked jump by jump; a single-mode one, step by step in one mode
+    return _replay_hybrid(plan, params) if plan.multi_mode else _replay_single(plan, params)
+
+
+def _replay_single(plan: Plan, params: Any) -> ReplayReport:
+    """:func:`replay` of a single-mode plan: one segment, no jump (module docstring)."""
+    from nonprehensile.hybrid import PiecewiseConstantInput
+    from nonprehensile.model.simulator import simulate
+
+    seg = plan.segments[0]
+    path, dt = seg.path, seg.dt
     k = path.n_steps
     if k == 0:
         # no step: a start already in the goal is reproduced; an unsolved plan is nothing
         solved = bool(plan.status)
-        return ReplayReport(0.0, 0.0, 0.0, True, (), (), 0, None, 0.0, solved,
-                            None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay")
-    from nonprehensile.model import face_index
-
-    first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0],
-                                face_index(float(plan.start_z[TH_O])))
+        return _nothing(solved, None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay",
+                        match=True)
+    first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0], seg.face)
     if first is not None:  # the simulator takes the start's combination as given
-        return ReplayReport(0.0, 0.0, 0.0, False, _distinct(path.combinations), (), 0, None, 0.0, False, first,
-                            jumps_match=True, max_jump_time_error_s=0.0, planned_jumps=(), simulated_jumps=())
+        return _nothing(False, first, _distinct(path.combinations))
     u = PiecewiseConstantInput(path.times[:-1], path.palm_accel)
     t_final = float(path.times[-1])
     traj = simulate(params, plan.start_z, u, t_final, combination=path.combinations[0])
@@ -179,7 +187,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
     dev = np.linalg.norm(sim[:, :2] - ref[:, :2], axis=1)
     ang = np.abs(sim[:, 2] - ref[:, 2])
     vel = np.abs(sim[:, 3:] - ref[:, 3:]).max(axis=1)
-    mids = path.times[:-1] + 0.5 * plan.dt
+    mids = path.times[:-1] + 0.5 * dt
     sim_mid = traj.combination_at(mids)
     planned_set = set(path.combinations)
     match = ends and list(sim_mid) == list(path.combinations) and set(traj.combinations) <= planned_set
@@ -195,7 +203,7 @@ def replay(plan: PlanResult, params: Any = None) -> ReplayReport:
             break
     for e in traj.events:
         if e.target is not None and e.target not in planned_set:
-            step = min(int(e.t / plan.dt), k - 1)
+            step = min(int(e.t / dt), k - 1)
             found.append((float(e.t), 1, f"the simulation entered {e.target} at t = {e.t:.3f} s (step {step}, "
                                          f"{e.guard}); the plan holds {'/'.join(sorted(planned_set))}"))
             break
@@ -276,25 +284,20 @@ def _first_step_problem(params: Any, z0: Any, u0: Any, combination: str, face: i
     return f"the first input is not consistent with {combination} in these parameters (t = 0 s)"
 
 
-def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
+def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
     """:func:`replay` of a multi-mode plan (module docstring)."""
     from nonprehensile.hybrid import PiecewiseConstantInput
-    from nonprehensile.model import Params
     from nonprehensile.model.simulator import simulate
 
-    if params is None:
-        params = plan.params
-    elif not isinstance(params, Params):
-        raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
     times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
     planned_jumps = tuple(_jump_label(j.source, j.target, j.t) for j in plan.jumps)
     if times.size == 0 or not plan.status:
         # an unsolved result holds no plan (and a solved one always has steps)
         what = "empty" if times.size == 0 else "not solved"
-        return ReplayReport(0.0, 0.0, 0.0, False, (), (), 0, None, 0.0, False,
-                            f"the plan is {what} (status {plan.status.value}"
-                            + (f": {plan.message}" if plan.message else "") + "): nothing to replay",
-                            not plan.jumps, 0.0, planned_jumps, ())
+        message = plan.diagnostics.message
+        return _nothing(False, f"the plan is {what} (status {plan.status.value}"
+                        + (f": {message}" if message else "") + "): nothing to replay",
+                        jumps_match=not plan.jumps, max_jump_time_error_s=0.0, planned_jumps=planned_jumps)
     # steps of zero length (a jump at a step boundary) hold no input
     keep = np.append(np.diff(times) > 0, True)
     u = PiecewiseConstantInput(times[keep], accel[keep])
@@ -302,8 +305,8 @@ def _replay_hybrid(plan: Any, params: Any) -> ReplayReport:
     first = plan.segments[0]
     problem = _first_step_problem(params, plan.start_z, accel[keep][0], first.combination, first.face)
     if problem is not None:  # as for a single-mode plan: the simulator would start in it regardless
-        return ReplayReport(0.0, 0.0, 0.0, False, _distinct(s.combination for s in plan.segments), (), 0, None, 0.0,
-                            False, problem, False, None, planned_jumps, ())
+        return _nothing(False, problem, _distinct(s.combination for s in plan.segments), jumps_match=False,
+                        max_jump_time_error_s=None, planned_jumps=planned_jumps)
     traj = simulate(params, plan.start_z, u, t_final, combination=first.combination, face=first.face,
                     max_jumps=max(200, 4 * len(plan.jumps) + 10))
     t_end = float(traj.t[-1])

@@ -85,6 +85,12 @@ class PlanPath:
     def n_steps(self) -> int:
         return int(self.palm_accel.shape[0])
 
+    def steps(self, a: int, b: int) -> PlanPath:
+        """Steps ``a .. b-1`` of this path (nodes ``a .. b``), a path of its own."""
+        nodes, steps = slice(a, b + 1), slice(a, b)
+        return PlanPath(self.times[nodes], self.object_world[nodes], self.object_palm[nodes], self.palm[nodes],
+                        self.palm_accel[steps], self.contact_forces[steps], self.combinations[a:b])
+
     @property
     def z(self) -> NDArray[np.float64]:
         """Full model states (K+1, 12), read-only (made on first use)."""
@@ -168,6 +174,7 @@ class PlanResult:
     stats: dict[str, int] = field(default_factory=dict)
     tree: PlanTree | None = field(default=None, compare=False, repr=False)
     compile_time_s: float = 0.0
+    settings: Any = field(default=None, compare=False, repr=False)  # the task's (plan.PlanSettings)
 
     def __post_init__(self) -> None:
         from nonprehensile.model import Params
@@ -220,7 +227,8 @@ class PlanResult:
                       self.iterations, self.seed, False, tuple(self.stats.items()), self.tree)
         diag = Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, self.goal,
                            self.tolerance, self.goal_distance)
-        return Plan(self.status, self.planner, self.task, self.seed, self.params, settings, self.start_z, (seg,), (),
+        return Plan(self.status, self.planner, self.task, self.seed, self.params,
+                    self.settings if settings is None else settings, self.start_z, (seg,), (),
                     diag, "single-mode")
 
     def to_json_dict(self, include_tree: bool = False) -> dict[str, Any]:

@@ -470,16 +470,12 @@ def animation_timing(motion: Motion, *, fps: float = DEFAULT_FPS, speed: float =
 # ------------------------------------------------------------------------ from results
 
 def _plan_motion(plan: Any) -> Motion:
-    segs = getattr(plan, "segments", None)
-    if segs is not None:
-        pieces = [(s.path, int(s.face)) for s in segs]
-        kind = "hybrid plan"
-        jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
-    else:
-        # a single-mode plan keeps the face of its start throughout (its propagator's)
-        pieces = [(plan.path, first_face(plan))]
-        kind = "plan"
-        jumps = ()
+    from nonprehensile.planning.plan import as_plan
+
+    plan = as_plan(plan)
+    pieces = [(s.path, int(s.face)) for s in plan.segments]
+    kind = "hybrid plan" if plan.multi_mode else "plan"
+    jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
     t, z, u, c, f, s = [], [], [], [], [], []
     for i, (path, face) in enumerate(pieces):
         k_steps = path.n_steps
@@ -521,10 +517,9 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
     title : str, optional
         Replaces the result's own one-line title.
     """
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.result import PlanResult
+    from nonprehensile.planning.plan import Plan
 
-    if isinstance(result, (PlanResult, HybridPlanResult)):
+    if isinstance(result, Plan) or hasattr(type(result), "to_plan"):
         m = _plan_motion(result)
         return m if title is None else replace(m, title=str(title))
     from nonprehensile.control.execute import ExecutionResult

@@ -194,57 +194,46 @@ class ForceSeries:
 
 
 # ------------------------------------------------------------------------------ sources
-def _builtin_task(name: str | None, hybrid: bool) -> Any:
-    """The built-in task of that name (``None`` if there is none: a user's task file)."""
-    if not name:
-        return None
-    if hybrid:
-        from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, load_hybrid_task
+def _settings(plan: Any, task: Any) -> Any:
+    """The settings to draw a plan's limits with: the task's when one is given, else the
+    plan's own snapshot (:class:`~nonprehensile.planning.plan.PlanSettings`; None in a plan
+    file written before it was recorded: no limits drawn)."""
+    from nonprehensile.planning.plan import PlanSettings
 
-        return load_hybrid_task(name) if name in builtin_hybrid_task_names() else None
+    if task is not None:
+        return PlanSettings.from_task(task)
+    if plan is None or plan.settings is not None:
+        return None if plan is None else plan.settings
+    # a version-1 plan file records no settings: the built-in task it names, if it is one
+    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, load_hybrid_task
     from nonprehensile.planning.tasks import builtin_task_names, load_task
 
-    return load_task(name) if name in builtin_task_names() else None
+    names, load = ((builtin_hybrid_task_names(), load_hybrid_task) if plan.multi_mode
+                   else (builtin_task_names(), load_task))
+    return PlanSettings.from_task(load(plan.task)) if plan.task in names else None
 
 
-def _input_box(task: Any, modes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+def _input_box(settings: Any, modes: list[str]) -> tuple[np.ndarray, np.ndarray]:
     """Per-step (lo, hi) of the sampled input box, for steps of the given modes."""
     lo = np.full((len(modes), 3), np.nan)
     hi = np.full((len(modes), 3), np.nan)
-    if task is None:
+    if settings is None:
         return lo, hi
     for k, mode in enumerate(modes):
-        s = task.settings(mode) if hasattr(task, "settings") else task
-        c, b = np.asarray(s.accel_center, float), np.asarray(s.accel_bounds, float)
-        lo[k], hi[k] = c - b, c + b
+        box = settings.box(mode)
+        if box is not None:
+            lo[k], hi[k] = box.input_lo, box.input_hi
     return lo, hi
 
 
-def _from_plan(result: Any, task: Any) -> TimeSeries:
+def _from_plan(plan: Any, task: Any) -> TimeSeries:
     from nonprehensile.model.constants import MODE_OF
 
-    path = result.path
-    task = task if task is not None else _builtin_task(result.task, hybrid=False)
-    k = path.n_steps
-    times = np.asarray(path.times, float)
-    modes = [MODE_OF[c] for c in path.combinations]
-    lo, hi = _input_box(task, modes)
-    return TimeSeries(
-        kind="plan", title=f"{result.planner} {result.task or ''} (seed {result.seed}): {result.status.value}",
-        t=times, z=np.asarray(path.z), t0=times[:-1], t1=times[1:], u=np.asarray(path.palm_accel).reshape(k, 3),
-        combinations=path.combinations, faces=np.full(k, first_face(result)),
-        segment=np.zeros(k), node_segment=np.zeros(k + 1), jumps=(),
-        frame="W" if result.mode == "grasp" else "M", params=result.params,
-        margins=None if task is None else task.margins, palm_limits=None if task is None else task.palm_limits,
-        input_lo=lo, input_hi=hi)
-
-
-def _from_hybrid(result: Any, task: Any) -> TimeSeries:
-    task = task if task is not None else _builtin_task(result.task, hybrid=True)
-    if not result.segments:
-        raise ValueError(f"plan: the multi-mode plan has no segments (status {result.status.value}): nothing to draw")
+    if not plan.segments:
+        raise ValueError(f"plan: the plan has no segments (status {plan.status.value}): nothing to draw")
+    settings = _settings(plan, task)
     t, z, t0, t1, u, combs, faces, seg, nseg, modes = [], [], [], [], [], [], [], [], [], []
-    for i, s in enumerate(result.segments):
+    for i, s in enumerate(plan.segments):
         times = np.asarray(s.path.times, float)
         n = s.path.n_steps
         t.append(times)
@@ -256,16 +245,20 @@ def _from_hybrid(result: Any, task: Any) -> TimeSeries:
         faces += [int(s.face)] * n
         seg += [i] * n
         nseg += [i] * (n + 1)
-        modes += [s.mode] * n
-    lo, hi = _input_box(task, modes)
-    jumps = tuple(JumpMark(float(j.t), j.source, j.target, bool(j.impact)) for j in result.jumps)
-    seq = " → ".join(result.sequence) if result.sequence else ""
+        modes += [MODE_OF[c] for c in s.path.combinations]
+    lo, hi = _input_box(settings, modes)
+    jumps = tuple(JumpMark(float(j.t), j.source, j.target, bool(j.impact)) for j in plan.jumps)
+    seq = ", " + " → ".join(plan.sequence) if plan.sequence else ""
+    # a single-mode plan out of the grasp is drawn in the palm's frame
+    frame = "W" if plan.multi_mode or plan.segments[0].mode == "grasp" else "M"
+    kind = "multi-mode plan" if plan.multi_mode else "plan"
+    task_name = plan.task or ""
     return TimeSeries(
-        kind="multi-mode plan", title=f"{result.planner} {result.task} (seed {result.seed}): {result.status.value}, {seq}",
+        kind=kind, title=f"{plan.planner} {task_name} (seed {plan.seed}): {plan.status.value}{seq}",
         t=np.concatenate(t), z=np.vstack(z), t0=np.concatenate(t0), t1=np.concatenate(t1), u=np.vstack(u),
-        combinations=combs, faces=faces, segment=seg, node_segment=nseg, jumps=jumps, frame="W",
-        params=result.params, margins=None if task is None else task.margins,
-        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi)
+        combinations=combs, faces=faces, segment=seg, node_segment=nseg, jumps=jumps, frame=frame,
+        params=plan.params, margins=None if settings is None else settings.margins,
+        palm_limits=None if settings is None else settings.palm_limits, input_lo=lo, input_hi=hi)
 
 
 def _from_execution_samples(x: Any, params: Any, title: str, plan: Any, task: Any, source: str = "") -> TimeSeries:
@@ -275,20 +268,22 @@ def _from_execution_samples(x: Any, params: Any, title: str, plan: Any, task: An
     n = t.shape[0]
     if n < 2:
         raise ValueError(f"{source}trajectory.t: expected at least two finite samples")
-    if task is None and plan is not None:
-        task = _builtin_task(plan.task, hybrid=hasattr(plan, "segments"))
+    from nonprehensile.planning.plan import as_plan
+
+    plan = None if plan is None else as_plan(plan)
+    settings = _settings(plan, task)
     steps = combinations[:-1]
-    lo, hi = _input_box(task, [MODE_OF[c] for c in steps])
+    lo, hi = _input_box(settings, [MODE_OF[c] for c in steps])
     jumps = tuple(JumpMark(float(t[k + 1]), combinations[k], combinations[k + 1], None)
                   for k in range(n - 1) if combinations[k + 1] != combinations[k])
     planned = None
-    if plan is not None and (getattr(plan, "segments", None) or hasattr(plan, "path")):
+    if plan is not None and plan.segments:
         planned = time_series(plan, task=task)
     return TimeSeries(
         kind="execution", title=title, t=t, z=z, t0=t[:-1], t1=t[1:], u=x.u[:-1], combinations=steps,
         faces=x.faces[:-1], segment=np.zeros(n - 1), node_segment=np.zeros(n),
-        jumps=jumps, frame="W", params=params, margins=None if task is None else task.margins,
-        palm_limits=None if task is None else task.palm_limits, input_lo=lo, input_hi=hi, planned=planned)
+        jumps=jumps, frame="W", params=params, margins=None if settings is None else settings.margins,
+        palm_limits=None if settings is None else settings.palm_limits, input_lo=lo, input_hi=hi, planned=planned)
 
 
 def _from_execution_file(data: dict, path: str, task: Any, plan_path: Any = None) -> TimeSeries:
@@ -347,29 +342,27 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None,
     source: expected a plan, a multi-mode plan, an execution or a file of one (got int)
     """
     from nonprehensile.control.execute import ExecutionResult
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.result import PlanResult
+    from nonprehensile.planning.plan import Plan, as_plan
 
     if isinstance(source, TimeSeries):
         return source
-    if isinstance(source, PlanResult):
-        return _from_plan(source, task)
-    if isinstance(source, HybridPlanResult):
-        return _from_hybrid(source, task)
+    if isinstance(source, Plan) or hasattr(type(source), "to_plan"):
+        return _from_plan(as_plan(source), task)
     if isinstance(source, ExecutionResult):
         seq = " → ".join(source.mode_sequence)
         samples = execution_samples(source.t, source.z, source.u, source.combinations, source.faces)
-        return _from_execution_samples(samples, source.world, f"execution (seed {source.seed}): {seq}", plan, task)
+        return _from_execution_samples(samples, source.world, f"execution (seed {source.seed}): {seq}",
+                                       None if plan is None else as_plan(plan), task)
     if isinstance(source, (str, Path)):
         from nonprehensile.files import read_json
-        from nonprehensile.planning.hybrid_file import load_any_plan
+        from nonprehensile.planning.plan_file import load_plan
 
         data = read_json(source)  # one ValueError line naming the file
         if isinstance(data, dict) and "trajectory" in data:
             return _from_execution_file(data, str(source), task, plan_path)
         if plan_path is not None:
             raise ValueError(f"{source}: --plan is only for an execution file (this is a plan)")
-        return time_series(load_any_plan(source), task=task)
+        return time_series(load_plan(source), task=task)
     raise ValueError("source: expected a plan, a multi-mode plan, an execution or a file of one "
                      f"(got {type(source).__name__})")
 
