@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
-from nonprehensile.planning.result import PlanPath, frozen_array
+from nonprehensile.planning.result import PlanPath, PlanStatus, frozen_array
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HYBRID_SCHEMA_VERSION",
@@ -208,7 +208,7 @@ class HybridPlanResult:
                            time_limited=self.time_limited, sequences_tried=self.sequences_tried,
                            attempts=self.attempts, time_sequence_s=self.time_sequence_s,
                            time_segments_s=self.time_segments_s)
-        return Plan(self.status, self.planner, self.task, self.seed, self.params,
+        return Plan(PlanStatus(self.status.value), self.planner, self.task, self.seed, self.params,
                     self.settings if settings is None else settings, self.start_z, segs,
                     self.jumps, diag, "multi-mode", self.sequence, self.replay)
 

@@ -128,6 +128,10 @@ class SegmentFileV2(_Strict):
                        None if self.tree is None else self.tree.to_tree())
 
 
+def _array(v: Any) -> Any:
+    return None if v is None else np.array(v, dtype=float)
+
+
 class DiagnosticsFile(_Strict):
     """``diagnostics`` (:class:`~nonprehensile.planning.plan.Diagnostics`)."""
 
@@ -146,9 +150,8 @@ class DiagnosticsFile(_Strict):
     time_segments_s: _Seconds = 0.0
 
     def to_diagnostics(self) -> Diagnostics:
-        arr = (lambda v: None if v is None else np.array(v, dtype=float))
-        return Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, arr(self.goal),
-                           arr(self.tolerance), self.goal_distance, self.message, self.time_limited,
+        return Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, _array(self.goal),
+                           _array(self.tolerance), self.goal_distance, self.message, self.time_limited,
                            tuple(tuple(s) for s in self.sequences_tried),
                            tuple(a.to_attempt() for a in self.attempts), self.time_sequence_s, self.time_segments_s)
 
@@ -186,7 +189,7 @@ class PlanFileV2(_Strict):
                              f"(got {len(self.segments)} and {len(self.jumps)})")
         if self.segments:
             first = tuple(self.segments[0].path.object_palm[0]) + tuple(self.segments[0].path.palm[0])
-            for i, (a, b) in enumerate(zip(self.start_z, first)):
+            for i, (a, b) in enumerate(zip(self.start_z, first, strict=True)):
                 if abs(a - b) > 1e-9 * (1.0 + abs(b)):
                     raise ValueError(f"start_z.{i}: {a!r} differs from the first segment's first node ({b!r})")
         for i in range(1, len(self.segments)):
@@ -229,7 +232,6 @@ def plan_to_json_dict(plan: Plan, include_tree: bool = False) -> dict[str, Any]:
             out["tree"] = s.tree.to_json_dict()
         return out
 
-    lst = (lambda a: None if a is None else a.tolist())
     return {
         "format": PLAN_FORMAT, "version": PLAN_SCHEMA_VERSION, "level": plan.level,
         "status": plan.status.value, "planner": plan.planner, "task": plan.task, "seed": plan.seed,
@@ -237,7 +239,8 @@ def plan_to_json_dict(plan: Plan, include_tree: bool = False) -> dict[str, Any]:
         "start_z": plan.start_z.tolist(), "sequence": None if plan.sequence is None else list(plan.sequence),
         "segments": [seg(s) for s in plan.segments], "jumps": [j.to_json_dict() for j in plan.jumps],
         "diagnostics": {"samples": d.samples, "iterations": d.iterations, "time_s": d.time_s,
-                        "compile_time_s": d.compile_time_s, "goal": lst(d.goal), "tolerance": lst(d.tolerance),
+                        "compile_time_s": d.compile_time_s, "goal": None if d.goal is None else d.goal.tolist(),
+                        "tolerance": None if d.tolerance is None else d.tolerance.tolist(),
                         "goal_distance": d.goal_distance, "message": d.message, "time_limited": d.time_limited,
                         "sequences_tried": [list(s) for s in d.sequences_tried],
                         "attempts": [a.to_json_dict() for a in d.attempts],

@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 
-from nonprehensile.model.layout import TH_O
 from nonprehensile.planning.plan import Plan, as_plan
 from nonprehensile.planning.propagators import object_world_state
 
@@ -170,8 +169,8 @@ def _replay_single(plan: Plan, params: Any) -> ReplayReport:
     if k == 0:
         # no step: a start already in the goal is reproduced; an unsolved plan is nothing
         solved = bool(plan.status)
-        return _nothing(solved, None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay",
-                        match=True)
+        reason = None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay"
+        return _nothing(solved, reason, match=True)
     first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0], seg.face)
     if first is not None:  # the simulator takes the start's combination as given
         return _nothing(False, first, _distinct(path.combinations))
@@ -320,15 +319,15 @@ def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
     segs, devs, angs, vels = [], [], [], []
     planned: list[str] = []
     found: list[tuple[float, int, str]] = []
-    ends = _segment_jumps(plan)
+    seg_ends = _segment_jumps(plan)
     for n, seg in enumerate(plan.segments):
         pt = np.asarray(seg.path.times)
         ran = pt <= t_end + 1e-9
         # each node against the simulated state on its side of a jump: a segment's last node
         # before the jump that ends it (the left limit at the simulated jump), the first node
         # of the segment after it past the jump (the right limit)
-        before = ends[n] if n < len(ends) else None
-        after = ends[n - 1] if 0 < n <= len(ends) else None
+        before = seg_ends[n] if n < len(seg_ends) else None
+        after = seg_ends[n - 1] if 0 < n <= len(seg_ends) else None
         sim = (object_world_state(_states_at(traj, pt[ran], events if same else None, before, after))
                if ran.any() else np.zeros((0, 6)))
         ref = np.asarray(seg.path.object_world)[ran]
@@ -354,7 +353,7 @@ def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
         else:
             found.append((0.0, 1, f"the simulator's jumps ({', '.join(sim_jumps) or 'none'}) differ from the "
                                   f"plan's ({', '.join(planned_jumps) or 'none'})"))
-    if not ends:
+    if not seg_ends:  # today's check (it reads the segments' jumps, not whether the run ended)
         found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
                                 f"({traj.termination.value}" + (f": {traj.message}" if traj.message else "") + ")"))
     reason = min(found)[2].splitlines()[0] if found else None

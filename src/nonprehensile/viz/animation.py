@@ -491,10 +491,12 @@ def _plan_motion(plan: Any) -> Motion:
     status = getattr(plan.status, "value", plan.status)
     title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {status}"
     box = None
-    if segs is None and plan.mode == "grasp":  # a grasp plans the block's pose in W (others: in M)
+    goal = plan.diagnostics.goal
+    if not plan.multi_mode and plan.segments[0].mode == "grasp" and goal is not None:
+        # a grasp plans the block's pose in W (others: in M)
         from nonprehensile.model.layout import PS_X, PS_Y
 
-        g, tol = np.asarray(plan.goal), np.asarray(plan.tolerance)
+        g, tol = np.asarray(goal), np.asarray(plan.diagnostics.tolerance)
         box = ((float(g[PS_X] - tol[PS_X]), float(g[PS_Y] - tol[PS_Y])),
                (float(g[PS_X] + tol[PS_X]), float(g[PS_Y] + tol[PS_Y])))
     return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps, box)
