@@ -53,11 +53,11 @@ def test_demo_executes_closed_loop_and_says_so(demo):
 
 def test_demo_outputs_parse(demo):
     from nonprehensile.arm import COLUMNS
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
     _, out, d = demo
-    plan = load_any_plan(d / "grasp-roll-8.3-plan.json")
-    assert plan.sequence == ("FF", "FN")
+    plan = load_plan(d / "grasp-roll-8.3-plan.json")
+    assert plan.sequence == ("FF", "FN") and plan.settings is not None
     with open(d / "grasp-roll-8.3-joints.csv", newline="") as f:
         rows = list(csv.reader(f))
     assert tuple(rows[0]) == COLUMNS and len(rows) > 10 and all(len(r) == len(COLUMNS) for r in rows)

@@ -43,7 +43,8 @@ def test_diverged_replay_exits_1_with_reason(tmp_path, capsys):
     assert main(["plan", "grasp-8.2", "--seed", "0", "--out", str(plan_file)]) == 0
     data = json.loads(plan_file.read_text())
     # Spin the palm hard: the block cannot stay in FF, whatever the planner said.
-    data["path"]["palm_accel"] = [[0.0, 0.0, 200.0] for _ in data["path"]["palm_accel"]]
+    path = data["segments"][0]["path"]
+    path["palm_accel"] = [[0.0, 0.0, 200.0] for _ in path["palm_accel"]]
     bad = tmp_path / "diverged.json"
     bad.write_text(json.dumps(data))
     capsys.readouterr()
@@ -156,15 +157,15 @@ def test_internal_error_as_a_process(cli, tmp_path, one_line):
 
 
 @pytest.mark.parametrize("edit, field", [
-    (lambda d: d["path"].update(combinations=[]), "combinations"),
+    (lambda d: d["segments"][0]["path"].update(combinations=[]), "combinations"),
     (lambda d: d.update(params=[1, 2]), "params"),
-    (lambda d: d.update(dt=None), "dt"),
-    (lambda d: d.update(schema_version=99), "schema_version"),
-    (lambda d: d["path"].update(palm_accel=[[0.0, 0.0]]), "palm_accel"),
+    (lambda d: d["segments"][0].update(dt=None), "dt"),
+    (lambda d: d.update(version=99), "version"),
+    (lambda d: d["segments"][0]["path"].update(palm_accel=[[0.0, 0.0]]), "palm_accel"),
 ])
 def test_replay_malformed_plan_fields_exit_2(tmp_path, capsys, solved_plan, edit, field):
     data = json.loads(solved_plan.read_text())
-    assert data["path"]["combinations"]
+    assert data["segments"][0]["path"]["combinations"]
     edit(data)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(data))

@@ -17,11 +17,14 @@ def test_plan_json_then_out_and_replay(tmp_path, capsys):
     assert main(["plan", "grasp-roll-8.3", "--seed", "0", "--json", "--out", str(out),
                  "--plot", str(tmp_path / "plan.png")]) == 0
     printed = json.loads(capsys.readouterr().out)
-    assert printed["format"] == "nonprehensile-hybrid-plan" and printed["version"] == 1
+    assert printed["format"] == "nonprehensile-plan" and printed["version"] == 2 and printed["level"] == "multi-mode"
+    # the task's settings go with the plan
+    settings = printed["settings"]
+    assert settings["margins"]["normal_floor"] == 0.05 and set(settings["modes"]) >= {"grasp", "roll"}
     assert printed["status"] == "solved" and printed["sequence"][0] == "FF" and printed["sequence"][-1] == "FN"
-    assert set(printed["palm_motion"]) >= {"peak_speed_m_s", "peak_accel_m_s2"}
-    # the plan's contact margins are measured from it and printed beside it (the task's 5 % floor)
-    margins = printed.pop("margins")
+    # the plan's contact margins and palm peaks are measured from it and printed beside it (the task's 5 % floor)
+    margins, peaks = printed.pop("margins"), printed.pop("palm_motion")
+    assert set(peaks) >= {"peak_speed_m_s", "peak_accel_m_s2"}
     assert margins["min_normal_fraction"] >= 0.05 - 1e-6 and margins["mu_needed"] <= margins["mu"]
     # --out writes the plan --json prints
     assert json.loads(out.read_text()) == printed
@@ -112,7 +115,7 @@ def test_max_samples_caps_every_segment(capsys):
     assert main(["plan", "grasp-roll-8.3", "--max-samples", "5", "--json"]) == 1
     got = capsys.readouterr()
     data = json.loads(got.out)
-    assert data["status"] != "solved" and all(a["samples"] <= 5 for a in data["attempts"])
+    assert data["status"] != "solved" and all(a["samples"] <= 5 for a in data["diagnostics"]["attempts"])
     assert got.err.startswith("nonprehensile: not solved (")
 
 

@@ -91,7 +91,8 @@ def test_plan_with_ompl_rrt_writes_a_plan_file_replay_accepts(tmp_path, capsys):
     assert s["solved"] is True and s["planner"] == "ompl-rrt" and s["task"] == "roll-balance"
     assert s["margins"] is not None and png.read_bytes()[:4] == b"\x89PNG"
     plan = json.loads(out.read_text())
-    assert plan["planner"] == "ompl-rrt" and "tree" not in plan and plan["samples"] == s["samples"]
+    assert plan["planner"] == "ompl-rrt" and "tree" not in plan["segments"][0]
+    assert plan["diagnostics"]["samples"] == s["samples"]
     code, text, err = _run(["replay", out, "--json"], capsys)
     assert code == 0, err
     rep = json.loads(text)
@@ -101,7 +102,7 @@ def test_plan_with_ompl_rrt_writes_a_plan_file_replay_accepts(tmp_path, capsys):
     assert _run(["plan", "roll-balance", "--planner", "ompl-rrt", "--seed", 1, "--out", again], capsys)[0] == 0
     a, b = json.loads(out.read_text()), json.loads(again.read_text())
     for d in (a, b):
-        d.pop("time_s"), d.pop("compile_time_s")
+        d["diagnostics"].pop("time_s"), d["diagnostics"].pop("compile_time_s")
     assert a == b
 
 
@@ -110,12 +111,12 @@ def test_plan_tree_out_then_plot_the_tree_from_the_file(tmp_path, capsys, planne
     out = tmp_path / "plan.json"
     code, _, err = _run(["plan", "roll-balance", "--planner", planner, "--tree", "--out", out, *extra], capsys)
     assert code == 0, err
-    plan = json.loads(out.read_text())
-    assert len(plan["tree"]["states"]) == len(plan["tree"]["parent"]) == plan["samples"] > 1
-    assert plan["tree"]["parent"][0] == -1
+    (seg,) = json.loads(out.read_text())["segments"]
+    assert len(seg["tree"]["states"]) == len(seg["tree"]["parent"]) == seg["samples"] > 1
+    assert seg["tree"]["parent"][0] == -1
     code, text, err = _run(["plot", out, "--what", "tree", "--out", tmp_path / "tree.png"], capsys)
     assert code == 0, err
-    assert f"the tree ({plan['samples']:,} nodes)" in text and (tmp_path / "tree.png").read_bytes()[:4] == b"\x89PNG"
+    assert f"the tree ({seg['samples']:,} nodes)" in text and (tmp_path / "tree.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_a_plan_file_without_tree_has_none_to_draw(tmp_path, capsys):
@@ -158,7 +159,7 @@ def test_a_time_limit_that_does_not_bind_leaves_the_plan_as_it_is(tmp_path, caps
     assert _run(["plan", "grasp-8.2", "--seed", 1, "--time-limit", 600, "--out", b], capsys)[0] == 0
     da, db = json.loads(a.read_text()), json.loads(b.read_text())
     for d in (da, db):
-        d.pop("time_s"), d.pop("compile_time_s")
+        d["diagnostics"].pop("time_s"), d["diagnostics"].pop("compile_time_s")
     assert da == db
 
 
@@ -169,3 +170,26 @@ def test_an_ompl_planner_stopped_by_its_time_limit_is_not_solved(capsys):
     assert code == 1 and err.startswith("nonprehensile: not solved: approximate after ")
     s = json.loads(out)
     assert s["planner"] == "ompl-rrt" and not s["solved"] and s["status"] == "approximate"
+
+
+def test_a_plan_from_a_users_task_file_carries_its_settings(tmp_path, capsys):
+    # a task no built-in name leads back to: its margins, limits and boxes must be in the plan file
+    from pathlib import Path
+
+    from nonprehensile.planning.plan_file import load_plan
+    from nonprehensile.planning.tasks import load_task
+
+    text = (Path(__file__).resolve().parents[2] / "src/nonprehensile/data/tasks/grasp-8.2.yaml").read_text()
+    task_file = tmp_path / "mine.yaml"
+    task_file.write_text(text.replace("name: grasp-8.2", "name: my-grasp")
+                         + "\nmargins: {friction: 0.3, normal_floor: 0.07}\n")
+    out = tmp_path / "plan.json"
+    assert main(["plan", str(task_file), "--max-samples", "300", "--out", str(out)]) in (0, 1)
+    capsys.readouterr()
+    data = json.loads(out.read_text())
+    assert data["format"] == "nonprehensile-plan" and data["version"] == 2 and data["level"] == "single-mode"
+    plan, task = load_plan(out), load_task(str(task_file))
+    assert plan.task == "my-grasp" and plan.settings.margins == task.margins
+    assert plan.settings.margins.friction == 0.3 and plan.settings.palm_limits == task.palm_limits
+    box = plan.settings.box("grasp")
+    assert box.workspace == task.workspace and box.accel_bounds == tuple(task.accel_bounds)

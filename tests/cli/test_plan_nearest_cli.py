@@ -38,7 +38,7 @@ def test_every_method_gives_the_same_slide_plan(tmp_path, capsys):
         out = tmp_path / f"{nearest}.json"
         assert main(["plan", "slide-5cm", "--max-samples", "300", "--nearest", nearest, "--out", str(out)]) in (0, 1)
         d = json.loads(out.read_text())
-        plans.append((d["samples"], d["iterations"], d["path"]))
+        plans.append((d["diagnostics"]["samples"], d["diagnostics"]["iterations"], d["segments"]))
     assert plans[0] == plans[1]
 
 

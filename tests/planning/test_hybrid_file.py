@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import copy
 import json
+from dataclasses import replace
 
 import pytest
 
 from nonprehensile.output import to_jsonable, write_json
 from nonprehensile.planning.hybrid import HybridPlanResult, plan_hybrid
-from nonprehensile.planning.hybrid_file import hybrid_plan_from_json_dict, load_any_plan, load_hybrid_plan
+from nonprehensile.planning.hybrid_file import hybrid_plan_from_json_dict, load_hybrid_plan
+from nonprehensile.planning.plan import Plan, as_plan
+from nonprehensile.planning.plan_file import load_plan
 from nonprehensile.planning.replay import replay
-from nonprehensile.planning.result import PlanResult
 
 
 def _text(result) -> str:
@@ -68,14 +70,18 @@ def test_params_built_once(plan_dict, monkeypatch):
     assert len(built) == 1 and isinstance(back.params, Params) and back.params == Params()
 
 
-def test_load_any_plan_reads_both_kinds(tmp_path, solved):
+def test_load_plan_reads_both_version_1_kinds(tmp_path, solved):
     from nonprehensile.planning.registry import plan
 
     h, s = tmp_path / "h.json", tmp_path / "s.json"
     write_json(h, solved.to_json_dict())
-    write_json(s, plan("grasp-8.1", seed=1, max_samples=300).to_json_dict())
-    assert isinstance(load_any_plan(h), HybridPlanResult)
-    assert isinstance(load_any_plan(s), PlanResult)
+    single = plan("grasp-8.1", seed=1, max_samples=300)
+    write_json(s, single.to_json_dict())
+    back_h, back_s = load_plan(h), load_plan(s)
+    # a version-1 file carries no task settings
+    assert isinstance(back_h, Plan) and back_h.level == "multi-mode" and back_h.settings is None
+    assert isinstance(back_s, Plan) and back_s.level == "single-mode" and back_s.settings is None
+    assert back_h == replace(as_plan(solved), settings=None) and back_s == replace(as_plan(single), settings=None)
 
 
 def _set(*keys_value):
@@ -98,7 +104,7 @@ def _pop(*keys):
 
 @pytest.mark.parametrize("edit, fragment", [
     (_set("version", 2), "version: unknown version 2 (this program reads version 1)"),
-    (_set("format", "nonprehensile-plan"), "format: unknown plan format 'nonprehensile-plan'"),
+    (_set("format", "gcode"), "format: unknown plan format 'gcode'"),
     (_pop("segments", 0, "path"), "segments.0.path: Field required"),
     (_pop("segments", 1, "combination"), "segments.1.combination: Field required"),
     (_set("segments", 0, "path", "palm", [[0.0] * 5]), "segments.0.path.palm.0.5: Field required"),
@@ -142,7 +148,7 @@ def test_bad_fields_are_one_line_naming_the_field(tmp_path, plan_dict, edit, fra
     f = tmp_path / "bad.json"
     f.write_text(json.dumps(d))
     with pytest.raises(ValueError) as exc:
-        load_any_plan(f)
+        load_plan(f)
     msg = str(exc.value)
     assert len(msg.splitlines()) == 1 and msg.startswith(f"{f}: "), msg
     assert fragment in msg, msg
@@ -152,7 +158,7 @@ def test_nan_literal_is_refused(tmp_path, plan_dict):
     f = tmp_path / "nan.json"
     f.write_text(json.dumps(plan_dict).replace('"time_s": ', '"time_s": NaN, "x": ', 1))
     with pytest.raises(ValueError, match="non-finite number NaN"):
-        load_any_plan(f)
+        load_plan(f)
 
 
 def test_null_where_a_number_is_required(tmp_path, plan_dict):
@@ -166,7 +172,7 @@ def test_unknown_format_and_not_an_object(tmp_path):
     f = tmp_path / "p.json"
     f.write_text("[1, 2]")
     with pytest.raises(ValueError, match="a plan must be a JSON object"):
-        load_any_plan(f)
+        load_plan(f)
     with pytest.raises(ValueError, match="a plan must be a JSON object"):
         hybrid_plan_from_json_dict([1, 2])
 

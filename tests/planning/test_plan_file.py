@@ -165,7 +165,8 @@ def test_status_values_in_files_are_the_enum_values(plan_dict):
 
     r = PlanResult.from_json_dict(plan_dict)
     assert r.status is PlanStatus(plan_dict["status"]) and r.to_json_dict()["status"] == plan_dict["status"]
-    assert [s.value for s in PlanStatus] == ["solved", "approximate", "failed"]
+    # the last two: the multi-mode planner's (one status type for every plan)
+    assert [s.value for s in PlanStatus] == ["solved", "approximate", "failed", "budget", "no-sequence"]
 
 
 def test_palm_accel_over_the_cap_and_a_start_off_the_path_are_refused(tmp_path):

@@ -37,13 +37,13 @@ def put(text, field, literal):
 @pytest.mark.parametrize("field, literal", [("path.object_world.3.2", "NaN"), ("path.times.5", "-Infinity"),
                                             ("goal_distance", "1e999"), ("params.mu", "Infinity")])
 def test_a_non_finite_number_in_a_plan_file_names_its_field_and_position(tmp_path, plan_text, field, literal):
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
     text, line, column = put(plan_text, field, literal)
     f = tmp_path / "plan.json"
     f.write_text(text)
     with pytest.raises(ValueError) as exc:
-        load_any_plan(f)
+        load_plan(f)
     assert str(exc.value) == (f"{f}: {field}: non-finite number {literal}, not valid JSON "
                               f"(line {line}, column {column})")
 

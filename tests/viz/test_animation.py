@@ -294,7 +294,7 @@ def test_execution_files_and_motions_refuse_bad_data_in_one_line(roll):
         Motion("plan", "", None, [0.0], np.zeros((2, 12)), np.zeros((1, 3)), ("FF",), [0], [0])
     with pytest.raises(ValueError, match="^motion: t and segment must be non-decreasing"):
         Motion("plan", "", None, [1.0, 0.0], np.zeros((2, 12)), np.zeros((2, 3)), ("FF", "FF"), [0, 0], [0, 0])
-    with pytest.raises(ValueError, match="^result: expected a PlanResult"):
+    with pytest.raises(ValueError, match="^result: expected a Plan "):
         motion_of({"t": []})
 
 

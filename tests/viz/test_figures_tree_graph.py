@@ -96,7 +96,12 @@ def test_tree_plot_keeps_the_old_calls_and_refuses_bad_arguments(grasp_plan):
 def test_user_task_without_a_name_we_know_draws_no_workspace_and_says_so(grasp_plan):
     import dataclasses
 
-    mine = dataclasses.replace(grasp_plan, task="my-own-task")
+    # the plan's own settings snapshot draws its workspace whatever its task's name
+    fig = plot_tree(dataclasses.replace(grasp_plan, task="my-own-task"))
+    assert [p for p in fig.axes[0].patches if p.get_gid() == "workspace"]
+    assert "workspace unknown" not in fig.get_suptitle()
+    # without one (a version-1 plan file) the name must be a built-in task's, or task= given
+    mine = dataclasses.replace(grasp_plan, task="my-own-task", settings=None)
     fig = plot_tree(mine)
     assert not [p for p in fig.axes[0].patches if p.get_gid() == "workspace"]
     assert "workspace unknown" in fig.get_suptitle()

@@ -136,9 +136,9 @@ def test_an_execution_gets_its_outcome_and_its_plans_margins_in_its_world(plan_f
     from nonprehensile.control.execute import execute
     from nonprehensile.model import Params
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
-    plan = load_any_plan(plan_files / "hybrid.json")
+    plan = load_plan(plan_files / "hybrid.json")
     world = Params(**{**plan.params.model_dump(), "mu": 1.2})
     run = execute(plan, world=world, camera=None, hold_s=0.2, seed=0)
     (tmp_path / "run").mkdir()

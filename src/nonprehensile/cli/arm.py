@@ -56,7 +56,7 @@ def _execution(path: str) -> tuple[Any, dict[str, Any]] | None:
     """An execution file (``execute --out``): its executed palm path
     (:class:`~nonprehensile.arm.trajectory.ExecutedPalmPath`, what the arm must follow: the
     closed loop's palm, not the plan's) and the report's reference to it; None for any other
-    file (a plan: ``load_any_plan`` reads it, or says what is wrong with it)."""
+    file (a plan: ``load_plan`` reads it, or says what is wrong with it)."""
     from nonprehensile.arm.trajectory import ExecutedPalmPath
     from nonprehensile.files import read_json
     from nonprehensile.viz.data import is_execution
@@ -77,7 +77,7 @@ def _execution(path: str) -> tuple[Any, dict[str, Any]] | None:
 
 def _cmd_joints(args: argparse.Namespace) -> int:
     from nonprehensile.arm import follow, load_arm, write_csv, write_json
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
     from nonprehensile.viz.data import plan_reference, relative_path
 
     targets = check_outputs(json_stdout=args.json, csv=args.csv, out=args.out)
@@ -90,7 +90,7 @@ def _cmd_joints(args: argparse.Namespace) -> int:
         plan, ref = executed
         extra = {**ref, "arm": arm.to_dict()}
     else:
-        plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
+        plan = load_plan(args.plan)  # any version; a bad plan file: one ValueError line naming it
         # the plan: as given (printed), relative to the file's folder in --out, with its task, seed, SHA-256
         ref = plan_reference(args.plan, ".", plan)
         extra = {**ref, "plan": args.plan, "arm": arm.to_dict()}

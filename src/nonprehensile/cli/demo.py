@@ -122,6 +122,8 @@ def _steps(args: argparse.Namespace, out: Path) -> int:
     import json
 
     from nonprehensile.output import to_jsonable, write_text
+    from nonprehensile.planning.plan import as_plan
+    from nonprehensile.planning.plan_file import plan_to_json_dict
     from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
 
     hybrid = plan_hybrid("grasp-roll-8.3", seed=args.seed)
@@ -138,8 +140,9 @@ def _steps(args: argparse.Namespace, out: Path) -> int:
               f"{peaks['peak_accel_m_s2']:.1f} m/s^2, {peaks['peak_angular_accel_rad_s2']:.0f} rad/s^2")
     else:
         print(f"4. two-level planner on grasp-roll-8.3 (seed {args.seed}): {hybrid.status.value} ({hybrid.message})")
-    write_text(out / "grasp-roll-8.3-plan.json", json.dumps(to_jsonable(hybrid.to_json_dict()), indent=1) + "\n",
-               option="--out")
+    # the one plan format, as `plan --out` writes it (with the task's settings)
+    plan_json = plan_to_json_dict(as_plan(hybrid))
+    write_text(out / "grasp-roll-8.3-plan.json", json.dumps(to_jsonable(plan_json), indent=1) + "\n", option="--out")
     save_figure_atomic(plot_hybrid_plan(hybrid), out / "grasp-roll-8.3.png")
     files = [out / "tip-over.png", out / "grasp-8.2-tree.png", out / "grasp-roll-8.3.png", out / "grasp-roll-8.3-plan.json"]
     if not hybrid.status:

@@ -97,13 +97,15 @@ def _camera_text(cam: Any) -> str:
 
 
 def _load_plan(path: str) -> Any:
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
-    return load_any_plan(path)  # a bad file: one ValueError line naming the file and the field
+    return load_plan(path)  # any version; a bad file: one ValueError line naming the file and the field
 
 
 def _plan_paths(plan: Any) -> list[Any]:
-    return [s.path for s in plan.segments] if getattr(plan, "segments", None) else [plan.path]
+    from nonprehensile.planning.plan import as_plan
+
+    return [s.path for s in as_plan(plan).segments]
 
 
 def plot_execution(plan: Any, run: Any, title: str | None = None) -> Any:

@@ -202,20 +202,22 @@ def unsolved_reason(summary: dict[str, Any]) -> str:
             f"{summary['goal_distance']:.3g} (tolerance not met)")
 
 
-def hybrid_unsolved_reason(result: Any) -> str:
-    """One line saying why a multi-mode plan is not solved: the planner's message and the
-    last segment attempt that failed.
+def hybrid_unsolved_reason(plan: Any) -> str:
+    """One line saying why a multi-mode :class:`~nonprehensile.planning.plan.Plan` is not
+    solved: the planner's message and the last segment attempt that failed.
 
     Examples
     --------
     >>> from types import SimpleNamespace as NS
-    >>> unsolved = NS(status=NS(value="failed"), message="every mode sequence tried failed (2)",
-    ...               attempts=(NS(solved=False, segment=1, combination="FN", reason="approximate after 5 samples"),))
+    >>> failed = NS(solved=False, segment=1, combination="FN", reason="approximate after 5 samples")
+    >>> unsolved = NS(status=NS(value="failed"), diagnostics=NS(message="every mode sequence tried failed (2)",
+    ...                                                         attempts=(failed,)))
     >>> hybrid_unsolved_reason(unsolved)
     'not solved (failed): every mode sequence tried failed (2); last failure: segment 1 (FN): approximate after 5 samples'
     """
-    text = f"not solved ({result.status.value}): {result.message or 'no plan found'}"
-    last = next((a for a in reversed(result.attempts) if not a.solved and a.reason), None)
+    d = plan.diagnostics
+    text = f"not solved ({plan.status.value}): {d.message or 'no plan found'}"
+    last = next((a for a in reversed(d.attempts) if not a.solved and a.reason), None)
     if last is not None:
         text += f"; last failure: segment {last.segment} ({last.combination}): {last.reason}"
     return text.splitlines()[0]
@@ -277,43 +279,79 @@ def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from nonprehensile.planning.plan import PlanSettings, as_plan
+    from nonprehensile.planning.plan_file import plan_to_json_dict
+
     _check_options(args)
     targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     if _is_multi_mode(args.task):
-        return _plan_multi_mode(args, targets)
-    from nonprehensile.planning.tasks import load_task
+        from nonprehensile.planning.hybrid import HybridPlanner
 
-    task = load_task(args.task)
-    result = _single_mode_plan(args, task)
-    figure = None
-    if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
-        from nonprehensile.viz.tree import plot_tree
+        task = _multi_mode_task(args)
+        result: Any = HybridPlanner(task, seed=args.seed).solve()
+    else:
+        from nonprehensile.planning.tasks import load_task
 
-        figure = plot_tree(result)
+        task = load_task(args.task)
+        result = _single_mode_plan(args, task)
+    # the task's settings go with the plan: a user's task file's limits are in its plan file
+    plan = as_plan(result, PlanSettings.from_task(task))
+    figure = _plan_figure(plan) if targets["--plot"] is not None else None  # first: a drawing error leaves no file
+    data = plan_to_json_dict(plan, include_tree=args.tree)
     if targets["--out"] is not None:
-        write_json_atomic(targets["--out"], result.to_json_dict(include_tree=args.tree))
+        write_json_atomic(targets["--out"], data)
     if figure is not None:
         save_figure_atomic(figure, targets["--plot"])
-    summary = result.summary()
-    margins = _margins(result)
-    if args.json:
+    margins = _margins(plan)
+    margins_json = margins.to_json_dict() if margins is not None else None
+    if args.json and plan.multi_mode:  # the plan file holds the plan; margins and peaks are measured from it
+        print_json({**data, "palm_motion": plan.palm_motion() if plan.segments else None, "margins": margins_json})
+    elif args.json:
         tree = (args.planner or DEFAULT_PLANNER) in PlannerNames(tree=True)
-        nearest = args.nearest or DEFAULT_NEAREST if tree else None
-        print_json({**summary, "nearest": nearest,
-                    "margins": margins.to_json_dict() if margins is not None else None})
+        print_json({**_summary(plan), "nearest": args.nearest or DEFAULT_NEAREST if tree else None,
+                    "margins": margins_json})
     else:
-        compile_s = summary.get("compile_time_s")
-        compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s and compile_s >= 0.05 else ""
         out = report_stream(targets)
-        print(f"{summary['planner']} {summary['task']}: {summary['status']} after {summary['samples']} samples "
-              f"in {summary['time_s']:.3f} s{compiled}; goal distance {summary['goal_distance']:.4f}; "
-              f"{summary['path_length']} steps ({summary['duration_s']:.2f} s)", file=out)
+        for line in _hybrid_summary(plan) if plan.multi_mode else [_single_mode_line(plan)]:
+            print(line, file=out)
         if margins is not None:
             print("  " + _margins_line(margins, task.margins), file=out)
-    if not summary["solved"]:
-        sys.stderr.write(f"nonprehensile: {unsolved_reason(summary)}\n")
+    if not plan.solved:
+        reason = hybrid_unsolved_reason(plan) if plan.multi_mode else unsolved_reason(_summary(plan))
+        sys.stderr.write(f"nonprehensile: {reason}\n")
         return EXIT_NOT_SOLVED
     return 0
+
+
+def _plan_figure(plan: Any) -> Any:
+    """``--plot``'s figure: a single-mode plan's tree and path, a multi-mode plan's paths by mode."""
+    if plan.multi_mode:
+        from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
+
+        return plot_hybrid_plan(plan)
+    from nonprehensile.viz.tree import plot_tree
+
+    return plot_tree(plan)
+
+
+def _summary(plan: Any) -> dict[str, Any]:
+    """A single-mode plan's short JSON summary (what ``plan --json`` prints)."""
+    (seg,) = plan.segments
+    d = plan.diagnostics
+    return {"solved": plan.solved, "status": plan.status.value, "planner": plan.planner, "task": plan.task,
+            "mode": seg.mode, "seed": plan.seed, "samples": d.samples, "iterations": d.iterations,
+            "time_s": d.time_s, "compile_time_s": d.compile_time_s, "goal_distance": d.goal_distance,
+            "combinations": plan.distinct_combinations, "path_length": seg.path.n_steps,
+            "duration_s": seg.path.n_steps * seg.dt}
+
+
+def _single_mode_line(plan: Any) -> str:
+    """The text summary of a single-mode plan, one line."""
+    s = _summary(plan)
+    compile_s = s["compile_time_s"]
+    compiled = f" (+ {compile_s:.1f} s compiling kernels)" if compile_s and compile_s >= 0.05 else ""
+    return (f"{s['planner']} {s['task']}: {s['status']} after {s['samples']} samples in {s['time_s']:.3f} s"
+            f"{compiled}; goal distance {s['goal_distance']:.4f}; {s['path_length']} steps ({s['duration_s']:.2f} s)")
 
 
 def _multi_mode_task(args: argparse.Namespace) -> Any:
@@ -344,45 +382,14 @@ def _multi_mode_task(args: argparse.Namespace) -> Any:
     return task.model_copy(update=changes) if changes else task
 
 
-def _plan_multi_mode(args: argparse.Namespace, targets: dict[str, Any]) -> int:
-    from nonprehensile.planning.hybrid import HybridPlanner
-
-    task = _multi_mode_task(args)
-    result = HybridPlanner(task, seed=args.seed).solve()
-    figure = None
-    if targets["--plot"] is not None:  # drawn first: a drawing error leaves no file at all
-        from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
-
-        figure = plot_hybrid_plan(result)
-    data = result.to_json_dict()
-    if targets["--out"] is not None:
-        write_json_atomic(targets["--out"], data)
-    if figure is not None:
-        save_figure_atomic(figure, targets["--plot"])
-    margins = _margins(result) if result.segments else None
-    if args.json:  # the plan file holds the plan; its margins are measured from it
-        print_json({**data, "margins": margins.to_json_dict() if margins is not None else None})
-    else:
-        out = report_stream(targets)
-        for line in _hybrid_summary(result):
-            print(line, file=out)
-        if margins is not None:
-            print("  " + _margins_line(margins, task.margins), file=out)
-    if not result.status:
-        sys.stderr.write(f"nonprehensile: {hybrid_unsolved_reason(result)}\n")
-        return EXIT_NOT_SOLVED
-    return 0
-
-
-def _margins(result: Any) -> Any:
+def _margins(plan: Any) -> Any:
     """The plan's contact margins (:func:`nonprehensile.planning.margins.plan_margins`), or
-    None for a plan without a path."""
+    None for a plan with no segment or a segment without a step."""
     from nonprehensile.planning.margins import plan_margins
 
-    paths = [s.path for s in result.segments] if hasattr(result, "segments") else [result.path]
-    if not paths or any(p is None or p.n_steps == 0 for p in paths):
+    if not plan.segments or any(s.path.n_steps == 0 for s in plan.segments):
         return None
-    return plan_margins(result)
+    return plan_margins(plan)
 
 
 def _margins_line(m: Any, asked: Any) -> str:
@@ -399,10 +406,11 @@ def _margins_line(m: Any, asked: Any) -> str:
 
 def _hybrid_summary(r: Any) -> list[str]:
     """The text summary of a multi-mode plan, one entry a line."""
+    d = r.diagnostics
     seq = " -> ".join(r.sequence) if r.sequence else "no sequence solved"
-    compiled = f" + {r.compile_time_s:.1f} s compiling kernels" if r.compile_time_s >= 0.05 else ""
-    lines = [f"{r.planner} {r.task}: {r.status.value} in {r.time_s:.3f} s (sequence planner "
-             f"{r.time_sequence_s:.3f} s, segments {r.time_segments_s:.3f} s{compiled}); {r.samples} samples; {seq}"
+    compiled = f" + {d.compile_time_s:.1f} s compiling kernels" if d.compile_time_s >= 0.05 else ""
+    lines = [f"{r.planner} {r.task}: {r.status.value} in {d.time_s:.3f} s (sequence planner "
+             f"{d.time_sequence_s:.3f} s, segments {d.time_segments_s:.3f} s{compiled}); {d.samples} samples; {seq}"
              + (f"; {r.duration:.2f} s" if r.segments else "")]
     for n, seg in enumerate(r.segments):
         t = seg.path.times
@@ -420,10 +428,10 @@ def _hybrid_summary(r: Any) -> list[str]:
         lines.append(f"  palm: peak speed {m['peak_speed_m_s']:.3g} m/s, angular speed "
                      f"{m['peak_angular_speed_rad_s']:.3g} rad/s, acceleration {m['peak_accel_m_s2']:.3g} m/s^2, "
                      f"angular acceleration {m['peak_angular_accel_rad_s2']:.3g} rad/s^2")
-    solved = sum(a.solved for a in r.attempts)
-    shown = "; ".join(" ".join(s) for s in r.sequences_tried[:5]) + ("; ..." if len(r.sequences_tried) > 5 else "")
-    lines.append(f"  tried: {len(r.sequences_tried)} sequence(s) ({shown or 'none'}); {len(r.attempts)} segment "
-                 f"attempt(s): {solved} solved, {len(r.attempts) - solved} failed")
+    solved = sum(a.solved for a in d.attempts)
+    shown = "; ".join(" ".join(s) for s in d.sequences_tried[:5]) + ("; ..." if len(d.sequences_tried) > 5 else "")
+    lines.append(f"  tried: {len(d.sequences_tried)} sequence(s) ({shown or 'none'}); {len(d.attempts)} segment "
+                 f"attempt(s): {solved} solved, {len(d.attempts) - solved} failed")
     if r.replay is not None:
         lines.append("  replay: " + _replay_line(r.replay))
     return lines
@@ -439,17 +447,16 @@ def _replay_line(report: Any) -> str:
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
     from nonprehensile.planning.replay import replay
 
-    plan = load_any_plan(args.plan)  # a bad plan file: one ValueError line naming it
+    plan = load_plan(args.plan)  # any version; a bad plan file: one ValueError line naming it
     report = replay(plan)
     if args.json:
         print_json(report.to_json_dict())
-    elif isinstance(plan, HybridPlanResult) and not plan.segments:
+    elif plan.multi_mode and not plan.segments:
         print(f"empty plan (status {plan.status.value}): nothing to replay")
-    elif isinstance(plan, HybridPlanResult):
+    elif plan.multi_mode:
         print(_replay_line(report))
         for n, seg in enumerate(report.segments):
             jump = ("" if seg.jump_time_error_s is None

@@ -33,11 +33,11 @@ def register(sub: Any) -> None:
         "plot", help="draw a plan or an execution: states, inputs, contact forces, tree, paths, mode graph",
         description="Draw a picture of a plan file (`nonprehensile plan --out`, single- or multi-mode) "
                     "or an execution file (`nonprehensile execute --out DIR`: DIR/execution.json) from "
-                    "the file alone. The task's margins, palm limits and workspace come from the built-in "
-                    "task the plan names, or from --task; an execution's block comes from the plan file it "
-                    "names, relative to the execution file's folder (its world's mu and m; another plan "
-                    "found there is refused), or from --plan. The format is the suffix of --out (PNG, SVG, "
-                    "PDF, ...).",
+                    "the file alone. The task's margins, palm limits and workspace come from the plan file "
+                    "(a file written before they were recorded: the built-in task it names), or from "
+                    "--task; an execution's block comes from the plan file it names, relative to the "
+                    "execution file's folder (its world's mu and m; another plan found there is refused), "
+                    "or from --plan. The format is the suffix of --out (PNG, SVG, PDF, ...).",
         epilog=f"--what:\n{lines}\ncap: --max-edges <= {MAX_EDGES:,}\n" + EXIT_STATUS_EPILOG)
     p.add_argument("file", metavar="FILE.json", help="a plan file or an execution file (execution.json)")
     p.add_argument("--out", required=True, metavar="FILE.png",
@@ -48,7 +48,7 @@ def register(sub: Any) -> None:
                         "(default: the plan's planning frame; W for a multi-mode plan or an execution)")
     p.add_argument("--task", metavar="TASK", default=None,
                    help="the plan's task (built-in name or YAML file), for its limits and workspace "
-                        "(default: the built-in task the plan names)")
+                        "(default: the plan file's own; a file without them: the built-in task the plan names)")
     p.add_argument("--plan", dest="with_plan", metavar="PLAN.json", default=None,
                    help="for an execution file: the plan it executed (default: the file its `plan` field "
                         "names, relative to the execution file's folder; refused when its task, seed or "
@@ -84,17 +84,16 @@ def _figure(args: argparse.Namespace) -> tuple[Any, str]:
         return _execution_figure(args)
     if args.with_plan is not None:
         raise CLIError(f"{args.file}: --plan is only for an execution file (this is a plan)")
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
-    plan = load_any_plan(args.file)
-    hybrid = isinstance(plan, HybridPlanResult)
+    plan = load_plan(args.file)  # any version; one ValueError line naming the file and the field
+    hybrid = plan.multi_mode
     task = _task(args.task, hybrid)
     what = args.what
     if what in ("states", "inputs", "forces"):
         return _time_figure(what, plan, args, task), f"{what} of the {'multi-mode ' if hybrid else ''}plan"
     if what == "modes":
-        seq = plan.sequence if hybrid else _runs(plan.path.combinations)
+        seq = plan.sequence if hybrid else _runs(plan.combinations)
         return _modes(seq), "the mode graph with the plan's sequence"
     if hybrid:
         if what == "tree":
@@ -105,10 +104,11 @@ def _figure(args: argparse.Namespace) -> tuple[Any, str]:
     from nonprehensile.viz.tree import plot_tree
 
     if what == "tree":
-        if plan.tree is None:
+        tree = plan.segments[0].tree
+        if tree is None:
             raise CLIError(f"{args.file}: tree: the plan file holds no tree (--what paths draws its path, "
                            "goal box and workspace)")
-        return plot_tree(plan, max_edges=args.max_edges, task=task), f"the tree ({plan.tree.states.shape[0]:,} nodes)"
+        return plot_tree(plan, max_edges=args.max_edges, task=task), f"the tree ({tree.states.shape[0]:,} nodes)"
     return plot_tree(plan, max_edges=0, task=task), "the plan's path, goal box and workspace"
 
 

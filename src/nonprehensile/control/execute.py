@@ -43,16 +43,21 @@ REST_WINDOW_S = 0.2
 
 
 def task_palm_limits(plan: Any) -> tuple[Any, str]:
-    """The palm limits of the task a plan was made for (``plan.task``: a built-in name or a
-    task file), and a note: ``(PalmLimits, "")``; where the task cannot be read, the product's
-    defaults (:data:`~nonprehensile.planning.limits.DEFAULT_PALM_LIMITS`) and a note saying so."""
+    """The palm limits of the task a plan was made for (its settings snapshot, or for a plan
+    file without one ``plan.task``: a built-in name or a task file), and a note:
+    ``(PalmLimits, "")``; where the task cannot be read, the product's defaults
+    (:data:`~nonprehensile.planning.limits.DEFAULT_PALM_LIMITS`) and a note saying so."""
     from nonprehensile.planning.limits import DEFAULT_PALM_LIMITS
+    from nonprehensile.planning.plan import as_plan
 
-    task = getattr(plan, "task", None)
+    plan = as_plan(plan)
+    if plan.settings is not None:  # the task's own, recorded with the plan
+        return plan.settings.palm_limits, ""
+    task = plan.task
     if not isinstance(task, str) or not task:
         return DEFAULT_PALM_LIMITS, "palm limits: the plan names no task; the default limits checked"
     try:
-        if getattr(plan, "segments", None) is not None:
+        if plan.multi_mode:
             from nonprehensile.planning.hybrid_task import load_hybrid_task
 
             return load_hybrid_task(task).palm_limits, ""
@@ -343,8 +348,8 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
             hold_s: float = DEFAULT_HOLD_S, seed: int = 0, stop_on_fall: bool = True,
             palm_limits: Any = None, plant: Plant | None = None, sensor: Sensor | None = None) -> ExecutionResult:
-    """Execute a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` (or a single-mode
-    :class:`~nonprehensile.planning.result.PlanResult`: one segment) in the simulator — or
+    """Execute a :class:`~nonprehensile.planning.plan.Plan` (or either planner's result; a
+    single-mode plan is one segment) in the simulator — or
     against any :class:`~.plant.Plant` and :class:`~.sensors.Sensor`.
 
     The loop is :func:`~.runtime.run_loop` over ``plant`` (default a
@@ -354,7 +359,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
 
     Parameters
     ----------
-    plan : HybridPlanResult or PlanResult
+    plan : Plan (or a planner's result)
     world : Params, optional
         The simulated world (default the plan's own parameters: no model error).  With a
         ``plant`` given, only what the result records as its world.

@@ -395,7 +395,7 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
     if progress is not None and not callable(progress):
         raise ValueError("progress: expected a callable(done, total) or None")
     if getattr(plan, "params", None) is None:
-        raise ValueError("plan: expected a plan result with params (a HybridPlanResult or a PlanResult)")
+        raise ValueError("plan: expected a Plan (or a planner's result) with params")
     t0 = time.perf_counter()
     done: list[RunOutcome] = []
     interrupted = False

@@ -19,8 +19,9 @@ Older files are read too: a jump's ``kind`` written as how its edge was taken (`
 ``iterations`` (draws) count 0, a file without ``time_limited`` was not ended by a wall-time
 stop.
 
-:func:`load_any_plan` reads either kind of plan file, by its format: a hybrid plan, or a
-single-mode plan (:func:`~nonprehensile.planning.result.load_plan`'s schema).
+This is version 1 of the multi-mode format; :func:`~nonprehensile.planning.plan_file.load_plan`
+reads it, the single-mode version 1 and today's one format, as a
+:class:`~nonprehensile.planning.plan.Plan`.
 """
 
 from __future__ import annotations
@@ -46,7 +47,6 @@ from nonprehensile.planning.replay import EMPTY_PLAN, ReplayReport, SegmentRepla
 from nonprehensile.planning.result import (
     MODE_NAMES,
     PlanPathFile,
-    PlanResult,
     _Num,
     _plan_params,
     _Row3,
@@ -55,7 +55,7 @@ from nonprehensile.planning.result import (
 )
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
-__all__ = ["HybridPlanFile", "hybrid_plan_from_json_dict", "load_hybrid_plan", "load_any_plan", "TIME_TOL"]
+__all__ = ["HybridPlanFile", "hybrid_plan_from_json_dict", "load_hybrid_plan", "TIME_TOL"]
 
 #: Slack (s) on the times that must agree: segment i + 1 starts where segment i ends, the
 #: plan's ``duration_s`` is the last segment's end, and jumps fall within the plan.
@@ -407,31 +407,3 @@ def load_hybrid_plan(path: str | Path) -> HybridPlanResult:
     """Read and validate a multi-mode plan file (``nonprehensile plan TASK --out`` of a
     multi-mode task); every error is one ``ValueError`` line naming the file and the field."""
     return hybrid_plan_from_json_dict(read_json(path), f"{path}: ")
-
-
-def load_any_plan(path: str | Path) -> PlanResult | HybridPlanResult:
-    """A plan file of either kind, by its ``format``: a :class:`HybridPlanResult` for
-    ``"nonprehensile-hybrid-plan"``, a single-mode :class:`PlanResult` for a file without a
-    format (``schema_version``); one ``ValueError`` line naming the file otherwise.
-
-    Examples
-    --------
-    >>> import json, tempfile, pathlib
-    >>> f = pathlib.Path(tempfile.mkdtemp()) / "plan.json"
-    >>> _ = f.write_text(json.dumps({"format": "gcode"}))
-    >>> try:
-    ...     load_any_plan(f)
-    ... except ValueError as exc:
-    ...     print(str(exc).split(": ", 1)[1])
-    format: unknown plan format 'gcode' (expected 'nonprehensile-hybrid-plan', or a single-mode plan without one)
-    """
-    data = read_json(path)
-    if isinstance(data, dict) and "format" in data:
-        if data["format"] != HYBRID_FORMAT:
-            raise ValueError(f"{path}: format: unknown plan format {data['format']!r} (expected {HYBRID_FORMAT!r}, "
-                             "or a single-mode plan without one)")
-        return hybrid_plan_from_json_dict(data, f"{path}: ")
-    try:
-        return PlanResult.from_json_dict(data)
-    except ValueError as exc:
-        raise ValueError(f"{path}: {exc}") from None

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
-from nonprehensile.planning.result import PlanPath, PlanStatus, frozen_array
+from nonprehensile.planning.result import PlanPath, frozen_array
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HYBRID_SCHEMA_VERSION",
@@ -195,22 +195,6 @@ class HybridPlanResult:
                 "peak_angular_speed_rad_s": float(np.abs(z[:, THD_M]).max()),
                 "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
                 "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
-
-    def to_plan(self, settings: Any = None) -> Any:
-        """This result as a :class:`~nonprehensile.planning.plan.Plan` (``settings``: the
-        task's :class:`~nonprehensile.planning.plan.PlanSettings`)."""
-        from nonprehensile.planning.plan import Diagnostics, Plan, Segment
-
-        # a segment's step: its path's (every node k dt after its first but a bridge's tail)
-        segs = tuple(Segment(s.combination, s.mode, s.face, s.path, _step(s.path), s.samples, 0, s.seed, s.bridged)
-                     for s in self.segments)
-        diag = Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, message=self.message,
-                           time_limited=self.time_limited, sequences_tried=self.sequences_tried,
-                           attempts=self.attempts, time_sequence_s=self.time_sequence_s,
-                           time_segments_s=self.time_segments_s)
-        return Plan(PlanStatus(self.status.value), self.planner, self.task, self.seed, self.params,
-                    self.settings if settings is None else settings, self.start_z, segs,
-                    self.jumps, diag, "multi-mode", self.sequence, self.replay)
 
     def to_json_dict(self) -> dict[str, Any]:
         p = self.params

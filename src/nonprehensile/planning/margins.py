@@ -195,7 +195,7 @@ def plan_margins(plan: Any, params: Any = None) -> PlanMargins:
 
     Parameters
     ----------
-    plan : PlanResult or HybridPlanResult
+    plan : Plan (or either planner's result)
     params : nonprehensile.model.Params, optional
         The parameters to compute the forces in; default the plan's own (``plan.params``).
 
@@ -222,7 +222,7 @@ def plan_margins(plan: Any, params: Any = None) -> PlanMargins:
     ...     plan_margins({"path": []})
     ... except ValueError as exc:
     ...     print(exc)
-    plan: expected a PlanResult or a HybridPlanResult (got dict)
+    plan: expected a Plan (got dict); read plan files with planning.plan_file.load_plan
     """
     from nonprehensile.model import Params
     from nonprehensile.model.dynamics import contact_dynamics

@@ -5,7 +5,8 @@ A single-mode planner (:mod:`~nonprehensile.planning.rrt`) and the multi-mode pl
 (:class:`~nonprehensile.planning.result.PlanResult`,
 :class:`~nonprehensile.planning.hybrid_result.HybridPlanResult`); what reads a plan (replay,
 control, the viewers, the arm, the CLI) reads a :class:`Plan`, made from either by
-:func:`as_plan`.  A single-mode plan is one segment and no jump.
+:func:`as_plan` (here, so that the planners' records know nothing of it).  A single-mode plan
+is one segment and no jump.
 
 A plan carries the task's settings it was made with (:class:`PlanSettings`: margins, palm
 limits, each mode's workspace and input box), so that a plan made from a user's own task file
@@ -23,11 +24,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
-from nonprehensile.planning.hybrid_result import Attempt, PlanJump
+from nonprehensile.planning.hybrid_result import Attempt, HybridPlanResult, PlanJump, _step
 from nonprehensile.planning.limits import Margins, PalmLimits
-from nonprehensile.planning.result import PlanPath, PlanStatus, PlanTree, frozen_array
+from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array
 
-__all__ = ["Plan", "Segment", "Jump", "Diagnostics", "PlanSettings", "ModeBox", "as_plan", "LEVELS"]
+__all__ = ["Plan", "Segment", "Jump", "Diagnostics", "PlanSettings", "ModeBox", "as_plan", "is_plan_source", "LEVELS"]
 
 #: Which planner level made a plan: one tree in one mode, or the two-level hybrid planner.
 LEVELS = ("single-mode", "multi-mode")
@@ -263,9 +264,45 @@ class Plan(_Equal):
                 "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
 
 
+def _from_single_mode(r: PlanResult, settings: PlanSettings | None) -> Plan:
+    """A single-mode planner's result: one segment, no jump."""
+    from nonprehensile.model.geometry import face_index
+    from nonprehensile.model.layout import TH_O
+
+    # a single-mode plan keeps the face of its start throughout (its propagator's)
+    comb = r.path.combinations[0] if r.path.combinations else ""
+    seg = Segment(comb, r.mode, face_index(float(r.start_z[TH_O])), r.path, r.dt, r.samples,
+                  r.iterations, r.seed, False, tuple(r.stats.items()), r.tree)
+    diag = Diagnostics(r.samples, r.iterations, r.time_s, r.compile_time_s, r.goal, r.tolerance, r.goal_distance)
+    return Plan(r.status, r.planner, r.task, r.seed, r.params, r.settings if settings is None else settings,
+                r.start_z, (seg,), (), diag, "single-mode")
+
+
+def _from_multi_mode(r: HybridPlanResult, settings: PlanSettings | None) -> Plan:
+    """The hybrid planner's result: its segments and jumps."""
+    # a segment's step: its path's (every node k dt after its first but a bridge's tail)
+    segs = tuple(Segment(s.combination, s.mode, s.face, s.path, _step(s.path), s.samples, 0, s.seed, s.bridged)
+                 for s in r.segments)
+    diag = Diagnostics(r.samples, r.iterations, r.time_s, r.compile_time_s, message=r.message,
+                       time_limited=r.time_limited, sequences_tried=r.sequences_tried, attempts=r.attempts,
+                       time_sequence_s=r.time_sequence_s, time_segments_s=r.time_segments_s)
+    return Plan(PlanStatus(r.status.value), r.planner, r.task, r.seed, r.params,
+                r.settings if settings is None else settings, r.start_z, segs, r.jumps, diag, "multi-mode",
+                r.sequence, r.replay)
+
+
+#: How each planner's record becomes a Plan, by its exact type.
+_FROM: dict[type, Any] = {PlanResult: _from_single_mode, HybridPlanResult: _from_multi_mode}
+
+
+def is_plan_source(obj: Any) -> bool:
+    """Whether :func:`as_plan` reads ``obj``: a Plan or a planner's result."""
+    return isinstance(obj, Plan) or type(obj) in _FROM
+
+
 def as_plan(source: Any, settings: PlanSettings | None = None) -> Plan:
-    """``source`` as a :class:`Plan`: a Plan as it is, a planner's result through its own
-    ``to_plan`` (``settings``: the task's, where the caller has the task).
+    """``source`` as a :class:`Plan`: a Plan as it is, a planner's result made into one
+    (``settings``: the task's, where the caller has the task; default the result's own).
 
     Examples
     --------
@@ -277,8 +314,8 @@ def as_plan(source: Any, settings: PlanSettings | None = None) -> Plan:
     """
     if isinstance(source, Plan):
         return source
-    to_plan = getattr(type(source), "to_plan", None)
-    if to_plan is None:
+    convert = _FROM.get(type(source))
+    if convert is None:
         raise ValueError(f"plan: expected a Plan (got {type(source).__name__}); "
                          "read plan files with planning.plan_file.load_plan")
-    return to_plan(source, settings)
+    return convert(source, settings)

@@ -11,6 +11,7 @@ file and the field.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -27,7 +28,7 @@ from nonprehensile.planning.hybrid_file import (
 )
 from nonprehensile.planning.hybrid_result import HYBRID_FORMAT
 from nonprehensile.planning.limits import Margins, PalmLimits
-from nonprehensile.planning.plan import LEVELS, Diagnostics, ModeBox, Plan, PlanSettings, Segment
+from nonprehensile.planning.plan import LEVELS, Diagnostics, ModeBox, Plan, PlanSettings, Segment, as_plan
 from nonprehensile.planning.result import (
     MODE_NAMES,
     PlanResult,
@@ -94,9 +95,10 @@ class SettingsFile(_Strict):
 
 
 class SegmentFileV2(_Strict):
-    """``segments.i`` (:class:`~nonprehensile.planning.plan.Segment`)."""
+    """``segments.i`` (:class:`~nonprehensile.planning.plan.Segment`); ``combination`` is ``""``
+    only for a segment without a step (a single-mode search that never left its start)."""
 
-    combination: _Comb
+    combination: _Comb | Literal[""]
     mode: Literal[MODE_NAMES]  # type: ignore[valid-type]
     face: Annotated[int, Strict(), Field(ge=-1000, le=1000)]
     dt: Annotated[_Num, Field(ge=0, le=1.0)]
@@ -112,7 +114,10 @@ class SegmentFileV2(_Strict):
     def _one_mode(self) -> SegmentFileV2:
         from nonprehensile.model import MODE_OF
 
-        if MODE_OF[self.combination] != self.mode:
+        if self.combination == "":
+            if self.path.combinations:
+                raise ValueError("combination: empty, but the path has steps")
+        elif MODE_OF[self.combination] != self.mode:
             raise ValueError(f"mode: {self.combination} is a combination of mode {MODE_OF[self.combination]}, "
                              f"not {self.mode}")
         for i, c in enumerate(self.path.combinations):
@@ -256,11 +261,11 @@ def plan_from_json_dict(data: Any, prefix: str = "") -> Plan:
     fmt = data.get("format")
     if fmt is None:  # version 1 of a single-mode plan
         try:
-            return PlanResult.from_json_dict(data).to_plan()
+            return as_plan(PlanResult.from_json_dict(data))
         except ValueError as exc:
             raise ValueError(f"{prefix}{exc}") from None
     if fmt == HYBRID_FORMAT:  # version 1 of a multi-mode plan
-        return hybrid_plan_from_json_dict(data, prefix).to_plan()
+        return as_plan(hybrid_plan_from_json_dict(data, prefix))
     if fmt != PLAN_FORMAT:
         raise ValueError(f"{prefix}format: unknown plan format {fmt!r} (expected {PLAN_FORMAT!r}; older files: "
                          f"{HYBRID_FORMAT!r}, or a single-mode plan without one)")
@@ -272,7 +277,7 @@ def plan_from_json_dict(data: Any, prefix: str = "") -> Plan:
         raise ValueError(f"{prefix}nested too deeply") from None
 
 
-def load_plan(path: str | Path) -> Plan:
+def load_plan(path: str | os.PathLike[str]) -> Plan:
     """Read and validate a plan file of any version (module docstring).
 
     Examples
@@ -286,10 +291,10 @@ def load_plan(path: str | Path) -> Plan:
     ...     print(str(exc).split(": ", 1)[1].split(" (")[0])
     format: unknown plan format 'gcode'
     """
-    return plan_from_json_dict(read_json(path), f"{path}: ")
+    return plan_from_json_dict(read_json(Path(path)), f"{path}: ")
 
 
-def save_plan(plan: Plan, path: str | Path, include_tree: bool = False) -> None:
+def save_plan(plan: Plan, path: str | os.PathLike[str], include_tree: bool = False) -> None:
     """Write ``plan`` to ``path`` (version :data:`PLAN_SCHEMA_VERSION`)."""
     import json
 

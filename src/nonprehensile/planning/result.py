@@ -214,23 +214,6 @@ class PlanResult:
             "path_length": self.path.n_steps, "duration_s": self.path.n_steps * self.dt,
         }
 
-    def to_plan(self, settings: Any = None) -> Any:
-        """This result as a :class:`~nonprehensile.planning.plan.Plan`: one segment, no jump
-        (``settings``: the task's :class:`~nonprehensile.planning.plan.PlanSettings`)."""
-        from nonprehensile.model.geometry import face_index
-        from nonprehensile.model.layout import TH_O
-        from nonprehensile.planning.plan import Diagnostics, Plan, Segment
-
-        # a single-mode plan keeps the face of its start throughout (its propagator's)
-        comb = self.path.combinations[0] if self.path.combinations else ""
-        seg = Segment(comb, self.mode, face_index(float(self.start_z[TH_O])), self.path, self.dt, self.samples,
-                      self.iterations, self.seed, False, tuple(self.stats.items()), self.tree)
-        diag = Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, self.goal,
-                           self.tolerance, self.goal_distance)
-        return Plan(self.status, self.planner, self.task, self.seed, self.params,
-                    self.settings if settings is None else settings, self.start_z, (seg,), (),
-                    diag, "single-mode")
-
     def to_json_dict(self, include_tree: bool = False) -> dict[str, Any]:
         d = {
             "schema_version": SCHEMA_VERSION,

@@ -512,22 +512,22 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
 
     Parameters
     ----------
-    result : PlanResult, HybridPlanResult or ExecutionResult
-    plan : PlanResult or HybridPlanResult, optional
+    result : Plan (or a planner's result) or ExecutionResult
+    plan : Plan (or a planner's result), optional
         For an execution, the plan it executed (its task, in the title); the faces are the
         execution's own.
     title : str, optional
         Replaces the result's own one-line title.
     """
-    from nonprehensile.planning.plan import Plan
+    from nonprehensile.planning.plan import is_plan_source
 
-    if isinstance(result, Plan) or hasattr(type(result), "to_plan"):
+    if is_plan_source(result):
         m = _plan_motion(result)
         return m if title is None else replace(m, title=str(title))
     from nonprehensile.control.execute import ExecutionResult
 
     if not isinstance(result, ExecutionResult):
-        raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
+        raise ValueError(f"result: expected a Plan (or a planner's result) or an ExecutionResult "
                          f"(got {type(result).__name__})")
     loop = "closed loop" if result.feedback else "open loop"
     held = "held" if result.mode_sequence_held else "not held"
@@ -561,9 +561,9 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
 
 
 def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None) -> tuple[Motion, Any]:
-    """Read a plan file (either kind) or an execution file; ``(motion, result)`` where
-    ``result`` is the plan (a plan file) or the execution's JSON object (with its plan under
-    ``"_plan"``).
+    """Read a plan file (either kind, any version) or an execution file; ``(motion, result)``
+    where ``result`` is the :class:`~nonprehensile.planning.plan.Plan` (a plan file) or the
+    execution's JSON object (with its plan under ``"_plan"``).
 
     For an execution file the plan it executed is ``plan_path`` or, without it, the file its
     ``plan`` field names, relative to the execution file's own folder (never the current one),
@@ -572,7 +572,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
     the file and the field.
     """
     from nonprehensile.files import read_json
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
     path = Path(path)
     data = read_json(path)
@@ -582,7 +582,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
         return motion, {**data, "_plan": plan, "_plan_path": str(plan_path)}
     if plan_path is not None:
         raise ValueError(f"{path}: --plan is only for an execution file (this is a plan)")
-    plan = load_any_plan(path)
+    plan = load_plan(path)  # any version
     try:
         return _plan_motion(plan), plan
     except NothingToAnimate as exc:

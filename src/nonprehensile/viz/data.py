@@ -243,13 +243,13 @@ def execution_plan(data: Any, execution_path: str | os.PathLike[str], plan_path:
     ``required=False`` an older file whose plan is not there (or does not load) gives
     ``(None, None)``.
     """
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
     src = f"{os.fspath(execution_path)}: "
     if not isinstance(data, dict):
         raise ValueError(f"{src}expected a JSON object")
     if plan_path is not None:
-        plan = load_any_plan(plan_path)
+        plan = load_plan(plan_path)
         _check_task_seed(data, plan, f"--plan: {os.fspath(plan_path)}")
         return plan, Path(plan_path)
     given = data.get("plan")
@@ -266,7 +266,7 @@ def execution_plan(data: Any, execution_path: str | os.PathLike[str], plan_path:
             raise ValueError(f"{src}plan: its plan file {given!r} was not found beside the execution (give it "
                              "with --plan)")
         try:
-            plan = load_any_plan(found)
+            plan = load_plan(found)
         except ValueError:
             if not required:
                 return None, None
@@ -284,29 +284,26 @@ def execution_plan(data: Any, execution_path: str | os.PathLike[str], plan_path:
         raise ValueError(f"{src}plan: its plan file {given!r} was not found (relative to the execution's "
                          f"folder: {found}; give it with --plan)")
     if file_sha256(found) == digest:
-        return load_any_plan(found), found
+        return load_plan(found), found
     try:
-        plan = load_any_plan(found)
+        other: Any = load_plan(found)
     except ValueError:
-        plan = None
-    if plan is not None:
-        _check_task_seed(data, plan, f"{src}plan: {found}")  # another task or seed: said so
+        other = None
+    if other is not None:
+        _check_task_seed(data, other, f"{src}plan: {found}")  # another task or seed: said so
     raise ValueError(f"{src}plan: {found} is not the plan the execution ran (its SHA-256 differs from "
                      f"plan_sha256: re-planned or edited since; give the plan with --plan)")
 
 
 def first_face(plan: Any) -> int | None:
-    """The face a plan starts on (a multi-mode plan's first segment's, a single-mode plan's
-    start's); ``None`` without a plan."""
-    from nonprehensile.model.geometry import face_index
-    from nonprehensile.model.layout import TH_O
-
+    """The face a :class:`~nonprehensile.planning.plan.Plan` starts on (its first segment's);
+    ``None`` without a plan or a segment."""
     if plan is None:
         return None
-    segs = getattr(plan, "segments", None)
-    if segs is not None:
-        return int(segs[0].face) if segs else None
-    return int(face_index(float(plan.start_z[TH_O])))
+    from nonprehensile.planning.plan import as_plan
+
+    segs = as_plan(plan).segments
+    return int(segs[0].face) if segs else None
 
 
 def segment_starts(segment: Any) -> NDArray[np.int64]:

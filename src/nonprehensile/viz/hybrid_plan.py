@@ -1,4 +1,4 @@
-"""Picture of a multi-mode plan, drawn from :class:`~nonprehensile.planning.hybrid.HybridPlanResult` data only."""
+"""Picture of a multi-mode plan, drawn from its :class:`~nonprehensile.planning.plan.Plan` data only."""
 
 from __future__ import annotations
 
@@ -26,7 +26,8 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     jumps marked (× an impact, ○ a jump without one). Right: the object's angle in W against
     time (solid) and its angle on the palm θ_o (dashed), coloured the same way, the combinations
     shaded and each jump a vertical line (solid an impact, dashed otherwise), as in
-    :mod:`nonprehensile.viz.time_plots`. Returns the matplotlib figure.
+    :mod:`nonprehensile.viz.time_plots`. ``result``: a :class:`~nonprehensile.planning.plan.Plan`
+    (or the hybrid planner's result). Returns the matplotlib figure.
 
     Examples
     --------
@@ -41,7 +42,9 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
     from matplotlib.figure import Figure
 
     from nonprehensile.model.geometry import object_pose_world
+    from nonprehensile.planning.plan import as_plan
 
+    result = as_plan(result)
     p = result.params
     fig = Figure(figsize=(11, 4.8), layout="constrained")  # not pyplot's: nothing to close
     ax0, ax1 = fig.subplots(1, 2)

@@ -135,10 +135,13 @@ def _margin_rows(plan: Any, params: Any = None) -> list[tuple[str, str]]:
 
 
 def _plan_rows(plan: Any) -> list[tuple[str, str]]:
-    status = getattr(plan.status, "value", plan.status)
+    from nonprehensile.planning.plan import as_plan
+
+    plan = as_plan(plan)
+    d = plan.diagnostics
     rows = [("task", plan.task or "(none)"), ("planner", f"{plan.planner}, seed {plan.seed}"),
-            ("status", str(status))]
-    if getattr(plan, "segments", None) is not None:
+            ("status", str(plan.status.value))]
+    if plan.multi_mode:
         rows.append(("mode sequence", " -> ".join(plan.sequence) if plan.sequence else "(not solved)"))
         rows.append(("segments", "; ".join(f"{s.combination} ({s.mode}) {s.path.n_steps} steps, "
                                            f"{s.path.times[-1] - s.path.times[0]:.3f} s, {s.samples} samples"
@@ -147,16 +150,17 @@ def _plan_rows(plan: Any) -> list[tuple[str, str]]:
                                         f"{', impact' if j.impact else ''})" for j in plan.jumps) or "none"))
         dur = sum(s.path.times[-1] - s.path.times[0] for s in plan.segments)
         rows.append(("duration", f"{dur:.3f} s"))
-        rows.append(("planning", f"{plan.time_s:.3f} s (+ {plan.compile_time_s:.1f} s compiling kernels)"))
+        rows.append(("planning", f"{d.time_s:.3f} s (+ {d.compile_time_s:.1f} s compiling kernels)"))
         if plan.replay is not None:
             rows.append(("open-loop replay", "matched" if plan.replay.ok else f"diverged: {plan.replay.reason}"))
     else:
-        combos = " -> ".join(dict.fromkeys(plan.path.combinations))
-        rows.append(("mode", f"{plan.mode} ({combos})"))
-        rows.append(("duration", f"{plan.path.times[-1] - plan.path.times[0]:.3f} s, {plan.path.n_steps} steps of "
-                                 f"{plan.dt:g} s"))
-        rows.append(("planning", f"{plan.samples} samples in {plan.time_s:.3f} s (+ {plan.compile_time_s:.1f} s "
-                                 f"compiling kernels); goal distance {plan.goal_distance:.4f}"))
+        (seg,) = plan.segments
+        combos = " -> ".join(dict.fromkeys(seg.path.combinations))
+        rows.append(("mode", f"{seg.mode} ({combos})"))
+        rows.append(("duration", f"{seg.path.times[-1] - seg.path.times[0]:.3f} s, {seg.path.n_steps} steps of "
+                                 f"{seg.dt:g} s"))
+        rows.append(("planning", f"{d.samples} samples in {d.time_s:.3f} s (+ {d.compile_time_s:.1f} s "
+                                 f"compiling kernels); goal distance {d.goal_distance:.4f}"))
     rows.extend(_margin_rows(plan))
     rows.append(("success", "yes" if plan.status else "no"))  # both statuses are truthy only when solved
     return rows
@@ -233,7 +237,7 @@ def _plots(source: Any, kind: str, dpi: float, params: Any = None,
 
         add("Paths: the object's (solid) and the palm's (dashed) by mode, and the object's angle against "
             "time; the jumps marked.", lambda: plot_hybrid_plan(source))
-    if kind == "plan" and getattr(source, "tree", None) is not None:
+    if kind == "plan" and source.segments[0].tree is not None:
         from nonprehensile.viz.tree import plot_tree
 
         add("The planning tree and the path (configuration, velocity and angle), with the goal box and "
@@ -495,8 +499,8 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         motion, result = load_motion(path, plan_path=plan_path)
     except NothingToAnimate as exc:  # a plan without a step: its summary alone
         plan = exc.result
-        kind = "hybrid plan" if getattr(plan, "segments", None) is not None else "plan"
-        title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {getattr(plan.status, 'value', plan.status)}"
+        kind = "hybrid plan" if plan.multi_mode else "plan"
+        title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {plan.status.value}"
         body = '<h2>Animation</h2><p class="muted">The plan has no steps: nothing to animate or plot.</p>'
         page = _page(title, f"{kind} from {os.fspath(path)}", _plan_rows(plan), body, [], [], _version())
         return Report(page, kind, title, 0, ())

@@ -1,9 +1,8 @@
 """Time plots of a plan or an execution: its states, its palm inputs, and its contact forces
 against the friction-cone limits, drawn from result data only.
 
-Every function takes a *source*: a :class:`~nonprehensile.planning.result.PlanResult`, a
-:class:`~nonprehensile.planning.hybrid.HybridPlanResult`, a
-:class:`~nonprehensile.control.execute.ExecutionResult`, or the path of a plan file
+Every function takes a *source*: a :class:`~nonprehensile.planning.plan.Plan` (or either
+planner's result), a :class:`~nonprehensile.control.execute.ExecutionResult`, or the path of a plan file
 (``nonprehensile plan --out``) or an execution file (``nonprehensile execute --out``,
 ``execution.json``).  :func:`time_series` turns it into one :class:`TimeSeries` (nodes, the
 inputs held over each step, the combination of each step, the jumps, and what the task asks
@@ -310,13 +309,13 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None,
 
     Parameters
     ----------
-    source : PlanResult, HybridPlanResult, ExecutionResult, TimeSeries, str or Path
+    source : Plan (or a planner's result), ExecutionResult, TimeSeries, str or Path
         A file is a plan file or an execution file (``execution.json``: its ``plan`` entry is
         read, where the file is there, for the block's parameters and the task).
     task : Task or HybridTask, optional
-        The task the plan was made for (margins, palm limits, input box); default the built-in
-        task the plan names, or none (a user's task file: the limits are not drawn).
-    plan : PlanResult or HybridPlanResult, optional
+        The task the plan was made for (margins, palm limits, input box); default the plan's
+        settings snapshot, else (a version-1 plan file) the built-in task the plan names, or none.
+    plan : Plan (or a planner's result), optional
         For an :class:`ExecutionResult`: the plan it ran (its task's limits; drawn dashed by
         :func:`plot_states`).  An execution file names its own, relative to its folder, with its
         task, seed and SHA-256 (:func:`~nonprehensile.viz.data.execution_plan`: another plan
@@ -342,11 +341,11 @@ def time_series(source: Any, *, task: Any = None, plan: Any = None,
     source: expected a plan, a multi-mode plan, an execution or a file of one (got int)
     """
     from nonprehensile.control.execute import ExecutionResult
-    from nonprehensile.planning.plan import Plan, as_plan
+    from nonprehensile.planning.plan import as_plan, is_plan_source
 
     if isinstance(source, TimeSeries):
         return source
-    if isinstance(source, Plan) or hasattr(type(source), "to_plan"):
+    if is_plan_source(source):
         return _from_plan(as_plan(source), task)
     if isinstance(source, ExecutionResult):
         seq = " → ".join(source.mode_sequence)

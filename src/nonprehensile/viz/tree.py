@@ -1,6 +1,6 @@
 """The planning tree and its solution path, like the thesis's figure 8.3, from result data only.
 
-:func:`plot_tree` draws a single-mode :class:`~nonprehensile.planning.result.PlanResult`'s
+:func:`plot_tree` draws a single-mode :class:`~nonprehensile.planning.plan.Plan`'s
 tree (``keep_tree``, or a plan file holding one) in the task's planning frame (W for a grasp,
 relative to the palm M for every other mode), side by side: the configuration tree (x, y),
 the velocity tree (ẋ, ẏ) and, where asked, the angle (θ, θ̇).  Each panel has the goal box
@@ -34,16 +34,22 @@ TREE_PANELS = {
 _TREE, _PATH, _GOAL, _BOUNDS = "0.55", "tab:red", "tab:green", "0.15"
 
 
-def _workspace(result: Any, task: Any) -> tuple[np.ndarray, np.ndarray] | None:
-    """(lo, hi) of the planning state (6,), from ``task`` or the built-in task the plan names."""
-    if task is None and result.task:
+def _workspace(plan: Any, task: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """(lo, hi) of the planning state (6,), from ``task``, the plan's settings snapshot or the
+    built-in task the plan names."""
+    mode = plan.segments[0].mode
+    box = plan.settings.box(mode) if task is None and plan.settings is not None else None
+    if box is not None:
+        lo, hi = box.workspace.bounds()
+        return np.asarray(lo, float), np.asarray(hi, float)
+    if task is None and plan.task:
         from nonprehensile.planning.tasks import builtin_task_names, load_task
 
-        if result.task in builtin_task_names():
-            task = load_task(result.task)
+        if plan.task in builtin_task_names():
+            task = load_task(plan.task)
     if task is None:
         return None
-    ws = task.workspace if hasattr(task, "workspace") else task.settings(result.mode).workspace
+    ws = task.workspace if hasattr(task, "workspace") else task.settings(mode).workspace
     lo, hi = ws.bounds()
     return np.asarray(lo, float), np.asarray(hi, float)
 
@@ -57,7 +63,7 @@ def _box(ax: Any, lo: tuple[float, float], hi: tuple[float, float], gid: str, **
     return rect
 
 
-def _panel(ax: Any, name: str, result: Any, states: np.ndarray | None, parent: np.ndarray | None,
+def _panel(ax: Any, name: str, diagnostics: Any, states: np.ndarray | None, parent: np.ndarray | None,
            path: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None, frame: str) -> None:
     from matplotlib.collections import LineCollection
 
@@ -70,7 +76,7 @@ def _panel(ax: Any, name: str, result: Any, states: np.ndarray | None, parent: n
         lc = LineCollection(seg, colors=_TREE, linewidths=0.35, alpha=alpha, rasterized=True, zorder=1)
         lc.set_gid("tree")
         ax.add_collection(lc)
-    goal, tol = np.asarray(result.goal, float), np.asarray(result.tolerance, float)
+    goal, tol = np.asarray(diagnostics.goal, float), np.asarray(diagnostics.tolerance, float)
     _box(ax, (goal[i] - tol[i], goal[j] - tol[j]), (goal[i] + tol[i], goal[j] + tol[j]), "goal-box",
          facecolor=_GOAL, alpha=0.25, edgecolor=_GOAL, lw=1.2, zorder=2)
     if bounds is not None:
@@ -117,8 +123,8 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
 
     Parameters
     ----------
-    result : PlanResult
-        With its ``tree`` (``plan(..., keep_tree=True)``, or a plan file holding one); without
+    result : Plan, or a single-mode planner's result
+        A single-mode plan with its ``tree`` (``plan(..., keep_tree=True)``, or a plan file holding one); without
         one, the path, the boxes and the marks are drawn and the title says so.
     ax : matplotlib Axes, optional
         Draw only the configuration panel into this axes (of the caller's figure).
@@ -152,15 +158,21 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
             raise ValueError(f"panels: unknown panel {name!r} (known: {', '.join(TREE_PANELS)})")
     if isinstance(max_edges, bool) or not isinstance(max_edges, int) or max_edges < 0:
         raise ValueError(f"max_edges: must be an integer >= 0 (got {max_edges!r})")
-    tree = result.tree
+    from nonprehensile.planning.plan import as_plan
+
+    plan = as_plan(result)
+    if plan.multi_mode or len(plan.segments) != 1:
+        raise ValueError("result: expected a single-mode plan (a multi-mode plan: viz.hybrid_plan.plot_hybrid_plan)")
+    seg, diag = plan.segments[0], plan.diagnostics
+    tree = seg.tree
     states = parent = None
     if tree is not None and max_edges > 0:
         n = min(tree.states.shape[0], max_edges + 1)
         states, parent = np.asarray(tree.states[:n], float), np.asarray(tree.parent[:n])
-    grasp = result.mode == "grasp"
-    path = np.asarray(result.path.object_world if grasp else result.path.object_palm, float)
+    grasp = seg.mode == "grasp"
+    path = np.asarray(seg.path.object_world if grasp else seg.path.object_palm, float)
     frame = "W" if grasp else "M"
-    bounds = _workspace(result, task)
+    bounds = _workspace(plan, task)
     if ax is not None:
         fig, axes = ax.figure, [ax]
         panels = ("configuration",)
@@ -170,11 +182,11 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
         fig = Figure(figsize=(5.2 * len(panels), 5.4), layout="constrained")
         axes = list(np.ravel(fig.subplots(1, len(panels), squeeze=False)))
     for a, name in zip(axes, panels):
-        _panel(a, name, result, states, parent, path, bounds, frame)
+        _panel(a, name, diag, states, parent, path, bounds, frame)
         a.set_title(f"{name} tree" if _edges_drawn(states) else f"{name}", fontsize=10)
     edges = _edges_drawn(states)
     handles = [Line2D([], [], color=_TREE, lw=0.8, label=f"tree ({edges:,} edges)")] if edges else []
-    handles += [Line2D([], [], color=_PATH, lw=1.8, label=f"solution path ({result.path.n_steps} steps)"),
+    handles += [Line2D([], [], color=_PATH, lw=1.8, label=f"solution path ({seg.path.n_steps} steps)"),
                Line2D([], [], ls="", marker="o", color="k", label="start"),
                Line2D([], [], ls="", marker="*", color=_GOAL, mec="k", ms=11, label="goal"),
                Line2D([], [], ls="", marker="X", color=_PATH, mec="k", label="path's end"),
@@ -191,8 +203,8 @@ def plot_tree(result: Any, ax: Any = None, max_edges: int = 200_000, *, task: An
         notes.append("no tree in the result")
     elif tree.states.shape[0] - 1 > edges:
         notes.append(f"first {edges:,} of {tree.states.shape[0] - 1:,} edges")
-    title = (f"{result.planner} {result.task or ''} (seed {result.seed}): {result.status.value}, "
-             f"{result.samples:,} nodes, goal distance {result.goal_distance:.3f}; object {where}")
+    title = (f"{plan.planner} {plan.task or ''} (seed {plan.seed}): {plan.status.value}, "
+             f"{diag.samples:,} nodes, goal distance {diag.goal_distance:.3f}; object {where}")
     if ax is None:
         fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
         fig.suptitle(title + ("\n" + "; ".join(notes) if notes else ""), fontsize=10)
