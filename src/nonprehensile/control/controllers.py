@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -35,6 +35,9 @@ from ._timing import TIME_SLACK_S, _step_index, _within
 from .input_search import nearest_passing
 from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE, linearize_roll, reduce
 from .lqr import lqr
+
+if TYPE_CHECKING:  # the planned path's type only: control reads plans, planning knows no control
+    from nonprehensile.planning.result import PlanPath
 
 __all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
            "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",
@@ -493,7 +496,7 @@ class Segment:
 
     combination: str
     face: int
-    path: object
+    path: PlanPath
 
 
 def plan_segments(plan: object) -> tuple[Segment, ...]:
@@ -614,23 +617,23 @@ class SlideTracking:
         object.__setattr__(self, "_targets", {f"N_{self.low_corner}": f[0] * w, f"N_{hi}": f[1] * w})
 
     @classmethod
-    def design(cls, path: object, params: Params | None = None, *, combination: str | None = None,
+    def design(cls, path: PlanPath, params: Params | None = None, *, combination: str | None = None,
                face: int | None = None, **kwargs: object) -> SlideTracking:
         """From a planned slide (a PlanPath or a segment's path: ``times``, ``z``, ``palm_accel``)."""
         from nonprehensile.model.geometry import face_index
 
         from .tvlqr import SegmentCoordinates
 
-        z = np.asarray(path.z, dtype=float)  # type: ignore[attr-defined]
-        u = np.asarray(path.palm_accel, dtype=float)  # type: ignore[attr-defined]
+        z = np.asarray(path.z, dtype=float)
+        u = np.asarray(path.palm_accel, dtype=float)
         p = params if params is not None else getattr(path, "params", None) or Params()
-        comb = combination if combination is not None else str(path.combinations[0])  # type: ignore[attr-defined]
+        comb = combination if combination is not None else str(path.combinations[0])
         fc = int(face) if face is not None else face_index(float(z[0][TH_O]))
         coords = SegmentCoordinates(p, comb, fc, z[0])
         # the corner the friction's moment unloads: the smaller planned normal force
         sols = [contact_dynamics(p, zk, uk, comb, fc).margins for zk, uk in zip(z[:-1], u)]
         low = "A" if np.median([m["N_A"] for m in sols]) < np.median([m["N_B"] for m in sols]) else "B"
-        return cls(p, comb, fc, np.asarray(path.times, dtype=float), np.array([coords.reduce(zk) for zk in z]), u,  # type: ignore[attr-defined]
+        return cls(p, comb, fc, np.asarray(path.times, dtype=float), np.array([coords.reduce(zk) for zk in z]), u,
                    z[0], low, **kwargs)  # type: ignore[arg-type]
 
     @property
@@ -689,8 +692,8 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
                     tail_u_max: ArrayLike = (25.0, 25.0, 250.0), slide_control: str = "forces",
                     slide_forces: tuple[float, float] = DEFAULT_SLIDE_FORCES, slide_omega: float = 20.0,
                     balance_from: str = "transition", rest_offset: ArrayLike = DEFAULT_REST_OFFSET) -> PlanController:
-    """The controller of a :class:`~nonprehensile.planning.hybrid.HybridPlanResult` or a
-    single-mode :class:`~nonprehensile.planning.result.PlanResult`.
+    """The controller of a :class:`~nonprehensile.planning.plan.Plan` (or a planner's result,
+    read as one).
 
     With ``feedback``: grasp segments track with :class:`GraspTracking`; roll (FN, NF) and
     slide (LL, RR) segments with a :class:`~.tvlqr.TVLQR` along the planned path (with
@@ -728,8 +731,11 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     offset = np.asarray(rest_offset, dtype=float).reshape(-1)
     if offset.shape != (2,) or not np.all(np.isfinite(offset)) or np.any(np.abs(offset) > 1.0):
         raise ValueError(f"rest_offset: two finite numbers within ±1 m (got {rest_offset!r})")
+    from nonprehensile.planning.plan import as_plan
+
+    plan = as_plan(plan)
     segments = plan_segments(plan)
-    params = plan.params if params is None else params  # type: ignore[attr-defined]
+    params = plan.params if params is None else params
     _check_params(params)
     last = segments[-1]
     b: BalanceLQR | None = None
@@ -737,28 +743,28 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
     early = feedback and last.combination == "FN" and balance_from == "transition" and len(segments) > 1
     if feedback and last.combination == "FN":
         if early:
-            pos = np.asarray(last.path.palm)[0, :2] + offset  # type: ignore[attr-defined]
+            pos = np.asarray(last.path.palm)[0, :2] + offset
             b = balance if balance is not None else BalanceLQR.design(
                 params, palm_position=pos, mu_margin=mu_margin, Q=np.diag(REST_BALANCE_Q),
                 palm_error_max=REST_PALM_ERROR_MAX)
             lean = REST_LEAN if lean is None else lean
         else:
-            pos = np.asarray(last.path.palm)[-1, :2]  # type: ignore[attr-defined]
+            pos = np.asarray(last.path.palm)[-1, :2]
             b = balance if balance is not None else BalanceLQR.design(params, palm_position=pos, mu_margin=mu_margin)
     lean = (0.5, 0.3, 0.4) if lean is None else lean
     ctrls: list[Controller] = []
     for i, s in enumerate(segments):
         p = s.path
         if early and i == len(segments) - 1:
-            ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]  # never runs: the tail has it
+            ctrls.append(FeedForward(p.times, p.palm_accel))  # never runs: the tail has it
         elif feedback and s.combination == "FF":
-            ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,  # type: ignore[attr-defined]
+            ctrls.append(GraspTracking(params, p.times, p.object_world, p.palm_accel, grasp_kp, grasp_kd,
                                        s.face, mu_margin))
         elif feedback and segment_feedback and slide_control == "forces" and s.combination in ("LL", "RR") \
-                and len(p.times) >= 2:  # type: ignore[attr-defined]
+                and len(p.times) >= 2:
             ctrls.append(SlideTracking.design(p, params, combination=s.combination, face=s.face,
                                               forces=slide_forces, omega=slide_omega))
-        elif feedback and segment_feedback and supported(s.combination) and len(p.times) >= 2:  # type: ignore[attr-defined]
+        elif feedback and segment_feedback and supported(s.combination) and len(p.times) >= 2:
             S_final = None
             if i == len(segments) - 1 and b is not None:
                 lin = linearize_roll(params, palm_position=b.x_eq[R_XM:R_XM + 2])
@@ -767,18 +773,18 @@ def plan_controller(plan: object, params: Params | None = None, *, feedback: boo
             # millinewtons chatters between contact states); a slide: the floor only (its friction
             # is on the cone's edge by definition, a reduced μ would change its dynamics)
             pivot = s.combination in ("FN", "NF")
-            ctrls.append(TVLQR.design(params, s.combination, s.face, p.times, p.z, p.palm_accel,  # type: ignore[attr-defined]
+            ctrls.append(TVLQR.design(params, s.combination, s.face, p.times, p.z, p.palm_accel,
                                       S_final=S_final, mu_margin=mu_margin if pivot else 0.0,
                                       normal_floor=pivot_normal_floor if pivot else slide_normal_floor,
                                       project=project))
         else:
-            ctrls.append(FeedForward(p.times, p.palm_accel))  # type: ignore[attr-defined]
+            ctrls.append(FeedForward(p.times, p.palm_accel))
     tail: Controller = _zero
     if b is not None:
         tail = BalanceTail(LevelAndHold(params, float(b.x_eq[R_TH]), b.x_eq[R_XM:R_XM + 2], mu_margin=mu_margin,
                                         lean_kv=lean[0], lean_kx=lean[1], lean_max=lean[2],
                                         normal_floor=tail_normal_floor, u_max=np.asarray(tail_u_max, dtype=float)), b)
-    return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),  # type: ignore[attr-defined]
+    return PlanController(tuple(float(s.path.times[0]) for s in segments), float(last.path.times[-1]),
                           tuple(ctrls), tuple(s.combination for s in segments),
                           tuple(int(s.face) for s in segments), tail, last.combination,
-                          float(last.path.times[0]) if early else None)  # type: ignore[attr-defined]
+                          float(last.path.times[0]) if early else None)
