@@ -323,10 +323,13 @@ def test_fuzz_malformed_yaml(text: str, kind: str, tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def plan_dict(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    f = tmp_path_factory.mktemp("plan") / "plan.json"
-    code, _, err = run_cli(["plan", "grasp-8.2", "--max-samples", "400", "--seed", "1", "--out", str(f)])
-    assert code in (0, 1), err
-    d = json.loads(f.read_text())
+    # a version-1 single-mode file (`plan --out` writes version 2; version 1 must still be read
+    # as strictly): the single-mode planner's own record, written as that version was
+    from nonprehensile.output import to_jsonable
+    from nonprehensile.planning.registry import plan
+
+    d = json.loads(json.dumps(to_jsonable(plan("grasp-8.2", max_samples=400, seed=1).to_json_dict())))
+    assert d["schema_version"] == 1 and "format" not in d
     assert len(d["path"]["combinations"]) >= 2  # every mutation below is then a wrong file
     return d
 
@@ -381,6 +384,8 @@ def test_fuzz_plan_files(plan_dict: dict, field: str, how: str, tmp_path: Path) 
         how = "nan" if field not in ("status", "planner", "mode") else "list"
     if how == "drop" and field.startswith("params."):
         how = "string"  # a parameter left out is the default, a legitimate file
+    if how == "string" and field == "planner":
+        how = "null"  # any one-word name is a planner's (one registered in another process)
     d = _mutate_plan(plan_dict, field, how)
     f = tmp_path / "plan.json"
     f.write_text(json.dumps(d))  # NaN written as the NaN literal: refused too

@@ -114,7 +114,7 @@ def _depths(parent: np.ndarray) -> np.ndarray:
 
 
 def test_it_plans_through_the_registry_the_same_for_the_same_seed(random_tree, tmp_path, capsys):
-    from nonprehensile.planning.result import load_plan
+    from nonprehensile.planning.plan_file import load_plan
     from nonprehensile.planning.registry import plan
 
     a = plan(TASK, planner="random-tree", seed=3, max_samples=CAP)
