@@ -10,7 +10,7 @@ alike; :mod:`nonprehensile.planning.hybrid` re-exports every name here.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -149,6 +149,7 @@ class HybridPlanResult:
     replay: Any = None  # the open-loop replay report of the solved plan
     compile_time_s: float = 0.0  # loading or compiling the kernels, not in time_s
     time_limited: bool = False  # the wall-time stop (budget.time_s) ended the search
+    settings: Any = field(default=None, compare=False, repr=False)  # the task's (plan.PlanSettings)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_z", frozen_array(self.start_z))
@@ -214,3 +215,11 @@ class HybridPlanResult:
             "message": self.message,
             "replay": None if self.replay is None else self.replay.to_json_dict(),
         }
+
+
+def _step(path: PlanPath) -> float:
+    """A segment's planning step: its first step of positive length (0 for a path without one;
+    a jump at a step boundary leaves a step of zero length)."""
+    d = np.diff(np.asarray(path.times, dtype=float))
+    d = d[d > 0]
+    return float(d[0]) if d.size else 0.0

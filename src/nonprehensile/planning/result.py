@@ -48,7 +48,9 @@ class PlanStatus(enum.Enum):
 
     SOLVED = "solved"
     APPROXIMATE = "approximate"  # sample cap reached; path to the closest node
-    FAILED = "failed"  # no extension was ever possible
+    FAILED = "failed"  # no extension was ever possible (multi-mode: every sequence tried failed)
+    BUDGET = "budget"  # multi-mode: the budget (samples or seconds) ran out first
+    NO_SEQUENCE = "no-sequence"  # multi-mode: no mode sequence from the start to the goal
 
     def __bool__(self) -> bool:
         return self is PlanStatus.SOLVED
@@ -82,6 +84,12 @@ class PlanPath:
     @property
     def n_steps(self) -> int:
         return int(self.palm_accel.shape[0])
+
+    def steps(self, a: int, b: int) -> PlanPath:
+        """Steps ``a .. b-1`` of this path (nodes ``a .. b``), a path of its own."""
+        nodes, steps = slice(a, b + 1), slice(a, b)
+        return PlanPath(self.times[nodes], self.object_world[nodes], self.object_palm[nodes], self.palm[nodes],
+                        self.palm_accel[steps], self.contact_forces[steps], self.combinations[a:b])
 
     @property
     def z(self) -> NDArray[np.float64]:
@@ -166,6 +174,7 @@ class PlanResult:
     stats: dict[str, int] = field(default_factory=dict)
     tree: PlanTree | None = field(default=None, compare=False, repr=False)
     compile_time_s: float = 0.0
+    settings: Any = field(default=None, compare=False, repr=False)  # the task's (plan.PlanSettings)
 
     def __post_init__(self) -> None:
         from nonprehensile.model import Params

@@ -470,16 +470,12 @@ def animation_timing(motion: Motion, *, fps: float = DEFAULT_FPS, speed: float =
 # ------------------------------------------------------------------------ from results
 
 def _plan_motion(plan: Any) -> Motion:
-    segs = getattr(plan, "segments", None)
-    if segs is not None:
-        pieces = [(s.path, int(s.face)) for s in segs]
-        kind = "hybrid plan"
-        jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
-    else:
-        # a single-mode plan keeps the face of its start throughout (its propagator's)
-        pieces = [(plan.path, first_face(plan))]
-        kind = "plan"
-        jumps = ()
+    from nonprehensile.planning.plan import as_plan
+
+    plan = as_plan(plan)
+    pieces = [(s.path, int(s.face)) for s in plan.segments]
+    kind = "hybrid plan" if plan.multi_mode else "plan"
+    jumps = tuple((float(j.t), bool(j.impact)) for j in plan.jumps)
     t, z, u, c, f, s = [], [], [], [], [], []
     for i, (path, face) in enumerate(pieces):
         k_steps = path.n_steps
@@ -495,10 +491,12 @@ def _plan_motion(plan: Any) -> Motion:
     status = getattr(plan.status, "value", plan.status)
     title = f"{plan.task or 'plan'}: {plan.planner}, seed {plan.seed}, {status}"
     box = None
-    if segs is None and plan.mode == "grasp":  # a grasp plans the block's pose in W (others: in M)
+    goal = plan.diagnostics.goal
+    if not plan.multi_mode and plan.segments[0].mode == "grasp" and goal is not None:
+        # a grasp plans the block's pose in W (others: in M)
         from nonprehensile.model.layout import PS_X, PS_Y
 
-        g, tol = np.asarray(plan.goal), np.asarray(plan.tolerance)
+        g, tol = np.asarray(goal), np.asarray(plan.diagnostics.tolerance)
         box = ((float(g[PS_X] - tol[PS_X]), float(g[PS_Y] - tol[PS_Y])),
                (float(g[PS_X] + tol[PS_X]), float(g[PS_Y] + tol[PS_Y])))
     return Motion(kind, title, plan.params, t, np.array(z), np.array(u), c, f, s, jumps, box)
@@ -514,23 +512,22 @@ def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Mot
 
     Parameters
     ----------
-    result : PlanResult, HybridPlanResult or ExecutionResult
-    plan : PlanResult or HybridPlanResult, optional
+    result : Plan (or a planner's result) or ExecutionResult
+    plan : Plan (or a planner's result), optional
         For an execution, the plan it executed (its task, in the title); the faces are the
         execution's own.
     title : str, optional
         Replaces the result's own one-line title.
     """
-    from nonprehensile.planning.hybrid import HybridPlanResult
-    from nonprehensile.planning.result import PlanResult
+    from nonprehensile.planning.plan import is_plan_source
 
-    if isinstance(result, (PlanResult, HybridPlanResult)):
+    if is_plan_source(result):
         m = _plan_motion(result)
         return m if title is None else replace(m, title=str(title))
     from nonprehensile.control.execute import ExecutionResult
 
     if not isinstance(result, ExecutionResult):
-        raise ValueError(f"result: expected a PlanResult, HybridPlanResult or ExecutionResult "
+        raise ValueError(f"result: expected a Plan (or a planner's result) or an ExecutionResult "
                          f"(got {type(result).__name__})")
     loop = "closed loop" if result.feedback else "open loop"
     held = "held" if result.mode_sequence_held else "not held"
@@ -565,9 +562,9 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
 
 
 def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None) -> tuple[Motion, Any]:
-    """Read a plan file (either kind) or an execution file; ``(motion, result)`` where
-    ``result`` is the plan (a plan file) or the execution's JSON object (with its plan under
-    ``"_plan"``).
+    """Read a plan file (either kind, any version) or an execution file; ``(motion, result)``
+    where ``result`` is the :class:`~nonprehensile.planning.plan.Plan` (a plan file) or the
+    execution's JSON object (with its plan under ``"_plan"``).
 
     For an execution file the plan it executed is ``plan_path`` or, without it, the file its
     ``plan`` field names, relative to the execution file's own folder (never the current one),
@@ -576,7 +573,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
     the file and the field.
     """
     from nonprehensile.files import read_json
-    from nonprehensile.planning.hybrid_file import load_any_plan
+    from nonprehensile.planning.plan_file import load_plan
 
     path = Path(path)
     data = read_json(path)
@@ -586,7 +583,7 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
         return motion, {**data, "_plan": plan, "_plan_path": str(plan_path)}
     if plan_path is not None:
         raise ValueError(f"{path}: --plan is only for an execution file (this is a plan)")
-    plan = load_any_plan(path)
+    plan = load_plan(path)  # any version
     try:
         return _plan_motion(plan), plan
     except NothingToAnimate as exc:
