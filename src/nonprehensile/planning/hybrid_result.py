@@ -16,8 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
-from nonprehensile.planning.result import PlanPath, frozen_array
+from nonprehensile.planning.result import PlanPath, frozen_array, palm_motion
 from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HYBRID_SCHEMA_VERSION",
@@ -184,17 +183,7 @@ class HybridPlanResult:
     def palm_motion(self) -> dict[str, float]:
         """Peak palm speed (m/s), angular speed (rad/s), acceleration (m/s²) and angular
         acceleration (rad/s²) over the plan: what an arm must be able to follow."""
-        if not self.segments:
-            return {"peak_speed_m_s": 0.0, "peak_angular_speed_rad_s": 0.0, "peak_accel_m_s2": 0.0,
-                    "peak_angular_accel_rad_s2": 0.0}
-        palm = np.vstack([s.path.palm for s in self.segments])
-        u = self.palm_accel
-        z = np.zeros((palm.shape[0], 12))
-        z[:, PALM] = palm
-        return {"peak_speed_m_s": float(np.hypot(z[:, XD_M], z[:, YD_M]).max()),
-                "peak_angular_speed_rad_s": float(np.abs(z[:, THD_M]).max()),
-                "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
-                "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
+        return palm_motion([s.path for s in self.segments], self.palm_accel)
 
     def to_json_dict(self) -> dict[str, Any]:
         p = self.params

@@ -23,10 +23,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
 from nonprehensile.planning.hybrid_result import Attempt, HybridPlanResult, PlanJump, _step
 from nonprehensile.planning.limits import Margins, PalmLimits
-from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array
+from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array, palm_motion
 
 __all__ = ["Plan", "Segment", "Jump", "Diagnostics", "PlanSettings", "ModeBox", "as_plan", "is_plan_source", "LEVELS"]
 
@@ -251,17 +250,7 @@ class Plan(_Equal):
     def palm_motion(self) -> dict[str, float]:
         """Peak palm speed (m/s), angular speed (rad/s), acceleration (m/s²) and angular
         acceleration (rad/s²) over the plan: what an arm must be able to follow."""
-        if not self.segments:
-            return {"peak_speed_m_s": 0.0, "peak_angular_speed_rad_s": 0.0, "peak_accel_m_s2": 0.0,
-                    "peak_angular_accel_rad_s2": 0.0}
-        palm = np.vstack([s.path.palm for s in self.segments])
-        u = self.palm_accel
-        z = np.zeros((palm.shape[0], 12))
-        z[:, PALM] = palm
-        return {"peak_speed_m_s": float(np.hypot(z[:, XD_M], z[:, YD_M]).max()),
-                "peak_angular_speed_rad_s": float(np.abs(z[:, THD_M]).max()),
-                "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
-                "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
+        return palm_motion([s.path for s in self.segments], self.palm_accel)
 
 
 def _from_single_mode(r: PlanResult, settings: PlanSettings | None) -> Plan:

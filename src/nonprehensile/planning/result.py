@@ -14,7 +14,7 @@ from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fie
 from nonprehensile.files import format_validation_error, read_json
 
 __all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan",
-           "frozen_array", "MODE_NAMES", "plan_planner"]
+           "frozen_array", "MODE_NAMES", "plan_planner", "palm_motion"]
 
 SCHEMA_VERSION = 1
 
@@ -440,3 +440,22 @@ def load_plan(path: str | Path) -> PlanResult:
     """
     data = read_json(path)
     return _validated(data, f"{path}: ").to_result()
+
+
+def palm_motion(paths: Any, palm_accel: Any) -> dict[str, float]:
+    """Peak palm speed (m/s), angular speed (rad/s), acceleration (m/s²) and angular
+    acceleration (rad/s²) over ``paths`` (:class:`PlanPath` s, in order) and their inputs
+    ``palm_accel`` (rows ẍ_m, ÿ_m, θ̈_m): what an arm must be able to follow (0 for no path)."""
+    from nonprehensile.model.layout import PALM, THD_M, XD_M, YD_M
+
+    if not len(paths):
+        return {"peak_speed_m_s": 0.0, "peak_angular_speed_rad_s": 0.0, "peak_accel_m_s2": 0.0,
+                "peak_angular_accel_rad_s2": 0.0}
+    palm = np.vstack([p.palm for p in paths])
+    u = np.asarray(palm_accel, dtype=float).reshape(-1, 3)
+    z = np.zeros((palm.shape[0], 12))  # the palm's slots of the model state, named by the layout
+    z[:, PALM] = palm
+    return {"peak_speed_m_s": float(np.hypot(z[:, XD_M], z[:, YD_M]).max()),
+            "peak_angular_speed_rad_s": float(np.abs(z[:, THD_M]).max()),
+            "peak_accel_m_s2": float(np.hypot(u[:, 0], u[:, 1]).max()) if u.size else 0.0,
+            "peak_angular_accel_rad_s2": float(np.abs(u[:, 2]).max()) if u.size else 0.0}
