@@ -346,7 +346,9 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
 
     Parameters
     ----------
-    plan : any plan :func:`.execute.execute` accepts (a ``HybridPlanResult``)
+    plan : Plan
+        Any plan :func:`.execute.execute` accepts (a :class:`~nonprehensile.planning.plan.Plan`,
+        or a planner's result)
     runs : int
         Number of runs, in [1, MAX_RUNS].
     seed : int

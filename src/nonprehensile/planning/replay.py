@@ -10,8 +10,8 @@ combination is entered in between), and the object stays within :data:`POSITION_
 (1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned object pose at every node.
 Otherwise ``reason`` says, in one line, what diverged first.
 
-A multi-mode plan (:class:`~nonprehensile.planning.hybrid_result.HybridPlanResult`) is replayed the
-same way, as one input profile through every segment; it matches when, besides the above,
+A multi-mode :class:`~nonprehensile.planning.plan.Plan` (several segments and their jumps) is
+replayed the same way, as one input profile through every segment; it matches when, besides the above,
 the simulator crosses the plan's jumps — the same ones, in the same order — each within
 :data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment: each
 segment's object deviations, and the time error of the jump that ends it (the last of a

@@ -2,9 +2,8 @@
 
 A :class:`Motion` is what an animation shows, taken from a result: the samples' times, the
 model states ``z`` (N, 12), the palm acceleration held from each sample on, the combination
-and face held there, and the segment each sample belongs to.  It is made from a single-mode
-:class:`~nonprehensile.planning.result.PlanResult`, a multi-mode
-:class:`~nonprehensile.planning.hybrid.HybridPlanResult`, a closed-loop
+and face held there, and the segment each sample belongs to.  It is made from a plan
+(:class:`~nonprehensile.planning.plan.Plan`, single- or multi-mode), a closed-loop
 :class:`~nonprehensile.control.execute.ExecutionResult` (:func:`motion_of`), or from the files
 the command line writes (:func:`load_motion`: ``plan --out``, ``execute --out``).
 
