@@ -50,7 +50,7 @@ def _run_row(run, world, r: int, plan_end_palm) -> dict:
 def _roll_study(plan_seed: int, runs: int, open_loop: bool, log) -> dict:
     from nonprehensile.control.controllers import plan_controller
     from nonprehensile.control.execute import draw_world, execute
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     t0 = time.perf_counter()
     plan = plan_hybrid("grasp-roll-8.3", seed=plan_seed)

@@ -52,9 +52,9 @@ class _Longest:
 
 
 def _study(name: str, seeds: int, feedback: bool = True, task=None) -> dict:
-    import nonprehensile.planning.hybrid as hybrid
-    from nonprehensile.planning.hybrid import HybridPlanner
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
+    import nonprehensile.planning.hybrid.planner as hybrid
+    from nonprehensile.planning.hybrid.planner import HybridPlanner
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
 
     task = task or load_hybrid_task(name)
     rows = []
@@ -100,8 +100,8 @@ def _study(name: str, seeds: int, feedback: bool = True, task=None) -> dict:
 
 
 def main() -> None:
-    from nonprehensile.planning.hybrid import HybridPlanner
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, load_hybrid_task
+    from nonprehensile.planning.hybrid.planner import HybridPlanner
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names, load_hybrid_task
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20)

@@ -75,11 +75,11 @@ def _arm_line(result: dict) -> str:
 
 
 def _run(name: str, multi: bool, variant: str, seeds: int) -> dict:
-    from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
-    from nonprehensile.planning.limits import Margins, PalmLimits
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
+    from nonprehensile.planning.palm.limits import Margins, PalmLimits
     from nonprehensile.planning.registry import plan
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     task = load_hybrid_task(name) if multi else load_task(name)
     if variant == "off":
@@ -104,8 +104,8 @@ def _run(name: str, multi: bool, variant: str, seeds: int) -> dict:
 
 
 def main() -> None:
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
-    from nonprehensile.planning.tasks import builtin_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)

@@ -39,7 +39,7 @@ def _digest(result) -> str:
 
 
 def _plans(names: list[str], seeds: int) -> dict:
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     out = {}
     for name in names:
@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "load.json"))
     args = ap.parse_args()
     names = [n for n in args.tasks.split(",") if n]
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     for name in names:  # compile (or load) the kernels before anything is timed
         plan_hybrid(name, seed=10_000)

@@ -51,7 +51,7 @@ def _scaled_mu(params, factor: float):
 
 
 def _is_hybrid(task: str) -> bool:
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
 
     return task in builtin_hybrid_task_names()
 
@@ -60,7 +60,7 @@ def _row(task: str, seed: int, errors: list[float]) -> dict:
     from nonprehensile.model.dynamics import contact_dynamics
     from nonprehensile.model.geometry import face_index
     from nonprehensile.model.layout import TH_O
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.margins import plan_margins
     from nonprehensile.planning.replay import replay
     from nonprehensile.planning.registry import plan
@@ -137,7 +137,7 @@ def main() -> None:
     tasks = [t for t in args.tasks.split(",") if t]
     errors = [0.0] + [float(e) for e in args.errors.split(",") if e]  # 0: the nominal world, a check
 
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.replay import replay
     from nonprehensile.planning.registry import plan
 

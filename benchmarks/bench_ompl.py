@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def main() -> None:
     from nonprehensile.experiments.planners import ALL_PLANNERS, planners_study, summary_from_rows, summary_text
-    from nonprehensile.planning.ompl_planners import propagation_cost_s
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.palm.ompl_planners import propagation_cost_s
+    from nonprehensile.planning.tasks.single_mode import load_task
     from nonprehensile.studies import ResultsStore, run_study
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

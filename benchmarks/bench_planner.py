@@ -25,14 +25,14 @@ if "--src" in sys.argv:  # before the package is imported: measure another check
 
 import numpy as np
 
-from nonprehensile.planning.problem import GoalRegion, PlanningProblem
-from nonprehensile.planning.rrt import RRTPlanner
+from nonprehensile.planning.search.problem import GoalRegion, PlanningProblem
+from nonprehensile.planning.palm.rrt import RRTPlanner
 
 try:
     from nonprehensile.planning.registry import plan
 except ImportError:  # a tree from before the planner registry (compared against)
     from nonprehensile.planning.rrt import plan
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 
 #: the built-in tasks of the modes other than grasp
 MODE_TASKS = ("roll-balance", "slide-5cm", "slide-roll", "flight-catch")

@@ -40,7 +40,10 @@ def _worker() -> None:
         from nonprehensile.planning.registry import plan
     except ImportError:  # a tree from before the planner registry (compared against)
         from nonprehensile.planning.rrt import plan
-    from nonprehensile.planning import tasks as T
+    try:
+        from nonprehensile.planning.tasks import single_mode as T
+    except ImportError:  # a tree from before planning/ was split by level
+        from nonprehensile.planning import tasks as T  # type: ignore[no-redef]
 
     def task_data(name: str) -> dict:
         if hasattr(T, "builtin_task_data"):

@@ -60,7 +60,10 @@ def digests() -> dict[str, Any]:
     from nonprehensile.control.execute import execute
     from nonprehensile.control.robustness import robustness, run_world
     from nonprehensile.control.sensors import Camera
-    from nonprehensile.planning.hybrid import plan_hybrid
+    try:
+        from nonprehensile.planning.hybrid.planner import plan_hybrid
+    except ImportError:  # a tree from before planning/ was split by level
+        from nonprehensile.planning.hybrid import plan_hybrid  # type: ignore[no-redef]
     try:
         from nonprehensile.planning.registry import plan as rrt_plan
     except ImportError:  # a tree from before the planner registry (compared against)

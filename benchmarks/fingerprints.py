@@ -28,7 +28,10 @@ try:
     from nonprehensile.planning.registry import plan
 except ImportError:  # a tree from before the planner registry (compared against)
     from nonprehensile.planning.rrt import plan
-from nonprehensile.planning.tasks import builtin_task_names
+try:
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
+except ImportError:  # a tree from before planning/ was split by level
+    from nonprehensile.planning.tasks import builtin_task_names  # type: ignore[no-redef]
 
 PATH_KEYS = ("times", "object_world", "object_palm", "palm", "palm_accel", "contact_forces")
 
@@ -50,8 +53,12 @@ def plan_fingerprints() -> dict[str, Any]:
 
 
 def hybrid_fingerprints() -> dict[str, Any]:
-    from nonprehensile.planning.hybrid import plan_hybrid
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+    try:
+        from nonprehensile.planning.hybrid.planner import plan_hybrid
+        from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
+    except ImportError:  # a tree from before planning/ was split by level
+        from nonprehensile.planning.hybrid import plan_hybrid  # type: ignore[no-redef]
+        from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names  # type: ignore[no-redef]
 
     out: dict[str, Any] = {}
     for task in builtin_hybrid_task_names():

@@ -77,7 +77,7 @@ def test_flag_choice_fraction_face_vector():
 
 def test_the_library_raises_input_errors_that_callers_catching_valueerror_still_catch():
     from nonprehensile.model import Params
-    from nonprehensile.planning.propagators import GraspPropagator
+    from nonprehensile.planning.palm.propagators import GraspPropagator
 
     with pytest.raises(InputError, match=r"^n_inputs: expected an integer"):
         GraspPropagator(Params(), n_inputs=True)

@@ -239,7 +239,7 @@ def _set(obj: Any, path: tuple, value: Any) -> Any:
 
 
 def _task_mappings() -> dict[str, dict]:
-    from nonprehensile.planning.tasks import builtin_task_names, load_task
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names, load_task
 
     return {n: load_task(n).to_yaml_dict() for n in builtin_task_names()}
 

@@ -10,7 +10,7 @@ import pytest
 from nonprehensile.arm import COLUMNS, ArmParams, forward_kinematics
 from nonprehensile.cli import main
 from nonprehensile.output import write_json
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 from nonprehensile.planning.registry import plan
 
 

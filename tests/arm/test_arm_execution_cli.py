@@ -10,7 +10,7 @@ import pytest
 
 from nonprehensile.arm import ArmParams, forward_kinematics
 from nonprehensile.output import write_json
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 from tests.cli_runner import run_main
 
 

@@ -22,8 +22,8 @@ from nonprehensile.arm import (
     write_csv,
     write_json,
 )
-from nonprehensile.planning.hybrid import plan_hybrid
-from nonprehensile.planning.result import PlanPath
+from nonprehensile.planning.hybrid.planner import plan_hybrid
+from nonprehensile.planning.palm.result import PlanPath
 from nonprehensile.planning.registry import plan
 
 ARM = ArmParams()

@@ -14,7 +14,7 @@ from cli_runner import run_main
 def files(tmp_path_factory):
     from nonprehensile.control.execute import execute
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plans")

@@ -82,13 +82,13 @@ def test_the_notice_waits_for_a_second(monkeypatch, capsys):
 
 
 def test_the_parts_are_named():
-    from nonprehensile.planning import _loop
+    from nonprehensile.planning.search import _loop
 
     assert common._part(_fresh_kernel("nonprehensile.model.simulator")) == ("numerical kernels", None)
-    fake = _fresh_kernel("nonprehensile.planning._loop")
+    fake = _fresh_kernel("nonprehensile.planning.search._loop")
     fake.py_func.__qualname__ = "grow_0123456789abcdef"
     assert common._part(fake)[0].startswith("the contact-mode planner")
-    assert _loop.__name__ == "nonprehensile.planning._loop"
+    assert _loop.__name__ == "nonprehensile.planning.search._loop"
 
 
 def test_numba_is_not_imported_for_the_notice():

@@ -14,7 +14,7 @@ from cli_runner import run_main
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory):
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     path = tmp_path_factory.mktemp("plan") / "hybrid.json"
     write_json(path, plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())

@@ -123,7 +123,7 @@ def test_the_parser_restates_the_library_caps():
 @pytest.mark.slow
 def test_robustness_on_the_study_runner(tmp_path, capsys):
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     plan_file = tmp_path / "hybrid.json"
     write_json(plan_file, plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())

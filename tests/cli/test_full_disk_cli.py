@@ -28,7 +28,7 @@ def assert_disk_full(code, err):
 @pytest.fixture(scope="module")
 def plan_files(tmp_path_factory):
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     d = tmp_path_factory.mktemp("plans")
     write_json(d / "hybrid.json", plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())

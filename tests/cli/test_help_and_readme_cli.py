@@ -55,7 +55,7 @@ def test_top_level_help_lists_exit_statuses(capsys):
 
 
 def test_plan_help_lists_builtin_tasks(capsys):
-    from nonprehensile.planning.tasks import builtin_task_names
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
 
     with pytest.raises(SystemExit):
         main(["plan", "--help"])
@@ -66,7 +66,7 @@ def test_plan_help_lists_builtin_tasks(capsys):
 
 
 def test_plan_help_lists_multi_mode_tasks_and_their_options(capsys):
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
 
     with pytest.raises(SystemExit):
         main(["plan", "--help"])

@@ -1,6 +1,6 @@
 """Ctrl-C and SIGTERM stop a single-mode ``plan`` within a second, inside the compiled loop.
 
-The planner's compiled loop runs in chunks of ~50 ms (``planning/interface.py``), so Python's
+The planner's compiled loop runs in chunks of ~50 ms (``planning/search/interface.py``), so Python's
 signal handler runs between two of them: SIGINT exits 130 with ``nonprehensile: interrupted``,
 SIGTERM 143 with ``nonprehensile: terminated``, one line each, and no plan file (a partial
 tree is not a plan) nor any temporary file is left.

@@ -56,7 +56,7 @@ def test_experiment_last_seed_below_2_63(capsys, tmp_path, monkeypatch):
 
 
 def test_max_samples_cap_is_the_task_files_cap():
-    from nonprehensile.planning.tasks import load_task, task_from_mapping
+    from nonprehensile.planning.tasks.single_mode import load_task, task_from_mapping
 
     base = load_task("grasp-8.2").to_yaml_dict()
     task_from_mapping({**base, "max_samples": MAX_SAMPLES})

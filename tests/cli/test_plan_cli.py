@@ -56,7 +56,7 @@ def test_replay_bad_file(tmp_path, capsys):
 # --------------------------------------------------------------------- OMPL's planners, --tree
 
 def _have_ompl() -> bool:
-    from nonprehensile.planning.ompl_planners import OMPLUnavailable, import_ompl
+    from nonprehensile.planning.palm.ompl_planners import OMPLUnavailable, import_ompl
 
     try:
         import_ompl()
@@ -177,7 +177,7 @@ def test_a_plan_from_a_users_task_file_carries_its_settings(tmp_path, capsys):
     from pathlib import Path
 
     from nonprehensile.planning.plan_file import load_plan
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     text = (Path(__file__).resolve().parents[2] / "src/nonprehensile/data/tasks/grasp-8.2.yaml").read_text()
     task_file = tmp_path / "mine.yaml"

@@ -8,7 +8,7 @@ import json
 import pytest
 
 from nonprehensile.cli import main
-from nonprehensile.planning import interface
+from nonprehensile.planning.search import interface
 
 
 @pytest.fixture

@@ -16,7 +16,7 @@ def files(tmp_path_factory):
     """A single-mode plan with its tree, the same without, a multi-mode plan, an execution."""
     from nonprehensile.model import Params
     from nonprehensile.model.state import flat_rest_state
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plot")

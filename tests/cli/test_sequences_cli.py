@@ -65,7 +65,7 @@ def test_no_sequence_is_exit_1(monkeypatch, capsys):
     # graph where the goal cannot be reached shows the command's answer.
     import networkx as nx
 
-    from nonprehensile.planning import sequences as module
+    from nonprehensile.planning.hybrid import sequences as module
 
     g = nx.DiGraph()
     for c, mode, dim in (("FF", "grasp", 10), ("FN", "roll", 12), ("NN", "free-flight", 15)):

@@ -175,4 +175,4 @@ def test_the_splitter_reads_shell_lines_as_a_shell_does():
     assert _refused_by_parser(refused)
     assert not _refused_by_parser(Command("plan b.yaml", ("plan", "b.yaml"),
                                           "nonprehensile: error: goal.x: outside the workspace (0.7 > 0.15)"))
-    assert _slug("Margins and palm limits (`planning/limits.py`)") == "margins-and-palm-limits-planninglimitspy"
+    assert _slug("Margins and palm limits (`planning/palm/limits.py`)") == "margins-and-palm-limits-planningpalmlimitspy"

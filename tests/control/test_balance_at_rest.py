@@ -15,8 +15,8 @@ from nonprehensile.control.execute import (DEFAULT_HOLD_S, REST_ANGULAR_SPEED_RA
 from nonprehensile.control.linearize import balance_angle
 from nonprehensile.control.robustness import robustness, run_succeeded, run_world
 from nonprehensile.model.layout import PALM, TH_M, TH_O
-from nonprehensile.planning.hybrid import plan_hybrid
-from nonprehensile.planning.limits import PalmLimits, Reach
+from nonprehensile.planning.hybrid.planner import plan_hybrid
+from nonprehensile.planning.palm.limits import PalmLimits, Reach
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from nonprehensile.control.linearize import R_TH, balance_angle, embed
 from nonprehensile.control.sensors import Camera
 from nonprehensile.model import Params, contact_dynamics
 from nonprehensile.model.layout import TH_O, X_O, XD_O
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 
 P = Params()
 

@@ -12,7 +12,7 @@ import pytest
 from nonprehensile.control.execute import draw_world, execute
 from nonprehensile.control.robustness import RobustnessResult, robustness, run_seeds
 from nonprehensile.control.sensors import Camera
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 
 RUNS = 3
 

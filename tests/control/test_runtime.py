@@ -32,7 +32,7 @@ HOLD_S = 0.3
 
 @pytest.fixture(scope="module")
 def roll_plan():
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     return plan_hybrid("grasp-roll-8.3", seed=0)
 

@@ -25,7 +25,7 @@ import nonprehensile
 pytestmark = pytest.mark.slow  # see `make check`: the quick tier leaves these out
 
 # runs the simulator's compiled segments (model/simulator.py's _model_segment) and the planner's
-# compiled loop (planning/_loop.py) in a fresh process and prints what they computed
+# compiled loop (planning/search/_loop.py) in a fresh process and prints what they computed
 _PROBE = textwrap.dedent("""
     import json
     from nonprehensile.model import _kernels as K
@@ -61,7 +61,7 @@ def test_a_change_in_a_called_file_recompiles_the_entry_points(tmp_path):
     assert before["events"] and before["goal_distance"] > 0.0
 
     # one constant in a file that _model_segment (model/simulator.py) compiles into itself, the
-    # core's step-size growth factor, and one in a file that the loop (planning/_loop.py) compiles
+    # core's step-size growth factor, and one in a file that the loop (planning/search/_loop.py) compiles
     # into itself, its uniform samples' range: neither is a propagator's file, and neither
     # function is compiled on its own in the second process (where a fresh copy of a called
     # function can stand in for the cached one's by its symbol name and hide a stale cache)
@@ -92,9 +92,13 @@ def test_the_digest_covers_every_compiled_subpackage():
 def test_the_digest_covers_the_compiled_planning_files_and_what_they_import():
     from nonprehensile.model import _kernels as K
 
-    names = {p.stem for p in K.covered_files("planning")}
-    # compiled files, and state_space (imported by goals and interface)
-    assert {"_loop", "_mode_kernel", "_grasp_kernel", "_tree_kernel", "goals", "interface", "state_space"} <= names
+    names = {p.relative_to(Path(K.__file__).parent.parent / "planning").as_posix() for p in K.covered_files("planning")}
+    # compiled files in both folders, what they import (state_space by goals and interface;
+    # the layouts of both layers), followed through dotted imports
+    assert {"search/_loop.py", "palm/_mode_kernel.py", "palm/_grasp_kernel.py", "palm/_palm_limits.py",
+            "search/_tree_kernel.py", "search/goals.py", "search/interface.py", "search/state_space.py",
+            "search/layout.py", "palm/layout.py"} <= names
     # pure-Python planning (tasks, the hybrid planner, files, reports) is left out
-    assert not names & {"tasks", "hybrid", "hybrid_task", "hybrid_file", "sequences", "replay"}
+    assert not names & {"tasks/single_mode.py", "tasks/multi_mode.py", "hybrid/planner.py", "hybrid/result_file.py",
+                        "hybrid/sequences.py", "replay.py", "palm/propagators.py", "registry.py"}
     assert len(K.covered_files("model")) == len(list((Path(K.__file__).parent).glob("*.py")))

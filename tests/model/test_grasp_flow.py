@@ -114,7 +114,7 @@ def test_results_are_read_only_and_packed_vector():
 
 
 def test_planner_step_is_the_model_flow():
-    from nonprehensile.planning.propagators import GraspPropagator
+    from nonprehensile.planning.palm.propagators import GraspPropagator
 
     prop = GraspPropagator(P, dt=0.02, n_check=4, margin=1e-3, x_on_palm=0.01)
     s0, u = np.array(CASES[0][0]), np.array(CASES[0][1])

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nonprehensile.experiments.rrt_vs_rgrrt import ComparisonResult, RunRecord, run_comparison
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 
 
 def _rec(planner, seed, d, xy=(0.0, 0.0), solved=False):

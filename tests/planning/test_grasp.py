@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 
 from nonprehensile.model import Params, contact_dynamics
-from nonprehensile.planning import _grasp_kernel as K
-from nonprehensile.planning.interface import RG_RRT, RRT
-from nonprehensile.planning.problem import GoalRegion, PlanningProblem
-from nonprehensile.planning.propagators import GraspPropagator
+from nonprehensile.planning.palm import _grasp_kernel as K
+from nonprehensile.planning.search.interface import RG_RRT, RRT
+from nonprehensile.planning.search.problem import GoalRegion, PlanningProblem
+from nonprehensile.planning.palm.propagators import GraspPropagator
 from nonprehensile.planning.replay import replay
-from nonprehensile.planning.result import PlanResult, PlanStatus
+from nonprehensile.planning.palm.result import PlanResult, PlanStatus
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.rrt import RRTPlanner
-from nonprehensile.planning.state_space import StateSpace
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.palm.rrt import RRTPlanner
+from nonprehensile.planning.search.state_space import StateSpace
+from nonprehensile.planning.tasks.single_mode import load_task
 
 
 @pytest.fixture(scope="module")

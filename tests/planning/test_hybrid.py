@@ -16,16 +16,16 @@ from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import Params, flat_rest_state
 from nonprehensile.model.simulator import simulate
 from nonprehensile.model.layout import OBJECT, TH_M, THD_M, THD_O, XD_O, YD_O
-from nonprehensile.planning.goals import SwitchingSurfaceGoal
-from nonprehensile.planning.hybrid import HybridPlanner, HybridStatus, plan_hybrid
-from nonprehensile.planning.hybrid_task import (
+from nonprehensile.planning.search.goals import SwitchingSurfaceGoal
+from nonprehensile.planning.hybrid.planner import HybridPlanner, HybridStatus, plan_hybrid
+from nonprehensile.planning.tasks.multi_mode import (
     builtin_hybrid_task_names,
     hybrid_task_from_mapping,
     load_hybrid_task,
 )
 from nonprehensile.planning.replay import JUMP_TIME_TOL, POSITION_TOL
-from nonprehensile.planning.propagators import object_world_state
-from nonprehensile.planning.transitions import EdgeKind, JumpKind, bridge, candidates, transition
+from nonprehensile.planning.palm.propagators import object_world_state
+from nonprehensile.planning.hybrid.transitions import EdgeKind, JumpKind, bridge, candidates, transition
 from reference.contact import corner_quantities, fields, world_frame_contact_dynamics
 from reference.impact import reference_impact
 

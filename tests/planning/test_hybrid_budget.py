@@ -9,8 +9,8 @@ import time
 
 import pytest
 
-from nonprehensile.planning.hybrid import STALL_DRAWS, HybridPlanner, HybridStatus
-from nonprehensile.planning.hybrid_task import ITERATIONS_PER_SAMPLE, hybrid_task_from_mapping, load_hybrid_task
+from nonprehensile.planning.hybrid.planner import STALL_DRAWS, HybridPlanner, HybridStatus
+from nonprehensile.planning.tasks.multi_mode import ITERATIONS_PER_SAMPLE, hybrid_task_from_mapping, load_hybrid_task
 
 TIMINGS = ("time_s", "time_sequence_s", "time_segments_s", "compile_time_s")
 

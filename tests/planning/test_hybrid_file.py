@@ -9,8 +9,8 @@ from dataclasses import replace
 import pytest
 
 from nonprehensile.output import to_jsonable, write_json
-from nonprehensile.planning.hybrid import HybridPlanResult, plan_hybrid
-from nonprehensile.planning.hybrid_file import hybrid_plan_from_json_dict, load_hybrid_plan
+from nonprehensile.planning.hybrid.planner import HybridPlanResult, plan_hybrid
+from nonprehensile.planning.hybrid.result_file import hybrid_plan_from_json_dict, load_hybrid_plan
 from nonprehensile.planning.plan import Plan, as_plan
 from nonprehensile.planning.plan_file import load_plan
 from nonprehensile.planning.replay import replay

@@ -15,10 +15,10 @@ from nonprehensile.model import face_index
 from nonprehensile.model.guards import guard_table
 from nonprehensile.model.layout import TH_O
 from nonprehensile.model.simulator import simulate
-from nonprehensile.planning.hybrid import HybridStatus, plan_hybrid
-from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+from nonprehensile.planning.hybrid.planner import HybridStatus, plan_hybrid
+from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
 from nonprehensile.planning.replay import JUMP_TIME_TOL, replay
-from nonprehensile.planning.transitions import INPUT_KINDS, EdgeKind, JumpKind
+from nonprehensile.planning.hybrid.transitions import INPUT_KINDS, EdgeKind, JumpKind
 from reference.contact import world_frame_contact_dynamics
 
 #: one solved seed of every built-in multi-mode task (each with a flow edge but grasp-roll-8.3)
@@ -140,8 +140,8 @@ def test_an_unsolved_plan_does_not_replay_ok(plans):
 def test_replay_of_an_unsolved_plan_file_exits_1(tmp_path, capsys):
     from nonprehensile.cli import main
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import HybridPlanner
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
+    from nonprehensile.planning.hybrid.planner import HybridPlanner
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
 
     task = load_hybrid_task("roll-back")
     tiny = task.model_copy(update={"budget": task.budget.model_copy(update={"max_samples": 5})})

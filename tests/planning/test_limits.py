@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from nonprehensile.model.layout import TH_M, THD_M, XD_M, YD_M, X_M, Y_M
-from nonprehensile.planning.hybrid import plan_hybrid
-from nonprehensile.planning.hybrid_task import load_hybrid_task
-from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits, Reach
+from nonprehensile.planning.hybrid.planner import plan_hybrid
+from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
+from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits, Reach
 from nonprehensile.planning.margins import plan_margins
 from nonprehensile.planning.replay import replay
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.tasks import builtin_task_names, load_task, task_from_mapping, builtin_task_data
+from nonprehensile.planning.tasks.single_mode import builtin_task_names, load_task, task_from_mapping, builtin_task_data
 
 TOL = 1e-9
 

@@ -18,12 +18,12 @@ from nonprehensile.model import Params
 from nonprehensile.model.geometry import face_index
 from nonprehensile.model.layout import OBJECT, PALM, TH_M, TH_O, THD_M, UTH, UX, UY, X_M, X_O, XD_M, Y_M, Y_O, YD_M
 from nonprehensile.model.state import flat_rest_state, make_state
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 from nonprehensile.planning.margins import PlanMargins, plan_margins
-from nonprehensile.planning.propagators import object_world_state
-from nonprehensile.planning.result import PlanPath, PlanResult
+from nonprehensile.planning.palm.propagators import object_world_state
+from nonprehensile.planning.palm.result import PlanPath, PlanResult
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 from reference.contact import world_frame_contact_dynamics
 
 DT = 0.01
@@ -252,7 +252,7 @@ def test_every_plan_keeps_its_corners_above_the_normal_floor(plans, task):
 
 
 def test_the_floor_in_newtons_is_the_fraction_of_the_weight_in_the_plane():
-    from nonprehensile.planning.limits import Margins
+    from nonprehensile.planning.palm.limits import Margins
 
     assert Margins().floor_newtons(Params()) == pytest.approx(0.05 * _THESIS_WEIGHT_N, rel=1e-12)
     assert Margins(normal_floor=0.2).floor_newtons(Params(m=0.3)) == pytest.approx(

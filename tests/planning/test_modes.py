@@ -12,12 +12,12 @@ import pytest
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import active_combinations, contact_dynamics
 from nonprehensile.model.simulator import simulate
-from nonprehensile.planning.interface import RG_RRT, TreeSearch
-from nonprehensile.planning.propagators import ModelPropagator
+from nonprehensile.planning.search.interface import RG_RRT, TreeSearch
+from nonprehensile.planning.palm.propagators import ModelPropagator
 from nonprehensile.planning.replay import replay
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.rrt import RRTPlanner
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.palm.rrt import RRTPlanner
+from nonprehensile.planning.tasks.single_mode import load_task
 
 #: task -> (combination, seeds tried, seeds that must solve)
 TASKS = {
@@ -156,8 +156,8 @@ def test_slide_spins_the_palm_up():
 @pytest.mark.slow
 def test_a_switching_surface_goal_stops_on_the_guard():
     """Slide until the slip speed is nearly zero: the goal of the edge LL -> FF (stick_AB)."""
-    from nonprehensile.planning.goals import GoalUnion, SwitchingSurfaceGoal
-    from nonprehensile.planning.problem import PlanningProblem
+    from nonprehensile.planning.search.goals import GoalUnion, SwitchingSurfaceGoal
+    from nonprehensile.planning.search.problem import PlanningProblem
 
     task = load_task("slide-5cm")
     problem, prop = task.build()
@@ -186,7 +186,7 @@ def test_a_switching_surface_goal_stops_on_the_guard():
 ])
 def test_a_switching_surface_goal_names_a_guard_of_its_combination(guard, fragment):
     from nonprehensile.model import Params
-    from nonprehensile.planning.goals import SwitchingSurfaceGoal
+    from nonprehensile.planning.search.goals import SwitchingSurfaceGoal
 
     with pytest.raises(ValueError) as exc:
         SwitchingSurfaceGoal(Params(), "LL", guard, 0.01)

@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nonprehensile.planning import _tree_kernel as GK
-from nonprehensile.planning._tree_kernel import GRID_CELLS, grid_insert, nearest_grid, nearest_scaled
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.search import _tree_kernel as GK
+from nonprehensile.planning.search._tree_kernel import GRID_CELLS, grid_insert, nearest_grid, nearest_scaled
+from nonprehensile.planning.tasks.single_mode import load_task
 
 CELLS = GRID_CELLS
 

@@ -1,4 +1,4 @@
-"""OMPL's control planners on our model (planning/ompl_planners.py): an optional extra.
+"""OMPL's control planners on our model (planning/palm/ompl_planners.py): an optional extra.
 
 The first tests run without OMPL (the import boundary and the one-line error); the others
 need OMPL's Python bindings and skip, saying so, where they cannot be imported.
@@ -14,8 +14,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from nonprehensile.planning.interface import Termination
-from nonprehensile.planning.ompl_planners import (
+from nonprehensile.planning.search.interface import Termination
+from nonprehensile.planning.palm.ompl_planners import (
     OMPL_PLANNERS,
     OMPLPlanner,
     OMPLUnavailable,
@@ -24,7 +24,7 @@ from nonprehensile.planning.ompl_planners import (
     plan_ompl,
     planner_kind,
 )
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 
 try:
     import_ompl()
@@ -46,9 +46,9 @@ def _digest(result) -> str:
 # --------------------------------------------------------------------- without OMPL
 
 def test_the_package_never_imports_ompl():
-    code = ("import sys, nonprehensile, nonprehensile.planning, nonprehensile.planning.rrt, "
-            "nonprehensile.planning.tasks, nonprehensile.cli\n"
-            "import nonprehensile.planning.ompl_planners\n"  # nor does this module, until a solve
+    code = ("import sys, nonprehensile, nonprehensile.planning, nonprehensile.planning.palm.rrt, "
+            "nonprehensile.planning.tasks.single_mode, nonprehensile.cli\n"
+            "import nonprehensile.planning.palm.ompl_planners\n"  # nor does this module, until a solve
             "print(sorted(m for m in sys.modules if m == 'ompl' or m.startswith('ompl.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert out.stdout.strip() == "[]"
@@ -91,7 +91,7 @@ def test_bad_arguments_are_one_line(kwargs, fragment):
 def test_a_goal_that_needs_the_input_is_refused():
     from dataclasses import replace
 
-    from nonprehensile.planning.goals import SwitchingSurfaceGoal
+    from nonprehensile.planning.search.goals import SwitchingSurfaceGoal
 
     problem, prop = load_task("roll-balance").build()
     surface = SwitchingSurfaceGoal(prop.params, "FN", "impact_B", tolerance=0.01)
@@ -197,7 +197,7 @@ def test_the_same_seed_gives_the_same_plan(planner):
 def test_the_same_seed_gives_the_same_plan_in_another_process():
     code = textwrap.dedent("""
         import hashlib, numpy as np
-        from nonprehensile.planning.ompl_planners import plan_ompl
+        from nonprehensile.planning.palm.ompl_planners import plan_ompl
         r = plan_ompl("roll-balance", planner="ompl-rrt", seed=11)
         h = hashlib.sha256()
         for a in (r.path.object_world, r.path.palm_accel, r.path.palm):

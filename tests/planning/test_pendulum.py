@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from numba import njit
 
-from nonprehensile.planning.goals import GoalRegion, GoalUnion
-from nonprehensile.planning.interface import (
+from nonprehensile.planning.search.goals import GoalRegion, GoalUnion
+from nonprehensile.planning.search.interface import (
     RG_RRT,
     RRT,
     CompiledPropagator,
@@ -28,7 +28,7 @@ from nonprehensile.planning.interface import (
     Termination,
     TreeSearch,
 )
-from nonprehensile.planning.state_space import StateSpace
+from nonprehensile.planning.search.state_space import StateSpace
 
 # the pendulum's packed parameters
 G_OVER_L, INV_INERTIA, TAU_MAX, DT, N_SUB = range(5)

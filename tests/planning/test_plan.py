@@ -9,7 +9,7 @@ import pytest
 from nonprehensile.planning.plan import Plan, as_plan
 from nonprehensile.planning.plan_file import load_plan, plan_to_json_dict, save_plan
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def test_a_plan_pickles_and_unpickles_equal(single):
 
 
 def test_both_version_1_formats_and_version_2_load(tmp_path, single):
-    from nonprehensile.planning.hybrid_result import HybridPlanResult, HybridStatus
+    from nonprehensile.planning.hybrid.result import HybridPlanResult, HybridStatus
 
     f1 = tmp_path / "single.json"
     f1.write_text(json.dumps(single.to_json_dict()))

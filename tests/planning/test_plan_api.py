@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from nonprehensile.planning import interface
+from nonprehensile.planning.search import interface
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.rrt import MAX_SAMPLES, RRTPlanner
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.palm.rrt import MAX_SAMPLES, RRTPlanner
+from nonprehensile.planning.tasks.single_mode import load_task
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
@@ -125,8 +125,8 @@ def test_the_warm_up_does_not_change_the_plan(monkeypatch, task, samples):
 
 def test_growing_to_the_cap_is_a_termination_not_a_tiny_goal():
     """Termination(stop_at_goal=False) grows the same tree as the old unreachable-goal trick."""
-    from nonprehensile.planning.interface import RG_RRT, RRT, Termination
-    from nonprehensile.planning.problem import GoalRegion, PlanningProblem
+    from nonprehensile.planning.search.interface import RG_RRT, RRT, Termination
+    from nonprehensile.planning.search.problem import GoalRegion, PlanningProblem
 
     problem, prop = load_task("grasp-8.1").build()
     tiny = PlanningProblem(problem.space, problem.start, GoalRegion(problem.goal.goal, np.full(6, 1e-300)),
@@ -141,7 +141,7 @@ def test_growing_to_the_cap_is_a_termination_not_a_tiny_goal():
 
 
 def test_a_time_budget_stops_the_palm_planner():
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     problem, prop = load_task("grasp-8.2").build()
     r = RRTPlanner(problem, prop, seed=0, max_samples=100_000).solve(

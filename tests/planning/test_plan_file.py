@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from nonprehensile.planning.result import PlanResult, load_plan
+from nonprehensile.planning.palm.result import PlanResult, load_plan
 from nonprehensile.planning.registry import plan
 
 
@@ -126,7 +126,7 @@ def test_every_array_of_a_result_is_read_only(tmp_path, plan_dict):
     import numpy as np
 
     from nonprehensile.model import Params
-    from nonprehensile.planning.result import PlanStatus
+    from nonprehensile.planning.palm.result import PlanStatus
 
     for r in (load_plan(_write(tmp_path, plan_dict)), plan("grasp-8.1", seed=1, max_samples=200)):
         arrays = {"goal": r.goal, "tolerance": r.tolerance, "start_z": r.start_z, "path.z": r.path.z,
@@ -161,7 +161,7 @@ def test_a_plan_file_builds_its_params_once_and_replay_uses_them(tmp_path, plan_
 
 
 def test_status_values_in_files_are_the_enum_values(plan_dict):
-    from nonprehensile.planning.result import PlanStatus
+    from nonprehensile.planning.palm.result import PlanStatus
 
     r = PlanResult.from_json_dict(plan_dict)
     assert r.status is PlanStatus(plan_dict["status"]) and r.to_json_dict()["status"] == plan_dict["status"]
@@ -172,7 +172,7 @@ def test_status_values_in_files_are_the_enum_values(plan_dict):
 def test_palm_accel_over_the_cap_and_a_start_off_the_path_are_refused(tmp_path):
     # (a review's findings) the scenario files' cap on a palm input holds for plans too, and
     # start_z must be the path's first node: replay simulates from it.
-    from nonprehensile.planning.result import load_plan
+    from nonprehensile.planning.palm.result import load_plan
     from nonprehensile.planning.registry import plan
 
     d = plan("grasp-8.2", seed=0, max_samples=2000, keep_tree=False).to_json_dict()

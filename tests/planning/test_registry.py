@@ -13,7 +13,7 @@ from numba import njit
 
 from nonprehensile.cli import main
 from nonprehensile.planning import registry
-from nonprehensile.planning.interface import RG_RRT, RRT, Strategy
+from nonprehensile.planning.search.interface import RG_RRT, RRT, Strategy
 
 TASK = "slide-5cm"
 CAP = 300
@@ -79,7 +79,7 @@ def test_the_studies_offer_it(random_tree, capsys):
 
 
 def test_task_files_take_it_while_it_is_registered(random_tree):
-    from nonprehensile.planning.hybrid_task import hybrid_task_from_mapping, load_hybrid_task
+    from nonprehensile.planning.tasks.multi_mode import hybrid_task_from_mapping, load_hybrid_task
 
     data = load_hybrid_task("grasp-roll-8.3").to_yaml_dict()
     assert hybrid_task_from_mapping({**data, "planner": "random-tree"}).planner == "random-tree"
@@ -147,8 +147,8 @@ def test_rrt_trees_reach_farther_than_random_ones(random_tree):
     # the same task, seeds and cap, grown to the cap: only the strategy differs.  RRT's Voronoi
     # bias (the nearest node to a sample) pushes the tree out; a uniformly drawn node does not
     # (measured, seeds 0-2: 1.8-2.0 times as far, 1.45-1.7 times as deep)
-    from nonprehensile.planning.interface import Termination
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.search.interface import Termination
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     task = load_task(TASK)
     problem, prop = task.build()

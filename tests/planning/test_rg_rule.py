@@ -19,12 +19,12 @@ import pytest
 from scipy.optimize import linprog
 
 from nonprehensile.model import Params
-from nonprehensile.planning import _loop
-from nonprehensile.planning.goals import GoalRegion
-from nonprehensile.planning.interface import RG_RRT, TreeSearch, _Run
-from nonprehensile.planning.propagators import GraspPropagator
-from nonprehensile.planning.state_space import StateSpace
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.search import _loop
+from nonprehensile.planning.search.goals import GoalRegion
+from nonprehensile.planning.search.interface import RG_RRT, TreeSearch, _Run
+from nonprehensile.planning.palm.propagators import GraspPropagator
+from nonprehensile.planning.search.state_space import StateSpace
+from nonprehensile.planning.tasks.single_mode import load_task
 
 TINY_TOL = np.full(6, 1e-12)  # the start is never in the goal box
 

@@ -1,4 +1,4 @@
-"""The sequence planner (planning/sequences.py): order, the visit limit, completeness against
+"""The sequence planner (planning/hybrid/sequences.py): order, the visit limit, completeness against
 brute-force enumeration, failure feedback, immutable results, one-line errors."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import networkx as nx
 import pytest
 
 from nonprehensile.model import mode_graph
-from nonprehensile.planning.sequences import (
+from nonprehensile.planning.hybrid.sequences import (
     DEFAULT_MODE_WEIGHTS,
     ModeSequence,
     SequenceConfig,

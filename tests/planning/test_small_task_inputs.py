@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from nonprehensile.planning.hybrid_task import hybrid_task_from_mapping, load_hybrid_task
-from nonprehensile.planning.tasks import MIN_DT, builtin_task_data, task_from_mapping
+from nonprehensile.planning.tasks.multi_mode import hybrid_task_from_mapping, load_hybrid_task
+from nonprehensile.planning.tasks.single_mode import MIN_DT, builtin_task_data, task_from_mapping
 
 
 @pytest.mark.parametrize("dt", [1e-300, 1e-9, 1e-6, 9.99e-4])

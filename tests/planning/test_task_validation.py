@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from nonprehensile.model import Params
-from nonprehensile.planning.problem import GoalRegion, PlanningProblem
-from nonprehensile.planning.state_space import StateSpace
-from nonprehensile.planning.tasks import MAX_SAMPLES, builtin_task_data, builtin_task_names, load_task, task_from_mapping
+from nonprehensile.planning.search.problem import GoalRegion, PlanningProblem
+from nonprehensile.planning.search.state_space import StateSpace
+from nonprehensile.planning.tasks.single_mode import MAX_SAMPLES, builtin_task_data, builtin_task_names, load_task, task_from_mapping
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "tasks"
 P = Params()

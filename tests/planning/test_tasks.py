@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import yaml
 
-from nonprehensile.planning.tasks import builtin_task_data, builtin_task_names, load_task, task_from_mapping, write_builtin_yaml
+from nonprehensile.planning.tasks.single_mode import builtin_task_data, builtin_task_names, load_task, task_from_mapping, write_builtin_yaml
 
 
 def test_builtins_load_and_defaults_are_appendix_c():

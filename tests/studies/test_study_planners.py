@@ -9,7 +9,7 @@ import math
 import pytest
 
 from nonprehensile.experiments.planners import ALL_PLANNERS, planners_study, summary_from_rows
-from nonprehensile.planning.ompl_planners import OMPLUnavailable, import_ompl
+from nonprehensile.planning.palm.ompl_planners import OMPLUnavailable, import_ompl
 from nonprehensile.planning.registry import plan
 from nonprehensile.studies import ResultsStore, run_study
 

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 from nonprehensile.studies import ResultsStore, run_study
 from nonprehensile.experiments.sweep import summary_from_rows, sweep_study, swept_task
 
@@ -76,7 +76,7 @@ def test_summary_rates_and_intervals():
 
 def test_a_sweep_of_an_ompl_planner_runs_its_plans(tmp_path):
     pytest.importorskip("ompl", reason="OMPL's Python bindings (pip install 'nonprehensile[compare]')")
-    from nonprehensile.planning.ompl_planners import plan_ompl
+    from nonprehensile.planning.palm.ompl_planners import plan_ompl
 
     study = sweep_study("roll-balance", "samples", [200, 400], 1, planner="ompl-rrt")
     with ResultsStore(tmp_path / "s.sqlite") as store:

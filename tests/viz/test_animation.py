@@ -16,7 +16,7 @@ import os
 import numpy as np
 import pytest
 
-from nonprehensile.planning.hybrid import plan_hybrid
+from nonprehensile.planning.hybrid.planner import plan_hybrid
 from nonprehensile.planning.registry import plan
 from nonprehensile.viz.animation import (
     Animator,

@@ -17,8 +17,8 @@ from nonprehensile.model import Params
 from nonprehensile.model.layout import OBJECT, PALM, TH_O, UX, UY
 from nonprehensile.model.state import flat_rest_state, make_state
 from nonprehensile.planning.margins import plan_margins
-from nonprehensile.planning.propagators import object_world_state
-from nonprehensile.planning.result import PlanPath, PlanResult
+from nonprehensile.planning.palm.propagators import object_world_state
+from nonprehensile.planning.palm.result import PlanPath, PlanResult
 from nonprehensile.planning.registry import plan
 from nonprehensile.viz.time_plots import (MIN_SPAN, contact_forces, plot_forces, plot_inputs, plot_states,
                                           time_series)
@@ -131,7 +131,7 @@ def test_input_figure_draws_the_inputs_and_the_tasks_palm_limits(grasp_plan):
 
 
 def test_multi_mode_plan_shades_its_modes_and_marks_its_jump():
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     result = plan_hybrid("grasp-roll-8.3", seed=0)
     s = time_series(result)
@@ -229,7 +229,7 @@ def test_an_execution_result_is_a_source_too():
 
 
 def test_multi_mode_plan_picture_keeps_a_flat_angle_readable():
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.viz.hybrid_plan import plot_hybrid_plan
 
     fig = plot_hybrid_plan(plan_hybrid("grasp-roll-8.3", seed=0))

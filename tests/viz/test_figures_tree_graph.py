@@ -10,9 +10,9 @@ from matplotlib.collections import LineCollection
 from matplotlib.patches import FancyArrowPatch
 
 from nonprehensile.model import mode_graph
-from nonprehensile.model.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
+from nonprehensile.planning.search.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
 from nonprehensile.planning.registry import plan
-from nonprehensile.planning.tasks import load_task
+from nonprehensile.planning.tasks.single_mode import load_task
 from nonprehensile.viz.mode_graph import MODE_GRAPH_LAYOUT, plot_mode_graph
 from nonprehensile.viz.tree import plot_tree
 
@@ -232,7 +232,7 @@ def test_a_tree_of_20k_edges_is_thin_translucent_and_rasterized(grasp_plan):
     import dataclasses
     import io
 
-    from nonprehensile.planning.result import PlanTree
+    from nonprehensile.planning.palm.result import PlanTree
 
     n = 20_001
     rng = np.random.default_rng(0)

@@ -24,7 +24,7 @@ run = run_main
 
 @pytest.fixture(scope="module")
 def hybrid_json():
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     return json.dumps(plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())
 

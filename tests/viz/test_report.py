@@ -16,7 +16,7 @@ from nonprehensile.viz.report import build_report, png_data_uri
 @pytest.fixture(scope="module")
 def plan_files(tmp_path_factory):
     from nonprehensile.output import write_json
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.registry import plan
 
     d = tmp_path_factory.mktemp("plans")

@@ -62,7 +62,7 @@ def artefacts(tmp_path) -> Path:
 @pytest.fixture(scope="module")
 def page_file(tmp_path_factory):
     from nonprehensile.output import write_json, write_text
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     d = tmp_path_factory.mktemp("report")
     write_json(d / "hybrid.json", plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict())

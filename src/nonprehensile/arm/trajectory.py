@@ -20,7 +20,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from nonprehensile.arm import ArmParams
->>> from nonprehensile.planning.result import PlanPath
+>>> from nonprehensile.planning.palm.result import PlanPath
 >>> t = np.linspace(0.0, 0.1, 11)
 >>> palm = np.zeros((11, 6)); palm[:, 0] = -0.1 + 0.5 * t**2; palm[:, 3] = t   # ẍ_m = 1
 >>> u = np.tile([1.0, 0.0, 0.0], (10, 1))
@@ -235,7 +235,7 @@ class ExecutedPalmPath:
 
 
 def _paths(plan: Any) -> list[Any]:
-    from nonprehensile.planning.result import PlanPath  # the planning package only when asked
+    from nonprehensile.planning.palm.result import PlanPath  # the planning package only when asked
 
     if isinstance(plan, ExecutedPalmPath):
         return [plan]

@@ -96,7 +96,7 @@ EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
 EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process SIGTERM ended
 
-#: Same cap as ``max_samples`` in task files (nonprehensile.planning.tasks.Task).
+#: Same cap as ``max_samples`` in task files (nonprehensile.planning.tasks.single_mode.Task).
 MAX_SAMPLES = 5_000_000
 #: Seeds are NumPy/Numba 64-bit signed integers: 0 <= seed < 2**63.
 MAX_SEED = 2**63 - 1
@@ -289,8 +289,8 @@ def _freeze_heap() -> None:
 #: machine, measured for issue 17; less once the simulator's kernels, which the planners
 #: share, are compiled; None: a few seconds).
 COMPILE_PARTS: tuple[tuple[str, str, float | None], ...] = (
-    ("nonprehensile.planning._loop.grow:grasp", "the grasp planner (RG-RRT in grasp)", 30),
-    ("nonprehensile.planning._loop.grow", "the contact-mode planner (RG-RRT in the other modes)", 45),
+    ("nonprehensile.planning.search._loop.grow:grasp", "the grasp planner (RG-RRT in grasp)", 30),
+    ("nonprehensile.planning.search._loop.grow", "the contact-mode planner (RG-RRT in the other modes)", 45),
     ("nonprehensile.model.simulator._model_", "the simulator's integrator", 30),
     ("nonprehensile.model._kernels.jump_map", "the simulator's jump map", 15),
     ("nonprehensile", "numerical kernels", None))
@@ -317,10 +317,10 @@ def _part(dispatcher: Any) -> tuple[str, float | None] | None:
     """(part, seconds) of a compiled function of the package; None for any other."""
     py = getattr(dispatcher, "py_func", None)
     name = f"{getattr(py, '__module__', '') or ''}.{getattr(py, '__qualname__', '') or ''}"
-    if name.startswith("nonprehensile.planning._loop.grow"):  # a copy of the loop: whose propagator?
+    if name.startswith("nonprehensile.planning.search._loop.grow"):  # a copy of the loop: whose propagator?
         step = getattr(py, "__globals__", {}).get("_step")
         if "_grasp_kernel" in (getattr(getattr(step, "py_func", step), "__module__", "") or ""):
-            name = "nonprehensile.planning._loop.grow:grasp"
+            name = "nonprehensile.planning.search._loop.grow:grasp"
     for prefix, part, seconds in COMPILE_PARTS:
         if name.startswith(prefix):
             return part, seconds

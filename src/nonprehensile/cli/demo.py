@@ -48,7 +48,7 @@ def _steps(args: argparse.Namespace, out: Path) -> int:
     from nonprehensile.model.simulator import simulate
     from nonprehensile.planning.registry import plan
     from nonprehensile.planning.replay import replay
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     sc = load_scenario("tip-over")
     p = sc.model_params
@@ -61,7 +61,7 @@ def _steps(args: argparse.Namespace, out: Path) -> int:
     t0 = time.perf_counter()
     replay(tiny)  # the replay's simulator path (piecewise-constant inputs, FF)
     replay_compile = time.perf_counter() - t0
-    from nonprehensile.planning.hybrid import plan_hybrid
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
 
     t0 = time.perf_counter()
     plan_hybrid("grasp-roll-8.3", seed=args.seed)  # the roll planner's kernels, the sequence planner's graph

@@ -119,7 +119,7 @@ def plot_execution(plan: Any, run: Any, title: str | None = None) -> Any:
     import numpy as np
 
     from nonprehensile.model.geometry import object_pose_world
-    from nonprehensile.model.layout import PS_TH, PS_X, PS_Y
+    from nonprehensile.planning.search.layout import PS_TH, PS_X, PS_Y
 
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
     for i, path in enumerate(_plan_paths(plan)):

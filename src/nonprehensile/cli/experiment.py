@@ -55,7 +55,7 @@ MAX_TIME_LIMIT_S = 86_400.0
 
 
 def _epilog() -> str:
-    from nonprehensile.planning.tasks import builtin_task_names
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
 
     return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
             f"caps: --runs, --seeds <= {MAX_RUNS:,}, --samples <= {MAX_SAMPLES:,}, --workers <= {MAX_WORKERS}, "
@@ -270,7 +270,7 @@ def _cmd_comparison(args: argparse.Namespace) -> int:
     _check_seeds(args.seed, args.runs, "--runs")
     targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     from nonprehensile.experiments.rrt_vs_rgrrt import STUDY_NAME, comparison_from_rows, comparison_study
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     task = load_task(args.task)  # a bad task is one line before anything starts
     study = comparison_study(args.runs, args.samples, args.seed, task, name=args.study or STUDY_NAME)
@@ -313,7 +313,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     _check_seeds(args.seed, args.seeds, "--seeds")
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
     from nonprehensile.experiments.sweep import summary_from_rows, sweep_study
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     task = load_task(args.task)
     with _unavailable_errors():
@@ -326,7 +326,7 @@ def _cmd_planners(args: argparse.Namespace) -> int:
     _check_seeds(args.seed, args.seeds, "--seeds")
     targets = check_outputs(json_stdout=args.json, plot=args.plot)
     from nonprehensile.experiments.planners import STUDY_NAME, planners_study, summary_from_rows
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     if _is_multi_mode_name(args.task):
         raise CLIError(f"--task: {args.task} is a multi-mode task; the planner comparison takes single-mode tasks")
@@ -364,7 +364,7 @@ def _run_and_report(study: Any, args: argparse.Namespace, targets: dict[str, Any
 
 def _is_multi_mode_name(name: str) -> bool:
     """Whether ``name`` is a built-in multi-mode task (a file is left to the single-mode loader)."""
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
 
     return name in builtin_hybrid_task_names()
 

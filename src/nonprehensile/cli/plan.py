@@ -1,7 +1,7 @@
 """``nonprehensile plan | replay``: planning from the command line (``experiment``: cli/experiment.py).
 
 ``plan TASK`` plans a single-mode task (RRT / RG-RRT inside one contact mode) or a multi-mode
-one (``kind: multi-mode``: the two-level hybrid planner, :mod:`nonprehensile.planning.hybrid`)
+one (``kind: multi-mode``: the two-level hybrid planner, :mod:`nonprehensile.planning.hybrid.planner`)
 with the same options and exit statuses; ``replay`` re-simulates a plan file of either kind.
 For a multi-mode task ``--planner`` replaces the task's ``planner`` and ``--max-samples`` caps
 every segment's tree (each mode's ``max_samples``; the task's ``budget.max_samples`` still caps
@@ -9,7 +9,7 @@ their sum); ``--nearest`` is refused (one line): the hybrid planner keeps its ow
 
 ``--planner`` takes any planner of the registry (:mod:`nonprehensile.planning.registry`, read
 when the option is, so a planner registered by the caller is offered too; ``--help`` lists them
-with their summaries).  OMPL's (``ompl-rrt`` & co., :mod:`nonprehensile.planning.ompl_planners`,
+with their summaries).  OMPL's (``ompl-rrt`` & co., :mod:`nonprehensile.planning.palm.ompl_planners`,
 the extra ``compare``) plan single-mode tasks: the task's goal, sample cap and goal bias, a plan
 file like ours.  ``--tree`` writes the search tree into
 ``--out``'s plan file, so that ``plot --what tree`` draws it from the file alone.
@@ -119,8 +119,8 @@ def _or(names: Sequence[str]) -> str:
 
 def _tasks_epilog() -> str:
     # Computed only when help is shown: importing the task module costs ~1 s.
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names
-    from nonprehensile.planning.tasks import builtin_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
 
     return (f"built-in tasks: {', '.join(builtin_task_names())}\n"
             f"built-in multi-mode tasks: {', '.join(builtin_hybrid_task_names())}\n"
@@ -228,8 +228,8 @@ def _is_multi_mode(name: str) -> bool:
     ``kind: multi-mode`` (anything else is left to the single-mode loader and its errors)."""
     from pathlib import Path
 
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, is_hybrid_mapping
-    from nonprehensile.planning.tasks import builtin_task_names
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names, is_hybrid_mapping
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names
 
     if name in builtin_hybrid_task_names():
         return True
@@ -262,7 +262,7 @@ def _check_options(args: argparse.Namespace) -> None:
 def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
     """The single-mode plan with ours or OMPL's planner (the tree kept for --plot or --tree)."""
     from nonprehensile.planning import registry
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     keep_tree = args.plot is not None or args.tree
     spec = registry.get(args.planner or DEFAULT_PLANNER)
@@ -285,12 +285,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _check_options(args)
     targets = check_outputs(json_stdout=args.json, out=args.out, plot=args.plot)
     if _is_multi_mode(args.task):
-        from nonprehensile.planning.hybrid import HybridPlanner
+        from nonprehensile.planning.hybrid.planner import HybridPlanner
 
         task = _multi_mode_task(args)
         result: Any = HybridPlanner(task, seed=args.seed).solve()
     else:
-        from nonprehensile.planning.tasks import load_task
+        from nonprehensile.planning.tasks.single_mode import load_task
 
         task = load_task(args.task)
         result = _single_mode_plan(args, task)
@@ -356,8 +356,8 @@ def _single_mode_line(plan: Any) -> str:
 
 def _multi_mode_task(args: argparse.Namespace) -> Any:
     """The multi-mode task with the command line's --planner and --max-samples applied."""
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
-    from nonprehensile.planning.result import MODE_NAMES
+    from nonprehensile.planning.palm.result import MODE_NAMES
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
 
     if args.nearest is not None:
         raise CLIError("--nearest: applies to single-mode tasks only (a multi-mode task keeps the "

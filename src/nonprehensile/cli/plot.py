@@ -62,8 +62,8 @@ def _task(name: str | None, hybrid: bool | None) -> Any:
     """The task given by --task, of the kind the plan needs (None: try single-mode first)."""
     if name is None:
         return None
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     loaders = [load_hybrid_task] if hybrid else [load_task] if hybrid is False else [load_task, load_hybrid_task]
     first: ValueError | None = None

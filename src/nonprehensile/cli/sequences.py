@@ -65,7 +65,7 @@ def register(sub: Any) -> None:
 
 
 def _cmd_sequences(args: argparse.Namespace) -> int:
-    from nonprehensile.planning.sequences import SequenceConfig, SequencePlanner
+    from nonprehensile.planning.hybrid.sequences import SequenceConfig, SequencePlanner
 
     try:
         config = SequenceConfig(mode_weights=dict(args.weight or ()), max_visits=args.max_visits)

@@ -37,7 +37,7 @@ from .linearize import R_TH, R_THD, R_THDM, R_THM, R_XM, REDUCED_DIM, ROLL_FACE,
 from .lqr import lqr
 
 if TYPE_CHECKING:  # the planned path's type only: control reads plans, planning knows no control
-    from nonprehensile.planning.result import PlanPath
+    from nonprehensile.planning.palm.result import PlanPath
 
 __all__ = ["Controller", "keep_consistent", "FeedForward", "GraspTracking", "BalanceLQR",
            "PlanController", "plan_controller", "DEFAULT_BALANCE_Q", "DEFAULT_BALANCE_R",

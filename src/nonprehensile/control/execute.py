@@ -46,8 +46,8 @@ def task_palm_limits(plan: Any) -> tuple[Any, str]:
     """The palm limits of the task a plan was made for (its settings snapshot, or for a plan
     file without one ``plan.task``: a built-in name or a task file), and a note:
     ``(PalmLimits, "")``; where the task cannot be read, the product's defaults
-    (:data:`~nonprehensile.planning.limits.DEFAULT_PALM_LIMITS`) and a note saying so."""
-    from nonprehensile.planning.limits import DEFAULT_PALM_LIMITS
+    (:data:`~nonprehensile.planning.palm.limits.DEFAULT_PALM_LIMITS`) and a note saying so."""
+    from nonprehensile.planning.palm.limits import DEFAULT_PALM_LIMITS
     from nonprehensile.planning.plan import as_plan
 
     plan = as_plan(plan)
@@ -58,10 +58,10 @@ def task_palm_limits(plan: Any) -> tuple[Any, str]:
         return DEFAULT_PALM_LIMITS, "palm limits: the plan names no task; the default limits checked"
     try:
         if plan.multi_mode:
-            from nonprehensile.planning.hybrid_task import load_hybrid_task
+            from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
 
             return load_hybrid_task(task).palm_limits, ""
-        from nonprehensile.planning.tasks import load_task
+        from nonprehensile.planning.tasks.single_mode import load_task
 
         return load_task(task).palm_limits, ""
     except (ValueError, OSError) as exc:
@@ -70,7 +70,7 @@ def task_palm_limits(plan: Any) -> tuple[Any, str]:
 
 def palm_limit_violation(t: Any, z: Any, u: Any, limits: Any) -> dict[str, Any] | None:
     """The first sample of an executed palm path outside ``limits`` (a
-    :class:`~nonprehensile.planning.limits.PalmLimits`): the planners' test (speed, angular
+    :class:`~nonprehensile.planning.palm.limits.PalmLimits`): the planners' test (speed, angular
     speed, acceleration and angular acceleration of the held input, tilt, the reach of its
     point about the arm's base) on every sample, or None.
 
@@ -79,7 +79,7 @@ def palm_limit_violation(t: Any, z: Any, u: Any, limits: Any) -> dict[str, Any] 
 
     Examples
     --------
-    >>> from nonprehensile.planning.limits import PalmLimits
+    >>> from nonprehensile.planning.palm.limits import PalmLimits
     >>> z = np.zeros((3, 12)); z[2, 9] = 2.0                       # 2 m/s at t = 0.002 s
     >>> v = palm_limit_violation([0.0, 0.001, 0.002], z, np.zeros((3, 3)), PalmLimits(speed=1.5))
     >>> v["kind"], v["t"], v["value"]
@@ -413,7 +413,7 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     if sensor is not None and camera is None:
         raise ValueError("sensor: needs a camera (the estimator's model of its noise); "
                          "camera=None reads the true state")
-    from nonprehensile.planning.limits import PalmLimits
+    from nonprehensile.planning.palm.limits import PalmLimits
 
     limit_note = ""
     if palm_limits is None:

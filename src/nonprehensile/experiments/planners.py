@@ -6,7 +6,7 @@ registered in the process (and in every worker's) is compared like the built-in 
 
 One run is one (planner, seed) pair.  Every planner gets the same goal region (the task's
 box), the same sample cap (tree nodes) and the same wall-time limit per run, through one
-:class:`~nonprehensile.planning.interface.Termination`; each run stops at the goal.  A row
+:class:`~nonprehensile.planning.search.interface.Termination`; each run stops at the goal.  A row
 holds whether it solved, its planning time (compilation apart), its tree size, its
 propagations (one-step integrations; for ours an upper bound, ``num_inputs`` per extension)
 and the closest node's goal distance.  :func:`summary_from_rows` gives, per planner, the
@@ -87,7 +87,7 @@ def solve_with(planner: str, task: Any, built: tuple[Any, Any], seed: int, termi
                keep_tree: bool = False) -> Any:
     """Plan ``task`` (its ``built`` problem and propagator) with ``planner`` (a registry name:
     ours or OMPL's) and the task's goal bias under ``termination``: a
-    :class:`~nonprehensile.planning.result.PlanResult`."""
+    :class:`~nonprehensile.planning.palm.result.PlanResult`."""
     from nonprehensile.planning import registry
 
     problem, prop = built
@@ -128,8 +128,8 @@ def planners_study(task: Any, planners: Sequence[str] | None = None, seeds: int 
     """
     from nonprehensile.experiments.rrt_vs_rgrrt import _task_digest, task_context
     from nonprehensile.planning import registry
-    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
-    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.planning.search.interface import MAX_SAMPLES, check_count
+    from nonprehensile.planning.tasks.single_mode import Task, load_task
     from nonprehensile.studies.study import RunSpec, Study
 
     names = _check_planners(study_planners() if planners is None else planners)
@@ -156,7 +156,7 @@ def planners_study(task: Any, planners: Sequence[str] | None = None, seeds: int 
 def planners_run(context: dict[str, Any], spec: Any) -> dict[str, Any]:
     """The study's run function: one planner, one seed, under the study's cap and time limit."""
     from nonprehensile.experiments.rrt_vs_rgrrt import _TASKS, task_from_context
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     task = task_from_context(context["task"])
     built = _TASKS[context["task"]][1]

@@ -34,7 +34,7 @@ STUDY_NAME = "rrt-vs-rgrrt"
 def _compared() -> tuple[str, str]:
     """The two planners compared, in the order each seed runs them: RRT, then RG-RRT (their
     strategies' names, as the registry lists them)."""
-    from nonprehensile.planning.interface import RG_RRT, RRT
+    from nonprehensile.planning.search.interface import RG_RRT, RRT
 
     return RRT.name, RG_RRT.name
 
@@ -152,15 +152,15 @@ def run_comparison(runs: int = 1000, max_samples: int = 10_000, seed: int = 0, t
     records the distance from the closest node to the goal, in the task's planning frame.
     A ``KeyboardInterrupt`` keeps the finished runs (``interrupted=True``).
     """
-    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
-    from nonprehensile.planning.tasks import load_task
+    from nonprehensile.planning.search.interface import MAX_SAMPLES, check_count
+    from nonprehensile.planning.tasks.single_mode import load_task
 
     check_count("runs", runs, 1, 10**7)
     check_count("max_samples", max_samples, 1, MAX_SAMPLES)
     check_count("seed", seed, 0, 2**63 - 1 - runs)
-    from nonprehensile.planning.tasks import Task
+    from nonprehensile.planning.tasks.single_mode import Task
 
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     t = task if isinstance(task, Task) else load_task(task)
     problem, prop = t.build()
@@ -192,7 +192,7 @@ def task_context(task: Any) -> str:
 
     Examples
     --------
-    >>> from nonprehensile.planning.tasks import load_task
+    >>> from nonprehensile.planning.tasks.single_mode import load_task
     >>> t = load_task("grasp-8.1")
     >>> task_from_context(task_context(t)) == t
     True
@@ -208,7 +208,7 @@ def task_from_context(text: str) -> Any:
     if cached is None:
         import json
 
-        from nonprehensile.planning.tasks import task_from_mapping
+        from nonprehensile.planning.tasks.single_mode import task_from_mapping
 
         task = task_from_mapping(json.loads(text), "task")
         cached = _TASKS[text] = (task, task.build())
@@ -238,8 +238,8 @@ def comparison_study(runs: int, max_samples: int = 10_000, seed: int = 0, task: 
     >>> s.definition["max_samples"], s.kind
     (300, 'rrt-vs-rgrrt')
     """
-    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
-    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.planning.search.interface import MAX_SAMPLES, check_count
+    from nonprehensile.planning.tasks.single_mode import Task, load_task
     from nonprehensile.studies.study import RunSpec, Study
 
     check_count("runs", runs, 1, 10**7)
@@ -256,7 +256,7 @@ def comparison_study(runs: int, max_samples: int = 10_000, seed: int = 0, task: 
 
 def study_run(context: dict[str, Any], spec: Any) -> dict[str, Any]:
     """The study's run function: one planner run (:func:`planner_run`) as a result row."""
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     task = task_from_context(context["task"])
     rec, r = planner_run(task, spec.planner, spec.seed, context["max_samples"],

@@ -48,13 +48,13 @@ def swept_task(task_data: dict[str, Any], param: str, value: Any) -> Any:
 
     Examples
     --------
-    >>> from nonprehensile.planning.tasks import load_task
+    >>> from nonprehensile.planning.tasks.single_mode import load_task
     >>> t = swept_task(load_task("grasp-8.2").to_yaml_dict(), "size", 1.2)
     >>> round(t.physical_params.l_o / 0.0255, 6), round(t.physical_params.w_o / 0.0225, 6)
     (1.2, 1.2)
     """
     from nonprehensile.model import Params
-    from nonprehensile.planning.tasks import task_from_mapping
+    from nonprehensile.planning.tasks.single_mode import task_from_mapping
 
     name = _canonical_param(param)
     where, kind = SWEEP_PARAMS[name]
@@ -93,8 +93,8 @@ def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, p
     from nonprehensile.experiments.planners import study_planners
     from nonprehensile.experiments.rrt_vs_rgrrt import _task_digest, task_context
     from nonprehensile.planning import registry
-    from nonprehensile.planning.interface import MAX_SAMPLES, check_count
-    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.planning.search.interface import MAX_SAMPLES, check_count
+    from nonprehensile.planning.tasks.single_mode import Task, load_task
 
     pname = _canonical_param(param)
     known = study_planners()
@@ -140,7 +140,7 @@ def sweep_run(context: dict[str, Any], spec: RunSpec) -> dict[str, Any]:
     """The sweep's run function: plan the swept task with the run's seed (ours or OMPL's
     planner: :func:`nonprehensile.experiments.planners.solve_with`)."""
     from nonprehensile.experiments.planners import solve_with
-    from nonprehensile.planning.interface import Termination
+    from nonprehensile.planning.search.interface import Termination
 
     pname = context["param"]
     value = spec.param(pname)

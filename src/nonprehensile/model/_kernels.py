@@ -94,7 +94,8 @@ COMPILED_SUBPACKAGES = ("hybrid", "model", "planning")
 #: of these, the ones where only the files that hold compiled code (mention ``njit``) count,
 #: with the files of the subpackage they import (whose constants compiled code may freeze)
 COMPILED_FILES_ONLY = ("planning",)
-_IMPORT = re.compile(rb"nonprehensile\.(\w+)(?:\.(\w+)| import \(?([\w, ]+))")
+# ``from nonprehensile.a.b import c, d`` or ``import nonprehensile.a.b``: the module, then the names
+_IMPORT = re.compile(rb"nonprehensile((?:\.\w+)+)(?: import \(?([\w, \n]+))?")
 
 
 def covered_files(sub: str) -> list[Path]:
@@ -109,7 +110,8 @@ def covered_files(sub: str) -> list[Path]:
         except OSError:
             return b"njit"  # an unreadable file counts (by its name)
 
-    by_stem = {f.stem: f for f in files}
+    # a file by its dotted name inside the package ("planning.palm._mode_kernel")
+    by_name = {".".join(f.relative_to(_PACKAGE_DIR).with_suffix("").parts).removesuffix(".__init__"): f for f in files}
     todo = [f for f in files if b"njit" in read(f)]
     keep: set[Path] = set()
     while todo:
@@ -118,10 +120,11 @@ def covered_files(sub: str) -> list[Path]:
             continue
         keep.add(f)
         for m in _IMPORT.finditer(read(f)):
-            if m.group(1).decode() != sub:
-                continue
-            names = [m.group(2)] if m.group(2) else m.group(3).replace(b" ", b"").split(b",")
-            todo.extend(by_stem[n.decode()] for n in names if n and n.decode() in by_stem)
+            module = m.group(1).decode().lstrip(".")
+            names = [n.split()[0] for n in (m.group(2) or b"").decode().split(",") if n.split()]  # "a as b": a
+            for name in [module, *(f"{module}.{n}" for n in names)]:
+                if name in by_name:
+                    todo.append(by_name[name])
     return sorted(keep)
 
 

@@ -1,9 +1,9 @@
 """One plan type for every planner: :class:`Plan` (schema in ``docs/planning.md``).
 
-A single-mode planner (:mod:`~nonprehensile.planning.rrt`) and the multi-mode planner
-(:mod:`~nonprehensile.planning.hybrid`) record their searches in their own result types
-(:class:`~nonprehensile.planning.result.PlanResult`,
-:class:`~nonprehensile.planning.hybrid_result.HybridPlanResult`); what reads a plan (replay,
+A single-mode planner (:mod:`~nonprehensile.planning.palm.rrt`) and the multi-mode planner
+(:mod:`~nonprehensile.planning.hybrid.planner`) record their searches in their own result types
+(:class:`~nonprehensile.planning.palm.result.PlanResult`,
+:class:`~nonprehensile.planning.hybrid.result.HybridPlanResult`); what reads a plan (replay,
 control, the viewers, the arm, the CLI) reads a :class:`Plan`, made from either by
 :func:`as_plan` (here, so that the planners' records know nothing of it).  A single-mode plan
 is one segment and no jump.
@@ -23,9 +23,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.planning.hybrid_result import Attempt, HybridPlanResult, PlanJump, _step
-from nonprehensile.planning.limits import Margins, PalmLimits
-from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array, palm_motion
+from nonprehensile.planning.hybrid.result import Attempt, HybridPlanResult, PlanJump, _step
+from nonprehensile.planning.palm.limits import Margins, PalmLimits
+from nonprehensile.planning.palm.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array, palm_motion
 
 __all__ = ["Plan", "Segment", "Jump", "Diagnostics", "PlanSettings", "ModeBox", "as_plan", "is_plan_source", "LEVELS"]
 
@@ -61,7 +61,7 @@ class _Equal:
 
 @dataclass(frozen=True)
 class ModeBox:
-    """One mode's planning region: the workspace (a :class:`~nonprehensile.planning.tasks.Workspace`)
+    """One mode's planning region: the workspace (a :class:`~nonprehensile.planning.tasks.single_mode.Workspace`)
     and the sampled input box, ``accel_center`` ± ``accel_bounds`` (ẍ_m, ÿ_m, θ̈_m)."""
 
     workspace: Any
@@ -99,9 +99,9 @@ class PlanSettings:
 
     @classmethod
     def from_task(cls, task: Any) -> PlanSettings:
-        """The snapshot of a single-mode :class:`~nonprehensile.planning.tasks.Task` or a
-        :class:`~nonprehensile.planning.hybrid_task.HybridTask`."""
-        from nonprehensile.planning.result import MODE_NAMES
+        """The snapshot of a single-mode :class:`~nonprehensile.planning.tasks.single_mode.Task` or a
+        :class:`~nonprehensile.planning.tasks.multi_mode.HybridTask`."""
+        from nonprehensile.planning.palm.result import MODE_NAMES
 
         # a multi-mode task has settings per mode; a single-mode task is its one mode's
         per_mode = ([(m, task.settings(m)) for m in MODE_NAMES] if getattr(task, "kind", None) == "multi-mode"

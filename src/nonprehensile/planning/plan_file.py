@@ -19,17 +19,16 @@ import numpy as np
 from pydantic import AfterValidator, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
-from nonprehensile.planning.hybrid_file import (
+from nonprehensile.planning.hybrid.result import HYBRID_FORMAT
+from nonprehensile.planning.hybrid.result_file import (
     AttemptFile,
     HybridPathFile,
     JumpFile,
     ReplayFile,
     hybrid_plan_from_json_dict,
 )
-from nonprehensile.planning.hybrid_result import HYBRID_FORMAT
-from nonprehensile.planning.limits import Margins, PalmLimits
-from nonprehensile.planning.plan import LEVELS, Diagnostics, ModeBox, Plan, PlanSettings, Segment, as_plan
-from nonprehensile.planning.result import (
+from nonprehensile.planning.palm.limits import Margins, PalmLimits
+from nonprehensile.planning.palm.result import (
     MODE_NAMES,
     PlanResult,
     PlanStatus,
@@ -41,7 +40,8 @@ from nonprehensile.planning.result import (
     _Row12,
     _Strict,
 )
-from nonprehensile.planning.tasks import Workspace
+from nonprehensile.planning.plan import LEVELS, Diagnostics, ModeBox, Plan, PlanSettings, Segment, as_plan
+from nonprehensile.planning.tasks.single_mode import Workspace
 
 __all__ = ["PLAN_FORMAT", "PLAN_SCHEMA_VERSION", "PlanFileV2", "plan_to_json_dict", "plan_from_json_dict",
            "load_plan", "save_plan"]

@@ -2,13 +2,13 @@
 experiments and the plan files.
 
 An entry (:class:`PlannerSpec`) is a planner's name, a one-line summary (``plan --help``
-shows it), the :class:`~nonprehensile.planning.interface.Strategy` it runs our tree search with
+shows it), the :class:`~nonprehensile.planning.search.interface.Strategy` it runs our tree search with
 (None for a planner with its own search, such as OMPL's), the optional extra it needs, and its
 factory: ``factory(problem, propagator, options)`` builds the planner from a
-:class:`~nonprehensile.planning.problem.PlanningProblem`, its propagator and the
+:class:`~nonprehensile.planning.search.problem.PlanningProblem`, its propagator and the
 :class:`PlannerOptions`; the planner has ``name`` and ``solve(termination=None)``, which
-returns a :class:`~nonprehensile.planning.result.PlanResult`.  A tree planner needs no factory:
-its strategy runs in :class:`~nonprehensile.planning.rrt.RRTPlanner`, in one segment as in
+returns a :class:`~nonprehensile.planning.palm.result.PlanResult`.  A tree planner needs no factory:
+its strategy runs in :class:`~nonprehensile.planning.palm.rrt.RRTPlanner`, in one segment as in
 every segment of a multi-mode plan.
 
 Built in, in this order (the order of ``--help`` and of the studies' tables): ours, RG-RRT and
@@ -42,11 +42,11 @@ from typing import Any
 
 from nonprehensile import checks
 from nonprehensile.errors import InputError, PlannerUnavailable
-from nonprehensile.planning.interface import MAX_SAMPLES, NEAREST_METHODS, RG_RRT, RRT, Strategy, check_count
-from nonprehensile.planning.ompl_planners import OMPL_EXTRA, OMPLPlanner, import_ompl
-from nonprehensile.planning.result import PlanResult
-from nonprehensile.planning.rrt import RRTPlanner
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
+from nonprehensile.planning.palm.ompl_planners import OMPL_EXTRA, OMPLPlanner, import_ompl
+from nonprehensile.planning.palm.result import PlanResult
+from nonprehensile.planning.palm.rrt import RRTPlanner
+from nonprehensile.planning.search.interface import MAX_SAMPLES, NEAREST_METHODS, RG_RRT, RRT, Strategy, check_count
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS
 
 __all__ = ["PlannerSpec", "PlannerOptions", "PlannerUnavailable", "register", "unregister", "registered", "get",
            "names", "build", "expected", "plan", "DEFAULT_PLANNER", "OMPL_EXTRA"]
@@ -209,7 +209,7 @@ def registered(spec: PlannerSpec) -> Iterator[PlannerSpec]:
 
     Examples
     --------
-    >>> from nonprehensile.planning.interface import Strategy, RRT
+    >>> from nonprehensile.planning.search.interface import Strategy, RRT
     >>> fewer = Strategy("rrt-1", RRT.select, RRT.variant, inputs=1)   # RRT trying one input
     >>> with registered(PlannerSpec("rrt-1", "RRT, one input an extension", strategy=fewer)):
     ...     names(tree=True)
@@ -292,11 +292,11 @@ del _spec
 
 def plan(task: Any, *, planner: str = DEFAULT_PLANNER, seed: int | None = 0, max_samples: int | None = None,
          nearest: str = "grid", keep_tree: bool = True) -> PlanResult:
-    """Plan a single-mode :class:`~nonprehensile.planning.tasks.Task` (or a task name / YAML
+    """Plan a single-mode :class:`~nonprehensile.planning.tasks.single_mode.Task` (or a task name / YAML
     path) with a tree planner of the registry (``names(tree=True)``: RG-RRT, RRT, ...).
 
     ``max_samples`` None means the task's own cap; otherwise an integer in
-    [1, :data:`~nonprehensile.planning.interface.MAX_SAMPLES`].  Bad arguments are one-line
+    [1, :data:`~nonprehensile.planning.search.interface.MAX_SAMPLES`].  Bad arguments are one-line
     :class:`~nonprehensile.errors.InputError` s naming them.
 
     Examples
@@ -307,7 +307,7 @@ def plan(task: Any, *, planner: str = DEFAULT_PLANNER, seed: int | None = 0, max
     ...     print(exc)
     max_samples: must be between 1 and 5,000,000 (got 0)
     """
-    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.planning.tasks.single_mode import Task, load_task
 
     # the cheap checks first: a bad argument is reported before any task is read
     checks.choice("planner", planner, names(tree=True))

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from nonprehensile.planning.palm.propagators import object_world_state
 from nonprehensile.planning.plan import Plan, as_plan
-from nonprehensile.planning.propagators import object_world_state
 
 __all__ = ["POSITION_TOL", "ANGLE_TOL", "JUMP_TIME_TOL", "EMPTY_PLAN", "ReplayReport", "SegmentReplay", "replay"]
 

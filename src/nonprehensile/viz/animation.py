@@ -256,7 +256,7 @@ def frame_at(motion: Motion, t: float) -> Frame:
 
     Examples
     --------
-    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> from nonprehensile.planning.hybrid.planner import plan_hybrid
     >>> m = motion_of(plan_hybrid("grasp-roll-8.3", seed=0))
     >>> f = frame_at(m, 0.9)
     >>> f.combination, f.mode, [c.corner for c in f.contacts]      # rolling about corner A
@@ -493,7 +493,7 @@ def _plan_motion(plan: Any) -> Motion:
     goal = plan.diagnostics.goal
     if not plan.multi_mode and plan.segments[0].mode == "grasp" and goal is not None:
         # a grasp plans the block's pose in W (others: in M)
-        from nonprehensile.model.layout import PS_X, PS_Y
+        from nonprehensile.planning.search.layout import PS_X, PS_Y
 
         g, tol = np.asarray(goal), np.asarray(plan.diagnostics.tolerance)
         box = ((float(g[PS_X] - tol[PS_X]), float(g[PS_Y] - tol[PS_Y])),

@@ -6,7 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from nonprehensile.model.layout import PS_TH, PS_X, PS_Y, TH_M, TH_O, X_M, Y_M
+from nonprehensile.model.layout import TH_M, TH_O, X_M, Y_M
+from nonprehensile.planning.search.layout import PS_TH, PS_X, PS_Y
 from nonprehensile.viz.style import MODE_COLORS
 from nonprehensile.viz.time_plots import _decorate, _min_span, _runs, time_series
 
@@ -39,7 +40,7 @@ def plot_hybrid_plan(result: Any, title: str | None = None) -> Any:
 
     Examples
     --------
-    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> from nonprehensile.planning.hybrid.planner import plan_hybrid
     >>> fig = plot_hybrid_plan(plan_hybrid("grasp-roll-8.3", seed=0))
     >>> [ax.get_xlabel() for ax in fig.axes]
     ['x (m), W', 't (s)']

@@ -204,8 +204,8 @@ def _settings(plan: Any, task: Any) -> Any:
     if plan is None or plan.settings is not None:
         return None if plan is None else plan.settings
     # a version-1 plan file records no settings: the built-in task it names, if it is one
-    from nonprehensile.planning.hybrid_task import builtin_hybrid_task_names, load_hybrid_task
-    from nonprehensile.planning.tasks import builtin_task_names, load_task
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names, load_hybrid_task
+    from nonprehensile.planning.tasks.single_mode import builtin_task_names, load_task
 
     names, load = ((builtin_hybrid_task_names(), load_hybrid_task) if plan.multi_mode
                    else (builtin_task_names(), load_task))
@@ -609,7 +609,7 @@ def plot_inputs(source: Any, *, task: Any = None) -> Any:
 
     Examples
     --------
-    >>> from nonprehensile.planning.hybrid import plan_hybrid
+    >>> from nonprehensile.planning.hybrid.planner import plan_hybrid
     >>> fig = plot_inputs(plan_hybrid("grasp-roll-8.3", seed=0))
     >>> [ax.get_ylabel() for ax in fig.axes[0::2]]       # the left column
     ['ẍ_m (m/s²)', 'ÿ_m (m/s²)', 'θ̈_m (rad/s²)']

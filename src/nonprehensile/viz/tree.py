@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from nonprehensile.model.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
+from nonprehensile.planning.search.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
 
 __all__ = ["plot_tree", "TREE_PANELS"]
 
@@ -43,7 +43,7 @@ def _workspace(plan: Any, task: Any) -> tuple[np.ndarray, np.ndarray] | None:
         lo, hi = box.workspace.bounds()
         return np.asarray(lo, float), np.asarray(hi, float)
     if task is None and plan.task:
-        from nonprehensile.planning.tasks import builtin_task_names, load_task
+        from nonprehensile.planning.tasks.single_mode import builtin_task_names, load_task
 
         if plan.task in builtin_task_names():
             task = load_task(plan.task)

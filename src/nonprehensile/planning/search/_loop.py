@@ -1,7 +1,7 @@
 """The one compiled tree loop (Algorithm 2), shared by every propagator and every strategy.
 
 :func:`_grow` is written once, here, in terms of five functions a propagator provides
-(:class:`~nonprehensile.planning.interface.CompiledPropagator`)::
+(:class:`~nonprehensile.planning.search.interface.CompiledPropagator`)::
 
     prepare(params, scratch, node) -> bool              once per extension (False: every input fails)
     sample(params, scratch, node, rng, u, extra) -> bool  one admissible input (False: degenerate)
@@ -9,13 +9,13 @@
     reach(params, scratch, node, rows)                  R(node) in planning coordinates (NaN: unused)
     forces(params, scratch, node, u, extra, out)        what to record for the chosen edge
 
-one a strategy provides (:class:`~nonprehensile.planning.interface.Strategy`)::
+one a strategy provides (:class:`~nonprehensile.planning.search.interface.Strategy`)::
 
     select(variant, rng, q, near, dnear, n, reach, wn) -> int   the node the sample extends (-1: rejected)
 
-(RRT and RG-RRT share one, :func:`~nonprehensile.planning._tree_kernel.select_node`, told apart
+(RRT and RG-RRT share one, :func:`~nonprehensile.planning.search._tree_kernel.select_node`, told apart
 by ``variant``, so both run the same compiled copy), and of the goal test
-:func:`nonprehensile.planning.goals.goal_test`.  :func:`specialise` makes
+:func:`nonprehensile.planning.search.goals.goal_test`.  :func:`specialise` makes
 one compiled copy of the loop per propagator and select — the same code object with the six names bound
 to those functions — under a name derived from the functions, their source files
 and :func:`nonprehensile.model._kernels.source_digest` (every source file of ``model/``,
@@ -43,8 +43,8 @@ import numpy as np
 from numba import njit
 
 from nonprehensile.model._kernels import source_digest
-from nonprehensile.planning import goals as _goals
-from nonprehensile.planning._tree_kernel import (
+from nonprehensile.planning.search import goals as _goals
+from nonprehensile.planning.search._tree_kernel import (
     GRID_CELLS,
     LEAF_SIZE,
     TAIL_FACTOR,

@@ -144,7 +144,7 @@ class PlanTree:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """Result of :meth:`nonprehensile.planning.rrt.RRTPlanner.solve`.
+    """Result of :meth:`nonprehensile.planning.palm.rrt.RRTPlanner.solve`.
 
     ``bool(result.status)`` is True when solved.  ``samples`` is the tree size, ``iterations``
     the random samples drawn (RG-rejected ones included), ``goal_distance`` the metric

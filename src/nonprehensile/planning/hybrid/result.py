@@ -1,10 +1,10 @@
-"""The result of the two-level hybrid planner (:mod:`nonprehensile.planning.hybrid`): a
+"""The result of the two-level hybrid planner (:mod:`nonprehensile.planning.hybrid.planner`): a
 multi-mode plan's segments and jumps, what the planner tried, and why it ended.
 
 The types live apart from the planner so that what reads a plan (the open-loop
 :func:`~nonprehensile.planning.replay.replay`, the plan files, the viewers) does not import the
 planner, and the planner, which replays every plan it solves, imports them and the replay
-alike; :mod:`nonprehensile.planning.hybrid` re-exports every name here.
+alike; :mod:`nonprehensile.planning.hybrid.planner` re-exports every name here.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.planning.result import PlanPath, frozen_array, palm_motion
-from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
+from nonprehensile.planning.hybrid.transitions import EdgeKind, JumpKind, jump_kind
+from nonprehensile.planning.palm.result import PlanPath, frozen_array, palm_motion
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HYBRID_SCHEMA_VERSION",
            "HYBRID_FORMAT"]

@@ -8,13 +8,13 @@ state of the node's reachable-set approximation R(z_near) is closer to ``z_rand`
 and stop when a node lies in the goal region or the tree holds ``max_samples`` nodes.
 
 :class:`RRTPlanner` is the palm's front end to the generic search
-(:class:`~nonprehensile.planning.interface.TreeSearch`) with a
-:class:`~nonprehensile.planning.interface.Strategy` (RG-RRT, RRT, or one registered as a planner
+(:class:`~nonprehensile.planning.search.interface.TreeSearch`) with a
+:class:`~nonprehensile.planning.search.interface.Strategy` (RG-RRT, RRT, or one registered as a planner
 in :mod:`nonprehensile.planning.registry`): every mode runs the one compiled loop
 of :mod:`._loop` with its propagator's compiled functions
-(:meth:`~nonprehensile.planning.propagators.GraspPropagator.compiled`,
-:meth:`~nonprehensile.planning.propagators.ModelPropagator.compiled`), and the search's tree
-is turned into a :class:`~nonprehensile.planning.result.PlanResult` by the propagator's
+(:meth:`~nonprehensile.planning.palm.propagators.GraspPropagator.compiled`,
+:meth:`~nonprehensile.planning.palm.propagators.ModelPropagator.compiled`), and the search's tree
+is turned into a :class:`~nonprehensile.planning.palm.result.PlanResult` by the propagator's
 ``path_states``.  Nearest neighbours are exact, with the goal sample's nearest node tracked
 incrementally; three methods return the same node: a grid over the positions with per-cell
 pruning (``nearest="grid"``, default; 1.4× faster than the scan at 10^4 nodes, 4–6× at
@@ -37,7 +37,8 @@ import numpy as np
 
 from nonprehensile import checks
 from nonprehensile.model.layout import OBJECT, PALM
-from nonprehensile.planning.interface import (
+from nonprehensile.planning.palm.result import PlanPath, PlanResult, PlanStatus, PlanTree
+from nonprehensile.planning.search.interface import (
     MAX_ITERATIONS,
     MAX_SAMPLES,
     NEAREST_METHODS,
@@ -50,9 +51,8 @@ from nonprehensile.planning.interface import (
     TreeSearch,
     check_count,
 )
-from nonprehensile.planning.problem import PlanningProblem
-from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
+from nonprehensile.planning.search.problem import PlanningProblem
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS
 
 __all__ = ["NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner"]
 
@@ -69,11 +69,11 @@ class RRTPlanner:
     ----------
     problem : PlanningProblem
     propagator : GraspPropagator or ModelPropagator
-        Any palm propagator: the :class:`~nonprehensile.planning.interface.Propagator`
+        Any palm propagator: the :class:`~nonprehensile.planning.search.interface.Propagator`
         protocol plus ``initial_node``, ``path_states``, ``mode``, ``combination``, ``params``.
     strategy : Strategy
-        :data:`~nonprehensile.planning.interface.RG_RRT` (default),
-        :data:`~nonprehensile.planning.interface.RRT` or another; the plan records its name.
+        :data:`~nonprehensile.planning.search.interface.RG_RRT` (default),
+        :data:`~nonprehensile.planning.search.interface.RRT` or another; the plan records its name.
     max_samples : int
         Sample cap: maximum tree size (Appendix C ``threshold``).
     seed : int or None
@@ -150,7 +150,7 @@ class RRTPlanner:
         """Plan; returns a :class:`PlanResult` (``bool(result.status)`` when solved).
 
         ``termination`` None: the goal, ``max_samples`` nodes or ``max_iterations`` samples.
-        With a :class:`~nonprehensile.planning.interface.Termination`, its caps (when given)
+        With a :class:`~nonprehensile.planning.search.interface.Termination`, its caps (when given)
         replace those, and it may add a time budget, a caller's condition, or grow the tree to
         its cap whatever it reaches (``stop_at_goal=False``, for studies).
         """

@@ -24,7 +24,7 @@ them.  ``Margins.none()`` and ``PalmLimits.none()`` switch them off (the thesis'
 
 Examples
 --------
->>> from nonprehensile.planning.limits import Margins, PalmLimits
+>>> from nonprehensile.planning.palm.limits import Margins, PalmLimits
 >>> Margins().friction, Margins().normal_floor
 (0.2, 0.05)
 >>> PalmLimits(speed=1.0).packed()[:2].tolist()
@@ -44,8 +44,10 @@ from pydantic import BaseModel, ConfigDict, field_validator, model_serializer
 
 from nonprehensile.files import Number, bounded
 
-from nonprehensile.model.layout import (PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X,
-                                        PL_REACH_Y, PL_SIZE, PL_SPEED, PL_TILT)
+from nonprehensile.planning.palm.layout import (
+    PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X, PL_REACH_Y,
+    PL_SIZE, PL_SPEED, PL_TILT,
+)
 
 __all__ = ["Margins", "PalmLimits", "Reach", "DEFAULT_MARGINS", "DEFAULT_PALM_LIMITS"]
 

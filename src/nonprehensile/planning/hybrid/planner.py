@@ -1,11 +1,11 @@
 """The two-level hybrid planner (thesis chapter 7): mode sequences above, RG-RRT inside each mode.
 
 For each mode sequence (lazily, cheapest first, from the sequence planner) the planner runs
-the contact-mode planner (:class:`~nonprehensile.planning.rrt.RRTPlanner`, RG-RRT by default)
+the contact-mode planner (:class:`~nonprehensile.planning.palm.rrt.RRTPlanner`, RG-RRT by default)
 segment after segment:
 
 * a segment that ends in a transition is planned to a *transition candidate*
-  (:mod:`~nonprehensile.planning.transitions`): for an edge taken by the input (separation,
+  (:mod:`~nonprehensile.planning.hybrid.transitions`): for an edge taken by the input (separation,
   slip) a box around a candidate state in the segment's frame; for an edge taken by the flow
   (impact, stick) the edge's switching surface, the candidate only biasing the samples, and the
   forward simulator then bridges the last stretch to the guard and applies the jump map (the
@@ -46,8 +46,7 @@ from numpy.typing import NDArray
 from nonprehensile import checks
 from nonprehensile.errors import InputError, PlanningFailure
 from nonprehensile.model.layout import OBJECT, PALM, STATE_DIM, TH_O, THD_M, THD_O, X_O, XD_O, YD_O
-from nonprehensile.planning.goals import GoalIntersection, GoalRegion, SwitchingSurfaceGoal
-from nonprehensile.planning.hybrid_result import (
+from nonprehensile.planning.hybrid.result import (
     HYBRID_FORMAT,
     HYBRID_SCHEMA_VERSION,
     Attempt,
@@ -56,11 +55,20 @@ from nonprehensile.planning.hybrid_result import (
     PlanJump,
     PlanSegment,
 )
-from nonprehensile.planning.hybrid_task import ITERATIONS_PER_SAMPLE, HybridTask
-from nonprehensile.planning.interface import Termination
+from nonprehensile.planning.hybrid.transitions import (
+    EdgeKind,
+    JumpKind,
+    Transition,
+    bridge,
+    candidates,
+    jump_kind,
+    transition,
+)
+from nonprehensile.planning.palm.result import PlanPath
 from nonprehensile.planning.replay import JUMP_TIME_TOL, replay
-from nonprehensile.planning.result import PlanPath
-from nonprehensile.planning.transitions import EdgeKind, JumpKind, Transition, bridge, candidates, jump_kind, transition
+from nonprehensile.planning.search.goals import GoalIntersection, GoalRegion, SwitchingSurfaceGoal
+from nonprehensile.planning.search.interface import Termination
+from nonprehensile.planning.tasks.multi_mode import ITERATIONS_PER_SAMPLE, HybridTask
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HybridPlanner",
            "plan_hybrid", "SURFACE_TOLERANCE", "HYBRID_SCHEMA_VERSION", "HYBRID_FORMAT"]
@@ -85,7 +93,7 @@ def _seed(*keys: int) -> int:
 
 @dataclass
 class HybridPlanner:
-    """Plan a :class:`~nonprehensile.planning.hybrid_task.HybridTask` (module docstring).
+    """Plan a :class:`~nonprehensile.planning.tasks.multi_mode.HybridTask` (module docstring).
 
     Parameters
     ----------
@@ -169,7 +177,7 @@ class HybridPlanner:
         if self.sequences is not None:
             self._feedback_to = None
             return iter([tuple(s) for s in self.sequences])
-        from nonprehensile.planning.sequences import SequencePlanner
+        from nonprehensile.planning.hybrid.sequences import SequencePlanner
 
         task = self.task
         sp = SequencePlanner(mode_weights=dict(task.mode_weights)) if task.mode_weights else SequencePlanner()
@@ -262,8 +270,8 @@ class HybridPlanner:
     def _mode(self, comb: str, z: NDArray[np.float64], face: int, entered: Transition | None):
         """The propagator and planning space of ``comb`` from state ``z``."""
         from nonprehensile.model import MODE_OF
-        from nonprehensile.planning.propagators import GraspPropagator, ModelPropagator, margin_arguments
-        from nonprehensile.planning.state_space import mode_state_space
+        from nonprehensile.planning.palm.propagators import GraspPropagator, ModelPropagator, margin_arguments
+        from nonprehensile.planning.search.state_space import mode_state_space
 
         task = self.task
         mode = MODE_OF[comb]
@@ -331,7 +339,7 @@ class HybridPlanner:
     def _segment(self, k, i, j, comb, face, prop, space, z, t, goal, attempts) -> tuple | None:
         from nonprehensile.model import MODE_OF
         from nonprehensile.planning import registry
-        from nonprehensile.planning.problem import PlanningProblem
+        from nonprehensile.planning.search.problem import PlanningProblem
 
         task = self.task
         s = task.settings(MODE_OF[comb])
@@ -415,7 +423,7 @@ class HybridPlanner:
         if not b.ok:
             attempts.append(Attempt(k, i, j, comb, False, samples, 0.0, f"bridge: {b.reason}"))
             return None, None
-        from nonprehensile.planning.propagators import object_world_state
+        from nonprehensile.planning.palm.propagators import object_world_state
 
         p = self.task.physical_params
         # one step per stretch of constant input, each ending just before a jump
@@ -470,7 +478,7 @@ def _prepend(path: PlanPath, lead: tuple, comb: str, params: Any, face: int) -> 
     """``path`` with the coasting step of the dwell after a jump in front: from the state after
     the jump at its time to the state where ``path`` starts (its forces: the contact solve of
     ``comb`` there, the palm coasting)."""
-    from nonprehensile.planning.propagators import object_world_state
+    from nonprehensile.planning.palm.propagators import object_world_state
 
     t_jump, z_after = lead[0], np.asarray(lead[1])
     return PlanPath(times=np.insert(path.times, 0, t_jump),
@@ -497,7 +505,7 @@ def _with(result: HybridPlanResult, **changes: Any) -> HybridPlanResult:
 
 def plan_hybrid(task: Any, *, seed: int = 0) -> HybridPlanResult:
     """Plan a multi-mode task (a :class:`HybridTask`, a built-in name or a YAML path)."""
-    from nonprehensile.planning.hybrid_task import load_hybrid_task
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
 
     if not isinstance(task, HybridTask):
         task = load_hybrid_task(task)

@@ -11,7 +11,7 @@ in one of two ways, decided by what its guard watches (thesis tables 5.1–5.5):
   only its label changes.
 * **by the flow** (:attr:`EdgeKind.FLOW`: impact, stick, roll-over) — the guard is a gap, a
   slip speed or an angle, which only the motion changes.  The segment in *i* is planned to a
-  node near the guard (a :class:`~nonprehensile.planning.goals.SwitchingSurfaceGoal`), and the
+  node near the guard (a :class:`~nonprehensile.planning.search.goals.SwitchingSurfaceGoal`), and the
   last stretch up to the guard is *bridged* by the forward simulator under the segment's last
   input (:func:`bridge`): it locates the event exactly and applies the jump map (the plastic
   impact where the edge is an impact), so the plan and an open-loop replay cross the same jump
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.planning.result import frozen_array
+from nonprehensile.planning.palm.result import frozen_array
 
 __all__ = ["EdgeKind", "JumpKind", "jump_kind", "Transition", "transition", "candidates", "Bridge", "BridgeJump", "bridge", "INPUT_KINDS",
            "FLOW_KINDS", "HOLD_KINDS", "BRIDGE_HORIZON_S", "SETTLE_HORIZON_S", "DWELL_S"]

@@ -3,7 +3,7 @@
 The weighted L1 metric of Appendix C, the goal box and the state bounds, the three exact
 nearest-neighbour searches (scan, grid, k-d tree) of the one tree loop (:mod:`._loop`), and
 :func:`select_node`, the node choice of the built-in strategies (RRT and RG-RRT,
-:class:`~nonprehensile.planning.interface.Strategy`).  Every function takes the planning
+:class:`~nonprehensile.planning.search.interface.Strategy`).  Every function takes the planning
 dimension from its arrays (6 for the palm, 2 for a pendulum); the hot six-dimensional case is
 written out where it pays.
 """
@@ -15,7 +15,7 @@ import math
 import numpy as np
 from nonprehensile.model._kernels import cached_njit
 
-from nonprehensile.model.layout import PLAN_DIM, PS_X, PS_Y
+from nonprehensile.planning.search.layout import PLAN_DIM, PS_X, PS_Y
 
 __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "scan_scaled", "nearest_weighted", "nearest_grid",
            "grid_insert", "kd_build", "kd_query", "GRID_CELLS", "LEAF_SIZE", "TAIL_MIN", "TAIL_FACTOR",

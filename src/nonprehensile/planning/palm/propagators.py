@@ -4,7 +4,7 @@ A propagator samples admissible inputs at tree nodes and integrates the model's 
 over one step Δt with the palm acceleration held constant.  An extension is valid only when
 the mode's combination stays consistent throughout the step (checked at substeps); nothing
 ever changes mode silently.  Both classes implement the
-:class:`~nonprehensile.planning.interface.Propagator` protocol: their Python ``step``,
+:class:`~nonprehensile.planning.search.interface.Propagator` protocol: their Python ``step``,
 ``sample_inputs``, ``propagate`` and ``reachable_set`` call the very compiled functions that
 :meth:`compiled` hands the planner's loop, so there is one implementation of each.
 
@@ -18,7 +18,7 @@ ever changes mode silently.  Both classes implement the
   sliding one, none in flight; docs/planning.md) and the palm acceleration producing them,
   integrates the compiled ``state_derivative`` with RK4 substeps and keeps the step only if
   the model's consistency test and strict margins hold at every substep
-  (:mod:`nonprehensile.planning._mode_kernel`).
+  (:mod:`nonprehensile.planning.palm._mode_kernel`).
 """
 
 from __future__ import annotations
@@ -32,52 +32,19 @@ from numpy.typing import NDArray
 
 from nonprehensile import checks
 from nonprehensile.model.layout import (
-    FORCES_SIZE,
-    GF_SIZE,
-    GP_COEF,
-    GP_DT,
-    GP_LIMITS,
-    GP_MARGIN,
-    GP_MU,
-    GP_SIZE,
-    INPUT_DIM,
-    N_A,
-    N_B,
-    OBJECT,
-    PL_SIZE,
-    PLAN_DIM,
-    PM_LIMITS,
-    PM_SIZE,
-    PS_THD,
-    PS_TH,
-    PS_X,
-    PS_XD,
-    PS_Y,
-    PS_YD,
-    STATE_DIM,
-    TH_M,
-    TH_O,
-    THD_M,
-    THD_O,
-    W_F,
-    W_N,
+    FORCES_SIZE, GF_SIZE, INPUT_DIM, N_A, N_B, OBJECT, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_M,
+    X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, F_A, F_B,
+)
+from nonprehensile.planning.search.layout import PLAN_DIM, PS_THD, PS_TH, PS_X, PS_XD, PS_Y, PS_YD
+from nonprehensile.planning.palm.layout import (
+    GP_COEF, GP_DT, GP_LIMITS, GP_MARGIN, GP_MU, GP_SIZE, PL_SIZE, PM_LIMITS, PM_SIZE, W_F, W_N,
     W_TAU,
-    X_M,
-    X_O,
-    XD_M,
-    XD_O,
-    Y_M,
-    Y_O,
-    YD_M,
-    YD_O,
-    F_A,
-    F_B,
 )
 from nonprehensile.model.grasp_flow import grasp_flow_params
-from nonprehensile.planning import _grasp_kernel as _k
-from nonprehensile.planning import _mode_kernel as _mk
-from nonprehensile.planning.interface import CompiledPropagator
-from nonprehensile.planning.limits import PalmLimits
+from nonprehensile.planning.palm import _grasp_kernel as _k
+from nonprehensile.planning.palm import _mode_kernel as _mk
+from nonprehensile.planning.search.interface import CompiledPropagator
+from nonprehensile.planning.palm.limits import PalmLimits
 
 __all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator",
            "margin_arguments"]
@@ -342,7 +309,7 @@ class ModelPropagator:
     sampled forces (they are affine in u).  Each step integrates the combination's compiled
     ``state_derivative`` with RK4 (``n_sub`` substeps) and is kept only if the model's
     consistency test and strict margins hold at the start and after every substep
-    (:mod:`nonprehensile.planning._mode_kernel`).
+    (:mod:`nonprehensile.planning.palm._mode_kernel`).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
-"""Multi-mode plan files: a saved :class:`~nonprehensile.planning.hybrid.HybridPlanResult` read back.
+"""Multi-mode plan files: a saved :class:`~nonprehensile.planning.hybrid.planner.HybridPlanResult` read back.
 
 A hybrid plan file is the JSON of :meth:`HybridPlanResult.to_json_dict
-<nonprehensile.planning.hybrid.HybridPlanResult.to_json_dict>` (``"format":
+<nonprehensile.planning.hybrid.planner.HybridPlanResult.to_json_dict>` (``"format":
 "nonprehensile-hybrid-plan"``, ``"version": 1``).  :func:`load_hybrid_plan` validates it with
 pydantic — every number finite, every shape right, every combination known, the segments
 contiguous in time and chained by the jumps, the derived fields (``duration_s``, ``samples``,
@@ -34,7 +34,7 @@ import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
-from nonprehensile.planning.hybrid import (
+from nonprehensile.planning.hybrid.planner import (
     HYBRID_FORMAT,
     HYBRID_SCHEMA_VERSION,
     Attempt,
@@ -43,8 +43,8 @@ from nonprehensile.planning.hybrid import (
     PlanJump,
     PlanSegment,
 )
-from nonprehensile.planning.replay import EMPTY_PLAN, ReplayReport, SegmentReplay
-from nonprehensile.planning.result import (
+from nonprehensile.planning.hybrid.transitions import EdgeKind, JumpKind, jump_kind
+from nonprehensile.planning.palm.result import (
     MODE_NAMES,
     PlanPathFile,
     _Num,
@@ -54,7 +54,7 @@ from nonprehensile.planning.result import (
     _Strict,
     plan_planner,
 )
-from nonprehensile.planning.transitions import EdgeKind, JumpKind, jump_kind
+from nonprehensile.planning.replay import EMPTY_PLAN, ReplayReport, SegmentReplay
 
 __all__ = ["HybridPlanFile", "hybrid_plan_from_json_dict", "load_hybrid_plan", "TIME_TOL"]
 
@@ -113,7 +113,7 @@ class HybridPathFile(PlanPathFile):
 
 
 class SegmentFile(_Strict):
-    """``segments.i`` (:class:`~nonprehensile.planning.hybrid.PlanSegment`)."""
+    """``segments.i`` (:class:`~nonprehensile.planning.hybrid.planner.PlanSegment`)."""
 
     combination: _Comb
     mode: Literal[MODE_NAMES]
@@ -141,7 +141,7 @@ class SegmentFile(_Strict):
 
 
 class JumpFile(_Strict):
-    """``jumps.i`` (:class:`~nonprehensile.planning.hybrid.PlanJump`).  ``kind`` is the guard's
+    """``jumps.i`` (:class:`~nonprehensile.planning.hybrid.planner.PlanJump`).  ``kind`` is the guard's
     kind (``"separation"``, ``"impact"``, ``"stick"``...); files written before it was recorded
     hold how the edge was taken (``"input"`` / ``"flow"``), read back as the guard's kind from
     the model's guard table."""
@@ -183,7 +183,7 @@ class JumpFile(_Strict):
 
 
 class AttemptFile(_Strict):
-    """``attempts.i`` (:class:`~nonprehensile.planning.hybrid.Attempt`); candidate -1: the
+    """``attempts.i`` (:class:`~nonprehensile.planning.hybrid.planner.Attempt`); candidate -1: the
     attempt failed before any candidate (or after, replaying the stitched plan)."""
 
     sequence: _Count
@@ -264,7 +264,7 @@ _PALM_MOTION_KEYS = ("peak_speed_m_s", "peak_angular_speed_rad_s", "peak_accel_m
 
 
 class HybridPlanFile(_Strict):
-    """The hybrid plan-file schema, version :data:`~nonprehensile.planning.hybrid.HYBRID_SCHEMA_VERSION`."""
+    """The hybrid plan-file schema, version :data:`~nonprehensile.planning.hybrid.planner.HYBRID_SCHEMA_VERSION`."""
 
     format: Literal[HYBRID_FORMAT]  # type: ignore[valid-type]
     version: _Int

@@ -1,9 +1,9 @@
 """The planning interface: propagators, strategies, termination, and the one tree search.
 
-The split follows OMPL's: a :class:`~nonprehensile.planning.state_space.StateSpace` (bounds,
+The split follows OMPL's: a :class:`~nonprehensile.planning.search.state_space.StateSpace` (bounds,
 metric, sampler, frame), a :class:`Propagator` (control sampling, one step, the reachable-set
 approximation, and :meth:`Propagator.compiled`, which hands the compiled loop its functions and
-packed arrays), a goal (:mod:`nonprehensile.planning.goals`), a :class:`Termination`, and the
+packed arrays), a goal (:mod:`nonprehensile.planning.search.goals`), a :class:`Termination`, and the
 planner, :class:`TreeSearch`, whose :meth:`TreeSearch.solve` runs the one compiled loop of
 :mod:`._loop` for any propagator — the palm's grasp and contact-mode propagators, or a
 pendulum written in a test file (``docs/planning.md``) — and any :class:`Strategy`: which node
@@ -37,10 +37,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile import checks
-from nonprehensile.planning import _loop
-from nonprehensile.planning._tree_kernel import SELECT_NEAREST, SELECT_REACHABLE, select_node
-from nonprehensile.planning.goals import CompiledGoal, Goal
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, StateSpace
+from nonprehensile.planning.search import _loop
+from nonprehensile.planning.search._tree_kernel import SELECT_NEAREST, SELECT_REACHABLE, select_node
+from nonprehensile.planning.search.goals import CompiledGoal, Goal
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, StateSpace
 
 __all__ = ["Propagator", "CompiledPropagator", "Strategy", "RRT", "RG_RRT", "Termination", "StopReason",
            "SearchStatus", "SearchResult", "TreeSearch", "check_count", "NEAREST_METHODS", "MAX_SAMPLES",

@@ -34,11 +34,11 @@ from nonprehensile.files import (DescriptionText, NameText, bounded, counted, fo
                                refuse_nulls)
 from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
                                            contact_claim_problem)
-from nonprehensile.planning.result import MODE_NAMES
-from nonprehensile.planning.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
-from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
-from nonprehensile.planning.propagators import MODE_COMBINATIONS, make_propagator, margin_arguments
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, mode_state_space
+from nonprehensile.planning.palm.result import MODE_NAMES
+from nonprehensile.planning.search.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
+from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
+from nonprehensile.planning.palm.propagators import MODE_COMBINATIONS, make_propagator, margin_arguments
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, mode_state_space
 
 __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task_data", "load_task",
            "task_from_mapping", "write_builtin_yaml", "MAX_SAMPLES"]
@@ -258,7 +258,7 @@ class Task(_Strict):
     def start_z(self) -> np.ndarray:
         """Full 12-D model state at the start."""
         if self.mode == "grasp":
-            from nonprehensile.planning.propagators import GraspPropagator
+            from nonprehensile.planning.palm.propagators import GraspPropagator
 
             return GraspPropagator(self.physical_params, x_on_palm=self.x_on_palm).full_state(self.start.array())
         return np.concatenate([self.start.array(), self.palm_start.array()])

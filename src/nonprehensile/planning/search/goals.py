@@ -117,8 +117,8 @@ def _read_only(a: NDArray[Any]) -> NDArray[Any]:
 
 
 def _vector(v: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.float64]:
-    from nonprehensile.planning.state_space import COMPONENTS, as_state6
-    from nonprehensile.planning.state_space import _vector as finite_vector
+    from nonprehensile.planning.search.state_space import COMPONENTS, as_state6
+    from nonprehensile.planning.search.state_space import _vector as finite_vector
 
     if dim == len(COMPONENTS) or (dim is None and np.size(v) == len(COMPONENTS)):
         return as_state6(v, name)  # the palm's messages name the component
@@ -141,7 +141,7 @@ class GoalRegion:
     tolerance: NDArray[np.float64] = field(default_factory=lambda: np.array(DEFAULT_TOLERANCE))
 
     def __post_init__(self) -> None:
-        from nonprehensile.planning.state_space import COMPONENTS
+        from nonprehensile.planning.search.state_space import COMPONENTS
 
         g = _vector(self.goal, "goal")
         t = _vector(self.tolerance, "tolerance", g.size)
@@ -159,7 +159,7 @@ class GoalRegion:
     def contains(self, s: NDArray[np.float64], u: NDArray[np.float64] | None = None) -> bool | NDArray[np.bool_]:
         """Whether state(s) lie in the region (vectorised over leading axes; the first P
         coordinates of each are the planning state)."""
-        from nonprehensile.planning.state_space import _states
+        from nonprehensile.planning.search.state_space import _states
 
         s = _states(s, "s", min_dim=self.goal.size)[..., : self.goal.size]
         inside = np.all(np.abs(s - self.goal) <= self.tolerance, axis=-1)

@@ -28,13 +28,13 @@ import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
-from nonprehensile.planning.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
+from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
 from nonprehensile.planning import registry
-from nonprehensile.planning.goals import DEFAULT_TOLERANCE
-from nonprehensile.planning.result import MODE_NAMES
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
-from nonprehensile.planning.tasks import MAX_SAMPLES, Workspace, _Strict, check_dt, validated
+from nonprehensile.planning.search.goals import DEFAULT_TOLERANCE
+from nonprehensile.planning.palm.result import MODE_NAMES
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
+from nonprehensile.planning.tasks.single_mode import MAX_SAMPLES, Workspace, _Strict, check_dt, validated
 
 __all__ = ["ModeSettings", "HybridStart", "HybridGoal", "ViaRegion", "Budget", "HybridTask", "load_hybrid_task",
            "hybrid_task_from_mapping", "builtin_hybrid_task_names", "is_hybrid_mapping", "resolve_combinations",
@@ -291,7 +291,7 @@ class HybridTask(_Strict):
         from nonprehensile.model import MODE_OF
 
         if MODE_OF[self.start.combination] == "grasp":
-            from nonprehensile.planning.propagators import GraspPropagator
+            from nonprehensile.planning.palm.propagators import GraspPropagator
 
             return GraspPropagator(self.physical_params, x_on_palm=self.start.x_on_palm).full_state(
                 self.start.state.array())

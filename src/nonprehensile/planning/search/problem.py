@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nonprehensile.planning.goals import DEFAULT_TOLERANCE, Goal, GoalRegion
-from nonprehensile.planning.state_space import COMPONENTS, StateSpace, as_state6
+from nonprehensile.planning.search.goals import DEFAULT_TOLERANCE, Goal, GoalRegion
+from nonprehensile.planning.search.state_space import COMPONENTS, StateSpace, as_state6
 
 __all__ = ["DEFAULT_TOLERANCE", "GoalRegion", "PlanningProblem"]
 
@@ -25,9 +25,9 @@ class PlanningProblem:
     start : ndarray (6,)
         Start planning state (object in W for grasp, object in M for the other modes).
     goal : Goal
-        A :class:`~nonprehensile.planning.goals.GoalRegion`, a
-        :class:`~nonprehensile.planning.goals.SwitchingSurfaceGoal` or a
-        :class:`~nonprehensile.planning.goals.GoalUnion` of them.
+        A :class:`~nonprehensile.planning.search.goals.GoalRegion`, a
+        :class:`~nonprehensile.planning.search.goals.SwitchingSurfaceGoal` or a
+        :class:`~nonprehensile.planning.search.goals.GoalUnion` of them.
     start_z : ndarray (12,)
         The full model state at the start (object in M, palm in W).
     """

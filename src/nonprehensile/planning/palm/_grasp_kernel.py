@@ -1,7 +1,7 @@
 """Compiled (Numba) inner loop of the grasp-mode planner.
 
 Everything here is private: the public entry point is
-:class:`nonprehensile.planning.propagators.GraspPropagator`, whose ``compiled()`` hands the
+:class:`nonprehensile.planning.palm.propagators.GraspPropagator`, whose ``compiled()`` hands the
 five protocol functions at the end of this module (``prepare`` … ``forces``) and the packed
 arrays ``(phys, edges, ints)`` to the one planner loop (:mod:`._loop`); its Python ``step``,
 ``propagate`` and ``reachable_set`` call the same functions.  The functions are compiled once and cached on
@@ -26,12 +26,15 @@ from nonprehensile.model._kernels import cached_njit
 
 import nonprehensile.model.grasp_flow as _gf
 from nonprehensile.model.layout import (
-    BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, CONE_EDGES, F_A, F_B, GF_AX, GF_BX, GF_CX, GF_CY, GF_G,
-    GF_H, GF_I, GF_M, GF_MU, GF_SIZE, GP_AX, GP_BX, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_H, GP_I,
-    GP_LIMITS, GP_M, GP_MARGIN, GP_MU, INPUT_DIM, N_A, N_B, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD, W_F,
-    UTH, UX, UY, W_N, W_TAU,
+    BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, F_A, F_B, GF_AX, GF_BX, GF_CX, GF_CY, GF_G, GF_H,
+    GF_I, GF_M, GF_MU, GF_SIZE, INPUT_DIM, N_A, N_B, UTH, UX, UY,
 )
-from nonprehensile.planning._palm_limits import palm_within
+from nonprehensile.planning.search.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
+from nonprehensile.planning.palm.layout import (
+    CONE_EDGES, GP_AX, GP_BX, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_H, GP_I, GP_LIMITS, GP_M,
+    GP_MARGIN, GP_MU, W_F, W_N, W_TAU,
+)
+from nonprehensile.planning.palm._palm_limits import palm_within
 
 # the model's functions read ``phys`` and the planning state in their own layouts
 if ((GP_M, GP_G, GP_MU, GP_AX, GP_BX, GP_H, GP_I, GP_CX, GP_CY)

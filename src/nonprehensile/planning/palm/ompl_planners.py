@@ -15,7 +15,7 @@ What OMPL sees (one source of the dynamics, the goal and the budget: ours):
   sampled uniformly by OMPL's default control sampler, one control per extension, held for
   exactly one step Δt (``setMinMaxControlDuration(1, 1)``, propagation step Δt);
 * **propagation and validity** — the propagator's own compiled ``step``
-  (:meth:`~nonprehensile.planning.interface.Propagator.compiled`: the very function our loop
+  (:meth:`~nonprehensile.planning.search.interface.Propagator.compiled`: the very function our loop
   calls); a step our checks refuse (it leaves the combination, breaks a margin or a palm
   limit) or that leaves the state space gives an invalid state, so OMPL drops it;
 * **goal** — the task's goal box (``contains``), with our metric to its target as OMPL's
@@ -56,11 +56,11 @@ from numpy.typing import NDArray
 from nonprehensile import checks
 from nonprehensile.errors import PlannerUnavailable
 from nonprehensile.model.layout import INPUT_DIM, OBJECT, PALM
-from nonprehensile.planning.goals import GoalIntersection, GoalRegion, GoalUnion
-from nonprehensile.planning.interface import MAX_ITERATIONS, MAX_SAMPLES, Propagator, Termination, check_count
-from nonprehensile.planning.problem import PlanningProblem
-from nonprehensile.planning.result import PlanPath, PlanResult, PlanStatus, PlanTree
-from nonprehensile.planning.state_space import DEFAULT_GOAL_BIAS
+from nonprehensile.planning.palm.result import PlanPath, PlanResult, PlanStatus, PlanTree
+from nonprehensile.planning.search.goals import GoalIntersection, GoalRegion, GoalUnion
+from nonprehensile.planning.search.interface import MAX_ITERATIONS, MAX_SAMPLES, Propagator, Termination, check_count
+from nonprehensile.planning.search.problem import PlanningProblem
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS
 
 __all__ = ["OMPL_EXTRA", "OMPL_PLANNERS", "OMPLUnavailable", "OMPLPlanner", "control_bounds", "planner_kind",
            "import_ompl", "plan_ompl", "propagation_cost_s"]
@@ -128,7 +128,7 @@ def control_bounds(propagator: Any, node: NDArray[np.float64]) -> tuple[NDArray[
 
     Examples
     --------
-    >>> from nonprehensile.planning.tasks import load_task
+    >>> from nonprehensile.planning.tasks.single_mode import load_task
     >>> problem, prop = load_task("slide-5cm").build()
     >>> [b.tolist() for b in control_bounds(prop, problem.start_z)]
     [[-10.0, -10.0, -50.0], [10.0, 10.0, 50.0]]
@@ -612,7 +612,7 @@ def _edge_forces(prop: Any, nodes: NDArray[np.float64], controls: NDArray[np.flo
 
 def plan_ompl(task: Any, *, planner: str = "ompl-rrt", seed: int | None = 0, max_samples: int | None = None,
               time_limit_s: float | None = None, keep_tree: bool = True) -> PlanResult:
-    """Plan a single-mode :class:`~nonprehensile.planning.tasks.Task` (or a name / YAML path)
+    """Plan a single-mode :class:`~nonprehensile.planning.tasks.single_mode.Task` (or a name / YAML path)
     with an OMPL planner: the task's goal, sample cap and goal bias, as :func:`registry.plan`.
 
     Examples
@@ -625,7 +625,7 @@ def plan_ompl(task: Any, *, planner: str = "ompl-rrt", seed: int | None = 0, max
     """
     from pathlib import Path
 
-    from nonprehensile.planning.tasks import Task, load_task
+    from nonprehensile.planning.tasks.single_mode import Task, load_task
 
     kind = planner_kind(planner)
     if max_samples is not None:
