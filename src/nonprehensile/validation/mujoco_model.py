@@ -15,12 +15,13 @@ slide-x / slide-y / hinge-z joints, so ``qpos`` of each body is directly (x, y, 
   overwritten with the prescribed one (the profile integrated with the same semi-implicit Euler
   scheme MuJoCo uses for the block).  The pre-overwrite deviation is recorded as the tracking
   error; the reaction of the block on the palm changes its acceleration by ~|F|/M_palm ≈ 1e-5.
-* Block: mass m and rotational inertia I_o about its COM set explicitly (``inertial``), with
-  contact points only at its four corners, modelled as small spheres of radius ``corner_radius``
-  whose lowest point is the geometric corner when the block is flat.  Point contacts at the
-  corners are exactly what the analytic model assumes (box–box contact in a plane produces
-  extra, noisy contact points and is not used).  The block's box shape is kept as a visual geom
-  without collisions.
+* Block: the object's shape (:mod:`nonprehensile.model.shape`, ``SystemParams.shape``): its
+  mass and rotational inertia about the COM set explicitly (``inertial``), with contact points
+  only at its vertices, modelled as small spheres of radius ``corner_radius`` whose lowest point
+  is the geometric corner when the block is flat on face 0.  Point contacts at the corners are
+  exactly what the analytic model assumes (box–box contact in a plane produces extra, noisy
+  contact points and is not used).  The outline is kept as a visual geom without collisions: a
+  box for an axis-aligned rectangle, else a prism mesh.
 * Contacts: explicit corner–palm ``<pair>``s, ``cone="elliptic"``, ``impratio`` 100, condim 3,
   time step 1e-4 s, stiff ``solref``/``solimp`` and a soft ``solreffriction`` (0.3 s) that
   limits the spurious normal push of sliding contacts (see :class:`MujocoSettings`).
@@ -31,22 +32,28 @@ Contact classification (per corner, per sample; thresholds in :class:`ClassifyTh
   * sliding     ⇔ in contact and the corner's tangential velocity relative to the palm surface
                   (in M) exceeds ``slip_speed`` (default 1e-3 m/s): sign < 0 → "L", > 0 → "R";
   * otherwise   "F" when in contact, "N" when not.
-Corner A is the block-frame corner (-l_o, -w_o) and B is (l_o, -w_o) ("left"/"right"); after a
-large rotation the two lowest corners (in M) take these roles, left one first.
+Corners A and B are face 0's corner pair (``shape.face_corners(0)``, "left"/"right"); after a
+large rotation the two lowest corners (in M) take these roles, left one first.  The spheres are
+named by vertex, ``corner_A``, ``corner_B``, ... in the shape's vertex order (vertices 0 and 1
+are face 0's A and B).
 """
 
 from __future__ import annotations
 
+import math
+import string
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-# the array layouts by name: only the layout is shared with the model, not its physics
+# the array layouts by name and the object's shape: only these are shared with the model, not
+# its physics
 from nonprehensile.model.layout import (
     BODY_DIM, BW_POS, BW_POSE, BW_TH, BW_THD, BW_TWIST, BW_VEL, INPUT_DIM, PALM, Q_O, QD_O,
     STATE_DIM, TH_M, TH_O, THD_M, THD_O, UTH, UX, UY, X_M, X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O,
 )
+from nonprehensile.model.shape import ConvexPolygon, Rectangle
 
 try:  # MuJoCo is an optional dependency (extra "validation").
     import mujoco
@@ -55,19 +62,38 @@ except ImportError:  # pragma: no cover - exercised only without mujoco
 
 G_INPLANE = 9.81 * np.sin(np.deg2rad(23.0))
 
-#: corner labels in the block frame, signs of (x, y)
-CORNER_SIGNS = {"A": (-1.0, -1.0), "B": (1.0, -1.0), "C": (1.0, 1.0), "D": (-1.0, 1.0)}
-
 COMBINATIONS = ("FF", "LL", "RR", "FN", "NF", "LN", "NL", "RN", "NR", "NN")
 
 
 # --------------------------------------------------------------------------------------
 # parameters and settings
 # --------------------------------------------------------------------------------------
+#: the fields that describe the object when no ``shape`` is given (a rectangle's)
+_OBJECT_FIELDS = ("m", "l_o", "w_o", "I_o")
+_FIELDS = ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")
+
+
 @dataclass(frozen=True)
 class SystemParams:
-    """Plain-float parameters (semi-dimensions in metres).  Duck-type compatible with
-    ``nonprehensile.model.Params``."""
+    """Plain-float parameters (lengths in metres) and the object's shape.  Duck-type
+    compatible with ``nonprehensile.model.Params``.
+
+    Parameters
+    ----------
+    m, mu, g : float
+        Block mass [kg], friction coefficient, in-plane gravity [m/s^2].
+    l_o, w_o : float
+        Half-sizes of a rectangular block [m], used only to build ``shape`` when none is given.
+    l_m, w_m : float
+        The palm's half-sizes [m]: its top face ``y_M = w_m`` is the contact surface.
+    I_o : float, optional
+        Inertia about the COM [kg m^2], used only with ``l_o``, ``w_o``; default the uniform
+        rectangle's.
+    shape : ConvexPolygon, optional
+        The object (:mod:`nonprehensile.model.shape`); default ``Rectangle(l_o, w_o, m, I_o)``.
+        When given it is the object: ``m`` and ``I_o`` become its mass and inertia, and
+        ``l_o``, ``w_o`` its half-sizes if it is a :class:`Rectangle` (``nan`` otherwise).
+    """
 
     m: float = 0.075
     mu: float = 1.5
@@ -77,29 +103,116 @@ class SystemParams:
     l_m: float = 0.10
     w_m: float = 0.01
     I_o: float | None = None
+    #: never None after construction (built from the fields when not given)
+    shape: ConvexPolygon = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        if self.I_o is None:
-            object.__setattr__(
-                self, "I_o", self.m * ((2 * self.l_o) ** 2 + (2 * self.w_o) ** 2) / 12.0
-            )
+        # the fields are how callers have always passed sizes: they build the one shape, read
+        # by everything below; a given shape wins, and the fields mirror it
+        shape = self.shape
+        if shape is None:
+            shape = Rectangle(self.l_o, self.w_o, self.m, self.I_o)
+            object.__setattr__(self, "shape", shape)
+        elif not isinstance(shape, ConvexPolygon):
+            raise TypeError(f"shape: expected a ConvexPolygon, got {type(shape).__name__}")
+        elif isinstance(shape, Rectangle):
+            object.__setattr__(self, "l_o", shape.l)
+            object.__setattr__(self, "w_o", shape.w)
+        else:  # no half-sizes describe it
+            object.__setattr__(self, "l_o", math.nan)
+            object.__setattr__(self, "w_o", math.nan)
+        object.__setattr__(self, "m", shape.mass)
+        object.__setattr__(self, "I_o", shape.inertia)
 
 
-def as_params(params: Any = None, **overrides: float) -> SystemParams:
-    """Turn ``None`` (defaults), a duck-typed params object or a mapping into SystemParams."""
+def as_params(params: Any = None, **overrides: Any) -> SystemParams:
+    """Turn ``None`` (defaults), a duck-typed params object, a mapping or a shape into
+    SystemParams.
+
+    Parameters
+    ----------
+    params : SystemParams, nonprehensile.model.Params, mapping, ConvexPolygon or None
+        A params-like object (its ``shape`` is taken when it has one), a mapping of
+        :class:`SystemParams` fields, or the object's shape alone (the other fields default).
+    **overrides
+        Fields to set; one of ``m``, ``l_o``, ``w_o``, ``I_o`` without ``shape`` rebuilds the
+        rectangle from the fields rather than keep the inherited shape.
+
+    Returns
+    -------
+    SystemParams
+    """
     if params is None:
         base: dict[str, Any] = {}
     elif isinstance(params, SystemParams):
-        base = {k: getattr(params, k) for k in ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o")}
+        base = {k: getattr(params, k) for k in (*_FIELDS, "shape")}
+    elif isinstance(params, ConvexPolygon):
+        base = {"shape": params}
     elif isinstance(params, dict):
         base = dict(params)
     else:
         base = {}
-        for k in ("m", "mu", "g", "l_o", "w_o", "l_m", "w_m", "I_o"):
+        for k in _FIELDS:
             if hasattr(params, k):
                 base[k] = float(getattr(params, k))
+        if isinstance(getattr(params, "shape", None), ConvexPolygon):
+            base["shape"] = params.shape
+    if "shape" not in overrides and any(k in overrides for k in _OBJECT_FIELDS):
+        base.pop("shape", None)  # the overridden fields describe the object now
     base.update(overrides)
     return SystemParams(**base)
+
+
+def corner_names(shape: ConvexPolygon) -> list[str]:
+    """The corner spheres' names, one per vertex in the shape's order: ``A``, ``B``, ...
+    (vertices 0 and 1 are face 0's corners A and B), then ``V26``, ``V27``, ... past ``Z``.
+
+    Examples
+    --------
+    >>> corner_names(Rectangle(0.02, 0.01, 0.1))
+    ['A', 'B', 'C', 'D']
+    """
+    letters = string.ascii_uppercase
+    return [letters[i] if i < len(letters) else f"V{i}" for i in range(shape.n_faces)]
+
+
+def corner_centres(shape: ConvexPolygon, radius: float) -> np.ndarray:
+    """The corner spheres' centres in B, one row per vertex.
+
+    Each vertex is moved by ``radius`` along B's y axis towards the COM's height, so that the
+    sphere's extreme point along y is the vertex: on face 0 (the flat block of every scenario)
+    the lowest point of its two spheres is the geometric corner, and likewise on a face
+    parallel to it (a rectangle's face 2).
+
+    Parameters
+    ----------
+    shape : ConvexPolygon
+        The object.
+    radius : float
+        The spheres' radius [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 2)
+
+    Examples
+    --------
+    >>> corner_centres(Rectangle(0.5, 0.25, 1.0), 0.125).tolist()
+    [[-0.5, -0.125], [0.5, -0.125], [0.5, 0.125], [-0.5, 0.125]]
+    """
+    v = shape.vertices
+    c = np.array(v, dtype=float)
+    c[:, 1] = v[:, 1] - np.sign(v[:, 1]) * radius
+    return c
+
+
+def _box_half_sizes(shape: ConvexPolygon) -> tuple[float, float] | None:
+    """``(a, b)`` when the outline is the axis-aligned box ``[-a, a] x [-b, b]`` (a MuJoCo
+    ``box`` geom draws it exactly), else None."""
+    v = np.abs(shape.vertices)
+    if shape.n_faces == 4 and np.all(v[:, 0] == v[0, 0]) and np.all(v[:, 1] == v[0, 1]):
+        return float(v[0, 0]), float(v[0, 1])
+    return None
 
 
 @dataclass(frozen=True)
@@ -139,10 +252,24 @@ class ClassifyThresholds:
 # MJCF
 # --------------------------------------------------------------------------------------
 def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> str:
-    """MJCF text of the palm–block model (see module docstring)."""
+    """MJCF text of the palm–block model (see module docstring).
+
+    Parameters
+    ----------
+    params : SystemParams, nonprehensile.model.Params, mapping, ConvexPolygon or None
+        See :func:`as_params`; the block is ``as_params(params).shape``.
+    settings : MujocoSettings, optional
+
+    Returns
+    -------
+    str
+        The MJCF document.
+    """
     p = as_params(params)
+    shape = p.shape
     s = settings or MujocoSettings()
     r = s.corner_radius
+    names = corner_names(shape)
     thick = 0.02  # out-of-plane half thickness, irrelevant (no motion out of the plane)
     solref = f"{s.solref[0]:.9g} {s.solref[1]:.9g}"
     solimp = " ".join(f"{v:.9g}" for v in s.solimp)
@@ -157,10 +284,7 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
         f'      <inertial pos="0 0 0" mass="{s.palm_mass:.9g}"'
         f' diaginertia="{s.palm_inertia:.9g} {s.palm_inertia:.9g} {s.palm_inertia:.9g}"/>')
     corners = []
-    for name, (sx, sy) in CORNER_SIGNS.items():
-        # sphere centre inset by r so that its extreme point is the geometric corner
-        cx = sx * p.l_o
-        cy = sy * (p.w_o - r)
+    for name, (cx, cy) in zip(names, corner_centres(shape, r)):
         corners.append(
             f'<geom name="corner_{name}" type="sphere" size="{r:.9g}" pos="{cx:.9g} {cy:.9g} 0"'
             f' friction="{p.mu:.9g} 0 0" condim="3" solref="{solref}" solimp="{solimp}"'
@@ -171,14 +295,23 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
     pairs = "\n    ".join(
         f'<pair geom1="corner_{name}" geom2="palm_box" condim="3" friction="{p.mu:.9g} {p.mu:.9g} 0 0 0"'
         f' solref="{solref}" solreffriction="{srf}" solimp="{solimp}"/>'
-        for name in CORNER_SIGNS)
+        for name in names)
+    box = _box_half_sizes(shape)
+    asset = ""
+    if box is not None:  # the rectangle: a box, exactly as before the shape was general
+        block_geom = f'type="box" size="{box[0]:.9g} {box[1]:.9g} {thick:.9g}"'
+    else:  # any other outline: its prism, drawn only (no collisions, no mass)
+        verts = " ".join(f"{x:.9g} {y:.9g} {z:.9g}" for x, y in shape.vertices for z in (-thick, thick))
+        asset = f'\n  <asset>\n    <mesh name="block_mesh" vertex="{verts}"/>\n  </asset>'
+        block_geom = 'type="mesh" mesh="block_mesh"'
+    inertia = shape.inertia
     return f"""<mujoco model="palm_block_planar">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="{s.timestep:.9g}" gravity="0 {grav:.12g} 0" cone="elliptic"
           impratio="{s.impratio:.9g}" integrator="Euler" iterations="{s.iterations}"
           tolerance="{s.tolerance:.3g}" noslip_iterations="{s.noslip_iterations}">
     <flag energy="disable"/>
-  </option>
+  </option>{asset}
   <worldbody>
     <body name="palm" pos="0 0 0">
       {palm_joints}
@@ -190,8 +323,8 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
       <joint name="block_x" type="slide" axis="1 0 0" damping="0" armature="0"/>
       <joint name="block_y" type="slide" axis="0 1 0" damping="0" armature="0"/>
       <joint name="block_th" type="hinge" axis="0 0 1" damping="0" armature="0"/>
-      <inertial pos="0 0 0" mass="{p.m:.12g}" diaginertia="{p.I_o:.12g} {p.I_o:.12g} {p.I_o:.12g}"/>
-      <geom name="block_box" type="box" size="{p.l_o:.9g} {p.w_o:.9g} {thick:.9g}"
+      <inertial pos="0 0 0" mass="{shape.mass:.12g}" diaginertia="{inertia:.12g} {inertia:.12g} {inertia:.12g}"/>
+      <geom name="block_box" {block_geom}
             contype="0" conaffinity="0" mass="0" rgba="0.8 0.3 0.2 0.5"/>
         {corners_xml}
     </body>
@@ -260,11 +393,13 @@ def z_from_world(obj: np.ndarray, palm: np.ndarray) -> np.ndarray:
 
 
 def flat_rest_z(params: Any = None, theta_m: float = 0.0, x_o: float = 0.0) -> np.ndarray:
-    """z of the block lying flat on a palm at rest at the origin with orientation θ_m."""
+    """z of the block lying flat on face 0 (``θ_o = 0``, the shape's convention) on a palm at
+    rest at the origin with orientation θ_m: the COM at the face's rest height above the palm
+    surface ``y_M = w_m``."""
     p = as_params(params)
     z = np.zeros(STATE_DIM)
     z[X_O] = x_o
-    z[Y_O] = p.w_m + p.w_o
+    z[Y_O] = p.w_m + p.shape.rest_height(0)
     z[TH_M] = theta_m
     return z
 
@@ -371,7 +506,10 @@ class PalmBlockSim:
         self._palm_state = np.zeros(BODY_DIM)  # palm state in W (palm frame mode)
         self._blk_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
         self._blk_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
-        self._corner_geom = {k: m.geom(f"corner_{k}").id for k in CORNER_SIGNS}
+        # the corner spheres, named by vertex, and their centres in B (the geoms' positions)
+        self._corners = corner_names(self.params.shape)
+        self._centres = corner_centres(self.params.shape, self.settings.corner_radius)
+        self._corner_geom = {k: m.geom(f"corner_{k}").id for k in self._corners}
         self._geom_corner = {v: k for k, v in self._corner_geom.items()}
         self._palm_geom = m.geom("palm_box").id
         self._Mdiag = np.array([self.settings.palm_mass, self.settings.palm_mass,
@@ -408,7 +546,7 @@ class PalmBlockSim:
     def _corner_forces(self) -> dict[str, np.ndarray]:
         """Contact force on each corner sphere, in M (tangential x, normal y)."""
         d, m = self.data, self.model
-        out = {k: np.zeros(2) for k in CORNER_SIGNS}
+        out = {k: np.zeros(2) for k in self._corners}
         R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[BW_TH]])
         for i in range(d.ncon):
             c = d.contact[i]
@@ -433,8 +571,7 @@ class PalmBlockSim:
         Rm = _rot(palm[BW_TH])
         Rb = _rot(obj[BW_TH])
         res = {}
-        for k, (sx, sy) in CORNER_SIGNS.items():
-            centre_b = np.array([sx * p.l_o, sy * (p.w_o - r)])
+        for k, centre_b in zip(self._corners, self._centres):
             pw = obj[BW_POS] + Rb @ centre_b
             vw = obj[BW_VEL] + obj[BW_THD] * _J @ (Rb @ centre_b)
             d = pw - palm[BW_POS]
@@ -488,7 +625,7 @@ class PalmBlockSim:
         pq = palm[BW_POSE].copy()
         pv = palm[BW_TWIST].copy()
 
-        acc = {k: np.zeros(2) for k in CORNER_SIGNS}
+        acc = {k: np.zeros(2) for k in self._corners}
         nacc = [0]
 
         def sample(t, u):
@@ -546,7 +683,7 @@ class PalmBlockSim:
         world frame: feed-forward force on the heavy palm (plus its weight).
         palm frame: gravity and the inertial forces of the moving frame M on the block,
             F = m Rᵀ(g_W - a_m) - m θ̈_m J s + m θ̇_m² s - 2 m θ̇_m J ṡ  (at the COM, in M),
-            τ = -I_o θ̈_m,
+            τ = -I_o θ̈_m  (I_o the shape's inertia),
         with s, ṡ the block COM position / velocity in M (MuJoCo's block qpos / qvel).
         """
         d, p = self.data, self.params
@@ -557,9 +694,9 @@ class PalmBlockSim:
         sd = d.qvel[self._blk_v[BW_POS]]
         R = _rot(palm[BW_TH])
         w, al = palm[BW_THD], u[UTH]
-        F = p.m * (R.T @ (np.array([0.0, -p.g]) - u[_U_LIN]) - al * (_J @ s) + w * w * s
+        F = p.shape.mass * (R.T @ (np.array([0.0, -p.g]) - u[_U_LIN]) - al * (_J @ s) + w * w * s
                    - 2.0 * w * (_J @ sd))
-        d.qfrc_applied[self._blk_v] = (F[_ALONG], F[_NORMAL], -p.I_o * al)
+        d.qfrc_applied[self._blk_v] = (F[_ALONG], F[_NORMAL], -p.shape.inertia * al)
 
     def _corner_summary(self, forces, kin, mean=None) -> dict[str, dict[str, float]]:
         """Two lowest corners (in M), left one first, with their force and kinematics."""
@@ -629,8 +766,9 @@ def simulate_mujoco(params: Any, z0: Sequence[float], accel_profile: AccelProfil
                     settle: float = 0.005) -> MujocoResult:
     """Simulate the palm–block system in MuJoCo (see module docstring).
 
-    params: SystemParams, ``nonprehensile.model.Params`` or any object with the attributes
-    m, mu, g, l_o, w_o, l_m, w_m (I_o optional); z0: our 12-vector; accel_profile: a callable
+    params: SystemParams, ``nonprehensile.model.Params``, any object with the attributes
+    m, mu, g, l_m, w_m and a ``shape`` (or l_o, w_o and optionally I_o), a mapping, or a shape
+    (see :func:`as_params`); z0: our 12-vector; accel_profile: a callable
     u(t) -> (ẍ_m, ÿ_m, θ̈_m) in W, or a constant 3-vector.
     """
     sim = PalmBlockSim(params, settings, thresholds)

@@ -1,22 +1,29 @@
 """Onset thresholds measured in MuJoCo by bisection, compared with closed-form values and with
 bisection on our analytic model's ``active_combinations``.
 
-Three scenarios, all starting with the block lying flat and at rest on a palm at rest (block
-centred on the palm, x_o = 0), the palm then given a constant acceleration at t = 0:
+Three scenarios, all starting with the block lying flat on face 0 and at rest on a palm at rest
+(block centred on the palm, x_o = 0), the palm then given a constant acceleration at t = 0.  The
+block is its shape (:mod:`nonprehensile.model.shape`, the COM at B's origin): face 0's corners
+A = (a_x, -h) and B = (b_x, -h), a_x < 0 < b_x, with h its rest height; mass m, inertia I_o.
+These closed forms are the tests' independent reference: written here, not the model's solve.
 
 a. tip-over:  horizontal palm, u = (a, 0, 0).  The block's inertia pushes it back (-x) relative
    to the palm, friction at the corners points +x, the net moment about the trailing corner
-   A = (-l_o, -w_o) is counterclockwise: corner B lifts, the combination goes FF -> FN
-   ("roll counterclockwise about A").  Analytic threshold a* = g·l_o/w_o (reached before the
-   slide threshold μ·g because μ·w_o/l_o > 1).
+   A is counterclockwise once m a h > m g (-a_x) (the inertial force's moment about A against
+   the weight's): corner B lifts, the combination goes FF -> FN ("roll counterclockwise
+   about A").  Analytic threshold a* = g·(-a_x)/h; the rectangle's a* = g·l_o/w_o (reached
+   before the slide threshold μ·g because μ·w_o/l_o > 1).
 b. tilted-palm slide: palm at orientation θ_m (default -0.3 rad), from rest; it accelerates a
    along its own x-axis while rotating with constant angular acceleration α (default 150 rad/s²),
    i.e. u(t) = (R(θ_m(t)) (a, 0), α), θ_m(t) = θ_m0 + α t²/2.  At t = 0+ (palm and block at rest,
-   FF), Newton–Euler in M with s = (0, w_m + w_o) the COM relative to the palm centre gives
+   FF), Newton–Euler in M with s = (0, s_y), s_y = w_m + h, the COM relative to the palm centre
+   gives
        f = m (a + g sin θ_m - α s_y),  N = m g cos θ_m,
-       N_A = (l_o N + w_o f - I_o α) / (2 l_o),  N_B = (l_o N - w_o f + I_o α) / (2 l_o),
-   so two-point sliding to the left (LL, f = +μN) starts at
-       a* = μ g cos θ_m - g sin θ_m + α (w_m + w_o)
+   and, from N_A + N_B = N and the moment about the COM, I_o α = a_x N_A + b_x N_B + h f,
+       N_A = (b_x N + h f - I_o α) / (b_x - a_x),  N_B = (-a_x N - h f + I_o α) / (b_x - a_x)
+   (the rectangle's (l_o N ± w_o f ∓ I_o α) / (2 l_o)), so two-point sliding to the left
+   (LL, f = +μN) starts at
+       a* = μ g cos θ_m - g sin θ_m + α (w_m + h)
    provided N_A, N_B ≥ 0 there (checked; with α = 0 the block would tip first, N_B < 0).
 c. toss: horizontal palm, u = (0, a, 0), a < 0.  The block separates (NN) when a < -g; the
    threshold is a* = -g.  Toss-and-land: the palm accelerates at -1.5 g, then decelerates at
@@ -38,6 +45,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from nonprehensile.model.layout import QD_O, TH_O, Y_O
+from nonprehensile.model.shape import ConvexPolygon
 
 from .mujoco_model import (
     _ALONG,
@@ -143,23 +151,58 @@ def bisect(pred: Callable[[float], bool], lo: float, hi: float, *, tol: float = 
 # --------------------------------------------------------------------------------------
 # closed-form values
 # --------------------------------------------------------------------------------------
+def _face0(shape: ConvexPolygon) -> tuple[float, float, float]:
+    """``(a_x, b_x, h)``: face 0's corners A = (a_x, -h), B = (b_x, -h) in B."""
+    (ax, ay), (bx, _) = shape.face_corners(0)
+    return float(ax), float(bx), float(-ay)
+
+
 def analytic_tip_threshold(params: Any = None) -> float:
+    """Tip-over onset ẍ_m of a block flat on face 0 of a horizontal palm: ``g (-a_x) / h``.
+
+    Parameters
+    ----------
+    params : SystemParams, nonprehensile.model.Params, mapping, ConvexPolygon or None
+        See :func:`~nonprehensile.validation.mujoco_model.as_params`; the block is its shape.
+
+    Returns
+    -------
+    float
+        The threshold [m/s^2], from face 0's corner A = (a_x, -h) (the rectangle's
+        ``g l_o / w_o``).
+    """
     p = as_params(params)
-    return p.g * p.l_o / p.w_o
+    ax, _, h = _face0(p.shape)
+    return p.g * (-ax) / h
 
 
 def analytic_tilted_slide(params: Any = None, theta_m: float = -0.3, alpha: float = 150.0,
                           ) -> dict[str, float]:
     """Slide onset a* (along-palm acceleration) on a tilted, rotating palm; see module doc.
 
-    Returns a*, the corner normal forces at onset and the validity flag (both ≥ 0)."""
+    Parameters
+    ----------
+    params : SystemParams, nonprehensile.model.Params, mapping, ConvexPolygon or None
+        See :func:`~nonprehensile.validation.mujoco_model.as_params`; the block is its shape.
+    theta_m, alpha : float
+        The palm's initial orientation [rad] and constant angular acceleration [rad/s^2].
+
+    Returns
+    -------
+    dict
+        ``a_star``, the contact forces ``N``, ``f``, the corner normal forces ``N_A``, ``N_B``
+        at onset and ``valid`` (both ≥ 0).
+    """
     p = as_params(params)
-    s_y = p.w_m + p.w_o
-    N = p.m * p.g * np.cos(theta_m)
+    shape = p.shape
+    ax, bx, h = _face0(shape)
+    s_y = p.w_m + shape.rest_height(0)
+    N = shape.mass * p.g * np.cos(theta_m)
     a_star = p.mu * p.g * np.cos(theta_m) - p.g * np.sin(theta_m) + alpha * s_y
-    f = p.m * (a_star + p.g * np.sin(theta_m) - alpha * s_y)  # = μ N
-    NA = (p.l_o * N + p.w_o * f - p.I_o * alpha) / (2 * p.l_o)
-    NB = (p.l_o * N - p.w_o * f + p.I_o * alpha) / (2 * p.l_o)
+    f = shape.mass * (a_star + p.g * np.sin(theta_m) - alpha * s_y)  # = μ N
+    # N_A + N_B = N and I_o α = a_x N_A + b_x N_B + h f (moments about the COM)
+    NA = (bx * N + h * f - shape.inertia * alpha) / (bx - ax)
+    NB = (-ax * N - h * f + shape.inertia * alpha) / (bx - ax)
     return {"a_star": float(a_star), "N": float(N), "f": float(f), "N_A": float(NA),
             "N_B": float(NB), "valid": bool(NA >= 0 and NB >= 0)}
 
@@ -332,13 +375,14 @@ def _model():
 
 
 def model_params(params: Any = None):
-    """Our model's Params from any duck-typed params object."""
+    """Our model's Params from any duck-typed params object: its palm, friction and gravity,
+    and its shape (``Params.with_shape``; an ``InputError`` for a shape ``Params`` cannot hold
+    yet, see docs/architecture.md, "To add a new shape")."""
     model = _model()
     if isinstance(params, model.Params):
         return params
     p = as_params(params)
-    return model.Params(m=p.m, mu=p.mu, g=p.g, l_o=p.l_o, w_o=p.w_o, l_m=p.l_m, w_m=p.w_m,
-                        I_o=p.I_o)
+    return model.Params(m=p.shape.mass, mu=p.mu, g=p.g, l_m=p.l_m, w_m=p.w_m).with_shape(p.shape)
 
 
 def _combos(P, z, u) -> list[str]:
@@ -385,14 +429,14 @@ def project_to_contacts(z: Sequence[float], combination: str, params: Any = None
     on the palm: for every corner in contact (F, L, R) the gap and the normal relative velocity
     are set to zero, and for fixed corners the tangential relative velocity too, by the
     least-squares (minimum-norm) correction of (y_o, θ_o) and (ẋ_o, ẏ_o, θ̇_o).  The palm state
-    is not touched.  Corners: A = (-l_o, -w_o), B = (l_o, -w_o) in the block frame.
+    is not touched.  Corners: face 0's A and B (``shape.face_corners(0)``) in the block frame.
     """
     from nonprehensile.model.geometry import corner_gaps, corner_offsets_palm, corner_velocities_palm
 
     P = model_params(params)
     z = np.array(z, dtype=float)
-    # the model's own corner kinematics (the compiled kernels), on face 0: A and B are the
-    # block-frame corners (-l_o, -w_o) and (l_o, -w_o) whatever the tilt
+    # the model's own corner kinematics (the compiled kernels), on face 0: A and B are face
+    # 0's corners in the block frame whatever the tilt
     rho, gaps, vel = corner_offsets_palm(P, z, 0), corner_gaps(P, z, 0), corner_velocities_palm(P, z, 0)
     pos_rows, pos_rhs, vel_rows, vel_rhs = [], [], [], []
     for i, lab in enumerate(combination):
