@@ -284,7 +284,7 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
         f'      <inertial pos="0 0 0" mass="{s.palm_mass:.9g}"'
         f' diaginertia="{s.palm_inertia:.9g} {s.palm_inertia:.9g} {s.palm_inertia:.9g}"/>')
     corners = []
-    for name, (cx, cy) in zip(names, corner_centres(shape, r)):
+    for name, (cx, cy) in zip(names, corner_centres(shape, r), strict=True):
         corners.append(
             f'<geom name="corner_{name}" type="sphere" size="{r:.9g}" pos="{cx:.9g} {cy:.9g} 0"'
             f' friction="{p.mu:.9g} 0 0" condim="3" solref="{solref}" solimp="{solimp}"'
@@ -571,7 +571,7 @@ class PalmBlockSim:
         Rm = _rot(palm[BW_TH])
         Rb = _rot(obj[BW_TH])
         res = {}
-        for k, centre_b in zip(self._corners, self._centres):
+        for k, centre_b in zip(self._corners, self._centres, strict=True):
             pw = obj[BW_POS] + Rb @ centre_b
             vw = obj[BW_VEL] + obj[BW_THD] * _J @ (Rb @ centre_b)
             d = pw - palm[BW_POS]
