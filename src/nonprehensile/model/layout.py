@@ -1,6 +1,7 @@
-"""Every array layout of the product, declared once with names.
+"""The model's array layouts, declared once with names (the planners' live with their layers:
+``planning/search/layout.py`` and ``planning/palm/layout.py``).
 
-Nothing outside this module indexes a state, an input, a packed parameter vector, a contact
+Nothing outside these modules indexes a state, an input, a packed parameter vector, a contact
 force vector or a scratch array by a bare number: it uses these names (compiled code too:
 Numba freezes module-level integers as constants, so a name costs nothing).
 
@@ -183,8 +184,9 @@ PI_COMB, PI_FACE, PI_SPEC = range(3)
 
 __all__ += ["PI_COMB", "PI_FACE", "PI_SPEC"]
 
-# ====================================================================== validation
-# Appended for the MuJoCo validation (nonprehensile.validation); the lines above are others'.
+# ====================================================================== body state in W
+# A rigid body's world state: the grasp's closed-form flow (model.grasp_flow) integrates the
+# block in it, and the MuJoCo validation reads MuJoCo's bodies in it.
 
 # ---------------------------------------------------------------------- body state in W
 #: A planar body's pose and velocity in W, ``(x, y, theta, xd, yd, thd)``: the MuJoCo
