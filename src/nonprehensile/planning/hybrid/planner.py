@@ -270,28 +270,18 @@ class HybridPlanner:
     def _mode(self, comb: str, z: NDArray[np.float64], face: int, entered: Transition | None):
         """The propagator and planning space of ``comb`` from state ``z``."""
         from nonprehensile.model import MODE_OF
-        from nonprehensile.planning.palm.propagators import GraspPropagator, ModelPropagator, margin_arguments
-        from nonprehensile.planning.search.state_space import mode_state_space
+        from nonprehensile.planning.tasks.mode_system import mode_system
 
         task = self.task
         mode = MODE_OF[comb]
-        s = task.settings(mode)
-        p = task.physical_params
-        lo, hi = s.workspace.bounds()
-        space = mode_state_space(mode, lo, hi, np.array(s.weights))
-        if mode == "grasp":
-            if face != 0:
-                # a valid task whose sequence reached grasp on another face: the plan cannot be made
-                raise PlanningFailure(f"grasp on face {face}: the grasp planner holds the block on face 0")
-            prop = GraspPropagator(p, dt=s.dt, coef=s.coef, n_inputs=s.num_inputs, x_on_palm=float(z[X_O]),
-                                   n_check=s.n_check, **margin_arguments(mode, p, task.margins, task.palm_limits))
-        else:
-            # a corner that has just separated starts at zero gap: it may be near the palm
-            # while it moves away (the gap margin holds once it is reached)
-            lift = entered is not None and entered.kind is EdgeKind.INPUT
-            prop = ModelPropagator(p, comb, dt=s.dt, n_inputs=s.num_inputs, accel_bounds=s.accel_bounds,
-                                   accel_center=s.accel_center, n_sub=s.n_check, coef=s.coef, face=face,
-                                   lift_off=lift, **margin_arguments(mode, p, task.margins, task.palm_limits))
+        if mode == "grasp" and face != 0:
+            # a valid task whose sequence reached grasp on another face: the plan cannot be made
+            raise PlanningFailure(f"grasp on face {face}: the grasp planner holds the block on face 0")
+        # a corner that has just separated starts at zero gap: it may be near the palm while it
+        # moves away (the gap margin holds once it is reached)
+        lift = mode != "grasp" and entered is not None and entered.kind is EdgeKind.INPUT
+        space, prop = mode_system(mode, task.settings(mode), task.physical_params, task.margins, task.palm_limits,
+                                  combination=comb, face=face, x_on_palm=float(z[X_O]), lift_off=lift)
         return prop, space
 
     def _goals(self, comb, prop, space, z, face, edge: Transition | None, key):

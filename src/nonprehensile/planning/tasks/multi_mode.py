@@ -28,11 +28,11 @@ import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
-from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
 from nonprehensile.planning import registry
-from nonprehensile.planning.search.goals import DEFAULT_TOLERANCE
+from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.planning.palm.result import MODE_NAMES
+from nonprehensile.planning.search.goals import DEFAULT_TOLERANCE
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
 from nonprehensile.planning.tasks.single_mode import MAX_SAMPLES, Workspace, _Strict, check_dt, validated
 

@@ -22,23 +22,35 @@ combination FN has it in contact``.
 from __future__ import annotations
 
 import math
-from importlib import resources
 from collections.abc import Mapping
+from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from nonprehensile.files import (DescriptionText, NameText, bounded, counted, format_validation_error, read_yaml,
-                               refuse_nulls)
-from nonprehensile.model.scenarios import (MAX_PALM_ACCEL, STATE_COMPONENTS, STATE_LIMITS, StateSpec,
-                                           contact_claim_problem)
+from nonprehensile.files import (
+    DescriptionText,
+    NameText,
+    bounded,
+    counted,
+    format_validation_error,
+    read_yaml,
+    refuse_nulls,
+)
+from nonprehensile.model.scenarios import (
+    MAX_PALM_ACCEL,
+    STATE_COMPONENTS,
+    STATE_LIMITS,
+    StateSpec,
+    contact_claim_problem,
+)
+from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
+from nonprehensile.planning.palm.propagators import MODE_COMBINATIONS
 from nonprehensile.planning.palm.result import MODE_NAMES
 from nonprehensile.planning.search.problem import DEFAULT_TOLERANCE, GoalRegion, PlanningProblem
-from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
-from nonprehensile.planning.palm.propagators import MODE_COMBINATIONS, make_propagator, margin_arguments
-from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS, mode_state_space
+from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, DEFAULT_WEIGHTS
 
 __all__ = ["StateSpec", "Workspace", "Task", "builtin_task_names", "builtin_task_data", "load_task",
            "task_from_mapping", "write_builtin_yaml", "MAX_SAMPLES"]
@@ -265,23 +277,15 @@ class Task(_Strict):
 
     def build(self) -> tuple[PlanningProblem, Any]:
         """(PlanningProblem, propagator) for this task, both on :attr:`physical_params`."""
-        p = self.physical_params
-        lo, hi = self.workspace.bounds()
-        space = mode_state_space(self.mode, lo, hi, np.array(self.weights))  # declares its frame
-        if self.mode == "grasp":
-            prop = make_propagator("grasp", p, dt=self.dt, coef=self.coef, n_inputs=self.num_inputs,
-                                   x_on_palm=self.x_on_palm, n_check=self.n_check,
-                                   **margin_arguments("grasp", p, self.margins, self.palm_limits))
-            start_z = prop.full_state(self.start.array())  # the palm under the grasped block
-        else:
-            from nonprehensile.model import face_index
+        from nonprehensile.model import face_index
+        from nonprehensile.planning.tasks.mode_system import mode_system
 
-            prop = make_propagator(self.mode, p, combination=self.combination, dt=self.dt,
-                                   n_inputs=self.num_inputs, accel_bounds=self.accel_bounds,
-                                   accel_center=self.accel_center, n_sub=self.n_check, coef=self.coef,
-                                   face=face_index(p, self.start.theta),
-                                   **margin_arguments(self.mode, p, self.margins, self.palm_limits))
-            start_z = self.start_z()
+        p = self.physical_params
+        grasp = self.mode == "grasp"
+        space, prop = mode_system(self.mode, self, p, self.margins, self.palm_limits, combination=self.combination,
+                                  face=0 if grasp else face_index(p, self.start.theta), x_on_palm=self.x_on_palm)
+        # in grasp the palm is under the grasped block
+        start_z = prop.full_state(self.start.array()) if grasp else self.start_z()
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
                                   start_z)
         return problem, prop
