@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, strategies as st
 
 from nonprehensile.model import (
-    Params, adjoint_wrench_matrix, composite_wrench_cone, composite_wrench_cone_closed_form,
+    Params, adjoint_wrench_matrix, composite_wrench_cone,
     corner_gaps, corner_positions_palm, corner_positions_world, corner_velocities_palm, face_index,
     flat_rest_state,
     friction_cone, make_state, object_pose_world, object_velocity_world, role_corners_body, rotation,
@@ -52,6 +52,26 @@ def test_friction_cone_edges():
     s = math.atan(1.5)
     assert np.allclose(e, [[-math.sin(s), math.cos(s)], [math.sin(s), math.cos(s)]])
     assert np.allclose(np.abs(e[:, 0] / e[:, 1]), 1.5)
+
+
+def composite_wrench_cone_closed_form(mu: float, l_o: float, w_o: float) -> np.ndarray:
+    """The reference: the thesis's (7.1) for the rectangle, with the erratum fixed: ``δ = atan(w_o / l_o)``.
+
+    ``d = sqrt(l_o^2 + w_o^2)``, ``σ = atan(mu)``; rows
+    ``(-sin σ, cos σ, -d cos(σ-δ))``, ``(sin σ, cos σ, -d cos(σ+δ))``,
+    ``(-sin σ, cos σ, d cos(σ+δ))``, ``(sin σ, cos σ, d cos(σ-δ))``.
+
+    """
+    sigma = math.atan(mu)
+    d = math.hypot(l_o, w_o)
+    delta = math.atan2(w_o, l_o)
+    s, c = math.sin(sigma), math.cos(sigma)
+    return np.array([
+        [-s, c, -d * math.cos(sigma - delta)],
+        [s, c, -d * math.cos(sigma + delta)],
+        [-s, c, d * math.cos(sigma + delta)],
+        [s, c, d * math.cos(sigma - delta)],
+    ])
 
 
 def test_composite_cone_matches_corrected_7_1(p):

@@ -126,3 +126,23 @@ def test_termination_is_the_simulators_enum_and_json_keeps_its_value(grasp_plan)
     assert rep.ok and rep.termination is None and rep.to_json_dict()["termination"] == EMPTY_PLAN == "empty plan"
     rep = replay(dataclasses.replace(empty, status=status("approximate")))
     assert not rep.ok and rep.reason == "the plan is empty (status approximate): nothing to replay"
+
+
+def test_a_multi_mode_simulation_that_stops_after_its_last_jump(monkeypatch):
+    # the jumps all match, yet the run ends short of the plan: the replay must say so
+    import nonprehensile.model.simulator as sim
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
+    from nonprehensile.planning.plan import as_plan
+
+    p = as_plan(plan_hybrid("grasp-roll-8.3", seed=0))
+    assert p.status and p.jumps and replay(p).ok
+    t_final, t_cut = p.duration, p.jumps[-1].t + 0.5 * (p.duration - p.jumps[-1].t)
+    real = sim.simulate
+
+    def short(params, z0, u, t_end, **kw):
+        return real(params, z0, u, min(t_end, t_cut), **kw)
+
+    monkeypatch.setattr(sim, "simulate", short)
+    rep = replay(p)
+    assert rep.jumps_match and not rep.ok
+    assert rep.reason.startswith(f"the simulation stopped at t = {t_cut:.3f} s of {t_final:.3f} s")

@@ -38,7 +38,6 @@ from .geometry import (
     J,
     adjoint_wrench_matrix,
     composite_wrench_cone,
-    composite_wrench_cone_closed_form,
     corner_gaps,
     corner_positions_palm,
     corner_positions_world,
@@ -82,7 +81,7 @@ __all__ = [
     "J", "rotation", "face_index", "role_corners_body", "corner_positions_palm",
     "corner_velocities_palm", "corner_gaps", "corner_positions_world", "object_pose_world",
     "object_velocity_world", "adjoint_wrench_matrix", "transform_wrench", "friction_cone",
-    "composite_wrench_cone", "composite_wrench_cone_closed_form",
+    "composite_wrench_cone",
     "make_state", "split_state", "flat_rest_state",
 ]
 

@@ -49,7 +49,6 @@ __all__ = [
     "transform_wrench",
     "friction_cone",
     "composite_wrench_cone",
-    "composite_wrench_cone_closed_form",
 ]
 
 #: Planar cross-product matrix: ``J v`` is ``v`` turned by +90 degrees.
@@ -254,15 +253,16 @@ def composite_wrench_cone(params, theta_o: float = 0.0, face: int | None = None)
     edge, corner B right edge.  Each row is a wrench ``(f_x, f_y, tau)`` on the object
     with force components in the *palm* axes M and torque about the object's COM.  For a
     flat object (``theta_o = 0``) M and B axes coincide, which is (7.1) with the
-    corrected ``δ = atan(w_o/l_o)`` (see :func:`composite_wrench_cone_closed_form`).
-    Any non-negative combination is a contact wrench that the fixed contacts can apply.
+    corrected ``δ = atan(w_o/l_o)`` for the rectangle (tests/model/test_geometry.py checks it
+    against that closed form).  Any non-negative combination is a contact wrench that the
+    fixed contacts can apply.
 
     Examples
     --------
     >>> from nonprehensile.model.params import Params
-    >>> p = Params()
-    >>> bool(np.allclose(composite_wrench_cone(p), composite_wrench_cone_closed_form(p.mu, p.l_o, p.w_o)))
-    True
+    >>> C = composite_wrench_cone(Params())
+    >>> C.shape, bool(np.allclose(C[0, :2], friction_cone(Params().mu)[0]))
+    ((4, 3), True)
     """
     edges = friction_cone(params.mu)
     R = rotation(theta_o)
@@ -272,27 +272,3 @@ def composite_wrench_cone(params, theta_o: float = 0.0, face: int | None = None)
         for f in edges:
             rows.append((f[0], f[1], rho[0] * f[1] - rho[1] * f[0]))
     return np.array(rows)
-
-
-def composite_wrench_cone_closed_form(mu: float, l_o: float, w_o: float) -> np.ndarray:
-    """The thesis's (7.1) with the erratum fixed: ``δ = atan(w_o / l_o)``.
-
-    ``d = sqrt(l_o^2 + w_o^2)``, ``σ = atan(mu)``; rows
-    ``(-sin σ, cos σ, -d cos(σ-δ))``, ``(sin σ, cos σ, -d cos(σ+δ))``,
-    ``(-sin σ, cos σ, d cos(σ+δ))``, ``(sin σ, cos σ, d cos(σ-δ))``.
-
-    Examples
-    --------
-    >>> np.round(composite_wrench_cone_closed_form(1.0, 1.0, 0.0)[:, 2], 6)
-    array([-0.707107, -0.707107,  0.707107,  0.707107])
-    """
-    sigma = math.atan(mu)
-    d = math.hypot(l_o, w_o)
-    delta = math.atan2(w_o, l_o)
-    s, c = math.sin(sigma), math.cos(sigma)
-    return np.array([
-        [-s, c, -d * math.cos(sigma - delta)],
-        [s, c, -d * math.cos(sigma + delta)],
-        [-s, c, d * math.cos(sigma + delta)],
-        [s, c, d * math.cos(sigma - delta)],
-    ])

@@ -17,7 +17,7 @@ Kinds (thesis tables 5.1–5.5):
 ``slip``        a fixed corner's friction reaching the cone edge ``|f| = mu N``
 ``stick``       a sliding corner's slip velocity reaching zero
 ``impact``      a free corner's gap reaching zero
-``flip``        a one-point roll reaching ``|theta_o - k pi/2| = pi/2`` (the next face lands)
+``flip``        a one-point roll turning through the exterior angle to the next face (it lands)
 ``palm-end``    a contact corner reaching the end of the palm, ``|s_x| = l_m`` (terminal)
 
 Names say what the jump does to which corner (``X`` is ``A``, ``B`` or ``AB`` for both):

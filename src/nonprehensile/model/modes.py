@@ -190,7 +190,7 @@ def project_state(params, z, combination: str, face=None):
 
     A combination accepted within a tolerance is made exact, so that the state matches its
     label: contact corners on the palm surface (two contacts: the face flat,
-    ``theta_o = k pi/2``; one contact: the block moved along the palm normal), fixed
+    ``theta_o`` at the face's rest angle; one contact: the block moved along the palm normal), fixed
     corners at zero relative velocity, sliding corners at zero normal velocity, and FF at
     rest relative to the palm.  The velocity is the closest one in the kinetic-energy
     metric (an impulse at the contacts), so the kinetic energy relative to the palm never

@@ -353,7 +353,7 @@ def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
         else:
             found.append((0.0, 1, f"the simulator's jumps ({', '.join(sim_jumps) or 'none'}) differ from the "
                                   f"plan's ({', '.join(planned_jumps) or 'none'})"))
-    if not seg_ends:  # today's check (it reads the segments' jumps, not whether the run ended)
+    if not ends:  # the simulation broke down or stopped before the plan's end
         found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
                                 f"({traj.termination.value}" + (f": {traj.message}" if traj.message else "") + ")"))
     reason = min(found)[2].splitlines()[0] if found else None
