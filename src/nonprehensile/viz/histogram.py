@@ -8,7 +8,8 @@ import numpy as np
 
 __all__ = ["plot_comparison"]
 
-_COLOURS = (("rrt", "tab:blue"), ("rg-rrt", "tab:orange"))
+#: colours of the planners, in the order their runs first appear (RRT, then RG-RRT in §8.1)
+_COLOURS = ("tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive")
 
 
 def plot_comparison(comparison: Any, bins: int = 30) -> Any:
@@ -46,12 +47,14 @@ def plot_comparison(comparison: Any, bins: int = 30) -> Any:
         raise ValueError(f"bins: must be an integer >= 1 (got {bins!r})")
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     axes = fig.subplots(1, 2)
+    planners = list(dict.fromkeys(r.planner for r in comparison.runs))  # the study's, in its order
+    colours = dict(zip(planners, _COLOURS * (1 + len(planners) // len(_COLOURS))))
     for k, (ax, name) in enumerate(zip(axes, ("x", "y"))):
-        values = {p: np.array([r.final_xy[k] for r in comparison.of(p)], float) for p, _ in _COLOURS}
+        values = {p: np.array([r.final_xy[k] for r in comparison.of(p)], float) for p in planners}
         every = np.concatenate([v for v in values.values()] + [np.array([comparison.goal_xy[k]])])
         lo, hi = float(every.min()), float(every.max())
         edges = np.linspace(lo, hi if hi > lo else lo + 1e-3, bins + 1)  # the same bins for both
-        for planner, colour in _COLOURS:
+        for planner, colour in colours.items():
             v = values[planner]
             if v.size:
                 ax.hist(v, bins=edges, alpha=0.55, color=colour, label=f"{planner} ({v.size} runs)")
