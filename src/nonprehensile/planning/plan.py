@@ -25,7 +25,15 @@ from numpy.typing import NDArray
 
 from nonprehensile.planning.hybrid.result import Attempt, HybridPlanResult, PlanJump, _step
 from nonprehensile.planning.palm.limits import Margins, PalmLimits
-from nonprehensile.planning.palm.result import PlanPath, PlanResult, PlanStatus, PlanTree, frozen_array, palm_motion
+from nonprehensile.planning.palm.result import (
+    PlanPath,
+    PlanResult,
+    PlanStatus,
+    PlanTree,
+    SegmentSteps,
+    frozen_array,
+    palm_motion,
+)
 
 __all__ = ["Plan", "Segment", "Jump", "Diagnostics", "PlanSettings", "ModeBox", "as_plan", "is_plan_source", "LEVELS"]
 
@@ -165,7 +173,7 @@ class Diagnostics(_Equal):
 
 
 @dataclass(frozen=True, eq=False)
-class Plan(_Equal):
+class Plan(SegmentSteps, _Equal):
     """A plan (module docstring): ``status`` (truthy only when solved), the planner, task name
     and seed, the block's ``params``, the task's ``settings`` (None for a plan file written
     before they were recorded), the ``start_z``, the ``segments`` and the ``jumps`` between
@@ -216,23 +224,6 @@ class Plan(_Equal):
     @property
     def n_steps(self) -> int:
         return int(sum(s.path.n_steps for s in self.segments))
-
-    @property
-    def duration(self) -> float:
-        """The plan's last node time (0 for a plan without a segment)."""
-        return float(self.segments[-1].path.times[-1]) if self.segments else 0.0
-
-    @property
-    def step_times(self) -> NDArray[np.float64]:
-        """Start times of every step of every segment, in order (read-only)."""
-        return frozen_array(np.concatenate([s.path.times[:-1] for s in self.segments])
-                            if self.segments else np.zeros(0))
-
-    @property
-    def palm_accel(self) -> NDArray[np.float64]:
-        """The palm accelerations held over each step (read-only, (K, 3))."""
-        return frozen_array(np.vstack([s.path.palm_accel for s in self.segments])
-                            if self.segments else np.zeros((0, 3)))
 
     @property
     def combinations(self) -> tuple[str, ...]:

@@ -48,7 +48,7 @@ def plot_comparison(comparison: Any, bins: int = 30) -> Any:
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     axes = fig.subplots(1, 2)
     planners = list(dict.fromkeys(r.planner for r in comparison.runs))  # the study's, in its order
-    colours = dict(zip(planners, _COLOURS * (1 + len(planners) // len(_COLOURS))))
+    colours = {p: _COLOURS[i % len(_COLOURS)] for i, p in enumerate(planners)}
     for k, (ax, name) in enumerate(zip(axes, ("x", "y"))):
         values = {p: np.array([r.final_xy[k] for r in comparison.of(p)], float) for p in planners}
         every = np.concatenate([v for v in values.values()] + [np.array([comparison.goal_xy[k]])])

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile.planning.hybrid.transitions import EdgeKind, JumpKind, jump_kind
-from nonprehensile.planning.palm.result import PlanPath, frozen_array, palm_motion
+from nonprehensile.planning.palm.result import PlanPath, SegmentSteps, frozen_array, palm_motion
 
 __all__ = ["HybridStatus", "PlanSegment", "PlanJump", "Attempt", "HybridPlanResult", "HYBRID_SCHEMA_VERSION",
            "HYBRID_FORMAT"]
@@ -119,7 +119,7 @@ class Attempt:
 
 
 @dataclass(frozen=True)
-class HybridPlanResult:
+class HybridPlanResult(SegmentSteps):
     """A hybrid plan: segments and the jumps between them, what was tried, and why it ended.
 
     ``sequence`` is the solved mode sequence (combinations), None unless solved;
@@ -153,22 +153,7 @@ class HybridPlanResult:
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_z", frozen_array(self.start_z))
 
-    # --- the plan as one input profile ----------------------------------------------------
-    @property
-    def step_times(self) -> NDArray[np.float64]:
-        """Start times of every step of every segment, in order (read-only)."""
-        return frozen_array(np.concatenate([s.path.times[:-1] for s in self.segments])
-                            if self.segments else np.zeros(0))
-
-    @property
-    def palm_accel(self) -> NDArray[np.float64]:
-        """The palm accelerations held over each step (read-only, (K, 3))."""
-        return frozen_array(np.vstack([s.path.palm_accel for s in self.segments])
-                            if self.segments else np.zeros((0, 3)))
-
-    @property
-    def duration(self) -> float:
-        return float(self.segments[-1].path.times[-1]) if self.segments else 0.0
+    # the plan as one input profile: duration, step_times, palm_accel (SegmentSteps)
 
     @property
     def samples(self) -> int:

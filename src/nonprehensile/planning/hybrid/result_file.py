@@ -34,7 +34,7 @@ import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
-from nonprehensile.planning.hybrid.planner import (
+from nonprehensile.planning.hybrid.result import (
     HYBRID_FORMAT,
     HYBRID_SCHEMA_VERSION,
     Attempt,

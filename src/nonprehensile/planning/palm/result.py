@@ -13,8 +13,8 @@ from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fie
 
 from nonprehensile.files import format_validation_error, read_json
 
-__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "PlanFile", "SCHEMA_VERSION", "load_plan",
-           "frozen_array", "MODE_NAMES", "plan_planner", "palm_motion"]
+__all__ = ["PlanStatus", "PlanPath", "PlanTree", "PlanResult", "SegmentSteps", "PlanFile", "SCHEMA_VERSION",
+           "load_plan", "frozen_array", "MODE_NAMES", "plan_planner", "palm_motion"]
 
 SCHEMA_VERSION = 1
 
@@ -140,6 +140,30 @@ class PlanTree:
             return PlanTreeFile.model_validate(d).to_tree()
         except ValidationError as exc:
             raise ValueError(format_validation_error(exc, "tree.")) from None
+
+
+class SegmentSteps:
+    """The steps of a plan made of ``segments`` (each with a :class:`PlanPath`), as one input
+    profile: read by the multi-mode record and by the :class:`~nonprehensile.planning.plan.Plan`."""
+
+    segments: tuple[Any, ...]
+
+    @property
+    def duration(self) -> float:
+        """The plan's last node time (0 for a plan without a segment)."""
+        return float(self.segments[-1].path.times[-1]) if self.segments else 0.0
+
+    @property
+    def step_times(self) -> NDArray[np.float64]:
+        """Start times of every step of every segment, in order (read-only)."""
+        return frozen_array(np.concatenate([s.path.times[:-1] for s in self.segments])
+                            if self.segments else np.zeros(0))
+
+    @property
+    def palm_accel(self) -> NDArray[np.float64]:
+        """The palm accelerations held over each step (read-only, (K, 3))."""
+        return frozen_array(np.vstack([s.path.palm_accel for s in self.segments])
+                            if self.segments else np.zeros((0, 3)))
 
 
 @dataclass(frozen=True)
