@@ -35,7 +35,8 @@ def test_a_changed_input_is_named_at_its_step(grasp_plan, du):
     pa[5] += du
     rep = replay(_with(grasp_plan, palm_accel=pa))
     assert not rep.ok and not rep.combinations_match
-    assert rep.reason.startswith("combinations differ from step 5 (t = 0.050 s): planned FF, simulated ")
+    assert rep.reason.startswith("the simulation jumped FF->") and "(step 5, " in rep.reason
+    assert rep.reason.endswith("; the plan has no jump")
     assert "\n" not in rep.reason and rep.to_json_dict()["reason"] == rep.reason
 
 

@@ -4,23 +4,20 @@ The plan's palm accelerations, held over each Δt, are fed to the simulator from
 start state; the simulated object trajectory (in W) and combinations are compared with the
 planned ones at the plan's node times.  That is what makes a plan executable.
 
-A replay *matches* (``ReplayReport.ok``) when the simulation runs the whole plan, holds the
-planned combination over every step (checked at each step's midpoint, and no other
-combination is entered in between), and the object stays within :data:`POSITION_TOL`
-(1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned object pose at every node.
-Otherwise ``reason`` says, in one line, what diverged first.
+Every plan is replayed the same way: its steps as one input profile through every segment
+(a single-mode plan is one segment and no jump).  A replay *matches* (``ReplayReport.ok``) when
+the simulation runs the whole plan, crosses the plan's jumps — the same ones, in the same
+order, and no other — each within :data:`JUMP_TIME_TOL` (1 ms) of the planned time, and the
+object stays within :data:`POSITION_TOL` (1 mm) and :data:`ANGLE_TOL` (0.01 rad) of the planned
+object pose at every node.  Otherwise ``reason`` says, in one line, what diverged first.  The
+report says so per segment too: each segment's object deviations, and the time error of the
+jump that ends it (the last of a bridge's chain of rocking impacts).  A node at a jump is
+compared with the simulated state on its own side of the jump (a segment's last node with the
+state just before the simulated jump, the next segment's first node with the state just after
+it).
 
-A multi-mode :class:`~nonprehensile.planning.plan.Plan` (several segments and their jumps) is
-replayed the same way, as one input profile through every segment; it matches when, besides the above,
-the simulator crosses the plan's jumps — the same ones, in the same order — each within
-:data:`JUMP_TIME_TOL` (1 ms) of the planned time.  The report says so per segment: each
-segment's object deviations, and the time error of the jump that ends it (the last of a
-bridge's chain of rocking impacts).  A node at a jump is compared with the simulated state on
-its own side of the jump (a segment's last node with the state just before the simulated jump,
-the next segment's first node with the state just after it).
-
-An unsolved plan (a multi-mode result that is not solved holds no plan; a single-mode plan with
-no step that did not reach its goal) is not ``ok``: there is nothing to replay, and the reason
+An unsolved plan (a multi-mode result that is not solved holds no plan; a plan with no step
+that did not reach its goal) is not ``ok``: there is nothing to replay, and the reason
 says so.
 """
 
@@ -32,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from nonprehensile.planning.palm.propagators import object_world_state
+from nonprehensile.planning.palm.result import PlanStatus
 from nonprehensile.planning.plan import Plan, as_plan
 
 __all__ = ["POSITION_TOL", "ANGLE_TOL", "JUMP_TIME_TOL", "EMPTY_PLAN", "ReplayReport", "SegmentReplay", "replay"]
@@ -52,7 +50,7 @@ class ReplayReport:
 
     ``ok`` is True when the plan was reproduced (see the module docstring); ``reason`` is
     None then, and otherwise one line saying what diverged first, e.g.
-    ``combinations differ from step 12 (t = 0.120 s): planned FN, simulated NN``.
+    ``the simulation jumped FN->NN at t = 0.123 s (step 12, lift-off); the plan has no jump``.
     ``termination`` is why the simulation stopped (:class:`nonprehensile.hybrid.Termination`),
     None for an empty plan (nothing simulated; the JSON says ``"empty plan"``).
     """
@@ -154,81 +152,7 @@ def replay(plan: Any, params: Any = None) -> ReplayReport:
         params = plan.params
     elif not isinstance(params, Params):
         raise ValueError(f"params: expected a nonprehensile.model.Params (got {type(params).__name__})")
-    # a multi-mode plan is checked jump by jump; a single-mode one, step by step in one mode
-    return _replay_hybrid(plan, params) if plan.multi_mode else _replay_single(plan, params)
-
-
-def _replay_single(plan: Plan, params: Any) -> ReplayReport:
-    """:func:`replay` of a single-mode plan: one segment, no jump (module docstring)."""
-    from nonprehensile.hybrid import PiecewiseConstantInput
-    from nonprehensile.model.simulator import simulate
-
-    seg = plan.segments[0]
-    path, dt = seg.path, seg.dt
-    k = path.n_steps
-    if k == 0:
-        # no step: a start already in the goal is reproduced; an unsolved plan is nothing
-        solved = bool(plan.status)
-        reason = None if solved else f"the plan is empty (status {plan.status.value}): nothing to replay"
-        return _nothing(solved, reason, match=True)
-    first = _first_step_problem(params, plan.start_z, path.palm_accel[0], path.combinations[0], seg.face)
-    if first is not None:  # the simulator takes the start's combination as given
-        return _nothing(False, first, _distinct(path.combinations))
-    u = PiecewiseConstantInput(path.times[:-1], path.palm_accel)
-    t_final = float(path.times[-1])
-    traj = simulate(params, plan.start_z, u, t_final, combination=path.combinations[0])
-    t_end = float(traj.t[-1])
-    ends = t_end >= t_final - 1e-9
-    # deviations only where the simulation ran (state_at would hold its last sample)
-    ran = path.times <= t_end + 1e-9
-    sim = object_world_state(traj.state_at(path.times[ran]))
-    ref = path.object_world[ran]
-    dev = np.linalg.norm(sim[:, :2] - ref[:, :2], axis=1)
-    ang = np.abs(sim[:, 2] - ref[:, 2])
-    vel = np.abs(sim[:, 3:] - ref[:, 3:]).max(axis=1)
-    mids = path.times[:-1] + 0.5 * dt
-    sim_mid = traj.combination_at(mids)
-    planned_set = set(path.combinations)
-    match = ends and list(sim_mid) == list(path.combinations) and set(traj.combinations) <= planned_set
-
-    # what diverged first: (time, order among simultaneous findings, message)
-    found: list[tuple[float, int, str]] = []
-    for i, (p, s) in enumerate(zip(path.combinations, sim_mid)):
-        if mids[i] > t_end:
-            break
-        if p != s:
-            found.append((float(path.times[i]), 0,
-                          f"combinations differ from step {i} (t = {path.times[i]:.3f} s): planned {p}, simulated {s}"))
-            break
-    for e in traj.events:
-        if e.target is not None and e.target not in planned_set:
-            step = min(int(e.t / dt), k - 1)
-            found.append((float(e.t), 1, f"the simulation entered {e.target} at t = {e.t:.3f} s (step {step}, "
-                                         f"{e.guard}); the plan holds {'/'.join(sorted(planned_set))}"))
-            break
-    far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL))
-    if far.size:
-        j = int(far[0])
-        what = (f"position by {dev[j] * 1e3:.3g} mm (tolerance {POSITION_TOL * 1e3:g} mm)" if dev[j] > POSITION_TOL
-                else f"angle by {ang[j]:.3g} rad (tolerance {ANGLE_TOL:g} rad)")
-        found.append((float(path.times[j]), 2, f"the object deviates from the plan at node {j} "
-                                               f"(t = {path.times[j]:.3f} s): {what}"))
-    if not ends:
-        found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
-                                f"({traj.termination.value}"
-                                + (f": {traj.message}" if traj.message else "") + ")"))
-    reason = min(found)[2].splitlines()[0] if found else None
-    if reason is None and not match:  # not expected: every mismatch above is named
-        reason = "the simulated combinations differ from the plan's"
-    sim_jumps = tuple(_jump_label(e.source, e.target, e.t) for e in traj.events)
-    return ReplayReport(max_object_deviation_m=float(dev.max()), max_angle_deviation_rad=float(ang.max()),
-                        max_velocity_deviation=float(vel.max()), combinations_match=bool(match),
-                        planned_combinations=_distinct(path.combinations),
-                        simulated_combinations=_distinct(traj.combinations), n_events=len(traj.events),
-                        termination=traj.termination,
-                        duration_s=t_end, ok=reason is None, reason=reason,
-                        jumps_match=not traj.events, max_jump_time_error_s=0.0, planned_jumps=(),
-                        simulated_jumps=sim_jumps)
+    return _replay(plan, params)
 
 
 def _segment_jumps(plan: Any) -> list[int]:
@@ -283,15 +207,24 @@ def _first_step_problem(params: Any, z0: Any, u0: Any, combination: str, face: i
     return f"the first input is not consistent with {combination} in these parameters (t = 0 s)"
 
 
-def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
-    """:func:`replay` of a multi-mode plan (module docstring)."""
+#: the statuses whose steps are a path to replay
+_HOLDS_A_PATH = (PlanStatus.SOLVED, PlanStatus.APPROXIMATE)
+
+
+def _replay(plan: Plan, params: Any) -> ReplayReport:
+    """:func:`replay` of any plan: its steps as one input profile through every segment and
+    jump (module docstring); a single-mode plan is one segment and no jump."""
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model.simulator import simulate
 
     times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
     planned_jumps = tuple(_jump_label(j.source, j.target, j.t) for j in plan.jumps)
-    if times.size == 0 or not plan.status:
-        # an unsolved result holds no plan (and a solved one always has steps)
+    planned_combinations = _distinct(plan.combinations)
+    if times.size == 0 and plan.status:  # no step: a start already in its goal is reproduced
+        return _nothing(True, None, match=True)
+    if times.size == 0 or plan.status not in _HOLDS_A_PATH:
+        # an unsolved multi-mode result holds no plan (the search's path to its closest node, an
+        # approximate single-mode plan, is replayed)
         what = "empty" if times.size == 0 else "not solved"
         message = plan.diagnostics.message
         return _nothing(False, f"the plan is {what} (status {plan.status.value}"
@@ -303,26 +236,34 @@ def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
     t_final = plan.duration
     first = plan.segments[0]
     problem = _first_step_problem(params, plan.start_z, accel[keep][0], first.combination, first.face)
-    if problem is not None:  # as for a single-mode plan: the simulator would start in it regardless
-        return _nothing(False, problem, _distinct(s.combination for s in plan.segments), jumps_match=False,
-                        max_jump_time_error_s=None, planned_jumps=planned_jumps)
+    if problem is not None:  # the simulator would start in the first combination regardless
+        return _nothing(False, problem, planned_combinations, jumps_match=False, max_jump_time_error_s=None,
+                        planned_jumps=planned_jumps)
     traj = simulate(params, plan.start_z, u, t_final, combination=first.combination, face=first.face,
                     max_jumps=max(200, 4 * len(plan.jumps) + 10))
     t_end = float(traj.t[-1])
     ends = t_end >= t_final - 1e-9
-    events = [e for e in traj.events]
+    events = list(traj.events)
     sim_jumps = tuple(_jump_label(e.source, e.target, e.t) for e in events)
     same = [(e.source, e.target) for e in events] == [(j.source, j.target) for j in plan.jumps]
     errors = [abs(e.t - j.t) for e, j in zip(events, plan.jumps)] if same else []
     jt_err = float(max(errors)) if errors else (0.0 if same else None)
     jumps_ok = same and jt_err is not None and jt_err <= JUMP_TIME_TOL
-    segs, devs, angs, vels = [], [], [], []
-    planned: list[str] = []
+
+    # what diverged first: (time, order among simultaneous findings, message)
     found: list[tuple[float, int, str]] = []
+    if not same:
+        found.append(_first_jump_difference(events, plan.jumps, times))
+    elif not jumps_ok:
+        i = int(np.argmax(errors))
+        found.append((float(plan.jumps[i].t), 1, f"jump {i} ({planned_jumps[i]}) came {errors[i] * 1e3:.3g} ms "
+                                                  f"from its planned time (tolerance {JUMP_TIME_TOL * 1e3:g} ms)"))
+    segs, devs, angs, vels = [], [], [], []
     seg_ends = _segment_jumps(plan)
+    several = len(plan.segments) > 1
     for n, seg in enumerate(plan.segments):
         pt = np.asarray(seg.path.times)
-        ran = pt <= t_end + 1e-9
+        ran = pt <= t_end + 1e-9  # deviations only where the simulation ran
         # each node against the simulated state on its side of a jump: a segment's last node
         # before the jump that ends it (the left limit at the simulated jump), the first node
         # of the segment after it past the jump (the right limit)
@@ -336,30 +277,46 @@ def _replay_hybrid(plan: Plan, params: Any) -> ReplayReport:
         devs.append(dev.max())
         angs.append(ang.max())
         vels.append(np.abs(sim[:, 3:] - ref[:, 3:]).max() if len(ref) else 0.0)
-        planned.extend(seg.path.combinations)
         # the time error of the jump that ends the segment (the last of a bridge's chain)
         err = errors[before] if before is not None and before < len(errors) else None
         segs.append(SegmentReplay(seg.combination, float(dev.max()), float(ang.max()),
                                   None if err is None else float(err)))
-        far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL))
+        far = np.flatnonzero((dev > POSITION_TOL) | (ang > ANGLE_TOL)) if len(ref) else np.zeros(0, dtype=int)
         if far.size:
-            jn = int(far[0])
-            found.append((float(pt[jn]), 2, f"segment {n} ({seg.combination}): the object deviates from the plan "
-                                            f"at t = {pt[jn]:.3f} s by {dev[jn] * 1e3:.3g} mm, {ang[jn]:.3g} rad"))
-    if not jumps_ok:
-        if same:
-            found.append((0.0, 1, f"a jump came {jt_err * 1e3:.3g} ms from its planned time "
-                                  f"(tolerance {JUMP_TIME_TOL * 1e3:g} ms)"))
-        else:
-            found.append((0.0, 1, f"the simulator's jumps ({', '.join(sim_jumps) or 'none'}) differ from the "
-                                  f"plan's ({', '.join(planned_jumps) or 'none'})"))
+            j = int(far[0])
+            what = (f"position by {dev[j] * 1e3:.3g} mm (tolerance {POSITION_TOL * 1e3:g} mm)"
+                    if dev[j] > POSITION_TOL else f"angle by {ang[j]:.3g} rad (tolerance {ANGLE_TOL:g} rad)")
+            where = f"segment {n} ({seg.combination}): " if several else ""
+            found.append((float(pt[j]), 2, f"{where}the object deviates from the plan at node {j} "
+                                           f"(t = {pt[j]:.3f} s): {what}"))
     if not ends:  # the simulation broke down or stopped before the plan's end
         found.append((t_end, 3, f"the simulation stopped at t = {t_end:.3f} s of {t_final:.3f} s "
                                 f"({traj.termination.value}" + (f": {traj.message}" if traj.message else "") + ")"))
     reason = min(found)[2].splitlines()[0] if found else None
     return ReplayReport(max_object_deviation_m=float(max(devs)), max_angle_deviation_rad=float(max(angs)),
                         max_velocity_deviation=float(max(vels)), combinations_match=bool(same and ends),
-                        planned_combinations=_distinct(planned), simulated_combinations=_distinct(traj.combinations),
-                        n_events=len(events), termination=traj.termination, duration_s=t_end, ok=reason is None,
-                        reason=reason, jumps_match=bool(jumps_ok), max_jump_time_error_s=jt_err,
-                        planned_jumps=planned_jumps, simulated_jumps=sim_jumps, segments=tuple(segs))
+                        planned_combinations=planned_combinations,
+                        simulated_combinations=_distinct(traj.combinations), n_events=len(events),
+                        termination=traj.termination, duration_s=t_end, ok=reason is None, reason=reason,
+                        jumps_match=bool(jumps_ok), max_jump_time_error_s=jt_err, planned_jumps=planned_jumps,
+                        simulated_jumps=sim_jumps, segments=tuple(segs))
+
+
+def _first_jump_difference(events: Any, jumps: Any, step_times: Any) -> tuple[float, int, str]:
+    """The first place where the simulator's jumps and the plan's part: (time, order, message)."""
+    i = 0
+    while i < min(len(events), len(jumps)) and (events[i].source, events[i].target) == (jumps[i].source,
+                                                                                       jumps[i].target):
+        i += 1
+    if i < len(events):
+        e = events[i]
+        step = max(int(np.searchsorted(step_times, e.t, side="right")) - 1, 0)
+        if i < len(jumps):
+            plan_has = f"the plan's jump {i} is {_jump_label(jumps[i].source, jumps[i].target, jumps[i].t)}"
+        else:
+            plan_has = "the plan has no jump there" if jumps else "the plan has no jump"
+        return (float(e.t), 1, f"the simulation jumped {e.source}->{e.target or 'end'} at t = {e.t:.3f} s "
+                               f"(step {step}, {e.guard}); {plan_has}")
+    j = jumps[i]
+    return (float(j.t), 1, f"the simulation did not make the plan's jump {i} "
+                           f"({_jump_label(j.source, j.target, j.t)})")
