@@ -20,7 +20,7 @@ True
 
 from __future__ import annotations
 
-__all__ = ["InputError", "PlanningFailure", "PlannerUnavailable"]
+__all__ = ["InputError", "PlanningFailure", "PlannerUnavailable", "PlantUnavailable"]
 
 
 class InputError(ValueError):
@@ -37,3 +37,8 @@ class PlanningFailure(ValueError):
 class PlannerUnavailable(ImportError):
     """A registered planner cannot run here: what it needs is not installed (one line naming it,
     e.g. the extra that installs OMPL); the command line exits 2."""
+
+
+class PlantUnavailable(ImportError):
+    """A plant asked for by name cannot run here: what it needs is not installed (one line
+    naming it, e.g. the extra that installs MuJoCo); the command line exits 2."""

@@ -28,6 +28,7 @@ from nonprehensile.model.params import Params
 
 from .controllers import PlanController, plan_segments
 from .plant import Plant, SimulatedPlant
+from .plants import PLANTS, make_plant, plant_name
 from .runtime import DEFAULT_HOLD_S, MAX_HOLD_S, ControlRuntime, RunRecord, _sequence, run_loop
 from .sensors import Camera, CameraStream, Sensor
 
@@ -192,6 +193,9 @@ class ExecutionResult:
     at_rest : bool
         For a plan ending in FN: the palm at the end slower than :data:`REST_SPEED_M_S` and
         :data:`REST_ANGULAR_SPEED_RAD_S` (a balance a robot can hold); True otherwise.
+    plant : str
+        Which plant ran (:func:`~.plants.plant_name`: ``"simulator"``, ``"mujoco"``, or a
+        plant object's class name).
     """
 
     t: NDArray[np.float64]
@@ -217,6 +221,7 @@ class ExecutionResult:
     final_palm_speed: float = math.nan
     final_palm_angular_speed: float = math.nan
     at_rest: bool = True
+    plant: str = "simulator"
 
     def __post_init__(self) -> None:
         for name in ("t", "z", "u", "estimates"):
@@ -263,6 +268,7 @@ class ExecutionResult:
             "at_rest": self.at_rest,
             "succeeded": self.succeeded,
             "feedback": self.feedback,
+            "plant": self.plant,
             "seed": self.seed,
             "world": {"mu": self.world.mu, "m": self.world.m},
             "notes": list(self.notes),
@@ -348,7 +354,7 @@ def draw_world(params: Params, rng: np.random.Generator, *, mu_error: float = 0.
 def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),  # noqa: B008
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
             hold_s: float = DEFAULT_HOLD_S, seed: int = 0, stop_on_fall: bool = True,
-            palm_limits: Any = None, plant: Plant | None = None, sensor: Sensor | None = None) -> ExecutionResult:
+            palm_limits: Any = None, plant: Plant | str | None = None, sensor: Sensor | None = None) -> ExecutionResult:
     """Execute a :class:`~nonprehensile.planning.plan.Plan` (or either planner's result; a
     single-mode plan is one segment) in the simulator — or
     against any :class:`~.plant.Plant` and :class:`~.sensors.Sensor`.
@@ -384,8 +390,12 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     palm_limits : PalmLimits, optional
         What the executed palm path is checked against (default the plan's task's,
         :func:`task_palm_limits`); a run that leaves them has ``limit_violation`` set.
-    plant : Plant, optional
-        What the controller drives (another simulator, a robot); default the simulator.
+    plant : Plant or str, optional
+        What the controller drives (another simulator, a robot); default the simulator.  A
+        name (:data:`~.plants.PLANTS`: ``"simulator"``, ``"mujoco"``) builds that plant of
+        ``world`` (:func:`~.plants.make_plant`; ``"mujoco"`` needs the ``validation`` extra:
+        :class:`~nonprehensile.errors.PlantUnavailable` without it).  The result records its
+        name (``plant``).
     sensor : Sensor, optional
         Where the frames come from (a real camera); default ``camera`` run against the plant's
         noise-free object pose.  Needs a ``camera`` (the estimator's model of its noise).
@@ -406,8 +416,11 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
     if controller is not None and not isinstance(controller, PlanController):
         raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
+    if isinstance(plant, str):
+        plant = make_plant(plant, world)
     if plant is not None and not isinstance(plant, Plant):
-        raise ValueError(f"plant: expected a Plant (reset, step, palm, object_pose, state), got {type(plant).__name__}")
+        raise ValueError(f"plant: expected a Plant (reset, step, palm, object_pose, state) or one of "
+                         f"{', '.join(PLANTS)}, got {type(plant).__name__}")
     if sensor is not None and not isinstance(sensor, Sensor):
         raise ValueError(f"sensor: expected a Sensor (poll) or None, got {type(sensor).__name__}")
     if sensor is not None and camera is None:
@@ -429,12 +442,12 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     record = run_loop(plant, runtime, sensor, stop_on_fall=stop_on_fall)
     return execution_result(record, plan, runtime, palm_limits=palm_limits, world=world, seed=int(seed),
                             feedback=bool(feedback), notes=(limit_note,) if limit_note else (),
-                            segments=segments)
+                            segments=segments, plant=plant_name(plant))
 
 
 def execution_result(record: RunRecord, plan: Any, runtime: ControlRuntime, *, palm_limits: Any, world: Params,
                      seed: int = 0, feedback: bool = True, notes: tuple[str, ...] = (),
-                     segments: Any = None) -> ExecutionResult:
+                     segments: Any = None, plant: str = "simulator") -> ExecutionResult:
     """The :class:`ExecutionResult` of a recorded run (:func:`~.runtime.run_loop`) of ``plan``:
     every metric computed from the record.  ``notes`` (e.g. how the palm limits were chosen)
     go after the run's own and the fall's."""
@@ -496,4 +509,4 @@ def execution_result(record: RunRecord, plan: Any, runtime: ControlRuntime, *, p
                              f"at rest: < {REST_SPEED_M_S:g} m/s and < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
     return ExecutionResult(t_arr, z_arr, u_arr, tuple(cs), record.estimates, seq, planned, bool(held), max_err,
                            final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
-                           tuple(all_notes), record.faces, violation, v_end, w_end, bool(rest))
+                           tuple(all_notes), record.faces, violation, v_end, w_end, bool(rest), str(plant))

@@ -190,6 +190,9 @@ class SimulatedPlant:
     ValueError: u: expected 3 values (xdd_m, ydd_m, thdd_m), got shape (2,)
     """
 
+    #: what an execution records as its plant (:func:`~.plants.plant_name`)
+    name = "simulator"
+
     def __init__(self, world: Params) -> None:
         if not isinstance(world, Params):
             raise ValueError(f"world: expected a Params, got {type(world).__name__}")

@@ -594,36 +594,14 @@ class PalmBlockSim:
         """
         if not callable(accel_profile):
             accel_profile = constant_profile(accel_profile)
-        p, s, th = self.params, self.settings, self.thresholds
         m, d = self.model, self.data
         h = m.opt.timestep
-        z0 = np.asarray(z0, dtype=float)
-        mujoco.mj_resetData(m, d)
-        palm = z0[PALM].copy()
-        obj = object_world_from_z(z0, p)
-        self._set_state(obj, palm)
-        if settle > 0 and not np.any(palm[BW_TWIST]):  # settling only from a palm at rest
-            n_settle = int(round(settle / h))
-            zero = np.zeros(3)
-            for _ in range(n_settle):
-                self._apply_drive(palm, zero)
-                mujoco.mj_step(m, d)
-                if not self.palm_frame:
-                    d.qpos[self._palm_q] = palm[BW_POSE]
-                    d.qvel[self._palm_v] = palm[BW_TWIST]
-            # keep the settled penetration in the normal direction only, zero velocities
-            zs = z_from_world(self._obj_world(), palm)
-            z_start = z0.copy()
-            z_start[Y_O] = zs[Y_O]
-            self._set_state(object_world_from_z(z_start, p), palm)
-        d.time = 0.0
+        palm = self.start(z0, settle)
         n_steps = int(round(t_final / h))
         every = max(1, int(round((sample_dt or h) / h)))
         ts, zs_, us, corners_log = [], [], [], []
         max_pos_err = 0.0
         max_vel_err = 0.0
-        pq = palm[BW_POSE].copy()
-        pv = palm[BW_TWIST].copy()
 
         acc = {k: np.zeros(2) for k in self._corners}
         nacc = [0]
@@ -653,22 +631,12 @@ class PalmBlockSim:
         for k in range(1, n_steps + 1):
             t = (k - 1) * h
             u = np.asarray(accel_profile(t), dtype=float)
-            self._apply_drive(np.concatenate([pq, pv]), u)
-            mujoco.mj_step(m, d)
+            palm, pos_err, vel_err = self.substep(palm, u, reset_palm=reset_palm)
             for kk, fv in self._corner_forces().items():  # forces applied during this step
                 acc[kk] += fv
             nacc[0] += 1
-            # prescribed palm state: same semi-implicit Euler as MuJoCo's integrator
-            pv = pv + h * u
-            pq = pq + h * pv
-            if self.palm_frame:
-                self._palm_state = np.concatenate([pq, pv])
-            else:
-                max_pos_err = max(max_pos_err, float(np.max(np.abs(d.qpos[self._palm_q] - pq))))
-                max_vel_err = max(max_vel_err, float(np.max(np.abs(d.qvel[self._palm_v] - pv))))
-                if reset_palm:
-                    d.qpos[self._palm_q] = pq
-                    d.qvel[self._palm_v] = pv
+            max_pos_err = max(max_pos_err, pos_err)
+            max_vel_err = max(max_vel_err, vel_err)
             if k % every == 0 or k == n_steps:
                 mujoco.mj_forward(m, d)
                 z, forces, kin, mean = sample(k * h, u)
@@ -676,6 +644,97 @@ class PalmBlockSim:
                     break
         return self._make_result(np.array(ts), np.array(zs_), np.array(us), corners_log,
                                  max_pos_err, max_vel_err, accel_profile)
+
+    # ---- the pieces of a run (also :class:`~.mujoco_plant.MujocoPlant`'s) -----------------------
+    def start(self, z0: Sequence[float], settle: float = 0.0, *, settle_moving: bool = False) -> np.ndarray:
+        """Reset MuJoCo to ``z0`` (our 12-vector) at time 0; returns the palm's state in W (6,).
+
+        ``settle`` > 0 first lets the contact forces build up with the palm held still at
+        z0's palm pose, then restores z0 but for the block's settled penetration (``y_o``).  A
+        palm moving in z0 is settled only with ``settle_moving`` (held still for the settling,
+        the block's velocity zeroed meanwhile; z0's velocities are restored after).
+        """
+        p = self.params
+        m, d = self.model, self.data
+        h = m.opt.timestep
+        z0 = np.asarray(z0, dtype=float)
+        mujoco.mj_resetData(m, d)
+        palm = z0[PALM].copy()
+        moving = bool(np.any(palm[BW_TWIST]))
+        still = z0
+        if moving and settle_moving:
+            still = z0.copy()
+            still[QD_O] = 0.0
+            still[XD_M:THD_M + 1] = 0.0  # the palm's twist
+        hold = still[PALM].copy()
+        self._set_state(object_world_from_z(still, p), hold)
+        if settle > 0 and (not moving or settle_moving):
+            n_settle = int(round(settle / h))
+            zero = np.zeros(3)
+            for _ in range(n_settle):
+                self._apply_drive(hold, zero)
+                mujoco.mj_step(m, d)
+                if not self.palm_frame:
+                    d.qpos[self._palm_q] = hold[BW_POSE]
+                    d.qvel[self._palm_v] = hold[BW_TWIST]
+            # keep the settled penetration in the normal direction only, zero velocities
+            zs = z_from_world(self._obj_world(), hold)
+            z_start = z0.copy()
+            z_start[Y_O] = zs[Y_O]
+            self._set_state(object_world_from_z(z_start, p), palm)
+        elif still is not z0:
+            self._set_state(object_world_from_z(z0, p), palm)
+        d.time = 0.0
+        return palm
+
+    def substep(self, palm: np.ndarray, u: np.ndarray, *, reset_palm: bool = True) -> tuple[np.ndarray, float, float]:
+        """One MuJoCo time step with the palm in state ``palm`` (W) accelerating ``u``.
+
+        Returns the palm's prescribed state after the step (the same semi-implicit Euler as
+        MuJoCo's integrator) and, in the world frame, the heavy palm's deviation from it
+        before it is overwritten (position, velocity; 0 in the palm frame).
+        """
+        m, d = self.model, self.data
+        h = m.opt.timestep
+        u = np.asarray(u, dtype=float)
+        self._apply_drive(palm, u)
+        mujoco.mj_step(m, d)
+        pv = palm[BW_TWIST] + h * u
+        pq = palm[BW_POSE] + h * pv
+        pos_err = vel_err = 0.0
+        if self.palm_frame:
+            self._palm_state = np.concatenate([pq, pv])
+        else:
+            pos_err = float(np.max(np.abs(d.qpos[self._palm_q] - pq)))
+            vel_err = float(np.max(np.abs(d.qvel[self._palm_v] - pv)))
+            if reset_palm:
+                d.qpos[self._palm_q] = pq
+                d.qvel[self._palm_v] = pv
+        return np.concatenate([pq, pv]), pos_err, vel_err
+
+    def object_world(self) -> np.ndarray:
+        """The block's state in W (x, y, θ, ẋ, ẏ, θ̇) from MuJoCo's body (and the palm's, in
+        the palm frame)."""
+        return self._obj_world()
+
+    def palm_world(self) -> np.ndarray:
+        """The palm's state in W (x, y, θ, ẋ, ẏ, θ̇)."""
+        return self._palm_world()
+
+    def corner_forces(self) -> dict[str, np.ndarray]:
+        """The contact force on each corner sphere now, in M (tangential, normal), by vertex."""
+        return self._corner_forces()
+
+    def classify(self, mean: dict[str, np.ndarray] | None = None) -> str:
+        """The contact combination now (after ``mujoco.mj_forward``), from MuJoCo's contacts:
+        the two lowest corners classified (:meth:`classify_corner`); ``mean`` the corner forces
+        averaged over the interval ending now (default the instantaneous ones)."""
+        forces = self._corner_forces()
+        kin = self._corner_kinematics(self._obj_world(), self._palm_world())
+        return self._combination(self._corner_summary(forces, kin, forces if mean is None else mean))
+
+    def _combination(self, summ: dict[str, dict[str, float]]) -> str:
+        return "".join(self.classify_corner(summ[role]) for role in ("A", "B"))
 
     def _apply_drive(self, palm: np.ndarray, u: np.ndarray) -> None:
         """Generalized forces for one step with the palm in state ``palm`` (W) and input u.

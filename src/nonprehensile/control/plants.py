@@ -1,0 +1,64 @@
+"""The plants by name: ``"simulator"`` (the forward simulator, the default) and ``"mujoco"``
+(MuJoCo's palm and block, :class:`~nonprehensile.validation.mujoco_plant.MujocoPlant`).
+
+MuJoCo is an optional extra (``validation``): its plant is imported only when asked for, and
+where MuJoCo is missing :func:`make_plant` (and :func:`check_plant`) raise
+:class:`~nonprehensile.errors.PlantUnavailable`, one line naming the extra.
+
+Examples
+--------
+>>> from nonprehensile.model.params import Params
+>>> make_plant("simulator", Params()).name
+'simulator'
+>>> make_plant("bullet", Params())
+Traceback (most recent call last):
+...
+ValueError: plant: expected one of simulator, mujoco, got 'bullet'
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from nonprehensile.errors import PlantUnavailable
+
+from .plant import Plant, SimulatedPlant
+
+__all__ = ["PLANTS", "DEFAULT_PLANT", "MUJOCO_EXTRA", "check_plant", "make_plant", "plant_name"]
+
+#: the plants :func:`make_plant` builds, by name
+PLANTS = ("simulator", "mujoco")
+DEFAULT_PLANT = "simulator"
+#: the extra that installs MuJoCo
+MUJOCO_EXTRA = "validation"
+
+
+def check_plant(name: object) -> str:
+    """``name`` if it is a plant that can run here; a one-line ``ValueError`` for an unknown
+    name, :class:`~nonprehensile.errors.PlantUnavailable` when what it needs is missing."""
+    if not isinstance(name, str) or name not in PLANTS:
+        raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {name!r}")
+    if name == "mujoco":
+        try:
+            import mujoco  # noqa: F401
+        except ImportError as exc:
+            raise PlantUnavailable(f"the mujoco plant needs MuJoCo (mujoco >= 3.1): "
+                                   f"pip install 'nonprehensile[{MUJOCO_EXTRA}]' ({exc})") from None
+    return name
+
+
+def make_plant(name: str, world: Any) -> Plant:
+    """A fresh plant ``name`` (one of :data:`PLANTS`) of the world ``world`` (a Params)."""
+    name = check_plant(name)
+    if name == "mujoco":
+        from nonprehensile.validation.mujoco_plant import MujocoPlant
+
+        return MujocoPlant(world)
+    return SimulatedPlant(world)
+
+
+def plant_name(plant: Any) -> str:
+    """What a run records as its plant: its ``name`` (``"simulator"``, ``"mujoco"``), else its
+    class's name."""
+    name = getattr(plant, "name", None)
+    return name if isinstance(name, str) and name else type(plant).__name__
