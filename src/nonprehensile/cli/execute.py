@@ -174,6 +174,18 @@ def why_not_held(run: Any) -> str:
     return f"stopped at t = {run.t[-1]:.3f} s"
 
 
+def _check_plant(name: str) -> None:
+    """The plant asked for can run here: MuJoCo missing for ``--plant mujoco`` is one line
+    naming the extra, exit status 2 (as OMPL missing for ``plan --planner ompl-*``)."""
+    from nonprehensile.control.plants import check_plant
+    from nonprehensile.errors import PlantUnavailable
+
+    try:
+        check_plant(name)
+    except PlantUnavailable as exc:
+        raise CLIError(f"--plant: {exc}") from None
+
+
 # ------------------------------------------------------------------------------ execute
 def _cmd_execute(args: argparse.Namespace) -> int:
     from nonprehensile.control.execute import execute
@@ -181,12 +193,14 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     from nonprehensile.output import output_folder, save_figure, write_json
 
     out = check_out_dir(args.out)
+    _check_plant(args.plant)
     camera = _camera(args)
     plan = _load_plan(args.plan)
     printed, written = _plan_reference(args, plan, out)
     world, camera_seed = run_world(plan.params, args.seed, args.run, mu_error=args.mu_error,
                                    mass_error=args.mass_error)
-    run = execute(plan, world=world, camera=camera, feedback=not args.open_loop, seed=camera_seed, hold_s=args.hold)
+    run = execute(plan, world=world, camera=camera, feedback=not args.open_loop, seed=camera_seed, hold_s=args.hold,
+                  plant=args.plant)
     summary = {**printed, **run.summary(),
                "world": {"mu": world.mu, "m": world.m, "mu_scale": world.mu / plan.params.mu,
                          "m_scale": world.m / plan.params.m},
@@ -210,7 +224,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     else:
         loop = "open loop (the plan's inputs alone)" if args.open_loop else "closed loop"
         print(f"{args.plan}: {loop}, {_camera_text(camera)}; {_world_text(plan, world)} "
-              f"[seed {args.seed}, run {args.run}]")
+              f"[seed {args.seed}, run {args.run}]" + (f"; plant {run.plant}" if run.plant != "simulator" else ""))
         held = "held" if run.mode_sequence_held else f"NOT held: {why_not_held(run)}"
         print(f"  modes {' -> '.join(run.mode_sequence)} (planned {' -> '.join(run.planned_sequence)}): {held}")
         if run.planned_sequence[-1] == "FN":
@@ -248,6 +262,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from nonprehensile.output import output_folder, save_figure, write_json
 
     out = check_out_dir(args.out)
+    _check_plant(args.plant)
     camera = _camera(args)
     plan = _load_plan(args.plan)
     printed, written = _plan_reference(args, plan, out)
@@ -256,7 +271,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
     settings = dict(runs=args.runs, seed=args.seed, mu_error=args.mu_error, mass_error=args.mass_error,
                     camera=camera, feedback=not args.open_loop, hold_s=args.hold, min_balance_s=args.min_balance,
-                    max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3)
+                    max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3,
+                    plant=args.plant)
     if args.results is not None or args.scheduler is not None:
         result = _robustness_on_runner(args, plan, settings)
     else:
@@ -319,8 +335,9 @@ def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[st
 
 def _print_study(args: argparse.Namespace, result: Any, camera: Any, out: Path | None) -> None:
     loop = "open loop" if args.open_loop else "closed loop"
+    on = f", plant {args.plant}" if args.plant != "simulator" else ""
     print(f"{args.plan}: {result.runs_done} runs ({loop}, {_camera_text(camera)}; mu ±{args.mu_error * 100:g} %, "
-          f"m ±{args.mass_error * 100:g} %, seed {args.seed}) in {result.time_s:.1f} s")
+          f"m ±{args.mass_error * 100:g} %, seed {args.seed}{on}) in {result.time_s:.1f} s")
     if not result.runs_done:
         return
     lo, hi = result.ci95
@@ -373,12 +390,17 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default=None,
                    help="folder to write the results (JSON) and a picture into; created if missing "
                         "(its parent must exist)")
+    p.add_argument("--plant", choices=PLANTS, default="simulator",
+                   help="what the controller drives: the forward simulator (default) or MuJoCo's palm and "
+                        "block (the extra 'validation'; docs/control.md); the results record it (plant)")
 
 
 #: control.robustness's caps, restated so that building the parser imports no model code
 #: (a test holds them equal)
 MAX_RUNS = 100_000
 MAX_WORKERS = 64
+#: control.plants.PLANTS, restated for the same reason
+PLANTS = ("simulator", "mujoco")
 
 
 def register(sub: Any) -> None:
