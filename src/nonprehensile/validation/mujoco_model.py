@@ -365,7 +365,7 @@ _ALONG, _NORMAL = 0, 1
 _CONTACT_FORCE = slice(0, 3)
 
 
-def object_world_from_z(z: Sequence[float], params: Any = None) -> np.ndarray:
+def object_world_from_z(z: Sequence[float] | np.ndarray, params: Any = None) -> np.ndarray:
     """Block pose/velocity in W (x, y, θ, ẋ, ẏ, θ̇) from the 12-vector z."""
     z = np.asarray(z, dtype=float)
     s, sd = z[_S], z[_SD]
@@ -646,7 +646,8 @@ class PalmBlockSim:
                                  max_pos_err, max_vel_err, accel_profile)
 
     # ---- the pieces of a run (also :class:`~.mujoco_plant.MujocoPlant`'s) -----------------------
-    def start(self, z0: Sequence[float], settle: float = 0.0, *, settle_moving: bool = False) -> np.ndarray:
+    def start(self, z0: Sequence[float] | np.ndarray, settle: float = 0.0, *,
+              settle_moving: bool = False) -> np.ndarray:
         """Reset MuJoCo to ``z0`` (our 12-vector) at time 0; returns the palm's state in W (6,).
 
         ``settle`` > 0 first lets the contact forces build up with the palm held still at
@@ -657,13 +658,13 @@ class PalmBlockSim:
         p = self.params
         m, d = self.model, self.data
         h = m.opt.timestep
-        z0 = np.asarray(z0, dtype=float)
+        z = np.asarray(z0, dtype=float)
         mujoco.mj_resetData(m, d)
-        palm = z0[PALM].copy()
+        palm = z[PALM].copy()
         moving = bool(np.any(palm[BW_TWIST]))
-        still = z0
+        still = z
         if moving and settle_moving:
-            still = z0.copy()
+            still = z.copy()
             still[QD_O] = 0.0
             still[XD_M:THD_M + 1] = 0.0  # the palm's twist
         hold = still[PALM].copy()
@@ -679,11 +680,11 @@ class PalmBlockSim:
                     d.qvel[self._palm_v] = hold[BW_TWIST]
             # keep the settled penetration in the normal direction only, zero velocities
             zs = z_from_world(self._obj_world(), hold)
-            z_start = z0.copy()
+            z_start = z.copy()
             z_start[Y_O] = zs[Y_O]
             self._set_state(object_world_from_z(z_start, p), palm)
-        elif still is not z0:
-            self._set_state(object_world_from_z(z0, p), palm)
+        elif still is not z:
+            self._set_state(object_world_from_z(z, p), palm)
         d.time = 0.0
         return palm
 
