@@ -133,7 +133,11 @@ def _same(a, b):
     for name in ("t", "z", "u", "estimates", "faces"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
     assert a.combinations == b.combinations
-    assert a.summary() == b.summary()
+    # the same run whatever the plant; only the record of which plant ran it differs (a plant
+    # without a name is recorded by its class's name)
+    sa, sb = a.summary(), b.summary()
+    assert {sa.pop("plant"), sb.pop("plant")} <= {"simulator", "ReplayPlant", "ThinSimulatorPlant"}
+    assert sa == sb
 
 
 def test_test_plants_and_sensor_conform():
