@@ -51,6 +51,27 @@ DEFAULT_NEAREST = "grid"
 MAX_TIME_LIMIT_S = 86_400.0
 
 
+class _Objectives(Sequence[str]):
+    """The cost objectives (:data:`nonprehensile.planning.cost.OBJECTIVES`), read at use: building
+    the parser imports no planning code."""
+
+    @staticmethod
+    def _names() -> tuple[str, ...]:
+        from nonprehensile.planning.cost import OBJECTIVES
+
+        return OBJECTIVES
+
+    @overload
+    def __getitem__(self, i: int) -> str: ...
+    @overload
+    def __getitem__(self, i: slice) -> Sequence[str]: ...
+    def __getitem__(self, i: int | slice) -> str | Sequence[str]:
+        return self._names()[i]
+
+    def __len__(self) -> int:
+        return len(self._names())
+
+
 class PlannerNames(Sequence[str]):
     """The planner registry's names (:func:`nonprehensile.planning.registry.names`, with its
     filters), read at every use: building the parser imports no planning code, and a planner
@@ -164,6 +185,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--nearest", choices=("grid", "brute", "kdtree"), default=None,
                    help=f"exact nearest-neighbour method of our planners, any single-mode task (all three "
                         f"give the same plan; --json reports the one used) (default: {DEFAULT_NEAREST})")
+    p.add_argument("--cost", choices=_Objectives(), default=None, metavar="OBJECTIVE",
+                   help="the objective the plan is scored by: duration, effort, jerk or robustness (default: "
+                        "the task's, else duration); every plan reports all four (docs/planning.md, 'Costs')")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary (a multi-mode task: the whole plan, as --out writes it)")
     p.add_argument("--out", metavar="plan.json", help="write the plan as JSON ('-': stdout)")
@@ -294,6 +318,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
         task = load_task(args.task)
         result = _single_mode_plan(args, task)
+    if args.cost is not None:  # the task's objective, replaced (its weights kept)
+        task = task.model_copy(update={"cost": task.cost.model_copy(update={"objective": args.cost})})
     # the task's settings go with the plan: a user's task file's limits are in its plan file
     plan = as_plan(result, PlanSettings.from_task(task))
     figure = _plan_figure(plan) if targets["--plot"] is not None else None  # first: a drawing error leaves no file
@@ -309,13 +335,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     elif args.json:
         tree = (args.planner or DEFAULT_PLANNER) in PlannerNames(tree=True)
         print_json({**_summary(plan), "nearest": args.nearest or DEFAULT_NEAREST if tree else None,
-                    "margins": margins_json})
+                    "margins": margins_json, "cost": data["cost"]})
     else:
         out = report_stream(targets)
         for line in _hybrid_summary(plan) if plan.multi_mode else [_single_mode_line(plan)]:
             print(line, file=out)
         if margins is not None:
             print("  " + _margins_line(margins, task.margins), file=out)
+        if plan.step_times.size:  # a plan with steps (as its margins)
+            print("  " + _cost_line(plan), file=out)
     if not plan.solved:
         reason = hybrid_unsolved_reason(plan) if plan.multi_mode else unsolved_reason(_summary(plan))
         sys.stderr.write(f"nonprehensile: {reason}\n")
@@ -390,6 +418,15 @@ def _margins(plan: Any) -> Any:
     if not plan.segments or any(s.path.n_steps == 0 for s in plan.segments):
         return None
     return plan_margins(plan)
+
+
+def _cost_line(plan: Any) -> str:
+    """One line: the plan's cost under its objective, and every term."""
+    from nonprehensile.planning.cost import plan_cost
+
+    c = plan_cost(plan)
+    return (f"cost ({c.objective}): {c.value:.4g}; duration {c.duration_s:.3g} s, effort {c.effort:.4g} m^2/s^3, "
+            f"jerk rms {c.jerk_rms:.4g} m/s^3, robustness {c.robustness:.3g} s")
 
 
 def _margins_line(m: Any, asked: Any) -> str:

@@ -23,6 +23,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from nonprehensile.planning.cost import CostSpec
 from nonprehensile.planning.hybrid.result import Attempt, HybridPlanResult, PlanJump, _step
 from nonprehensile.planning.palm.limits import Margins, PalmLimits
 from nonprehensile.planning.palm.result import (
@@ -97,6 +98,7 @@ class PlanSettings:
     margins: Margins
     palm_limits: PalmLimits
     modes: tuple[tuple[str, ModeBox], ...]
+    cost: CostSpec = CostSpec()  # the task's objective (a file from before costs: the default)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "modes", tuple((str(m), b) for m, b in self.modes))
@@ -115,7 +117,8 @@ class PlanSettings:
         per_mode = ([(m, task.settings(m)) for m in MODE_NAMES] if getattr(task, "kind", None) == "multi-mode"
                     else [(task.mode, task)])
         return cls(task.margins, task.palm_limits,
-                   tuple((m, ModeBox(s.workspace, s.accel_center, s.accel_bounds)) for m, s in per_mode))
+                   tuple((m, ModeBox(s.workspace, s.accel_center, s.accel_bounds)) for m, s in per_mode),
+                   getattr(task, "cost", None) or CostSpec())
 
 
 @dataclass(frozen=True, eq=False)

@@ -19,6 +19,7 @@ import numpy as np
 from pydantic import AfterValidator, Field, Strict, ValidationError, field_validator, model_validator
 
 from nonprehensile.files import format_validation_error, read_json
+from nonprehensile.planning.cost import CostSpec, plan_cost
 from nonprehensile.planning.hybrid.result import HYBRID_FORMAT
 from nonprehensile.planning.hybrid.result_file import (
     AttemptFile,
@@ -81,6 +82,7 @@ class SettingsFile(_Strict):
     margins: Margins
     palm_limits: PalmLimits
     modes: dict[Literal[MODE_NAMES], ModeBoxFile]  # type: ignore[valid-type]
+    cost: CostSpec = CostSpec()  # absent from files written before costs
 
     @field_validator("palm_limits", mode="before")
     @classmethod
@@ -91,7 +93,7 @@ class SettingsFile(_Strict):
     def to_settings(self) -> PlanSettings:
         return PlanSettings(self.margins, self.palm_limits,
                             tuple((m, ModeBox(b.workspace, b.accel_center, b.accel_bounds))
-                                  for m, b in self.modes.items()))
+                                  for m, b in self.modes.items()), self.cost)
 
 
 class SegmentFileV2(_Strict):
@@ -179,6 +181,8 @@ class PlanFileV2(_Strict):
     jumps: list[JumpFile]
     diagnostics: DiagnosticsFile
     replay: ReplayFile | None
+    # the plan's cost report (planning/cost.py): derived from the plan, recomputed when needed
+    cost: dict[_Str, float | _Str] | None = None
 
     @field_validator("version")
     @classmethod
@@ -222,7 +226,8 @@ def _no_inf(d: Any) -> Any:
 def _settings_json(s: PlanSettings) -> dict[str, Any]:
     return {"margins": s.margins.model_dump(), "palm_limits": _no_inf(s.palm_limits.model_dump()),
             "modes": {m: {"workspace": b.workspace.model_dump(), "accel_center": list(b.accel_center),
-                          "accel_bounds": list(b.accel_bounds)} for m, b in s.modes}}
+                          "accel_bounds": list(b.accel_bounds)} for m, b in s.modes},
+            "cost": s.cost.model_dump()}
 
 
 def plan_to_json_dict(plan: Plan, include_tree: bool = False) -> dict[str, Any]:
@@ -251,6 +256,7 @@ def plan_to_json_dict(plan: Plan, include_tree: bool = False) -> dict[str, Any]:
                         "attempts": [a.to_json_dict() for a in d.attempts],
                         "time_sequence_s": d.time_sequence_s, "time_segments_s": d.time_segments_s},
         "replay": None if plan.replay is None else plan.replay.to_json_dict(),
+        "cost": plan_cost(plan).to_json_dict() if plan.step_times.size else None,
     }
 
 

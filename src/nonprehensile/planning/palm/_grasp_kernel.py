@@ -22,19 +22,56 @@ order.
 from __future__ import annotations
 
 import numpy as np
-from nonprehensile.model._kernels import cached_njit
 
 import nonprehensile.model.grasp_flow as _gf
+from nonprehensile.model._kernels import cached_njit
 from nonprehensile.model.layout import (
-    BW_TH, BW_THD, BW_X, BW_XD, BW_Y, BW_YD, F_A, F_B, GF_AX, GF_BX, GF_CX, GF_CY, GF_G, GF_H,
-    GF_I, GF_M, GF_MU, GF_SIZE, INPUT_DIM, N_A, N_B, UTH, UX, UY,
-)
-from nonprehensile.planning.search.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
-from nonprehensile.planning.palm.layout import (
-    CONE_EDGES, GP_AX, GP_BX, GP_CX, GP_CY, GP_COEF, GP_DT, GP_G, GP_H, GP_I, GP_LIMITS, GP_M,
-    GP_MARGIN, GP_MU, W_F, W_N, W_TAU,
+    BW_TH,
+    BW_THD,
+    BW_X,
+    BW_XD,
+    BW_Y,
+    BW_YD,
+    F_A,
+    F_B,
+    GF_AX,
+    GF_BX,
+    GF_CX,
+    GF_CY,
+    GF_G,
+    GF_H,
+    GF_I,
+    GF_M,
+    GF_MU,
+    GF_SIZE,
+    INPUT_DIM,
+    N_A,
+    N_B,
+    UTH,
+    UX,
+    UY,
 )
 from nonprehensile.planning.palm._palm_limits import palm_within
+from nonprehensile.planning.palm.layout import (
+    CONE_EDGES,
+    GP_AX,
+    GP_BX,
+    GP_COEF,
+    GP_CX,
+    GP_CY,
+    GP_DT,
+    GP_G,
+    GP_H,
+    GP_I,
+    GP_LIMITS,
+    GP_M,
+    GP_MARGIN,
+    GP_MU,
+    W_F,
+    W_N,
+    W_TAU,
+)
+from nonprehensile.planning.search.layout import PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
 
 # the model's functions read ``phys`` and the planning state in their own layouts
 if ((GP_M, GP_G, GP_MU, GP_AX, GP_BX, GP_H, GP_I, GP_CX, GP_CY)

@@ -39,19 +39,57 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from nonprehensile.model._kernels import cached_njit
 
 from nonprehensile.model import _kernels as K
+from nonprehensile.model._kernels import cached_njit
 from nonprehensile.model.constants import GAP_TOL, VEL_TOL
 from nonprehensile.model.layout import (
-    CM_GAP_A, CM_GAP_B, CM_RAX, CM_RAY, CM_RBX, CM_THD, CM_VAX, CM_VAY, CM_VBX, F_A, F_B,
-    FORCES_SIZE, INPUT_DIM, N_A, N_B, P_MU, P_LM, SOL_AT, SOL_AY, SOL_FORCES, STATE_DIM, TH_M,
-    TH_O, THD_M, UTH, UX, UY, WS_CM, WS_SOL, X_M, X_O, XD_M, Y_M, YD_M,
-)
-from nonprehensile.planning.palm.layout import (
-    PM_FLIP, PM_GAP, PM_LIFT, PM_LIMITS, PM_MUF, PM_NMIN, PM_PALM, PM_VMIN,
+    CM_GAP_A,
+    CM_GAP_B,
+    CM_RAX,
+    CM_RAY,
+    CM_RBX,
+    CM_THD,
+    CM_VAX,
+    CM_VAY,
+    CM_VBX,
+    F_A,
+    F_B,
+    FORCES_SIZE,
+    INPUT_DIM,
+    N_A,
+    N_B,
+    P_LM,
+    P_MU,
+    SOL_AT,
+    SOL_AY,
+    SOL_FORCES,
+    STATE_DIM,
+    TH_M,
+    TH_O,
+    THD_M,
+    UTH,
+    UX,
+    UY,
+    WS_CM,
+    WS_SOL,
+    X_M,
+    X_O,
+    XD_M,
+    Y_M,
+    YD_M,
 )
 from nonprehensile.planning.palm._palm_limits import palm_within
+from nonprehensile.planning.palm.layout import (
+    PM_FLIP,
+    PM_GAP,
+    PM_LIFT,
+    PM_LIMITS,
+    PM_MUF,
+    PM_NMIN,
+    PM_PALM,
+    PM_VMIN,
+)
 
 LETTERS = K.LETTERS
 NN_ID = K.NN_ID

@@ -12,8 +12,16 @@ import math
 
 from nonprehensile.model._kernels import cached_njit
 from nonprehensile.planning.palm.layout import (
-    PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X, PL_REACH_Y,
-    PL_SPEED, PL_TILT,
+    PL_ACCEL,
+    PL_ALPHA,
+    PL_OMEGA,
+    PL_POINT_X,
+    PL_POINT_Y,
+    PL_REACH_R,
+    PL_REACH_X,
+    PL_REACH_Y,
+    PL_SPEED,
+    PL_TILT,
 )
 
 __all__: list[str] = []

@@ -43,10 +43,18 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, field_validator, model_serializer
 
 from nonprehensile.files import Number, bounded
-
 from nonprehensile.planning.palm.layout import (
-    PL_ACCEL, PL_ALPHA, PL_OMEGA, PL_POINT_X, PL_POINT_Y, PL_REACH_R, PL_REACH_X, PL_REACH_Y,
-    PL_SIZE, PL_SPEED, PL_TILT,
+    PL_ACCEL,
+    PL_ALPHA,
+    PL_OMEGA,
+    PL_POINT_X,
+    PL_POINT_Y,
+    PL_REACH_R,
+    PL_REACH_X,
+    PL_REACH_Y,
+    PL_SIZE,
+    PL_SPEED,
+    PL_TILT,
 )
 
 __all__ = ["Margins", "PalmLimits", "Reach", "DEFAULT_MARGINS", "DEFAULT_PALM_LIMITS"]

@@ -31,20 +31,49 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nonprehensile import checks
-from nonprehensile.model.layout import (
-    FORCES_SIZE, GF_SIZE, INPUT_DIM, N_A, N_B, OBJECT, STATE_DIM, TH_M, TH_O, THD_M, THD_O, X_M,
-    X_O, XD_M, XD_O, Y_M, Y_O, YD_M, YD_O, F_A, F_B,
-)
-from nonprehensile.planning.search.layout import PLAN_DIM, PS_THD, PS_TH, PS_X, PS_XD, PS_Y, PS_YD
-from nonprehensile.planning.palm.layout import (
-    GP_COEF, GP_DT, GP_LIMITS, GP_MARGIN, GP_MU, GP_SIZE, PL_SIZE, PM_LIMITS, PM_SIZE, W_F, W_N,
-    W_TAU,
-)
 from nonprehensile.model.grasp_flow import grasp_flow_params
+from nonprehensile.model.layout import (
+    F_A,
+    F_B,
+    FORCES_SIZE,
+    GF_SIZE,
+    INPUT_DIM,
+    N_A,
+    N_B,
+    OBJECT,
+    STATE_DIM,
+    TH_M,
+    TH_O,
+    THD_M,
+    THD_O,
+    X_M,
+    X_O,
+    XD_M,
+    XD_O,
+    Y_M,
+    Y_O,
+    YD_M,
+    YD_O,
+)
 from nonprehensile.planning.palm import _grasp_kernel as _k
 from nonprehensile.planning.palm import _mode_kernel as _mk
-from nonprehensile.planning.search.interface import CompiledPropagator
+from nonprehensile.planning.palm.layout import (
+    GP_COEF,
+    GP_DT,
+    GP_LIMITS,
+    GP_MARGIN,
+    GP_MU,
+    GP_SIZE,
+    PL_SIZE,
+    PM_LIMITS,
+    PM_SIZE,
+    W_F,
+    W_N,
+    W_TAU,
+)
 from nonprehensile.planning.palm.limits import PalmLimits
+from nonprehensile.planning.search.interface import CompiledPropagator
+from nonprehensile.planning.search.layout import PLAN_DIM, PS_TH, PS_THD, PS_X, PS_XD, PS_Y, PS_YD
 
 __all__ = ["MODE_COMBINATIONS", "object_world_state", "GraspPropagator", "ModelPropagator", "make_propagator",
            "margin_arguments"]

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from nonprehensile.model._kernels import cached_njit
 
+from nonprehensile.model._kernels import cached_njit
 from nonprehensile.planning.search.layout import PLAN_DIM, PS_X, PS_Y
 
 __all__ = ["draw_sample", "weighted_l1", "in_goal", "in_bounds", "nearest_scaled", "scan_scaled", "nearest_weighted", "nearest_grid",

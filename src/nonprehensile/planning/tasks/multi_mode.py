@@ -30,6 +30,7 @@ from pydantic import Field, PrivateAttr, field_validator, model_validator
 from nonprehensile.files import DescriptionText, NameText, bounded, counted, read_yaml
 from nonprehensile.model.scenarios import MAX_PALM_ACCEL, STATE_LIMITS, StateSpec, contact_claim_problem
 from nonprehensile.planning import registry
+from nonprehensile.planning.cost import CostSpec
 from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.planning.palm.result import MODE_NAMES
 from nonprehensile.planning.search.goals import DEFAULT_TOLERANCE
@@ -205,6 +206,7 @@ class HybridTask(_Strict):
     planner: str = registry.DEFAULT_PLANNER
     margins: Margins = DEFAULT_MARGINS
     palm_limits: PalmLimits = DEFAULT_PALM_LIMITS
+    cost: CostSpec = CostSpec()  # the objective the task's plans are scored by (planning/cost.py)
 
     _physical: Any = PrivateAttr(default=None)
 

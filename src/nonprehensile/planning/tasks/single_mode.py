@@ -46,6 +46,7 @@ from nonprehensile.model.scenarios import (
     StateSpec,
     contact_claim_problem,
 )
+from nonprehensile.planning.cost import CostSpec
 from nonprehensile.planning.palm.limits import DEFAULT_MARGINS, DEFAULT_PALM_LIMITS, Margins, PalmLimits
 from nonprehensile.planning.palm.propagators import MODE_COMBINATIONS
 from nonprehensile.planning.palm.result import MODE_NAMES
@@ -147,6 +148,7 @@ class Task(_Strict):
     n_check: counted(1, 100) = 4
     margins: Margins = DEFAULT_MARGINS
     palm_limits: PalmLimits = DEFAULT_PALM_LIMITS
+    cost: CostSpec = CostSpec()  # the objective the task's plans are scored by (planning/cost.py)
 
     _physical: Any = PrivateAttr(default=None)  # the one Params (``physical_params``)
 
