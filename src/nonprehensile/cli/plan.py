@@ -425,8 +425,7 @@ def _cost_line(plan: Any) -> str:
     from nonprehensile.planning.cost import plan_cost
 
     c = plan_cost(plan)
-    return (f"cost ({c.objective}): {c.value:.4g}; duration {c.duration_s:.3g} s, effort {c.effort:.4g} m^2/s^3, "
-            f"jerk rms {c.jerk_rms:.4g} m/s^3, robustness {c.robustness:.3g} s")
+    return f"cost ({c.objective}): {c.summary()}"
 
 
 def _margins_line(m: Any, asked: Any) -> str:

@@ -88,6 +88,11 @@ class PlanCost:
     def value(self) -> float:
         return float(getattr(self, "duration_s" if self.objective == "duration" else self.objective))
 
+    def summary(self) -> str:
+        """One line: the value under the objective, then every term."""
+        return (f"{self.value:.4g}; duration {self.duration_s:.3g} s, effort {self.effort:.4g} m^2/s^3, "
+                f"jerk rms {self.jerk_rms:.4g} m/s^3, robustness {self.robustness:.3g} s")
+
     def to_json_dict(self) -> dict[str, Any]:
         return {"objective": self.objective, "value": self.value, "duration_s": self.duration_s,
                 "effort": self.effort, "jerk": self.jerk, "jerk_rms": self.jerk_rms, "robustness": self.robustness}

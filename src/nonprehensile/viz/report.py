@@ -162,6 +162,11 @@ def _plan_rows(plan: Any) -> list[tuple[str, str]]:
         rows.append(("planning", f"{d.samples} samples in {d.time_s:.3f} s (+ {d.compile_time_s:.1f} s "
                                  f"compiling kernels); goal distance {d.goal_distance:.4f}"))
     rows.extend(_margin_rows(plan))
+    if plan.step_times.size:
+        from nonprehensile.planning.cost import plan_cost
+
+        c = plan_cost(plan)
+        rows.append((f"cost ({c.objective})", c.summary()))
     rows.append(("success", "yes" if plan.status else "no"))  # both statuses are truthy only when solved
     return rows
 
