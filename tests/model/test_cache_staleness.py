@@ -54,7 +54,7 @@ def test_a_change_in_a_called_file_recompiles_the_entry_points(tmp_path):
     shutil.copytree(package, tmp_path / "nonprehensile", ignore=shutil.ignore_patterns("__pycache__"))
     kernels = tmp_path / "nonprehensile" / "model" / "_kernels.py"
     integrator = tmp_path / "nonprehensile" / "hybrid" / "compiled.py"
-    tree = tmp_path / "nonprehensile" / "planning" / "_tree_kernel.py"
+    tree = tmp_path / "nonprehensile" / "planning" / "search" / "_tree_kernel.py"
 
     before = _probe(tmp_path)  # compiles, and fills the copy's cache
     assert Path(before["file"]).resolve() == kernels.resolve()

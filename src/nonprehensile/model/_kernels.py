@@ -95,7 +95,7 @@ COMPILED_SUBPACKAGES = ("hybrid", "model", "planning")
 #: with the files of the subpackage they import (whose constants compiled code may freeze)
 COMPILED_FILES_ONLY = ("planning",)
 # ``from nonprehensile.a.b import c, d`` or ``import nonprehensile.a.b``: the module, then the names
-_IMPORT = re.compile(rb"nonprehensile((?:\.\w+)+)(?: import \(?([\w, \n]+))?")
+_IMPORT = re.compile(rb"nonprehensile((?:\.\w+)+)(?: import (?:\(([\w,\s]+)\)|([\w, ]+)))?")
 
 
 def covered_files(sub: str) -> list[Path]:
@@ -121,7 +121,8 @@ def covered_files(sub: str) -> list[Path]:
         keep.add(f)
         for m in _IMPORT.finditer(read(f)):
             module = m.group(1).decode().lstrip(".")
-            names = [n.split()[0] for n in (m.group(2) or b"").decode().split(",") if n.split()]  # "a as b": a
+            listed = (m.group(2) or m.group(3) or b"").decode()
+            names = [n.split()[0] for n in listed.split(",") if n.split()]  # "a as b": a
             for name in [module, *(f"{module}.{n}" for n in names)]:
                 if name in by_name:
                     todo.append(by_name[name])
