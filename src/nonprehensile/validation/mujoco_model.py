@@ -222,10 +222,10 @@ class MujocoSettings:
     #: contact solref (time constant, damping ratio): stiff, critically damped
     solref: tuple[float, float] = (0.0005, 1.0)
     #: friction-row solref of the corner–palm contact pairs ((0, 0): same as solref)
-    solreffriction: tuple[float, float] = (0.3, 1.0)
+    solreffriction: tuple[float, float] = (0.002, 1.0)
     #: contact solimp (d0, dwidth, width, midpoint, power)
     solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 1e-4, 0.5, 2.0)
-    corner_radius: float = 5e-4
+    corner_radius: float = 1e-5
     palm_mass: float = 1e5
     palm_inertia: float = 1e3
     iterations: int = 200
@@ -246,6 +246,11 @@ class ClassifyThresholds:
     #: per unit time, robust to MuJoCo's micro-bouncing of sliding contacts) instead of the
     #: instantaneous force at the sample
     use_mean_force: bool = True
+    #: classify sliding on the contact point's slip velocity averaged over the sample interval
+    #: (its mean over the steps, about the slip distance per unit time) instead of the
+    #: instantaneous one: a stiffly held or slowly sliding contact micro-bounces and its
+    #: instantaneous slip flickers around the threshold
+    use_mean_slip: bool = True
 
 
 # --------------------------------------------------------------------------------------
@@ -452,7 +457,8 @@ class CornerInfo:
     tangential_force: np.ndarray  # N, along palm x (on the block)
     normal_force_mean: np.ndarray  # N, averaged over the interval ending at the sample
     tangential_force_mean: np.ndarray
-    slip_velocity: np.ndarray  # m/s, along palm x, corner relative to palm surface
+    slip_velocity: np.ndarray  # m/s, along palm x, the block's point at the contact relative to
+    # the palm surface (the mean over the interval ending at the sample; see ClassifyThresholds)
     gap: np.ndarray  # m, distance of the corner's lowest point above the palm surface (<0: pen.)
     label: list[str]
 
@@ -465,10 +471,12 @@ class MujocoResult:
     qd_o: np.ndarray  # (n, 3)
     palm: np.ndarray  # (n, 6) palm pose/vel in W (prescribed)
     u: np.ndarray  # (n, 3) palm acceleration applied at each sample
-    corners: dict[str, CornerInfo]  # keys "A", "B": the two lowest corners at each sample
+    corners: dict[str, CornerInfo]  # keys "A", "B": the corners of the face at each sample
     combination: list[str]
     tracking_error: dict[str, float] = field(default_factory=dict)
     thresholds: ClassifyThresholds = field(default_factory=ClassifyThresholds)
+    #: (n,) the face the block rests on at each sample (which corners play A and B)
+    faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     def dominant_combination(self, t_from: float = 0.0, t_to: float | None = None) -> tuple[str, float]:
         """Most frequent combination among samples with t_from < t <= t_to, and its share."""
@@ -504,6 +512,7 @@ class PalmBlockSim:
             self._palm_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
             self._palm_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("palm_x", "palm_y", "palm_th")])
         self._palm_state = np.zeros(BODY_DIM)  # palm state in W (palm frame mode)
+        self._face = 0  # the face the block rests on (track_face)
         self._blk_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
         self._blk_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in ("block_x", "block_y", "block_th")])
         # the corner spheres, named by vertex, and their centres in B (the geoms' positions)
@@ -565,20 +574,68 @@ class PalmBlockSim:
         return out
 
     def _corner_kinematics(self, obj: np.ndarray, palm: np.ndarray):
-        """Per corner: (position in M of its lowest point, tangential slip velocity in M)."""
+        """Per corner, at its contact point (the sphere's lowest point along the palm normal):
+        (its position in M as (along the palm, gap above the surface ``y_M = w_m``), the
+        velocity in M of the block's material point there relative to the palm surface).
+
+        The slip is the velocity of the block's point *at the contact*, not of the sphere's
+        centre: a sphere rolling on the palm without sliding (the block pivoting) has zero slip
+        there while its centre moves at ``r·θ̇``.
+        """
         p = self.params
         r = self.settings.corner_radius
         Rm = _rot(palm[BW_TH])
         Rb = _rot(obj[BW_TH])
+        down = Rm @ np.array([0.0, -r])  # centre -> lowest point, in W
         res = {}
         for k, centre_b in zip(self._corners, self._centres, strict=True):
-            pw = obj[BW_POS] + Rb @ centre_b
-            vw = obj[BW_VEL] + obj[BW_THD] * _J @ (Rb @ centre_b)
-            d = pw - palm[BW_POS]
-            sM = Rm.T @ d
+            arm = Rb @ centre_b + down  # COM -> contact point, in W
+            vw = obj[BW_VEL] + obj[BW_THD] * _J @ arm
+            sM = Rm.T @ (obj[BW_POS] + arm - palm[BW_POS])
             sdM = Rm.T @ (vw - palm[BW_VEL]) - palm[BW_THD] * _J @ sM
-            res[k] = (np.array([sM[_ALONG], sM[_NORMAL] - r - p.w_m]), sdM)
+            res[k] = (np.array([sM[_ALONG], sM[_NORMAL] - p.w_m]), sdM)
         return res
+
+    def _slips(self) -> dict[str, np.ndarray]:
+        """Each corner's slip velocity in M now (see :meth:`_corner_kinematics`)."""
+        return {k: v for k, (_, v) in self._corner_kinematics(self._obj_world(), self._palm_world()).items()}
+
+    # ---- corner roles -----------------------------------------------------------------------
+    def face_roles(self, face: int) -> tuple[str, str]:
+        """The corner spheres playing A and B on face ``face``: the shape's face corner pair
+        (``shape.face_corners(face)``), named by vertex."""
+        v = self.params.shape.vertices
+        pair = self.params.shape.face_corners(face)
+        idx = [int(np.flatnonzero(np.all(v == c, axis=1))[0]) for c in pair]
+        return self._corners[idx[0]], self._corners[idx[1]]
+
+    @property
+    def face(self) -> int:
+        """The face the block rests on now (which corners play A and B; see
+        :meth:`track_face`)."""
+        return self._face
+
+    def track_face(self, mean: dict[str, np.ndarray] | None = None) -> int:
+        """Update :attr:`face` from the contacts now (``mean``: the corner forces averaged
+        over the interval ending now, default the instantaneous ones) and return it.
+
+        The face is the one nearest the palm, ``shape.face_index(θ_o)`` with θ_o relative to
+        the palm, but, as in the model, a contact keeps its face until the contact changes: a
+        roll past the midway keeps its pivot corner as A of the face it started on.  So the
+        face changes to the nearest one only when none of its own two corners is in contact
+        (a toss) or when both corners of the nearest face are (it landed).
+        """
+        forces = self._corner_forces() if mean is None else mean
+        n_min = self.thresholds.normal_force_rel * self.params.m * self.params.g
+        z = z_from_world(self._obj_world(), self._palm_world())
+        nearest = int(self.params.shape.face_index(float(z[TH_O])))
+        if nearest != self._face:
+            touching = {k for k, f in forces.items() if f[_NORMAL] > n_min}
+            own = set(self.face_roles(self._face))
+            landed = set(self.face_roles(nearest)) <= touching
+            if landed or not (own & touching):
+                self._face = nearest
+        return self._face
 
     # ---- run -------------------------------------------------------------------------------
     def run(self, z0: Sequence[float], accel_profile: AccelProfile | Sequence[float],
@@ -604,6 +661,7 @@ class PalmBlockSim:
         max_vel_err = 0.0
 
         acc = {k: np.zeros(2) for k in self._corners}
+        acc_slip = {k: np.zeros(2) for k in self._corners}
         nacc = [0]
 
         def sample(t, u):
@@ -611,54 +669,61 @@ class PalmBlockSim:
             palm_w = self._palm_world()
             z = z_from_world(obj_w, palm_w)
             forces = self._corner_forces()
+            kin = self._corner_kinematics(obj_w, palm_w)
             if nacc[0]:
                 mean = {k: v / nacc[0] for k, v in acc.items()}
+                mean_slip = {k: v / nacc[0] for k, v in acc_slip.items()}
             else:
                 mean = {k: v.copy() for k, v in forces.items()}
-            for v in acc.values():
+                mean_slip = {k: v.copy() for k, (_, v) in kin.items()}
+            for v in (*acc.values(), *acc_slip.values()):
                 v[:] = 0.0
             nacc[0] = 0
-            kin = self._corner_kinematics(obj_w, palm_w)
+            face = self.track_face(mean)
             ts.append(t)
             zs_.append(z)
             us.append(np.array(u, dtype=float))
-            corners_log.append((forces, kin, mean))
-            return z, forces, kin, mean
+            corners_log.append((forces, kin, mean, mean_slip, face))
+            return z, forces, kin, mean, mean_slip
 
         u = np.asarray(accel_profile(0.0), dtype=float)
         mujoco.mj_forward(m, d)
-        z, forces, kin, mean = sample(0.0, u)
+        z, forces, kin, mean, mean_slip = sample(0.0, u)
         for k in range(1, n_steps + 1):
             t = (k - 1) * h
             u = np.asarray(accel_profile(t), dtype=float)
             palm, pos_err, vel_err = self.substep(palm, u, reset_palm=reset_palm)
             for kk, fv in self._corner_forces().items():  # forces applied during this step
                 acc[kk] += fv
+            for kk, sv in self._slips().items():  # slip at the step's end
+                acc_slip[kk] += sv
             nacc[0] += 1
             max_pos_err = max(max_pos_err, pos_err)
             max_vel_err = max(max_vel_err, vel_err)
             if k % every == 0 or k == n_steps:
                 mujoco.mj_forward(m, d)
-                z, forces, kin, mean = sample(k * h, u)
-                if stop is not None and stop(k * h, z, self._corner_summary(forces, kin, mean)):
+                z, forces, kin, mean, mean_slip = sample(k * h, u)
+                if stop is not None and stop(k * h, z, self._corner_summary(forces, kin, mean, mean_slip)):
                     break
         return self._make_result(np.array(ts), np.array(zs_), np.array(us), corners_log,
                                  max_pos_err, max_vel_err, accel_profile)
 
     # ---- the pieces of a run (also :class:`~.mujoco_plant.MujocoPlant`'s) -----------------------
     def start(self, z0: Sequence[float] | np.ndarray, settle: float = 0.0, *,
-              settle_moving: bool = False) -> np.ndarray:
+              settle_moving: bool = False, face: int | None = None) -> np.ndarray:
         """Reset MuJoCo to ``z0`` (our 12-vector) at time 0; returns the palm's state in W (6,).
 
         ``settle`` > 0 first lets the contact forces build up with the palm held still at
         z0's palm pose, then restores z0 but for the block's settled penetration (``y_o``).  A
         palm moving in z0 is settled only with ``settle_moving`` (held still for the settling,
-        the block's velocity zeroed meanwhile; z0's velocities are restored after).
+        the block's velocity zeroed meanwhile; z0's velocities are restored after).  ``face``:
+        the face the block starts on (:attr:`face`), default the one nearest the palm.
         """
         p = self.params
         m, d = self.model, self.data
         h = m.opt.timestep
         z = np.asarray(z0, dtype=float)
+        self._face = int(p.shape.face_index(float(z[TH_O]))) if face is None else int(face)
         mujoco.mj_resetData(m, d)
         palm = z[PALM].copy()
         moving = bool(np.any(palm[BW_TWIST]))
@@ -726,13 +791,23 @@ class PalmBlockSim:
         """The contact force on each corner sphere now, in M (tangential, normal), by vertex."""
         return self._corner_forces()
 
-    def classify(self, mean: dict[str, np.ndarray] | None = None) -> str:
+    def corner_slips(self) -> dict[str, np.ndarray]:
+        """Each corner's slip velocity now, in M, at its contact point (the block's point at
+        the sphere's lowest point relative to the palm surface), by vertex."""
+        return self._slips()
+
+    def classify(self, mean: dict[str, np.ndarray] | None = None,
+                 mean_slip: dict[str, np.ndarray] | None = None) -> str:
         """The contact combination now (after ``mujoco.mj_forward``), from MuJoCo's contacts:
-        the two lowest corners classified (:meth:`classify_corner`); ``mean`` the corner forces
-        averaged over the interval ending now (default the instantaneous ones)."""
+        corners A and B of the face the block rests on (:meth:`track_face`, updated here)
+        classified (:meth:`classify_corner`); ``mean`` the corner forces and ``mean_slip`` the
+        contact points' slip velocities averaged over the interval ending now (default the
+        instantaneous ones)."""
         forces = self._corner_forces()
+        mean = forces if mean is None else mean
+        self.track_face(mean)
         kin = self._corner_kinematics(self._obj_world(), self._palm_world())
-        return self._combination(self._corner_summary(forces, kin, forces if mean is None else mean))
+        return self._combination(self._corner_summary(forces, kin, mean, mean_slip))
 
     def _combination(self, summ: dict[str, dict[str, float]]) -> str:
         return "".join(self.classify_corner(summ[role]) for role in ("A", "B"))
@@ -758,15 +833,19 @@ class PalmBlockSim:
                    - 2.0 * w * (_J @ sd))
         d.qfrc_applied[self._blk_v] = (F[_ALONG], F[_NORMAL], -p.shape.inertia * al)
 
-    def _corner_summary(self, forces, kin, mean=None) -> dict[str, dict[str, float]]:
-        """Two lowest corners (in M), left one first, with their force and kinematics."""
-        lowest = sorted(kin, key=lambda k: kin[k][0][_NORMAL])[:2]
-        lowest.sort(key=lambda k: kin[k][0][_ALONG])
+    def _corner_summary(self, forces, kin, mean=None, mean_slip=None, face=None) -> dict[str, dict[str, float]]:
+        """Corners A and B of ``face`` (default :attr:`face`) with their force and kinematics:
+        ``slip`` the one classified (the mean over the interval where ``mean_slip`` is given
+        and ``ClassifyThresholds.use_mean_slip``), ``slip_now`` the instantaneous one."""
+        roles = self.face_roles(self._face if face is None else face)
+        use_mean = mean_slip is not None and self.thresholds.use_mean_slip
         out = {}
-        for role, k in zip(("A", "B"), lowest):
+        for role, k in zip(("A", "B"), roles, strict=True):
             pos, vel = kin[k]
             mk = forces[k] if mean is None else mean[k]
-            out[role] = {"corner": k, "gap": float(pos[_NORMAL]), "slip": float(vel[_ALONG]),
+            slip = mean_slip[k] if use_mean else vel
+            out[role] = {"corner": k, "gap": float(pos[_NORMAL]), "slip": float(slip[_ALONG]),
+                         "slip_now": float(vel[_ALONG]),
                          "normal": float(forces[k][_NORMAL]), "tangential": float(forces[k][_ALONG]),
                          "normal_mean": float(mk[_NORMAL]), "tangential_mean": float(mk[_ALONG])}
         return out
@@ -789,8 +868,10 @@ class PalmBlockSim:
                 for role in ("A", "B")}
         labels = {"A": [], "B": []}
         combos = []
-        for i, (forces, kin, mean) in enumerate(corners_log):
-            summ = self._corner_summary(forces, kin, mean)
+        faces = np.zeros(n, dtype=np.int64)
+        for i, (forces, kin, mean, mean_slip, face) in enumerate(corners_log):
+            faces[i] = face
+            summ = self._corner_summary(forces, kin, mean, mean_slip, face)
             combo = ""
             for role in ("A", "B"):
                 for key in cols[role]:
@@ -816,7 +897,7 @@ class PalmBlockSim:
             t=t, z=z, q_o=z[:, 0:3].copy(), qd_o=z[:, 3:6].copy(), palm=z[:, 6:12].copy(), u=u,
             corners=corners, combination=combos,
             tracking_error={"max_position": pos_err, "max_velocity": vel_err},
-            thresholds=self.thresholds,
+            thresholds=self.thresholds, faces=faces,
         )
 
 

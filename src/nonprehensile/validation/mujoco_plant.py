@@ -99,13 +99,15 @@ class MujocoPlant:
 
     def reset(self, z0: ArrayLike, *, combination: str, face: int = 0) -> None:
         """Put the block and the palm at ``z0`` (settled: :attr:`settle`).  ``combination``
-        and ``face`` are checked only: MuJoCo's contacts say which combination it is in."""
+        is checked only: MuJoCo's contacts say which combination it is in; ``face`` is the face
+        it starts on (whose corners play A and B), kept while its contact lasts
+        (:meth:`~.mujoco_model.PalmBlockSim.track_face`)."""
         z = np.array(as_state(z0, "z0"), dtype=float)
         if combination not in COMBINATIONS:
             raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {combination!r}")
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or face < 0:
             raise ValueError(f"face: expected a non-negative integer, got {face!r}")
-        self._palm = self.sim.start(z, self.settle, settle_moving=True)
+        self._palm = self.sim.start(z, self.settle, settle_moving=True, face=int(face))
         mujoco.mj_forward(self.sim.model, self.sim.data)
         self._combination = self.sim.classify()
         self._face = self._face_now()
@@ -116,8 +118,7 @@ class MujocoPlant:
         return self._palm
 
     def _face_now(self) -> int:
-        z = z_from_world(self.sim.object_world(), self.sim.palm_world())
-        return int(self.sim.params.shape.face_index(float(z[TH_O])))
+        return int(self.sim.face)
 
     def _finite(self) -> bool:
         d = self.sim.data
@@ -134,12 +135,15 @@ class MujocoPlant:
         sim = self.sim
         n = max(1, int(round(dt / self.timestep)))
         acc = {k: np.zeros(2) for k in sim.corner_forces()}
+        acc_slip = {k: np.zeros(2) for k in acc}
         done = 0
         for _ in range(n):
             palm, _, _ = sim.substep(palm, u)
             done += 1
             for k, f in sim.corner_forces().items():  # the forces applied during this step
                 acc[k] += f
+            for k, v in sim.corner_slips().items():  # the contact points' slip at its end
+                acc_slip[k] += v
             if not self._finite():
                 break
         self._palm = palm
@@ -147,7 +151,8 @@ class MujocoPlant:
         if not self._finite():
             return PlantStep(elapsed, True, "MuJoCo's state is no longer finite (it diverged)")
         mujoco.mj_forward(sim.model, sim.data)
-        self._combination = sim.classify({k: v / done for k, v in acc.items()})
+        self._combination = sim.classify({k: v / done for k, v in acc.items()},
+                                         {k: v / done for k, v in acc_slip.items()})
         self._face = self._face_now()
         return PlantStep(elapsed)
 
