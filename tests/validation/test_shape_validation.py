@@ -112,9 +112,10 @@ def test_mujoco_spheres_sit_at_the_vertices(mujoco, shape):
     for name, (x, y) in zip(names, shape.vertices, strict=True):
         g = model.geom(f"corner_{name}")
         assert g.size[0] == pytest.approx(r)
-        # inset by r along B's y, towards the COM's height: the extreme point along y is the
-        # vertex (the MJCF writes positions to 9 significant digits)
-        assert np.allclose(g.pos, [x, y - math.copysign(r, y), 0.0], rtol=0, atol=1e-10)
+        # raised by r along the palm's normal for the block flat on face 0 (θ_o = 0): every
+        # sphere's lowest point is its vertex (PalmBlockSim.start places them again for the
+        # start's θ_o; the MJCF writes positions to 9 significant digits)
+        assert np.allclose(g.pos, [x, y + r, 0.0], rtol=0, atol=1e-10)
     body = model.body("block")
     # the MJCF writes mass and inertia to 12 significant digits
     assert body.mass[0] == pytest.approx(shape.mass, rel=1e-11)

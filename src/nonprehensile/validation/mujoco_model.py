@@ -176,13 +176,17 @@ def corner_names(shape: ConvexPolygon) -> list[str]:
     return [letters[i] if i < len(letters) else f"V{i}" for i in range(shape.n_faces)]
 
 
-def corner_centres(shape: ConvexPolygon, radius: float) -> np.ndarray:
-    """The corner spheres' centres in B, one row per vertex.
+def corner_centres(shape: ConvexPolygon, radius: float, theta_o: float = 0.0) -> np.ndarray:
+    """The corner spheres' centres in B, one row per vertex, for a block at orientation
+    ``theta_o`` relative to the palm.
 
-    Each vertex is moved by ``radius`` along B's y axis towards the COM's height, so that the
-    sphere's extreme point along y is the vertex: on face 0 (the flat block of every scenario)
-    the lowest point of its two spheres is the geometric corner, and likewise on a face
-    parallel to it (a rectangle's face 2).
+    Each vertex is moved by ``radius`` along the palm's normal (``y_M``, seen from B at
+    ``theta_o``), so that every sphere's lowest point along that normal is its vertex: at that
+    orientation a corner on the palm surface touches it with its sphere, with no penetration
+    or gap.  :meth:`PalmBlockSim.start` places the spheres for the start's ``theta_o``; as the
+    block turns by Δθ from there the lowest point moves off the sharp corner by
+    ``radius·(1 - cos Δθ)`` along the normal and ``radius·sin Δθ`` along the palm (0.33 µm
+    and 1 µm for Δθ = 0.5 rad with the default 10 µm spheres).
 
     Parameters
     ----------
@@ -190,6 +194,8 @@ def corner_centres(shape: ConvexPolygon, radius: float) -> np.ndarray:
         The object.
     radius : float
         The spheres' radius [m].
+    theta_o : float
+        The block's orientation relative to the palm [rad] (0: flat on face 0).
 
     Returns
     -------
@@ -198,12 +204,10 @@ def corner_centres(shape: ConvexPolygon, radius: float) -> np.ndarray:
     Examples
     --------
     >>> corner_centres(Rectangle(0.5, 0.25, 1.0), 0.125).tolist()
-    [[-0.5, -0.125], [0.5, -0.125], [0.5, 0.125], [-0.5, 0.125]]
+    [[-0.5, -0.125], [0.5, -0.125], [0.5, 0.375], [-0.5, 0.375]]
     """
-    v = shape.vertices
-    c = np.array(v, dtype=float)
-    c[:, 1] = v[:, 1] - np.sign(v[:, 1]) * radius
-    return c
+    up = _rot(-float(theta_o)) @ np.array([0.0, 1.0])  # the palm's normal, in B
+    return np.array(shape.vertices, dtype=float) + radius * up
 
 
 def _box_half_sizes(shape: ConvexPolygon) -> tuple[float, float] | None:
@@ -251,6 +255,9 @@ class ClassifyThresholds:
     #: instantaneous one: a stiffly held or slowly sliding contact micro-bounces and its
     #: instantaneous slip flickers around the threshold
     use_mean_slip: bool = True
+    #: gap (m) under which a corner counts as touching the palm when the face the block rests
+    #: on is tracked (:meth:`PalmBlockSim.track_face`), whatever its force
+    touch_gap: float = 1e-6
 
 
 # --------------------------------------------------------------------------------------
@@ -526,6 +533,13 @@ class PalmBlockSim:
         self._force6 = np.zeros(6)
 
     # ---- state access ------------------------------------------------------------------
+    def place_corners(self, theta_o: float) -> None:
+        """Put the corner spheres where their lowest points are the sharp corners for a block
+        at ``theta_o`` relative to the palm (:func:`corner_centres`)."""
+        self._centres = corner_centres(self.params.shape, self.settings.corner_radius, theta_o)
+        for k, c in zip(self._corners, self._centres, strict=True):
+            self.model.geom_pos[self._corner_geom[k], :2] = c
+
     def _set_state(self, obj_w: np.ndarray, palm_w: np.ndarray) -> None:
         d = self.data
         if self.palm_frame:
@@ -622,15 +636,20 @@ class PalmBlockSim:
         The face is the one nearest the palm, ``shape.face_index(θ_o)`` with θ_o relative to
         the palm, but, as in the model, a contact keeps its face until the contact changes: a
         roll past the midway keeps its pivot corner as A of the face it started on.  So the
-        face changes to the nearest one only when none of its own two corners is in contact
-        (a toss) or when both corners of the nearest face are (it landed).
+        face changes to the nearest one only when none of its own two corners touches the palm
+        (a toss) or when both corners of the nearest face do (it landed); a corner touches when
+        its normal force is above ``normal_force_rel``·m·g or its gap is under
+        ``ClassifyThresholds.touch_gap`` (a start whose contact forces have not built up yet).
         """
         forces = self._corner_forces() if mean is None else mean
         n_min = self.thresholds.normal_force_rel * self.params.m * self.params.g
-        z = z_from_world(self._obj_world(), self._palm_world())
+        obj, palm = self._obj_world(), self._palm_world()
+        z = z_from_world(obj, palm)
         nearest = int(self.params.shape.face_index(float(z[TH_O])))
         if nearest != self._face:
-            touching = {k for k, f in forces.items() if f[_NORMAL] > n_min}
+            kin = self._corner_kinematics(obj, palm)
+            touching = {k for k, f in forces.items()
+                        if f[_NORMAL] > n_min or kin[k][0][_NORMAL] < self.thresholds.touch_gap}
             own = set(self.face_roles(self._face))
             landed = set(self.face_roles(nearest)) <= touching
             if landed or not (own & touching):
@@ -641,19 +660,20 @@ class PalmBlockSim:
     def run(self, z0: Sequence[float], accel_profile: AccelProfile | Sequence[float],
             t_final: float, sample_dt: float | None = 1e-3, settle: float = 0.0,
             stop: Callable[[float, np.ndarray, dict], bool] | None = None,
-            reset_palm: bool = True) -> MujocoResult:
+            reset_palm: bool = True, face: int | None = None) -> MujocoResult:
         """Simulate from z0 (our 12-vector) under palm acceleration u(t) for t in [0, t_final].
 
         ``settle`` > 0 (and a palm at rest in z0) first lets the contact forces build up with
         the palm held at z0's palm state (the block state is then restored except for its small penetration) so that the
         step in acceleration at t = 0 acts on a loaded contact.  ``stop(t, z, corners)`` may end
-        the run early (used by the bisections).
+        the run early (used by the bisections).  ``face``: the face the block starts on (whose
+        corners play A and B, :meth:`track_face`), default the one nearest the palm.
         """
         if not callable(accel_profile):
             accel_profile = constant_profile(accel_profile)
         m, d = self.model, self.data
         h = m.opt.timestep
-        palm = self.start(z0, settle)
+        palm = self.start(z0, settle, face=face)
         n_steps = int(round(t_final / h))
         every = max(1, int(round((sample_dt or h) / h)))
         ts, zs_, us, corners_log = [], [], [], []
@@ -724,6 +744,7 @@ class PalmBlockSim:
         h = m.opt.timestep
         z = np.asarray(z0, dtype=float)
         self._face = int(p.shape.face_index(float(z[TH_O]))) if face is None else int(face)
+        self.place_corners(float(z[TH_O]))
         mujoco.mj_resetData(m, d)
         palm = z[PALM].copy()
         moving = bool(np.any(palm[BW_TWIST]))
