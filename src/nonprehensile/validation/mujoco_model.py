@@ -755,7 +755,13 @@ class PalmBlockSim:
             still[XD_M:THD_M + 1] = 0.0  # the palm's twist
         hold = still[PALM].copy()
         self._set_state(object_world_from_z(still, p), hold)
+
+        def lowest_gap() -> float:  # the lowest corner's gap above the palm surface
+            kin = self._corner_kinematics(self._obj_world(), self._palm_world())
+            return min(pos[_NORMAL] for pos, _ in kin.values())
+
         if settle > 0 and (not moving or settle_moving):
+            gap0 = lowest_gap()
             n_settle = int(round(settle / h))
             zero = np.zeros(3)
             for _ in range(n_settle):
@@ -764,10 +770,11 @@ class PalmBlockSim:
                 if not self.palm_frame:
                     d.qpos[self._palm_q] = hold[BW_POSE]
                     d.qvel[self._palm_v] = hold[BW_TWIST]
-            # keep the settled penetration in the normal direction only, zero velocities
-            zs = z_from_world(self._obj_world(), hold)
+            # keep the settled penetration of the lowest corner only (z0 lowered by it, along
+            # the palm normal): a block started tilted on a corner, not in equilibrium, turns
+            # and drops a little while it settles, and its settled y_o would sink the corner
             z_start = z.copy()
-            z_start[Y_O] = zs[Y_O]
+            z_start[Y_O] += lowest_gap() - gap0
             self._set_state(object_world_from_z(z_start, p), palm)
         elif still is not z:
             self._set_state(object_world_from_z(z, p), palm)
