@@ -17,25 +17,33 @@ slide-x / slide-y / hinge-z joints, so ``qpos`` of each body is directly (x, y, 
   error; the reaction of the block on the palm changes its acceleration by ~|F|/M_palm ≈ 1e-5.
 * Block: the object's shape (:mod:`nonprehensile.model.shape`, ``SystemParams.shape``): its
   mass and rotational inertia about the COM set explicitly (``inertial``), with contact points
-  only at its vertices, modelled as small spheres of radius ``corner_radius`` whose lowest point
-  is the geometric corner when the block is flat on face 0.  Point contacts at the corners are
+  only at its vertices, modelled as small spheres of radius ``corner_radius`` (10 µm) whose
+  lowest point along the palm normal is the geometric corner at the start's tilt
+  (:meth:`PalmBlockSim.start` places them; the block flat on face 0 in the MJCF).  Point
+  contacts at the corners are
   exactly what the analytic model assumes (box–box contact in a plane produces extra, noisy
   contact points and is not used).  The outline is kept as a visual geom without collisions: a
   box for an axis-aligned rectangle, else a prism mesh.
 * Contacts: explicit corner–palm ``<pair>``s, ``cone="elliptic"``, ``impratio`` 100, condim 3,
-  time step 1e-4 s, stiff ``solref``/``solimp`` and a soft ``solreffriction`` (0.3 s) that
-  limits the spurious normal push of sliding contacts (see :class:`MujocoSettings`).
+  time step 1e-4 s, stiff ``solref``/``solimp`` and a friction ``solreffriction`` of 2 ms, stiff
+  enough to hold a pivot near the cone edge and soft enough that a slide just above its onset
+  reads as one (see :class:`MujocoSettings`).
 
 Contact classification (per corner, per sample; thresholds in :class:`ClassifyThresholds`):
   * in contact  ⇔ the corner's normal force averaged over the sample interval (or the
                   instantaneous one, ``use_mean_force=False``) > ``normal_force_rel``·m·g (1e-3);
-  * sliding     ⇔ in contact and the corner's tangential velocity relative to the palm surface
-                  (in M) exceeds ``slip_speed`` (default 1e-3 m/s): sign < 0 → "L", > 0 → "R";
+  * sliding     ⇔ in contact and the slip velocity at its contact point (the block's point at the
+                  sphere's lowest point, relative to the palm surface, along x_M), averaged over
+                  the sample interval (``use_mean_slip``), exceeds ``slip_speed`` (1e-3 m/s):
+                  sign < 0 → "L", > 0 → "R";
   * otherwise   "F" when in contact, "N" when not.
-Corners A and B are face 0's corner pair (``shape.face_corners(0)``, "left"/"right"); after a
-large rotation the two lowest corners (in M) take these roles, left one first.  The spheres are
-named by vertex, ``corner_A``, ``corner_B``, ... in the shape's vertex order (vertices 0 and 1
-are face 0's A and B).
+Corners A and B are the corner pair (``shape.face_corners(face)``) of the face the block rests
+on: at the start the given face or the one nearest the palm (``shape.face_index(θ_o)``), kept,
+as in the model, while its contact lasts (a roll past the midway keeps its pivot as A), and
+changed to the nearest one when none of its corners touches (a toss) or both of the nearest
+one's do (a landing): :meth:`PalmBlockSim.track_face`.  The spheres are named by vertex,
+``corner_A``, ``corner_B``, ... in the shape's vertex order (vertices 0 and 1 are face 0's A and
+B).
 """
 
 from __future__ import annotations
@@ -221,14 +229,35 @@ def _box_half_sizes(shape: ConvexPolygon) -> tuple[float, float] | None:
 
 @dataclass(frozen=True)
 class MujocoSettings:
+    """The MuJoCo model's settings (docs/validation.md, "MuJoCo model and settings").
+
+    Friction (issue 22 item 2): MuJoCo's friction is a soft constraint, so a "fixed" contact
+    creeps at a speed that grows with the friction row's time constant ``solreffriction[0]``
+    (and with the tangential acceleration it has to cancel).  The former 0.3 s let every pivot
+    slip within 10–170 ms (a roll-balance plan replayed open loop: corner A travelled 4.9 mm;
+    2.3 mm with 10 µm spheres).  Measured on that replay (pivot travel over 0.35 s, 10 µm
+    spheres): 0.3 s 2.3 mm, 0.03 s 0.61 mm, 0.01 s 0.24 mm, 0.005 s 0.12 mm, **0.002 s 0.050 mm**,
+    0.001 s 0.025 mm, 0.0005 s 0.013 mm.  ``impratio`` (1 or 1000 instead of 100),
+    ``noslip_iterations`` (10, 50) and a 5e-5 s time step change it by a few per cent at most
+    (0.0126 mm at 0.5 ms: 0.0130 with impratio 1, 0.0134 at 5e-5 s, the same with noslip).
+    Stiffer than
+    2 ms, a slide 3 % above its onset reads FF for most of its first 10 ms (the slip builds up
+    more slowly than with the soft friction and the 4 ms window's mean sits at the 1 mm/s
+    threshold), which breaks ``test_tilted_slide_threshold_matches_analytic``'s LL above the
+    onset at 0.0005 s (it reads FF): 2 ms is the stiffest setting measured that keeps it.
+    """
+
     timestep: float = 1e-4
     impratio: float = 100.0
     #: contact solref (time constant, damping ratio): stiff, critically damped
     solref: tuple[float, float] = (0.0005, 1.0)
-    #: friction-row solref of the corner–palm contact pairs ((0, 0): same as solref)
+    #: friction-row solref of the corner–palm contact pairs ((0, 0): same as solref): 2 ms, the
+    #: stiffest that keeps the slide-onset classification (see the class docstring)
     solreffriction: tuple[float, float] = (0.002, 1.0)
     #: contact solimp (d0, dwidth, width, midpoint, power)
     solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 1e-4, 0.5, 2.0)
+    #: the corner spheres' radius: small, so that the pivot a rolling sphere makes stays at the
+    #: sharp corner (it moves by radius·Δθ) and a tilted block's lowest point with it
     corner_radius: float = 1e-5
     palm_mass: float = 1e5
     palm_inertia: float = 1e3
@@ -861,7 +890,7 @@ class PalmBlockSim:
                    - 2.0 * w * (_J @ sd))
         d.qfrc_applied[self._blk_v] = (F[_ALONG], F[_NORMAL], -p.shape.inertia * al)
 
-    def _corner_summary(self, forces, kin, mean=None, mean_slip=None, face=None) -> dict[str, dict[str, float]]:
+    def _corner_summary(self, forces, kin, mean=None, mean_slip=None, face=None) -> dict[str, dict[str, Any]]:
         """Corners A and B of ``face`` (default :attr:`face`) with their force and kinematics:
         ``slip`` the one classified (the mean over the interval where ``mean_slip`` is given
         and ``ClassifyThresholds.use_mean_slip``), ``slip_now`` the instantaneous one."""

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile.control.plant import PlantState, PlantStep, check_dt
-from nonprehensile.model.layout import BW_POSE, TH_O
+from nonprehensile.model.layout import BW_POSE
 from nonprehensile.model.state import as_input, as_state
 
 from .mujoco_model import COMBINATIONS, ClassifyThresholds, MujocoSettings, PalmBlockSim, mujoco, z_from_world
