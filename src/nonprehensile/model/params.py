@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, PrivateAttr, model_validator
 from nonprehensile.errors import InputError
 from nonprehensile.files import as_number
 from nonprehensile.model.layout import PACKED_FIELDS as _PACKED  # order of Params.packed
-from nonprehensile.model.shape import Rectangle, rectangle_inertia
+from nonprehensile.model.shape import BUILTIN_SHAPES, ConvexPolygon, Rectangle, builtin_outline, rectangle_inertia
 
 __all__ = ["Params", "DEFAULT_INCLINE_DEG", "G_EARTH", "rectangle_inertia"]
 
@@ -50,6 +50,73 @@ _BOUNDS: dict[str, tuple[float, bool, float, float]] = {
     "I_o": (0.0, True, 0.0, math.inf),  # bounded above by the block's mass and size (below)
 }
 _FIELDS = tuple(_BOUNDS)
+#: The optional object outline (not a number: see :func:`polygon_shape`).
+_POLYGON = "polygon"
+_POLYGON_KEYS = ("name", "size", "vertices", "body_vertices")
+
+
+def _pairs(key: str, value: Any) -> list[list[float]]:
+    if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple)) and len(r) == 2 for r in value):
+        raise ValueError(f"polygon.{key}: expected a list of [x, y] pairs (got {value!r})"[:200])
+    return [[_as_number(f"polygon.{key}", a), _as_number(f"polygon.{key}", b)] for a, b in value]
+
+
+def polygon_spec(value: Any) -> dict[str, Any]:
+    """The canonical form of a ``polygon`` mapping (plain floats and lists), or a one-line
+    ``ValueError`` naming ``polygon.<key>``.
+
+    One of ``{name: <built-in>, size: <m, optional>}`` (:func:`~nonprehensile.model.shape.builtin_shape`),
+    ``{vertices: [[x, y], ...]}`` (an outline in any frame, uniform density:
+    :meth:`~nonprehensile.model.shape.ConvexPolygon.uniform`) or ``{body_vertices: [[x, y], ...]}``
+    (the corners in the body frame as they are: COM at the origin, counterclockwise, face 0
+    along +x; what :meth:`Params.with_shape` writes).
+    """
+    if not isinstance(value, Mapping):
+        raise ValueError(f"polygon: expected a mapping with name, vertices or body_vertices (got {type(value).__name__})")
+    for key in value:
+        if key not in _POLYGON_KEYS:
+            raise ValueError(f"polygon.{key}: unknown key (known: {', '.join(_POLYGON_KEYS)})")
+    given = [k for k in ("name", "vertices", "body_vertices") if k in value]
+    if len(given) != 1:
+        raise ValueError("polygon: give exactly one of name, vertices, body_vertices"
+                         + (f" (got {', '.join(given)})" if given else ""))
+    if "size" in value and given[0] != "name":
+        raise ValueError("polygon.size: only with polygon.name (a built-in shape)")
+    key = given[0]
+    if key == "name":
+        name = value["name"]
+        if name not in BUILTIN_SHAPES:
+            raise ValueError(f"polygon.name: unknown shape {name!r} (known: {', '.join(BUILTIN_SHAPES)})")
+        spec: dict[str, Any] = {"name": str(name)}
+        if value.get("size") is not None or "size" in value:
+            spec["size"] = _as_number("polygon.size", value["size"])
+        return spec
+    return {key: _pairs(key, value[key])}
+
+
+def polygon_shape(spec: Mapping[str, Any], mass: float, inertia: float | None = None) -> ConvexPolygon:
+    """The shape a canonical ``polygon`` spec (:func:`polygon_spec`) names, of mass ``mass`` and
+    inertia ``inertia`` (default the uniform polygon's); errors name ``polygon.<key>``."""
+    try:
+        if "name" in spec:
+            v = builtin_outline(spec["name"], spec.get("size"))
+            if spec["name"] in ("rectangle", "bar"):
+                return Rectangle(float(v[1, 0]), float(v[2, 1]), mass, inertia)
+            shape = ConvexPolygon.uniform(v, mass)
+        elif "vertices" in spec:
+            shape = ConvexPolygon.uniform(spec["vertices"], mass)
+        else:
+            return ConvexPolygon(spec["body_vertices"], mass, inertia)
+    except InputError as exc:
+        raise ValueError(f"polygon.{exc}") from None
+    return shape if inertia is None else ConvexPolygon(shape.vertices, mass, inertia)
+
+
+def _half_extents(shape: ConvexPolygon) -> tuple[float, float]:
+    # l_o, w_o of a polygon: the half-sizes of the smallest box about the COM (axes of B) that
+    # holds it; a rectangle's own half-sizes
+    v = shape.vertices
+    return float(abs(v[:, 0]).max()), float(abs(v[:, 1]).max())
 
 
 def _as_number(name: str, value: Any) -> float:
@@ -96,7 +163,16 @@ class Params(BaseModel):
         Palm semi-length and semi-thickness [m], defaults 0.10 and 0.01 (our choice: the
         thesis does not give a palm size).
     I_o : float
-        Object inertia about its COM [kg m^2], default ``m((2l_o)^2 + (2w_o)^2)/12``.
+        Object inertia about its COM [kg m^2], default ``m((2l_o)^2 + (2w_o)^2)/12`` (with
+        ``polygon``, the uniform polygon's).
+    polygon : mapping, optional
+        The object as any convex polygon (:func:`polygon_spec`): ``{name: hexagon, size: 0.06}``
+        (a built-in shape, :func:`~nonprehensile.model.shape.builtin_shape`), ``{vertices:
+        [[x, y], ...]}`` (an outline in any frame, uniform density) or ``{body_vertices: ...}``
+        (corners in the body frame as given).  Its mass is ``m``, its inertia ``I_o``.  Then
+        ``l_o`` and ``w_o`` are derived, not given: the polygon's half-extents about its COM
+        (the largest ``|x|``, ``|y|`` of a corner in B), and the palm fit is ``l_o < l_m``.
+        Absent (or None), the object is the ``2 l_o x 2 w_o`` rectangle, as always.
 
     Ranges (so that nothing downstream overflows, and the block fits the palm):
     ``m`` in [1e-6, 1e4] kg; ``mu`` in [0, 100]; ``g_earth`` in [1e-3, 1000] m/s^2 and
@@ -133,6 +209,7 @@ class Params(BaseModel):
     l_m: float = 0.10
     w_m: float = 0.01
     I_o: float = rectangle_inertia(0.075, 0.0255, 0.0225)
+    polygon: dict[str, Any] | None = None
 
     _shape: Any = PrivateAttr(default=None)
     _packed: tuple = PrivateAttr(default=())
@@ -152,14 +229,18 @@ class Params(BaseModel):
         return cls._validated(data)
 
     @staticmethod
-    def _validated(data: Mapping[str, Any]) -> dict[str, float]:
+    def _validated(data: Mapping[str, Any]) -> dict[str, Any]:
         # Validate by hand so that every error is one line starting with the field name
         # (pydantic's ValidationError is multi-line).
         for key in data:
             if not isinstance(key, str):
                 raise ValueError(f"params: parameter names must be strings (got {key!r})")
-            if key not in _FIELDS:
-                raise ValueError(f"{key}: unknown parameter (known: {', '.join(_FIELDS)})")
+            if key not in _FIELDS and key != _POLYGON:
+                raise ValueError(f"{key}: unknown parameter (known: {', '.join(_FIELDS)}, {_POLYGON})")
+        # the outline: absent (or None, as model_dump writes it) is the l_o x w_o rectangle
+        raw_polygon = data.get(_POLYGON)
+        spec = None if raw_polygon is None else polygon_spec(raw_polygon)
+        data = {k: v for k, v in data.items() if k != _POLYGON}
         # An explicit None is an error, not "the default": a file cut off after ``mu:`` must
         # not run on the thesis's friction.
         clean = {k: _as_number(k, v) for k, v in data.items()}
@@ -186,11 +267,29 @@ class Params(BaseModel):
                 raise ValueError(f"incline_deg: too small (in-plane gravity g_earth sin(incline) = {clean['g']:.3g} "
                                  f"m/s^2 < {_G_MIN:g}; nothing would hold the block on the palm)")
         m = clean.setdefault("m", 0.075)
+        if spec is not None:
+            # l_o, w_o are the polygon's half-extents about its COM (derived; given, they must agree)
+            shape = polygon_shape(spec, m, clean.get("I_o"))
+            for name, value in zip(("l_o", "w_o"), _half_extents(shape)):
+                if name in clean and not math.isclose(clean[name], value, rel_tol=1e-12, abs_tol=0.0):
+                    raise ValueError(f"{name}: set by polygon (its half-extent about the COM, {value:.12g} m; "
+                                     f"got {clean[name]!r}): leave it out")
+                clean[name] = value
+                try:
+                    _check_bound(name, value)
+                except ValueError as exc:
+                    raise ValueError(f"polygon: its half-extent {exc}") from None
+            clean["I_o"] = shape.inertia
+            clean[_POLYGON] = spec
         l_o = clean.setdefault("l_o", 0.0255)
         w_o = clean.setdefault("w_o", 0.0225)
         clean.setdefault("I_o", rectangle_inertia(m, l_o, w_o))
         l_m = clean.setdefault("l_m", 0.10)
         clean.setdefault("w_m", 0.01)
+        if spec is not None and not l_o < l_m:
+            name = "polygon" if "l_m" not in data else "l_m"
+            raise ValueError(f"{name}: the object (reaching {l_o:g} m along the palm from its COM) must fit "
+                             f"the palm (half-length l_m = {l_m:g} m)")
         if not l_o < l_m:
             # Both bottom corners of a flat block must rest on the palm (the palm-end guard
             # |s_x| = l_m ends every run at once otherwise).
@@ -209,7 +308,10 @@ class Params(BaseModel):
         import numpy as np
 
         # the fields feed the object's one shape; the model reads the shape, not l_o and w_o
-        self._shape = Rectangle(self.l_o, self.w_o, self.m, self.I_o)
+        if self.polygon is None:
+            self._shape = Rectangle(self.l_o, self.w_o, self.m, self.I_o)
+        else:
+            self._shape = polygon_shape(self.polygon, self.m, self.I_o)
         values = {k: float(getattr(self, k)) for k in _PACKED}
         values["I_o"] = self._shape.inertia
         # A plain tuple for the hot loops: attribute access on a pydantic model is slow.
@@ -234,32 +336,44 @@ class Params(BaseModel):
         return self.to_dict() == other.to_dict()
 
     def __hash__(self) -> int:
-        return hash(tuple(sorted(self.to_dict().items())))
+        if self.polygon is None:
+            return hash(tuple(sorted(self.to_dict().items())))
+        import json
+
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
 
     @property
-    def shape(self) -> Rectangle:
-        """The object's shape: a :class:`~nonprehensile.model.shape.Rectangle` ``2 l_o x 2 w_o``
-        of mass ``m`` and inertia ``I_o``, built once."""
+    def shape(self) -> ConvexPolygon:
+        """The object's shape, built once: without ``polygon`` a
+        :class:`~nonprehensile.model.shape.Rectangle` ``2 l_o x 2 w_o`` of mass ``m`` and inertia
+        ``I_o``; with it the polygon it names, of mass ``m`` and inertia ``I_o``."""
         return self._shape
 
-    def with_shape(self, shape: Rectangle) -> Params:
-        """These parameters with the object ``shape`` (its size, mass and inertia).
+    def with_shape(self, shape: ConvexPolygon) -> Params:
+        """These parameters with the object ``shape`` (its outline, mass and inertia).
 
-        A :class:`~nonprehensile.model.shape.Rectangle` is what the fields ``l_o``, ``w_o``,
-        ``m``, ``I_o`` (task and plan files) can hold: the copy's fields are the shape's, and its
-        ``shape`` equals ``shape``.
+        A :class:`~nonprehensile.model.shape.Rectangle` goes into the fields ``l_o``, ``w_o``,
+        ``m``, ``I_o`` (no ``polygon``); any other convex polygon into ``polygon:
+        {body_vertices: ...}`` with ``m`` and ``I_o`` (``l_o``, ``w_o`` then its half-extents).
+        Either way the copy's ``shape`` equals ``shape``.
 
         Examples
         --------
         >>> p = Params().with_shape(Rectangle(0.005, 0.02, 0.05))
         >>> (p.l_o, p.w_o, p.m), p.shape.rest_height(0)
         ((0.005, 0.02, 0.05), 0.02)
+        >>> t = ConvexPolygon([[-0.02, -0.01], [0.02, -0.01], [0.0, 0.02]], 0.05)
+        >>> q = Params().with_shape(t)
+        >>> q.shape == t, (q.l_o, q.w_o)
+        (True, (0.02, 0.02))
         """
-        if not isinstance(shape, Rectangle):
-            raise InputError(f"shape: expected a Rectangle (the shape Params' fields l_o, w_o hold), "
-                             f"got {type(shape).__name__}")
-        fields = {k: v for k, v in self.to_dict().items() if k != "incline_deg"}
-        return Params(**{**fields, "l_o": shape.l, "w_o": shape.w, "m": shape.mass, "I_o": shape.inertia})
+        if not isinstance(shape, ConvexPolygon):
+            raise InputError(f"shape: expected a ConvexPolygon, got {type(shape).__name__}")
+        fields = {k: v for k, v in self.to_dict().items() if k not in ("incline_deg", "l_o", "w_o", _POLYGON)}
+        if type(shape) is Rectangle:
+            return Params(**{**fields, "l_o": shape.l, "w_o": shape.w, "m": shape.mass, "I_o": shape.inertia})
+        return Params(**{**fields, _POLYGON: {"body_vertices": shape.vertices.tolist()},
+                         "m": shape.mass, "I_o": shape.inertia})
 
     @property
     def packed(self) -> tuple[float, ...]:
@@ -328,7 +442,13 @@ class Params(BaseModel):
                 raise ValueError("params: empty (null); give a mapping of parameters, or {} for the defaults")
         return cls.from_mapping(data)
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, Any]:
         """All fields as a plain ``dict`` (round-trips through :meth:`from_mapping`
-        except that ``g`` and ``incline_deg`` are both present and consistent)."""
-        return {k: float(getattr(self, k)) for k in _FIELDS}
+        except that ``g`` and ``incline_deg`` are both present and consistent); ``polygon``
+        (a copy of its canonical mapping) only when the object is one."""
+        out: dict[str, Any] = {k: float(getattr(self, k)) for k in _FIELDS}
+        if self.polygon is not None:
+            import json
+
+            out[_POLYGON] = json.loads(json.dumps(self.polygon))
+        return out

@@ -55,7 +55,8 @@ from .layout import (
     SH_REACH,
 )
 
-__all__ = ["ConvexPolygon", "Rectangle", "rectangle_inertia"]
+__all__ = ["ConvexPolygon", "Rectangle", "rectangle_inertia", "BUILTIN_SHAPES", "builtin_shape",
+           "builtin_outline"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -91,6 +92,42 @@ def _uniform_inertia(v: NDArray[np.float64], m: float) -> float:
     area = 0.5 * float(cross.sum())
     j = float((cross * (x * x + x * xn + xn * xn + y * y + y * yn + yn * yn)).sum()) / 12.0
     return m * j / area
+
+
+def _outline(vertices: Any) -> tuple[NDArray[np.float64], float]:
+    """The vertices as an (n, 2) float array and the signed area, or a one-line InputError."""
+    try:
+        v = np.array(vertices, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("vertices: expected a list of (x, y) pairs of numbers") from None
+    if v.ndim != 2 or v.shape[1] != 2:
+        raise InputError(f"vertices: expected a list of (x, y) pairs (got shape {v.shape})")
+    if v.shape[0] < 3:
+        raise InputError(f"vertices: a polygon needs at least 3 corners (got {v.shape[0]})")
+    if not np.all(np.isfinite(v)):
+        raise InputError("vertices: every coordinate must be finite")
+    x, y = v[:, 0], v[:, 1]
+    area = 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+    scale = float(np.max(np.abs(v - v.mean(axis=0)))) ** 2
+    if not abs(area) > 1e-12 * scale or scale == 0.0:
+        raise InputError(f"vertices: the polygon has zero area (area {area:.3g})")
+    if area < 0.0:
+        raise InputError("vertices: the corners run clockwise; give them counterclockwise")
+    e = np.roll(v, -1, axis=0) - v
+    en = np.roll(e, -1, axis=0)
+    turn = e[:, 0] * en[:, 1] - e[:, 1] * en[:, 0]
+    if not np.all(turn > 1e-12 * scale):
+        k = int(np.argmin(turn)) + 1
+        raise InputError(f"vertices: not strictly convex (corner {k % v.shape[0]} is reflex or collinear)")
+    return v, area
+
+
+def _centroid(v: NDArray[np.float64], area: float) -> NDArray[np.float64]:
+    # the shoelace centroid of a polygon of signed area ``area``
+    x, y = v[:, 0], v[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    return np.array([float(((x + xn) * cross).sum()), float(((y + yn) * cross).sum())]) / (6.0 * area)
 
 
 class ConvexPolygon:
@@ -160,6 +197,52 @@ class ConvexPolygon:
         self._rests = tuple(rests)
         self._reach = float(np.max(np.abs(v[:, 0]) + np.abs(v[:, 1])))
         self._packed = self._pack()
+
+    # ------------------------------------------------------------------ outline in any frame
+    @classmethod
+    def uniform(cls, vertices: Any, mass: float) -> ConvexPolygon:
+        """A uniform-density polygon from its outline given in any frame, with any origin.
+
+        The centroid and the polar moment of inertia about it are the exact shoelace sums; the
+        outline is translated so that the centroid is the origin and then, if the user's edge
+        from vertex 0 to vertex 1 does not already point along +x, turned about the centroid so
+        that it does: that edge is face 0 (the face resting on the palm at ``θ_o = 0``), and
+        the vertex order is kept.  (After a turn vertex 1's ``y`` is set to vertex 0's, a
+        change at round-off, so that face 0 lies exactly along +x.)
+
+        Parameters
+        ----------
+        vertices : array_like, shape (n, 2)
+            The corners, counterclockwise, ``n >= 3``, strictly convex.
+        mass : float
+            Mass in kg, > 0.
+
+        Raises
+        ------
+        InputError
+            One line naming ``vertices`` or ``mass``: fewer than 3 corners, a value not finite,
+            clockwise order, zero area, not strictly convex (a reflex or collinear corner),
+            the centroid not strictly inside.
+
+        Examples
+        --------
+        >>> t = ConvexPolygon.uniform([[0, 0], [3, 0], [0, 3]], 1.0)
+        >>> t.vertices.tolist(), t.inertia
+        ([[-1.0, -1.0], [2.0, -1.0], [-1.0, 2.0]], 2.0)
+        """
+        v, area = _outline(vertices)
+        if not (isinstance(mass, (int, float, np.integer, np.floating)) and not isinstance(mass, bool)
+                and math.isfinite(mass) and mass > 0.0):
+            raise InputError(f"mass: must be a finite number > 0 (got {mass!r})")
+        c = _centroid(v, area)
+        v = v - c
+        d = v[1] - v[0]
+        if not (d[1] == 0.0 and d[0] > 0.0):
+            phi = math.atan2(d[1], d[0])
+            cs, sn = math.cos(-phi), math.sin(-phi)
+            v = v @ np.array([[cs, sn], [-sn, cs]])
+            v[1, 1] = v[0, 1]
+        return cls(v, float(mass), _uniform_inertia(v, float(mass)))
 
     # ------------------------------------------------------------------ outline
     @property
@@ -287,3 +370,81 @@ class Rectangle(ConvexPolygon):
         """``round(theta_o / (pi/2))``: the quarter turns are equal, so the nearest rest angle
         is a rounding (the same as :meth:`ConvexPolygon.face_index`, in one operation)."""
         return int(round(float(theta_o) / (0.5 * math.pi)))
+
+
+# ---------------------------------------------------------------------- built-in shapes
+#: The built-in shapes' names (:func:`builtin_shape`).
+BUILTIN_SHAPES = ("rectangle", "triangle", "pentagon", "hexagon", "bar")
+#: The default block's half-sizes (Params' l_o, w_o) and its area.
+_BLOCK_L, _BLOCK_W = 0.0255, 0.0225
+_BLOCK_AREA = 4.0 * _BLOCK_L * _BLOCK_W
+#: The bar's length along the palm by default (half the default palm) and its aspect ratio.
+_BAR_LENGTH, _BAR_ASPECT = 0.10, 8.0
+
+
+def _regular(n: int, size: float | None) -> NDArray[np.float64]:
+    # a regular n-gon with face 0 (vertex 0 -> 1) at the bottom, extent ``size`` along x at
+    # θ_o = 0; by default the circumradius that gives it the default block's area
+    ang = -0.5 * math.pi - math.pi / n + 2.0 * math.pi * np.arange(n) / n
+    unit = np.column_stack([np.cos(ang), np.sin(ang)])
+    if size is None:
+        r = math.sqrt(_BLOCK_AREA / (0.5 * n * math.sin(2.0 * math.pi / n)))
+    else:
+        r = size / float(unit[:, 0].max() - unit[:, 0].min())
+    return r * unit
+
+
+def builtin_outline(name: str, size: float | None = None) -> NDArray[np.float64]:
+    """The outline (counterclockwise, face 0 first along +x) of a built-in shape.
+
+    ``size`` is the outline's extent along the palm when face 0 rests on it (m); by default
+    each shape has the default block's area (0.051 m x 0.045 m) except the bar, which is half
+    the default palm long (0.10 m x 0.0125 m).  See :func:`builtin_shape`.
+
+    Examples
+    --------
+    >>> np.round(builtin_outline("triangle", 0.06), 6).tolist()
+    [[-0.03, 0.0], [0.03, 0.0], [0.0, 0.051962]]
+    """
+    if name not in BUILTIN_SHAPES:
+        raise InputError(f"name: unknown shape {name!r} (known: {', '.join(BUILTIN_SHAPES)})")
+    if size is not None and not (isinstance(size, (int, float, np.integer, np.floating))
+                                 and not isinstance(size, bool) and math.isfinite(size) and size > 0.0):
+        raise InputError(f"size: must be a finite number > 0 (got {size!r})")
+    if name in ("rectangle", "bar"):
+        if name == "rectangle":
+            l, w = (_BLOCK_L, _BLOCK_W) if size is None else (0.5 * size, 0.5 * size * _BLOCK_W / _BLOCK_L)  # noqa: E741
+        else:
+            length = _BAR_LENGTH if size is None else float(size)
+            l, w = 0.5 * length, 0.5 * length / _BAR_ASPECT  # noqa: E741
+        return np.array([[-l, -w], [l, -w], [l, w], [-l, w]])
+    if name == "triangle":
+        s = math.sqrt(4.0 * _BLOCK_AREA / math.sqrt(3.0)) if size is None else float(size)
+        return np.array([[-0.5 * s, 0.0], [0.5 * s, 0.0], [0.0, 0.5 * math.sqrt(3.0) * s]])
+    return _regular(5 if name == "pentagon" else 6, size)
+
+
+def builtin_shape(name: str, mass: float = 0.075, size: float | None = None) -> ConvexPolygon:
+    """A built-in shape of uniform density: ``rectangle`` (the default block, 0.051 m x
+    0.045 m), ``triangle`` (equilateral), ``pentagon``, ``hexagon`` (regular) or ``bar``
+    (an 8:1 rectangle lying on its long face).
+
+    ``size`` is the extent along the palm when face 0 rests on it (m).  By default each shape
+    has the default block's area, 2.295e-3 m^2 (the same density at the default mass): the
+    triangle's side 0.0728 m, the pentagon's circumradius 0.0311 m (0.0591 m along the palm),
+    the hexagon's 0.0297 m (0.0594 m along the palm); the bar is 0.10 m x 0.0125 m (half the
+    default palm long).  All fit the default palm (0.20 m).  ``rectangle`` and ``bar`` are
+    :class:`Rectangle` s, the others :meth:`ConvexPolygon.uniform`.
+
+    Examples
+    --------
+    >>> builtin_shape("rectangle") == Rectangle(0.0255, 0.0225, 0.075)
+    True
+    >>> h = builtin_shape("hexagon")
+    >>> h.n_faces, round(float(np.ptp(h.vertices[:, 0])), 4)
+    (6, 0.0594)
+    """
+    v = builtin_outline(name, size)
+    if name in ("rectangle", "bar"):
+        return Rectangle(float(v[1, 0]), float(v[2, 1]), mass)
+    return ConvexPolygon.uniform(v, mass)

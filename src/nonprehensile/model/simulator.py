@@ -69,8 +69,14 @@ from nonprehensile.model.state import as_input as as_input_vector
 
 __all__ = ["ModelEvent", "ModelTrajectory", "simulate", "select_combination", "palm_object_system"]
 
-#: Faces a block can land on in one run (k π/2 for k in this range).
-_FACES = range(-4, 5)
+
+def _faces(params: Params) -> range:
+    """The faces a block can land on in one run: a full turn either way, ``-n .. n`` for an
+    ``n``-sided object (``range(-4, 5)`` for the rectangle)."""
+    n = params.shape.n_faces
+    return range(-n, n + 1)
+
+
 #: Longest horizon accepted [s] and most samples a run may record (``sample_dt``).
 MAX_T_FINAL = 1e5
 MAX_SAMPLES = 10_000_000
@@ -312,12 +318,13 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
                 notes.append(f"t={t:.6f}: {note}")
             if comb_next is None:
                 return None
-            if new_face not in _FACES:
+            if new_face not in faces:
                 return None
             return (comb_next, new_face), z
         return jump
 
-    for face in _FACES:
+    faces = _faces(params)
+    for face in faces:
         for comb in COMBINATIONS:
             gs = gs_of[(comb, face)] = combination_guards(params, comb, face=face)
             core_guards = tuple(
@@ -427,6 +434,7 @@ class _FastSystem:
 
     def __init__(self, params: Params) -> None:
         self.pk = pk = _kernel_pk(params)
+        faces = _faces(params)
         self.ctx = ctx = _RunContext()
         modes: dict[tuple[str, int], Mode] = {}
 
@@ -451,7 +459,7 @@ class _FastSystem:
                 ctx.events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
                 if note:
                     ctx.notes.append(f"t={t:.6f}: {note}")
-                if comb_next is None or new_face not in _FACES:
+                if comb_next is None or new_face not in faces:
                     return None
                 return (comb_next, new_face), z
             return jump
@@ -501,7 +509,7 @@ class _FastSystem:
             return _FastMode((comb, face), flow, guards=core_guards,
                              witness_vector=witness_vector, segment=segment, look_ahead=look_ahead)
 
-        for face in _FACES:
+        for face in faces:
             for comb in COMBINATIONS:
                 modes[(comb, face)] = make_mode(comb, face)
         self.system = HybridSystem(modes, priority=Priority.JUMP, name="palm–object system")
@@ -562,21 +570,22 @@ def _check_arguments(params, z0, inputs, t_final, combination, face, max_jumps, 
     if inputs is None:
         raise ValueError("inputs: a palm acceleration is needed (xdd_m, ydd_m, thdd_m)")
     u0 = as_input_vector(uin.right_limit(0.0, z), "inputs")
+    faces = _faces(params)
     if face is None:
         k0 = face_index(params, float(z[TH_O]))
     else:
-        if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or int(face) not in _FACES:
-            raise ValueError(f"face: expected an integer in [{_FACES[0]}, {_FACES[-1]}], got {face!r}")
+        if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or int(face) not in faces:
+            raise ValueError(f"face: expected an integer in [{faces[0]}, {faces[-1]}], got {face!r}")
         k0 = int(face)
         # the block must be within its roll of that face (the flip guard ends it where the next
         # face lands: the shape's exterior angle on that side)
         shape, d = params.shape, float(z[TH_O]) - params.shape.rest_angle(k0)
         if abs(d) > shape.exterior_angle(k0, 1 if d >= 0.0 else -1) + 1e-9:
             raise ValueError(f"face: {k0} does not rest under the block (theta_o = {float(z[TH_O]):.6g} rad)")
-    if k0 not in _FACES:
+    if k0 not in faces:
         shape = params.shape
-        lo = shape.rest_angle(_FACES[0]) - 0.5 * shape.exterior_angle(_FACES[0], -1)
-        hi = shape.rest_angle(_FACES[-1]) + 0.5 * shape.exterior_angle(_FACES[-1], 1)
+        lo = shape.rest_angle(faces[0]) - 0.5 * shape.exterior_angle(faces[0], -1)
+        hi = shape.rest_angle(faces[-1]) + 0.5 * shape.exterior_angle(faces[-1], 1)
         raise ValueError(f"z0: theta_o must be within [{lo:.4g}, {hi:.4g}] rad (got {float(z[TH_O]):.6g})")
     # The palm's surface is a segment: a corner on its line beyond the palm's end would be
     # taken as touching it (and the palm-end guard fires only on a crossing).
