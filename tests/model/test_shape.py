@@ -163,5 +163,7 @@ def test_bad_rectangle_and_params_shape():
         Rectangle(0.01, -0.01, M)
     with pytest.raises(InputError, match="^mass: must be > 0"):
         Rectangle(0.01, 0.01, 0.0)
-    with pytest.raises(InputError, match="^shape: expected a Rectangle"):
+    with pytest.raises(InputError, match="^shape: expected a ConvexPolygon"):
+        Params().with_shape("triangle")
+    with pytest.raises(ValueError, match="^polygon: the object .* must fit the palm"):
         Params().with_shape(ConvexPolygon([[-1.0, -1.0], [1.0, -1.0], [0.0, 1.0]], M))

@@ -287,8 +287,7 @@ class Params(BaseModel):
         l_m = clean.setdefault("l_m", 0.10)
         clean.setdefault("w_m", 0.01)
         if spec is not None and not l_o < l_m:
-            name = "polygon" if "l_m" not in data else "l_m"
-            raise ValueError(f"{name}: the object (reaching {l_o:g} m along the palm from its COM) must fit "
+            raise ValueError(f"polygon: the object (reaching {l_o:g} m along the palm from its COM) must fit "
                              f"the palm (half-length l_m = {l_m:g} m)")
         if not l_o < l_m:
             # Both bottom corners of a flat block must rest on the palm (the palm-end guard
