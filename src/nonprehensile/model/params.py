@@ -56,7 +56,8 @@ _POLYGON_KEYS = ("name", "size", "vertices", "body_vertices")
 
 
 def _pairs(key: str, value: Any) -> list[list[float]]:
-    if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple)) and len(r) == 2 for r in value):
+    if not isinstance(value, (list, tuple)) or not all(
+            isinstance(r, (list, tuple)) and len(r) == 2 for r in value):
         raise ValueError(f"polygon.{key}: expected a list of [x, y] pairs (got {value!r})"[:200])
     return [[_as_number(f"polygon.{key}", a), _as_number(f"polygon.{key}", b)] for a, b in value]
 
@@ -72,7 +73,8 @@ def polygon_spec(value: Any) -> dict[str, Any]:
     along +x; what :meth:`Params.with_shape` writes).
     """
     if not isinstance(value, Mapping):
-        raise ValueError(f"polygon: expected a mapping with name, vertices or body_vertices (got {type(value).__name__})")
+        raise ValueError("polygon: expected a mapping with name, vertices or body_vertices "
+                         f"(got {type(value).__name__})")
     for key in value:
         if key not in _POLYGON_KEYS:
             raise ValueError(f"polygon.{key}: unknown key (known: {', '.join(_POLYGON_KEYS)})")
@@ -243,7 +245,7 @@ class Params(BaseModel):
         data = {k: v for k, v in data.items() if k != _POLYGON}
         # An explicit None is an error, not "the default": a file cut off after ``mu:`` must
         # not run on the thesis's friction.
-        clean = {k: _as_number(k, v) for k, v in data.items()}
+        clean: dict[str, Any] = {k: _as_number(k, v) for k, v in data.items()}
         for k, v in clean.items():
             _check_bound(k, v)
         g_earth = clean.setdefault("g_earth", G_EARTH)
@@ -270,7 +272,7 @@ class Params(BaseModel):
         if spec is not None:
             # l_o, w_o are the polygon's half-extents about its COM (derived; given, they must agree)
             shape = polygon_shape(spec, m, clean.get("I_o"))
-            for name, value in zip(("l_o", "w_o"), _half_extents(shape)):
+            for name, value in zip(("l_o", "w_o"), _half_extents(shape), strict=True):
                 if name in clean and not math.isclose(clean[name], value, rel_tol=1e-12, abs_tol=0.0):
                     raise ValueError(f"{name}: set by polygon (its half-extent about the COM, {value:.12g} m; "
                                      f"got {clean[name]!r}): leave it out")
