@@ -64,7 +64,12 @@ def swept_task(task_data: dict[str, Any], param: str, value: Any) -> Any:
         params[name] = kind(value)
     elif where == "size":
         base = Params.from_mapping(params)
-        params["l_o"], params["w_o"] = base.l_o * float(value), base.w_o * float(value)
+        if base.polygon is not None:  # a polygon's l_o, w_o are derived from it: scale the outline
+            params.pop("l_o", None)
+            params.pop("w_o", None)
+            params["polygon"] = _scaled_polygon(base.polygon, float(value))
+        else:
+            params["l_o"], params["w_o"] = base.l_o * float(value), base.w_o * float(value)
         if "I_o" in params:
             params["I_o"] = float(params["I_o"]) * float(value) ** 2
     else:
@@ -74,6 +79,20 @@ def swept_task(task_data: dict[str, Any], param: str, value: Any) -> Any:
         return task_from_mapping(data, "task")
     except ValueError as exc:
         raise ValueError(f"values: {name} = {value:g}: {exc}") from None
+
+
+def _scaled_polygon(spec: dict[str, Any], factor: float) -> dict[str, Any]:
+    """A ``Params.polygon`` mapping with its outline ``factor`` times as large."""
+    if "name" in spec:
+        from nonprehensile.model.shape import builtin_outline
+
+        size = spec.get("size")
+        if size is None:
+            x = builtin_outline(spec["name"])[:, 0]
+            size = float(x.max() - x.min())
+        return {"name": spec["name"], "size": float(size) * factor}
+    key = "vertices" if "vertices" in spec else "body_vertices"
+    return {key: [[float(x) * factor, float(y) * factor] for x, y in spec[key]]}
 
 
 def sweep_study(task: Any, param: str, values: Sequence[float], seeds: int, *, planner: str = "rg-rrt",

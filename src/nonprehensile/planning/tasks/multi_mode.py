@@ -194,7 +194,7 @@ class HybridTask(_Strict):
     kind: Literal["multi-mode"] = "multi-mode"
     name: NameText = "task"
     description: DescriptionText = ""
-    params: dict[str, float] = Field(default_factory=dict)
+    params: dict[str, Any] = Field(default_factory=dict)  # numbers, and polygon (a mapping)
     start: HybridStart = HybridStart()
     goal: HybridGoal = HybridGoal()
     via: tuple[ViaRegion, ...] = ()

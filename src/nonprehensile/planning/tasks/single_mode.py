@@ -130,7 +130,7 @@ class Task(_Strict):
     description: DescriptionText = ""
     mode: Literal[MODE_NAMES] = "grasp"  # the model's modes (planning.result.MODE_NAMES)
     combination: str | None = None
-    params: dict[str, float] = Field(default_factory=dict)
+    params: dict[str, Any] = Field(default_factory=dict)  # numbers, and polygon (a mapping)
     start: StateSpec = StateSpec()
     goal: StateSpec = StateSpec(x=-0.2, y=0.1, theta=-math.pi / 12)
     palm_start: StateSpec = StateSpec()
@@ -230,7 +230,8 @@ class Task(_Strict):
             except ValueError as exc:  # "m: must be > 0" -> "params.m: must be > 0"
                 msg = str(exc)
                 raise ValueError(msg if msg.startswith("params: ") else f"params.{msg}") from None
-            data = {**data, "params": {k: float(getattr(physical, k)) for k in given}}
+            data = {**data, "params": {k: physical.polygon if k == "polygon" else float(getattr(physical, k))
+                                       for k in given}}
         task = handler(data)
         task._physical = physical if physical is not None else Params.from_mapping(task.params)
         problem = task._physical_problem()
