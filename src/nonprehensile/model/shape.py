@@ -228,7 +228,7 @@ class ConvexPolygon:
         --------
         >>> t = ConvexPolygon.uniform([[0, 0], [3, 0], [0, 3]], 1.0)
         >>> t.vertices.tolist(), t.inertia
-        ([[-1.0, -1.0], [2.0, -1.0], [-1.0, 2.0]], 2.0)
+        ([[-1.0, -1.0], [2.0, -1.0], [-1.0, 2.0]], 1.0)
         """
         v, area = _outline(vertices)
         if not (isinstance(mass, (int, float, np.integer, np.floating)) and not isinstance(mass, bool)
