@@ -244,3 +244,21 @@ def test_a_hexagon_flung_off_its_corner_never_sinks_into_the_palm():
         ys = z[1] + (np.array([[c, -s], [s, c]]) @ p.shape.vertices.T)[1] - p.w_m
         deepest = min(deepest, float(ys.min()))
     assert deepest >= -1e-6, deepest                   # found: -0.0495 m (corner 4) at t = 0.2 s
+
+
+def test_a_scenario_names_a_polygon():
+    from nonprehensile.model.scenarios import Scenario
+
+    def scenario(theta):
+        return Scenario.model_validate({
+            "name": "hexagon-rocks", "params": {"polygon": {"name": "hexagon"}},
+            "initial": {"object": {"rest_on": "A", "theta": theta}},
+            "inputs": {"times": [0.0], "values": [[0.0, 0.0, 0.0]]}, "duration": 1.0})
+
+    sc = scenario(0.3)
+    assert sc.model_params.shape == builtin_shape("hexagon")
+    traj = simulate(sc.model_params, sc.initial_state(), sc.palm_input, sc.duration)
+    _check_events(sc.model_params, traj)
+    _at_rest_on(sc.model_params, traj, 0)
+    with pytest.raises(ValueError, match=r"initial.object.theta: a tilt on corner A must be less than the exterior angle 1.0472"):
+        scenario(1.2)

@@ -296,6 +296,14 @@ def contact_claim_problem(params: Params, z: np.ndarray, claim: str, who: str,
 def _initial_problem(params: Params, init: Initial) -> str:
     """One line naming the ``initial.object`` field that contradicts ``rest_on``, or ''."""
     o = init.object
+    if o.rest_on in ("A", "B"):
+        # tilted on face 0's corner as far as the next face lands at most (a quarter turn for a
+        # rectangle, ObjectInit's own bound; less for a polygon of more sides)
+        sign = 1 if o.rest_on == "A" else -1
+        ext = params.shape.exterior_angle(0, sign)
+        if sign * o.theta >= ext:
+            return (f"initial.object.theta: a tilt on corner {o.rest_on} must be less than the exterior angle "
+                    f"{ext:.6g} rad in magnitude (where the next face lands; got {o.theta})")
     z = scenario_state(params, init)
     face = face_index(params, o.theta)
     if o.rest_on == "flat":
