@@ -262,3 +262,13 @@ def test_a_scenario_names_a_polygon():
     _at_rest_on(sc.model_params, traj, 0)
     with pytest.raises(ValueError, match=r"initial.object.theta: a tilt on corner A must be less than the exterior angle 1.0472"):
         scenario(1.2)
+
+
+def test_the_hexagon_roll_compiled_matches_the_reference():
+    p = Params(polygon={"name": "hexagon"})
+    z0 = _on_corner_a(p, 0.3, 8.0)
+    fast, ref = simulate(p, z0, _ZERO, 1.0, fast=True), simulate(p, z0, _ZERO, 1.0, fast=False)
+    assert [(e.source, e.target, e.guard) for e in fast.events] == [(e.source, e.target, e.guard) for e in ref.events]
+    assert max(abs(a.t - b.t) for a, b in zip(fast.events, ref.events)) <= 1e-9
+    np.testing.assert_allclose(fast.final_state, ref.final_state, atol=1e-9, rtol=0)
+    np.testing.assert_array_equal(fast.faces[[0, -1]], ref.faces[[0, -1]])
