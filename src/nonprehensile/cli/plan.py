@@ -51,47 +51,12 @@ DEFAULT_NEAREST = "grid"
 MAX_TIME_LIMIT_S = 86_400.0
 
 
-class _Objectives(Sequence[str]):
-    """The cost objectives (:data:`nonprehensile.planning.cost.OBJECTIVES`), read at use: building
-    the parser imports no planning code."""
-
-    @staticmethod
-    def _names() -> tuple[str, ...]:
-        from nonprehensile.planning.cost import OBJECTIVES
-
-        return OBJECTIVES
-
-    @overload
-    def __getitem__(self, i: int) -> str: ...
-    @overload
-    def __getitem__(self, i: slice) -> Sequence[str]: ...
-    def __getitem__(self, i: int | slice) -> str | Sequence[str]:
-        return self._names()[i]
-
-    def __len__(self) -> int:
-        return len(self._names())
-
-
-class PlannerNames(Sequence[str]):
-    """The planner registry's names (:func:`nonprehensile.planning.registry.names`, with its
-    filters), read at every use: building the parser imports no planning code, and a planner
-    registered after the parser was built is a choice too.
-
-    Examples
-    --------
-    >>> tuple(PlannerNames(tree=True))
-    ('rg-rrt', 'rrt')
-    >>> "ompl-est" in PlannerNames(), "ompl-est" in PlannerNames(multi_mode=True)
-    (True, False)
-    """
-
-    def __init__(self, *, tree: bool | None = None, multi_mode: bool | None = None) -> None:
-        self._filters = {"tree": tree, "multi_mode": multi_mode}
+class _LazyNames(Sequence[str]):
+    """A sequence of names read from planning code at every use (:meth:`names`): building the
+    parser imports no planning code, and what is added after it was built is a choice too."""
 
     def names(self) -> tuple[str, ...]:
-        from nonprehensile.planning import registry
-
-        return registry.names(**self._filters)
+        raise NotImplementedError
 
     @overload
     def __getitem__(self, i: int) -> str: ...
@@ -112,10 +77,41 @@ class PlannerNames(Sequence[str]):
     def __eq__(self, other: object) -> bool:
         return tuple(self) == tuple(other) if isinstance(other, Sequence) else NotImplemented
 
-    __hash__ = None  # type: ignore[assignment]  # equal to tuples, mutable as the registry is
+    __hash__ = None  # type: ignore[assignment]  # equal to tuples, mutable as what it reads is
 
     def __repr__(self) -> str:
-        return f"PlannerNames({self.names()!r})"
+        return f"{type(self).__name__}({self.names()!r})"
+
+
+class _Objectives(_LazyNames):
+    """The cost objectives (:data:`nonprehensile.planning.cost.OBJECTIVES`)."""
+
+    def names(self) -> tuple[str, ...]:
+        from nonprehensile.planning.cost import OBJECTIVES
+
+        return OBJECTIVES
+
+
+class PlannerNames(_LazyNames):
+    """The planner registry's names (:func:`nonprehensile.planning.registry.names`, with its
+    filters), read at every use: building the parser imports no planning code, and a planner
+    registered after the parser was built is a choice too.
+
+    Examples
+    --------
+    >>> tuple(PlannerNames(tree=True))
+    ('rg-rrt', 'rrt')
+    >>> "ompl-est" in PlannerNames(), "ompl-est" in PlannerNames(multi_mode=True)
+    (True, False)
+    """
+
+    def __init__(self, *, tree: bool | None = None, multi_mode: bool | None = None) -> None:
+        self._filters = {"tree": tree, "multi_mode": multi_mode}
+
+    def names(self) -> tuple[str, ...]:
+        from nonprehensile.planning import registry
+
+        return registry.names(**self._filters)
 
 
 #: ``--planner``'s choices: the registry's planners (OMPL's: single-mode tasks only).
