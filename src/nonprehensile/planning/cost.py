@@ -99,22 +99,15 @@ class PlanCost:
 
 
 def _step_margin(comb: str, forces: np.ndarray, mu: float, weight: float) -> float:
-    """The step's smallest contact margin ``s`` (module docstring); letters of ``comb``: corner
-    A's then B's role, F fixed, L/R sliding, N none."""
+    """The step's smallest contact margin ``s`` (module docstring), over the contacts
+    :func:`~nonprehensile.planning.margins.contact_terms` names."""
     from nonprehensile.model.layout import F_A, F_B, N_A, N_B
+    from nonprehensile.planning.margins import contact_terms
 
-    f, n = (forces[F_A], forces[F_B]), (forces[N_A], forces[N_B])
-    s = 1.0
-    for i, role in enumerate(comb):
-        if role != "N":
-            s = min(s, n[i] / weight)
-    if comb == "FF":  # the grasp: the cone on the totals
-        total = n[0] + n[1]
-        s = min(s, 1.0 - abs(f[0] + f[1]) / (mu * total) if total > 0.0 else 0.0)
-    else:
-        for i, role in enumerate(comb):
-            if role == "F":
-                s = min(s, 1.0 - abs(f[i]) / (mu * n[i]) if n[i] > 0.0 else 0.0)
+    normals, sticking = contact_terms(comb, {"A": (forces[F_A], forces[N_A]), "B": (forces[F_B], forces[N_B])})
+    s = min([1.0, *(n / weight for _, n in normals)])
+    for _, f, n in sticking:
+        s = min(s, 1.0 - abs(f) / (mu * n) if n > 0.0 else 0.0)
     return min(max(s, 0.0), 1.0)
 
 
