@@ -532,6 +532,33 @@ class MujocoResult:
         return self.combination[-1]
 
 
+class PeriodMean:
+    """The corner forces applied during each MuJoCo step and the contact points' slip at its
+    end, summed over the steps of one sample period: what the classifier reads as the
+    period's mean (:meth:`PalmBlockSim.classify`)."""
+
+    def __init__(self, corners: Any) -> None:
+        self.forces = {k: np.zeros(2) for k in corners}
+        self.slips = {k: np.zeros(2) for k in corners}
+        self.n = 0
+
+    def add(self, sim: PalmBlockSim) -> None:
+        """Add the step ``sim`` has just taken."""
+        for k, f in sim.corner_forces().items():
+            self.forces[k] += f
+        for k, v in sim.corner_slips().items():
+            self.slips[k] += v
+        self.n += 1
+
+    def take(self) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """The means (forces, slips) over the steps added, and a fresh start (``n`` > 0)."""
+        mean = ({k: v / self.n for k, v in self.forces.items()}, {k: v / self.n for k, v in self.slips.items()})
+        for v in (*self.forces.values(), *self.slips.values()):
+            v[:] = 0.0
+        self.n = 0
+        return mean
+
+
 class PalmBlockSim:
     """Stateful MuJoCo simulator; one instance can be reused for many runs (bisection)."""
 
@@ -582,21 +609,24 @@ class PalmBlockSim:
         d.qpos[self._blk_q] = obj_w[BW_POSE]
         d.qvel[self._blk_v] = obj_w[BW_TWIST]
 
-    def _obj_world(self) -> np.ndarray:
+    def object_world(self) -> np.ndarray:
+        """The block's state in W (x, y, θ, ẋ, ẏ, θ̇) from MuJoCo's body (and the palm's, in
+        the palm frame)."""
         d = self.data
         if self.palm_frame:
             z = np.concatenate([d.qpos[self._blk_q], d.qvel[self._blk_v], self._palm_state])
             return object_world_from_z(z)
         return np.concatenate([d.qpos[self._blk_q], d.qvel[self._blk_v]])
 
-    def _palm_world(self) -> np.ndarray:
+    def palm_world(self) -> np.ndarray:
+        """The palm's state in W (x, y, θ, ẋ, ẏ, θ̇)."""
         d = self.data
         if self.palm_frame:
             return self._palm_state.copy()
         return np.concatenate([d.qpos[self._palm_q], d.qvel[self._palm_v]])
 
-    def _corner_forces(self) -> dict[str, np.ndarray]:
-        """Contact force on each corner sphere, in M (tangential x, normal y)."""
+    def corner_forces(self) -> dict[str, np.ndarray]:
+        """The contact force on each corner sphere now, in M (tangential x, normal y), by vertex."""
         d, m = self.data, self.model
         out = {k: np.zeros(2) for k in self._corners}
         R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[BW_TH]])
@@ -639,9 +669,11 @@ class PalmBlockSim:
             res[k] = (np.array([sM[_ALONG], sM[_NORMAL] - p.w_m]), sdM)
         return res
 
-    def _slips(self) -> dict[str, np.ndarray]:
-        """Each corner's slip velocity in M now (see :meth:`_corner_kinematics`)."""
-        return {k: v for k, (_, v) in self._corner_kinematics(self._obj_world(), self._palm_world()).items()}
+    def corner_slips(self) -> dict[str, np.ndarray]:
+        """Each corner's slip velocity now, in M, at its contact point (the block's point at
+        the sphere's lowest point relative to the palm surface; :meth:`_corner_kinematics`), by
+        vertex."""
+        return {k: v for k, (_, v) in self._corner_kinematics(self.object_world(), self.palm_world()).items()}
 
     # ---- corner roles -----------------------------------------------------------------------
     def face_roles(self, face: int) -> tuple[str, str]:
@@ -670,9 +702,9 @@ class PalmBlockSim:
         its normal force is above ``normal_force_rel``·m·g or its gap is under
         ``ClassifyThresholds.touch_gap`` (a start whose contact forces have not built up yet).
         """
-        forces = self._corner_forces() if mean is None else mean
+        forces = self.corner_forces() if mean is None else mean
         n_min = self.thresholds.normal_force_rel * self.params.m * self.params.g
-        obj, palm = self._obj_world(), self._palm_world()
+        obj, palm = self.object_world(), self.palm_world()
         z = z_from_world(obj, palm)
         nearest = int(self.params.shape.face_index(float(z[TH_O])))
         if nearest != self._face:
@@ -709,25 +741,19 @@ class PalmBlockSim:
         max_pos_err = 0.0
         max_vel_err = 0.0
 
-        acc = {k: np.zeros(2) for k in self._corners}
-        acc_slip = {k: np.zeros(2) for k in self._corners}
-        nacc = [0]
+        period = PeriodMean(self._corners)
 
         def sample(t, u):
-            obj_w = self._obj_world()
-            palm_w = self._palm_world()
+            obj_w = self.object_world()
+            palm_w = self.palm_world()
             z = z_from_world(obj_w, palm_w)
-            forces = self._corner_forces()
+            forces = self.corner_forces()
             kin = self._corner_kinematics(obj_w, palm_w)
-            if nacc[0]:
-                mean = {k: v / nacc[0] for k, v in acc.items()}
-                mean_slip = {k: v / nacc[0] for k, v in acc_slip.items()}
-            else:
+            if period.n:
+                mean, mean_slip = period.take()
+            else:  # the start: nothing to average yet
                 mean = {k: v.copy() for k, v in forces.items()}
                 mean_slip = {k: v.copy() for k, (_, v) in kin.items()}
-            for v in (*acc.values(), *acc_slip.values()):
-                v[:] = 0.0
-            nacc[0] = 0
             face = self.track_face(mean)
             ts.append(t)
             zs_.append(z)
@@ -742,11 +768,7 @@ class PalmBlockSim:
             t = (k - 1) * h
             u = np.asarray(accel_profile(t), dtype=float)
             palm, pos_err, vel_err = self.substep(palm, u, reset_palm=reset_palm)
-            for kk, fv in self._corner_forces().items():  # forces applied during this step
-                acc[kk] += fv
-            for kk, sv in self._slips().items():  # slip at the step's end
-                acc_slip[kk] += sv
-            nacc[0] += 1
+            period.add(self)
             max_pos_err = max(max_pos_err, pos_err)
             max_vel_err = max(max_vel_err, vel_err)
             if k % every == 0 or k == n_steps:
@@ -786,7 +808,7 @@ class PalmBlockSim:
         self._set_state(object_world_from_z(still, p), hold)
 
         def lowest_gap() -> float:  # the lowest corner's gap above the palm surface
-            kin = self._corner_kinematics(self._obj_world(), self._palm_world())
+            kin = self._corner_kinematics(self.object_world(), self.palm_world())
             return min(pos[_NORMAL] for pos, _ in kin.values())
 
         if settle > 0 and (not moving or settle_moving):
@@ -835,24 +857,6 @@ class PalmBlockSim:
                 d.qvel[self._palm_v] = pv
         return np.concatenate([pq, pv]), pos_err, vel_err
 
-    def object_world(self) -> np.ndarray:
-        """The block's state in W (x, y, θ, ẋ, ẏ, θ̇) from MuJoCo's body (and the palm's, in
-        the palm frame)."""
-        return self._obj_world()
-
-    def palm_world(self) -> np.ndarray:
-        """The palm's state in W (x, y, θ, ẋ, ẏ, θ̇)."""
-        return self._palm_world()
-
-    def corner_forces(self) -> dict[str, np.ndarray]:
-        """The contact force on each corner sphere now, in M (tangential, normal), by vertex."""
-        return self._corner_forces()
-
-    def corner_slips(self) -> dict[str, np.ndarray]:
-        """Each corner's slip velocity now, in M, at its contact point (the block's point at
-        the sphere's lowest point relative to the palm surface), by vertex."""
-        return self._slips()
-
     def classify(self, mean: dict[str, np.ndarray] | None = None,
                  mean_slip: dict[str, np.ndarray] | None = None) -> str:
         """The contact combination now (after ``mujoco.mj_forward``), from MuJoCo's contacts:
@@ -860,10 +864,10 @@ class PalmBlockSim:
         classified (:meth:`classify_corner`); ``mean`` the corner forces and ``mean_slip`` the
         contact points' slip velocities averaged over the interval ending now (default the
         instantaneous ones)."""
-        forces = self._corner_forces()
+        forces = self.corner_forces()
         mean = forces if mean is None else mean
         self.track_face(mean)
-        kin = self._corner_kinematics(self._obj_world(), self._palm_world())
+        kin = self._corner_kinematics(self.object_world(), self.palm_world())
         return self._combination(self._corner_summary(forces, kin, mean, mean_slip))
 
     def _combination(self, summ: dict[str, dict[str, float]]) -> str:

@@ -30,17 +30,25 @@ Examples
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nonprehensile import checks
 from nonprehensile.control.plant import PlantState, PlantStep, check_dt
 from nonprehensile.model.layout import BW_POSE
 from nonprehensile.model.state import as_input, as_state
 
-from .mujoco_model import COMBINATIONS, ClassifyThresholds, MujocoSettings, PalmBlockSim, mujoco, z_from_world
+from .mujoco_model import (
+    COMBINATIONS,
+    ClassifyThresholds,
+    MujocoSettings,
+    PalmBlockSim,
+    PeriodMean,
+    mujoco,
+    z_from_world,
+)
 
 __all__ = ["MujocoPlant", "DEFAULT_SETTLE_S"]
 
@@ -81,9 +89,7 @@ class MujocoPlant:
 
     def __init__(self, world: Any, *, settings: MujocoSettings | None = None,
                  thresholds: ClassifyThresholds | None = None, settle: float = DEFAULT_SETTLE_S) -> None:
-        if isinstance(settle, bool) or not isinstance(settle, (int, float)) or not math.isfinite(settle) \
-                or not 0.0 <= settle <= 1.0:
-            raise ValueError(f"settle: must be in [0, 1] s (got {settle!r})")
+        settle = checks.number("settle", settle, low=0.0, high=1.0, strict=False)  # s
         self.world = world
         self.sim = PalmBlockSim(world, settings, thresholds)
         self.settle = float(settle)
@@ -103,8 +109,7 @@ class MujocoPlant:
         it starts on (whose corners play A and B), kept while its contact lasts
         (:meth:`~.mujoco_model.PalmBlockSim.track_face`)."""
         z = np.array(as_state(z0, "z0"), dtype=float)
-        if combination not in COMBINATIONS:
-            raise ValueError(f"combination: expected one of {', '.join(COMBINATIONS)}, got {combination!r}")
+        checks.choice("combination", combination, COMBINATIONS)
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or face < 0:
             raise ValueError(f"face: expected a non-negative integer, got {face!r}")
         self._palm = self.sim.start(z, self.settle, settle_moving=True, face=int(face))
@@ -134,25 +139,18 @@ class MujocoPlant:
         dt = check_dt(dt)
         sim = self.sim
         n = max(1, int(round(dt / self.timestep)))
-        acc = {k: np.zeros(2) for k in sim.corner_forces()}
-        acc_slip = {k: np.zeros(2) for k in acc}
-        done = 0
+        period = PeriodMean(sim.corner_forces())
         for _ in range(n):
             palm, _, _ = sim.substep(palm, u)
-            done += 1
-            for k, f in sim.corner_forces().items():  # the forces applied during this step
-                acc[k] += f
-            for k, v in sim.corner_slips().items():  # the contact points' slip at its end
-                acc_slip[k] += v
+            period.add(sim)
             if not self._finite():
                 break
         self._palm = palm
-        elapsed = done * self.timestep
+        elapsed = period.n * self.timestep
         if not self._finite():
             return PlantStep(elapsed, True, "MuJoCo's state is no longer finite (it diverged)")
         mujoco.mj_forward(sim.model, sim.data)
-        self._combination = sim.classify({k: v / done for k, v in acc.items()},
-                                         {k: v / done for k, v in acc_slip.items()})
+        self._combination = sim.classify(*period.take())
         self._face = self._face_now()
         return PlantStep(elapsed)
 
