@@ -13,13 +13,14 @@ Examples
 >>> make_plant("bullet", Params())
 Traceback (most recent call last):
 ...
-ValueError: plant: expected one of simulator, mujoco, got 'bullet'
+nonprehensile.errors.InputError: plant: expected one of simulator, mujoco, got 'bullet'
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from nonprehensile import checks
 from nonprehensile.errors import PlantUnavailable
 
 from .plant import Plant, SimulatedPlant
@@ -36,8 +37,7 @@ MUJOCO_EXTRA = "validation"
 def check_plant(name: object) -> str:
     """``name`` if it is a plant that can run here; a one-line ``ValueError`` for an unknown
     name, :class:`~nonprehensile.errors.PlantUnavailable` when what it needs is missing."""
-    if not isinstance(name, str) or name not in PLANTS:
-        raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {name!r}")
+    name = checks.choice("plant", name, PLANTS)
     if name == "mujoco":
         try:
             import mujoco  # noqa: F401
