@@ -84,11 +84,24 @@ def rectangle_inertia(m: float, l_o: float, w_o: float) -> float:
     return m * ((2.0 * l_o) ** 2 + (2.0 * w_o) ** 2) / 12.0
 
 
-def _uniform_inertia(v: NDArray[np.float64], m: float) -> float:
-    # polar second moment of a uniform polygon about the origin (the shoelace sum), per unit area
+def _shoelace(v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    # each corner's coordinates, the next corner's, and their cross products: the terms of the
+    # shoelace sums (area, centroid, second moment)
     x, y = v[:, 0], v[:, 1]
     xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
+    return x, y, xn, yn, x * yn - xn * y
+
+
+def _turns(v: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    # the edges and the cross product of each edge with the next (> 0: a left turn, convex)
+    e = np.roll(v, -1, axis=0) - v
+    en = np.roll(e, -1, axis=0)
+    return e, e[:, 0] * en[:, 1] - e[:, 1] * en[:, 0]
+
+
+def _uniform_inertia(v: NDArray[np.float64], m: float) -> float:
+    # polar second moment of a uniform polygon about the origin (the shoelace sum), per unit area
+    x, y, xn, yn, cross = _shoelace(v)
     area = 0.5 * float(cross.sum())
     j = float((cross * (x * x + x * xn + xn * xn + y * y + y * yn + yn * yn)).sum()) / 12.0
     return m * j / area
@@ -106,16 +119,13 @@ def _outline(vertices: Any) -> tuple[NDArray[np.float64], float]:
         raise InputError(f"vertices: a polygon needs at least 3 corners (got {v.shape[0]})")
     if not np.all(np.isfinite(v)):
         raise InputError("vertices: every coordinate must be finite")
-    x, y = v[:, 0], v[:, 1]
-    area = 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+    area = 0.5 * float(_shoelace(v)[4].sum())
     scale = float(np.max(np.abs(v - v.mean(axis=0)))) ** 2
     if not abs(area) > 1e-12 * scale or scale == 0.0:
         raise InputError(f"vertices: the polygon has zero area (area {area:.3g})")
     if area < 0.0:
         raise InputError("vertices: the corners run clockwise; give them counterclockwise")
-    e = np.roll(v, -1, axis=0) - v
-    en = np.roll(e, -1, axis=0)
-    turn = e[:, 0] * en[:, 1] - e[:, 1] * en[:, 0]
+    turn = _turns(v)[1]
     if not np.all(turn > 1e-12 * scale):
         k = int(np.argmin(turn)) + 1
         raise InputError(f"vertices: not strictly convex (corner {k % v.shape[0]} is reflex or collinear)")
@@ -124,9 +134,7 @@ def _outline(vertices: Any) -> tuple[NDArray[np.float64], float]:
 
 def _centroid(v: NDArray[np.float64], area: float) -> NDArray[np.float64]:
     # the shoelace centroid of a polygon of signed area ``area``
-    x, y = v[:, 0], v[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
+    x, y, xn, yn, cross = _shoelace(v)
     return np.array([float(((x + xn) * cross).sum()), float(((y + yn) * cross).sum())]) / (6.0 * area)
 
 
@@ -157,8 +165,7 @@ class ConvexPolygon:
             raise InputError(f"vertices: expected n >= 3 finite (x, y) pairs (got shape {v.shape})")
         if not (math.isfinite(mass) and mass > 0.0):
             raise InputError(f"mass: must be > 0 (got {mass!r})")
-        e = np.roll(v, -1, axis=0) - v
-        turn = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
+        e, turn = _turns(v)
         if not np.all(turn > 0.0):
             raise InputError("vertices: must be a strictly convex polygon, counterclockwise")
         # the origin is the COM: it must lie strictly inside (left of every edge)
