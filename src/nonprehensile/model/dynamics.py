@@ -27,7 +27,7 @@ force is in the total cone, and the proportional split is one whenever one exist
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -94,6 +94,7 @@ __all__ = [
     "grasp_normal_forces",
     "geometrically_possible",
     "corner_state",
+    "contact_terms",
 ]
 
 
@@ -328,6 +329,32 @@ def _solution(params, z, u, combination, face) -> ContactSolution:
         margins=MappingProxyType({name: v for name, v, _ in margins}),
         violations=viol,
     )
+
+
+def contact_terms(comb: str, forces: Mapping[str, Sequence[float]]
+                  ) -> tuple[list[tuple[str, float]], list[tuple[str, float, float]]]:
+    """What a combination's contact state rests on: ``(corner, N)`` of every corner in
+    contact (fixed ``F`` or sliding ``L``/``R``), and ``(corner, f, N)`` of every contact that
+    must not slip (a fixed corner; the grasp FF: the totals, corner ``"AB"``).
+
+    ``forces`` maps ``"A"`` and ``"B"`` to ``(f, N)`` in M (a :class:`ContactSolution`'s
+    ``forces``).  The FF cone is on the totals because FF is statically indeterminate in the
+    split of ``f``.  Read by the plan's contact margins (:mod:`nonprehensile.planning.margins`)
+    and its robustness cost (:mod:`nonprehensile.planning.cost`).
+
+    Examples
+    --------
+    >>> contact_terms("FN", {"A": (0.1, 0.5), "B": (0.0, 0.0)})
+    ([('A', 0.5)], [('A', 0.1, 0.5)])
+    >>> contact_terms("FF", {"A": (0.1, 0.5), "B": (0.2, 0.25)})[1]
+    [('AB', 0.30000000000000004, 0.75)]
+    """
+    normals = [(c, float(forces[c][1])) for c, letter in zip("AB", comb, strict=True) if letter in "FLR"]
+    if comb == "FF":
+        (fa, na), (fb, nb) = forces["A"], forces["B"]
+        return normals, [("AB", float(fa + fb), float(na + nb))]
+    return normals, [(c, float(forces[c][0]), float(forces[c][1]))
+                     for c, letter in zip("AB", comb, strict=True) if letter == "F"]
 
 
 def contact_dynamics(params, z, u, combination: str, face: int | None = None) -> ContactSolution:

@@ -100,9 +100,9 @@ class PlanCost:
 
 def _step_margin(comb: str, forces: np.ndarray, mu: float, weight: float) -> float:
     """The step's smallest contact margin ``s`` (module docstring), over the contacts
-    :func:`~nonprehensile.planning.margins.contact_terms` names."""
+    :func:`~nonprehensile.model.dynamics.contact_terms` names."""
+    from nonprehensile.model.dynamics import contact_terms
     from nonprehensile.model.layout import F_A, F_B, N_A, N_B
-    from nonprehensile.planning.margins import contact_terms
 
     normals, sticking = contact_terms(comb, {"A": (forces[F_A], forces[N_A]), "B": (forces[F_B], forces[N_B])})
     s = min([1.0, *(n / weight for _, n in normals)])

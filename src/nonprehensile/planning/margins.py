@@ -46,34 +46,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MarginAt", "SegmentMargins", "PlanMargins", "plan_margins", "contact_terms"]
+__all__ = ["MarginAt", "SegmentMargins", "PlanMargins", "plan_margins"]
 
-#: the role corners' letters in a combination name: fixed, sliding (left / right), none
-_FIXED, _SLIDING = "F", "LR"
-
-
-def contact_terms(comb: str, forces: Any) -> tuple[list[tuple[str, float]], list[tuple[str, float, float]]]:
-    """What a combination's contact state rests on: ``(corner, N)`` of every corner in
-    contact (fixed or sliding), and ``(corner, f, N)`` of every contact that must not slip (a
-    fixed corner; the grasp FF: the totals, corner ``"AB"``, module docstring).
-
-    ``forces`` maps ``"A"`` and ``"B"`` to ``(f, N)`` in M.  Read by :func:`plan_margins` and by
-    the plan's robustness cost (:mod:`nonprehensile.planning.cost`).
-
-    Examples
-    --------
-    >>> contact_terms("FN", {"A": (0.1, 0.5), "B": (0.0, 0.0)})
-    ([('A', 0.5)], [('A', 0.1, 0.5)])
-    >>> contact_terms("FF", {"A": (0.1, 0.5), "B": (0.2, 0.25)})[1]
-    [('AB', 0.30000000000000004, 0.75)]
-    """
-    normals = [(c, float(forces[c][1])) for c, letter in zip("AB", comb)
-               if letter in _FIXED or letter in _SLIDING]
-    if comb == "FF":
-        (fa, na), (fb, nb) = forces["A"], forces["B"]
-        return normals, [("AB", float(fa + fb), float(na + nb))]
-    return normals, [(c, float(forces[c][0]), float(forces[c][1])) for c, letter in zip("AB", comb)
-                     if letter in _FIXED]
 
 
 def _json_float(x: float | None) -> float | None:
@@ -249,7 +223,7 @@ def plan_margins(plan: Any, params: Any = None) -> PlanMargins:
     plan: expected a Plan (got dict); read plan files with planning.plan_file.load_plan
     """
     from nonprehensile.model import Params
-    from nonprehensile.model.dynamics import contact_dynamics
+    from nonprehensile.model.dynamics import contact_dynamics, contact_terms
 
     segments = _segments_of(plan)
     if params is None:
