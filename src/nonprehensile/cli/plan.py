@@ -288,7 +288,8 @@ def _single_mode_plan(args: argparse.Namespace, task: Any) -> Any:
     spec = registry.get(args.planner or DEFAULT_PLANNER)
     options = registry.PlannerOptions(seed=args.seed, goal_bias=task.goal_bias,
                                       max_samples=task.max_samples if args.max_samples is None else args.max_samples,
-                                      nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree, task=task.name)
+                                      nearest=args.nearest or DEFAULT_NEAREST, keep_tree=keep_tree, task=task.name,
+                                      cost=task.cost)
     problem, prop = task.build()
     try:
         planner = spec.build(problem, prop, options)
@@ -307,15 +308,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if _is_multi_mode(args.task):
         from nonprehensile.planning.hybrid.planner import HybridPlanner
 
-        task = _multi_mode_task(args)
+        task = _with_cost(_multi_mode_task(args), args.cost)
         result: Any = HybridPlanner(task, seed=args.seed).solve()
     else:
         from nonprehensile.planning.tasks.single_mode import load_task
 
-        task = load_task(args.task)
+        task = _with_cost(load_task(args.task), args.cost)
         result = _single_mode_plan(args, task)
-    if args.cost is not None:  # the task's objective, replaced (its weights kept)
-        task = task.model_copy(update={"cost": task.cost.model_copy(update={"objective": args.cost})})
     # the task's settings go with the plan: a user's task file's limits are in its plan file
     plan = as_plan(result, PlanSettings.from_task(task))
     figure = _plan_figure(plan) if targets["--plot"] is not None else None  # first: a drawing error leaves no file
@@ -331,7 +330,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     elif args.json:
         tree = (args.planner or DEFAULT_PLANNER) in PlannerNames(tree=True)
         print_json({**_summary(plan), "nearest": args.nearest or DEFAULT_NEAREST if tree else None,
-                    "margins": margins_json, "cost": data["cost"]})
+                    "margins": margins_json, "cost": data["cost"],
+                    "anytime": data["diagnostics"].get("anytime")})
     else:
         out = report_stream(targets)
         for line in _hybrid_summary(plan) if plan.multi_mode else [_single_mode_line(plan)]:
@@ -345,6 +345,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         sys.stderr.write(f"nonprehensile: {reason}\n")
         return EXIT_NOT_SOLVED
     return 0
+
+
+def _with_cost(task: Any, objective: str | None) -> Any:
+    """The task with ``--cost``'s objective (its input weights kept), before planning: a planner
+    that minimises a cost (SST) minimises it."""
+    if objective is None:
+        return task
+    return task.model_copy(update={"cost": task.cost.model_copy(update={"objective": objective})})
 
 
 def _plan_figure(plan: Any) -> Any:

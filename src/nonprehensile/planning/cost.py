@@ -45,6 +45,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from nonprehensile.planning.palm._margin_kernel import contact_flags, contact_margin
+from nonprehensile.planning.search._cost_kernel import T_EFFORT, T_JERK, T_ROBUSTNESS, TERMS, step_terms
+
 __all__ = ["OBJECTIVES", "CostSpec", "PlanCost", "plan_cost"]
 
 #: the objectives a task can declare
@@ -98,19 +101,6 @@ class PlanCost:
                 "effort": self.effort, "jerk": self.jerk, "jerk_rms": self.jerk_rms, "robustness": self.robustness}
 
 
-def _step_margin(comb: str, forces: np.ndarray, mu: float, weight: float) -> float:
-    """The step's smallest contact margin ``s`` (module docstring), over the contacts
-    :func:`~nonprehensile.model.dynamics.contact_terms` names."""
-    from nonprehensile.model.dynamics import contact_terms
-    from nonprehensile.model.layout import F_A, F_B, N_A, N_B
-
-    normals, sticking = contact_terms(comb, {"A": (forces[F_A], forces[N_A]), "B": (forces[F_B], forces[N_B])})
-    s = min([1.0, *(n / weight for _, n in normals)])
-    for _, f, n in sticking:
-        s = min(s, 1.0 - abs(f) / (mu * n) if n > 0.0 else 0.0)
-    return min(max(s, 0.0), 1.0)
-
-
 def plan_cost(plan: Any, spec: CostSpec | None = None) -> PlanCost:
     """The cost of ``plan`` (a :class:`~nonprehensile.planning.plan.Plan`) under ``spec``
     (default: the plan's task's, ``plan.settings.cost``, else :class:`CostSpec`'s defaults).
@@ -145,12 +135,16 @@ def plan_cost(plan: Any, spec: CostSpec | None = None) -> PlanCost:
     dt, u, f = dt[keep], u[keep], f[keep]
     combs = [c for c, k in zip(combs, keep, strict=True) if k]
     duration = float(plan.duration)
-    effort = float(np.sum(dt * np.einsum("ki,i,ki->k", u, w, u)))
-    du = np.diff(u, axis=0)
-    tau = 0.5 * (dt[:-1] + dt[1:])
-    jerk = float(np.sum(np.einsum("ki,i,ki->k", du, w, du) / tau)) if len(tau) else 0.0
-    jerk_rms = math.sqrt(jerk / duration) if duration > 0.0 else 0.0
     weight = params.m * params.g
-    s = np.array([_step_margin(c, fk, params.mu, weight) for c, fk in zip(combs, f, strict=True)])
-    robustness = float(np.sum(dt * (1.0 - s) ** 2))
+    # every step's terms by the one compiled formula (the SST planner's too), then summed
+    terms = np.zeros((len(dt), TERMS))
+    for k in range(len(dt)):
+        a, b, sa, sb = contact_flags(combs[k])
+        s = contact_margin(a, b, sa, sb, f[k], params.mu, weight)
+        tau = 0.5 * (dt[k - 1] + dt[k]) if k else 0.0
+        step_terms(dt[k], u[k], u[k - 1] if k else u[k], tau, w, s, terms[k])
+    effort = float(np.sum(terms[:, T_EFFORT]))
+    jerk = float(np.sum(terms[1:, T_JERK])) if len(dt) > 1 else 0.0
+    jerk_rms = math.sqrt(jerk / duration) if duration > 0.0 else 0.0
+    robustness = float(np.sum(terms[:, T_ROBUSTNESS]))
     return PlanCost(spec.objective, duration, effort, jerk, jerk_rms, robustness)

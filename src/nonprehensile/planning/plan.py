@@ -151,7 +151,7 @@ class Diagnostics(_Equal):
     the goal (state, tolerance and the distance left; a multi-mode task's goal is a region:
     none), a one-line ``message``, whether the wall-time stop ended it (``time_limited``), and
     the multi-mode level's record: the sequences tried, every segment attempt, the time in
-    each level."""
+    each level; an anytime planner's ``anytime`` curve (the best cost each time it improved)."""
 
     samples: int
     iterations: int
@@ -166,6 +166,7 @@ class Diagnostics(_Equal):
     attempts: tuple[Attempt, ...] = ()
     time_sequence_s: float = 0.0
     time_segments_s: float = 0.0
+    anytime: Any = field(default=None, compare=False)  # an anytime planner's curve (search.sst.AnytimeCurve)
 
     def __post_init__(self) -> None:
         for name in ("goal", "tolerance"):
@@ -256,7 +257,8 @@ def _from_single_mode(r: PlanResult, settings: PlanSettings | None) -> Plan:
     comb = r.path.combinations[0] if r.path.combinations else ""
     seg = Segment(comb, r.mode, face_index(r.params, float(r.start_z[TH_O])), r.path, r.dt, r.samples,
                   r.iterations, r.seed, False, tuple(r.stats.items()), r.tree)
-    diag = Diagnostics(r.samples, r.iterations, r.time_s, r.compile_time_s, r.goal, r.tolerance, r.goal_distance)
+    diag = Diagnostics(r.samples, r.iterations, r.time_s, r.compile_time_s, r.goal, r.tolerance, r.goal_distance,
+                       anytime=r.anytime)
     return Plan(r.status, r.planner, r.task, r.seed, r.params, r.settings if settings is None else settings,
                 r.start_z, (seg,), (), diag, "single-mode")
 

@@ -139,6 +139,32 @@ def _array(v: Any) -> Any:
     return None if v is None else np.array(v, dtype=float)
 
 
+class AnytimeFile(_Strict):
+    """``diagnostics.anytime`` (:class:`~nonprehensile.planning.search.sst.AnytimeCurve`): rows
+    in the order found, the cost falling."""
+
+    iterations: list[_Count]
+    time_s: list[_Seconds]
+    cost: list[_Seconds]
+
+    @model_validator(mode="after")
+    def _rows(self) -> AnytimeFile:
+        if not len(self.iterations) == len(self.time_s) == len(self.cost):
+            raise ValueError(f"iterations, time_s and cost: expected as many values each (got {len(self.iterations)}, "
+                             f"{len(self.time_s)}, {len(self.cost)})")
+        if any(b <= a for a, b in zip(self.iterations, self.iterations[1:])):
+            raise ValueError("iterations: must increase")
+        if any(b >= a for a, b in zip(self.cost, self.cost[1:])):
+            raise ValueError("cost: must decrease (the best cost each time it improved)")
+        return self
+
+    def to_curve(self) -> Any:
+        from nonprehensile.planning.search.sst import AnytimeCurve
+
+        return AnytimeCurve(np.array(self.iterations, dtype=np.int64), np.array(self.time_s, dtype=float),
+                            np.array(self.cost, dtype=float))
+
+
 class DiagnosticsFile(_Strict):
     """``diagnostics`` (:class:`~nonprehensile.planning.plan.Diagnostics`)."""
 
@@ -155,12 +181,14 @@ class DiagnosticsFile(_Strict):
     attempts: list[AttemptFile] = []
     time_sequence_s: _Seconds = 0.0
     time_segments_s: _Seconds = 0.0
+    anytime: AnytimeFile | None = None
 
     def to_diagnostics(self) -> Diagnostics:
         return Diagnostics(self.samples, self.iterations, self.time_s, self.compile_time_s, _array(self.goal),
                            _array(self.tolerance), self.goal_distance, self.message, self.time_limited,
                            tuple(tuple(s) for s in self.sequences_tried),
-                           tuple(a.to_attempt() for a in self.attempts), self.time_sequence_s, self.time_segments_s)
+                           tuple(a.to_attempt() for a in self.attempts), self.time_sequence_s, self.time_segments_s,
+                           None if self.anytime is None else self.anytime.to_curve())
 
 
 class PlanFileV2(_Strict):
@@ -254,7 +282,8 @@ def plan_to_json_dict(plan: Plan, include_tree: bool = False) -> dict[str, Any]:
                         "goal_distance": d.goal_distance, "message": d.message, "time_limited": d.time_limited,
                         "sequences_tried": [list(s) for s in d.sequences_tried],
                         "attempts": [a.to_json_dict() for a in d.attempts],
-                        "time_sequence_s": d.time_sequence_s, "time_segments_s": d.time_segments_s},
+                        "time_sequence_s": d.time_sequence_s, "time_segments_s": d.time_segments_s,
+                        **({"anytime": d.anytime.to_json_dict()} if d.anytime is not None else {})},
         "replay": None if plan.replay is None else plan.replay.to_json_dict(),
         "cost": plan_cost(plan).to_json_dict() if plan.step_times.size else None,
     }

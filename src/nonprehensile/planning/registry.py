@@ -11,8 +11,8 @@ returns a :class:`~nonprehensile.planning.palm.result.PlanResult`.  A tree plann
 its strategy runs in :class:`~nonprehensile.planning.palm.rrt.RRTPlanner`, in one segment as in
 every segment of a multi-mode plan.
 
-Built in, in this order (the order of ``--help`` and of the studies' tables): ours, RG-RRT and
-RRT, then OMPL's control planners (``pip install 'nonprehensile[compare]'``).  :func:`register`
+Built in, in this order (the order of ``--help`` and of the studies' tables): ours, RG-RRT,
+RRT and SST (anytime, minimising the task's cost; single-mode tasks), then OMPL's control planners (``pip install 'nonprehensile[compare]'``).  :func:`register`
 adds a planner for the rest of the process and :func:`registered` for a ``with`` block
 (``docs/planning.md``, "Adding a planner"); a study's workers in other processes see only what
 their own imports register.
@@ -20,7 +20,7 @@ their own imports register.
 Examples
 --------
 >>> names()
-('rg-rrt', 'rrt', 'ompl-rrt', 'ompl-kpiece1', 'ompl-est')
+('rg-rrt', 'rrt', 'sst', 'ompl-rrt', 'ompl-kpiece1', 'ompl-est')
 >>> names(tree=True), DEFAULT_PLANNER
 (('rg-rrt', 'rrt'), 'rg-rrt')
 >>> get("ompl-kpiece1").extra, get("rrt").strategy.reach
@@ -29,7 +29,7 @@ Examples
 ...     get("prm")
 ... except ValueError as exc:
 ...     print(exc)
-planner: expected one of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est, got 'prm'
+planner: expected one of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, ompl-est, got 'prm'
 """
 
 from __future__ import annotations
@@ -45,6 +45,7 @@ from nonprehensile.errors import InputError, PlannerUnavailable
 from nonprehensile.planning.palm.ompl_planners import OMPL_EXTRA, OMPLPlanner, import_ompl
 from nonprehensile.planning.palm.result import PlanResult
 from nonprehensile.planning.palm.rrt import RRTPlanner
+from nonprehensile.planning.palm.sst import SST_NAME, SSTPlanner
 from nonprehensile.planning.search.interface import MAX_SAMPLES, NEAREST_METHODS, RG_RRT, RRT, Strategy, check_count
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS
 
@@ -75,6 +76,8 @@ class PlannerOptions:
         Attach the tree to the result.
     task : str or None
         The task's name, recorded in the result.
+    cost : CostSpec or None
+        The task's cost (read by the planners that minimise one: SST); None: duration.
     """
 
     seed: int | None = None
@@ -84,6 +87,7 @@ class PlannerOptions:
     nearest: str = "grid"
     keep_tree: bool = True
     task: str | None = None
+    cost: Any = None
 
 
 def _tree_factory(strategy: Strategy) -> Callable[[Any, Any, PlannerOptions], Any]:
@@ -259,6 +263,12 @@ def expected(choices: Iterable[str]) -> str:
     return f"Input should be {', '.join(quoted[:-1])} or {quoted[-1]}"
 
 
+def _sst_factory(problem: Any, propagator: Any, options: PlannerOptions) -> Any:
+    """SST's factory: its budget is ``max_samples`` samples drawn, minimising the task's cost."""
+    return SSTPlanner(problem, propagator, cost=options.cost, max_samples=options.max_samples, seed=options.seed,
+                      goal_bias=options.goal_bias, keep_tree=options.keep_tree, task=options.task)
+
+
 def _ompl_bindings() -> None:
     import_ompl()  # OMPLUnavailable, a PlannerUnavailable, when missing
 
@@ -283,6 +293,8 @@ def _ompl(kind: str, summary: str) -> PlannerSpec:
 for _spec in (
         PlannerSpec(RG_RRT.name, "ours: reachability-guided RRT (thesis 7.3)", strategy=RG_RRT),
         PlannerSpec(RRT.name, "ours: RRT, the best of the mode's inputs from the nearest node", strategy=RRT),
+        PlannerSpec(SST_NAME, "ours: SST, anytime and near-optimal for the task's cost, to the sample budget",
+                    factory=_sst_factory),
         _ompl("rrt", "OMPL's control RRT, one uniform control an extension"),
         _ompl("kpiece1", "OMPL's KPIECE1 on the (x, y) projection"),
         _ompl("est", "OMPL's EST on the (x, y) projection")):

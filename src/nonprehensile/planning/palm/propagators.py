@@ -57,6 +57,7 @@ from nonprehensile.model.layout import (
 )
 from nonprehensile.planning.palm import _grasp_kernel as _k
 from nonprehensile.planning.palm import _mode_kernel as _mk
+from nonprehensile.planning.palm._margin_kernel import margin_params, step_margin
 from nonprehensile.planning.palm.layout import (
     GP_COEF,
     GP_DT,
@@ -126,6 +127,11 @@ def _limits(prop: Any) -> None:
 
 def _rot(th: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return np.cos(th), np.sin(th)
+
+
+def _margins(comb: str, params: Any) -> NDArray[np.float64]:
+    # the robustness cost's margin is on the true μ and weight (the plan's cost, not its margins)
+    return _frozen(margin_params(comb, params.mu, params.m * params.g))
 
 
 def _frozen(a: NDArray[Any]) -> NDArray[Any]:
@@ -209,7 +215,8 @@ class GraspPropagator:
         """The grasp's compiled functions and packed arrays for the planner's loop."""
         return CompiledPropagator(_k.prepare, _k.sample, _k.step, _k.reach, _k.forces, params=self._packed,
                                   scratch=(), state_dim=PLAN_DIM, input_dim=INPUT_DIM, forces_dim=FORCES_SIZE,
-                                  reach_rows=_k.REACH_ROWS)
+                                  reach_rows=_k.REACH_ROWS, margin=step_margin,
+                                  margin_params=_margins(self.combination, self.params))
 
     @property
     def c(self) -> NDArray[np.float64]:
@@ -447,7 +454,8 @@ class ModelPropagator:
         return CompiledPropagator(_mk.prepare, _mk.sample, _mk.step_checked, _mk.reach, _mk.forces,
                                   params=self._packed, scratch=_mk.make_scratch(), state_dim=STATE_DIM,
                                   input_dim=INPUT_DIM, forces_dim=FORCES_SIZE, reach_rows=_mk.R_MAX,
-                                  count_out_of_bounds=True)
+                                  count_out_of_bounds=True, margin=step_margin,
+                                  margin_params=_margins(self.combination, self.params))
 
     # --- the planner's view ----------------------------------------------------------------
     def initial_node(self, problem: Any) -> NDArray[np.float64]:

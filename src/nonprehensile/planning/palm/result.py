@@ -209,6 +209,7 @@ class PlanResult:
     tree: PlanTree | None = field(default=None, compare=False, repr=False)
     compile_time_s: float = 0.0
     settings: Any = field(default=None, compare=False, repr=False)  # the task's (plan.PlanSettings)
+    anytime: Any = field(default=None, compare=False, repr=False)  # an anytime planner's (search.sst.AnytimeCurve)
 
     def __post_init__(self) -> None:
         from nonprehensile.model import Params

@@ -54,7 +54,7 @@ from nonprehensile.planning.search.interface import (
 from nonprehensile.planning.search.problem import PlanningProblem
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS
 
-__all__ = ["NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner"]
+__all__ = ["NEAREST_METHODS", "MAX_SAMPLES", "RRTPlanner", "plan_result"]
 
 _STATUS = {SearchStatus.SOLVED: PlanStatus.SOLVED, SearchStatus.APPROXIMATE: PlanStatus.APPROXIMATE,
            SearchStatus.FAILED: PlanStatus.FAILED}
@@ -161,27 +161,33 @@ class RRTPlanner:
         if term.max_iterations is None and self.max_iterations is not None:
             term = replace(term, max_iterations=int(self.max_iterations))
         sr = self.search().solve(term)
-        prop = self.propagator
-        pb = self.problem
-        idx = sr.path
-        world, z = prop.path_states(sr.nodes[idx])
-        path = PlanPath(times=np.arange(len(idx)) * prop.dt, object_world=world, object_palm=z[:, OBJECT],
-                        palm=z[:, PALM], palm_accel=sr.inputs[idx[1:]].copy(),
-                        contact_forces=sr.forces[idx[1:]].copy(),
-                        combinations=tuple(prop.combination for _ in idx[1:]))
-        tree = PlanTree(sr.nodes[:, : pb.space.dim].copy(), sr.parent.copy()) if self.keep_tree else None
-        goal = pb.goal
-        target = goal.target if goal.target is not None else np.full(6, np.nan)
-        tol = np.asarray(getattr(goal, "tolerance", np.nan), dtype=float)
-        tol = tol.copy() if tol.shape == (6,) else np.full(6, np.nan)
-        from nonprehensile.model import Params
+        return plan_result(self.problem, self.propagator, sr, planner=self.name, seed=self.seed, task=self.task,
+                           keep_tree=self.keep_tree,
+                           stats={"rg_rejections": sr.rg_rejections, "inconsistent_inputs": sr.inconsistent})
 
-        # the task's one Params travels on into the plan (a system that is not a palm has none)
-        params = prop.params if isinstance(prop.params, Params) else None
-        return PlanResult(status=_STATUS[sr.status], planner=self.name, mode=prop.mode, seed=self.seed,
-                          samples=sr.samples, iterations=sr.iterations, time_s=sr.time_s,
-                          goal_distance=sr.goal_distance, dt=float(prop.dt), goal=np.array(target, dtype=float),
-                          tolerance=tol, start_z=pb.start_z.copy(), path=path, task=self.task,
-                          params=params,
-                          stats={"rg_rejections": sr.rg_rejections, "inconsistent_inputs": sr.inconsistent},
-                          tree=tree, compile_time_s=sr.compile_time_s)
+
+def plan_result(problem: PlanningProblem, prop: Any, sr: Any, *, planner: str, seed: int | None, task: str | None,
+                keep_tree: bool, stats: dict[str, int], **extra: Any) -> PlanResult:
+    """The :class:`PlanResult` of a search's result ``sr`` (its path, through the propagator's
+    ``path_states``) for a palm propagator: every tree planner's (RG-RRT, RRT, SST)."""
+    pb = problem
+    idx = sr.path
+    world, z = prop.path_states(sr.nodes[idx])
+    path = PlanPath(times=np.arange(len(idx)) * prop.dt, object_world=world, object_palm=z[:, OBJECT],
+                    palm=z[:, PALM], palm_accel=sr.inputs[idx[1:]].copy(),
+                    contact_forces=sr.forces[idx[1:]].copy(),
+                    combinations=tuple(prop.combination for _ in idx[1:]))
+    tree = PlanTree(sr.nodes[:, : pb.space.dim].copy(), sr.parent.copy()) if keep_tree else None
+    goal = pb.goal
+    target = goal.target if goal.target is not None else np.full(6, np.nan)
+    tol = np.asarray(getattr(goal, "tolerance", np.nan), dtype=float)
+    tol = tol.copy() if tol.shape == (6,) else np.full(6, np.nan)
+    from nonprehensile.model import Params
+
+    # the task's one Params travels on into the plan (a system that is not a palm has none)
+    params = prop.params if isinstance(prop.params, Params) else None
+    return PlanResult(status=_STATUS[sr.status], planner=planner, mode=prop.mode, seed=seed,
+                      samples=sr.samples, iterations=sr.iterations, time_s=sr.time_s,
+                      goal_distance=sr.goal_distance, dt=float(prop.dt), goal=np.array(target, dtype=float),
+                      tolerance=tol, start_z=pb.start_z.copy(), path=path, task=task,
+                      params=params, stats=stats, tree=tree, compile_time_s=sr.compile_time_s, **extra)

@@ -60,7 +60,7 @@ from nonprehensile.planning.search._tree_kernel import (
     weighted_l1,
 )
 
-__all__ = ["NN_SCAN", "NN_KDTREE", "NN_GRID", "specialise", "make_index", "COUNTERS", "CONFIG"]
+__all__ = ["NN_SCAN", "NN_KDTREE", "NN_GRID", "specialise", "bind", "make_index", "COUNTERS", "CONFIG"]
 
 #: Nearest-neighbour methods (all exact, ties to the lowest index: the same node).
 NN_SCAN, NN_KDTREE, NN_GRID = 0, 1, 2
@@ -281,19 +281,28 @@ def specialise(prepare: Any, sample: Any, step: Any, reach: Any, forces: Any, se
     ``cache=False`` for functions that live outside an importable module's file (a test's,
     an interactive session's): the copy is then compiled once per process.
     """
-    key = (prepare, sample, step, reach, forces, select, cache)
+    return bind(_grow, {"_prepare": prepare, "_sample": sample, "_step": step, "_reach": reach, "_forces": forces,
+                        "_select": select}, cache)
+
+
+def bind(template: Any, functions: dict[str, Any], cache: bool = True) -> Any:
+    """A compiled copy of the loop ``template`` with its module-level function names bound to
+    ``functions`` (name -> compiled function), kept per set; named after the functions' source
+    files and the package's digest, so Numba's disk cache keeps every copy apart (see the
+    module docstring).  Every compiled loop (this module's, the SST loop's) is made here."""
+    key = (template, *functions.items(), cache)
     found = _COPIES.get(key)
     if found is not None:
         return found
-    parts = [_source_digest(f) for f in key[:6]] + [source_digest()]
+    parts = [_source_digest(f) for f in functions.values()] + [source_digest()]  # the name's prefix is the template's
     digest = hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
-    name = f"grow_{digest}"
-    glb = dict(_grow.__globals__)
-    glb.update(_prepare=prepare, _sample=sample, _step=step, _reach=reach, _forces=forces, _select=select)
-    fn = types.FunctionType(_grow.__code__, glb, name, _grow.__defaults__, _grow.__closure__)
+    name = f"{template.__name__.lstrip('_')}_{digest}"
+    glb = dict(template.__globals__)
+    glb.update(functions)
+    fn = types.FunctionType(template.__code__, glb, name, template.__defaults__, template.__closure__)
     fn.__qualname__ = name
-    fn.__module__ = __name__
-    fn.__doc__ = _grow.__doc__
+    fn.__module__ = template.__module__
+    fn.__doc__ = template.__doc__
     copy = njit(cache=cache)(fn)
     _COPIES[key] = copy
     return copy

@@ -43,7 +43,7 @@ from nonprehensile.planning.search.goals import CompiledGoal, Goal
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, StateSpace
 
 __all__ = ["Propagator", "CompiledPropagator", "Strategy", "RRT", "RG_RRT", "Termination", "StopReason",
-           "SearchStatus", "SearchResult", "TreeSearch", "check_count", "NEAREST_METHODS", "MAX_SAMPLES",
+           "SearchStatus", "SearchResult", "TreeSearch", "check_count", "drive", "NEAREST_METHODS", "MAX_SAMPLES",
            "MAX_ITERATIONS"]
 
 #: Nearest-neighbour methods (all exact, ties to the lowest index: the same tree).
@@ -86,6 +86,10 @@ class CompiledPropagator:
     cache : bool
         Whether the loop's copy for these functions may be cached on disk (False for functions
         defined outside a module file).
+    margin, margin_params
+        ``margin(margin_params, node, u, record) -> s``, the step's smallest contact margin in
+        [0, 1] (the robustness cost, read by the SST planner; ``record`` is what ``forces``
+        wrote), and its packed float array; None: a system without contacts (``s = 1``).
     """
 
     prepare: Any
@@ -101,6 +105,8 @@ class CompiledPropagator:
     reach_rows: int
     count_out_of_bounds: bool = False
     cache: bool = True
+    margin: Any = None
+    margin_params: Any = None
 
 
 @runtime_checkable
@@ -404,37 +410,50 @@ class TreeSearch:
                                 cache=bool(cp.cache and st.cache))
         compile_s = _warm_up(grow, self, cp, goal, target)
         run = _Run(self, cp, goal, target, cap, max_it, term.stop_at_goal, np.random.default_rng(self.seed))
-        # The loop always runs in chunks, sized to take about CHUNK_TARGET_S each, so that a
-        # signal's Python handler (Ctrl-C, the CLI's SIGTERM) runs between two chunks, within a
-        # fraction of a second; a chunk resumes exactly where the last one stopped, so neither
-        # the chunks' sizes nor the budget checks change the tree.  The time budget and the
-        # condition are checked every ``check_every`` iterations (chunks end there too).
-        every = term.check_every if term.time_s is not None or term.condition is not None else None
-        next_check = every if every is not None else MAX_ITERATIONS
-        size = FIRST_CHUNK
-        t0 = time.perf_counter()
-        deadline = t0 + term.time_s if term.time_s is not None else math.inf
-        stop = None
-        while True:
-            it = int(run.counters[_loop.C_IT])
-            it_stop = min(it + size, next_check)
-            tc = time.perf_counter()
-            run.chunk(grow, it_stop)
-            size = _chunk_size(size, int(run.counters[_loop.C_IT]) - it, time.perf_counter() - tc)
-            stop = run.stop_reason()
-            if stop is not None:
-                break
-            if run.counters[_loop.C_IT] < next_check:
-                continue
-            next_check += every
-            if time.perf_counter() >= deadline:
-                stop = StopReason.TIME
-                break
-            if term.condition is not None and term.condition():
-                stop = StopReason.CONDITION
-                break
-        elapsed = time.perf_counter() - t0
+        stop, elapsed, _ = drive(run, grow, term)
         return run.result(stop, elapsed, compile_s)
+
+
+def drive(run: Any, grow: Any, term: Termination) -> tuple[StopReason, float, list[tuple[int, float]]]:
+    """Run a compiled loop in chunks until ``run.stop_reason()`` or ``term``'s time budget or
+    condition: ``(stop, seconds, marks)``, ``marks`` the (iterations, seconds) at each chunk's end.
+
+    ``run`` has ``iterations()``, ``chunk(grow, it_stop)`` and ``stop_reason()`` (the tree
+    loop's and the SST loop's runs).  The loop always runs in chunks, sized to
+    take about :data:`CHUNK_TARGET_S` each, so that a signal's Python handler (Ctrl-C, the
+    CLI's SIGTERM) runs between two chunks, within a fraction of a second; a chunk resumes
+    exactly where the last one stopped, so neither the chunks' sizes nor the budget checks
+    change the result.  The time budget and the condition are checked every
+    ``check_every`` iterations (chunks end there too).
+    """
+    every = term.check_every if term.time_s is not None or term.condition is not None else None
+    next_check = every if every is not None else MAX_ITERATIONS
+    size = FIRST_CHUNK
+    t0 = time.perf_counter()
+    deadline = t0 + term.time_s if term.time_s is not None else math.inf
+    marks: list[tuple[int, float]] = []
+    stop = None
+    while True:
+        it = run.iterations()
+        it_stop = min(it + size, next_check)
+        tc = time.perf_counter()
+        run.chunk(grow, it_stop)
+        now = time.perf_counter()
+        size = _chunk_size(size, run.iterations() - it, now - tc)
+        marks.append((run.iterations(), now - t0))
+        stop = run.stop_reason()
+        if stop is not None:
+            break
+        if run.iterations() < next_check:
+            continue
+        next_check += every
+        if now >= deadline:
+            stop = StopReason.TIME
+            break
+        if term.condition is not None and term.condition():
+            stop = StopReason.CONDITION
+            break
+    return stop, time.perf_counter() - t0, marks
 
 
 #: Iterations of the loop's first chunk, and the most of any chunk.
@@ -494,6 +513,9 @@ class _Run:
         self.forces = np.zeros((cap, cp.forces_dim))
         self.reach = np.empty((cap if st.reach else 1, cp.reach_rows, dim))
         self.index = _loop.make_index(cap, dim, nn)
+
+    def iterations(self) -> int:
+        return int(self.counters[_loop.C_IT])
 
     def chunk(self, grow: Any, it_stop: int) -> None:
         grow(self.params, self.scratch, self.config, self.counters, self.reals, self.space, self.target, self.goal,
