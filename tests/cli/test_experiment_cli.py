@@ -175,7 +175,7 @@ def test_planners_study_runs_resumes_and_summarises_from_the_store(tmp_path, cap
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["--planners", "rrt,nosuch"], "--planners: distinct names of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est"),
+    (["--planners", "rrt,nosuch"], "--planners: distinct names of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, ompl-est"),
     (["--planners", "rrt,rrt"], "a planner named twice"),
     (["--time-limit", "0"], "--time-limit"),
     (["--max-samples", "1"], "--max-samples"),

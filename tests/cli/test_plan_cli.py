@@ -78,7 +78,7 @@ def test_the_parsers_read_the_planner_names_from_the_registry():
     from nonprehensile.planning import registry
 
     assert tuple(cli_plan.PLANNERS) == tuple(cli_experiment.PLANNERS) == registry.names()
-    assert registry.names()[:2] == ("rg-rrt", "rrt") and len(registry.names()) == 5
+    assert registry.names()[:3] == ("rg-rrt", "rrt", "sst") and len(registry.names()) == 6
 
 
 @needs_ompl

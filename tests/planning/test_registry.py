@@ -54,7 +54,7 @@ def _flat(text: str) -> str:
 def test_a_registered_planner_is_offered_by_plan_help(random_tree, capsys):
     text = _help(["plan"], capsys)
     flat = _flat(text)
-    assert "one of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est, random-tree (default: rg-rrt" in flat
+    assert "one of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, ompl-est, random-tree (default: rg-rrt" in flat
     line = next(ln for ln in text.splitlines() if ln.strip().startswith("random-tree "))
     assert line.split(None, 1)[1] == SPEC.summary  # a tree planner: multi-mode tasks too, no extra
 
@@ -71,7 +71,7 @@ def test_the_studies_offer_it(random_tree, capsys):
     assert study_planners()[-1] == "random-tree" and ALL_PLANNERS == study_planners()
     assert "random-tree" in OURS
     assert SPEC.summary in _flat(_help(["experiment", "planners"], capsys))
-    assert "one of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est, random-tree" in _flat(
+    assert "one of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, ompl-est, random-tree" in _flat(
         _help(["experiment", "sweep"], capsys))
     study = planners_study(TASK, ("rg-rrt", "random-tree"), 2, max_samples=CAP, time_limit_s=60)
     assert [r.key for r in study.runs][2:] == [f"planners:{TASK}:random-tree:0", f"planners:{TASK}:random-tree:1"]
@@ -94,7 +94,7 @@ def test_the_registry_refuses_what_it_cannot_offer():
         registry.PlannerSpec("rrt2", "a strategy named otherwise", strategy=RRT)
     with pytest.raises(ValueError, match="give a strategy"):
         registry.PlannerSpec("nothing", "neither a strategy nor a factory")
-    with pytest.raises(ValueError, match=r"^planner: expected one of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, ompl-est, "
+    with pytest.raises(ValueError, match=r"^planner: expected one of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, ompl-est, "
                                          r"got 'random-tree'$"):
         registry.get("random-tree")
     with registry.registered(SPEC):

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from numba import njit
+from tests.cli_runner import run_main
 
 from nonprehensile.planning.search import _sst_loop, sst
 from nonprehensile.planning.search._tree_kernel import GRID_CELLS, grid_insert
@@ -22,7 +23,6 @@ from nonprehensile.planning.search.goals import GoalRegion
 from nonprehensile.planning.search.interface import CompiledPropagator, Termination
 from nonprehensile.planning.search.sst import SSTSearch, SSTSettings
 from nonprehensile.planning.search.state_space import StateSpace
-from tests.cli_runner import run_main
 
 T_STAR = 2.0 * math.sqrt(0.95 + 0.1**2 / 2) - 0.1  # the double integrator's minimum time
 
@@ -187,7 +187,7 @@ def test_bad_settings_are_one_line_naming_the_field():
 
 @pytest.fixture(scope="module")
 def roll_effort():
-    from nonprehensile.planning.registry import build, PlannerOptions
+    from nonprehensile.planning.registry import PlannerOptions, build
     from nonprehensile.planning.tasks.single_mode import load_task
 
     task = load_task("roll-balance")

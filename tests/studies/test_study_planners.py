@@ -90,7 +90,7 @@ def test_ours_alone_need_no_ompl_and_the_store_checks_the_budget(tmp_path, monke
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
-    ({"planners": ("rrt", "ompl-sst")}, "planners: distinct names of rg-rrt, rrt, ompl-rrt, ompl-kpiece1, "
+    ({"planners": ("rrt", "ompl-sst")}, "planners: distinct names of rg-rrt, rrt, sst, ompl-rrt, ompl-kpiece1, "
                                         "ompl-est (unknown 'ompl-sst')"),
     ({"planners": ("rrt", "rrt")}, "a planner named twice"),
     ({"planners": ()}, "none given"),

@@ -88,5 +88,5 @@ def test_a_sweep_of_an_ompl_planner_runs_its_plans(tmp_path):
                         keep_tree=False)
         assert (r["metrics"]["samples"], r["metrics"]["goal_distance"], r["status"]) == (
             ref.samples, ref.goal_distance, ref.status.value)
-    with pytest.raises(ValueError, match="^planner: one of rg-rrt, rrt, ompl-rrt"):
+    with pytest.raises(ValueError, match="^planner: one of rg-rrt, rrt, sst, ompl-rrt"):
         sweep_study("roll-balance", "mu", [1.0], 1, planner="ompl-sst")

@@ -52,7 +52,7 @@ def study_planners(*, ours: bool | None = None) -> tuple[str, ...]:
     Examples
     --------
     >>> study_planners(ours=True), study_planners(ours=False)
-    (('rg-rrt', 'rrt'), ('ompl-rrt', 'ompl-kpiece1', 'ompl-est'))
+    (('rg-rrt', 'rrt'), ('sst', 'ompl-rrt', 'ompl-kpiece1', 'ompl-est'))
     """
     from nonprehensile.planning import registry
 

@@ -152,9 +152,9 @@ class AnytimeFile(_Strict):
         if not len(self.iterations) == len(self.time_s) == len(self.cost):
             raise ValueError(f"iterations, time_s and cost: expected as many values each (got {len(self.iterations)}, "
                              f"{len(self.time_s)}, {len(self.cost)})")
-        if any(b <= a for a, b in zip(self.iterations, self.iterations[1:])):
+        if any(b <= a for a, b in zip(self.iterations, self.iterations[1:], strict=False)):
             raise ValueError("iterations: must increase")
-        if any(b >= a for a, b in zip(self.cost, self.cost[1:])):
+        if any(b >= a for a, b in zip(self.cost, self.cost[1:], strict=False)):
             raise ValueError("cost: must decrease (the best cost each time it improved)")
         return self
 

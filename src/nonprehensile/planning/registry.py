@@ -12,7 +12,8 @@ its strategy runs in :class:`~nonprehensile.planning.palm.rrt.RRTPlanner`, in on
 every segment of a multi-mode plan.
 
 Built in, in this order (the order of ``--help`` and of the studies' tables): ours, RG-RRT,
-RRT and SST (anytime, minimising the task's cost; single-mode tasks), then OMPL's control planners (``pip install 'nonprehensile[compare]'``).  :func:`register`
+RRT and SST (anytime, minimising the task's cost; single-mode tasks), then
+OMPL's control planners (``pip install 'nonprehensile[compare]'``).  :func:`register`
 adds a planner for the rest of the process and :func:`registered` for a ``with`` block
 (``docs/planning.md``, "Adding a planner"); a study's workers in other processes see only what
 their own imports register.

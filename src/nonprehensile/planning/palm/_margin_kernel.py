@@ -28,7 +28,7 @@ def contact_flags(comb: str) -> tuple[bool, bool, bool, bool]:
     >>> contact_flags("FN"), contact_flags("LL")
     ((True, False, True, False), (True, True, False, False))
     """
-    a, b = comb
+    a, b = comb[0], comb[1]
     return a in "FLR", b in "FLR", a == "F", b == "F"
 
 

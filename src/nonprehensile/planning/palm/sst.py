@@ -100,6 +100,7 @@ class SSTPlanner:
         sr = self.search().solve(termination)
         return plan_result(self.problem, self.propagator, sr, planner=self.name, seed=self.seed, task=self.task,
                            keep_tree=self.keep_tree,
-                           stats={"dead_ends": sr.rg_rejections, "inconsistent_inputs": sr.inconsistent,
-                                  "witnesses": sr.witnesses, "pruned": sr.pruned},
+                           stats={"dead_ends": sr.rg_rejections, "propagations": sr.propagations,
+                                  "invalid_propagations": sr.inconsistent, "witnesses": sr.witnesses,
+                                  "pruned": sr.pruned},
                            anytime=sr.anytime)

@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from nonprehensile.model._kernels import cached_njit
 from nonprehensile.planning.search import _loop
 from nonprehensile.planning.search import goals as _goals
 from nonprehensile.planning.search._cost_kernel import TERMS, step_terms
-from nonprehensile.model._kernels import cached_njit
 from nonprehensile.planning.search._tree_kernel import (
     GRID_CELLS,
     draw_sample,
@@ -58,10 +58,10 @@ CF_INPUTS, CF_MAX_IT, CF_COUNT_OOB, CF_HAS_TARGET, CF_STEPS = range(5)
 CONFIG = 5
 # ``counters`` (int64): fresh slots used, iterations, the best goal node (-1), samples whose
 # extension failed, inconsistent inputs, witnesses, free-stack top, started, anytime entries,
-# live nodes, whether the tree ran out of slots
+# live nodes, whether the arrays ran out, nodes pruned, steps tried
 (C_FRESH, C_IT, C_BEST, C_DEAD_END, C_INCONSISTENT, C_WIT, C_FREE_TOP, C_STARTED, C_HIST, C_LIVE, C_FULL,
- C_PRUNED) = range(12)
-COUNTERS = 12
+ C_PRUNED, C_PROPAGATIONS) = range(13)
+COUNTERS = 13
 # ``reals`` (float64): goal bias, δ_BN, δ_s, Δt, the objective's weights of the four terms,
 # the best cost (state)
 R_BIAS, R_DBN, R_DS, R_DT, R_OBJ, R_BEST = 0, 1, 2, 3, 4, 8
@@ -215,13 +215,14 @@ def _grow_sst(params, scratch, mparams, config, counters, reals, space, uw, targ
         in_goal = False
         c_run = cost[sel]
         u_prev_row = sel
-        for st in range(k_steps):
+        for _ in range(k_steps):
             zc = nodes[sel] if m == 0 else ch_state[m - 1]
             if not _prepare(params, scratch, zc):
                 counters[C_INCONSISTENT] += n_inputs
                 break
             best_d = math.inf
-            for r in range(n_inputs):
+            counters[C_PROPAGATIONS] += n_inputs
+            for _ in range(n_inputs):
                 if not _sample(params, scratch, zc, rng, u, extra):
                     counters[C_INCONSISTENT] += 1
                     continue

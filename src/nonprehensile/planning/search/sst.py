@@ -117,12 +117,14 @@ class AnytimeCurve:
 class SSTResult(SearchResult):
     """A :class:`~nonprehensile.planning.search.interface.SearchResult` (the live tree, the path
     to the best solution) with SST's own figures: the best cost, the anytime curve, the
-    witnesses and the nodes pruned."""
+    witnesses, the nodes pruned and the steps tried (``propagations``; inputs that failed
+    are ``inconsistent``)."""
 
     best_cost: float
     anytime: AnytimeCurve
     witnesses: int
     pruned: int
+    propagations: int
 
 
 @dataclass(frozen=True)
@@ -298,8 +300,8 @@ class _SSTRun:
     def args(self, it_stop: int) -> tuple[Any, ...]:
         return (self.params, self.scratch, self.mparams, self.config, self.counters, self.reals, self.space, self.uw,
                 self.target, self.goal, self.rng, self.nodes, self.parent, self.inputs, self.forces, self.cost,
-                self.status, self.children, self.free, self.wit, self.wrep, self.rpts, self.rcost, self.grid, self.hist_it,
-                self.hist_cost, int(it_stop))
+                self.status, self.children, self.free, self.wit, self.wrep, self.rpts, self.rcost, self.grid,
+                self.hist_it, self.hist_cost, int(it_stop))
 
     def iterations(self) -> int:
         return int(self.counters[_sl.C_IT])
@@ -353,4 +355,4 @@ class _SSTRun:
         return SSTResult(status, stop, _frozen(nodes), _frozen(parent), _frozen(self.inputs[live].copy()),
                          _frozen(self.forces[live].copy()), _frozen(path), int(live.size), int(c[_sl.C_IT]),
                          int(c[_sl.C_DEAD_END]), int(c[_sl.C_INCONSISTENT]), dist, float(elapsed), float(compile_s),
-                         best_cost, curve, int(c[_sl.C_WIT]), int(c[_sl.C_PRUNED]))
+                         best_cost, curve, int(c[_sl.C_WIT]), int(c[_sl.C_PRUNED]), int(c[_sl.C_PROPAGATIONS]))
