@@ -231,9 +231,6 @@ def test_a_triangle_rocked_to_rest_stays_at_rest_for_10_s():
     _at_rest_on(p, traj, 0)
 
 
-@pytest.mark.xfail(strict=True, reason="in flight (NN) the simulator keeps the face it left and watches only that "
-                   "face's corners A and B (guards.py/_kernels.py): an object turning past its exterior angle in "
-                   "the air is not given its new bottom face, and its other corners pass through the palm")
 def test_a_hexagon_flung_off_its_corner_never_sinks_into_the_palm():
     # 12 rad/s about A: w^2 r > g, it leaves the palm at once (NN) and turns past 60° before landing
     p = Params(polygon={"name": "hexagon"})

@@ -5,7 +5,7 @@
   velocity of every contact corner, and the slip velocity of every fixed one), the rank
   computed from the constraints' Jacobian at a representative point of the stratum.
 * Edges: from every guard of the source combination (:mod:`~nonprehensile.model.guards`)
-  to each of its targets, labelled with the guard names and kinds, whether the jump is
+  to each of its targets other than itself (flight's face changes, ``turn_over_X``, keep NN), labelled with the guard names and kinds, whether the jump is
   an impact (jump map :func:`~nonprehensile.model.impacts.impact`), and the change of
   dimension ``Δdim = dim(target) - dim(source)``.
 """
@@ -119,6 +119,8 @@ def mode_graph(params: Params | None = None) -> nx.DiGraph:
     for c in COMBINATIONS:
         for g in guards(params, c):
             for t in g.targets:
+                if t == c:  # a face change in flight (turn_over_X, NN -> NN) changes no combination
+                    continue
                 if G.has_edge(c, t):
                     e = G.edges[c, t]
                     e["guards"].append(g.name)

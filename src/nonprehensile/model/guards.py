@@ -18,6 +18,9 @@ Kinds (thesis tables 5.1–5.5):
 ``stick``       a sliding corner's slip velocity reaching zero
 ``impact``      a free corner's gap reaching zero
 ``flip``        a one-point roll turning through the exterior angle to the next face (it lands)
+``turn``        in flight, the object turning through the exterior angle: the next face is now
+                the one below (no contact, no impulse; the face, and with it the corners playing
+                A and B, changes)
 ``palm-end``    a contact corner reaching the end of the palm, ``|s_x| = l_m`` (terminal)
 
 Names say what the jump does to which corner (``X`` is ``A``, ``B`` or ``AB`` for both):
@@ -29,6 +32,9 @@ Names say what the jump does to which corner (``X`` is ``A``, ``B`` or ``AB`` fo
 ``stick_X``               sliding X sticks: L/R -> F
 ``impact_X``              free X reaches the palm (plastic impact)
 ``roll_over_X``           the block, rolling about X, lands on its next face
+``turn_over_X``           in flight, the block turns past its lowest corner X onto the
+                          next face's range (A: counterclockwise, face + 1; B: clockwise,
+                          face - 1); still NN
 ``palm_end_X``            X reaches the end of the palm (the run ends)
 ========================  ==========================================================
 """
@@ -49,7 +55,7 @@ from .layout import (
 
 __all__ = ["Guard", "GuardRow", "guards", "guard_table", "guard_spec", "GUARD_KINDS", "replace_letter"]
 
-GUARD_KINDS = ("separation", "slip", "stick", "impact", "flip", "palm-end")
+GUARD_KINDS = ("separation", "slip", "stick", "impact", "flip", "palm-end", "turn")
 _TWO = ("FF", "LL", "RR")
 _ZERO3 = np.zeros(3)
 
@@ -182,6 +188,14 @@ def guard_table(combination: str) -> tuple[GuardRow, ...]:
         add("impact_B", "impact", (G_GAP, 1, 0), ("NF", "NL", "NR"), True, "B")
         # landing flat: both gaps reach zero together (thesis table 5.5, two-point rows)
         add("impact_AB", "impact", (G_BOTH, -1, 0), _TWO, True, "AB")
+        # The face's corners A and B are the lowest of the polygon while theta_o lies between
+        # the neighbouring faces' rest angles (the downward direction within the normal cone
+        # of A or of B); turning beyond, in the air, the next face takes over (and its A, B),
+        # so that the gaps watched above are always those of the corner that lands first.
+        # The witness is the roll-over's (G_FLIP, the exterior angle ahead), appended last so
+        # that the guards above keep their indices.
+        add("turn_over_A", "turn", (G_FLIP, 0, 1), ("NN",), False, "A")
+        add("turn_over_B", "turn", (G_FLIP, 1, -1), ("NN",), False, "B")
     for i in contacts:
         add(f"palm_end_{CORNERS[i]}", "palm-end", (G_PALM_END, i, 0), (), False, CORNERS[i])
     return tuple(out)
@@ -193,7 +207,7 @@ def guard_spec(combination: str) -> np.ndarray:
     Examples
     --------
     >>> guard_spec("NN").tolist()
-    [[4, 0, 0], [4, 1, 0], [7, -1, 0]]
+    [[4, 0, 0], [4, 1, 0], [7, -1, 0], [6, 0, 1], [6, 1, -1]]
     """
     rows = [r.witness for r in guard_table(combination)]
     spec = np.array(rows, dtype=np.int64).reshape(-1, GUARD_ROW_SIZE)

@@ -3,8 +3,9 @@
 The hybrid automaton has one mode per (combination, face): the flow map is the
 combination's contact dynamics (:func:`~nonprehensile.model.dynamics.state_derivative`),
 its jump sets are the combination's guards (:func:`~nonprehensile.model.guards.guards`:
-separation, slip, stick, impact, flip, palm end) and its jump maps are the identity (a
-change of contact pattern) or the plastic frictional impact
+separation, slip, stick, impact, flip, palm end, and in flight the turn onto the next face)
+and its jump maps are the identity (a change of contact pattern, or of the face below a
+flying object) or the plastic frictional impact
 (:func:`~nonprehensile.model.impacts.impact`), followed by mode selection at the new state.
 
 Mode selection after a jump never picks silently. When exactly one combination is
@@ -56,6 +57,7 @@ from nonprehensile.model.layout import (
     CM_VAY,
     CM_VBX,
     CM_VBY,
+    GR_SIGN,
     GUARD_ROW_SIZE,
     PI_COMB,
     PI_FACE,
@@ -242,6 +244,17 @@ def _flow(pk: tuple, z: NDArray[np.float64], u: NDArray[np.float64], comb: str, 
                                  _arg(u), combination_id(comb), int(face))
 
 
+#: guard kinds whose jump moves the block onto a neighbouring face: a roll landing it, or a
+#: turn in the air; the witness's sign says which (+1: face + 1, counterclockwise)
+_FACE_KINDS = ("flip", "turn")
+
+
+def _next_face(g: ModelGuard, face: int) -> int:
+    """The face after guard ``g``'s jump from ``face``: ``face`` ± 1 for a roll-over or a turn
+    in flight (the sign of its witness, ``GR_SIGN``), else ``face``."""
+    return face + int(g.witness[GR_SIGN]) if g.kind in _FACE_KINDS else face
+
+
 def _join(*parts: str) -> str:
     return "; ".join(p for p in parts if p)
 
@@ -300,9 +313,7 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
                 events.append(ModelEvent(float(t), comb, None, g.name, g.kind, False, "object reached the palm's end"))
                 return None
             z = np.array(x, dtype=float)
-            new_face = face
-            if g.kind == "flip":
-                new_face = face + (1 if comb[0] != "N" else -1)
+            new_face = _next_face(g, face)
             if g.impact:
                 corners = touching_corners(params, z, face=new_face) or None
                 res = impact(params, z, corners=corners, face=new_face)
@@ -440,7 +451,7 @@ class _FastSystem:
 
         def make_jump(g: ModelGuard, comb: str, face: int, gs: tuple[ModelGuard, ...],
                       witness_vector: Callable) -> Callable:
-            new_face = face + ((1 if comb[0] != "N" else -1) if g.kind == "flip" else 0)
+            new_face = _next_face(g, face)
             preferred = _preference(g.targets)
             with_impact = bool(g.impact)
 

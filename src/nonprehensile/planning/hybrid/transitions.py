@@ -41,7 +41,7 @@ __all__ = ["EdgeKind", "JumpKind", "jump_kind", "Transition", "transition", "can
 #: guard kinds whose jump an input sets off at a step boundary
 INPUT_KINDS = ("separation", "slip")
 #: guard kinds reached by the flow (the simulator bridges the last stretch)
-FLOW_KINDS = ("impact", "stick", "flip")
+FLOW_KINDS = ("impact", "stick", "flip", "turn")
 #: flow kinds whose bridge holds the segment's last input up to the jump instead of coasting:
 #: a sliding block's combination may hold only under the palm acceleration that keeps both
 #: corners down (LL on a steep palm needs the palm's rotation to speed up), so coasting into a
@@ -76,6 +76,7 @@ class JumpKind(str, enum.Enum):
     IMPACT = "impact"
     FLIP = "flip"
     PALM_END = "palm-end"
+    TURN = "turn"  # in flight, onto the next face (the model's turn_over_X; NN stays NN)
     CONTACT = "contact"
 
     @property
