@@ -11,18 +11,18 @@ All lengths are *semi*-dimensions in metres, SI units throughout.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, PrivateAttr, field_serializer, model_validator
 
 from nonprehensile.errors import InputError
 from nonprehensile.files import as_number
 from nonprehensile.model.layout import PACKED_FIELDS as _PACKED  # order of Params.packed
 from nonprehensile.model.shape import BUILTIN_SHAPES, ConvexPolygon, Rectangle, builtin_outline, rectangle_inertia
 
-__all__ = ["Params", "DEFAULT_INCLINE_DEG", "G_EARTH", "rectangle_inertia"]
+__all__ = ["Params", "PolygonSpec", "DEFAULT_INCLINE_DEG", "G_EARTH", "rectangle_inertia"]
 
 #: Table incline of the thesis setup, degrees.
 DEFAULT_INCLINE_DEG = 23.0
@@ -94,6 +94,79 @@ def polygon_spec(value: Any) -> dict[str, Any]:
             spec["size"] = _as_number("polygon.size", value["size"])
         return spec
     return {key: _pairs(key, value[key])}
+
+
+def _frozen(value: Any) -> Any:
+    # lists (of lists) as tuples (of tuples): an outline nobody can edit in place
+    return tuple(_frozen(v) for v in value) if isinstance(value, (list, tuple)) else value
+
+
+def _thawed(value: Any) -> Any:
+    # the plain form of a spec's value: tuples (and lists) as new lists, mappings as new dicts
+    if isinstance(value, Mapping):
+        return {str(k): _thawed(v) for k, v in value.items()}
+    return [_thawed(v) for v in value] if isinstance(value, (list, tuple)) else value
+
+
+class PolygonSpec(Mapping):
+    """A canonical ``polygon`` spec (:func:`polygon_spec`), read-only: ``Params.polygon``.
+
+    A mapping like the one it was made from (``spec["name"]``, ``spec["vertices"]``, ``"size" in
+    spec``), with outlines as tuples of ``(x, y)`` tuples; it cannot be changed in place (``Params``
+    is frozen, and its shape, packed arrays and caches are built from this spec once, so an edit
+    would have left them describing another object).  :meth:`plain` gives a plain ``dict`` copy
+    (lists), as files hold it; equality compares plain forms, so a spec equals the ``dict`` it
+    came from.
+
+    Examples
+    --------
+    >>> s = PolygonSpec({"vertices": [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]})
+    >>> s["vertices"][1], s == {"vertices": [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]}
+    ((1.0, 0.0), True)
+    >>> s.plain()
+    {'vertices': [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]}
+    """
+
+    __slots__ = ("_items",)
+
+    def __init__(self, spec: Mapping[str, Any]) -> None:
+        object.__setattr__(self, "_items", tuple((str(k), _frozen(v)) for k, v in spec.items()))
+
+    def __getitem__(self, key: str) -> Any:
+        for k, v in self._items:
+            if k == key:
+                return v
+        raise KeyError(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return (k for k, _ in self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("PolygonSpec is read-only (Params are frozen): build a new Params instead")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError("PolygonSpec is read-only (Params are frozen): build a new Params instead")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mapping):
+            return NotImplemented
+        return self.plain() == _thawed(other)
+
+    def __hash__(self) -> int:
+        return hash(self._items)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (PolygonSpec, (self.plain(),))
+
+    def __repr__(self) -> str:
+        return f"PolygonSpec({self.plain()!r})"
+
+    def plain(self) -> dict[str, Any]:
+        """A plain ``dict`` copy (outlines as lists of ``[x, y]`` lists), as a file holds it."""
+        return {k: _thawed(v) for k, v in self._items}
 
 
 def polygon_shape(spec: Mapping[str, Any], mass: float, inertia: float | None = None) -> ConvexPolygon:
@@ -168,7 +241,8 @@ class Params(BaseModel):
         Object inertia about its COM [kg m^2], default ``m((2l_o)^2 + (2w_o)^2)/12`` (with
         ``polygon``, the uniform polygon's).
     polygon : mapping, optional
-        The object as any convex polygon (:func:`polygon_spec`): ``{name: hexagon, size: 0.06}``
+        The object as any convex polygon (:func:`polygon_spec`; kept as a read-only
+        :class:`PolygonSpec`): ``{name: hexagon, size: 0.06}``
         (a built-in shape, :func:`~nonprehensile.model.shape.builtin_shape`), ``{vertices:
         [[x, y], ...]}`` (an outline in any frame, uniform density) or ``{body_vertices: ...}``
         (corners in the body frame as given).  Its mass is ``m``, its inertia ``I_o``.  Then
@@ -199,7 +273,7 @@ class Params(BaseModel):
     0.5
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", arbitrary_types_allowed=True)
 
     m: float = 0.075
     mu: float = 1.5
@@ -211,7 +285,7 @@ class Params(BaseModel):
     l_m: float = 0.10
     w_m: float = 0.01
     I_o: float = rectangle_inertia(0.075, 0.0255, 0.0225)
-    polygon: dict[str, Any] | None = None
+    polygon: PolygonSpec | None = None
 
     _shape: Any = PrivateAttr(default=None)
     _packed: tuple = PrivateAttr(default=())
@@ -282,7 +356,7 @@ class Params(BaseModel):
                 except ValueError as exc:
                     raise ValueError(f"polygon: its half-extent {exc}") from None
             clean["I_o"] = shape.inertia
-            clean[_POLYGON] = spec
+            clean[_POLYGON] = PolygonSpec(spec)
         l_o = clean.setdefault("l_o", 0.0255)
         w_o = clean.setdefault("w_o", 0.0225)
         clean.setdefault("I_o", rectangle_inertia(m, l_o, w_o))
@@ -304,6 +378,11 @@ class Params(BaseModel):
             raise ValueError(f"I_o: larger than any block of this mass and size can have "
                              f"(m (l_o^2 + w_o^2) = {i_max:.6g} kg m^2, got {clean['I_o']!r})")
         return clean
+
+    @field_serializer(_POLYGON)
+    def _dump_polygon(self, value: PolygonSpec | None) -> dict[str, Any] | None:
+        # model_dump (and model_dump_json) write the plain form, a copy
+        return None if value is None else value.plain()
 
     def model_post_init(self, __context: Any) -> None:
         import numpy as np
@@ -449,7 +528,5 @@ class Params(BaseModel):
         (a copy of its canonical mapping) only when the object is one."""
         out: dict[str, Any] = {k: float(getattr(self, k)) for k in _FIELDS}
         if self.polygon is not None:
-            import json
-
-            out[_POLYGON] = json.loads(json.dumps(self.polygon))
+            out[_POLYGON] = self.polygon.plain()
         return out

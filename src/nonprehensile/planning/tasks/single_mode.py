@@ -230,8 +230,10 @@ class Task(_Strict):
             except ValueError as exc:  # "m: must be > 0" -> "params.m: must be > 0"
                 msg = str(exc)
                 raise ValueError(msg if msg.startswith("params: ") else f"params.{msg}") from None
-            data = {**data, "params": {k: physical.polygon if k == "polygon" else float(getattr(physical, k))
-                                       for k in given}}
+            # the given keys' canonical values (to_dict: numbers as floats, the polygon as a plain
+            # dict, a copy of the Params' own read-only spec)
+            canonical = physical.to_dict()
+            data = {**data, "params": {k: canonical.get(k) for k in given}}
         task = handler(data)
         task._physical = physical if physical is not None else Params.from_mapping(task.params)
         problem = task._physical_problem()
