@@ -1,11 +1,13 @@
 """Objects as any convex polygon (issue 20, item 1): exact mass properties of an outline in any
 frame (ConvexPolygon.uniform), the built-in shapes, Params holding a polygon, and the
-simulator rolling a hexagon over its faces and rocking a triangle to rest."""
+simulator rolling a hexagon over its faces, rocking triangles to rest and turning a flung
+polygon onto the face that lands (its lowest corner watched in the air)."""
 
 from __future__ import annotations
 
 import math
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -142,6 +144,38 @@ def test_params_round_trip_a_polygon():
     assert Params().with_shape(t).shape == t and Params().with_shape(t).m == 0.05
 
 
+def test_params_polygon_is_read_only(tmp_path):
+    import json
+
+    import yaml
+
+    outline = [[0.0, 0.0], [0.05, 0.0], [0.06, 0.03], [0.01, 0.04]]
+    given = {"vertices": [list(v) for v in outline]}
+    p = Params(polygon=given, m=0.1)
+    shape, packed = p.shape, p.packed
+    given["vertices"][0][0] = 0.02                      # the caller's dict is not Params' own
+    assert p.shape == shape and p.packed == packed and p == Params(polygon={"vertices": outline}, m=0.1)
+    with pytest.raises(TypeError):
+        p.polygon["vertices"] = [[0, 0], [1, 0], [0, 1]]  # type: ignore[index]
+    with pytest.raises(TypeError):
+        p.polygon["vertices"][0][0] = 1.0
+    with pytest.raises(AttributeError):
+        p.polygon._items = ()
+    with pytest.raises(ValueError):
+        p.polygon = {"name": "hexagon"}  # type: ignore[misc]
+    assert p.polygon == {"vertices": outline} and hash(p.polygon) == hash(Params(polygon={"vertices": outline}).polygon)
+    # the file forms are plain copies, and round-trip
+    for plain in (p.to_dict()["polygon"], p.model_dump()["polygon"]):
+        assert type(plain) is dict and plain == {"vertices": outline} and type(plain["vertices"][0]) is list
+        plain["vertices"][0][0] = 0.02
+        assert p.shape == shape
+    assert Params.from_mapping(json.loads(json.dumps(p.to_dict()))) == p
+    assert Params.model_validate_json(p.model_dump_json()) == p
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(p.to_dict()))
+    assert Params.from_yaml(path) == p and Params.from_yaml(path).shape == shape
+
+
 @pytest.mark.parametrize("data, start", [
     ({"polygon": {"name": "bar", "size": 0.25}}, "polygon: the object"),
     ({"polygon": {"name": "hexagon"}, "l_m": 0.02}, "polygon: the object"),
@@ -220,27 +254,196 @@ def test_a_hexagon_rolls_over_two_faces_and_comes_to_rest():
     _at_rest_on(p, traj, 2)
 
 
+def _thd_jumps(traj):
+    """``(event, theta_o rate before, after)`` of each impact."""
+    out = []
+    for e in traj.events:
+        if e.impact:
+            pre, post = np.flatnonzero(traj.t == e.t)[[0, -1]]
+            out.append((e, traj.z[pre, 5], traj.z[post, 5]))
+    return out
+
+
+def test_a_hexagon_tipped_by_the_palm_rolls_over_two_faces_and_comes_to_rest():
+    # Pushed at 4 m/s^2 (above the tipping threshold g x / h = g tan 30° = 2.21 m/s^2 of a
+    # hexagon on a face) for 0.15 s, then the palm coasts: the hexagon tips about A at once and
+    # rolls over two faces, then rocks on face 2 to rest.
+    p = Params(polygon={"name": "hexagon"})
+    assert 4.0 > p.g * math.tan(math.pi / 6)
+    u = PiecewiseConstantInput([0.0, 0.15], [[4.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    traj = simulate(p, make_state((0.0, p.w_m + p.shape.rest_height(0), 0.0)), u, 3.0)
+    assert traj.combinations[0] == "FN"
+    rolls = [e for e in traj.events if e.guard == "roll_over_A"]
+    assert [(e.source, e.target) for e in rolls] == [("FN", "FN")] * 2
+    for e, face in zip(rolls, (1, 2)):
+        pre, post = np.flatnonzero(traj.t == e.t)[[0, -1]]
+        assert (traj.faces[pre], traj.faces[post]) == (face - 1, face)
+        assert traj.z[pre, 2] == pytest.approx(face * math.pi / 3, abs=1e-9)
+    assert np.all(np.diff(traj.faces) >= 0) and traj.faces[-1] == 2
+    # every impact (after the push) is a pivot onto the next corner, sticking: angular
+    # momentum about it is kept, (I + m r_old . r_new) w- = (I + m R^2) w+, r_old . r_new = R^2 / 2
+    # (a roll-over and each rock alike), until the last puts it down at rest
+    r2 = float(p.shape.vertices[0] @ p.shape.vertices[0])
+    ratio = (p.I_o + M * r2 / 2) / (p.I_o + M * r2)
+    assert ratio == pytest.approx(11 / 17, rel=1e-12)
+    jumps = _thd_jumps(traj)
+    assert len(jumps) >= 4 and all(e.t > 0.15 for e, _, _ in jumps)
+    for e, before, after in jumps[:-1]:
+        assert after == pytest.approx(ratio * before, rel=1e-6), e
+    assert jumps[-1][0].target == "FF" and jumps[-1][2] == 0.0
+    _check_events(p, traj)
+    _at_rest_on(p, traj, 2)
+
+
 def test_a_triangle_rocked_to_rest_stays_at_rest_for_10_s():
     p = Params(polygon={"name": "triangle"})
     traj = simulate(p, _on_corner_a(p, 0.3, 0.0), _ZERO, 10.0)
     # B lands: for an equilateral triangle the plastic impact's angular momentum about B,
     # (I + m r_A . r_B) w = (1/4 - 1/2) m R^2 w, turns the other way, so it sticks flat at once
-    assert sum(e.impact for e in traj.events) >= 1
+    assert [(e.source, e.target, e.guard) for e in traj.events] == [("FN", "FF", "impact_B")]
     assert set(traj.faces.tolist()) == {0}
     _check_events(p, traj)
     _at_rest_on(p, traj, 0)
 
 
+@pytest.mark.parametrize("fast", [True, False], ids=["compiled", "reference"])
+def test_a_tall_triangle_rocks_to_rest_and_stays_at_rest_for_10_s(fast):
+    # An isosceles triangle of base 2 l and height H = 4 l rocks: landing on the other corner
+    # keeps the angular momentum about it, w+ / w- = (I + m r_A . r_B) / (I + m r_B^2)
+    # = (3 H^2 - 15 l^2) / (21 l^2 + 3 H^2) = 33 / 69 > 0 (I = m (3 l^2 + H^2) / 18,
+    # r_A . r_B = H^2 / 9 - l^2); an equilateral one (H = sqrt(3) l) does not, above.
+    l, H = 0.015, 0.06  # noqa: E741
+    p = Params(polygon={"vertices": [[-l, 0.0], [l, 0.0], [0.0, H]]})
+    assert p.I_o == pytest.approx(M * (3 * l * l + H * H) / 18, rel=1e-12)
+    traj = simulate(p, _on_corner_a(p, 0.3, 0.0), _ZERO, 10.0, fast=fast)
+    jumps = _thd_jumps(traj)
+    assert len(jumps) >= 3
+    assert [e.guard for e, _, _ in jumps] == ["impact_B", "impact_A"] * (len(jumps) // 2) + ["impact_B"] * (len(jumps) % 2)
+    for e, before, after in jumps[:-1]:
+        assert after == pytest.approx(before * 33 / 69, rel=1e-6), e
+    assert jumps[-1][0].target == "FF" and jumps[-1][2] == 0.0
+    assert set(traj.faces.tolist()) == {0}
+    _check_events(p, traj)
+    _at_rest_on(p, traj, 0)
+    assert traj.t[-1] - jumps[-1][0].t > 9.0                     # at rest for over 9 s
+
+
+def _heights(p, z):
+    """Every vertex's height above the palm surface at ``z`` (from the outline, in M)."""
+    c, s = math.cos(z[2]), math.sin(z[2])
+    return z[1] + (np.array([[c, -s], [s, c]]) @ p.shape.vertices.T)[1] - p.w_m
+
+
+def _check_faces_follow_the_turn(p, traj):
+    """At every sample no vertex is below the palm and the sample's face has the lowest vertex
+    among its corners A and B (the corners the guards watch); every turn in flight is a jump
+    NN -> NN to the neighbouring face at its rest angle, with no impulse."""
+    for z, face in zip(traj.z, traj.faces):
+        h = _heights(p, z)
+        assert h.min() >= -1e-9, (z, face, h)
+        c, s = math.cos(z[2]), math.sin(z[2])
+        role = z[1] + (np.array([[c, -s], [s, c]]) @ p.shape.face_corners(int(face)).T)[1] - p.w_m
+        assert role.min() <= h.min() + 1e-12, (z, face, role, h)
+    for e in traj.events:
+        if e.kind != "turn" or e.note.endswith("the run ends"):
+            continue
+        pre, post = np.flatnonzero(traj.t == e.t)[[0, -1]]
+        step = 1 if e.guard == "turn_over_A" else -1
+        assert (e.source, e.target, e.impact) == ("NN", "NN", False)
+        assert traj.faces[post] == traj.faces[pre] + step
+        assert traj.z[pre, 2] == pytest.approx(p.shape.rest_angle(int(traj.faces[post])), abs=1e-9)
+        np.testing.assert_array_equal(traj.z[post], traj.z[pre])
+
+
+def _mirrored(z):
+    """``z`` reflected in the palm normal through the palm's centre (x, theta and their rates
+    change sign); the palm here is level and at rest."""
+    z = np.array(z, dtype=float)
+    z[[0, 2, 3, 5]] *= -1.0
+    return z
+
+
+_SWAP = str.maketrans("AB", "BA")
+
+
 def test_a_hexagon_flung_off_its_corner_never_sinks_into_the_palm():
     # 12 rad/s about A: w^2 r > g, it leaves the palm at once (NN) and turns past 60° before landing
     p = Params(polygon={"name": "hexagon"})
-    traj = simulate(p, _on_corner_a(p, 0.2, 12.0), _ZERO, 0.2)
-    deepest = 0.0
-    for z in traj.z:
-        c, s = math.cos(z[2]), math.sin(z[2])
-        ys = z[1] + (np.array([[c, -s], [s, c]]) @ p.shape.vertices.T)[1] - p.w_m
-        deepest = min(deepest, float(ys.min()))
-    assert deepest >= -1e-6, deepest                   # found: -0.0495 m (corner 4) at t = 0.2 s
+    traj = simulate(p, _on_corner_a(p, 0.2, 12.0), _ZERO, 2.0)
+    deepest = min(float(_heights(p, z).min()) for z in traj.z)
+    assert deepest >= -1e-9, deepest                   # found: -0.0495 m (corner 4) at t = 0.2 s
+    _check_faces_follow_the_turn(p, traj)
+    # in the air it turns onto face 1, then lands on that face's corner A (the lowest vertex)
+    first = [(e.source, e.target, e.guard) for e in traj.events[:2]]
+    assert first == [("NN", "NN", "turn_over_A"), ("NN", "FN", "impact_A")]
+    landing = np.flatnonzero(traj.t == traj.events[1].t)[0]
+    assert traj.faces[landing] == 1 and np.argmin(_heights(p, traj.z[landing])) == 5  # face 1's A: vertex -1
+    assert all(traj.combinations[k] == "NN" for k in range(1, landing))              # airborne until then
+    _check_events(p, traj)
+    _at_rest_on(p, traj, int(traj.faces[-1]))
+    assert traj.faces[-1] >= 2
+
+
+@pytest.mark.parametrize("name", ["triangle", "hexagon"])
+def test_a_mirrored_fling_is_the_mirror_image(name):
+    # a regular polygon is its own mirror image: flung clockwise off corner B, it turns and
+    # lands as the counterclockwise fling reflected (faces -k, corners A <-> B, same times)
+    p = Params(polygon={"name": name})
+    z0 = _on_corner_a(p, 0.2, 12.0)
+    ccw, cw = simulate(p, z0, _ZERO, 0.6), simulate(p, _mirrored(z0), _ZERO, 0.6)
+    assert any(e.guard == "turn_over_B" for e in cw.events)
+    assert [(_mirror_combination(e.source), _mirror_combination(e.target), _mirror_guard(e.guard))
+            for e in ccw.events] == [(e.source, e.target, e.guard) for e in cw.events]
+    np.testing.assert_allclose([e.t for e in cw.events], [e.t for e in ccw.events], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(cw.faces[[0, -1]], -ccw.faces[[0, -1]])
+    np.testing.assert_allclose(cw.final_state, _mirrored(ccw.final_state), rtol=0, atol=1e-9)
+    for traj in (ccw, cw):
+        _check_faces_follow_the_turn(p, traj)
+        _check_events(p, traj)
+
+
+def _mirror_combination(comb):
+    """A combination seen in the mirror: the corners swap roles, sliding left is sliding right."""
+    return comb[::-1].translate(str.maketrans("LR", "RL"))
+
+
+def _mirror_guard(name):
+    """A guard's (or change's) name seen in the mirror: corner A <-> B (AB stays), left <-> right."""
+    name = re.sub(r"_(A|B)(?=_|\+|$)", lambda m: "_" + m.group(1).translate(_SWAP), name)
+    return re.sub(r"left|right", lambda m: "right" if m.group(0) == "left" else "left", name)
+
+
+@pytest.mark.parametrize("name", BUILTIN_SHAPES)
+def test_a_flung_polygon_lands_on_the_vertex_that_meets_the_palm_first(name):
+    # thrown up, spinning either way, from just clear of the palm (at rest): in the air for
+    # 0.19 to 0.27 s, turning 2 to 4.5 rad (more than a face of every shape, less than a full turn)
+    p = Params(polygon={"name": name})
+    turned = 0
+    for theta, v, omega in ((0.3, 0.3, 10.0), (-0.2, 0.3, -16.0), (0.1, 0.2, 12.0)):
+        z0 = make_state((0.0, p.w_m + p.shape.reach + 0.005, theta), (0.0, v, omega), (0, 0, 0), (0, 0, 0))
+        traj = simulate(p, z0, _ZERO, 0.6)
+        assert traj.termination.name == "END_TIME"
+        _check_faces_follow_the_turn(p, traj)
+        _check_events(p, traj)
+        turned += sum(e.kind == "turn" for e in traj.events)
+        first_contact = next(e for e in traj.events if e.kind == "impact")
+        k = np.flatnonzero(traj.t == first_contact.t)[0]
+        h = _heights(p, traj.z[k])
+        assert h.min() == pytest.approx(0.0, abs=1e-9)
+    assert turned >= 3
+
+
+def test_a_spin_past_a_full_turn_ends_the_run_and_says_so():
+    # the run's faces are a full turn either way (-n .. n): turning further in the air ends it
+    p = Params(polygon={"name": "hexagon"})
+    z0 = _on_corner_a(p, 0.05, 0.0)
+    z0[1] += 1e-4
+    z0[4], z0[5] = 0.7, 30.0
+    traj = simulate(p, z0, _ZERO, 0.5)
+    assert traj.termination.name == "TERMINAL_EVENT"
+    assert [e.guard for e in traj.events] == ["turn_over_A"] * 7 and traj.faces[-1] == 6
+    assert traj.events[-1].note == "face 7 is beyond a full turn (faces -6..6): the run ends"
+    _check_faces_follow_the_turn(p, traj)
 
 
 def test_a_scenario_names_a_polygon():

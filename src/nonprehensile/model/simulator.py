@@ -255,6 +255,13 @@ def _next_face(g: ModelGuard, face: int) -> int:
     return face + int(g.witness[GR_SIGN]) if g.kind in _FACE_KINDS else face
 
 
+def _beyond(face: int, faces: range) -> str:
+    """The note of a jump onto a face outside the run's faces (the run ends there), else ''."""
+    if face in faces:
+        return ""
+    return f"face {face} is beyond a full turn (faces {faces[0]}..{faces[-1]}): the run ends"
+
+
 def _join(*parts: str) -> str:
     return "; ".join(p for p in parts if p)
 
@@ -324,7 +331,8 @@ def palm_object_system(params: Params, notes: list[str], events: list[ModelEvent
             name, kind, why = _event_name(
                 g, comb, comb_next, lambda: [(g2, float(g2.function(x, u))) for g2 in gs_of[(comb, face)]],
                 len(touching_corners(params, x, face=new_face)) == 2)
-            events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
+            events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact,
+                                     _join(note, why, _beyond(new_face, faces))))
             if note:
                 notes.append(f"t={t:.6f}: {note}")
             if comb_next is None:
@@ -467,7 +475,8 @@ class _FastSystem:
                 name, kind, why = _event_name(
                     g, comb, comb_next, lambda: list(zip(gs, witness_vector(t, xx, uu).tolist())),
                     both_touch)
-                ctx.events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact, _join(note, why)))
+                ctx.events.append(ModelEvent(float(t), comb, comb_next, name, kind, g.impact,
+                                             _join(note, why, _beyond(new_face, faces))))
                 if note:
                     ctx.notes.append(f"t={t:.6f}: {note}")
                 if comb_next is None or new_face not in faces:
