@@ -318,7 +318,7 @@ def test_a_tall_triangle_rocks_to_rest_and_stays_at_rest_for_10_s(fast):
     traj = simulate(p, _on_corner_a(p, 0.3, 0.0), _ZERO, 10.0, fast=fast)
     jumps = _thd_jumps(traj)
     assert len(jumps) >= 3
-    assert [e.guard for e, _, _ in jumps] == ["impact_B", "impact_A"] * (len(jumps) // 2) + ["impact_B"] * (len(jumps) % 2)
+    assert [e.guard for e, _, _ in jumps] == [("impact_B", "impact_A")[k % 2] for k in range(len(jumps))]
     for e, before, after in jumps[:-1]:
         assert after == pytest.approx(before * 33 / 69, rel=1e-6), e
     assert jumps[-1][0].target == "FF" and jumps[-1][2] == 0.0

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -81,7 +81,7 @@ def swept_task(task_data: dict[str, Any], param: str, value: Any) -> Any:
         raise ValueError(f"values: {name} = {value:g}: {exc}") from None
 
 
-def _scaled_polygon(spec: dict[str, Any], factor: float) -> dict[str, Any]:
+def _scaled_polygon(spec: Mapping[str, Any], factor: float) -> dict[str, Any]:
     """A ``Params.polygon`` mapping with its outline ``factor`` times as large."""
     if "name" in spec:
         from nonprehensile.model.shape import builtin_outline

@@ -5,9 +5,10 @@
   velocity of every contact corner, and the slip velocity of every fixed one), the rank
   computed from the constraints' Jacobian at a representative point of the stratum.
 * Edges: from every guard of the source combination (:mod:`~nonprehensile.model.guards`)
-  to each of its targets other than itself (flight's face changes, ``turn_over_X``, keep NN), labelled with the guard names and kinds, whether the jump is
-  an impact (jump map :func:`~nonprehensile.model.impacts.impact`), and the change of
-  dimension ``Δdim = dim(target) - dim(source)``.
+  to each of its targets other than itself (a face change in flight, ``turn_over_X``, keeps
+  NN), labelled with the guard names and kinds, whether the jump is an impact (jump map
+  :func:`~nonprehensile.model.impacts.impact`), and the change of dimension
+  ``Δdim = dim(target) - dim(source)``.
 """
 
 from __future__ import annotations

@@ -128,6 +128,7 @@ class PolygonSpec(Mapping):
     """
 
     __slots__ = ("_items",)
+    _items: tuple[tuple[str, Any], ...]
 
     def __init__(self, spec: Mapping[str, Any]) -> None:
         object.__setattr__(self, "_items", tuple((str(k), _frozen(v)) for k, v in spec.items()))
