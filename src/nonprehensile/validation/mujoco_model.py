@@ -433,14 +433,23 @@ def z_from_world(obj: np.ndarray, palm: np.ndarray) -> np.ndarray:
     return z
 
 
-def flat_rest_z(params: Any = None, theta_m: float = 0.0, x_o: float = 0.0) -> np.ndarray:
-    """z of the block lying flat on face 0 (``θ_o = 0``, the shape's convention) on a palm at
-    rest at the origin with orientation θ_m: the COM at the face's rest height above the palm
-    surface ``y_M = w_m``."""
+def flat_rest_z(params: Any = None, theta_m: float = 0.0, x_o: float = 0.0, face: int = 0) -> np.ndarray:
+    """z of the block lying flat on face ``face`` on a palm at rest at the origin with
+    orientation θ_m: ``θ_o`` the face's rest angle (``shape.rest_angle(face)``; 0 for face 0,
+    the shape's convention), the COM at the face's rest height above the palm surface
+    ``y_M = w_m``.
+
+    Examples
+    --------
+    >>> z = flat_rest_z(Rectangle(0.02, 0.01, 0.1), face=1)
+    >>> round(float(z[Y_O]), 6), round(float(z[TH_O]), 6)
+    (0.03, 1.570796)
+    """
     p = as_params(params)
     z = np.zeros(STATE_DIM)
     z[X_O] = x_o
-    z[Y_O] = p.w_m + p.shape.rest_height(0)
+    z[Y_O] = p.w_m + p.shape.rest_height(face)
+    z[TH_O] = p.shape.rest_angle(face)
     z[TH_M] = theta_m
     return z
 
