@@ -727,7 +727,7 @@ class PalmBlockSim:
         return self._face
 
     # ---- run -------------------------------------------------------------------------------
-    def run(self, z0: Sequence[float], accel_profile: AccelProfile | Sequence[float],
+    def run(self, z0: Sequence[float] | np.ndarray, accel_profile: AccelProfile | Sequence[float],
             t_final: float, sample_dt: float | None = 1e-3, settle: float = 0.0,
             stop: Callable[[float, np.ndarray, dict], bool] | None = None,
             reset_palm: bool = True, face: int | None = None) -> MujocoResult:

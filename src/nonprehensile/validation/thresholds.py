@@ -341,11 +341,11 @@ def mujoco_tip_threshold(params: Any = None, settings: MujocoSettings | None = N
     sim = _sim(params, settings, thresholds)
     p = sim.params
     lo, hi = bracket if bracket is not None else _tip_bracket(p, corner, theta_m)
-    kw = {"face": face, "theta_m": theta_m}
-    a_star = bisect(lambda a: _tip_run(sim, a, horizon, lift, **kw)[0], lo, hi, tol=tol)
+    a_star = bisect(lambda a: _tip_run(sim, a, horizon, lift, face=face, theta_m=theta_m)[0], lo, hi,
+                    tol=tol)
     rest = lo if bracket is not None else _tip_bracket(p, corner, theta_m)[0]
-    _, r_lo = _tip_run(sim, rest + (a_star - rest) * 0.98, horizon, lift, **kw)
-    _, r_hi = _tip_run(sim, rest + (a_star - rest) * 1.02, horizon, lift, **kw)
+    _, r_lo = _tip_run(sim, rest + (a_star - rest) * 0.98, horizon, lift, face=face, theta_m=theta_m)
+    _, r_hi = _tip_run(sim, rest + (a_star - rest) * 1.02, horizon, lift, face=face, theta_m=theta_m)
     lifted_corner = "B" if r_hi.corners["B"].gap[-1] > r_hi.corners["A"].gap[-1] else "A"
     theta_rest = p.shape.rest_angle(face)
     return ThresholdMeasurement(
@@ -394,20 +394,19 @@ def mujoco_slide_tilt(params: Any = None, settings: MujocoSettings | None = None
     # below the onset (tan θ_m 3 % under) and above it: tan θ_m + 0.03, whose excess
     # acceleration along the palm, about 0.03 g cos θ_m, reaches the classification's 1 mm/s
     # slip within ~10 ms (3 % above a small tilt would take longer than the run)
-    below, above = [], []
     tan = float(np.tan(theta))
-    for tilt, out in ((np.arctan(0.97 * tan), below), (np.arctan(tan + 0.03), above)):
-        r = sim.run(flat_rest_z(p, theta_m=float(tilt), face=face), [0.0, 0.0, 0.0], 0.03,
+    runs = [sim.run(flat_rest_z(p, theta_m=float(tilt), face=face), [0.0, 0.0, 0.0], 0.03,
                     sample_dt=2e-3, settle=0.005, face=face)
-        out.extend([*r.dominant_combination(), r])
+            for tilt in (np.arctan(0.97 * tan), np.arctan(tan + 0.03))]
+    (below, share_lo), (above, share_hi) = (r.dominant_combination() for r in runs)
     ana = analytic_slide_tilt(p, face=face)
-    r_hi = above[2]
+    r_hi = runs[1]
     return ThresholdMeasurement(
         name=f"slide onset tilt θ_m [rad] (face {face}, palm at rest)",
         mujoco=theta, analytic=ana["theta_m"],
-        combination_below=below[0], combination_above=above[0],
+        combination_below=below, combination_above=above,
         details={"analytic": ana, "horizon": horizon, "slip": slip, "face": face,
-                 "share_below": below[1], "share_above": above[1],
+                 "share_below": share_lo, "share_above": share_hi,
                  "tan_mujoco": float(np.tan(theta)),
                  "mujoco_N_A_above": float(r_hi.corners["A"].normal_force_mean[1]),
                  "mujoco_N_B_above": float(r_hi.corners["B"].normal_force_mean[1])},
@@ -688,9 +687,9 @@ def _attach_model(meas: ThresholdMeasurement, fn, *args, with_model: bool, **kw)
 def measure_tip_over(params: Any = None, settings: MujocoSettings | None = None, *,
                      face: int = 0, corner: str = "A", theta_m: float = 0.0,
                      with_model: bool = True, **kw) -> ThresholdMeasurement:
-    where = {"face": face, "corner": corner, "theta_m": theta_m}
-    m = mujoco_tip_threshold(params, settings, **where, **kw)
-    _attach_model(m, model_tip_threshold, params, with_model=with_model, **where)
+    m = mujoco_tip_threshold(params, settings, face=face, corner=corner, theta_m=theta_m, **kw)
+    _attach_model(m, model_tip_threshold, params, with_model=with_model, face=face, corner=corner,
+                  theta_m=theta_m)
     return m
 
 
