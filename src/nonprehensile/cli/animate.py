@@ -1,8 +1,9 @@
-"""``nonprehensile animate``: a plan or an execution as a GIF or an MP4 (issue 11 item 3).
+"""``nonprehensile animate``: a plan, an execution or a simulation as a GIF or an MP4 (issue 11
+item 3).
 
 The frames are drawn from the file's data only (:mod:`nonprehensile.viz.animation`): palm,
-block, the friction cones at the corners in contact, the model's contact forces, the
-combination, the mode and the time.
+block (its own outline, any convex polygon), the friction cones at the corners in contact, the
+model's contact forces, the combination, the mode and the time.
 """
 
 from __future__ import annotations
@@ -65,9 +66,10 @@ def _cmd_animate(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
-        "animate", help="animate a plan or an execution (GIF or MP4)",
-        description="Animate a plan file (`plan --out`, single- or multi-mode) or an execution file "
-                    "(`execute --out DIR` writes DIR/execution.json): the palm, the block, the friction "
+        "animate", help="animate a plan, an execution or a simulation (GIF or MP4)",
+        description="Animate a plan file (`plan --out`, single- or multi-mode), an execution file "
+                    "(`execute --out DIR` writes DIR/execution.json) or a simulation file (`simulate "
+                    "SCENARIO --out FILE.json`): the palm, the block (its own outline), the friction "
                     "cone's edges at each corner in contact, the contact forces from the model's contact "
                     "solve, the combination, the mode and the time, with a mode timeline. The frames are "
                     "drawn from the file's data only, resampled every 1/--fps seconds of the motion's "
@@ -75,7 +77,8 @@ def register(sub: Any) -> None:
                     "30 frames a second, a motion under 2 s slowed down to last 2 s). The format "
                     "comes from the suffix of --out: .gif (Pillow) or .mp4 (H.264, imageio-ffmpeg's "
                     "ffmpeg). The file is written whole or not at all.")
-    p.add_argument("plan", metavar="FILE.json", help="a plan file or an execution file (execution.json)")
+    p.add_argument("plan", metavar="FILE.json",
+                   help="a plan file, an execution file (execution.json) or a simulation file (simulate --out)")
     p.add_argument("--out", required=True, metavar="FILE.gif|FILE.mp4", help="the animation to write")
     p.add_argument("--fps", type=bounded_float(0.0, 1000.0), default=None, metavar="N",
                    help="frames per second of the motion's time, in (0, 1000] (default: 30 / --speed: "

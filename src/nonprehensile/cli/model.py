@@ -108,7 +108,12 @@ def _simulate(args: argparse.Namespace) -> int:
 
         figure = plot_trajectory(traj, params, title=scenario.name)
     if targets["--out"] is not None:
-        write_json_atomic(targets["--out"], {**summary, "trajectory": traj.to_json_dict()})
+        # the file says what it is and records the scenario's params (the object's shape), so
+        # that `animate` draws it from the file alone
+        from nonprehensile.viz.data import SIMULATION_FORMAT, SIMULATION_VERSION
+
+        write_json_atomic(targets["--out"], {"format": SIMULATION_FORMAT, "version": SIMULATION_VERSION, **summary,
+                                             "params": params.to_dict(), "trajectory": traj.to_json_dict()})
     if figure is not None:
         save_figure_atomic(figure, targets["--plot"])
     if args.json:
@@ -166,7 +171,8 @@ def register(sub: Any) -> None:
     s.add_argument("scenario", metavar="SCENARIO", help=f"built-in name ({_SCENARIOS}) or a YAML file")
     s.add_argument("--json", action="store_true", help="print a JSON summary")
     s.add_argument("--out", metavar="traj.json",
-                   help="write the summary and the full sampled trajectory as JSON ('-': stdout)")
+                   help="write the summary, the scenario's params and the full sampled trajectory as JSON "
+                        "('-': stdout; `animate` draws it)")
     s.add_argument("--plot", metavar="FILE.png",
                    help="draw snapshots and the mode timeline; format from the suffix, '-' for stdout (PNG)")
     s.add_argument("--duration", type=bounded_float(0.0, MAX_DURATION_S), default=None,

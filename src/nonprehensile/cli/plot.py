@@ -78,9 +78,13 @@ def _task(name: str | None, hybrid: bool | None) -> Any:
 def _figure(args: argparse.Namespace) -> tuple[Any, str]:
     from nonprehensile.files import read_json
 
+    from nonprehensile.viz.data import is_execution, is_simulation
+
     data = read_json(args.file)  # one ValueError line naming the file
-    execution = isinstance(data, dict) and "trajectory" in data
-    if execution:
+    if is_simulation(data):
+        raise CLIError(f"{args.file}: a simulation file (`simulate SCENARIO --plot FILE.png` draws its snapshots, "
+                       "`animate` and `report` show it)")
+    if is_execution(data):
         return _execution_figure(args)
     if args.with_plan is not None:
         raise CLIError(f"{args.file}: --plan is only for an execution file (this is a plan)")

@@ -41,11 +41,13 @@ def register(sub: Any) -> None:
                     "no network): the summary (task, planner, modes, times, the contact margins, the "
                     "outcome), the animation (as `animate` draws it) under a time slider with play/pause, "
                     "the mode timeline, and the plots the file has (a multi-mode plan's paths by mode, a "
-                    "plan's tree). The input is a plan file (`plan --out`) or an execution file "
-                    "(`execute --out DIR` writes DIR/execution.json); or a results store (`experiment ... "
+                    "plan's tree). The input is a plan file (`plan --out`), an execution file "
+                    "(`execute --out DIR` writes DIR/execution.json) or a simulation file (`simulate "
+                    "SCENARIO --out FILE.json`: its summary and animation); or a results store (`experiment ... "
                     "--results FILE.sqlite`): then each study's definition, summary, plots and runs, from "
                     "the store alone.")
-    p.add_argument("source", metavar="FILE.json|FILE.sqlite", help="a plan file, an execution file or a results store")
+    p.add_argument("source", metavar="FILE.json|FILE.sqlite",
+                   help="a plan file, an execution file, a simulation file or a results store")
     p.add_argument("--out", required=True, metavar="report.html", help="the page to write ('-': stdout)")
     p.add_argument("--max-frames", type=bounded_int(2, 1000), default=REPORT_MAX_FRAMES, metavar="N",
                    help="the animation's frames: as many as this over the motion, 30 to 240 per second of "

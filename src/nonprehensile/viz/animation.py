@@ -4,8 +4,11 @@ A :class:`Motion` is what an animation shows, taken from a result: the samples' 
 model states ``z`` (N, 12), the palm acceleration held from each sample on, the combination
 and face held there, and the segment each sample belongs to.  It is made from a plan
 (:class:`~nonprehensile.planning.plan.Plan`, single- or multi-mode), a closed-loop
-:class:`~nonprehensile.control.execute.ExecutionResult` (:func:`motion_of`), or from the files
-the command line writes (:func:`load_motion`: ``plan --out``, ``execute --out``).
+:class:`~nonprehensile.control.execute.ExecutionResult`, a forward simulation
+(:class:`~nonprehensile.model.simulator.ModelTrajectory`, with its parameters) (:func:`motion_of`),
+or from the files the command line writes (:func:`load_motion`: ``plan --out``, ``execute
+--out``, ``simulate --out``).  The object is drawn as its own outline: the corners of the shape
+of the result's parameters (``params.shape.vertices``, any convex polygon) placed in W.
 
 A frame is a pure function of the motion and the frame's time (:func:`frame_at`): the state
 is interpolated linearly between the two samples of one segment around ``t`` (a jump is never
@@ -53,7 +56,7 @@ from numpy.typing import NDArray
 from nonprehensile.viz.data import (corner_forces, execution_plan, execution_samples, first_face, freeze_fields,
                                     read_trajectory)
 from nonprehensile.viz.data import frozen as _frozen
-from nonprehensile.viz.data import is_execution, segment_starts, world_params
+from nonprehensile.viz.data import is_execution, is_simulation, read_simulation, segment_starts, world_params
 
 __all__ = [
     "Motion",
@@ -63,6 +66,7 @@ __all__ = [
     "Animator",
     "motion_of",
     "motion_from_execution_json",
+    "motion_from_simulation_json",
     "load_motion",
     "frame_times",
     "frame_rate",
@@ -102,11 +106,12 @@ class Motion:
     Attributes
     ----------
     kind : str
-        ``"plan"``, ``"hybrid plan"`` or ``"execution"``.
+        ``"plan"``, ``"hybrid plan"``, ``"execution"`` or ``"simulation"``.
     title : str
         A one-line name of the result (task, planner, seed).
     params : nonprehensile.model.Params
-        The parameters the forces are computed in (an execution's: its world's).
+        The parameters the forces are computed in (an execution's: its world's); the object
+        is drawn as the outline of their shape.
     t : (N,) array
         Sample times, non-decreasing (equal at a jump).
     z : (N, 12) array
@@ -506,28 +511,57 @@ def _execution_motion(samples: Any, world: Any, title: str) -> Motion:
                   np.zeros(len(samples.combinations), int))
 
 
-def motion_of(result: Any, *, plan: Any = None, title: str | None = None) -> Motion:
-    """The :class:`Motion` of a plan (single- or multi-mode) or of an execution.
+def _simulation_motion(samples: Any, params: Any, jumps: Any, title: str) -> Motion:
+    return Motion("simulation", title, params, samples.t, samples.z, samples.u, samples.combinations, samples.faces,
+                  np.zeros(len(samples.combinations), int), jumps)
+
+
+def motion_of(result: Any, *, plan: Any = None, title: str | None = None, params: Any = None) -> Motion:
+    """The :class:`Motion` of a plan (single- or multi-mode), of an execution or of a forward
+    simulation.
 
     Parameters
     ----------
-    result : Plan (or a planner's result) or ExecutionResult
+    result : Plan (or a planner's result), ExecutionResult or ModelTrajectory
     plan : Plan (or a planner's result), optional
         For an execution, the plan it executed (its task, in the title); the faces are the
         execution's own.
     title : str, optional
         Replaces the result's own one-line title.
+    params : Params
+        For a simulation (a :class:`~nonprehensile.model.simulator.ModelTrajectory`, which does
+        not hold them), the parameters it ran with: required.
+
+    Examples
+    --------
+    >>> from nonprehensile.model import Params
+    >>> from nonprehensile.model.scenarios import load_scenario
+    >>> from nonprehensile.model.simulator import simulate
+    >>> sc = load_scenario("hexagon-roll")
+    >>> traj = simulate(sc.model_params, sc.initial_state(), sc.palm_input, sc.duration)
+    >>> m = motion_of(traj, params=sc.model_params, title="hexagon-roll")
+    >>> m.kind, m.params.shape.n_faces, sorted(set(m.faces.tolist()))
+    ('simulation', 6, [0, 1, 2])
+    >>> frame_at(m, 0.2).block.shape                    # the hexagon's six corners in W
+    (6, 2)
     """
+    from nonprehensile.model.simulator import ModelTrajectory
     from nonprehensile.planning.plan import is_plan_source
 
     if is_plan_source(result):
         m = _plan_motion(result)
         return m if title is None else replace(m, title=str(title))
+    if isinstance(result, ModelTrajectory):
+        if params is None:
+            raise ValueError("params: a simulation's motion needs the parameters it ran with")
+        samples = execution_samples(result.t, result.z, result.u, result.combinations, result.faces, params=params)
+        jumps = tuple((float(e.t), bool(e.impact)) for e in result.events if e.t <= samples.t[-1])
+        return _simulation_motion(samples, params, jumps, "simulation" if title is None else str(title))
     from nonprehensile.control.execute import ExecutionResult
 
     if not isinstance(result, ExecutionResult):
-        raise ValueError(f"result: expected a Plan (or a planner's result) or an ExecutionResult "
-                         f"(got {type(result).__name__})")
+        raise ValueError(f"result: expected a Plan (or a planner's result), an ExecutionResult or a "
+                         f"ModelTrajectory (got {type(result).__name__})")
     loop = "closed loop" if result.feedback else "open loop"
     held = "held" if result.mode_sequence_held else "not held"
     task = getattr(plan, "task", None) or "plan"
@@ -560,10 +594,23 @@ def motion_from_execution_json(data: Any, plan: Any, where: str = "") -> Motion:
     return _execution_motion(samples, params, title)
 
 
+def motion_from_simulation_json(data: Any, where: str = "") -> Motion:
+    """The motion of a simulation file (``simulate --out``): its scenario's parameters (the
+    object's shape among them), samples and events, all from the file
+    (:func:`~nonprehensile.viz.data.read_simulation`).  Errors are one-line ``ValueError`` s
+    naming the field, after ``where``."""
+    params, samples, jumps = read_simulation(data, where)
+    scenario = data.get("scenario") if isinstance(data.get("scenario"), str) else "scenario"
+    seq = [samples.combinations[0]] + [c for a, c in zip(samples.combinations, samples.combinations[1:]) if c != a]
+    shown = " -> ".join(seq) if len(seq) <= 6 else " -> ".join(seq[:3] + ["..."] + seq[-2:])
+    return _simulation_motion(samples, params, jumps, f"{scenario}: simulation, {shown}")
+
+
 def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None) -> tuple[Motion, Any]:
-    """Read a plan file (either kind, any version) or an execution file; ``(motion, result)``
-    where ``result`` is the :class:`~nonprehensile.planning.plan.Plan` (a plan file) or the
-    execution's JSON object (with its plan under ``"_plan"``).
+    """Read a plan file (either kind, any version), an execution file or a simulation file;
+    ``(motion, result)`` where ``result`` is the :class:`~nonprehensile.planning.plan.Plan` (a
+    plan file), the execution's JSON object (with its plan under ``"_plan"``) or the simulation's
+    JSON object.
 
     For an execution file the plan it executed is ``plan_path`` or, without it, the file its
     ``plan`` field names, relative to the execution file's own folder (never the current one),
@@ -576,6 +623,10 @@ def load_motion(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[st
 
     path = Path(path)
     data = read_json(path)
+    if is_simulation(data):
+        if plan_path is not None:
+            raise ValueError(f"{path}: --plan is only for an execution file (this is a simulation)")
+        return motion_from_simulation_json(data, f"{path}: "), data
     if is_execution(data):
         plan, plan_path = execution_plan(data, path, plan_path)
         motion = motion_from_execution_json(data, plan, f"{path}: ")

@@ -13,6 +13,9 @@ results; reading them here, once, keeps the two pictures of one run from driftin
   plan's parameters with its μ and m), its plan (the file it names, relative to the execution's
   own folder, checked against the task, seed and SHA-256 it records), the plan's first face.
 * :func:`plan_reference`: what a file made from a plan file records of it (the writing side).
+* :func:`is_simulation`, :func:`read_simulation`: a simulation file (``simulate --out``,
+  :data:`SIMULATION_FORMAT`): the scenario's parameters (its object's shape among them), its
+  samples and its events.
 * :func:`segment_starts`: the first sample of each segment.
 * :func:`corner_forces`: the model's contact solve at one point, as ``(f, N)`` per corner.
 
@@ -39,7 +42,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["ExecutionSamples", "frozen", "freeze_fields", "execution_samples", "read_trajectory", "world_params", "find_plan",
-           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "is_execution", "execution_plan", "first_face", "segment_starts", "corner_forces"]
+           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "is_execution", "execution_plan", "first_face", "segment_starts", "corner_forces",
+           "SIMULATION_FORMAT", "SIMULATION_VERSION", "is_simulation", "read_simulation"]
 
 
 def frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
@@ -225,6 +229,54 @@ def _check_task_seed(data: dict, plan: Any, where: str) -> None:
         if key in data and data[key] != getattr(plan, attr, None):
             raise ValueError(f"{where} is the plan of {_what(plan.task, plan.seed)}, not the one the execution "
                              f"ran ({_what(data.get('plan_task'), data.get('plan_seed'))})")
+
+
+#: The ``format`` and ``version`` a simulation file (``simulate --out``) says it is: besides the
+#: summary and the ``trajectory``, it records the scenario's ``params`` (``Params.to_dict``: the
+#: object's ``polygon`` among them), so that it is drawn from its own data.
+SIMULATION_FORMAT, SIMULATION_VERSION = "nonprehensile-simulation", 1
+
+
+def is_simulation(data: Any) -> bool:
+    """Whether a read JSON document is a simulation file (``simulate --out``)."""
+    return isinstance(data, dict) and data.get("format") == SIMULATION_FORMAT
+
+
+def read_simulation(data: Any, where: str = "") -> tuple[Any, ExecutionSamples, tuple[tuple[float, bool], ...]]:
+    """``(params, samples, jumps)`` of a simulation file's JSON object: the scenario's
+    :class:`~nonprehensile.model.Params` (its ``params``), the samples up to the last finite one
+    (:func:`read_trajectory`) and the events' times with whether each was an impact.  Errors are
+    one-line ``ValueError`` s naming the field, after ``where``.
+
+    Examples
+    --------
+    >>> read_simulation({"format": SIMULATION_FORMAT, "version": 1}, "traj.json: ")
+    Traceback (most recent call last):
+    ...
+    ValueError: traj.json: params: missing (a file of `simulate --out` of this version records its scenario's params)
+    """
+    from nonprehensile.model import Params
+
+    if not is_simulation(data):
+        raise ValueError(f"{where}format: expected {SIMULATION_FORMAT!r} (a file of `simulate --out`)")
+    if data.get("version") != SIMULATION_VERSION:
+        raise ValueError(f"{where}version: expected {SIMULATION_VERSION} (got {data.get('version')!r})")
+    raw = data.get("params")
+    if not isinstance(raw, dict):
+        raise ValueError(f"{where}params: missing (a file of `simulate --out` of this version records its "
+                         "scenario's params)")
+    try:
+        params = Params.from_mapping(raw)
+    except ValueError as exc:
+        raise ValueError(f"{where}params.{exc}") from None
+    samples = read_trajectory(data, where, params=params)
+    events = data["trajectory"].get("events", [])
+    if not isinstance(events, list) or not all(
+            isinstance(e, dict) and isinstance(e.get("t"), (int, float)) and not isinstance(e.get("t"), bool)
+            and isinstance(e.get("impact"), bool) for e in events):
+        raise ValueError(f"{where}trajectory.events: expected a list of {{t, impact, ...}} objects")
+    jumps = tuple((float(e["t"]), bool(e["impact"])) for e in events if float(e["t"]) <= float(samples.t[-1]))
+    return params, samples, jumps
 
 
 def is_execution(data: Any) -> bool:

@@ -1,8 +1,9 @@
-"""One self-contained HTML page of a plan or an execution (summary, animation, timeline, plots)
-or of a study's results store (its summary, plots and runs).
+"""One self-contained HTML page of a plan, an execution or a simulation (summary, animation,
+timeline, plots) or of a study's results store (its summary, plots and runs).
 
 :func:`build_report` reads a plan file (``plan --out``, single- or multi-mode) or an execution
-file (``execute --out DIR``'s ``execution.json``) and returns a :class:`Report` whose ``html``
+file (``execute --out DIR``'s ``execution.json``) or a simulation file (``simulate --out``:
+its summary and its animation, the object drawn as its own outline) and returns a :class:`Report` whose ``html``
 needs nothing but a browser: the pictures are PNG data URIs, the style and the script are
 inline, nothing is fetched.  The page holds
 
@@ -205,6 +206,19 @@ def _execution_rows(data: dict, world_params: Any) -> list[tuple[str, str]]:
 
 
 # ------------------------------------------------------------------------------- plots
+
+def _simulation_rows(data: dict, motion: Any) -> list[tuple[str, str]]:
+    p = motion.params
+    polygon = p.polygon or {"name": "rectangle"}
+    shape = polygon.get("name") or f"{len(p.shape.vertices)} given vertices"
+    events = data["trajectory"].get("events") or []
+    return [("scenario", str(data.get("scenario", "(none)"))),
+            ("object", f"{shape}: {p.shape.n_faces} faces, m {1e3 * p.m:.4g} g, I_o {p.I_o:.4g} kg m^2, mu {p.mu:g}"),
+            ("simulated", f"{motion.duration:.3f} s, termination: {data.get('termination', '(not recorded)')}"),
+            ("events", f"{len(events)} ({sum(1 for e in events if e.get('impact'))} impacts); "
+                       f"faces {', '.join(str(f) for f in dict.fromkeys(motion.faces.tolist()))}"),
+            ("final combination", str(motion.combinations[-1]))]
+
 
 def _plots(source: Any, kind: str, dpi: float, params: Any = None,
            plan_path: Any = None) -> tuple[list[tuple[str, str]], list[str]]:
@@ -473,12 +487,12 @@ def _version() -> str:
 
 def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[str] | None = None,
                  max_frames: int = REPORT_MAX_FRAMES, dpi: float = REPORT_DPI, fps: float | None = None) -> Report:
-    """The report page of a plan file, an execution file (module docstring) or a results
-    store (:func:`build_study_report`).
+    """The report page of a plan file, an execution file, a simulation file (module docstring)
+    or a results store (:func:`build_study_report`).
 
     Parameters
     ----------
-    path : path of a plan file, an execution file or a results store (SQLite)
+    path : path of a plan file, an execution file, a simulation file or a results store (SQLite)
     plan_path : path, optional
         For an execution file: the plan it executed (default: the file its ``plan`` names).
     max_frames : int
@@ -509,7 +523,9 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         body = '<h2>Animation</h2><p class="muted">The plan has no steps: nothing to animate or plot.</p>'
         page = _page(title, f"{kind} from {os.fspath(path)}", _plan_rows(plan), body, [], [], _version())
         return Report(page, kind, title, 0, ())
-    if motion.kind == "execution":
+    if motion.kind == "simulation":
+        rows, plots, missing = _simulation_rows(result, motion), [], []
+    elif motion.kind == "execution":
         rows = _execution_rows(result, motion.params)
         plots, missing = _plots(os.fspath(path), motion.kind, dpi, params=motion.params,
                                 plan_path=result.get("_plan_path"))
