@@ -1,4 +1,5 @@
-"""docs/tutorial.md cannot rot silently: its command lines parse, its links resolve.
+"""docs/tutorial.md cannot rot silently: its command lines parse, its links resolve, and the
+commands of its section "Bring your own object" run and print what it shows.
 
 Every ``$ ...`` line of the tutorial's ``console`` blocks that calls ``nonprehensile``, and
 every call quoted in its prose as inline code, is split as a shell would (pipes, ``;``, redirections and a leading ``timeout ...`` aside) and
@@ -6,12 +7,20 @@ given to the CLI's parser, with no command run (no planning: the file stays fast
 whose shown output is the parser's own refusal (``nonprehensile plan: error: argument ...``)
 must still be refused, with status 2; every other one must be accepted. Every relative link
 (pictures, docs, their ``#anchors``) must name a file of the repository and a heading in it.
+
+The section "Bring your own object" is small (simulations, one small plan, a few GIFs), so its
+shell lines are also run, in order, in a fresh folder (``nonprehensile`` and ``python`` this
+interpreter, ``$REPO`` the repository), and each one's output compared with the lines shown
+under it: times masked, ``...`` standing for any lines, and ``echo $?`` the status shown.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
+import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,9 +32,9 @@ ROOT = Path(__file__).resolve().parents[2]
 TUTORIAL = ROOT / "docs" / "tutorial.md"
 TEXT = TUTORIAL.read_text(encoding="utf-8")
 
-# the commands the tutorial must walk through (issue 11, item 5)
+# the commands the tutorial must walk through (issue 11, item 5; simulate: issue 20's own object)
 WALKED = ("plan", "replay", "execute", "joints", "robustness", "experiment sweep",
-          "experiment summary", "experiment planners", "plot", "animate", "report")
+          "experiment summary", "experiment planners", "plot", "animate", "report", "simulate")
 _SEPARATORS = {"|", "||", "&&", ";", "&"}
 _REDIRECT = re.compile(r"^\d*(>>?|<)(&\d+)?$")      # >, >>, <, 2>, 2>&1 (spaced from its file)
 _REDIRECT_GLUED = re.compile(r"^\d*(>>?|<)\S+$")   # >file, 2>&1, 2>/dev/null
@@ -176,3 +185,100 @@ def test_the_splitter_reads_shell_lines_as_a_shell_does():
     assert not _refused_by_parser(Command("plan b.yaml", ("plan", "b.yaml"),
                                           "nonprehensile: error: goal.x: outside the workspace (0.7 > 0.15)"))
     assert _slug("Margins and palm limits (`planning/palm/limits.py`)") == "margins-and-palm-limits-planningpalmlimitspy"
+
+
+# ------------------------------------------------------------------ the section that is run
+
+OWN_OBJECT = "## 6. Bring your own object"
+_TIMES = [(re.compile(r"\d+(\.\d+)? ms\b"), "<t> ms"),
+          (re.compile(r"in \d+\.\d+ s \(\+ \d+\.\d+ s compiling kernels\)"), "in <t> s (+ <t> s compiling kernels)")]
+
+
+def _section(text: str, heading: str) -> str:
+    start = text.index(heading)
+    end = text.find("\n## ", start + len(heading))
+    return text[start:] if end < 0 else text[start:end]
+
+
+def _shell_steps(section: str) -> list[tuple[str, list[str]]]:
+    """(shell text, shown lines) of each ``$`` line of the section's console blocks; a line
+    opening a here-document (``<<'EOF'``) takes its body as it stands."""
+    steps = []
+    for block in _console_blocks(section):
+        lines = block.splitlines()
+        i = 0
+        while i < len(lines):
+            line = lines[i]
+            i += 1
+            if not line.startswith("$ "):
+                continue
+            command = [line[2:]]
+            if "<<'EOF'" in line:
+                while lines[i] != "EOF":
+                    command.append(lines[i])
+                    i += 1
+                command.append(lines[i])
+                i += 1
+            shown = []
+            while i < len(lines) and not lines[i].startswith("$ "):
+                shown.append(lines[i])
+                i += 1
+            steps.append(("\n".join(command), shown))
+    return steps
+
+
+def _masked(line: str) -> str:
+    for pattern, mask in _TIMES:
+        line = pattern.sub(mask, line)
+    return line
+
+
+def _matches(shown: list[str], printed: list[str]) -> bool:
+    """Whether the printed lines are the shown ones, ``...`` standing for any lines."""
+    if not shown:
+        return not printed
+    if shown[0] == "...":
+        return any(_matches(shown[1:], printed[k:]) for k in range(len(printed) + 1))
+    return bool(printed) and _masked(shown[0]) == _masked(printed[0]) and _matches(shown[1:], printed[1:])
+
+
+def test_the_own_object_section_is_read_as_shell_steps():
+    steps = _shell_steps(_section(TEXT, OWN_OBJECT))
+    heredoc = [c for c, _ in steps if "<<'EOF'" in c]
+    assert len(heredoc) == 1 and heredoc[0].endswith("\nEOF") and "polygon:" in heredoc[0]
+    assert sum(c.startswith("nonprehensile ") for c, _ in steps) >= 10
+    assert _matches(["a", "...", "z"], ["a", "b", "c", "z"]) and not _matches(["a", "z"], ["a", "b", "z"])
+    assert _matches(["x in 1.0 ms"], ["x in 22.5 ms"])
+
+
+@pytest.mark.slow
+def test_the_own_object_section_runs_and_prints_what_it_shows(tmp_path):
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for name, run in (("nonprehensile", f'exec "{sys.executable}" -m nonprehensile "$@"'),
+                      ("python", f'exec "{sys.executable}" "$@"')):
+        (bin_dir / name).write_text(f"#!/bin/sh\n{run}\n")
+        (bin_dir / name).chmod(0o755)
+    work = tmp_path / "work"
+    work.mkdir()
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "REPO": str(ROOT)}
+    env.pop("NONPREHENSILE_DEBUG", None)  # the user's one-line errors, as the tutorial shows them
+    status = 0
+    for command, shown in _shell_steps(_section(TEXT, OWN_OBJECT)):
+        if command == "echo $?":
+            assert shown == [str(status)], command
+            continue
+        proc = subprocess.run(["bash", "-c", command], cwd=work, env=env, capture_output=True, text=True,
+                              timeout=600)
+        status = proc.returncode
+        printed = (proc.stdout + proc.stderr).splitlines()
+        assert _matches(shown, printed), (f"$ {command}\nshown:\n" + "\n".join(shown)
+                                          + "\nprinted:\n" + "\n".join(printed))
+        if not any(line.startswith("nonprehensile: error:") for line in shown):
+            assert status == 0, f"$ {command}: status {status}\n{proc.stderr}"
+    # the section's commands make the picture it shows (docs/hexagon-roll.png): a frame of that size
+    from PIL import Image
+
+    kept_path = TUTORIAL.parent / "hexagon-roll.png"
+    with Image.open(work / "hexagon-roll.png") as made, Image.open(kept_path) as kept:
+        assert made.format == kept.format == "PNG" and made.size == kept.size

@@ -77,7 +77,6 @@ def _task(name: str | None, hybrid: bool | None) -> Any:
 
 def _figure(args: argparse.Namespace) -> tuple[Any, str]:
     from nonprehensile.files import read_json
-
     from nonprehensile.viz.data import is_execution, is_simulation
 
     data = read_json(args.file)  # one ValueError line naming the file

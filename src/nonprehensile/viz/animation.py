@@ -601,7 +601,8 @@ def motion_from_simulation_json(data: Any, where: str = "") -> Motion:
     naming the field, after ``where``."""
     params, samples, jumps = read_simulation(data, where)
     scenario = data.get("scenario") if isinstance(data.get("scenario"), str) else "scenario"
-    seq = [samples.combinations[0]] + [c for a, c in zip(samples.combinations, samples.combinations[1:]) if c != a]
+    combs = samples.combinations
+    seq = [combs[0]] + [combs[k] for k in range(1, len(combs)) if combs[k] != combs[k - 1]]
     shown = " -> ".join(seq) if len(seq) <= 6 else " -> ".join(seq[:3] + ["..."] + seq[-2:])
     return _simulation_motion(samples, params, jumps, f"{scenario}: simulation, {shown}")
 

@@ -42,8 +42,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["ExecutionSamples", "frozen", "freeze_fields", "execution_samples", "read_trajectory", "world_params", "find_plan",
-           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "is_execution", "execution_plan", "first_face", "segment_starts", "corner_forces",
-           "SIMULATION_FORMAT", "SIMULATION_VERSION", "is_simulation", "read_simulation"]
+           "PLAN_FIELDS", "file_sha256", "relative_path", "plan_reference", "is_execution", "execution_plan", "first_face", "segment_starts", "corner_forces"]
+__all__ += ["SIMULATION_FORMAT", "SIMULATION_VERSION", "is_simulation", "read_simulation"]  # simulation files
 
 
 def frozen(a: Any, dtype: Any = np.float64) -> NDArray[Any]:

@@ -523,6 +523,8 @@ def build_report(path: str | os.PathLike[str], *, plan_path: str | os.PathLike[s
         body = '<h2>Animation</h2><p class="muted">The plan has no steps: nothing to animate or plot.</p>'
         page = _page(title, f"{kind} from {os.fspath(path)}", _plan_rows(plan), body, [], [], _version())
         return Report(page, kind, title, 0, ())
+    plots: list[tuple[str, str]]
+    missing: list[str]
     if motion.kind == "simulation":
         rows, plots, missing = _simulation_rows(result, motion), [], []
     elif motion.kind == "execution":
