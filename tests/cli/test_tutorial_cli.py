@@ -261,7 +261,12 @@ def test_the_own_object_section_runs_and_prints_what_it_shows(tmp_path):
         (bin_dir / name).chmod(0o755)
     work = tmp_path / "work"
     work.mkdir()
-    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "REPO": str(ROOT)}
+    import nonprehensile
+
+    # the commands run the package this test imports (whatever PYTHONPATH, relative or not, found it)
+    source = str(Path(nonprehensile.__file__).resolve().parents[1])
+    path = os.pathsep.join([source] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "REPO": str(ROOT), "PYTHONPATH": path}
     env.pop("NONPREHENSILE_DEBUG", None)  # the user's one-line errors, as the tutorial shows them
     status = 0
     for command, shown in _shell_steps(_section(TEXT, OWN_OBJECT)):
