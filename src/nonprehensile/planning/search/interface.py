@@ -43,8 +43,8 @@ from nonprehensile.planning.search.goals import CompiledGoal, Goal
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, StateSpace
 
 __all__ = ["Propagator", "CompiledPropagator", "Strategy", "RRT", "RG_RRT", "Termination", "StopReason",
-           "SearchStatus", "SearchResult", "TreeSearch", "check_count", "drive", "NEAREST_METHODS", "MAX_SAMPLES",
-           "MAX_ITERATIONS"]
+           "SearchStatus", "SearchResult", "TreeSearch", "check_count", "drive", "checked_run", "NEAREST_METHODS",
+           "MAX_SAMPLES", "MAX_ITERATIONS"]
 
 #: Nearest-neighbour methods (all exact, ties to the lowest index: the same tree).
 NEAREST_METHODS = ("grid", "brute", "kdtree")
@@ -392,14 +392,7 @@ class TreeSearch:
 
     def solve(self, termination: Termination | None = None) -> SearchResult:
         """Grow the tree until ``termination`` (default: the goal or ``max_samples`` nodes)."""
-        term = Termination() if termination is None else termination
-        if not isinstance(term, Termination):
-            raise ValueError(f"termination: expected a Termination (got {type(term).__name__})")
-        cp = self.propagator.compiled()
-        if not isinstance(cp, CompiledPropagator):
-            raise ValueError(f"propagator: compiled() must return a CompiledPropagator (got {type(cp).__name__})")
-        if self.start.size != cp.state_dim:
-            raise ValueError(f"start: expected {cp.state_dim} values (the propagator's node), got {self.start.size}")
+        term, cp = checked_run(termination, self.propagator, self.start)
         cap = int(term.max_samples if term.max_samples is not None else self.max_samples)
         max_it = term.max_iterations if term.max_iterations is not None else 50 * cap
         max_it = min(int(max_it), MAX_ITERATIONS)
@@ -412,6 +405,21 @@ class TreeSearch:
         run = _Run(self, cp, goal, target, cap, max_it, term.stop_at_goal, np.random.default_rng(self.seed))
         stop, elapsed, _ = drive(run, grow, term)
         return run.result(stop, elapsed, compile_s)
+
+
+def checked_run(termination: Any, propagator: Any, start: NDArray[np.float64]
+                ) -> tuple[Termination, CompiledPropagator]:
+    """A search's termination (default: none) and its propagator's compiled functions, checked
+    (one line naming what is wrong): every search's (the tree's, SST's) first step."""
+    term = Termination() if termination is None else termination
+    if not isinstance(term, Termination):
+        raise ValueError(f"termination: expected a Termination (got {type(term).__name__})")
+    cp = propagator.compiled()
+    if not isinstance(cp, CompiledPropagator):
+        raise ValueError(f"propagator: compiled() must return a CompiledPropagator (got {type(cp).__name__})")
+    if start.size != cp.state_dim:
+        raise ValueError(f"start: expected {cp.state_dim} values (the propagator's node), got {start.size}")
+    return term, cp
 
 
 def drive(run: Any, grow: Any, term: Termination) -> tuple[StopReason, float, list[tuple[int, float]]]:

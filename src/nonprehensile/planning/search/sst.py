@@ -45,6 +45,7 @@ from nonprehensile.planning.search.interface import (
     _warm,
     _writable,
     check_count,
+    checked_run,
     drive,
 )
 from nonprehensile.planning.search.state_space import DEFAULT_GOAL_BIAS, StateSpace
@@ -184,14 +185,7 @@ class SSTSearch:
         """Draw samples until the budget (``termination.max_iterations``, else its
         ``max_samples``, else this search's), its time or its condition; the goal does not stop
         SST (``stop_at_goal`` is not read)."""
-        term = Termination() if termination is None else termination
-        if not isinstance(term, Termination):
-            raise ValueError(f"termination: expected a Termination (got {type(term).__name__})")
-        cp = self.propagator.compiled()
-        if not isinstance(cp, CompiledPropagator):
-            raise ValueError(f"propagator: compiled() must return a CompiledPropagator (got {type(cp).__name__})")
-        if self.start.size != cp.state_dim:
-            raise ValueError(f"start: expected {cp.state_dim} values (the propagator's node), got {self.start.size}")
+        term, cp = checked_run(termination, self.propagator, self.start)
         budget = term.max_iterations or term.max_samples or self.max_samples
         margin = cp.margin if cp.margin is not None else no_margin
         grow = _sl.specialise_sst(cp.prepare, cp.sample, cp.step, cp.forces, margin, cache=bool(cp.cache))
