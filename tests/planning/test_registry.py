@@ -83,7 +83,7 @@ def test_task_files_take_it_while_it_is_registered(random_tree):
 
     data = load_hybrid_task("grasp-roll-8.3").to_yaml_dict()
     assert hybrid_task_from_mapping({**data, "planner": "random-tree"}).planner == "random-tree"
-    with pytest.raises(ValueError, match="planner: Input should be 'rg-rrt', 'rrt' or 'random-tree'"):
+    with pytest.raises(ValueError, match="planner: Input should be 'rg-rrt', 'rrt', 'sst' or 'random-tree'"):
         hybrid_task_from_mapping({**data, "planner": "ompl-rrt"})  # OMPL's: single-mode tasks only
 
 

@@ -238,3 +238,30 @@ def test_plan_sst_on_the_command_line_writes_its_anytime_curve(tmp_path, capsys)
 
     plan = load_plan(out)
     assert list(plan.diagnostics.anytime.cost) == curve["cost"]
+
+
+@pytest.mark.slow
+def test_sst_plans_every_segment_of_a_multi_mode_task_and_the_plan_replays_through_its_jumps():
+    from nonprehensile.model.simulator import simulate
+    from nonprehensile.hybrid import PiecewiseConstantInput
+    from nonprehensile.planning.cost import plan_cost
+    from nonprehensile.planning.hybrid.planner import HybridStatus, plan_hybrid
+    from nonprehensile.planning.plan import as_plan
+    from nonprehensile.planning.replay import JUMP_TIME_TOL, replay
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
+
+    task = load_hybrid_task("grasp-roll-8.3")
+    task = task.model_copy(update={"planner": "sst", "cost": task.cost.model_copy(update={"objective": "effort"})})
+    r = plan_hybrid(task, seed=0)
+    assert r.status is HybridStatus.SOLVED, r.message
+    plan = as_plan(r)
+    assert plan.planner == "sst" and plan_cost(plan).objective == "effort"
+    assert replay(plan).ok
+    # the plan's jumps are the simulator's under its own input profile
+    times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
+    keep = np.append(np.diff(times) > 0, True)
+    first = plan.segments[0]
+    traj = simulate(plan.params, plan.start_z, PiecewiseConstantInput(times[keep], accel[keep]), plan.duration,
+                    combination=first.combination, face=first.face, max_jumps=1000)
+    assert [(e.source, e.target, e.guard) for e in traj.events] == [(j.source, j.target, j.guard) for j in plan.jumps]
+    assert all(abs(e.t - j.t) <= JUMP_TIME_TOL for e, j in zip(traj.events, plan.jumps, strict=True))

@@ -295,7 +295,7 @@ for _spec in (
         PlannerSpec(RG_RRT.name, "ours: reachability-guided RRT (thesis 7.3)", strategy=RG_RRT),
         PlannerSpec(RRT.name, "ours: RRT, the best of the mode's inputs from the nearest node", strategy=RRT),
         PlannerSpec(SST_NAME, "ours: SST, anytime and near-optimal for the task's cost, to the sample budget",
-                    factory=_sst_factory),
+                    factory=_sst_factory, multi_mode=True),
         _ompl("rrt", "OMPL's control RRT, one uniform control an extension"),
         _ompl("kpiece1", "OMPL's KPIECE1 on the (x, y) projection"),
         _ompl("est", "OMPL's EST on the (x, y) projection")):

@@ -344,7 +344,7 @@ class HybridPlanner:
         draws = int(s.max_iterations if s.max_iterations is not None else ITERATIONS_PER_SAMPLE * s.max_samples)
         draws = int(min(draws, max(1, b.max_iterations - self._iterations)))
         planner = registry.build(task.planner, problem, prop, registry.PlannerOptions(
-            seed=seed, max_samples=cap, goal_bias=s.goal_bias, keep_tree=False, task=task.name))
+            seed=seed, max_samples=cap, goal_bias=s.goal_bias, keep_tree=False, task=task.name, cost=task.cost))
 
         def run(samples: int, iterations: int):
             left = self._deadline - time.perf_counter()

@@ -182,11 +182,14 @@ class SSTSearch:
         check_count("max_samples", self.max_samples, 1, MAX_SAMPLES)
 
     def solve(self, termination: Termination | None = None) -> SSTResult:
-        """Draw samples until the budget (``termination.max_iterations``, else its
-        ``max_samples``, else this search's), its time or its condition; the goal does not stop
-        SST (``stop_at_goal`` is not read)."""
+        """Draw samples until the budget (the least of ``termination.max_samples`` and
+        ``max_iterations``, else this search's ``max_samples``), its time or its condition; the
+        goal does not stop SST (``stop_at_goal`` is not read)."""
         term, cp = checked_run(termination, self.propagator, self.start)
-        budget = term.max_iterations or term.max_samples or self.max_samples
+        # SST's budget is samples drawn: the smallest of the termination's two caps (a tree
+        # search's node cap and its draws cap both bound the draws), else this search's
+        caps = [c for c in (term.max_samples, term.max_iterations) if c is not None]
+        budget = min(caps) if caps else self.max_samples
         margin = cp.margin if cp.margin is not None else no_margin
         grow = _sl.specialise_sst(cp.prepare, cp.sample, cp.step, cp.forces, margin, cache=bool(cp.cache))
         goal = self.goal.compiled()
