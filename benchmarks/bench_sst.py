@@ -10,7 +10,12 @@ gives both), and RG-RRT's plan of the same task and seed, scored under the same 
 before anything is timed (one short run per task).
 
     python benchmarks/bench_sst.py [--seeds 10] [--tasks grasp-8.2:10000,roll-balance:1000]
-                                   [--objectives duration,effort]
+                                   [--objectives duration,effort] [--hybrid grasp-roll-8.3:0.1]
+
+``--hybrid TASK:F`` adds a multi-mode task planned by SST in every segment: at ``B`` every
+mode's sample cap (and the task's budget) is ``F`` times the task's own, at ``10 B`` ten times
+that; RG-RRT plans the task as it is.  Multi-mode runs are separate SST runs per budget (a
+segment's budget is its own cap).
 """
 
 from __future__ import annotations
@@ -87,18 +92,66 @@ def run(task_name: str, budget: int, objective: str, seeds: int) -> dict:
             "ratio_10x_to_rg_rrt": m10 / mrg, "compile_s": warm.compile_time_s, "runs": rows}
 
 
+def _scaled(task, factor: float):
+    """The multi-mode task with every mode's sample cap and the task's budget times ``factor``."""
+    modes = {m: s.model_copy(update={"max_samples": max(1, int(s.max_samples * factor))})
+             for m, s in task.modes.items()}
+    budget = task.budget.model_copy(update={"max_samples": max(1, int(task.budget.max_samples * factor)),
+                                            "max_iterations": max(1, int(task.budget.max_iterations * factor))})
+    return task.model_copy(update={"modes": modes, "budget": budget})
+
+
+def run_hybrid(task_name: str, factor: float, objective: str, seeds: int) -> dict:
+    from nonprehensile.planning.cost import plan_cost
+    from nonprehensile.planning.hybrid.planner import HybridStatus, plan_hybrid
+    from nonprehensile.planning.plan import as_plan
+    from nonprehensile.planning.replay import replay
+    from nonprehensile.planning.tasks.multi_mode import load_hybrid_task
+
+    task = load_hybrid_task(task_name)
+    task = task.model_copy(update={"cost": task.cost.model_copy(update={"objective": objective})})
+    sst = task.model_copy(update={"planner": "sst"})
+    rows = []
+    for seed in range(seeds):
+        row: dict = {"seed": seed}
+        for key, t in (("1x", _scaled(sst, factor)), ("10x", _scaled(sst, 10 * factor)), ("rg_rrt", task)):
+            t0 = time.perf_counter()
+            r = plan_hybrid(t, seed=seed)
+            plan = as_plan(r)
+            ok = r.status is HybridStatus.SOLVED
+            row[f"cost_{key}"] = plan_cost(plan).value if ok else math.inf
+            row[f"replays_{key}"] = bool(ok and replay(plan).ok)
+            row[f"time_{key}_s"] = time.perf_counter() - t0
+        rows.append(row)
+        print(f"  {task_name} {objective} seed {seed}: B {row['cost_1x']:.4g}, 10B {row['cost_10x']:.4g}, "
+              f"RG-RRT {row['cost_rg_rrt']:.4g} ({row['time_10x_s']:.1f} s at 10B)", flush=True)
+    m1 = _median([r["cost_1x"] for r in rows])
+    m10 = _median([r["cost_10x"] for r in rows])
+    mrg = _median([r["cost_rg_rrt"] for r in rows])
+    return {"task": task_name, "objective": objective, "budget": f"{factor:g}x the task's caps", "seeds": seeds,
+            "solved_1x": sum(math.isfinite(r["cost_1x"]) for r in rows),
+            "solved_10x": sum(math.isfinite(r["cost_10x"]) for r in rows),
+            "rg_rrt_solved": sum(math.isfinite(r["cost_rg_rrt"]) for r in rows),
+            "replayed_10x": sum(r["replays_10x"] for r in rows),
+            "median_1x": m1, "median_10x": m10, "median_rg_rrt": mrg,
+            "ratio_10x_to_1x": m10 / m1 if math.isfinite(m1) else math.nan,
+            "ratio_10x_to_rg_rrt": m10 / mrg, "runs": rows}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--tasks", default=DEFAULT_TASKS, help="task:budget,... (budget B: samples drawn)")
     ap.add_argument("--objectives", default="duration,effort")
+    ap.add_argument("--hybrid", default="", help="task:factor,... (multi-mode, SST in every segment)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "sst.json"))
     args = ap.parse_args()
     results = []
-    for item in args.tasks.split(","):
-        name, budget = item.split(":")
+    jobs = [(run, name, int(b)) for name, b in (i.split(":") for i in args.tasks.split(",") if i)]
+    jobs += [(run_hybrid, name, float(f)) for name, f in (i.split(":") for i in args.hybrid.split(",") if i)]
+    for fn, name, budget in jobs:
         for objective in args.objectives.split(","):
-            res = run(name, int(budget), objective, args.seeds)
+            res = fn(name, budget, objective, args.seeds)
             results.append(res)
             print(f"{name} {objective}: solved {res['solved_1x']}/{res['seeds']} at B={res['budget']}, "
                   f"{res['solved_10x']} at 10B; median {res['median_1x']:.4g} -> {res['median_10x']:.4g} "

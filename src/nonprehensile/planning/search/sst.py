@@ -15,7 +15,7 @@ budget.
 Examples
 --------
 >>> SSTSettings().steps, SSTSettings(selection_radius=0.2).selection_radius
-(10, 0.2)
+(20, 0.2)
 """
 
 from __future__ import annotations
@@ -64,22 +64,26 @@ class SSTSettings:
     ----------
     selection_radius : float
         ``δ_BN``: the best-near selection's radius, in the space's metric (normalised weighted
-        L1), default 0.1.
+        L1), default 0.3.
     witness_radius : float
         ``δ_s``: the witnesses' radius (a new witness when no witness is this near), default
-        0.02; smaller keeps more of the tree (slower, closer to optimal).
+        0.05; smaller keeps more of the tree (slower, closer to optimal).
     inputs : int or None
         Inputs tried per step of an extension, the one ending closest to the sample kept
         (1: a random control, as in the paper); None (default): the propagator's ``n_inputs``.
     steps : int
         The most steps Δt of an extension (each extension draws its number in [1, steps]),
-        default 10: an extension must move further than ``witness_radius`` to be kept.
+        default 20: an extension must move further than ``witness_radius`` to be kept.
+
+    The defaults were chosen on ``grasp-8.2`` and ``roll-balance`` (seeds 0–3, 10⁴–10⁵
+    samples; ``docs/planning.md``): (0.3, 0.05, 20) gave lower costs on both than (0.1, 0.02,
+    10), (0.2, 0.02, 10) or (0.05, 0.02, 5).
     """
 
-    selection_radius: float = 0.1
-    witness_radius: float = 0.02
+    selection_radius: float = 0.3
+    witness_radius: float = 0.05
     inputs: int | None = None
-    steps: int = 10
+    steps: int = 20
 
     def __post_init__(self) -> None:
         checks.number("selection_radius", self.selection_radius, low=0.0)
