@@ -50,8 +50,9 @@ def _plan_digest(plan: Any) -> str:
 
 
 def _result_digest(r: Any) -> dict[str, Any]:
-    # the plant's name (recorded since the MuJoCo plant) is not part of the run
-    s = {k: v for k, v in r.summary().items() if k != "plant"}
+    # the plant's name (recorded since the MuJoCo plant) and its actuator (recorded since the
+    # actuator model: None, off, in every run here) are not part of the run
+    s = {k: v for k, v in r.summary().items() if k not in ("plant", "actuator")}
     return {"t": _h(r.t), "z": _h(r.z), "u": _h(r.u), "estimates": _h(r.estimates), "faces": _h(r.faces),
             "combinations": _hs(r.combinations), "summary": _hs(sorted(s.items())),
             "n": int(r.t.size), "held": bool(r.mode_sequence_held), "final_error": repr(float(r.final_error_m))}

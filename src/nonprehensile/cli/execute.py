@@ -89,6 +89,19 @@ def _camera(args: argparse.Namespace) -> Any:
                   latency_frames=args.latency_frames)
 
 
+def _actuator(args: argparse.Namespace) -> Any:
+    """The palm's actuator asked for (--actuator-lag, --actuator-latency), None when off."""
+    from nonprehensile.control.actuator import Actuator, actuator_or_none
+
+    return actuator_or_none(Actuator(lag_s=args.actuator_lag, latency_s=args.actuator_latency))
+
+
+def _actuator_text(actuator: Any) -> str:
+    if actuator is None:
+        return ""
+    return f"; palm actuator lag {actuator.lag_s * 1e3:g} ms, latency {actuator.latency_s * 1e3:g} ms"
+
+
 def _camera_text(cam: Any) -> str:
     if cam is None:
         return "no camera (the controller sees the true state)"
@@ -195,12 +208,13 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out)
     _check_plant(args.plant)
     camera = _camera(args)
+    actuator = _actuator(args)
     plan = _load_plan(args.plan)
     printed, written = _plan_reference(args, plan, out)
     world, camera_seed = run_world(plan.params, args.seed, args.run, mu_error=args.mu_error,
                                    mass_error=args.mass_error)
     run = execute(plan, world=world, camera=camera, feedback=not args.open_loop, seed=camera_seed, hold_s=args.hold,
-                  plant=args.plant)
+                  plant=args.plant, actuator=actuator)
     summary = {**printed, **run.summary(),
                "world": {"mu": world.mu, "m": world.m, "mu_scale": world.mu / plan.params.mu,
                          "m_scale": world.m / plan.params.m},
@@ -224,7 +238,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     else:
         loop = "open loop (the plan's inputs alone)" if args.open_loop else "closed loop"
         print(f"{args.plan}: {loop}, {_camera_text(camera)}; {_world_text(plan, world)} "
-              f"[seed {args.seed}, run {args.run}]" + (f"; plant {run.plant}" if run.plant != "simulator" else ""))
+              f"[seed {args.seed}, run {args.run}]" + (f"; plant {run.plant}" if run.plant != "simulator" else "")
+              + _actuator_text(run.actuator))
         held = "held" if run.mode_sequence_held else f"NOT held: {why_not_held(run)}"
         print(f"  modes {' -> '.join(run.mode_sequence)} (planned {' -> '.join(run.planned_sequence)}): {held}")
         if run.planned_sequence[-1] == "FN":
@@ -264,6 +279,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out)
     _check_plant(args.plant)
     camera = _camera(args)
+    actuator = _actuator(args)
     plan = _load_plan(args.plan)
     printed, written = _plan_reference(args, plan, out)
     from rich.console import Console
@@ -272,7 +288,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     settings = dict(runs=args.runs, seed=args.seed, mu_error=args.mu_error, mass_error=args.mass_error,
                     camera=camera, feedback=not args.open_loop, hold_s=args.hold, min_balance_s=args.min_balance,
                     max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3,
-                    plant=args.plant)
+                    plant=args.plant, actuator=actuator)
     if args.results is not None or args.scheduler is not None:
         result = _robustness_on_runner(args, plan, settings)
     else:
@@ -337,7 +353,8 @@ def _print_study(args: argparse.Namespace, result: Any, camera: Any, out: Path |
     loop = "open loop" if args.open_loop else "closed loop"
     on = f", plant {args.plant}" if args.plant != "simulator" else ""
     print(f"{args.plan}: {result.runs_done} runs ({loop}, {_camera_text(camera)}; mu ±{args.mu_error * 100:g} %, "
-          f"m ±{args.mass_error * 100:g} %, seed {args.seed}{on}) in {result.time_s:.1f} s")
+          f"m ±{args.mass_error * 100:g} %, seed {args.seed}{on}{_actuator_text(result.actuator)}) "
+          f"in {result.time_s:.1f} s")
     if not result.runs_done:
         return
     lo, hi = result.ci95
@@ -393,6 +410,13 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plant", choices=PLANTS, default="simulator",
                    help="what the controller drives: the forward simulator (default) or MuJoCo's palm and "
                         "block (the extra 'validation'; docs/control.md); the results record it (plant)")
+    p.add_argument("--actuator-lag", type=bounded_float(0.0, MAX_ACTUATOR_S, low_open=False), default=0.0,
+                   metavar="S", help="the palm's actuator: a first-order lag of time constant S seconds on the "
+                                     f"commanded palm acceleration, in [0, {MAX_ACTUATOR_S:g}] (default 0: off; "
+                                     "both plants; the results record it: actuator)")
+    p.add_argument("--actuator-latency", type=bounded_float(0.0, MAX_ACTUATOR_S, low_open=False), default=0.0,
+                   metavar="S", help="the palm's actuator: the commanded palm acceleration arrives S seconds "
+                                     f"late, in [0, {MAX_ACTUATOR_S:g}] (default 0: off)")
 
 
 #: control.robustness's caps, restated so that building the parser imports no model code
@@ -401,6 +425,8 @@ MAX_RUNS = 100_000
 MAX_WORKERS = 64
 #: control.plants.PLANTS, restated for the same reason
 PLANTS = ("simulator", "mujoco")
+#: control.actuator.MAX_ACTUATOR_S, restated for the same reason
+MAX_ACTUATOR_S = 1.0
 
 
 def register(sub: Any) -> None:

@@ -26,9 +26,10 @@ from nonprehensile.model.geometry import face_index, object_pose_world
 from nonprehensile.model.layout import INPUT_DIM, PALM, TH_O, X_O, Y_O
 from nonprehensile.model.params import Params
 
+from .actuator import Actuator, actuator_or_none
 from .controllers import PlanController, plan_segments
 from .plant import Plant, SimulatedPlant
-from .plants import PLANTS, make_plant, plant_name
+from .plants import PLANTS, make_plant, plant_actuator, plant_name
 from .runtime import DEFAULT_HOLD_S, MAX_HOLD_S, ControlRuntime, RunRecord, _sequence, run_loop
 from .sensors import Camera, CameraStream, Sensor
 
@@ -196,6 +197,8 @@ class ExecutionResult:
     plant : str
         Which plant ran (:func:`~.plants.plant_name`: ``"simulator"``, ``"mujoco"``, or a
         plant object's class name).
+    actuator : Actuator or None
+        The palm's actuator the plant ran (:mod:`.actuator`: lag and latency); None: off.
     """
 
     t: NDArray[np.float64]
@@ -222,6 +225,7 @@ class ExecutionResult:
     final_palm_angular_speed: float = math.nan
     at_rest: bool = True
     plant: str = "simulator"
+    actuator: Actuator | None = None
 
     def __post_init__(self) -> None:
         for name in ("t", "z", "u", "estimates"):
@@ -269,6 +273,7 @@ class ExecutionResult:
             "succeeded": self.succeeded,
             "feedback": self.feedback,
             "plant": self.plant,
+            "actuator": None if self.actuator is None else self.actuator.to_json_dict(),
             "seed": self.seed,
             "world": {"mu": self.world.mu, "m": self.world.m},
             "notes": list(self.notes),
@@ -354,7 +359,8 @@ def draw_world(params: Params, rng: np.random.Generator, *, mu_error: float = 0.
 def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = Camera(),  # noqa: B008
             feedback: bool = True, controller: PlanController | None = None, control_rate_hz: float = 1000.0,
             hold_s: float = DEFAULT_HOLD_S, seed: int = 0, stop_on_fall: bool = True,
-            palm_limits: Any = None, plant: Plant | str | None = None, sensor: Sensor | None = None) -> ExecutionResult:
+            palm_limits: Any = None, plant: Plant | str | None = None, sensor: Sensor | None = None,
+            actuator: Actuator | None = None) -> ExecutionResult:
     """Execute a :class:`~nonprehensile.planning.plan.Plan` (or either planner's result; a
     single-mode plan is one segment) in the simulator — or
     against any :class:`~.plant.Plant` and :class:`~.sensors.Sensor`.
@@ -399,6 +405,11 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     sensor : Sensor, optional
         Where the frames come from (a real camera); default ``camera`` run against the plant's
         noise-free object pose.  Needs a ``camera`` (the estimator's model of its noise).
+    actuator : Actuator, optional
+        The palm's actuator (:mod:`.actuator`: a first-order lag and a latency on the commanded
+        acceleration) of the plant built here (``plant`` None or a name); None or off (the
+        default): the plant integrates the command itself.  A plant object brings its own
+        (give none here).  The result records it (``actuator``).
     """
     segments = plan_segments(plan)
     nominal = plan.params
@@ -416,8 +427,12 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
         raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
     if controller is not None and not isinstance(controller, PlanController):
         raise ValueError(f"controller: expected a PlanController, got {type(controller).__name__}")
+    actuator = actuator_or_none(actuator)
+    if actuator is not None and plant is not None and not isinstance(plant, str):
+        raise ValueError("actuator: a plant object brings its own actuator (build it with one); "
+                         "give an actuator with plant=None or a plant's name")
     if isinstance(plant, str):
-        plant = make_plant(plant, world)
+        plant = make_plant(plant, world, actuator=actuator)
     if plant is not None and not isinstance(plant, Plant):
         raise ValueError(f"plant: expected a Plant (reset, step, palm, object_pose, state) or one of "
                          f"{', '.join(PLANTS)}, got {type(plant).__name__}")
@@ -436,18 +451,19 @@ def execute(plan: Any, *, world: Params | None = None, camera: Camera | None = C
     runtime = ControlRuntime.for_plan(plan, camera=camera, feedback=feedback, controller=controller, params=nominal,
                                       control_rate_hz=control_rate_hz, hold_s=hold_s)
     if plant is None:
-        plant = SimulatedPlant(world)
+        plant = SimulatedPlant(world, actuator=actuator)
     if sensor is None and camera is not None:
         sensor = CameraStream(camera, seed=np.random.default_rng(seed), dt=runtime.dt)
     record = run_loop(plant, runtime, sensor, stop_on_fall=stop_on_fall)
     return execution_result(record, plan, runtime, palm_limits=palm_limits, world=world, seed=int(seed),
                             feedback=bool(feedback), notes=(limit_note,) if limit_note else (),
-                            segments=segments, plant=plant_name(plant))
+                            segments=segments, plant=plant_name(plant), actuator=plant_actuator(plant))
 
 
 def execution_result(record: RunRecord, plan: Any, runtime: ControlRuntime, *, palm_limits: Any, world: Params,
                      seed: int = 0, feedback: bool = True, notes: tuple[str, ...] = (),
-                     segments: Any = None, plant: str = "simulator") -> ExecutionResult:
+                     segments: Any = None, plant: str = "simulator",
+                     actuator: Actuator | None = None) -> ExecutionResult:
     """The :class:`ExecutionResult` of a recorded run (:func:`~.runtime.run_loop`) of ``plan``:
     every metric computed from the record.  ``notes`` (e.g. how the palm limits were chosen)
     go after the run's own and the fall's."""
@@ -509,4 +525,5 @@ def execution_result(record: RunRecord, plan: Any, runtime: ControlRuntime, *, p
                              f"at rest: < {REST_SPEED_M_S:g} m/s and < {REST_ANGULAR_SPEED_RAD_S:g} rad/s)")
     return ExecutionResult(t_arr, z_arr, u_arr, tuple(cs), record.estimates, seq, planned, bool(held), max_err,
                            final_err, final_ang, t_enter, float(balance), fell, world, int(seed), bool(feedback),
-                           tuple(all_notes), record.faces, violation, v_end, w_end, bool(rest), str(plant))
+                           tuple(all_notes), record.faces, violation, v_end, w_end, bool(rest), str(plant),
+                           actuator_or_none(actuator))

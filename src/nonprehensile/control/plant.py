@@ -39,6 +39,8 @@ from nonprehensile.model.params import Params
 from nonprehensile.model.simulator import simulate
 from nonprehensile.model.state import as_input, as_state
 
+from .actuator import Actuator, actuator_or_none, substeps
+
 __all__ = ["Plant", "PlantState", "PlantStep", "SimulatedPlant", "check_dt"]
 
 
@@ -162,6 +164,14 @@ class Plant(Protocol):
     def state(self) -> PlantState: ...
 
 
+def _held(accelerations: NDArray[np.float64], dt: float) -> PiecewiseConstantInput:
+    # the actuator's substeps' accelerations as an input over the period, runs of equal
+    # values merged (a latency alone, a multiple of the period: one piece)
+    n = accelerations.shape[0]
+    keep = [0] + [j for j in range(1, n) if not np.array_equal(accelerations[j], accelerations[j - 1])]
+    return PiecewiseConstantInput([dt * j / n for j in keep], accelerations[keep])
+
+
 class SimulatedPlant:
     """The forward simulator as a :class:`Plant` (mutable: the loop's own).
 
@@ -175,6 +185,11 @@ class SimulatedPlant:
     world : Params
         The simulated world's parameters (it may differ from the controller's model:
         :func:`~.execute.draw_world`).
+    actuator : Actuator, optional
+        The palm's actuator (:mod:`.actuator`: lag and latency on the commanded acceleration);
+        on, each period's input is the actuator's mean acceleration over each
+        :data:`~.actuator.SUBSTEP_S` substep (the simulator restarts at each change).  None
+        or off: the command itself, held for the period.
 
     Examples
     --------
@@ -193,10 +208,13 @@ class SimulatedPlant:
     #: what an execution records as its plant (:func:`~.plants.plant_name`)
     name = "simulator"
 
-    def __init__(self, world: Params) -> None:
+    def __init__(self, world: Params, *, actuator: Actuator | None = None) -> None:
         if not isinstance(world, Params):
             raise ValueError(f"world: expected a Params, got {type(world).__name__}")
         self.world = world
+        #: the palm's actuator (None: off)
+        self.actuator = actuator_or_none(actuator)
+        self._filter = None if self.actuator is None else self.actuator.filter()
         self._z: NDArray[np.float64] | None = None
         self._combination = ""
         self._face = 0
@@ -209,6 +227,8 @@ class SimulatedPlant:
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or face < 0:
             raise ValueError(f"face: expected a non-negative integer, got {face!r}")
         self._z, self._combination, self._face = z, str(combination), int(face)
+        if self._filter is not None:
+            self._filter.reset()
 
     def _current(self) -> NDArray[np.float64]:
         if self._z is None:
@@ -222,8 +242,13 @@ class SimulatedPlant:
         u = as_input(u, "u")
         dt = check_dt(dt)
         world, comb, face = self.world, self._combination, self._face
+        if self._filter is None:
+            inputs = PiecewiseConstantInput([0.0], [u])
+        else:
+            inputs = _held(self._filter.step(u, dt, substeps(dt)), dt)
+            u = inputs.values[0]
         start = comb if contact_dynamics(world, z, u, comb, face).consistent else None
-        tr = simulate(world, z, PiecewiseConstantInput([0.0], [u]), dt, combination=start, face=face)
+        tr = simulate(world, z, inputs, dt, combination=start, face=face)
         self._z = np.array(tr.final_state, dtype=float)
         self._combination, self._face = tr.final_combination, int(tr.faces[-1])
         elapsed = float(tr.t[-1])

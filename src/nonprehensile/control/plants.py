@@ -23,9 +23,10 @@ from typing import Any
 from nonprehensile import checks
 from nonprehensile.errors import PlantUnavailable
 
+from .actuator import Actuator
 from .plant import Plant, SimulatedPlant
 
-__all__ = ["PLANTS", "DEFAULT_PLANT", "MUJOCO_EXTRA", "check_plant", "make_plant", "plant_name"]
+__all__ = ["PLANTS", "DEFAULT_PLANT", "MUJOCO_EXTRA", "check_plant", "make_plant", "plant_name", "plant_actuator"]
 
 #: the plants :func:`make_plant` builds, by name
 PLANTS = ("simulator", "mujoco")
@@ -47,14 +48,15 @@ def check_plant(name: object) -> str:
     return name
 
 
-def make_plant(name: str, world: Any) -> Plant:
-    """A fresh plant ``name`` (one of :data:`PLANTS`) of the world ``world`` (a Params)."""
+def make_plant(name: str, world: Any, *, actuator: Actuator | None = None) -> Plant:
+    """A fresh plant ``name`` (one of :data:`PLANTS`) of the world ``world`` (a Params), its
+    palm driven through ``actuator`` (:mod:`.actuator`; None or off: the command itself)."""
     name = check_plant(name)
     if name == "mujoco":
         from nonprehensile.validation.mujoco_plant import MujocoPlant
 
-        return MujocoPlant(world)
-    return SimulatedPlant(world)
+        return MujocoPlant(world, actuator=actuator)
+    return SimulatedPlant(world, actuator=actuator)
 
 
 def plant_name(plant: Any) -> str:
@@ -62,3 +64,10 @@ def plant_name(plant: Any) -> str:
     class's name."""
     name = getattr(plant, "name", None)
     return name if isinstance(name, str) and name else type(plant).__name__
+
+
+def plant_actuator(plant: Any) -> Actuator | None:
+    """What a run records as its palm's actuator: the plant's ``actuator`` where it is an
+    :class:`~.actuator.Actuator` that is on, else None (off, or a plant that has none)."""
+    actuator = getattr(plant, "actuator", None)
+    return actuator if isinstance(actuator, Actuator) and not actuator.off else None

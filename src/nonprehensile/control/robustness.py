@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from .actuator import Actuator, actuator_or_none
 from .execute import DEFAULT_HOLD_S, MAX_HOLD_S, REST_ANGULAR_SPEED_RAD_S, REST_SPEED_M_S, draw_world, execute
 from .plants import check_plant
 from .sensors import Camera
@@ -164,6 +165,8 @@ class RobustnessResult:
         Wall-clock time (not compared).
     plant : str
         The plant the runs drove (``"simulator"``, ``"mujoco"``).
+    actuator : Actuator or None
+        The palm's actuator of every run (:mod:`.actuator`); None: off.
     """
 
     outcomes: tuple[RunOutcome, ...]
@@ -183,6 +186,7 @@ class RobustnessResult:
     workers: int = field(default=1, compare=False)
     time_s: float = field(default=math.nan, compare=False)
     plant: str = "simulator"
+    actuator: Actuator | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "outcomes", tuple(sorted(self.outcomes, key=lambda o: o.run)))
@@ -254,7 +258,8 @@ class RobustnessResult:
                                                 "sigma_angle_rad": cam.sigma_angle_rad,
                                                 "latency_frames": cam.latency_frames},
             "hold_s": self.hold_s, "min_balance_s": self.min_balance_s, "max_final_error_m": self.max_final_error_m,
-            "plant": self.plant, "failures": [o.run for o in self.failures],
+            "plant": self.plant, "actuator": None if self.actuator is None else self.actuator.to_json_dict(),
+            "failures": [o.run for o in self.failures],
             "worst": {k: [o.to_json_dict() for o in v] for k, v in self.worst().items()},
             "workers": self.workers, "time_s": self.time_s,
         }
@@ -278,7 +283,7 @@ def _one_run(plan: Any, k: int, cfg: dict[str, Any]) -> RunOutcome:
     params = plan.params
     world, camera_seed = run_world(params, cfg["seed"], k, mu_error=cfg["mu_error"], mass_error=cfg["mass_error"])
     r = execute(plan, world=world, camera=cfg["camera"], feedback=cfg["feedback"], seed=camera_seed,
-                hold_s=cfg["hold_s"], plant=cfg.get("plant", "simulator"))
+                hold_s=cfg["hold_s"], plant=cfg.get("plant", "simulator"), actuator=cfg.get("actuator"))
     ok = run_succeeded(r, min_balance_s=cfg["min_balance_s"], max_final_error_m=cfg["max_final_error_m"])
     return RunOutcome(k, float(world.mu), float(world.m), float(world.mu / params.mu), float(world.m / params.m),
                       camera_seed, tuple(r.mode_sequence), bool(r.mode_sequence_held), float(r.transition_time_s),
@@ -346,7 +351,7 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
                size_error: float = 0.0, camera: Camera | None = Camera(), feedback: bool = True,
                hold_s: float = DEFAULT_HOLD_S, min_balance_s: float = 2.0, max_final_error_m: float | None = None,
                progress: Callable[[int, int], None] | None = None, workers: int = 1,
-               plant: str = "simulator") -> RobustnessResult:
+               plant: str = "simulator", actuator: Actuator | None = None) -> RobustnessResult:
     """Execute ``plan`` ``runs`` times under parameter draws and camera noise.
 
     Parameters
@@ -380,6 +385,9 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
     plant : str
         The plant every run drives, by name (:data:`~.plants.PLANTS`: ``"simulator"``, the
         default, or ``"mujoco"``, which needs the ``validation`` extra).
+    actuator : Actuator, optional
+        The palm's actuator of every run's plant (:mod:`.actuator`: lag and latency on the
+        commanded acceleration); None or off (the default): the command itself.
 
     Returns
     -------
@@ -400,7 +408,7 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
         raise ValueError("size_error: not supported: control.execute.draw_world draws mu and m only (use 0)")
     cfg = _checked_cfg(seed=seed, mu_error=mu_error, mass_error=mass_error, camera=camera, feedback=feedback,
                        hold_s=hold_s, min_balance_s=min_balance_s, max_final_error_m=max_final_error_m,
-                       plant=plant)
+                       plant=plant, actuator=actuator)
     seed, mu_error, mass_error, hold_s, min_balance_s, max_final_error_m = (
         cfg[k] for k in ("seed", "mu_error", "mass_error", "hold_s", "min_balance_s", "max_final_error_m"))
     if progress is not None and not callable(progress):
@@ -427,7 +435,7 @@ def robustness(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, ma
         planned = ()
     return RobustnessResult(tuple(done), runs, interrupted, planned, bool(planned) and planned[-1] == "FN", seed,
                             mu_error, mass_error, size_error, feedback, camera, hold_s, min_balance_s,
-                            max_final_error_m, workers, time.perf_counter() - t0, cfg["plant"])
+                            max_final_error_m, workers, time.perf_counter() - t0, cfg["plant"], cfg["actuator"])
 
 
 def _planned(plan: Any, done: list[RunOutcome]) -> tuple[str, ...]:
@@ -481,7 +489,8 @@ def _run_pool(plan: Any, runs: int, cfg: dict[str, Any], workers: int, done: lis
 
 # ------------------------------------------------------------------------------ the study runner
 def _checked_cfg(*, seed: Any, mu_error: Any, mass_error: Any, camera: Any, feedback: Any, hold_s: Any,
-                 min_balance_s: Any, max_final_error_m: Any, plant: Any = "simulator") -> dict[str, Any]:
+                 min_balance_s: Any, max_final_error_m: Any, plant: Any = "simulator",
+                 actuator: Any = None) -> dict[str, Any]:
     seed = _check_int("seed", seed, 0, _MAX_SEED)
     mu_error = _check_number("mu_error", mu_error, 0.0, 1.0, high_open=True)
     mass_error = _check_number("mass_error", mass_error, 0.0, 1.0, high_open=True)
@@ -494,9 +503,10 @@ def _checked_cfg(*, seed: Any, mu_error: Any, mass_error: Any, camera: Any, feed
     if not isinstance(feedback, bool):
         raise ValueError(f"feedback: expected a bool (got {feedback!r})")
     plant = check_plant(plant)  # PlantUnavailable (one line naming the extra) before any run
+    actuator = actuator_or_none(actuator)
     return {"seed": seed, "mu_error": mu_error, "mass_error": mass_error, "camera": camera, "feedback": feedback,
             "hold_s": hold_s, "min_balance_s": min_balance_s, "max_final_error_m": max_final_error_m,
-            "plant": plant}
+            "plant": plant, "actuator": actuator}
 
 
 def _camera_dict(cam: Camera | None) -> dict[str, Any] | None:
@@ -507,7 +517,7 @@ def _camera_dict(cam: Camera | None) -> dict[str, Any] | None:
 def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0.2, mass_error: float = 0.1,
                      camera: Camera | None = Camera(), feedback: bool = True, hold_s: float = DEFAULT_HOLD_S,
                      min_balance_s: float = 2.0, max_final_error_m: float | None = None,
-                     name: str = STUDY_NAME, plant: str = "simulator") -> Any:
+                     name: str = STUDY_NAME, plant: str = "simulator", actuator: Actuator | None = None) -> Any:
     """The study of :func:`robustness` as a :class:`~nonprehensile.studies.Study`: runs
     ``0 ... runs - 1``, each a :class:`~nonprehensile.studies.RunSpec` whose seed is the run
     index k.
@@ -530,7 +540,7 @@ def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0
     runs = _check_int("runs", runs, 1, MAX_RUNS)
     cfg = _checked_cfg(seed=seed, mu_error=mu_error, mass_error=mass_error, camera=camera, feedback=feedback,
                        hold_s=hold_s, min_balance_s=min_balance_s, max_final_error_m=max_final_error_m,
-                       plant=plant)
+                       plant=plant, actuator=actuator)
     from nonprehensile.planning.plan import as_plan
     from nonprehensile.planning.plan_file import plan_to_json_dict
 
@@ -544,9 +554,12 @@ def robustness_study(plan: Any, *, runs: int, seed: int = 0, mu_error: float = 0
     planned = _planned(plan, [])
     definition = {"plan_kind": portable.level, "plan_digest": hashlib.sha256(text.encode()).hexdigest()[:16],
                   "task": task, "planned_sequence": list(planned),
-                  **{k: v for k, v in cfg.items() if k not in ("camera", "plant")}, "camera": _camera_dict(camera)}
+                  **{k: v for k, v in cfg.items() if k not in ("camera", "plant", "actuator")},
+                  "camera": _camera_dict(camera)}
     if cfg["plant"] != "simulator":  # a store written before plants had names holds the simulator's
         definition["plant"] = cfg["plant"]
+    if cfg["actuator"] is not None:  # ... and one written before the actuator ran without one
+        definition["actuator"] = cfg["actuator"].to_json_dict()
     specs = tuple(RunSpec(name, task.replace(":", "_"), None, k) for k in range(runs))
     return Study(name, "robustness", definition, specs, robustness_run,
                  context={"plan": portable, "digest": definition["plan_digest"], "cfg": cfg})
@@ -605,7 +618,8 @@ def robustness_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]], *, r
                             planned, bool(planned) and planned[-1] == "FN", d["seed"], d["mu_error"],
                             d["mass_error"], 0.0, d["feedback"], None if cam is None else Camera(**cam),
                             d["hold_s"], d["min_balance_s"], d["max_final_error_m"], workers, time_s,
-                            d.get("plant", "simulator"))
+                            d.get("plant", "simulator"),
+                            None if d.get("actuator") is None else Actuator(**d["actuator"]))
 
 
 def summary_from_rows(entry: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nonprehensile import checks
+from nonprehensile.control.actuator import Actuator, actuator_or_none
 from nonprehensile.control.plant import PlantState, PlantStep, check_dt
 from nonprehensile.model.layout import BW_POSE
 from nonprehensile.model.state import as_input, as_state
@@ -74,6 +75,10 @@ class MujocoPlant:
         Seconds the block settles onto the palm (held still) at each reset, so that the first
         period acts on a loaded contact; then ``z0`` is restored but for the settled
         penetration.
+    actuator : Actuator, optional
+        The palm's actuator (:mod:`~nonprehensile.control.actuator`: lag and latency on the
+        commanded acceleration); on, each MuJoCo step holds the actuator's mean acceleration
+        over that step.  None or off: the command itself, held for the period.
 
     Examples
     --------
@@ -88,9 +93,13 @@ class MujocoPlant:
     name = "mujoco"
 
     def __init__(self, world: Any, *, settings: MujocoSettings | None = None,
-                 thresholds: ClassifyThresholds | None = None, settle: float = DEFAULT_SETTLE_S) -> None:
+                 thresholds: ClassifyThresholds | None = None, settle: float = DEFAULT_SETTLE_S,
+                 actuator: Actuator | None = None) -> None:
         settle = checks.number("settle", settle, low=0.0, high=1.0, strict=False)  # s
         self.world = world
+        #: the palm's actuator (None: off)
+        self.actuator = actuator_or_none(actuator)
+        self._filter = None if self.actuator is None else self.actuator.filter()
         self.sim = PalmBlockSim(world, settings, thresholds)
         self.settle = float(settle)
         self._palm: NDArray[np.float64] | None = None
@@ -113,6 +122,8 @@ class MujocoPlant:
         if isinstance(face, bool) or not isinstance(face, (int, np.integer)) or face < 0:
             raise ValueError(f"face: expected a non-negative integer, got {face!r}")
         self._palm = self.sim.start(z, self.settle, settle_moving=True, face=int(face))
+        if self._filter is not None:
+            self._filter.reset()
         mujoco.mj_forward(self.sim.model, self.sim.data)
         self._combination = self.sim.classify()
         self._face = self._face_now()
@@ -132,16 +143,19 @@ class MujocoPlant:
         return bool(np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
 
     def step(self, u: ArrayLike, dt: float) -> PlantStep:
-        """Hold the palm acceleration ``u`` for ``dt`` seconds: ``round(dt / timestep)``
-        MuJoCo steps (at least one); stopped when MuJoCo's state is no longer finite."""
+        """Hold the palm acceleration ``u`` for ``dt`` seconds (through the actuator, where
+        there is one): ``round(dt / timestep)`` MuJoCo steps (at least one); stopped when
+        MuJoCo's state is no longer finite."""
         palm = self._current()
         u = np.asarray(as_input(u, "u"), dtype=float)
         dt = check_dt(dt)
         sim = self.sim
         n = max(1, int(round(dt / self.timestep)))
+        # the acceleration each MuJoCo step holds: the command, or the actuator's mean over it
+        held = [u] * n if self._filter is None else list(self._filter.step(u, dt, n))
         period = PeriodMean(sim.corner_forces())
-        for _ in range(n):
-            palm, _, _ = sim.substep(palm, u)
+        for a in held:
+            palm, _, _ = sim.substep(palm, a)
             period.add(sim)
             if not self._finite():
                 break
