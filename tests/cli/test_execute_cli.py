@@ -34,6 +34,7 @@ def test_execute_json_fields_and_status(plan_file, capsys):
     assert d["max_tracking_error_m"] >= 0 and d["final_error"] >= 0 and d["balance_time_s"] >= 0
     assert 0.8 <= d["world"]["mu_scale"] <= 1.2 and 0.9 <= d["world"]["m_scale"] <= 1.1
     assert d["camera"]["sigma_position_m"] == pytest.approx(1e-3) and d["camera"]["latency_frames"] == 1
+    assert d["plant"] == "simulator" and d["actuator"] is None  # off by default
     assert code == (0 if d["succeeded"] else 1)
     assert (err == "") == d["succeeded"]
 
@@ -83,6 +84,22 @@ def test_robustness_text_and_min_rate(plan_file, capsys):
         assert err.strip().splitlines()[-1].startswith("nonprehensile: success rate 0.000 is below --min-rate 1")
 
 
+def test_the_actuator_is_chosen_and_recorded(plan_file, tmp_path, capsys):
+    act = ["--actuator-lag", "0.01", "--actuator-latency", "0.005"]
+    code, out, _ = run(["execute", plan_file, "--hold", "0", "--no-camera", "--json", *act], capsys)
+    assert json.loads(out)["actuator"] == {"lag_s": 0.01, "latency_s": 0.005}
+    code, out, _ = run(["execute", plan_file, "--hold", "0", "--no-camera", *act], capsys)
+    assert "palm actuator lag 10 ms, latency 5 ms" in out.splitlines()[0]
+    code, out, _ = run(["robustness", plan_file, "--runs", 1, "--hold", "0", "--no-camera", "--out", tmp_path, *act],
+                       capsys)
+    assert "palm actuator lag 10 ms, latency 5 ms" in out.splitlines()[0]
+    full = json.loads((tmp_path / "robustness.json").read_text())
+    assert full["actuator"] == {"lag_s": 0.01, "latency_s": 0.005} and full["plant"] == "simulator"
+    # both zero is off: recorded as none
+    code, out, _ = run(["execute", plan_file, "--hold", "0", "--no-camera", "--json", "--actuator-lag", "0"], capsys)
+    assert json.loads(out)["actuator"] is None
+
+
 def _bad_inputs(tmp_path, plan_file):
     missing = tmp_path / "missing.json"
     broken = tmp_path / "broken.json"
@@ -113,6 +130,11 @@ def _bad_inputs(tmp_path, plan_file):
         (["execute", plan_file, "--out", a_file], "--out"),
         (["robustness", plan_file, "--runs", 1, "--out", a_file / "sub"], "--out"),
         (["robustness", plan_file, "--runs", 1, "--out", "-"], "--out"),
+        (["execute", plan_file, "--actuator-lag", "-0.01"], "--actuator-lag"),
+        (["execute", plan_file, "--actuator-lag", "nan"], "--actuator-lag"),
+        (["execute", plan_file, "--actuator-latency", "2"], "--actuator-latency"),
+        (["robustness", plan_file, "--runs", 1, "--actuator-latency", "-1"], "--actuator-latency"),
+        (["robustness", plan_file, "--runs", 1, "--actuator-lag", "inf"], "--actuator-lag"),
     ]
 
 
@@ -134,6 +156,9 @@ def test_caps_match_the_library():
     from nonprehensile.control import robustness
 
     assert (cli_execute.MAX_RUNS, cli_execute.MAX_WORKERS) == (robustness.MAX_RUNS, robustness.MAX_WORKERS)
+    from nonprehensile.control import actuator
+
+    assert cli_execute.MAX_ACTUATOR_S == actuator.MAX_ACTUATOR_S
 
 
 @pytest.mark.parametrize("name", ["execute", "robustness"])

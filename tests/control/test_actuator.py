@@ -193,3 +193,18 @@ def test_execute_records_the_actuator_and_refuses_one_beside_a_plant_object():
     assert math.isfinite(on.max_tracking_error_m)
     with pytest.raises(ValueError, match="^actuator:"):
         execute(pl, plant=SimulatedPlant(pl.params), actuator=Actuator(lag_s=TAU))
+
+
+def test_a_study_records_the_actuator_only_when_on():
+    from nonprehensile.control.robustness import robustness_from_rows, robustness_study
+    from nonprehensile.planning.registry import plan
+
+    pl = plan("grasp-8.2", seed=0)
+    off = robustness_study(pl, runs=2, actuator=Actuator())
+    on = robustness_study(pl, runs=2, actuator=Actuator(lag_s=TAU, latency_s=DELAY))
+    assert "actuator" not in off.definition  # a store written before the actuator still matches
+    assert on.definition["actuator"] == {"lag_s": TAU, "latency_s": DELAY}
+    assert {k: v for k, v in on.definition.items() if k != "actuator"} == off.definition
+    entry = {"definition": on.definition}
+    assert robustness_from_rows(entry, []).actuator == Actuator(TAU, DELAY)
+    assert robustness_from_rows({"definition": off.definition}, []).actuator is None
