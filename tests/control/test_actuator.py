@@ -14,7 +14,6 @@ from nonprehensile.control.actuator import Actuator, actuator_or_none, substeps
 from nonprehensile.control.plant import SimulatedPlant
 from nonprehensile.control.plants import make_plant, plant_actuator
 from nonprehensile.errors import InputError
-from nonprehensile.model.layout import PALM
 from nonprehensile.model.params import Params
 from nonprehensile.model.state import flat_rest_state
 
@@ -119,7 +118,8 @@ def test_the_setting_is_frozen_and_off_by_default():
 def test_off_is_the_plant_without_one_bit_for_bit():
     p = Params()
     z0 = flat_rest_state(p)
-    plants = [SimulatedPlant(p), SimulatedPlant(p, actuator=Actuator()), make_plant("simulator", p, actuator=Actuator())]
+    plants = [SimulatedPlant(p), SimulatedPlant(p, actuator=Actuator()),
+              make_plant("simulator", p, actuator=Actuator())]
     for plant in plants:
         plant.reset(z0, combination="FF")
     assert [plant_actuator(plant) for plant in plants] == [None, None, None]
