@@ -536,8 +536,10 @@ def plan_segments(plan: object) -> tuple[Segment, ...]:
 
 
 #: a slide's contact-force targets (fractions of the weight): the corner the friction's moment
-#: unloads at the planners' floor, the other with room for the sliding speed's uncertainty
-DEFAULT_SLIDE_FORCES = (0.05, 0.15)
+#: unloads a little above the planners' 5 % floor (room for contact dynamics the rigid model
+#: lacks: on MuJoCo's soft contact the block hops at 5 %), the other with room for the sliding
+#: speed's uncertainty (docs/control.md, "Slide targets on both plants")
+DEFAULT_SLIDE_FORCES = (0.08, 0.18)
 
 
 @dataclass(frozen=True)
