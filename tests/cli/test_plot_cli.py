@@ -24,6 +24,8 @@ def files(tmp_path_factory):
     (d / "tree.json").write_text(json.dumps(single.to_json_dict(include_tree=True)))
     (d / "plan.json").write_text(json.dumps(single.to_json_dict()))
     (d / "multi.json").write_text(json.dumps(plan_hybrid("grasp-roll-8.3", seed=0).to_json_dict()))
+    assert main(["plan", "roll-balance", "--planner", "sst", "--cost", "effort", "--max-samples", "1500",
+                 "--out", str(d / "sst.json")]) == 0
     z = flat_rest_state(Params(), q_m=(0.0, 0.0, 0.1)).tolist()
     run = {"plan": str(d / "plan.json"), "mode_sequence": ["FF"], "mode_sequence_held": True,
            "world": {"mu": 1.4, "m": 0.08},
@@ -43,7 +45,7 @@ def _png(path):
     ("plan.json", "states"), ("plan.json", "inputs"), ("plan.json", "forces"), ("plan.json", "paths"),
     ("tree.json", "tree"),
     ("multi.json", "inputs"), ("multi.json", "forces"), ("multi.json", "paths"), ("multi.json", "modes"),
-    ("execution.json", "states"), ("execution.json", "forces"),
+    ("execution.json", "states"), ("execution.json", "forces"), ("sst.json", "anytime"),
 ])
 def test_every_picture_of_every_kind_of_file(files, tmp_path, capsys, source, what):
     out = tmp_path / f"{what}.png"
@@ -67,6 +69,7 @@ def test_formats_follow_the_suffix_and_stdout_takes_the_picture(files, tmp_path,
     (["plan.json", "--what", "tree"], "plan.json: tree: the plan file holds no tree"),
     (["multi.json", "--what", "tree"], "multi.json: a multi-mode plan keeps no trees"),
     (["execution.json", "--what", "paths"], "--what paths: applies to plan files"),
+    (["plan.json", "--what", "anytime"], "plan.json: anytime: the plan file holds no anytime curve"),
     (["missing.json"], "missing.json: no such file"),
     (["plan.json", "--task", "no-such-task"], "--task: "),
 ])

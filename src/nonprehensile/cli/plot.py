@@ -19,6 +19,7 @@ WHAT = {
     "paths": "a plan's path with the goal box and workspace bounds (a single-mode plan), or a "
              "multi-mode plan's paths by mode",
     "modes": "the mode graph (thesis fig. 6.1) with the file's mode sequence highlighted",
+    "anytime": "an anytime planner's best cost against samples drawn and time (a plan of --planner sst)",
 }
 #: Cap on ``--max-edges``.
 MAX_EDGES = 5_000_000
@@ -98,6 +99,8 @@ def _figure(args: argparse.Namespace) -> tuple[Any, str]:
     if what == "modes":
         seq = plan.sequence if hybrid else _runs(plan.combinations)
         return _modes(seq), "the mode graph with the plan's sequence"
+    if what == "anytime":
+        return _anytime(plan, args.file), "the anytime curve"
     if hybrid:
         if what == "tree":
             raise CLIError(f"{args.file}: a multi-mode plan keeps no trees (--what paths draws its paths by mode)")
@@ -125,6 +128,18 @@ def _time_figure(what: str, source: Any, args: argparse.Namespace, task: Any) ->
     return plot_forces(source, task=task)
 
 
+def _anytime(plan: Any, file: str) -> Any:
+    from nonprehensile.viz.anytime import plot_anytime
+
+    curve = plan.diagnostics.anytime
+    if curve is None:
+        raise CLIError(f"{file}: anytime: the plan file holds no anytime curve (a plan of `--planner sst` does)")
+    objective = plan.settings.cost.objective if plan.settings is not None else "cost"
+    d = plan.diagnostics
+    return plot_anytime({f"{plan.planner}, seed {plan.seed}": curve}, objective,
+                        ends={f"{plan.planner}, seed {plan.seed}": (d.iterations, d.time_s)})
+
+
 def _runs(combinations: Any) -> tuple[str, ...]:
     """The combinations in the order they are entered (consecutive repeats merged)."""
     out: list[str] = []
@@ -145,7 +160,7 @@ def _execution_figure(args: argparse.Namespace) -> tuple[Any, str]:
     from nonprehensile.viz.time_plots import time_series
 
     what = args.what
-    if what in ("tree", "paths"):
+    if what in ("tree", "paths", "anytime"):
         raise CLIError(f"--what {what}: applies to plan files (this is an execution file; `nonprehensile execute "
                        "--out` draws its path against the plan's)")
     series = time_series(args.file, task=_task(args.task, None), plan_path=args.with_plan)
