@@ -71,7 +71,7 @@ def plot_anytime(curves: Mapping[str, Any], objective: str = "cost",
         end = ends.get(label)
         if end is not None:  # hold the last cost to where the run stopped
             iters, times, cost = np.append(iters, end[0]), np.append(times, end[1]), np.append(cost, cost[-1])
-        for ax, x in zip(axes, (iters, times)):
+        for ax, x in zip(axes, (iters, times), strict=True):
             ax.step(x, cost, where="post", label=label if ax is axes[0] else None)
     for k, (label, value) in enumerate((references or {}).items()):
         for ax in axes:
