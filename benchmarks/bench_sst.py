@@ -4,8 +4,8 @@ For every task, objective and seed: one SST run to 10× the task's budget ``B`` 
 is its first ``B`` samples: the loop is deterministic and a budget only cuts it, so the curve
 gives both), and RG-RRT's plan of the same task and seed, scored under the same objective
 (``planning.cost.plan_cost``).  Prints per task and objective the seeds solved at ``B`` and at
-``10 B``, the median best cost at each (over the seeds SST solved at ``10 B``; an unsolved seed at
-``B`` counts as infinite), RG-RRT's median, and the ratios ``median(10 B) / median(B)`` and
+``10 B``, the median best cost at each over every seed (a seed unsolved at a budget counts as
+infinite there), RG-RRT's median, and the ratios ``median(10 B) / median(B)`` and
 ``median(10 B) / median(RG-RRT)``; writes ``benchmarks/results/sst.json``.  Kernels are compiled
 before anything is timed (one short run per task).
 
