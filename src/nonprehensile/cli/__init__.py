@@ -58,7 +58,7 @@ def build_parser() -> ArgumentParser:
 
     for module in (demo, ball):
         module.register(sub)
-    for name in ("model", "plan", "sequences", "arm", "execute", "experiment", "plot", "animate", "report"):
+    for name in ("model", "plan", "sequences", "arm", "execute", "experiment", "plot", "animate", "report", "smooth"):
         try:
             module = __import__(f"nonprehensile.cli.{name}", fromlist=["register"])
         except ModuleNotFoundError as exc:  # an area not built yet

@@ -6,8 +6,10 @@ combination, face, start state and goal, and replaces the input by a **piecewise
 function of time** (knots ``knot_spacing`` apart, at most ``max_knots`` per axis) optimised for
 the plan's cost terms:
 
-    minimise   effort / effort_raw + jerk / jerk_raw   (the terms of :mod:`~.cost`, weights W)
+    minimise   effort / effort_raw + λ jerk / jerk_raw   (the terms of :mod:`~.cost`, weights W)
 
+(λ = ``jerk_weight``, default 10: with 1 the slides kept 11–20× less jerk, with 10 13–24×, at
+the same effort)
 subject to, at every instant checked, the combination's contact conditions with the task's
 margins (normal-force floor, the fixed contacts' friction reserve, slip direction and speed,
 free-corner gaps, the palm's ends), the task's palm limits, and the end state inside the goal
@@ -123,11 +125,11 @@ class _Problem:
     floor: float  # normal-force floor (N)
     mu_fixed: float  # μ of a contact that must not slip (less the friction margin)
     e0: float
-    j0: float
+    j0: float  # the raw plan's jerk over the jerk weight
 
 
 def _problem(plan: Any, substeps: int, n_check: int, knot_spacing: float, max_knots: int,
-             horizon_steps: int | None = None) -> _Problem:
+             horizon_steps: int | None = None, jerk_weight: float = 1.0) -> _Problem:
     from nonprehensile.planning.cost import plan_cost
     from nonprehensile.planning.palm.propagators import (
         GraspPropagator,
@@ -172,7 +174,7 @@ def _problem(plan: Any, substeps: int, n_check: int, knot_spacing: float, max_kn
     return _Problem(plan, params, seg.combination, seg.mode, int(seg.face), grasp, prop, start,
                     np.asarray(plan.diagnostics.goal, dtype=float), np.asarray(plan.diagnostics.tolerance, dtype=float),
                     h, n_fine, knots, basis, scale, margins, limits, float(floor),
-                    float(params.mu * (1.0 - margins.friction)), max(raw.effort, 1e-9), max(raw.jerk, 1e-9))
+                    float(params.mu * (1.0 - margins.friction)), max(raw.effort, 1e-9), max(raw.jerk, 1e-9) / jerk_weight)
 
 
 def _inputs(pb: _Problem, v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -181,7 +183,7 @@ def _inputs(pb: _Problem, v: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _objective(pb: _Problem, v: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
-    """effort / effort_raw + jerk / jerk_raw of the fine input, and its gradient.  The terms are
+    """effort / effort_raw + λ jerk / jerk_raw of the fine input, and its gradient.  The terms are
     :mod:`~.cost`'s (``effort = Σ h uᵀWu``, ``jerk = Σ δuᵀWδu / τ``, τ = h on equal steps), in
     weighted units where W is the identity; ``tests/planning/test_smoothing.py`` checks them
     against :func:`~.cost.plan_cost`."""
@@ -475,7 +477,8 @@ def _attempt(pb: _Problem, v0: NDArray[np.float64], safeties: tuple[float, ...],
 
 def smooth_with_report(plan: Any, *, substeps: int = 4, n_check: int = 8, knot_spacing: float = 0.03,
                        max_knots: int = 16, max_iter: int = 150, shortcut: float | None = 0.9,
-                       safeties: tuple[float, ...] = (0.2, 0.6, 1.5)) -> tuple[Any, SmoothingReport]:
+                       safeties: tuple[float, ...] = (0.2, 0.6, 1.5),
+                       jerk_weight: float = 10.0) -> tuple[Any, SmoothingReport]:
     """:func:`smooth`, and its :class:`SmoothingReport`."""
     from nonprehensile import checks
     from nonprehensile.planning.cost import plan_cost
@@ -485,6 +488,7 @@ def smooth_with_report(plan: Any, *, substeps: int = 4, n_check: int = 8, knot_s
     checks.number("knot_spacing", knot_spacing, low=0.0)
     checks.integer("max_knots", max_knots, 2, 200)
     checks.integer("max_iter", max_iter, 1, 100_000)
+    checks.number("jerk_weight", jerk_weight, low=0.0)
     if shortcut is not None:
         checks.number("shortcut", shortcut, low=0.0)
         if not shortcut < 1.0:
@@ -501,7 +505,7 @@ def smooth_with_report(plan: Any, *, substeps: int = 4, n_check: int = 8, knot_s
             horizons.insert(0, k_short)
     found = None
     for k in horizons:
-        pb = _problem(plan, substeps, n_check, knot_spacing, max_knots, k)
+        pb = _problem(plan, substeps, n_check, knot_spacing, max_knots, k, jerk_weight)
         raw_fine = np.repeat(np.asarray(plan.segments[0].path.palm_accel, dtype=float), substeps, axis=0)
         raw_fine = raw_fine[:pb.n_fine] / pb.scale
         v0 = np.linalg.lstsq(pb.basis, raw_fine, rcond=None)[0].ravel()
@@ -539,6 +543,8 @@ def smooth(plan: Any, **options: Any) -> Any:
         None: never).
     safeties : tuple of float
         The surrogate's extra safety on every floor, one attempt each until the checks pass.
+    jerk_weight : float
+        λ of the objective (module docstring), default 10.
 
     Raises
     ------
