@@ -24,7 +24,8 @@ def subcommands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_is_registered():
     assert set(subcommands()) == {"demo", "bouncing-ball", "modes", "simulate", "plan", "replay", "experiment",
-                                "sequences", "joints", "execute", "robustness", "plot", "animate", "report"}
+                                "sequences", "joints", "execute", "robustness", "plot", "animate", "report",
+                                "smooth"}
 
 
 @pytest.mark.parametrize("name", sorted(subcommands()))
