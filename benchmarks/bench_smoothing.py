@@ -1,14 +1,17 @@
-"""Smoothing (``planning.smoothing.smooth``) on every built-in single-mode task, RG-RRT's plans.
+"""Smoothing (``planning.smoothing.smooth``) on every built-in task: RG-RRT's single-mode plans and the hybrid planner's.
 
 For every task and seed: RG-RRT's plan, then its smoothed plan; per run the palm jerk RMS and
 effort before and after (``planning.cost.plan_cost``), their ratios, the smoothing time, the
 smoothed plan's replay (ok, largest object deviation, the jumps) and whether every fine step
 passes the propagator's check at 8 instants (``check_plan_steps``).  Prints one row per task
 (medians and the worst ratio over the seeds smoothed) and writes
-``benchmarks/results/smoothing.json``.  Seeds RG-RRT does not solve are counted and skipped;
-multi-mode tasks are listed as not smoothed (single-mode plans only).
+``benchmarks/results/smoothing.json``.  Seeds the planner does not solve are counted and
+skipped; a plan smoothing refuses or cannot smooth is counted with its one-line reason.  The
+checks are the model's, not smoothing's own: every fine step re-stepped by its mode's
+propagator from the smoothed plan's nodes (``check_plan_steps``, 8 instants) and the open-loop
+replay in the simulator.
 
-    python benchmarks/bench_smoothing.py [--seeds 10] [--tasks grasp-8.2,slide-5cm]
+    python benchmarks/bench_smoothing.py [--seeds 10] [--tasks grasp-8.2,grasp-roll-8.3]
 """
 
 from __future__ import annotations
@@ -33,11 +36,15 @@ def _commit() -> str:
 
 
 def run(task: str, seed: int) -> dict:
+    from nonprehensile.planning.hybrid.planner import plan_hybrid
     from nonprehensile.planning.plan import as_plan
     from nonprehensile.planning.registry import plan
+    from nonprehensile.planning.replay import replay
     from nonprehensile.planning.smoothing import SmoothingFailure, check_plan_steps, smooth_with_report
+    from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
 
-    raw = as_plan(plan(task, seed=seed, keep_tree=False))
+    hybrid = task in builtin_hybrid_task_names()
+    raw = as_plan(plan_hybrid(task, seed=seed) if hybrid else plan(task, seed=seed, keep_tree=False))
     row: dict = {"task": task, "seed": seed, "raw_status": raw.status.value}
     if not raw.solved:
         return row
@@ -47,16 +54,16 @@ def run(task: str, seed: int) -> dict:
         return {**row, "smoothed": False, "reason": str(exc)}
     ok, why = check_plan_steps(new, 8)
     b, a = rep.before, rep.after
+    again = replay(new)  # the simulator's replay, run here again
+    pm_raw, pm_new = raw.palm_motion(), new.palm_motion()
     return {**row, "smoothed": True, "jerk_rms_before": b.jerk_rms, "jerk_rms_after": a.jerk_rms,
             "jerk_rms_ratio": b.jerk_rms / a.jerk_rms, "effort_before": b.effort, "effort_after": a.effort,
             "effort_ratio": b.effort / a.effort, "duration_before": b.duration_s, "duration_after": a.duration_s,
             "time_s": rep.time_s, "iterations": rep.iterations, "attempts": rep.attempts,
-            "replay_ok": rep.replay.ok, "replay_deviation_m": rep.replay.max_object_deviation_m,
-            "jumps_match": rep.replay.jumps_match, "steps_check_8": ok, "check_reason": why,
-            "peak_accel_before": raw.palm_motion()["peak_accel_m_s2"],
-            "peak_accel_after": new.palm_motion()["peak_accel_m_s2"],
-            "peak_angular_accel_before": raw.palm_motion()["peak_angular_accel_rad_s2"],
-            "peak_angular_accel_after": new.palm_motion()["peak_angular_accel_rad_s2"]}
+            "replay_ok": again.ok, "replay_reason": again.reason, "replay_deviation_m": again.max_object_deviation_m,
+            "jumps_match": again.jumps_match, "jump_time_error_s": again.max_jump_time_error_s,
+            "jumps": list(again.simulated_jumps), "steps_check_8": ok, "check_reason": why,
+            "palm_motion_before": pm_raw, "palm_motion_after": pm_new}
 
 
 def main() -> None:
@@ -65,10 +72,11 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--tasks", default=None, help="comma-separated single-mode tasks (default: every built-in one)")
+    ap.add_argument("--tasks", default=None, help="comma-separated tasks (default: every built-in one)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "smoothing.json"))
     args = ap.parse_args()
-    tasks = args.tasks.split(",") if args.tasks else builtin_task_names()
+    tasks = args.tasks.split(",") if args.tasks else builtin_task_names() + builtin_hybrid_task_names()
+    t_all = time.perf_counter()
     rows, summary = [], []
     for task in tasks:
         t0 = time.perf_counter()
@@ -82,19 +90,26 @@ def main() -> None:
              "min_jerk_ratio": min((r["jerk_rms_ratio"] for r in done), default=float("nan")),
              "effort_before": med("effort_before"), "effort_after": med("effort_after"),
              "min_effort_ratio": min((r["effort_ratio"] for r in done), default=float("nan")),
+             "median_jerk_ratio": med("jerk_rms_ratio"), "median_effort_ratio": med("effort_ratio"),
              "time_s": med("time_s"), "max_replay_deviation_m": max((r["replay_deviation_m"] for r in done),
                                                                     default=float("nan")),
+             "max_jump_time_error_s": max((r["jump_time_error_s"] or 0.0 for r in done), default=float("nan")),
              "all_replay_ok": all(r["replay_ok"] and r["jumps_match"] for r in done),
-             "all_steps_check_8": all(r["steps_check_8"] for r in done), "wall_s": time.perf_counter() - t0}
+             "all_steps_check_8": all(r["steps_check_8"] for r in done),
+             "not_smoothed": sorted({r["reason"] for r in runs if r.get("smoothed") is False}),
+             "wall_s": time.perf_counter() - t0}
+        s["passes"] = bool(done) and all(r["jerk_rms_ratio"] >= 10.0 and r["effort_ratio"] > 1.0 and r["replay_ok"]
+                                         and r["jumps_match"] and r["steps_check_8"] for r in done)
         summary.append(s)
-        print(f"{task:14s} solved {s['solved']:2d}/{args.seeds} smoothed {s['smoothed']:2d} | jerk rms "
-              f"{s['jerk_rms_before']:7.1f} -> {s['jerk_rms_after']:6.2f} (min ratio {s['min_jerk_ratio']:6.1f}) | "
-              f"effort {s['effort_before']:6.2f} -> {s['effort_after']:6.3f} (min ratio {s['min_effort_ratio']:5.2f}) | "
-              f"{s['time_s']:5.1f} s | replay dev <= {s['max_replay_deviation_m']:.1e} m ok {s['all_replay_ok']} | "
-              f"8-instant check {s['all_steps_check_8']}", flush=True)
+        print(f"{task:16s} smoothed {s['smoothed']:2d}/{s['solved']:2d} solved of {args.seeds} | jerk rms ratio "
+              f"median {s['median_jerk_ratio']:6.1f} min {s['min_jerk_ratio']:6.1f} | effort ratio median "
+              f"{s['median_effort_ratio']:6.2f} min {s['min_effort_ratio']:5.2f} | replay dev <= "
+              f"{s['max_replay_deviation_m']:.1e} m, jumps <= {s['max_jump_time_error_s']:.1e} s, ok "
+              f"{s['all_replay_ok']} | 8-instant check {s['all_steps_check_8']} | {s['time_s']:5.1f} s median"
+              + (f" | not smoothed: {s['not_smoothed'][0]}" if s["not_smoothed"] else ""), flush=True)
     out = {"benchmark": "smoothing", "commit": _commit(), "machine": platform.platform(),
-           "python": platform.python_version(), "seeds": args.seeds, "summary": summary, "runs": rows,
-           "not_smoothed": {"multi-mode tasks (single-mode plans only)": builtin_hybrid_task_names()}}
+           "python": platform.python_version(), "seeds": args.seeds, "wall_s": time.perf_counter() - t_all,
+           "summary": summary, "runs": rows}
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {args.out}")
 
