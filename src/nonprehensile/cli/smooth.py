@@ -1,6 +1,7 @@
 """``nonprehensile smooth PLAN --out smoothed.json``: a plan's palm input made smooth on its
-combination (:mod:`nonprehensile.planning.smoothing`); exit 0 done, 1 no smoothed input passed
-the checks (or a multi-mode plan), 2 bad input."""
+fixed mode sequence (:mod:`nonprehensile.planning.smoothing`); exit 0 done, 1 the plan cannot
+be smoothed (no smoothed input passed the checks, or a jump the flow takes: a bridged
+segment), 2 bad input."""
 
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ def _cmd_smooth(args: argparse.Namespace) -> int:
     else:
         b, a = rep.before, rep.after
         report_stream(targets).write(
-            f"smoothed {plan.segments[0].combination}: jerk rms {b.jerk_rms:.4g} -> {a.jerk_rms:.4g} m/s^3, "
+            f"smoothed {'-'.join(sg.combination for sg in plan.segments)}: jerk rms {b.jerk_rms:.4g} -> {a.jerk_rms:.4g} m/s^3, "
             f"effort {b.effort:.4g} -> {a.effort:.4g} m^2/s^3, duration {b.duration_s:.3g} -> {a.duration_s:.3g} s; "
             f"replay within {rep.replay.max_object_deviation_m:.2g} m; {rep.time_s:.1f} s; wrote {args.out}\n")
     return 0
@@ -35,12 +36,15 @@ def _cmd_smooth(args: argparse.Namespace) -> int:
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "smooth", help="smooth a plan's palm input on its contact mode (a plan file in, a plan file out)",
-        description="Replace a solved single-mode plan's palm input (a box-sampled acceleration held "
-                    "for every step) by a piecewise-linear one that minimises its effort and jerk "
-                    "(SciPy's SLSQP), subject to the combination's contact conditions with the task's "
-                    "margins, the palm limits and the goal; written as finer piecewise-constant steps, a "
-                    "plan like any other (replay, execute). Exit 1 when no smoothed input passes the "
-                    "planner's own checks (or for a multi-mode plan), 2 for bad input.")
+        description="Replace a solved plan's palm input (a box-sampled acceleration held for every "
+                    "step) by a piecewise-linear one per segment that minimises its effort and jerk "
+                    "(SciPy's SLSQP), subject to each combination's contact conditions with the task's "
+                    "margins, the palm limits, the transition states of its jumps and the goal; written as "
+                    "finer piecewise-constant steps, a plan like any other (replay, execute). A multi-mode "
+                    "plan keeps its mode sequence and jumps; one whose jump the flow takes (a bridged "
+                    "segment: an impact or a stick) is not smoothed. Exit 1 when the plan cannot be "
+                    "smoothed (no smoothed input passes the planner's own checks and the replay), 2 for "
+                    "bad input.")
     p.add_argument("plan", metavar="PLAN.json", help="a plan file (`plan --out`)")
     p.add_argument("--out", required=True, metavar="smoothed.json", help="the smoothed plan ('-': stdout)")
     p.add_argument("--substeps", type=bounded_int(1, 20), default=4, metavar="N",
