@@ -6,7 +6,6 @@ segment), 2 bad input."""
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from nonprehensile.cli.common import bounded_int, check_outputs, print_json, report_stream, write_json_atomic
@@ -21,13 +20,16 @@ def _cmd_smooth(args: argparse.Namespace) -> int:
 
     plan = load_plan(args.plan)  # any version; a bad plan file: one ValueError line naming it
     new, rep = smooth_with_report(plan, substeps=args.substeps, max_iter=args.max_iter)
-    write_json_atomic(targets["--out"], plan_to_json_dict(new))
+    out = targets["--out"]
+    if out is not None:  # --out is required
+        write_json_atomic(out, plan_to_json_dict(new))
     if args.json:
         print_json(rep.to_json_dict())
     else:
         b, a = rep.before, rep.after
         report_stream(targets).write(
-            f"smoothed {'-'.join(sg.combination for sg in plan.segments)}: jerk rms {b.jerk_rms:.4g} -> {a.jerk_rms:.4g} m/s^3, "
+            f"smoothed {'-'.join(sg.combination for sg in plan.segments)}: "
+            f"jerk rms {b.jerk_rms:.4g} -> {a.jerk_rms:.4g} m/s^3, "
             f"effort {b.effort:.4g} -> {a.effort:.4g} m^2/s^3, duration {b.duration_s:.3g} -> {a.duration_s:.3g} s; "
             f"replay within {rep.replay.max_object_deviation_m:.2g} m; {rep.time_s:.1f} s; wrote {args.out}\n")
     return 0

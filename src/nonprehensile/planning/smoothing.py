@@ -48,8 +48,18 @@ objective is ``duration``, :func:`smooth` first tries the horizon ``shortcut`` t
 (default 0.9) and keeps it when it passes the checks, else the plan's own horizon.  For the
 other objectives a shorter horizon only raises effort and jerk and is not tried.
 
-Only single-mode plans are smoothed; a multi-mode plan (segments bounded by jumps) raises
-:class:`SmoothingFailure`.
+Multi-mode plans are smoothed segment after segment on their fixed mode sequence.  A segment
+that ends in a jump taken by an input (e.g. grasp → roll, ``separation_B``) ends within
+``transition_tolerance`` (a tenth) of the planning tolerance of the raw plan's transition state,
+in its planning frame; the next segment starts from the smoothed segment's actual end and is
+checked by its propagator with the hybrid planner's lift-off rule (the released corner starts
+at zero gap and must move away).  The released corner ends the grasp lightly loaded (at most
+the floor plus :data:`RELEASE_LOAD` of the weight) and the next segment's jerk counts the step
+from the previous segment's last input, so the input's step across the jump stays small.  The
+last segment ends in the task's goal box (the built-in or file task of the plan's name; else
+the raw plan's end within the transition tolerance).  A segment ending in the simulator's
+bridge to a jump the flow takes (an impact chain, a stick) is not smoothed
+(:class:`SmoothingFailure`).
 """
 
 from __future__ import annotations
@@ -188,7 +198,8 @@ def _problem(plan: Any, substeps: int, n_check: int, knot_spacing: float, max_kn
     raw = plan_cost(plan if len(plan.segments) == 1 else dataclasses.replace(plan, segments=(seg,), jumps=()))
     if goal is None:
         goal, tolerance = plan.diagnostics.goal, plan.diagnostics.tolerance
-    pb = _Problem(plan, params, seg.combination, seg.mode, int(seg.face), grasp, prop, z0, np.asarray(start, dtype=float),
+    pb = _Problem(plan, params, seg.combination, seg.mode, int(seg.face), grasp, prop, z0,
+                  np.asarray(start, dtype=float),
                   np.asarray(goal, dtype=float), np.asarray(tolerance, dtype=float),
                   h, n_fine, knots, basis, scale, margins, limits, float(floor),
                   float(params.mu * (1.0 - margins.friction)), max(raw.effort, 1e-9), max(raw.jerk, 1e-9) / jerk_weight,
@@ -728,7 +739,8 @@ def smooth(plan: Any, **options: Any) -> Any:
     Parameters
     ----------
     plan : Plan
-        A solved single-mode plan (or a planner's result) with its task settings.
+        A solved plan (or a planner's result) with its task settings; a multi-mode plan whose
+        jumps are all taken by inputs.
     substeps : int
         Fine steps per step of the plan (default 4).
     n_check : int
@@ -744,13 +756,16 @@ def smooth(plan: Any, **options: Any) -> Any:
         The surrogate's extra safety on every floor, one attempt each until the checks pass.
     jerk_weight : float
         λ of the objective (module docstring), default 10.
+    transition_tolerance : float
+        A multi-mode plan's transition states kept within this fraction of the planning
+        tolerance (default 0.1).
 
     Raises
     ------
     InputError
         The plan is not a solved plan with its settings and goal.
     SmoothingFailure
-        No attempt passed the checks (or a multi-mode plan).
+        No attempt passed the checks, or a segment ends in a jump the flow takes.
 
     Examples
     --------
