@@ -81,8 +81,8 @@ def main() -> None:
                   f"{pm['peak_angular_speed_rad_s']:.2f} rad/s, accel {pm['peak_accel_m_s2']:.2f} m/s^2, angular "
                   f"{pm['peak_angular_accel_rad_s2']:.1f} rad/s^2 | {s['time_s']:.0f} s", flush=True)
         out["tasks"][task] = row
-    out["wall_s"] = time.perf_counter() - t_all
-    Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+        out["wall_s"] = time.perf_counter() - t_all
+        Path(args.out).write_text(json.dumps(out, indent=1) + "\n")  # after each task
     print(f"wrote {args.out} ({out['wall_s']:.0f} s)")
 
 

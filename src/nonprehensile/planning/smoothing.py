@@ -43,10 +43,13 @@ the spline).  ``trust-constr`` was slower here (its interior point re-factorises
 constraint Jacobian at every iteration) for the same result.  The constraint Jacobian is
 taken by SciPy's finite differences (one rollout per variable).
 
-Shortcutting.  A plan's duration is the horizon of the shooting problem; where the task's
-objective is ``duration``, :func:`smooth` first tries the horizon ``shortcut`` times shorter
-(default 0.9) and keeps it when it passes the checks, else the plan's own horizon.  For the
-other objectives a shorter horizon only raises effort and jerk and is not tried.
+Shortcutting.  A plan's duration is the horizon of the shooting problem; given ``shortcut``
+(off by default) and where the task's objective is ``duration``, :func:`smooth` first tries the
+horizon ``shortcut`` times shorter and keeps it when it passes the checks, else the plan's own
+horizon.  Off by default because a shorter horizon buys duration with jerk: on roll-balance
+seeds 2 and 3, 0.9 left the jerk RMS 7.4× and 8.7× below the raw plan's, the plan's own
+horizon 10.6× and 11.9×.  For the other objectives a shorter horizon only raises effort and
+jerk and is not tried.  Single-mode plans only.
 
 Multi-mode plans are smoothed segment after segment on their fixed mode sequence.  A segment
 that ends in a jump taken by an input (e.g. grasp → roll, ``separation_B``) ends within
@@ -698,7 +701,7 @@ def _smooth_segments(plan: Any, opts: dict[str, Any], counters: dict[str, int]) 
 
 
 def smooth_with_report(plan: Any, *, substeps: int = 4, n_check: int = 8, knot_spacing: float = 0.03,
-                       max_knots: int = 16, max_iter: int = 150, shortcut: float | None = 0.9,
+                       max_knots: int = 16, max_iter: int = 150, shortcut: float | None = None,
                        safeties: tuple[float, ...] = (0.2, 0.6, 1.5),
                        jerk_weight: float = 10.0, transition_tolerance: float = 0.1) -> tuple[Any, SmoothingReport]:
     """:func:`smooth`, and its :class:`SmoothingReport`."""
@@ -750,8 +753,8 @@ def smooth(plan: Any, **options: Any) -> Any:
     max_iter : int
         SLSQP's iterations per attempt (default 150).
     shortcut : float or None
-        Where the objective is ``duration``: first try a horizon this much shorter (default 0.9;
-        None: never).
+        Where the objective is ``duration``: first try a horizon this much shorter, e.g. 0.9
+        (default None: never; module docstring).
     safeties : tuple of float
         The surrogate's extra safety on every floor, one attempt each until the checks pass.
     jerk_weight : float
