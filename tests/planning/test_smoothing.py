@@ -1,5 +1,5 @@
 """Smoothing (issue 21 item 3) checked against the model, not against smoothing's own output:
-the smoothed plan simulated open loop by the forward simulator, and at 8 instants of every
+the smoothed plan simulated open loop by the forward simulator, and at ≥ 8 of its samples inside every
 step the model's contact solve (``contact_dynamics``) of the claimed combination consistent,
 with the task's normal-force floor and friction reserve; the palm limits on the simulated
 palm; the jerk and effort by :func:`~nonprehensile.planning.cost.plan_cost`; the replay's jumps."""
@@ -27,8 +27,10 @@ def _raw(task: str, seed: int = 0):
 
 
 def _model_check(plan) -> None:
-    """Simulate ``plan`` open loop; at N_CHECK instants inside every step, the claimed
-    combination consistent in the model with the margins, and the palm within its limits."""
+    """Simulate ``plan`` open loop, sampled 2 N_CHECK times a step (the simulator's own samples,
+    not interpolated: a pivot's corner moves on a circle); at every sample strictly inside a step
+    (at least N_CHECK), the claimed combination consistent in the model with the margins, and
+    the palm within its limits."""
     from nonprehensile.hybrid import PiecewiseConstantInput
     from nonprehensile.model.dynamics import contact_dynamics
     from nonprehensile.model.simulator import simulate
@@ -37,8 +39,10 @@ def _model_check(plan) -> None:
     times, accel = np.asarray(plan.step_times), np.asarray(plan.palm_accel)
     keep = np.append(np.diff(times) > 0, True)
     first = plan.segments[0]
+    h = min(float(np.min(np.diff(np.asarray(seg.path.times)))) for seg in plan.segments)
     traj = simulate(p, plan.start_z, PiecewiseConstantInput(times[keep], accel[keep]), plan.duration,
-                    combination=first.combination, face=first.face)
+                    combination=first.combination, face=first.face, sample_dt=h / (2 * N_CHECK))
+    ts, zs = np.asarray(traj.t), np.asarray(traj.z)
     floor = s.margins.floor_newtons(p) * (1 - 1e-9)
     mu_fixed = p.mu * s.margins.mu_fraction
     lim = s.palm_limits
@@ -47,10 +51,12 @@ def _model_check(plan) -> None:
         for k in range(seg.path.n_steps):
             u = np.asarray(seg.path.palm_accel[k])
             assert np.hypot(u[0], u[1]) <= lim.accel and abs(u[2]) <= lim.angular_accel
-            instants = t[k] + (np.arange(N_CHECK) + 0.5) / N_CHECK * (t[k + 1] - t[k])
-            for ti, z in zip(instants, np.asarray(traj.state_at(instants)), strict=True):
+            inside = np.flatnonzero((ts > t[k] + 1e-12) & (ts < t[k + 1] - 1e-12))
+            assert inside.size >= N_CHECK
+            for i in inside:
+                z = zs[i]
                 sol = contact_dynamics(p, z, u, seg.combination, seg.face)
-                where = f"{seg.combination} at t = {ti:.5f} s"
+                where = f"{seg.combination} at t = {ts[i]:.5f} s"
                 assert sol.consistent, where
                 contacts = [c for c, letter in zip("AB", seg.combination, strict=True) if letter != "N"]
                 for c in contacts:
