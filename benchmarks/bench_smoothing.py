@@ -1,4 +1,4 @@
-"""Smoothing (``planning.smoothing.smooth``) on every built-in task: RG-RRT's single-mode plans and the hybrid planner's.
+"""Smoothing (``planning.smoothing.smooth``) on every built-in task, RG-RRT's and the hybrid planner's plans.
 
 For every task and seed: RG-RRT's plan, then its smoothed plan; per run the palm jerk RMS and
 effort before and after (``planning.cost.plan_cost``), their ratios, the smoothing time, the
@@ -83,7 +83,7 @@ def main() -> None:
         runs = [run(task, s) for s in range(args.seeds)]
         rows += runs
         done = [r for r in runs if r.get("smoothed")]
-        med = (lambda k: statistics.median(r[k] for r in done)) if done else (lambda k: float("nan"))
+        med = (lambda k, done=done: statistics.median(r[k] for r in done)) if done else (lambda k: float("nan"))
         s = {"task": task, "seeds": args.seeds, "solved": sum(r["raw_status"] == "solved" for r in runs),
              "smoothed": len(done),
              "jerk_rms_before": med("jerk_rms_before"), "jerk_rms_after": med("jerk_rms_after"),

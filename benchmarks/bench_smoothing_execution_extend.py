@@ -1,4 +1,4 @@
-"""Runs ``k`` in ``[--start, --stop)`` of bench_smoothing_execution's grasp-roll-8.3 studies (raw and smoothed seed-0 plans).
+"""Runs k in [--start, --stop) of bench_smoothing_execution's grasp-roll-8.3 studies (seed-0 plans).
 
 The runs robustness(plan, runs=stop, seed=0) would make after its first ``start``: run k's world
 and camera seed from ``control.robustness.run_world(params, 0, k)`` and the study's success rule
