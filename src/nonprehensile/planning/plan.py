@@ -252,10 +252,13 @@ def _from_single_mode(r: PlanResult, settings: PlanSettings | None) -> Plan:
     """A single-mode planner's result: one segment, no jump."""
     from nonprehensile.model.geometry import face_index
     from nonprehensile.model.layout import TH_O
+    from nonprehensile.planning.tasks.shapes import contact_face
 
-    # a single-mode plan keeps the face of its start throughout (its propagator's)
+    # a single-mode plan keeps the face of its start throughout (its propagator's: the start's
+    # contact face, tasks/shapes.py)
     comb = r.path.combinations[0] if r.path.combinations else ""
-    seg = Segment(comb, r.mode, face_index(r.params, float(r.start_z[TH_O])), r.path, r.dt, r.samples,
+    face = contact_face(r.params, r.start_z, comb) if comb else face_index(r.params, float(r.start_z[TH_O]))
+    seg = Segment(comb, r.mode, face, r.path, r.dt, r.samples,
                   r.iterations, r.seed, False, tuple(r.stats.items()), r.tree)
     diag = Diagnostics(r.samples, r.iterations, r.time_s, r.compile_time_s, r.goal, r.tolerance, r.goal_distance,
                        anytime=r.anytime)

@@ -218,14 +218,16 @@ class HybridPlanner:
         """``((segments, jumps), None)`` or ``(None, failure)`` with failure ``("edge", (a, b))``
         or ``("node", c)``: where the sequence could not be continued."""
         z0 = np.asarray(self.task.start_z(), dtype=float)
-        from nonprehensile.model import face_index
+        from nonprehensile.planning.tasks.shapes import contact_face
 
         worst: list[Any] = [None, -1]  # the deepest failure: (what, index)
 
         def go(i: int, z: NDArray[np.float64], t: float, entered: Transition | None, prefix: list, done_jumps: list,
                lead: tuple | None = None):
             comb = seq[i]
-            face = face_index(self.task.physical_params, float(z[TH_O]))
+            # the face whose corners have the combination's contacts (tasks/shapes.py): the
+            # nearest face but for a roll past the midway between two faces
+            face = contact_face(self.task.physical_params, z, comb)
             last = i == len(seq) - 1
             try:
                 edge = None if last else transition(self.task.physical_params, comb, seq[i + 1], face)

@@ -300,7 +300,8 @@ class HybridTask(_Strict):
         return np.concatenate([self.start.state.array(), self.start.palm.array()])
 
     def _physical_problem(self) -> str:
-        from nonprehensile.model import MODE_OF, face_index, flat_rest_state
+        from nonprehensile.model import MODE_OF, flat_rest_state
+        from nonprehensile.planning.tasks.shapes import contact_face
 
         p = self.physical_params
         comb = self.start.combination
@@ -318,7 +319,7 @@ class HybridTask(_Strict):
                 return f"start.x_on_palm: {found[1]}"
         else:
             z = self.start_z()
-            found = contact_claim_problem(p, z, comb, f"combination {comb}", face=face_index(p, self.start.state.theta))
+            found = contact_claim_problem(p, z, comb, f"combination {comb}", face=contact_face(p, z, comb))
             if found:
                 return f"start.state.{names[found[0]]}: {found[1]}"
         lo, hi = self.settings(MODE_OF[comb]).workspace.bounds()

@@ -243,7 +243,8 @@ class Task(_Strict):
 
     def _physical_problem(self) -> str:
         """One line naming the field whose value contradicts the physics, or ''."""
-        from nonprehensile.model import face_index, flat_rest_state
+        from nonprehensile.model import flat_rest_state
+        from nonprehensile.planning.tasks.shapes import contact_face
 
         p = self.physical_params
         # The grasped block lies flat at x_on_palm: both corners on the palm.
@@ -252,7 +253,8 @@ class Task(_Strict):
             return f"x_on_palm: {found[1]}"
         if self.mode == "grasp":
             return ""  # start and goal are in W; the palm follows from them
-        face = face_index(p, self.start.theta)  # the propagator's face, the goal's too
+        # the propagator's face, the goal's too: the start's contact face (tasks/shapes.py)
+        face = contact_face(p, np.concatenate([self.start.array(), self.palm_start.array()]), self.combination)
         names = {"gap": "y", "along": "x", "normal": "vy", "slip": "vx"}
         for which in ("start", "goal"):
             z = np.concatenate([getattr(self, which).array(), self.palm_start.array()])
@@ -282,13 +284,14 @@ class Task(_Strict):
 
     def build(self) -> tuple[PlanningProblem, Any]:
         """(PlanningProblem, propagator) for this task, both on :attr:`physical_params`."""
-        from nonprehensile.model import face_index
         from nonprehensile.planning.tasks.mode_system import mode_system
+        from nonprehensile.planning.tasks.shapes import contact_face
 
         p = self.physical_params
         grasp = self.mode == "grasp"
         space, prop = mode_system(self.mode, self, p, self.margins, self.palm_limits, combination=self.combination,
-                                  face=0 if grasp else face_index(p, self.start.theta), x_on_palm=self.x_on_palm)
+                                  face=0 if grasp else contact_face(p, self.start_z(), self.combination),
+                                  x_on_palm=self.x_on_palm)
         # in grasp the palm is under the grasped block
         start_z = prop.full_state(self.start.array()) if grasp else self.start_z()
         problem = PlanningProblem(space, self.start.array(), GoalRegion(self.goal.array(), np.array(self.tolerance)),
