@@ -49,6 +49,21 @@ def start_tilt(p: Params) -> float:
     return max(START_TILT, round(balance_angle(p) - START_SHORT, 3))
 
 
+def tips_before_sliding(shape: str) -> bool:
+    """Whether the shape, flat on face 0 in a level palm, tips about corner A under a palm
+    acceleration along the palm before it slides: the centroid's horizontal offset from A over
+    its height below μ less grasp-roll-8.3's friction margin (10 %).  Only such a shape gets a
+    grasp-then-roll task: the triangle (offset/height √3 = 1.73) and the bar (8) slide at
+    μ = 1.5 long before they tip, and a flat grasp cannot hand them to a roll by translation."""
+    p = Params(polygon={"name": shape})
+    a = _corner_a(p)
+    return abs(a[0]) / abs(a[1]) < p.mu * (1.0 - 0.1)
+
+
+def _corner_a(p: Params) -> Any:
+    return p.shape.face_corners(0)[0]
+
+
 def grasp_task(shape: str) -> dict[str, Any]:
     base = yaml.safe_load((TASKS / "grasp-8.2.yaml").read_text())
     return {**base, "name": f"grasp-8.2-{shape}",
@@ -82,11 +97,33 @@ def multi_task(shape: str) -> dict[str, Any]:
             "modes": {**base["modes"], "roll": {**base["modes"]["roll"], "workspace": roll_workspace(p, -0.2, bal)}}}
 
 
+def _rise(p: Params, tilt: float) -> float:
+    """How far the centre of mass stands above its rest height at ``tilt`` on face 0's corner A."""
+    return pivot_state(p, tilt)[1] - rest_state(p, 0)[1]
+
+
+def rollback_tilt(p: Params) -> float:
+    """The roll-back start's tilt (rounded to 0.001 rad): 0.5 rad as roll-back's block, but at
+    most half way to the balance plus 0.15 rad (the hexagon balances at 0.52 rad) and at most
+    the tilt at which the centre of mass stands as far above its rest as the default block's
+    does at 0.5 rad (9.5 mm: the same fall per unit mass to catch at the landing).  The bar at
+    0.5 rad stands 23 mm up, and its roll down from there was not planned in 2 of 2 seeds (the
+    pivot's friction cone left 1 draw in 100 consistent); at 0.2 rad it was in both."""
+    block = Params()
+    most = _rise(block, 0.5)
+    lo, hi = 0.0, min(0.5, 0.5 * balance_angle(p) + 0.15)
+    if _rise(p, hi) <= most:
+        return round(hi, 3)
+    for _ in range(60):  # the rise grows with the tilt below the balance: bisect
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _rise(p, mid) <= most else (lo, mid)
+    return math.floor(lo * 1000.0) / 1000.0
+
+
 def rollback_task(shape: str) -> dict[str, Any]:
     p = Params(polygon={"name": shape})
     base = yaml.safe_load((MULTI / "roll-back.yaml").read_text())
-    tilt = 0.5 * balance_angle(p) + 0.5 * START_TILT * 0  # half way up to the balance
-    tilt = round(min(0.5, 0.5 * balance_angle(p) + 0.15), 3)
+    tilt = rollback_tilt(p)
     return {**base, "name": f"roll-back-{shape}",
             "description": f"The built-in {shape} from a {tilt} rad tilt on face 0's corner A at rest, rolled back "
                            f"down through the impact of B into grasp, at rest",
@@ -99,3 +136,40 @@ def rollback_task(shape: str) -> dict[str, Any]:
 
 def _dump(d: dict[str, Any], header: str) -> str:
     return header + yaml.safe_dump(d, sort_keys=False, default_flow_style=None, width=110)
+
+
+#: (directory, file name, mapping, header) of every task this tool writes
+def tasks() -> list[tuple[Path, str, dict[str, Any], str]]:
+    out = []
+    head = ("# Written by tools/write_shape_tasks.py from the shape's geometry (planning/tasks/shapes.py);\n"
+            "# the states with a corner on the palm carry every digit. Edit the tool, not this file.\n")
+    for shape in SHAPES:
+        for d in (TASKS, EXAMPLES):
+            out.append((d, f"grasp-8.2-{shape}.yaml", grasp_task(shape), head))
+            out.append((d, f"roll-balance-{shape}.yaml", roll_task(shape), head))
+        out.append((MULTI, f"roll-back-{shape}.yaml", rollback_task(shape), head))
+        if tips_before_sliding(shape):
+            out.append((MULTI, f"grasp-roll-{shape}.yaml", multi_task(shape), head))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 if a written file differs from its computed text")
+    args = ap.parse_args(argv)
+    bad = 0
+    for d, name, data, head in tasks():
+        text = _dump(data, head)
+        path = d / name
+        if args.check:
+            if not path.exists() or path.read_text() != text:
+                print(f"{path.relative_to(ROOT)}: differs from its computed text")
+                bad += 1
+        else:
+            path.write_text(text)
+            print(f"wrote {path.relative_to(ROOT)}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

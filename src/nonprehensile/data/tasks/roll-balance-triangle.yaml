@@ -1,0 +1,29 @@
+# Written by tools/write_shape_tasks.py from the shape's geometry (planning/tasks/shapes.py);
+# the states with a corner on the palm carry every digit. Edit the tool, not this file.
+name: roll-balance-triangle
+description: The built-in triangle rolled (FN, pivot on face 0's corner A) from a 0.499 rad tilt at rest up to the
+  balance angle 1.0472 rad at rest (COM above the pivot)
+mode: roll
+combination: FN
+params:
+  polygon: {name: triangle}
+start: {x: -0.014495825012075907, y: 0.04587287996658959, theta: 0.499, vx: 0.0, vy: 0.0, omega: 0.0}
+goal: {x: -0.03640080861451009, y: 0.05203203330461489, theta: 1.0471975511965979, vx: 0.0, vy: 0.0, omega: 0.0}
+palm_start: {x: 0.0, y: 0.0, theta: 0.0, vx: 0.0, vy: 0.0, omega: 0.0}
+x_on_palm: 0.0
+max_samples: 20000
+dt: 0.01
+weights: [1.0, 1.0, 0.5, 0.16666666666666666, 0.16666666666666666, 0.16666666666666666]
+goal_bias: 0.3
+num_inputs: 10
+coef: 0.3
+tolerance: [0.01, 0.01, 0.05, 0.1, 0.1, 0.3]
+workspace:
+  x: [-0.079, 0.021]
+  y: [0.0, 0.073]
+  theta: [-0.001, 1.597]
+  v_max: 0.5
+  omega_max: 8.0
+accel_bounds: [10.0, 10.0, 50.0]
+accel_center: [0.0, 0.0, 0.0]
+n_check: 4
