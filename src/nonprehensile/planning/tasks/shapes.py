@@ -76,7 +76,8 @@ def pivot_state(params: Any, theta: float, *, face: int = 0, corner: str = "A", 
     y = float(params.w_m) - float(d[1])
     # -ω J d, J = [[0, -1], [1, 0]]
     vx, vy = float(omega) * float(d[1]), -float(omega) * float(d[0])
-    return (x, y, float(theta), vx, vy, float(omega))
+    # + 0.0: at rest the velocities are 0.0, not -0.0 (a task file written from them reads clean)
+    return (x, y, float(theta), vx + 0.0, vy + 0.0, float(omega) + 0.0)
 
 
 def rest_state(params: Any, face: int = 0, x: float = 0.0) -> tuple[float, float, float, float, float, float]:
