@@ -40,7 +40,7 @@ REST = {"x": 0.0, "y": 0.0, "theta": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0}
 
 
 def _state(s: tuple[float, ...]) -> dict[str, float]:
-    return dict(zip(("x", "y", "theta", "vx", "vy", "omega"), (float(v) + 0.0 for v in s)))
+    return dict(zip(("x", "y", "theta", "vx", "vy", "omega"), (float(v) + 0.0 for v in s), strict=True))
 
 
 def start_tilt(p: Params) -> float:

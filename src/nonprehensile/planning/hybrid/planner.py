@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from nonprehensile import checks
 from nonprehensile.errors import InputError, PlanningFailure
-from nonprehensile.model.layout import OBJECT, PALM, STATE_DIM, TH_O, THD_M, THD_O, X_O, XD_O, YD_O
+from nonprehensile.model.layout import OBJECT, PALM, STATE_DIM, THD_M, THD_O, X_O, XD_O, YD_O
 from nonprehensile.planning.hybrid.result import (
     HYBRID_FORMAT,
     HYBRID_SCHEMA_VERSION,

@@ -97,7 +97,7 @@ def balance_angle(params: Any, *, face: int = 0, corner: str = "A") -> float:
     --------
     >>> from nonprehensile.model import Params
     >>> h = Params(polygon={"name": "hexagon"})
-    >>> round(balance_angle(h), 12) == round(math.pi / 6, 12), round(balance_angle(h, corner="B"), 12) == round(-math.pi / 6, 12)
+    >>> abs(balance_angle(h) - math.pi / 6) < 1e-12, abs(balance_angle(h, corner="B") + math.pi / 6) < 1e-12
     (True, True)
     """
     r = _corner(params, face, corner)
