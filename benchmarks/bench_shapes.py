@@ -106,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--tasks", default=None, help="comma-separated task names (default: every shape's)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "shapes.json"))
+    ap.add_argument("--merge", action="store_true",
+                    help="replace only these tasks' studies in an existing --out file (each study keeps the "
+                         "compile time of its own run), keeping the others")
     args = ap.parse_args(argv)
     names = [n for n in (args.tasks.split(",") if args.tasks else default_tasks()) if n]
     t0 = time.perf_counter()
@@ -115,8 +118,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"compilation and warm-up (one throwaway plan per task): {compile_s:.1f} s", flush=True)
     studies = []
     for name in names:
-        studies.append(study(name, args.seeds))
+        studies.append({**study(name, args.seeds), "compile_s": compile_s})
         print(table(studies[-1:]).splitlines()[-1], flush=True)
+    if args.merge and Path(args.out).exists():
+        old = json.loads(Path(args.out).read_text())
+        mine = {s["task"]: s for s in studies}
+        kept = [mine.pop(s["task"], {**s, "compile_s": s.get("compile_s", old.get("compile_s"))})
+                for s in old["studies"]]
+        studies = kept + list(mine.values())
     print()
     print(table(studies))
     out = {"machine": platform.machine(), "python": platform.python_version(), "compile_s": compile_s,

@@ -6,10 +6,12 @@ sequence, samples, iterations, the jumps and every segment's path) and the event
 built-in scenario (from, to, guard, time).  A record without the multi-mode plans (older) is
 compared on what it has.  ``--write FILE`` records them; ``--check FILE`` compares the current code
 with a record (counts and names exactly, path arrays and event times to ``--tol``) and
-exits 1 on any difference, listing each.
+exits 1 on any difference, listing each.  ``--add FILE`` records only the tasks and scenarios
+FILE has no record of (new built-ins), keeping every record it has byte for byte.
 
     python benchmarks/fingerprints.py --write benchmarks/results/fingerprints.json
     python benchmarks/fingerprints.py --check benchmarks/results/fingerprints.json
+    python benchmarks/fingerprints.py --add benchmarks/results/fingerprints.json
 """
 
 from __future__ import annotations
@@ -36,9 +38,11 @@ except ImportError:  # a tree from before planning/ was split by level
 PATH_KEYS = ("times", "object_world", "object_palm", "palm", "palm_accel", "contact_forces")
 
 
-def plan_fingerprints() -> dict[str, Any]:
+def plan_fingerprints(skip: frozenset[str] = frozenset()) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for task in builtin_task_names():
+        if task in skip:
+            continue
         seeds = range(10) if task == "grasp-8.2" else range(5)
         for seed in seeds:
             r = plan(task, seed=seed, keep_tree=False)
@@ -52,7 +56,7 @@ def plan_fingerprints() -> dict[str, Any]:
     return out
 
 
-def hybrid_fingerprints() -> dict[str, Any]:
+def hybrid_fingerprints(skip: frozenset[str] = frozenset()) -> dict[str, Any]:
     try:
         from nonprehensile.planning.hybrid.planner import plan_hybrid
         from nonprehensile.planning.tasks.multi_mode import builtin_hybrid_task_names
@@ -62,6 +66,8 @@ def hybrid_fingerprints() -> dict[str, Any]:
 
     out: dict[str, Any] = {}
     for task in builtin_hybrid_task_names():
+        if task in skip:
+            continue
         for seed in range(5):
             d = plan_hybrid(task, seed=seed).to_json_dict()
             out[f"{task}/{seed}"] = {
@@ -75,9 +81,11 @@ def hybrid_fingerprints() -> dict[str, Any]:
     return out
 
 
-def event_fingerprints() -> dict[str, Any]:
+def event_fingerprints(skip: frozenset[str] = frozenset()) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name in builtin_scenarios():
+        if name in skip:
+            continue
         sc = load_scenario(name)
         traj = simulate(sc.model_params, sc.initial_state(), sc.palm_input, sc.duration)
         out[name] = {"events": [[e.source, e.target, e.guard, float(e.t)] for e in traj.events],
@@ -147,8 +155,22 @@ def main() -> int:
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", type=Path, help="record the fingerprints in this JSON file")
     g.add_argument("--check", type=Path, help="compare with the fingerprints in this JSON file")
+    g.add_argument("--add", type=Path, help="record the built-in tasks and scenarios this JSON file has no "
+                                            "record of, leaving every record it has as it is")
     ap.add_argument("--tol", type=float, default=1e-12, help="path tolerance (default 1e-12)")
     args = ap.parse_args()
+    if args.add:
+        ref = json.loads(args.add.read_text())
+        ref.setdefault("hybrid", {})
+        names = {k: frozenset(key.split("/")[0] for key in ref[k]) for k in ("plans", "hybrid")}
+        added = {"plans": plan_fingerprints(names["plans"]), "hybrid": hybrid_fingerprints(names["hybrid"]),
+                 "events": event_fingerprints(frozenset(ref["events"]))}
+        for k, records in added.items():
+            ref[k].update(records)
+        args.add.write_text(json.dumps(ref) + "\n")
+        print(f"added {len(added['plans'])} plans, {len(added['hybrid'])} multi-mode plans and "
+              f"{len(added['events'])} scenarios to {args.add} (its other records unchanged)")
+        return 0
     new = {"plans": plan_fingerprints(), "hybrid": hybrid_fingerprints(), "events": event_fingerprints()}
     if args.write:
         args.write.write_text(json.dumps(new) + "\n")

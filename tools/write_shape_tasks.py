@@ -120,11 +120,23 @@ def rollback_tilt(p: Params) -> float:
     return math.floor(lo * 1000.0) / 1000.0
 
 
+#: roll-back's friction margin per shape where it is not roll-back's default (20 %), as
+#: grasp-roll-8.3 plans with 10 % (the closed loop keeps the pivot under mu - 20 %,
+#: docs/control.md).  At 20 %, of seeds 0-19: the bar's 6, 8, 16 and 17 were not planned (its
+#: long lever about the pivot leaves few palm inputs in the reduced cone: 2,000,000 draws,
+#: fewer than 1,000 consistent in three of them), at 10 % those four were; the hexagon's 8, 9,
+#: 12, 16, 18 and 19 were not (budget), at 10 % seeds 8 and 9 were within 2.4 s.  The
+#: triangle's were all planned at 20 %.
+ROLLBACK_FRICTION_MARGIN = {"hexagon": 0.1, "bar": 0.1}
+
+
 def rollback_task(shape: str) -> dict[str, Any]:
     p = Params(polygon={"name": shape})
     base = yaml.safe_load((MULTI / "roll-back.yaml").read_text())
     tilt = rollback_tilt(p)
-    return {**base, "name": f"roll-back-{shape}",
+    margins = ({"margins": {"friction": ROLLBACK_FRICTION_MARGIN[shape], "normal_floor": 0.05}}
+               if shape in ROLLBACK_FRICTION_MARGIN else {})
+    return {**base, **margins, "name": f"roll-back-{shape}",
             "description": f"The built-in {shape} from a {tilt} rad tilt on face 0's corner A at rest, rolled back "
                            f"down through the impact of B into grasp, at rest",
             "params": {"polygon": {"name": shape}},

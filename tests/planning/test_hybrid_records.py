@@ -21,8 +21,12 @@ from nonprehensile.planning.replay import JUMP_TIME_TOL, replay
 from nonprehensile.planning.hybrid.transitions import INPUT_KINDS, EdgeKind, JumpKind
 from reference.contact import world_frame_contact_dynamics
 
-#: one solved seed of every built-in multi-mode task (each with a flow edge but grasp-roll-8.3)
-SEEDS = {"grasp-roll-8.3": 0, "roll-back": 0, "toss-catch": 3, "slide-grasp-roll": 1}
+#: one solved seed of every built-in multi-mode task (each with a flow edge but the grasp-rolls);
+#: the other shapes' seeds are quick ones of benchmarks/results/shapes.json
+SEEDS = {"grasp-roll-8.3": 0, "roll-back": 0, "toss-catch": 3, "slide-grasp-roll": 1,
+         "grasp-roll-hexagon": 1, "roll-back-hexagon": 1, "roll-back-triangle": 3, "roll-back-bar": 2}
+#: the tasks whose only jump is the input's separation (no flow edge, no bridge)
+INPUT_ONLY = {"grasp-roll-8.3", "grasp-roll-hexagon"}
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +59,7 @@ def test_every_jump_is_its_guards_kind_and_the_simulators(plans, name):
         assert j.impact == row.impact
         assert j.taken_by is (EdgeKind.INPUT if row.kind in INPUT_KINDS else EdgeKind.FLOW)
         assert j.to_json_dict()["kind"] == row.kind
-    if name != "grasp-roll-8.3":  # a bridged flow edge: its jumps are the flow's (impact, stick)
+    if name not in INPUT_ONLY:  # a bridged flow edge: its jumps are the flow's (impact, stick)
         assert any(j.kind in (JumpKind.IMPACT, JumpKind.STICK) for j in r.jumps)
     # a combination outside the planned sequence appears only inside a landing's impact chain:
     # impacts after an impact, from the segment's combination on to the next's
@@ -98,10 +102,11 @@ def test_bridge_steps_carry_their_own_contact_forces(plans, name):
             np.testing.assert_allclose(f[k], expected, rtol=1e-7, atol=1e-9, err_msg=f"{name} segment {n} step {k}")
             assert np.all(np.isfinite(f[k]))
             checked += 1
-    assert checked >= (0 if name == "grasp-roll-8.3" else 2)
+    assert checked >= (0 if name in INPUT_ONLY else 2)
 
 
-@pytest.mark.parametrize("name", ["roll-back", "toss-catch", "slide-grasp-roll"])
+@pytest.mark.parametrize("name", ["roll-back", "toss-catch", "slide-grasp-roll", "roll-back-triangle",
+                                  "roll-back-hexagon", "roll-back-bar"])
 def test_replay_reports_the_jump_that_ends_each_segment(plans, name):
     r = plans[name]
     rep = r.replay

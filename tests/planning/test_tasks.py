@@ -21,9 +21,10 @@ def test_example_yaml_files_match_builtins(tmp_path):
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2] / "examples" / "tasks"
-    assert builtin_task_names() == ["flight-catch", "grasp-8.1", "grasp-8.2-bar", "grasp-8.2-hexagon",
-                                    "grasp-8.2-triangle", "grasp-8.2", "roll-balance-bar", "roll-balance-hexagon",
-                                    "roll-balance-triangle", "roll-balance", "slide-5cm", "slide-roll"]
+    # sorted by name (a shape's task after the rectangle's of the same name)
+    assert builtin_task_names() == ["flight-catch", "grasp-8.1", "grasp-8.2", "grasp-8.2-bar", "grasp-8.2-hexagon",
+                                    "grasp-8.2-triangle", "roll-balance", "roll-balance-bar", "roll-balance-hexagon",
+                                    "roll-balance-triangle", "slide-5cm", "slide-roll"]
     # examples/tasks/ is a byte-for-byte copy of the package files (nothing more, nothing less)
     assert sorted(p.stem for p in root.glob("*.yaml")) == builtin_task_names()
     written = {p.stem: p for p in write_builtin_yaml(tmp_path)}

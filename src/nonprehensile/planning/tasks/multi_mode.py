@@ -352,7 +352,7 @@ def hybrid_task_from_mapping(data: Any, source: str = "task") -> HybridTask:
 
 def _builtin_files() -> dict[str, Path]:
     d = Path(str(resources.files("nonprehensile") / "data" / "multi-mode-tasks"))
-    return {p.stem: p for p in sorted(d.glob("*.yaml"))}
+    return {p.stem: p for p in sorted(d.glob("*.yaml"), key=lambda p: p.stem)}
 
 
 def builtin_hybrid_task_names() -> list[str]:

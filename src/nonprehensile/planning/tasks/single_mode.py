@@ -330,7 +330,7 @@ def _builtin_dir() -> Path:
 
 
 def _builtin_files() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(_builtin_dir().glob("*.yaml"))}
+    return {p.stem: p for p in sorted(_builtin_dir().glob("*.yaml"), key=lambda p: p.stem)}
 
 
 def builtin_task_data(name: str) -> dict[str, Any]:
