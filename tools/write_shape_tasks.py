@@ -124,10 +124,10 @@ def rollback_tilt(p: Params) -> float:
 #: grasp-roll-8.3 plans with 10 % (the closed loop keeps the pivot under mu - 20 %,
 #: docs/control.md).  At 20 %, of seeds 0-19: the bar's 6, 8, 16 and 17 were not planned (its
 #: long lever about the pivot leaves few palm inputs in the reduced cone: 2,000,000 draws,
-#: fewer than 1,000 consistent in three of them), at 10 % those four were; the hexagon's 8, 9,
-#: 12, 16, 18 and 19 were not (budget), at 10 % seeds 8 and 9 were within 2.4 s.  The
-#: triangle's were all planned at 20 %.
-ROLLBACK_FRICTION_MARGIN = {"hexagon": 0.1, "bar": 0.1}
+#: fewer than 1,000 consistent in three of them), at 10 % those four were.  The hexagon's 8, 9,
+#: 12, 16, 18 and 19 were not (budget) at 20 %, and at 10 % seven seeds were not: it keeps 20 %.
+#: The triangle's were all planned at 20 %.
+ROLLBACK_FRICTION_MARGIN = {"bar": 0.1}
 
 
 def rollback_task(shape: str) -> dict[str, Any]:

@@ -127,8 +127,6 @@ def test_a_users_polygon_in_a_task_file_is_checked_with_one_line(tmp_path, capsy
     assert bad != text
     path = tmp_path / "cw.yaml"
     path.write_text(bad)
-    with pytest.raises(SystemExit) as exc:
-        main(["plan", str(path)])
-    assert exc.value.code == 2
+    assert main(["plan", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "params.polygon.vertices" in err[0] and "clockwise" in err[0]

@@ -33,4 +33,3 @@ modes:
       omega_max: 6.283185307179586
     max_samples: 50000
 budget: {max_samples: 400000, max_iterations: 2000000, max_sequences: 10, candidates: 4}
-margins: {friction: 0.1, normal_floor: 0.05}
