@@ -13,6 +13,7 @@ import pytest
 from nonprehensile.hybrid import PiecewiseConstantInput
 from nonprehensile.model import face_index
 from nonprehensile.model.guards import guard_table
+from nonprehensile.model.shape import Rectangle
 from nonprehensile.model.layout import TH_O
 from nonprehensile.model.simulator import simulate
 from nonprehensile.planning.hybrid.planner import HybridStatus, plan_hybrid
@@ -79,6 +80,8 @@ def test_bridge_steps_carry_their_own_contact_forces(plans, name):
     state and input (the palm coasting), in the step's combination."""
     r = plans[name]
     p = r.params
+    if not isinstance(p.shape, Rectangle):
+        pytest.skip("the reference contact solve (tests/reference/contact.py) has a rectangle's corners only")
     checked = 0
     for n, seg in enumerate(r.segments):
         path = seg.path
@@ -118,7 +121,9 @@ def test_replay_reports_the_jump_that_ends_each_segment(plans, name):
         assert seg.jump_time_error_s == pytest.approx(abs(traj.events[k].t - r.jumps[k].t), abs=1e-15)
     assert rep.segments[-1].jump_time_error_s is None
     # a landing's chain of several jumps ends some segment: jump n is not the one that ends segment n
-    if name != "slide-grasp-roll":  # (its stick is one jump)
+    # (the block's landings; slide-grasp-roll's stick is one jump, and the triangle, the hexagon
+    # and the bar land from their roll-backs' tilts in one impact, FN -> FF)
+    if name in ("roll-back", "toss-catch"):
         assert len(r.jumps) > len(r.segments)
 
 
