@@ -254,7 +254,7 @@ class Task(_Strict):
         if self.mode == "grasp":
             return ""  # start and goal are in W; the palm follows from them
         # the propagator's face, the goal's too: the start's contact face (tasks/shapes.py)
-        face = contact_face(p, np.concatenate([self.start.array(), self.palm_start.array()]), self.combination)
+        face = contact_face(p, np.concatenate([self.start.array(), self.palm_start.array()]), str(self.combination))
         names = {"gap": "y", "along": "x", "normal": "vy", "slip": "vx"}
         for which in ("start", "goal"):
             z = np.concatenate([getattr(self, which).array(), self.palm_start.array()])
@@ -290,7 +290,7 @@ class Task(_Strict):
         p = self.physical_params
         grasp = self.mode == "grasp"
         space, prop = mode_system(self.mode, self, p, self.margins, self.palm_limits, combination=self.combination,
-                                  face=0 if grasp else contact_face(p, self.start_z(), self.combination),
+                                  face=0 if grasp else contact_face(p, self.start_z(), str(self.combination)),
                                   x_on_palm=self.x_on_palm)
         # in grasp the palm is under the grasped block
         start_z = prop.full_state(self.start.array()) if grasp else self.start_z()
