@@ -267,6 +267,8 @@ class MujocoSettings:
     #: "palm": simulate in the palm frame M (palm static in MuJoCo, inertial forces of the moving
     #: frame applied to the block); "world": palm as a heavy joint-driven body in W (see docs)
     frame: str = "palm"
+    #: MuJoCo's friction cone: "elliptic" or "pyramidal"
+    cone: str = "elliptic"
 
 
 @dataclass(frozen=True)
@@ -316,6 +318,8 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
     solimp = " ".join(f"{v:.9g}" for v in s.solimp)
     if s.frame not in ("palm", "world"):
         raise ValueError(f"frame must be 'palm' or 'world', got {s.frame!r}")
+    if s.cone not in ("elliptic", "pyramidal"):
+        raise ValueError(f"cone must be 'elliptic' or 'pyramidal', got {s.cone!r}")
     palm_frame = s.frame == "palm"
     grav = 0.0 if palm_frame else -p.g  # palm frame: gravity applied with the frame forces
     palm_joints = "" if palm_frame else (
@@ -348,7 +352,7 @@ def build_mjcf(params: Any = None, settings: MujocoSettings | None = None) -> st
     inertia = shape.inertia
     return f"""<mujoco model="palm_block_planar">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="{s.timestep:.9g}" gravity="0 {grav:.12g} 0" cone="elliptic"
+  <option timestep="{s.timestep:.9g}" gravity="0 {grav:.12g} 0" cone="{s.cone}"
           impratio="{s.impratio:.9g}" integrator="Euler" iterations="{s.iterations}"
           tolerance="{s.tolerance:.3g}" noslip_iterations="{s.noslip_iterations}">
     <flag energy="disable"/>
@@ -547,23 +551,23 @@ class PeriodMean:
     period's mean (:meth:`PalmBlockSim.classify`)."""
 
     def __init__(self, corners: Any) -> None:
-        self.forces = {k: np.zeros(2) for k in corners}
-        self.slips = {k: np.zeros(2) for k in corners}
+        self.corners = list(corners)
+        self._forces = np.zeros((len(self.corners), 2))
+        self._slips = np.zeros((len(self.corners), 2))
         self.n = 0
 
     def add(self, sim: PalmBlockSim) -> None:
         """Add the step ``sim`` has just taken."""
-        for k, f in sim.corner_forces().items():
-            self.forces[k] += f
-        for k, v in sim.corner_slips().items():
-            self.slips[k] += v
+        self._forces += sim.corner_force_array()
+        self._slips += sim.corner_slip_array()
         self.n += 1
 
     def take(self) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
         """The means (forces, slips) over the steps added, and a fresh start (``n`` > 0)."""
-        mean = ({k: v / self.n for k, v in self.forces.items()}, {k: v / self.n for k, v in self.slips.items()})
-        for v in (*self.forces.values(), *self.slips.values()):
-            v[:] = 0.0
+        f, v = self._forces / self.n, self._slips / self.n
+        mean = ({k: f[i] for i, k in enumerate(self.corners)}, {k: v[i] for i, k in enumerate(self.corners)})
+        self._forces = np.zeros_like(self._forces)
+        self._slips = np.zeros_like(self._slips)
         self.n = 0
         return mean
 
@@ -592,6 +596,7 @@ class PalmBlockSim:
         self._centres = corner_centres(self.params.shape, self.settings.corner_radius)
         self._corner_geom = {k: m.geom(f"corner_{k}").id for k in self._corners}
         self._geom_corner = {v: k for k, v in self._corner_geom.items()}
+        self._geom_index = {self._corner_geom[k]: i for i, k in enumerate(self._corners)}
         self._palm_geom = m.geom("palm_box").id
         self._Mdiag = np.array([self.settings.palm_mass, self.settings.palm_mass,
                                 self.settings.palm_inertia])
@@ -636,23 +641,29 @@ class PalmBlockSim:
 
     def corner_forces(self) -> dict[str, np.ndarray]:
         """The contact force on each corner sphere now, in M (tangential x, normal y), by vertex."""
+        f = self.corner_force_array()
+        return {k: f[i] for i, k in enumerate(self._corners)}
+
+    def corner_force_array(self) -> np.ndarray:
+        """:meth:`corner_forces` as an ``(n, 2)`` array in the shape's vertex order."""
         d, m = self.data, self.model
-        out = {k: np.zeros(2) for k in self._corners}
+        out = np.zeros((len(self._corners), 2))
+        if d.ncon == 0:
+            return out
         R = np.eye(2) if self.palm_frame else _rot(d.qpos[self._palm_q[BW_TH]])
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in self._geom_corner:
-                corner, sign = self._geom_corner[g1], -1.0
-            elif g2 in self._geom_corner:
-                corner, sign = self._geom_corner[g2], 1.0
+            if g1 in self._geom_index:
+                corner, sign = self._geom_index[g1], -1.0
+            elif g2 in self._geom_index:
+                corner, sign = self._geom_index[g2], 1.0
             else:
                 continue
             mujoco.mj_contactForce(m, d, i, self._force6)
             frame = np.asarray(c.frame).reshape(3, 3)
             fw = frame.T @ self._force6[_CONTACT_FORCE]  # force on geom2, world
-            fM = R.T @ (sign * fw[:2])
-            out[corner] += fM
+            out[corner] += R.T @ (sign * fw[:2])
         return out
 
     def _corner_kinematics(self, obj: np.ndarray, palm: np.ndarray):
@@ -664,25 +675,42 @@ class PalmBlockSim:
         centre: a sphere rolling on the palm without sliding (the block pivoting) has zero slip
         there while its centre moves at ``r·θ̇``.
         """
-        p = self.params
+        pos, vel = self._corner_arrays(obj, palm)
+        return {k: (pos[i], vel[i]) for i, k in enumerate(self._corners)}
+
+    def _corner_arrays(self, obj: np.ndarray, palm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_corner_kinematics` for every corner at once, as two ``(n, 2)`` arrays in the
+        shape's vertex order: the contact points' (along the palm, gap) and their slip
+        velocities in M (one vectorised evaluation: the plant calls it every MuJoCo step)."""
         r = self.settings.corner_radius
         Rm = _rot(palm[BW_TH])
         Rb = _rot(obj[BW_TH])
         down = Rm @ np.array([0.0, -r])  # centre -> lowest point, in W
-        res = {}
-        for k, centre_b in zip(self._corners, self._centres, strict=True):
-            arm = Rb @ centre_b + down  # COM -> contact point, in W
-            vw = obj[BW_VEL] + obj[BW_THD] * _J @ arm
-            sM = Rm.T @ (obj[BW_POS] + arm - palm[BW_POS])
-            sdM = Rm.T @ (vw - palm[BW_VEL]) - palm[BW_THD] * _J @ sM
-            res[k] = (np.array([sM[_ALONG], sM[_NORMAL] - p.w_m]), sdM)
-        return res
+        arms = self._centres @ Rb.T + down  # COM -> contact point, in W, one row per corner
+        vw = obj[BW_VEL] + obj[BW_THD] * (arms @ _J.T)
+        sM = (obj[BW_POS] + arms - palm[BW_POS]) @ Rm  # rows Rmᵀ (...)
+        sdM = (vw - palm[BW_VEL]) @ Rm - palm[BW_THD] * (sM @ _J.T)
+        sM[:, _NORMAL] -= self.params.w_m
+        return sM, sdM
+
+    def corner_slip_array(self) -> np.ndarray:
+        """:meth:`corner_slips` as an ``(n, 2)`` array in the shape's vertex order.  In the palm
+        frame MuJoCo's block state is already relative to M: the contact points' slip is
+        ``ṡ + θ̇_o J (R(θ_o) c + (0, -r))`` (the same as :meth:`_corner_arrays`, cheaper)."""
+        if not self.palm_frame:
+            return self._corner_arrays(self.object_world(), self.palm_world())[1]
+        d = self.data
+        q, v = d.qpos[self._blk_q], d.qvel[self._blk_v]
+        arms = self._centres @ _rot(q[BW_TH]).T
+        arms[:, _NORMAL] -= self.settings.corner_radius
+        return v[BW_POS] + v[BW_TH] * (arms @ _J.T)
 
     def corner_slips(self) -> dict[str, np.ndarray]:
         """Each corner's slip velocity now, in M, at its contact point (the block's point at
         the sphere's lowest point relative to the palm surface; :meth:`_corner_kinematics`), by
         vertex."""
-        return {k: v for k, (_, v) in self._corner_kinematics(self.object_world(), self.palm_world()).items()}
+        _, vel = self._corner_arrays(self.object_world(), self.palm_world())
+        return {k: vel[i] for i, k in enumerate(self._corners)}
 
     # ---- corner roles -----------------------------------------------------------------------
     def face_roles(self, face: int) -> tuple[str, str]:

@@ -51,10 +51,33 @@ from .mujoco_model import (
     z_from_world,
 )
 
-__all__ = ["MujocoPlant", "DEFAULT_SETTLE_S"]
+__all__ = ["MujocoPlant", "DEFAULT_SETTLE_S", "PLANT_SETTINGS"]
 
 #: seconds the block settles onto a palm held still at each reset (its contact forces built up)
 DEFAULT_SETTLE_S = 0.005
+
+#: The plant's contact (issue 22; ``docs/control.md``, "Why the pivots slipped on MuJoCo"): the
+#: validation model's settings but for the contact's impedance and ``impratio``.
+#:
+#: * ``solimp`` (0.1, 0.99, 1e-5, 0.5, 2): the impedance rises from 0.1 at first touch to 0.99
+#:   at 10 µm of penetration, so that a loaded corner sits 3–4 µm deep.  The validation model's
+#:   (0.99, 0.999, 1e-4) is hard from the first nanometre: a corner sits 3–10 nm deep, and on a
+#:   pivot under the control loop each contact step's impulse (the friction row, acting off the
+#:   block's centre of mass, turns the block and so moves the corner along the normal) throws
+#:   it a few nm out of the palm; MuJoCo then has no contact for that step (no normal force, no
+#:   friction), the pivot slides freely, and the soft friction only decays the slip at its own
+#:   rate.  Roll-balance closed loop: corner A out of contact in 11 % of the MuJoCo steps, its
+#:   slip 1–2.5 mm/s at 57 % of the friction cone, read LN in 34 of the first 350 periods (the
+#:   corner moved 50 µm in all); with this impedance: in contact in every step, slip at most
+#:   0.2 mm/s, FN in every period.
+#: * ``impratio`` 1000 (100 in the validation model): the friction rows' impedance a thousandth
+#:   of the normal's, so that the softer contact's friction is as stiff as before (the tilted
+#:   slide onset within 1.4 % of the closed form; at impratio 100 it reads 7.5 % low).
+#:
+#: Only the plant uses it: the validation model's onset bisections (``validation/thresholds``)
+#: measure lifts of 1 µm and slips of 50 µm in 4 ms, where the hard contact's nm penetration is
+#: the right one.
+PLANT_SETTINGS = MujocoSettings(solimp=(0.1, 0.99, 1e-5, 0.5, 2.0), impratio=1000.0)
 
 _BAD = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
 
@@ -68,7 +91,8 @@ class MujocoPlant:
     world : Params (or anything :func:`~.mujoco_model.as_params` takes)
         The world's parameters (μ, m, the shape, the palm): MuJoCo's model is built from them.
     settings : MujocoSettings, optional
-        The MuJoCo model's settings (frame, time step, contact softness).
+        The MuJoCo model's settings (frame, time step, contact softness); default
+        :data:`PLANT_SETTINGS`.
     thresholds : ClassifyThresholds, optional
         The contact classifier's thresholds.
     settle : float
@@ -100,7 +124,7 @@ class MujocoPlant:
         #: the palm's actuator (None: off)
         self.actuator = actuator_or_none(actuator)
         self._filter = None if self.actuator is None else self.actuator.filter()
-        self.sim = PalmBlockSim(world, settings, thresholds)
+        self.sim = PalmBlockSim(world, PLANT_SETTINGS if settings is None else settings, thresholds)
         self.settle = float(settle)
         self._palm: NDArray[np.float64] | None = None
         self._combination = ""
@@ -136,11 +160,16 @@ class MujocoPlant:
     def _face_now(self) -> int:
         return int(self.sim.face)
 
+    def _warned(self) -> bool:
+        """MuJoCo flagged a bad state (it resets itself then): checked every MuJoCo step."""
+        d = self.sim.data
+        return any(d.warning[w].number for w in self._bad)
+
     def _finite(self) -> bool:
         d = self.sim.data
-        if any(d.warning[w].number for w in self._bad):  # MuJoCo resets itself on a bad state
+        if self._warned():
             return False
-        return bool(np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+        return bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
 
     def step(self, u: ArrayLike, dt: float) -> PlantStep:
         """Hold the palm acceleration ``u`` for ``dt`` seconds (through the actuator, where
@@ -157,7 +186,7 @@ class MujocoPlant:
         for a in held:
             palm, _, _ = sim.substep(palm, a)
             period.add(sim)
-            if not self._finite():
+            if self._warned():
                 break
         self._palm = palm
         elapsed = period.n * self.timestep
