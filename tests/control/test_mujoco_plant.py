@@ -106,3 +106,54 @@ def test_plant_choices_and_mujoco_missing(grasp_file, capsys, monkeypatch):
         code, out, err = run_main([*cmd, "--plant", "mujoco"], capsys)
         assert code == 2 and out == ""
         assert len(err.strip().splitlines()) == 1 and "nonprehensile[validation]" in err, err
+
+
+@pytest.fixture(scope="module")
+def roll_balance():
+    from nonprehensile.planning.plan import as_plan
+    from nonprehensile.planning.registry import plan
+
+    return as_plan(plan("roll-balance", seed=0))
+
+
+def _pivot_travel(plan, run):
+    """How far face 0's corner A moved along the palm over a run (m)."""
+    from nonprehensile.model.geometry import corner_positions_palm
+
+    xs = [corner_positions_palm(plan.params, z, 0)[0][0] for z in run.z]
+    return max(xs) - min(xs)
+
+
+def test_a_roll_holds_its_pivot_closed_loop_on_mujoco(roll_balance):
+    """The roll-balance plan closed loop on MuJoCo (run 0 of robustness's draws, seed 0: μ ×1.18,
+    m ×0.96, the default camera): FN in every period and corner A within 0.1 mm, with the
+    plant's contact (PLANT_SETTINGS).  With the validation model's hard contact the same run
+    reads LN within 0.11 s (its corner out of contact in about a tenth of MuJoCo's steps, the
+    pivot creeping at 1-2.5 mm/s): the failure of issue 22, docs/control.md."""
+    from nonprehensile.control.execute import execute
+    from nonprehensile.control.robustness import run_world
+    from nonprehensile.validation.mujoco_model import MujocoSettings
+    from nonprehensile.validation.mujoco_plant import PLANT_SETTINGS
+
+    world, camera_seed = run_world(roll_balance.params, 0, 0)
+    r = execute(roll_balance, world=world, seed=camera_seed, plant=MujocoPlant(world), hold_s=0.0,
+                stop_on_fall=False)
+    assert set(r.combinations) == {"FN"} and r.mode_sequence_held
+    assert _pivot_travel(roll_balance, r) < 1e-4
+    assert PLANT_SETTINGS.solimp[0] < MujocoSettings().solimp[0]  # softer at first touch than the validation model
+    hard = execute(roll_balance, world=world, seed=camera_seed, plant=MujocoPlant(world, settings=MujocoSettings()),
+                   hold_s=0.0, stop_on_fall=False)
+    assert "LN" in hard.combinations and hard.combinations.index("LN") < 150
+
+
+def test_robustness_on_both_plants_on_the_command_line(grasp_file, tmp_path, capsys):
+    """``robustness --plants simulator,mujoco``: the same draw and noise on each plant, paired."""
+    out = tmp_path / "plants"
+    code, text, err = run_main(["robustness", grasp_file, "--runs", "1", "--plants", "simulator,mujoco",
+                                "--hold", "0.1", "--out", out], capsys)
+    assert code == 0, err
+    d = json.loads((out / "plants.json").read_text())
+    sim, muj = d["results"]["simulator"], d["results"]["mujoco"]
+    assert (sim["plant"], muj["plant"]) == ("simulator", "mujoco")
+    assert sim["outcomes"][0]["draw"] == muj["outcomes"][0]["draw"]  # the same world and camera seed
+    assert d["comparison"]["runs_paired"] == 1 and "mujoco     success 1/1" in text

@@ -187,6 +187,14 @@ def why_not_held(run: Any) -> str:
     return f"stopped at t = {run.t[-1]:.3f} s"
 
 
+def _plant_list(text: str) -> tuple[str, ...]:
+    """A ``--plants`` option: distinct names of :data:`PLANTS`, comma-separated."""
+    names = tuple(p.strip() for p in text.split(","))
+    if any(n not in PLANTS for n in names) or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"distinct names of {', '.join(PLANTS)}, comma-separated (got {text!r})")
+    return names
+
+
 def _check_plant(name: str) -> None:
     """The plant asked for can run here: MuJoCo missing for ``--plant mujoco`` is one line
     naming the extra, exit status 2 (as OMPL missing for ``plan --planner ompl-*``)."""
@@ -289,6 +297,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                     camera=camera, feedback=not args.open_loop, hold_s=args.hold, min_balance_s=args.min_balance,
                     max_final_error_m=None if args.max_final_error_mm is None else args.max_final_error_mm * 1e-3,
                     plant=args.plant, actuator=actuator)
+    if args.plants is not None:
+        return _robustness_plants(args, plan, settings, printed, written, out)
     if args.results is not None or args.scheduler is not None:
         result = _robustness_on_runner(args, plan, settings)
     else:
@@ -323,7 +333,67 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[str, Any]) -> Any:
+def _robustness_plants(args: argparse.Namespace, plan: Any, settings: dict[str, Any], printed: dict[str, Any],
+                       written: dict[str, Any], out: Path | None) -> int:
+    """``robustness --plants``: the study on each plant (the same draws and noise), the paired
+    table, and with ``--out`` the results, the table and a failing run drawn on every plant."""
+    from nonprehensile.control.plants_study import comparison_text, failure_runs, plants_comparison, plot_failure
+    from nonprehensile.control.robustness import STUDY_NAME, robustness
+    from nonprehensile.output import output_folder, save_figure, write_json
+
+    if args.plant != "simulator":
+        raise CLIError("--plants: give the plants there, not with --plant")
+    for name in args.plants:
+        _check_plant(name)
+    results: dict[str, Any] = {}
+    for name in args.plants:
+        settings["plant"] = name
+        if args.results is not None or args.scheduler is not None:
+            r = _robustness_on_runner(args, plan, settings, name=f"{args.study or STUDY_NAME}-{name}")
+        else:
+            r = robustness(plan, **settings, workers=args.workers or 1)
+        results[name] = r
+        if r.interrupted:
+            sys.stderr.write(f"nonprehensile: interrupted on {name}; keeping {r.runs_done} finished runs\n")
+            break
+    cmp = plants_comparison(results)
+    failure = None
+    if out is not None and not any(r.interrupted for r in results.values()):
+        failure = failure_runs(plan, results)
+        figures = {} if failure is None else plot_failure(plan, *failure)
+        try:
+            with output_folder(out, "--out") as where:  # appears with its files only
+                write_json(where / "plants.json", {**written, "comparison": cmp,
+                                                   "results": {p: r.to_json_dict() for p, r in results.items()},
+                                                   "failure_run": None if failure is None else failure[0]}, "--out")
+                for p, fig in figures.items():
+                    save_figure(fig, where / f"failure_{p}.png", "--out")
+        finally:
+            for fig in figures.values():
+                _close(fig)
+    if args.json:
+        print_json({**printed, "comparison": cmp, "results": {p: r.summary() for p, r in results.items()}})
+    else:
+        loop = "open loop" if args.open_loop else "closed loop"
+        act = next(iter(results.values())).actuator
+        print(f"{args.plan}: {args.runs} runs a plant ({loop}, {_camera_text(settings['camera'])}; mu "
+              f"±{args.mu_error * 100:g} %, m ±{args.mass_error * 100:g} %, seed {args.seed}{_actuator_text(act)}), "
+              f"the same draws and noise on every plant")
+        for line in comparison_text(cmp):
+            print(line)
+        if out is not None and (out / "plants.json").exists():
+            drawn = "" if failure is None else (f" and run {failure[0]} (failed) drawn on every plant: "
+                                                + ", ".join(str(out / f"failure_{p}.png") for p in failure[1]))
+            print(f"  wrote {out / 'plants.json'}{drawn}")
+    if any(r.interrupted for r in results.values()):
+        return EXIT_INTERRUPTED
+    if min(r.success_rate for r in results.values()) < args.min_rate:
+        sys.stderr.write(f"nonprehensile: a plant's success rate is below --min-rate {args.min_rate:g}\n")
+        return EXIT_NOT_SOLVED
+    return 0
+
+
+def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[str, Any], name: str | None = None) -> Any:
     """The study on the study runner (``--results`` / ``--scheduler``): every run stored as it
     finishes, the stored runs skipped; the result is rebuilt from the store's rows."""
     import contextlib
@@ -332,7 +402,7 @@ def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[st
     from nonprehensile.control.robustness import STUDY_NAME, robustness_from_rows, robustness_study
     from nonprehensile.studies import ResultsStore, run_study
 
-    study = robustness_study(plan, **settings, name=args.study or STUDY_NAME)
+    study = robustness_study(plan, **settings, name=name or args.study or STUDY_NAME)
     with contextlib.ExitStack() as stack:
         path = args.results
         if path is None:  # --scheduler alone: a temporary store
@@ -499,5 +569,11 @@ def register(sub: Any) -> None:
                    help="also require the final position error to be at most F mm")
     q.add_argument("--min-rate", type=bounded_float(0.0, 1.0, low_open=False), default=0.0, metavar="R",
                    help="exit with status 1 when the success rate is below R, in [0, 1]; 0: never")
+    q.add_argument("--plants", type=_plant_list, default=None, metavar="P1,P2",
+                   help="run the study on each of these plants (distinct names of "
+                        f"{', '.join(PLANTS)}, comma-separated) with the same draws and camera noise, and "
+                        "report them side by side with the runs where they disagree; --out DIR also "
+                        "writes DIR/plants.json and a failing run drawn on every plant "
+                        "(DIR/failure_PLANT.png); instead of --plant")
     q.add_argument("--json", action="store_true", help="print the summary as JSON")
     q.set_defaults(func=_cmd_robustness, library_flags=STUDY_FLAGS)
