@@ -393,7 +393,8 @@ def _robustness_plants(args: argparse.Namespace, plan: Any, settings: dict[str, 
     return 0
 
 
-def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[str, Any], name: str | None = None) -> Any:
+def _robustness_on_runner(args: argparse.Namespace, plan: Any, settings: dict[str, Any],
+                          name: str | None = None) -> Any:
     """The study on the study runner (``--results`` / ``--scheduler``): every run stored as it
     finishes, the stored runs skipped; the result is rebuilt from the store's rows."""
     import contextlib

@@ -56,7 +56,8 @@ def check_plants(plants: Any) -> tuple[str, ...]:
     return tuple(names)
 
 
-def robustness_on_plants(plan: Any, plants: Sequence[str], *, runs: int, **settings: Any) -> dict[str, RobustnessResult]:
+def robustness_on_plants(plan: Any, plants: Sequence[str], *, runs: int,
+                         **settings: Any) -> dict[str, RobustnessResult]:
     """:func:`.robustness.robustness` of ``plan`` on each of ``plants`` (by name), with the same
     ``runs``, seed and set-up (``settings``: any of robustness's keywords but ``plant``).
 
@@ -79,7 +80,8 @@ def _counts(r: RobustnessResult) -> dict[str, Any]:
     return {"runs": r.runs_done, "successes": r.successes, "success_rate": r.success_rate if r.runs_done else None,
             "ci95": None if r.ci95 is None else list(r.ci95), "balanced": r.balanced,
             "held": sum(o.mode_sequence_held for o in r.outcomes),
-            "within_final_error": sum(o.final_error <= FINAL_ERROR_M for o in r.outcomes if math.isfinite(o.final_error)),
+            "within_final_error": sum(o.final_error <= FINAL_ERROR_M for o in r.outcomes
+                                      if math.isfinite(o.final_error)),
             "median_final_error_m": fin[len(fin) // 2] if fin else None,
             "at_rest": sum(o.at_rest for o in r.outcomes), "fell": sum(o.fell for o in r.outcomes),
             "failures": [o.run for o in r.failures], "success_rule": r.success_rule()}
@@ -96,9 +98,9 @@ def plants_comparison(results: Mapping[str, RobustnessResult]) -> dict[str, Any]
     rs = list(results.values())
     keys = ("seed", "mu_error", "mass_error", "feedback", "camera", "hold_s", "min_balance_s", "max_final_error_m",
             "actuator", "planned_sequence")
-    for k in keys:
-        if any(getattr(r, k) != getattr(rs[0], k) for r in rs[1:]):
-            raise ValueError(f"results: the plants ran different studies ({k} differs)")
+    for key in keys:
+        if any(getattr(r, key) != getattr(rs[0], key) for r in rs[1:]):
+            raise ValueError(f"results: the plants ran different studies ({key} differs)")
     by_run = {p: {o.run: o for o in r.outcomes} for p, r in results.items()}
     common = sorted(set.intersection(*(set(d) for d in by_run.values())))
     disagree = []

@@ -4,7 +4,9 @@ independent physics (issue 22 item 1; ``docs/control.md``, "Another plant: MuJoC
 :class:`MujocoPlant` runs :class:`~.mujoco_model.PalmBlockSim`'s model step by step: the palm
 is prescribed kinematically (the commanded acceleration held for the period, integrated with
 the semi-implicit Euler MuJoCo uses), the block is MuJoCo's own (soft contacts at its corner
-spheres, its time step, ``MujocoSettings.timestep``, 1e-4 s: ten substeps a 1 ms period).
+spheres, its time step, ``MujocoSettings.timestep``, 1e-4 s: ten substeps a 1 ms period), with
+the plant's contact, :data:`PLANT_SETTINGS` (an impedance that rises over the first 10 µm of
+penetration, so that a pivot's contact does not drop out under the control loop).
 What the loop reads comes from MuJoCo: the palm's state, the block's world pose (the camera's
 view), the state ``z`` rebuilt from the bodies (:func:`~.mujoco_model.z_from_world`), the
 contact combination from MuJoCo's contact forces and slip speeds
