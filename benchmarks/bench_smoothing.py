@@ -20,19 +20,13 @@ import argparse
 import json
 import platform
 import statistics
-import subprocess
 import time
 from pathlib import Path
 
+from _provenance import commit
+
 ROOT = Path(__file__).resolve().parent.parent
 
-
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def run(task: str, seed: int) -> dict:
@@ -107,7 +101,7 @@ def main() -> None:
               f"{s['max_replay_deviation_m']:.1e} m, jumps <= {s['max_jump_time_error_s']:.1e} s, ok "
               f"{s['all_replay_ok']} | 8-instant check {s['all_steps_check_8']} | {s['time_s']:5.1f} s median"
               + (f" | not smoothed: {s['not_smoothed'][0]}" if s["not_smoothed"] else ""), flush=True)
-    out = {"benchmark": "smoothing", "commit": _commit(), "machine": platform.platform(),
+    out = {"benchmark": "smoothing", "commit": commit(), "machine": platform.platform(),
            "python": platform.python_version(), "seeds": args.seeds, "wall_s": time.perf_counter() - t_all,
            "summary": summary, "runs": rows}
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n")

@@ -21,19 +21,13 @@ import argparse
 import json
 import platform
 import statistics
-import subprocess
 import time
 from pathlib import Path
 
+from _provenance import commit
+
 ROOT = Path(__file__).resolve().parent.parent
 
-
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def _study(plan, runs: int, slide: bool) -> dict:
@@ -65,7 +59,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "smoothing_execution.json"))
     args = ap.parse_args()
     t_all = time.perf_counter()
-    out: dict = {"benchmark": "smoothing_execution", "commit": _commit(), "machine": platform.platform(),
+    out: dict = {"benchmark": "smoothing_execution", "commit": commit(), "machine": platform.platform(),
                  "runs": {"slide-5cm": args.runs, "grasp-roll-8.3": args.roll_runs}, "tasks": {}}
     for task, slide in (("slide-5cm", True), ("grasp-roll-8.3", False)):
         raw = as_plan(plan_hybrid(task, seed=0) if not slide else plan_single(task, seed=0, keep_tree=False))

@@ -25,10 +25,11 @@ import json
 import math
 import platform
 import statistics
-import subprocess
 import time
 from dataclasses import replace
 from pathlib import Path
+
+from _provenance import commit
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TASKS = "grasp-8.2:10000,roll-balance:1000"
@@ -37,13 +38,6 @@ DEFAULT_TASKS = "grasp-8.2:10000,roll-balance:1000"
 def _median(values: list[float]) -> float:
     return float(statistics.median(values)) if values else math.nan
 
-
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def run(task_name: str, budget: int, objective: str, seeds: int) -> dict:
@@ -157,7 +151,7 @@ def main() -> None:
                   f"{res['solved_10x']} at 10B; median {res['median_1x']:.4g} -> {res['median_10x']:.4g} "
                   f"(x{res['ratio_10x_to_1x']:.3f}); RG-RRT {res['median_rg_rrt']:.4g} "
                   f"(10B / RG-RRT x{res['ratio_10x_to_rg_rrt']:.3f})", flush=True)
-    out = {"commit": _commit(), "date": time.strftime("%Y-%m-%d"), "machine": platform.processor() or platform.machine(),
+    out = {"commit": commit(), "date": time.strftime("%Y-%m-%d"), "machine": platform.processor() or platform.machine(),
            "python": platform.python_version(), "results": results}
     Path(args.out).write_text(json.dumps(out, indent=1, default=str) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
