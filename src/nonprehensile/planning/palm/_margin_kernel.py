@@ -3,7 +3,7 @@
 ``s`` is the least of: every corner in contact's normal force over the block's weight (capped
 at 1), and for every contact that must not slip one minus its friction ratio ``|f| / (μ N)``
 (the grasp FF on the totals, FF being statically indeterminate in the split of ``f``), clipped
-to [0, 1] (:mod:`nonprehensile.planning.cost`).  :func:`contact_flags` says which corners a
+to [0, 1] (``planning/cost.py``).  :func:`contact_flags` says which corners a
 combination rests on and which must not slip, as
 :func:`nonprehensile.model.dynamics.contact_terms` does for the plan's margins.
 """

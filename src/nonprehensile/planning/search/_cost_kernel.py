@@ -1,7 +1,7 @@
 """The cost terms of one step, compiled: read by a plan's cost and by the SST loop.
 
-:func:`step_terms` is the one formula of the four terms :mod:`nonprehensile.planning.cost`
-declares (duration, effort, jerk, robustness); :func:`nonprehensile.planning.cost.plan_cost`
+:func:`step_terms` is the one formula of the four terms ``planning/cost.py`` declares
+(duration, effort, jerk, robustness); its ``plan_cost``
 sums it over a plan's steps and the SST loop (:mod:`._sst_loop`) over a tree's edges, so a
 plan's reported cost is the cost the planner minimised.  :func:`no_margin` is the contact
 margin of a propagator that has none (every step's ``s = 1``: no robustness cost).
@@ -13,7 +13,8 @@ from nonprehensile.model._kernels import cached_njit
 
 __all__ = ["T_DURATION", "T_EFFORT", "T_JERK", "T_ROBUSTNESS", "TERMS", "step_terms", "no_margin"]
 
-#: the terms, in the order of :data:`nonprehensile.planning.cost.OBJECTIVES`
+#: the terms, in the order of ``OBJECTIVES`` in ``planning/cost.py`` (named by path, not by
+#: dotted module: the kernels' source digest follows dotted names, and cost.py is not compiled)
 T_DURATION, T_EFFORT, T_JERK, T_ROBUSTNESS = range(4)
 TERMS = 4
 
