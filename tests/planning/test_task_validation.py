@@ -118,7 +118,6 @@ def test_gap_tolerance_is_one_micrometre():
 @pytest.mark.parametrize("name, over, message", [
     ("roll-balance", {"start": {"vx": 0.1}}, "start.vx: corner A slips at 0.1 m/s along the palm, but combination FN has it fixed"),
     ("roll-balance", {"start": {"vy": 0.05}}, "start.vy: corner A moves at 0.05 m/s normal to the palm"),
-    ("roll-balance", {"combination": "NF"}, "start.y: corner B is "),
     ("slide-5cm", {"start": {"y": 0.0355}}, "start.y: corner A is 0.003 m above the palm surface, but combination LL"),
     ("slide-5cm", {"start": {"vx": 0.2}}, "start.vx: corner A slips right (at 0.2 m/s), but combination LL has it sliding left"),
     ("slide-5cm", {"combination": "RR"}, "start.vx: corner A slips left (at -0.2 m/s), but combination RR has it sliding right"),
@@ -128,6 +127,18 @@ def test_gap_tolerance_is_one_micrometre():
 ])
 def test_contact_contradictions_name_the_field(name, over, message):
     assert error_of(task(name, **over)).startswith(message)
+
+
+def test_a_pivot_is_corner_a_of_one_face_and_corner_b_of_the_next():
+    # roll-balance's start pivots on its face-0 corner A; that vertex is corner B of the
+    # adjacent face, so "NF" from the same state is the same pivot, on that face
+    from nonprehensile.planning.tasks.shapes import contact_face
+
+    fn = task_from_mapping(task("roll-balance"))
+    nf = task_from_mapping(task("roll-balance", combination="NF"))
+    face_fn = contact_face(fn.physical_params, fn.start_z(), "FN")
+    face_nf = contact_face(nf.physical_params, nf.start_z(), "NF")
+    assert face_fn == 0 and face_nf != face_fn
 
 
 def test_sliding_the_right_way_is_accepted():
