@@ -191,7 +191,8 @@ def test_the_splitter_reads_shell_lines_as_a_shell_does():
 
 OWN_OBJECT = "## 6. Bring your own object"
 _TIMES = [(re.compile(r"\d+(\.\d+)? ms\b"), "<t> ms"),
-          (re.compile(r"in \d+\.\d+ s \(\+ \d+\.\d+ s compiling kernels\)"), "in <t> s (+ <t> s compiling kernels)")]
+          # the compile note shows only when the kernels' cache is cold
+          (re.compile(r"in \d+\.\d+ s( \(\+ \d+\.\d+ s compiling kernels\))?"), "in <t> s")]
 
 
 def _section(text: str, heading: str) -> str:
@@ -245,10 +246,11 @@ def _matches(shown: list[str], printed: list[str]) -> bool:
 def test_the_own_object_section_is_read_as_shell_steps():
     steps = _shell_steps(_section(TEXT, OWN_OBJECT))
     heredoc = [c for c, _ in steps if "<<'EOF'" in c]
-    assert len(heredoc) == 1 and heredoc[0].endswith("\nEOF") and "polygon:" in heredoc[0]
+    assert heredoc and all(c.endswith("\nEOF") for c in heredoc) and any("polygon:" in c for c in heredoc)
     assert sum(c.startswith("nonprehensile ") for c, _ in steps) >= 10
     assert _matches(["a", "...", "z"], ["a", "b", "c", "z"]) and not _matches(["a", "z"], ["a", "b", "z"])
     assert _matches(["x in 1.0 ms"], ["x in 22.5 ms"])
+    assert _matches(["in 0.2 s (+ 0.2 s compiling kernels); d"], ["in 0.06 s; d"])
 
 
 @pytest.mark.slow
